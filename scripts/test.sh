@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Builds and runs every test. Usage: scripts/test.sh [--sanitize]
+#   (no option)  Release build in build/, all tests
+#   --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/, all tests
+# Real-data tests read $CROWDCTL_REAL_DATA (default: ../shared/data beside the project root,
+# if present) and skip with a message where it is absent. GUI tests run under Xvfb.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+"$root/scripts/install-deps.sh"
+
+build="$root/build"
+cmake_args=(-DCMAKE_BUILD_TYPE=Release)
+if [ "${1:-}" = "--sanitize" ]; then
+  build="$root/build-asan"
+  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCROWDCTL_SANITIZE=ON)
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=0:detect_leaks=1}"
+  export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+fi
+if [ -z "${CROWDCTL_REAL_DATA:-}" ] && [ -d "$root/../shared/data" ]; then
+  export CROWDCTL_REAL_DATA="$(cd "$root/../shared/data" && pwd)"
+fi
+echo "test.sh: build dir $build; real data: ${CROWDCTL_REAL_DATA:-<absent: real-data tests skip>}"
+
+cmake -S "$root" -B "$build" "${cmake_args[@]}" >/dev/null
+cmake --build "$build" -j"$(nproc)"
+
+run=()
+if [ -z "${DISPLAY:-}" ] && command -v xvfb-run >/dev/null; then
+  run=(xvfb-run -a -s "-screen 0 1280x720x24")
+fi
+"${run[@]}" ctest --test-dir "$build" --output-on-failure --timeout 900 -j"$(nproc)"

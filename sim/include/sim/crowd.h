@@ -1,0 +1,98 @@
+// crowd.h - the crowd simulator: agents follow a crowd motion (assignment to groups by
+// minimal total travel, per-agent targets from each group's affine change), steered with
+// ORCA-style local collision avoidance over a spatial grid, and static polygon obstacles.
+// Any number of agents; deterministic for a given seed.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "sim/clip.h"
+#include "sim/motion.h"
+#include "sim/status.h"
+#include "sim/types.h"
+
+namespace sim {
+
+/// Simulator settings. Units: metres, seconds.
+struct CrowdSimDef {
+  double radius = 0.3;           ///< agent radius, m [> 0]; usually 0.3 for people
+  double max_speed = 1.6;        ///< maximum speed, m/s [>= 0]
+  double max_accel = 4.0;        ///< maximum acceleration, m/s^2 [> 0]
+  double neighbor_dist = 3.0;    ///< neighbours considered within this distance, m [> 0]
+  int max_neighbors = 10;        ///< at most this many neighbours per agent [0, 64]
+  double time_horizon = 2.0;     ///< ORCA horizon for other agents, s [> 0]
+  double time_horizon_obst = 1.0;///< ORCA horizon for obstacles, s [> 0]
+  std::uint64_t seed = 1;        ///< deterministic for a given seed
+};
+
+/// How a crowd motion is played on a set of agents.
+struct CommandParams {
+  double playback_speed = 1.0;   ///< 1 = the clip's own timing [0.1, 10]
+  double blend_time = 0.5;       ///< s over which targets blend from the current state [>= 0]
+};
+
+/// Identifies a command (for querying progress). 0 = none.
+using CommandId = std::uint32_t;
+
+class CrowdSim {
+ public:
+  explicit CrowdSim(const CrowdSimDef& def = CrowdSimDef());
+
+  /// Adds an agent at `pos`; returns its index (indices are dense, 0..num_agents()-1).
+  int add_agent(Vec2 pos);
+  void clear_agents();
+  int num_agents() const;
+
+  /// Static obstacles (replace any previous). Agents never pass through them.
+  void set_obstacles(const std::vector<Obstacle>& obstacles);
+  const std::vector<Obstacle>& obstacles() const;
+
+  /// Direct goal for one agent (walks straight at max speed, stops there). Clears its command.
+  void set_goal(int agent, Vec2 goal);
+
+  /// Plays `motion` on `agents`, in the frame of those agents' current positions. Agents are
+  /// assigned to the motion's groups in proportion to the weights with minimal total travel.
+  /// A motion with NaN or invalid structure is rejected (the agents keep what they do).
+  /// A new command on agents already moving blends from where they are, with no jump.
+  Status command(const std::vector<int>& agents, const CrowdMotion& motion,
+                 const CommandParams& params, CommandId* id = nullptr);
+
+  /// Advances the simulation by dt seconds [> 0; usually 1/60].
+  void step(double dt);
+
+  const std::vector<Vec2>& positions() const;
+  const std::vector<Vec2>& velocities() const;
+  /// Current target of each agent (where its command wants it now).
+  const std::vector<Vec2>& targets() const;
+  /// The motion group each agent was assigned to in its latest command (-1 if none).
+  const std::vector<int>& agent_groups() const;
+  /// Squad id per agent: after a split, each group becomes a squad the game can command alone.
+  const std::vector<int>& squads() const;
+  void set_squad(int agent, int squad);
+  /// Turns the latest command's groups into squads (new ids); returns the number of squads.
+  int squads_from_groups(const std::vector<int>& agents);
+
+  /// true while any agent still has command time left or is far from its target.
+  bool busy() const;
+  double time() const;
+  const CrowdSimDef& def() const;
+
+ private:
+  struct Impl;
+  Impl* impl_;  // owned; see crowd.cpp
+
+ public:
+  ~CrowdSim();
+  CrowdSim(const CrowdSim&) = delete;
+  CrowdSim& operator=(const CrowdSim&) = delete;
+  CrowdSim(CrowdSim&&) noexcept;
+  CrowdSim& operator=(CrowdSim&&) noexcept;
+};
+
+/// Minimal-travel assignment of `points` to groups with the given start positions and
+/// weights (counts proportional to weights by largest-remainder rounding). Returns the group
+/// index of each point. Exact (transport problem).
+std::vector<int> assign_to_groups(const std::vector<Vec2>& points, const std::vector<Vec2>& group_pos,
+                                  const std::vector<double>& weights);
+
+}  // namespace sim

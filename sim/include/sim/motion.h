@@ -1,0 +1,82 @@
+// motion.h - the crowd-motion feature: groups of characters, each a Gaussian over time,
+// in the crowd's frame (centroid and spread at the start), so it applies to any crowd.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sim/clip.h"
+#include "sim/status.h"
+#include "sim/types.h"
+
+namespace sim {
+
+/// The crowd's frame: world = centroid + spread * local. spread is the RMS distance of the
+/// characters from their centroid (metres), floored so one agent or a point crowd is valid.
+struct CrowdFrame {
+  Vec2 centroid;
+  double spread = 1;  ///< metres [> 0]
+  Vec2 to_local(Vec2 w) const { return (w - centroid) / spread; }
+  Vec2 to_world(Vec2 l) const { return centroid + l * spread; }
+};
+
+/// One group of characters that move together.
+struct MotionGroup {
+  double weight = 1;              ///< fraction of the crowd in this group; groups sum to 1
+  std::vector<Gaussian2> steps;   ///< Gaussian (local frame) at each normalised time step
+};
+
+/// A crowd motion: G groups, each with `steps` Gaussians at normalised times u = i/(steps-1).
+/// duration is the clip's length in seconds (playback speed scales it).
+struct CrowdMotion {
+  int steps = 0;
+  double duration = 0;            ///< seconds [> 0]
+  std::vector<MotionGroup> groups;
+  std::string label;              ///< label of the source clip (or of the strongest neighbour)
+
+  int num_groups() const { return static_cast<int>(groups.size()); }
+  /// true if every number is finite, weights sum to 1 and covariances are positive definite.
+  bool valid() const;
+};
+
+/// Settings for fitting a crowd motion to a clip.
+struct MotionFitParams {
+  int steps = 16;              ///< normalised time steps [2, 256]
+  int max_groups = 4;          ///< largest group count tried by BIC [1, 8]
+  int trajectory_samples = 8;  ///< samples per trajectory used for grouping [2, steps]
+  double min_cov = 1e-3;       ///< covariance floor in local units^2 [> 0]
+  std::uint64_t seed = 1;      ///< deterministic for a given seed
+};
+
+/// Groups the clip's characters by how they move (GMM over trajectories, k by BIC), then
+/// fits a Gaussian per group per time step in the crowd's start frame. Degenerate crowds
+/// (one agent, all at one point, collinear) give valid, regularised motions; never NaN.
+/// `assignment` (may be null) receives the group index of each character of resample().
+Status fit_crowd_motion(const CrowdClip& clip, const MotionFitParams& params, CrowdMotion* out,
+                        std::vector<int>* assignment = nullptr);
+
+/// The crowd frame of the clip's characters at its start.
+CrowdFrame start_frame(const CrowdClip& clip);
+
+/// Squared 2-Wasserstein distance between two Gaussians (local units^2).
+double wasserstein2_sq(const Gaussian2& a, const Gaussian2& b);
+
+/// Distance between two crowd motions: groups matched by optimal transport on their weights
+/// with a ground cost of the time-averaged W2 distance between the matched groups' Gaussians.
+/// Both motions are resampled to a common step count first. Symmetric, 0 for identical motions.
+double motion_distance(const CrowdMotion& a, const CrowdMotion& b);
+
+/// Weighted interpolation of K crowd motions (weights >= 0, normalised internally). Group
+/// correspondence is found against the highest-weight motion; means are averaged linearly,
+/// covariances in the log-Euclidean space so they stay positive definite.
+Status interpolate_motions(const std::vector<const CrowdMotion*>& motions,
+                           const std::vector<double>& weights, CrowdMotion* out);
+
+/// The same motion resampled to `steps` normalised time steps.
+CrowdMotion resample_motion(const CrowdMotion& m, int steps);
+
+/// Serialisation (JSON, `crowdmotion` version 1).
+std::string motion_to_json(const CrowdMotion& m);
+Status motion_from_json(const std::string& text, CrowdMotion* out);
+
+}  // namespace sim

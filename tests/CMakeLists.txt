@@ -1,0 +1,27 @@
+# tests: Catch2 v2, one executable per library (mirrors the modules), run under CTest.
+# Real-data tests read $CROWDCTL_REAL_DATA (../shared/data) in place and skip with a message
+# where it is absent.
+find_package(Catch2 2.13 REQUIRED CONFIG)
+include(Catch)
+
+function(crowdctl_test_suite name)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp)
+  if(NOT _src)
+    return()
+  endif()
+  add_executable(tests_${name} ${_src} ${CMAKE_CURRENT_SOURCE_DIR}/test_main.cpp)
+  target_include_directories(tests_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(tests_${name} PRIVATE Catch2::Catch2 ${ARGN})
+  target_compile_definitions(tests_${name} PRIVATE CROWDCTL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    CROWDCTL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  catch_discover_tests(tests_${name} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${name}: ")
+endfunction()
+
+crowdctl_test_suite(sim sim content)
+crowdctl_test_suite(content content sim)
+crowdctl_test_suite(control control sim content SQLite::SQLite3)
+crowdctl_test_suite(mocap mocap)
+crowdctl_test_suite(tools sim content control mocap)
+if(CROWDCTL_BUILD_GAME AND TARGET crowdctl-game)
+  crowdctl_test_suite(game sim content control)
+endif()

@@ -1,0 +1,7 @@
+# tools: command-line programs over the libraries. `crowdctl` has git-style subcommands;
+# each subcommand family lives in its own cmd_*.cpp and registers itself in main.cpp.
+file(GLOB CROWDCTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/crowdctl/*.cpp)
+add_executable(crowdctl ${CROWDCTL_SOURCES})
+target_include_directories(crowdctl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/crowdctl ${LEMON_INCLUDE_DIRS})
+target_link_libraries(crowdctl PRIVATE sim content control mocap CLI11::CLI11
+  nlohmann_json::nlohmann_json PkgConfig::CAIRO Threads::Threads)
