@@ -2,7 +2,18 @@
 # forward kinematics, boxing skill graphs, interaction meshes and EMD retrieval.
 # Headless: never includes SDL, OpenGL or ImGui. CGAL stays in one translation unit.
 file(GLOB MOCAP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+list(FILTER MOCAP_SOURCES EXCLUDE REGEX "_cgal\\.cpp$")
+file(GLOB MOCAP_CGAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*_cgal.cpp)
 add_library(mocap STATIC ${MOCAP_SOURCES})
 target_include_directories(mocap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(mocap PRIVATE ${LEMON_INCLUDE_DIRS})
 target_link_libraries(mocap PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json PkgConfig::CAIRO ${LEMON_LIBRARIES} Threads::Threads)
+# CGAL (header-only, adds -frounding-math, ~12 s per TU): only files named *_cgal.cpp see it.
+if(MOCAP_CGAL_SOURCES)
+  find_package(CGAL REQUIRED)
+  add_library(mocap_cgal OBJECT ${MOCAP_CGAL_SOURCES})
+  target_include_directories(mocap_cgal PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(mocap_cgal PRIVATE CGAL::CGAL Eigen3::Eigen)
+  target_sources(mocap PRIVATE $<TARGET_OBJECTS:mocap_cgal>)
+  target_link_libraries(mocap PRIVATE CGAL::CGAL)
+endif()

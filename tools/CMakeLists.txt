@@ -5,3 +5,8 @@ add_executable(crowdctl ${CROWDCTL_SOURCES})
 target_include_directories(crowdctl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/crowdctl ${LEMON_INCLUDE_DIRS})
 target_link_libraries(crowdctl PRIVATE sim content control mocap CLI11::CLI11
   nlohmann_json::nlohmann_json PkgConfig::CAIRO Threads::Threads)
+
+# Interactive boxing skill-graph viewer (SDL2 + ImGui), a thin shell over mocap/.
+if(CROWDCTL_BUILD_GAME AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boxing_viewer/CMakeLists.txt)
+  add_subdirectory(boxing_viewer)
+endif()
