@@ -73,4 +73,83 @@ struct Gesture {
   bool finished = false;
 };
 
+/// The screen -> world mapping of a recording's metadata (y flipped).
+Vec2 screen_to_world(const RecordingMeta& meta, double px, double py);
+/// Inverse of screen_to_world (world metres -> screen pixels).
+Vec2 world_to_screen(const RecordingMeta& meta, Vec2 world);
+
+/// Settings of a TouchStream.
+struct TouchStreamParams {
+  double grace = 0.15;          ///< s after the last finger is up before the gesture ends [>= 0]
+  int max_points_per_track = 512;  ///< bounded memory: older samples merge uniformly in time
+                                   ///< once a track grows past this [16, 1e6]
+  int max_active_fingers = 20;  ///< simultaneous fingers tracked; more are ignored (counted) [1, 64]
+  int max_tracks = 64;          ///< tracks per gesture; later fingers are ignored (counted) [1, 1024]
+};
+
+/// Turns a raw event stream into gestures. A gesture starts at the first finger down and
+/// ends `grace` seconds after all fingers are up (or at finish()). Robust to dt = 0,
+/// duplicate points, finger ids reused after Up, a Move without Down (finger appearing),
+/// a second Down for an active id (treated as Up + Down), NaN/inf (dropped, counted),
+/// time going backwards (clamped, counted), more fingers than max_active_fingers.
+class TouchStream {
+ public:
+  using ScreenToWorld = std::function<Vec2(double px, double py)>;
+
+  TouchStream(ScreenToWorld to_world, const sim::CrowdFrame& crowd,
+              const TouchStreamParams& params = TouchStreamParams());
+
+  /// The crowd frame used from the next gesture on (a gesture keeps its start frame).
+  void set_crowd(const sim::CrowdFrame& crowd) { crowd_ = crowd; }
+  /// Feeds one event. Returns true if a gesture was completed by it (an event after the
+  /// grace period ends the previous gesture first); take it with take_gesture().
+  bool feed(const TouchEvent& e);
+  /// Advances the clock to `t` seconds (no event); true if a gesture ended (grace expired).
+  bool update(double t);
+  /// Ends the current gesture now (end of a recording); true if there was one.
+  bool finish();
+
+  bool has_gesture() const { return !done_.empty(); }
+  /// The oldest completed gesture (asserts has_gesture()).
+  Gesture take_gesture();
+  /// The gesture in progress (for the live preview); empty tracks if none.
+  Gesture partial() const;
+  bool in_gesture() const { return active_; }
+  int fingers_down() const;
+  /// Counters since construction.
+  int dropped_samples() const { return dropped_total_; }
+  int ignored_samples() const { return ignored_total_; }  ///< too many fingers/tracks
+  int clamped_times() const { return clamped_total_; }
+
+ private:
+  struct Live {
+    std::int64_t finger;
+    int track;
+  };
+  void start(double t);
+  void end_gesture();
+  void add_point(int track, double t, Vec2 local);
+  int open_track(std::int64_t finger, double t);
+
+  ScreenToWorld to_world_;
+  sim::CrowdFrame crowd_, gesture_crowd_;
+  TouchStreamParams params_;
+  bool active_ = false;
+  double t0_ = 0, last_t_ = 0, all_up_t_ = -1;
+  Gesture cur_;
+  std::vector<double> min_dt_;       // per track: current merge spacing (s)
+  std::vector<Live> live_;           // fingers currently down
+  std::vector<Gesture> done_;
+  int dropped_total_ = 0, ignored_total_ = 0, clamped_total_ = 0;
+  bool any_time_ = false;
+};
+
+/// The whole recording as one gesture (grace = infinity: recordings in the database hold one
+/// gesture each), in the crowd frame of its metadata. Errors if no valid sample.
+Status recording_to_gesture(const Recording& rec, Gesture* out,
+                            const TouchStreamParams& params = TouchStreamParams());
+/// The recording split into gestures with the stream's grace rule.
+std::vector<Gesture> recording_to_gestures(const Recording& rec,
+                                           const TouchStreamParams& params = TouchStreamParams());
+
 }  // namespace control
