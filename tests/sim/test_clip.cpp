@@ -1,0 +1,240 @@
+// test_clip.cpp - crowd clips: ETH/UCY and JSON loaders (good and bad input), resampling,
+// windows, and every real ETH/UCY file.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "real_data.h"
+#include "sim/clip.h"
+
+using sim::CrowdClip;
+
+namespace {
+sim::CrowdClip two_track_clip() {
+  CrowdClip c{"two_tracks", "move_e", "move", "test", 2.0, {}, {}};
+  sim::Track a;
+  a.id = 1;
+  a.t = {0, 1, 2};
+  a.p = {{0, 0}, {1, 0}, {2, 0}};
+  sim::Track b;
+  b.id = 2;
+  b.t = {0.5, 1.5};
+  b.p = {{0, 1}, {0, 3}};
+  c.tracks = {a, b};
+  c.obstacles.push_back(sim::Obstacle{{{5, 5}, {6, 5}, {6, 6}, {5, 6}}});
+  return c;
+}
+
+std::string error_of(const std::string& text) {
+  CrowdClip c;
+  const sim::Status s = sim::parse_eth_ucy(text, "bad.txt", {}, &c, nullptr);
+  return s ? "" : s.message();
+}
+std::string json_error_of(const std::string& text) {
+  CrowdClip c;
+  const sim::Status s = sim::parse_clip_json(text, "bad.json", &c);
+  return s ? "" : s.message();
+}
+}  // namespace
+
+TEST_CASE("ETH/UCY parser reads frames, ids and positions", "[clip]") {
+  const std::string text =
+      "0.0\t1.0\t1.5\t2.5\n"
+      "0.0\t2.0\t3.0\t4.0\n"
+      "10.0\t1.0\t1.9\t2.5\n"
+      "20.0\t2.0\t3.4\t4.0\n"  // ped 2 has a gap at frame 10
+      "30.0\t3.0\t7.0\t7.0\n";
+  CrowdClip c;
+  std::vector<std::string> warnings;
+  REQUIRE(sim::parse_eth_ucy(text, "x.txt", {}, &c, &warnings));
+  REQUIRE(c.tracks.size() == 3);
+  CHECK(c.duration == Approx(1.2));
+  CHECK(c.tracks[0].id == 1);
+  CHECK(c.tracks[0].t == std::vector<double>{0, 0.4});
+  CHECK(c.tracks[1].t.size() == 2);
+  CHECK(c.tracks[1].t[1] == Approx(0.8));
+  CHECK(c.tracks[2].p[0] == sim::Vec2(7, 7));
+  CHECK(warnings.size() == 1);  // ped 3 appears once
+
+  SECTION("Should interpolate across a gap, and leave absent steps invalid") {
+    const auto r = sim::resample(c, 4);  // t = 0, 0.4, 0.8, 1.2
+    CHECK(r.valid[1][1]);
+    CHECK(r.pos[1][1].x == Approx(3.2));
+    CHECK_FALSE(r.valid[0][2]);
+    CHECK(r.valid[2][3]);
+    CHECK_FALSE(r.valid[2][0]);
+  }
+  SECTION("Should swap columns when asked") {
+    sim::EthUcyOptions o;
+    o.swap_xy = true;
+    CrowdClip s;
+    REQUIRE(sim::parse_eth_ucy(text, "x.txt", o, &s, nullptr));
+    CHECK(s.tracks[0].p[0] == sim::Vec2(2.5, 1.5));
+  }
+}
+
+TEST_CASE("ETH/UCY parser rejects malformed files naming file and line", "[clip]") {
+  SECTION("Should reject a non-numeric field") {
+    const auto e = error_of("0 1 1 2\n10 1 abc 2\n");
+    CHECK_THAT(e, Catch::Contains("bad.txt:2:") && Catch::Contains("x"));
+  }
+  SECTION("Should reject missing columns") {
+    CHECK_THAT(error_of("0 1 1 2\n\n10 1 2\n"), Catch::Contains("bad.txt:3:") &&
+                                                     Catch::Contains("4 columns"));
+  }
+  SECTION("Should reject NaN and inf") {
+    CHECK_THAT(error_of("0 1 nan 2\n"), Catch::Contains("bad.txt:1:") && Catch::Contains("finite"));
+    CHECK_THAT(error_of("0 1 1 2\n10 1 1 inf\n"), Catch::Contains("bad.txt:2:"));
+    CHECK_THAT(error_of("0 1 1 1e999\n"), Catch::Contains("finite"));
+  }
+  SECTION("Should reject a duplicate id in one frame") {
+    CHECK_THAT(error_of("0 1 1 2\n0 2 1 2\n0 1 3 3\n"),
+               Catch::Contains("bad.txt:3:") && Catch::Contains("duplicate"));
+  }
+  SECTION("Should reject unsorted frames") {
+    CHECK_THAT(error_of("10 1 1 2\n0 2 1 2\n"),
+               Catch::Contains("bad.txt:2:") && Catch::Contains("not sorted"));
+  }
+  SECTION("Should reject a non-integer id and an empty file") {
+    CHECK_THAT(error_of("0 1.5 1 2\n"), Catch::Contains("integer"));
+    CHECK_THAT(error_of("\n\n# only a comment\n"), Catch::Contains("no data"));
+  }
+  SECTION("Should name the file when it cannot be opened") {
+    CrowdClip c;
+    const auto s = sim::load_eth_ucy("/nonexistent/x.txt", {}, &c, nullptr);
+    CHECK_THAT(s.message(), Catch::Contains("/nonexistent/x.txt"));
+  }
+}
+
+TEST_CASE("JSON clips round-trip and are validated", "[clip]") {
+  const CrowdClip c = two_track_clip();
+  CrowdClip back;
+  REQUIRE(sim::parse_clip_json(sim::clip_to_json(c), "m.json", &back));
+  CHECK(back.name == c.name);
+  CHECK(back.label == c.label);
+  CHECK(back.motion_type == c.motion_type);
+  CHECK(back.duration == c.duration);
+  REQUIRE(back.tracks.size() == 2);
+  CHECK(back.tracks[1].t == c.tracks[1].t);
+  CHECK(back.tracks[1].p == c.tracks[1].p);
+  REQUIRE(back.obstacles.size() == 1);
+  CHECK(back.obstacles[0].vertices == c.obstacles[0].vertices);
+
+  SECTION("Should save and load through a file") {
+    const auto path = std::filesystem::temp_directory_path() / "crowdctl_test_clip.json";
+    REQUIRE(sim::save_clip(path.string(), c));
+    CrowdClip f;
+    REQUIRE(sim::load_clip(path.string(), &f));
+    CHECK(f.tracks[0].p == c.tracks[0].p);
+    std::filesystem::remove(path);
+  }
+  SECTION("Should make clockwise obstacles counter-clockwise") {
+    CrowdClip cw = c;
+    std::reverse(cw.obstacles[0].vertices.begin(), cw.obstacles[0].vertices.end());
+    CrowdClip f;
+    REQUIRE(sim::parse_clip_json(sim::clip_to_json(cw), "m.json", &f));
+    const auto& v = f.obstacles[0].vertices;
+    double area = 0;
+    for (size_t i = 0; i < v.size(); ++i) area += sim::cross(v[i], v[(i + 1) % v.size()]);
+    CHECK(area > 0);
+  }
+  SECTION("Should reject bad JSON with a line number and bad fields by name") {
+    CHECK_THAT(json_error_of("{\n\"format\": \"crowdclip\",\n oops}"),
+               Catch::Contains("bad.json:3"));
+    CHECK_THAT(json_error_of("{\"format\":\"other\",\"version\":1}"), Catch::Contains("format"));
+    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":-1,"
+                             "\"tracks\":[]}"),
+               Catch::Contains("duration"));
+    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
+                             "\"tracks\":[{\"id\":1,\"t\":[0,0.5],\"p\":[[0,0],[1,null]]}]}"),
+               Catch::Contains("tracks[0].p[1]"));
+    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
+                             "\"tracks\":[{\"id\":1,\"t\":[0.5,0.2],\"p\":[[0,0],[1,1]]}]}"),
+               Catch::Contains("increasing"));
+    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
+                             "\"tracks\":[{\"id\":1,\"t\":[0],\"p\":[[0,0]]},"
+                             "{\"id\":1,\"t\":[0],\"p\":[[0,0]]}]}"),
+               Catch::Contains("duplicate"));
+    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
+                             "\"tracks\":[],\"obstacles\":[{\"vertices\":[[0,0],[1,1]]}]}"),
+               Catch::Contains("obstacles[0]"));
+    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
+                             "\"tracks\":[],\"obstacles\":[{\"vertices\":"
+                             "[[0,0],[2,2],[2,0],[0,1]]}]}"),
+               Catch::Contains("self-intersecting"));
+  }
+}
+
+TEST_CASE("ETH/UCY save and load round-trip", "[clip]") {
+  CrowdClip c;
+  c.duration = 0.8;
+  c.tracks.push_back(sim::Track{3, {0, 0.4, 0.8}, {{1, 2}, {1.5, 2}, {2, 2.25}}});
+  c.tracks.push_back(sim::Track{7, {0.4}, {{-1, 0.5}}});
+  const auto path = std::filesystem::temp_directory_path() / "crowdctl_test_clip.txt";
+  REQUIRE(sim::save_eth_ucy(path.string(), c, {}));
+  CrowdClip b;
+  REQUIRE(sim::load_eth_ucy(path.string(), {}, &b, nullptr));
+  REQUIRE(b.tracks.size() == 2);
+  CHECK(b.tracks[0].id == 3);
+  CHECK(b.tracks[0].t[2] == Approx(0.8));
+  CHECK(b.tracks[0].p[2].y == Approx(2.25));
+  CHECK(b.tracks[1].t[0] == Approx(0.4));
+  std::filesystem::remove(path);
+}
+
+TEST_CASE("resample and window", "[clip]") {
+  const CrowdClip c = two_track_clip();
+  SECTION("Should interpolate linearly at normalised times") {
+    const auto r = sim::resample(c, 5);  // t = 0, 0.5, 1, 1.5, 2
+    REQUIRE(r.pos.size() == 2);
+    CHECK(r.pos[0][1].x == Approx(0.5));
+    CHECK(r.valid[0][4]);
+    CHECK_FALSE(r.valid[1][0]);
+    CHECK(r.valid[1][1]);
+    CHECK(r.pos[1][2].y == Approx(2));
+    CHECK_FALSE(r.valid[1][4]);
+  }
+  SECTION("Should cut a window with boundary samples and shifted times") {
+    const CrowdClip w = sim::window(c, 0.75, 1.25);
+    CHECK(w.duration == Approx(0.5));
+    REQUIRE(w.tracks.size() == 2);
+    CHECK(w.tracks[0].t.front() == 0);
+    CHECK(w.tracks[0].p.front().x == Approx(0.75));
+    CHECK(w.tracks[0].t.back() == Approx(0.5));
+    CHECK(w.tracks[0].p.back().x == Approx(1.25));
+    const auto r = sim::resample(w, 3);
+    CHECK(r.valid[1][0]);
+    CHECK(r.valid[1][2]);
+    CHECK(w.obstacles.size() == 1);
+  }
+  SECTION("Should drop characters absent from the window") {
+    const CrowdClip w = sim::window(c, 1.8, 2.0);
+    REQUIRE(w.tracks.size() == 1);
+    CHECK(w.tracks[0].id == 1);
+  }
+}
+
+TEST_CASE("Every real ETH/UCY file loads", "[clip][real]") {
+  REQUIRE_REAL_DATA(data);
+  const std::filesystem::path dir = std::filesystem::path(data) / "crowd" / "eth_ucy";
+  REQUIRE(std::filesystem::is_directory(dir));
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    if (e.path().extension() != ".txt") continue;
+    CrowdClip c;
+    std::vector<std::string> warnings;
+    const sim::Status s = sim::load_eth_ucy(e.path().string(), {}, &c, &warnings);
+    INFO(e.path().string() << ": " << s.message());
+    REQUIRE(s);
+    CHECK(c.tracks.size() > 50);
+    CHECK(c.duration > 60);
+    for (const auto& tr : c.tracks) {
+      REQUIRE(tr.t.size() == tr.p.size());
+      for (size_t i = 1; i < tr.t.size(); ++i) REQUIRE(tr.t[i] > tr.t[i - 1]);
+      for (const auto& p : tr.p) REQUIRE(sim::is_finite(p));
+    }
+    ++files;
+  }
+  CHECK(files == 6);
+}
