@@ -15,10 +15,12 @@ inline constexpr int kFeatureVersion = 1;
 
 struct FeatureParams {
   int steps = 16;   ///< normalised time steps [2, 128]
+  int substeps = 4; ///< increments are integrated on steps * substeps intervals [1, 16]
   // Group weights (multiply each group's normalised entries) [>= 0]; documented in features.cpp.
   double w_translation = 1.0;
   double w_rotation = 1.0;
   double w_scaling = 1.0;
+  double w_orbit = 0.5;     ///< swept area of the finger centroid about the crowd centre
   double w_obb = 0.5;
   double w_start = 0.5;
   double w_fingers = 0.25;
@@ -32,11 +34,24 @@ struct FeatureLayout {
 };
 FeatureLayout feature_layout(const FeatureParams& params = FeatureParams());
 
+/// Convex hull (counter-clockwise, no collinear points) of a point set; handles 0-2 points.
+std::vector<Vec2> convex_hull(std::vector<Vec2> pts);
+/// Minimum-area oriented bounding box (rotating calipers over the hull's edges).
+struct OrientedBox {
+  Vec2 center;
+  Vec2 axis{1, 0};       ///< unit direction of the longer side
+  double major = 0;      ///< extent (full length) along axis
+  double minor = 0;      ///< extent across axis
+};
+OrientedBox min_area_box(const std::vector<Vec2>& pts);
+
 /// Raw (un-normalised, unweighted) feature vector of a gesture; works on a partial gesture.
 /// A gesture with no valid sample yields an error.
 Status extract_features(const Gesture& g, const FeatureParams& params, std::vector<float>* out);
 
-/// Per-dimension normalisation from a database's feature statistics, then group weights.
+/// Normalisation from a database's feature statistics, then group weights: each dimension
+/// is centred on its mean and divided by its group's pooled standard deviation (so the
+/// geometry inside a group - x against y, early against late steps - is kept).
 struct FeatureNormalizer {
   std::vector<float> mean, inv_std;   ///< per dimension
   std::vector<float> weight;          ///< per dimension (from the group weights)

@@ -1,0 +1,384 @@
+// features.cpp - gesture features after Lu & Li's Gesture Coder (CHI 2012), for crowd commands.
+//
+// [SECTION] geometry: convex hull, minimum-area box
+// [SECTION] sampling tracks
+// [SECTION] extract_features
+// [SECTION] layout, normaliser
+//
+// The gesture (finger tracks in the crowd's local frame: 1 unit = the crowd's spread) is
+// looked at on a fine grid of S = steps * substeps + 1 normalised times. Between two grid
+// times, only the fingers present at both contribute, and the increments are accumulated:
+//   translation  += mean displacement of those fingers                     (2 per step)
+//   rotation     += spread-weighted mean angle change about their centroid  (1 per step)
+//   scaling      += log(mean distance to centroid now / before)             (1 per step)
+//   orbit        += signed area swept by their centroid about the crowd centre (1 per step)
+// So a finger lifting or landing changes no increment by itself: nothing jumps. The
+// accumulated values are read at `steps` normalised times (the first is always 0 and kept so
+// the layout is simple). Shape, per step:
+//   ink box      min-area box of all ink drawn so far: major, minor extent, and the major
+//                axis as (cos 2a, sin 2a) * elongation (axis has no sign; round boxes have
+//                no reliable axis, so it fades to 0)                          (4 per step)
+//   finger box   the same for the finger set, each finger held at its first position before
+//                it lands and at its last after it lifts (continuous in time)  (4 per step)
+// Global:
+//   start        centroid of the first finger positions (x, y) and its distance from the
+//                crowd centre                                                       (3)
+//   fingers      log of the mean and the maximum number of fingers down, log of tracks (3)
+// All in crowd-local units, so the same drag means the same command for 20 or 5,000
+// characters, whatever the screen and zoom.
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "control/features.h"
+
+namespace control {
+
+// [SECTION] geometry: convex hull, minimum-area box
+
+std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
+  pts.erase(std::remove_if(pts.begin(), pts.end(), [](Vec2 p) { return !is_finite(p); }), pts.end());
+  std::sort(pts.begin(), pts.end(), [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  const size_t n = pts.size();
+  if (n <= 2) return pts;
+  std::vector<Vec2> h(2 * n);
+  size_t k = 0;
+  for (size_t i = 0; i < n; ++i) {  // lower hull (Andrew's monotone chain)
+    while (k >= 2 && cross(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (size_t i = n - 1, t = k + 1; i-- > 0;) {  // upper hull
+    while (k >= t && cross(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+static OrientedBox box_of_hull(const std::vector<Vec2>& h) {
+  OrientedBox b;
+  if (h.empty()) return b;
+  if (h.size() == 1) {
+    b.center = h[0];
+    return b;
+  }
+  if (h.size() == 2) {
+    const Vec2 d = h[1] - h[0];
+    const double L = length(d);
+    b.center = (h[0] + h[1]) * 0.5;
+    b.axis = L > 0 ? d / L : Vec2(1, 0);
+    b.major = L;
+    return b;
+  }
+  // Rotating calipers: the minimum-area box has a side collinear with a hull edge. The hull
+  // of a gesture has few vertices, so the O(h^2) scan over edges is cheaper than the
+  // bookkeeping of the O(h) version up to a few hundred vertices.
+  double best = HUGE_VAL;
+  const size_t n = h.size();
+  for (size_t i = 0; i < n; ++i) {
+    Vec2 e = h[(i + 1) % n] - h[i];
+    const double L = length(e);
+    if (!(L > 0)) continue;
+    e = e / L;
+    const Vec2 nrm(-e.y, e.x);
+    double lo_u = HUGE_VAL, hi_u = -HUGE_VAL, lo_v = HUGE_VAL, hi_v = -HUGE_VAL;
+    for (const Vec2& p : h) {
+      const double u = dot(p - h[i], e), v = dot(p - h[i], nrm);
+      lo_u = std::min(lo_u, u);
+      hi_u = std::max(hi_u, u);
+      lo_v = std::min(lo_v, v);
+      hi_v = std::max(hi_v, v);
+    }
+    const double area = (hi_u - lo_u) * (hi_v - lo_v);
+    if (area < best) {
+      best = area;
+      const double du = hi_u - lo_u, dv = hi_v - lo_v;
+      b.center = h[i] + e * ((lo_u + hi_u) / 2) + nrm * ((lo_v + hi_v) / 2);
+      if (du >= dv) {
+        b.axis = e;
+        b.major = du;
+        b.minor = dv;
+      } else {
+        b.axis = nrm;
+        b.major = dv;
+        b.minor = du;
+      }
+    }
+  }
+  return b;
+}
+
+OrientedBox min_area_box(const std::vector<Vec2>& pts) { return box_of_hull(convex_hull(pts)); }
+
+// [SECTION] sampling tracks
+
+namespace {
+
+// Position of a track at time t; false if the track is not present at t.
+bool sample_at(const FingerTrack& tr, double t, Vec2* p) {
+  if (tr.t.empty() || t < tr.t.front() || t > tr.t.back()) return false;
+  auto it = std::upper_bound(tr.t.begin(), tr.t.end(), t);
+  const size_t i = static_cast<size_t>(it - tr.t.begin());  // first index with t_i > t
+  if (i == 0) {
+    *p = tr.p.front();
+    return true;
+  }
+  if (i >= tr.t.size()) {
+    *p = tr.p.back();
+    return true;
+  }
+  const double t0 = tr.t[i - 1], t1 = tr.t[i];
+  const double a = t1 > t0 ? (t - t0) / (t1 - t0) : 1.0;
+  *p = tr.p[i - 1] * (1 - a) + tr.p[i] * a;
+  return true;
+}
+
+// Held position: first point before the track starts, last after it ends.
+Vec2 held_at(const FingerTrack& tr, double t) {
+  Vec2 p;
+  if (t <= tr.t.front()) return tr.p.front();
+  if (t >= tr.t.back()) return tr.p.back();
+  sample_at(tr, t, &p);
+  return p;
+}
+
+void push_box(const OrientedBox& b, std::vector<float>* out, size_t at) {
+  const double el = (b.major - b.minor) / (b.major + b.minor + 1e-9);
+  const double a = std::atan2(b.axis.y, b.axis.x);
+  (*out)[at + 0] = static_cast<float>(b.major);
+  (*out)[at + 1] = static_cast<float>(b.minor);
+  (*out)[at + 2] = static_cast<float>(std::cos(2 * a) * el);
+  (*out)[at + 3] = static_cast<float>(std::sin(2 * a) * el);
+}
+
+constexpr double kMinRadius = 0.02;  // local units: fingers closer to the centroid carry no angle
+
+}  // namespace
+
+// [SECTION] extract_features
+
+FeatureLayout feature_layout(const FeatureParams& p) {
+  const int T = std::clamp(p.steps, 2, 128);
+  FeatureLayout L;
+  int at = 0;
+  auto add = [&](const char* name, int n, double w) {
+    L.groups.push_back({name, at, at + n, w});
+    at += n;
+  };
+  add("translation", 2 * T, p.w_translation);
+  add("rotation", T, p.w_rotation);
+  add("scaling", T, p.w_scaling);
+  add("orbit", T, p.w_orbit);
+  add("obb", 8 * T, p.w_obb);
+  add("start", 3, p.w_start);
+  add("fingers", 3, p.w_fingers);
+  L.dim = at;
+  return L;
+}
+
+Status extract_features(const Gesture& g, const FeatureParams& params, std::vector<float>* out) {
+  const int T = std::clamp(params.steps, 2, 128);
+  const int sub = std::clamp(params.substeps, 1, 16);
+  std::vector<const FingerTrack*> tracks;
+  double D = 0;
+  for (const FingerTrack& tr : g.tracks) {
+    if (tr.t.empty() || tr.t.size() != tr.p.size()) continue;
+    bool ok = true;
+    for (size_t i = 0; i < tr.t.size() && ok; ++i)
+      ok = std::isfinite(tr.t[i]) && is_finite(tr.p[i]) && (i == 0 || tr.t[i] >= tr.t[i - 1]);
+    if (!ok) continue;  // a malformed track (not from a TouchStream): skip it
+    tracks.push_back(&tr);
+    D = std::max(D, tr.t.back());
+  }
+  if (tracks.empty()) return Status::Error("gesture has no valid touch sample");
+  const FeatureLayout L = feature_layout(params);
+  out->assign(static_cast<size_t>(L.dim), 0.0f);
+  const size_t n = tracks.size();
+  const int S = (T - 1) * sub + 1;  // fine grid points
+
+  std::vector<Vec2> prev(n), cur(n);
+  std::vector<char> prev_ok(n, 0), cur_ok(n, 0);
+  Vec2 trans;
+  double rot = 0, scl = 0, orbit = 0;
+  double count_sum = 0;
+  int count_max = 0;
+  std::vector<Vec2> ink_hull, ink_new;
+  std::vector<size_t> ink_next(n, 0);  // next raw sample of each track not yet in the ink
+  std::vector<Vec2> fingers(n);
+
+  const size_t o_tr = L.groups[0].begin, o_rot = L.groups[1].begin, o_scl = L.groups[2].begin,
+               o_orb = L.groups[3].begin, o_obb = L.groups[4].begin, o_start = L.groups[5].begin,
+               o_fing = L.groups[6].begin;
+
+  for (int j = 0; j < S; ++j) {
+    const double t = S > 1 ? D * j / (S - 1) : 0;
+    int present = 0;
+    for (size_t k = 0; k < n; ++k) {
+      cur_ok[k] = sample_at(*tracks[k], t, &cur[k]);
+      present += cur_ok[k];
+    }
+    if (j > 0) {
+      // Increments over fingers present at both grid times.
+      Vec2 c0, c1;
+      int m = 0;
+      for (size_t k = 0; k < n; ++k)
+        if (prev_ok[k] && cur_ok[k]) {
+          c0 += prev[k];
+          c1 += cur[k];
+          ++m;
+        }
+      if (m > 0) {
+        c0 = c0 / m;
+        c1 = c1 / m;
+        trans += c1 - c0;
+        double wsum = 0, asum = 0, r0sum = 0, r1sum = 0;
+        for (size_t k = 0; k < n; ++k)
+          if (prev_ok[k] && cur_ok[k]) {
+            const Vec2 a = prev[k] - c0, b = cur[k] - c1;
+            const double la = length(a), lb = length(b);
+            r0sum += la;
+            r1sum += lb;
+            if (la > kMinRadius && lb > kMinRadius) {
+              const double w = la + lb;
+              asum += w * std::atan2(cross(a, b), dot(a, b));
+              wsum += w;
+            }
+          }
+        if (wsum > 0) rot += asum / wsum;
+        if (m >= 2 && r0sum / m > kMinRadius && r1sum / m > kMinRadius) scl += std::log(r1sum / r0sum);
+        orbit += 0.5 * cross(c0, c1);
+      }
+    }
+    count_sum += present;
+    count_max = std::max(count_max, present);
+
+    if (j % sub == 0) {
+      const int i = j / sub;  // output step
+      (*out)[o_tr + 2 * i] = static_cast<float>(trans.x);
+      (*out)[o_tr + 2 * i + 1] = static_cast<float>(trans.y);
+      (*out)[o_rot + i] = static_cast<float>(rot);
+      (*out)[o_scl + i] = static_cast<float>(scl);
+      (*out)[o_orb + i] = static_cast<float>(orbit);
+      // Ink so far: the previous hull plus raw samples up to t plus the current positions.
+      ink_new = ink_hull;
+      for (size_t k = 0; k < n; ++k) {
+        const FingerTrack& tr = *tracks[k];
+        while (ink_next[k] < tr.t.size() && tr.t[ink_next[k]] <= t) ink_new.push_back(tr.p[ink_next[k]++]);
+        if (cur_ok[k]) ink_new.push_back(cur[k]);
+      }
+      ink_hull = convex_hull(ink_new);
+      push_box(box_of_hull(ink_hull), out, o_obb + 8 * i);
+      for (size_t k = 0; k < n; ++k) fingers[k] = held_at(*tracks[k], t);
+      push_box(min_area_box(fingers), out, o_obb + 8 * i + 4);
+    }
+    std::swap(prev, cur);
+    std::swap(prev_ok, cur_ok);
+  }
+
+  // Start: the fingers that land in the first 10% of the gesture (at least the first one).
+  Vec2 s;
+  int ns = 0;
+  const double t_first = tracks.empty() ? 0 : (*std::min_element(tracks.begin(), tracks.end(), [](auto a, auto b) {
+                                                 return a->t.front() < b->t.front();
+                                               }))->t.front();
+  for (const FingerTrack* tr : tracks)
+    if (tr->t.front() <= t_first + 0.1 * D + 1e-9) {
+      s += tr->p.front();
+      ++ns;
+    }
+  s = s / std::max(ns, 1);
+  (*out)[o_start + 0] = static_cast<float>(s.x);
+  (*out)[o_start + 1] = static_cast<float>(s.y);
+  (*out)[o_start + 2] = static_cast<float>(length(s));
+  (*out)[o_fing + 0] = static_cast<float>(std::log(std::max(count_sum / S, 1.0)));
+  (*out)[o_fing + 1] = static_cast<float>(std::log(std::max(count_max, 1)));
+  (*out)[o_fing + 2] = static_cast<float>(std::log(static_cast<double>(n)));
+  for (float& v : *out)
+    if (!std::isfinite(v)) v = 0;  // cannot happen with finite input; never let NaN out
+  return Status::Ok();
+}
+
+// [SECTION] layout, normaliser
+
+void FeatureNormalizer::fit(const std::vector<std::vector<float>>& rows, const FeatureParams& params) {
+  const FeatureLayout L = feature_layout(params);
+  const size_t d = static_cast<size_t>(L.dim);
+  mean.assign(d, 0.0f);
+  inv_std.assign(d, 1.0f);
+  weight.assign(d, 1.0f);
+  for (const auto& g : L.groups)
+    for (int i = g.begin; i < g.end; ++i) weight[i] = static_cast<float>(g.weight);
+  std::vector<double> m(d, 0.0);
+  size_t cnt = 0;
+  for (const auto& r : rows) {
+    if (r.size() != d) continue;
+    for (size_t i = 0; i < d; ++i) m[i] += r[i];
+    ++cnt;
+  }
+  if (cnt == 0) return;
+  for (size_t i = 0; i < d; ++i) m[i] /= cnt;
+  for (const auto& g : L.groups) {
+    double var = 0;
+    for (const auto& r : rows) {
+      if (r.size() != d) continue;
+      for (int i = g.begin; i < g.end; ++i) var += (r[i] - m[i]) * (r[i] - m[i]);
+    }
+    var /= static_cast<double>(cnt) * (g.end - g.begin);
+    const double sd = std::sqrt(var);
+    // Pooled group std; the group's vector is then scaled so the group as a whole has unit
+    // RMS per entry. A constant group carries no information: it is switched off.
+    const float inv = sd > 1e-9 ? static_cast<float>(1.0 / sd) : 0.0f;
+    for (int i = g.begin; i < g.end; ++i) inv_std[i] = inv;
+  }
+  for (size_t i = 0; i < d; ++i) mean[i] = static_cast<float>(m[i]);
+}
+
+void FeatureNormalizer::apply(std::vector<float>* v) const {
+  assert(v->size() == mean.size() && "FeatureNormalizer::apply: fit() with the same FeatureParams first");
+  const size_t d = std::min(v->size(), mean.size());
+  for (size_t i = 0; i < d; ++i) (*v)[i] = ((*v)[i] - mean[i]) * inv_std[i] * weight[i];
+}
+
+std::string FeatureNormalizer::to_json() const {
+  nlohmann::json j = {{"type", "feature_normalizer"}, {"feature_version", kFeatureVersion},
+                      {"mean", mean}, {"inv_std", inv_std}, {"weight", weight}};
+  return j.dump();
+}
+
+Status FeatureNormalizer::from_json(const std::string& text) {
+  nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return Status::Error("feature normaliser: not a JSON object");
+  auto arr = [&](const char* key, std::vector<float>* out) -> Status {
+    auto it = j.find(key);
+    if (it == j.end() || !it->is_array()) return Status::Error(std::string("feature normaliser: missing array \"") + key + "\"");
+    std::vector<float> v;
+    v.reserve(it->size());
+    for (const auto& x : *it) {
+      if (!x.is_number()) return Status::Error(std::string("feature normaliser: \"") + key + "\" holds a non-number");
+      const double d = x.get<double>();
+      if (!std::isfinite(d)) return Status::Error(std::string("feature normaliser: \"") + key + "\" holds a non-finite value");
+      v.push_back(static_cast<float>(d));
+    }
+    *out = std::move(v);
+    return Status::Ok();
+  };
+  if (j.contains("feature_version") && (!j["feature_version"].is_number_integer() ||
+                                        j["feature_version"].get<int>() != kFeatureVersion))
+    return Status::Error("feature normaliser was made for another feature version (expected " +
+                         std::to_string(kFeatureVersion) + "); rebuild features");
+  std::vector<float> m, s, w;
+  if (Status st = arr("mean", &m); !st) return st;
+  if (Status st = arr("inv_std", &s); !st) return st;
+  if (Status st = arr("weight", &w); !st) return st;
+  if (m.size() != s.size() || m.size() != w.size())
+    return Status::Error("feature normaliser: mean, inv_std and weight differ in length");
+  mean = std::move(m);
+  inv_std = std::move(s);
+  weight = std::move(w);
+  return Status::Ok();
+}
+
+}  // namespace control
