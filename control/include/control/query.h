@@ -1,0 +1,100 @@
+// query.h - the query answer: gesture -> K nearest examples -> distance-weighted interpolation
+// of their crowd motions (sim::interpolate_motions), with a confidence and an "unknown
+// gesture" verdict when the gesture is far from every example.
+//
+// Unknown-gesture rule (see docs/control-database.md): T = threshold_factor * the
+// `percentile` of the database's own leave-one-out nearest-neighbour distances (normalised
+// feature space). A gesture whose nearest example is farther than T is "unknown".
+// Confidence = (weight share of the winning label) * max(0, 1 - d1 / T).
+// Precedence: real designers' recordings have priority 1, synthetic ones 0.25 (designer
+// priority, database.h); priorities multiply the interpolation weights, and at equal distance
+// a real recording is ranked first.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "control/database.h"
+#include "control/features.h"
+#include "control/knn.h"
+#include "control/touch.h"
+#include "sim/motion.h"
+
+namespace control {
+
+struct QueryParams {
+  int k = 5;                       ///< neighbours interpolated [1, 64]
+  double percentile = 0.95;        ///< of leave-one-out NN distances [0.5, 1]
+  double threshold_factor = 1.5;   ///< T = factor * percentile distance [> 0]
+  double weight_softening = 0.05;  ///< w = priority / (d + s*T)^2, s [> 0]
+  double min_confidence = 0.0;     ///< answers below are "unknown" too [0, 1]
+  int calibration_samples = 2000;  ///< examples used for leave-one-out calibration [>= 10]
+  FeatureParams features;
+  KnnIndexParams knn;
+  TouchStreamParams stream;        ///< recording -> gesture (grace etc.)
+};
+
+enum class AnswerStatus { Accepted, Unknown };
+const char* answer_status_name(AnswerStatus s);
+
+struct QueryNeighbour {
+  std::int64_t recording_id = 0;
+  std::int64_t clip_id = 0;
+  std::string label;
+  bool synthetic = false;
+  double distance = 0;   ///< normalised feature space
+  double weight = 0;     ///< interpolation weight (sums to 1 over the neighbours)
+};
+
+struct QueryAnswer {
+  AnswerStatus status = AnswerStatus::Unknown;
+  std::string label;             ///< label with the largest weight share; empty when Unknown
+  std::string guess;             ///< that label even when Unknown (empty if no example)
+  double confidence = 0;         ///< [0, 1]
+  double nearest_distance = 0;   ///< d1
+  double threshold = 0;          ///< T
+  std::vector<QueryNeighbour> neighbours;
+  sim::CrowdMotion motion;       ///< the interpolated crowd motion (only when Accepted)
+};
+
+/// Raw features of a recording: touch events -> gesture in the crowd frame -> features.
+Status recording_features(const Recording& rec, const FeatureParams& params,
+                          std::vector<float>* out,
+                          const TouchStreamParams& stream = TouchStreamParams());
+/// The same as a database Featurizer.
+Featurizer standard_featurizer(const FeatureParams& params = FeatureParams());
+/// The crowd-motion fit used for stored motions (sim::fit_crowd_motion, default params).
+MotionFitter standard_motion_fitter();
+
+class QueryEngine {
+ public:
+  /// Loads examples (current feature version, motion fit version) and builds the index.
+  Status load(const Database& db, const QueryParams& params = QueryParams());
+  /// Builds from examples in memory (features must be raw, all of one dimension).
+  Status build(ExampleSet set, const QueryParams& params = QueryParams());
+
+  Status answer(const Gesture& g, QueryAnswer* out) const;
+  Status answer_recording(const Recording& rec, QueryAnswer* out) const;
+  /// From a raw feature vector (normalised here).
+  Status answer_features(const std::vector<float>& raw, QueryAnswer* out) const;
+
+  double threshold() const { return threshold_; }
+  int size() const { return static_cast<int>(set_.examples.size()); }
+  const ExampleSet& examples() const { return set_; }
+  const FeatureNormalizer& normalizer() const { return norm_; }
+  const KnnIndex& index() const { return index_; }
+  const QueryParams& params() const { return params_; }
+  /// Leave-one-out nearest-neighbour distances used for the calibration.
+  const std::vector<double>& loo_distances() const { return loo_; }
+
+ private:
+  QueryParams params_;
+  ExampleSet set_;
+  FeatureNormalizer norm_;
+  KnnIndex index_;
+  std::vector<float> normalised_;
+  std::vector<double> loo_;
+  double threshold_ = 0;
+};
+
+}  // namespace control
