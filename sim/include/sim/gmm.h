@@ -53,6 +53,12 @@ struct Gmm {
 Status fit_gmm(const Eigen::MatrixXd& X, const std::vector<double>& sample_weights,
                const GmmParams& params, Gmm* out);
 
+/// The initial model of restart `restart` (weighted greedy k-means++ seeds refined by Lloyd
+/// iterations; weights, means and covariances from the hard assignment), exactly as fit_gmm
+/// starts EM from it. For side-by-side checks against another EM implementation.
+Status gmm_initial_model(const Eigen::MatrixXd& X, const std::vector<double>& sample_weights,
+                         const GmmParams& params, int restart, Gmm* out);
+
 enum class Criterion { BIC, AIC };
 
 /// Result of a model-selection sweep over k.

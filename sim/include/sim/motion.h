@@ -11,6 +11,9 @@
 
 namespace sim {
 
+/// Smallest crowd spread (metres): one agent or a crowd standing on one point still has a frame.
+constexpr double kMinCrowdSpread = 0.5;
+
 /// The crowd's frame: world = centroid + spread * local. spread is the RMS distance of the
 /// characters from their centroid (metres), floored so one agent or a point crowd is valid.
 struct CrowdFrame {
@@ -46,6 +49,15 @@ struct MotionFitParams {
   int trajectory_samples = 8;  ///< samples per trajectory used for grouping [2, steps]
   double min_cov = 1e-3;       ///< covariance floor in local units^2 [> 0]
   std::uint64_t seed = 1;      ///< deterministic for a given seed
+  /// Grouping noise floor: RMS displacement (local units, per trajectory sample) below which
+  /// differences between characters' motions are ignored [> 0]. Also the GMM's reg_covar.
+  double group_noise = 0.05;
+  /// Two groups are kept apart only if their nearest members' trajectories differ by at least
+  /// this RMS displacement (local units) [>= 0] ...
+  double min_group_separation = 0.25;
+  /// ... and by at least this multiple of the typical nearest-neighbour distance inside the
+  /// group [>= 0], so a continuous spread of motions (expand, rotate, noise) stays one group.
+  double gap_ratio = 3.0;
 };
 
 /// Groups the clip's characters by how they move (GMM over trajectories, k by BIC), then
@@ -62,13 +74,16 @@ CrowdFrame start_frame(const CrowdClip& clip);
 double wasserstein2_sq(const Gaussian2& a, const Gaussian2& b);
 
 /// Distance between two crowd motions: groups matched by optimal transport on their weights
-/// with a ground cost of the time-averaged W2 distance between the matched groups' Gaussians.
+/// with a ground cost of the time-averaged squared W2 distance between the matched groups'
+/// Gaussians; returns the square root of the optimal transport cost (local units).
 /// Both motions are resampled to a common step count first. Symmetric, 0 for identical motions.
 double motion_distance(const CrowdMotion& a, const CrowdMotion& b);
 
 /// Weighted interpolation of K crowd motions (weights >= 0, normalised internally). Group
 /// correspondence is found against the highest-weight motion; means are averaged linearly,
-/// covariances in the log-Euclidean space so they stay positive definite.
+/// covariances in the log-Euclidean space so they stay positive definite. Motions of weight 0
+/// are ignored. When group counts differ, groups split/merge along the optimal transport
+/// plan, so the result may have more groups than the reference (see docs/sim-representation.md).
 Status interpolate_motions(const std::vector<const CrowdMotion*>& motions,
                            const std::vector<double>& weights, CrowdMotion* out);
 
