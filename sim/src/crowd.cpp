@@ -1,0 +1,919 @@
+// crowd.cpp - CrowdSim: crowd-motion synthesis (frame, assignment, affine targets, blending),
+// preferred velocities, neighbour grid, ORCA steering and the hard obstacle constraint.
+//
+// [SECTION] State
+// [SECTION] Motion validation and command records
+// [SECTION] Targets and preferred velocities
+// [SECTION] Neighbour grid (spatial hash, counting sort, rebuilt every step)
+// [SECTION] Obstacles (edge grid, hard position constraint)
+// [SECTION] Step
+// [SECTION] Public API
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include "crowd_internal.h"
+#include "sim/crowd.h"
+
+namespace sim {
+using detail::ObstacleVertex;
+using detail::OrcaLine;
+
+namespace {
+constexpr int kMaxObstNeighbors = 32;
+constexpr int kMaxNeighborsCap = 64;
+constexpr int kMaxLines = kMaxObstNeighbors + kMaxNeighborsCap;
+constexpr double kMinCovEig = 1e-4;  // local units^2: floor of a group's covariance eigenvalues
+constexpr double kMaxAffineNorm = 50;  // cap of |A(u)| (Frobenius) against degenerate groups
+
+// General 2x2 matrix (row-major).
+struct M22 {
+  double a = 1, b = 0, c = 0, d = 1;
+  Vec2 mul(Vec2 v) const { return {a * v.x + b * v.y, c * v.x + d * v.y}; }
+};
+M22 mat_mul(const M22& p, const M22& q) {
+  return {p.a * q.a + p.b * q.c, p.a * q.b + p.b * q.d, p.c * q.a + p.d * q.c,
+          p.c * q.b + p.d * q.d};
+}
+// Eigenvalue-floored copy of a symmetric 2x2 matrix.
+Mat2 floor_cov(const Mat2& m) {
+  const double tr = m.xx + m.yy;
+  const double diff = 0.5 * (m.xx - m.yy);
+  const double r = std::sqrt(diff * diff + m.xy * m.xy);
+  double l1 = 0.5 * tr + r, l2 = 0.5 * tr - r;
+  if (l2 >= kMinCovEig) return m;
+  l1 = std::max(l1, kMinCovEig);
+  l2 = std::max(l2, kMinCovEig);
+  // Eigenvector of l1.
+  double ex = m.xy, ey = (0.5 * tr + r) - m.xx;
+  if (std::fabs(ex) + std::fabs(ey) < 1e-300) {
+    ex = m.xx >= m.yy ? 1 : 0;
+    ey = m.xx >= m.yy ? 0 : 1;
+  }
+  const double n = std::sqrt(ex * ex + ey * ey);
+  ex /= n;
+  ey /= n;
+  Mat2 o;
+  o.xx = l1 * ex * ex + l2 * ey * ey;
+  o.xy = (l1 - l2) * ex * ey;
+  o.yy = l1 * ey * ey + l2 * ex * ex;
+  return o;
+}
+// Symmetric square root of an SPD 2x2 matrix: (C + sqrt(det) I) / sqrt(tr + 2 sqrt(det)).
+M22 sqrtm(const Mat2& m) {
+  const double s = std::sqrt(std::max(0.0, m.det()));
+  const double t = std::sqrt(std::max(1e-300, m.trace() + 2 * s));
+  return {(m.xx + s) / t, m.xy / t, m.xy / t, (m.yy + s) / t};
+}
+M22 inverse(const M22& m) {
+  const double det = m.a * m.d - m.b * m.c;
+  return {m.d / det, -m.b / det, -m.c / det, m.a / det};
+}
+
+inline double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+inline std::uint64_t mix64(std::uint64_t x) {
+  x ^= x >> 30;
+  x *= 0xbf58476d1ce4e5b9ULL;
+  x ^= x >> 27;
+  x *= 0x94d049bb133111ebULL;
+  x ^= x >> 31;
+  return x;
+}
+
+inline std::uint32_t cell_hash(std::int32_t cx, std::int32_t cy, std::uint32_t mask) {
+  return ((static_cast<std::uint32_t>(cx) * 73856093u) ^
+          (static_cast<std::uint32_t>(cy) * 19349663u)) &
+         mask;
+}
+inline std::int32_t cell_coord(double v, double inv_cell) {
+  const double c = std::floor(v * inv_cell);
+  return static_cast<std::int32_t>(std::clamp(c, -1.0e9, 1.0e9));
+}
+}  // namespace
+
+// [SECTION] State -------------------------------------------------------------------------------
+
+struct CrowdSim::Impl {
+  // Precomputed per-group tracks of a command: world means and affine maps per motion step.
+  struct GroupTrack {
+    std::vector<Vec2> mean;  // world
+    std::vector<M22> a;      // S(u) S(0)^-1
+  };
+  struct CommandRec {
+    CommandId id = 0;
+    double t0 = 0;    // start time, s
+    double dur = 1;   // playback duration, s
+    double blend = 0; // blend time, s
+    int steps = 1;
+    std::vector<GroupTrack> groups;
+    int refs = 0;     // agents whose current command this is
+  };
+  enum Mode : std::uint8_t { kHold = 0, kGoal = 1, kCommand = 2 };
+
+  CrowdSimDef def;
+  double time = 0;
+  std::vector<Vec2> pos, vel, tgt;
+  std::vector<int> group, squad;
+  std::vector<std::uint8_t> mode;
+  std::vector<Vec2> goal;      // hold point / goal
+  std::vector<int> rec;        // command record (kCommand)
+  std::vector<Vec2> offset;    // x_agent_at_start - group mean(0), world
+  std::vector<Vec2> blend_off; // target discontinuity absorbed by the blend
+  std::vector<CommandRec> recs;
+  CommandId next_id = 1;
+  int next_squad = 1;
+
+  // Per-step scratch (sized once per agent count; no allocation in step()).
+  std::vector<Vec2> pref, new_vel;
+  std::vector<std::uint32_t> bucket_start, agent_bucket;
+  std::vector<int> sid;
+  std::vector<Vec2> spos, svel;
+  std::vector<std::int32_t> scx, scy;
+  std::uint32_t mask = 0;
+  double cell = 1, inv_cell = 1;
+  std::vector<int> cell_order_dx, cell_order_dy;
+
+  // Obstacles.
+  std::vector<Obstacle> obstacles;
+  std::vector<ObstacleVertex> verts;
+  std::vector<int> vert_poly;
+  double eg_x0 = 0, eg_y0 = 0, eg_cell = 1;
+  int eg_nx = 0, eg_ny = 0;
+  std::vector<int> eg_start, eg_edges;
+
+  explicit Impl(const CrowdSimDef& d) : def(d) {
+    assert(def.radius > 0 && "CrowdSimDef::radius must be > 0");
+    assert(def.max_speed >= 0 && "CrowdSimDef::max_speed must be >= 0");
+    assert(def.max_accel > 0 && "CrowdSimDef::max_accel must be > 0 (infinity for none)");
+    assert(def.neighbor_dist > 0 && "CrowdSimDef::neighbor_dist must be > 0");
+    assert(def.time_horizon > 0 && def.time_horizon_obst > 0 && "horizons must be > 0");
+    assert(def.max_step > 0 && def.max_frame > 0 && "max_step/max_frame must be > 0");
+    def.max_neighbors = std::clamp(def.max_neighbors, 0, kMaxNeighborsCap);
+    if (!(def.min_spread > 0)) def.min_spread = 1.0;
+    if (!(def.arrive_time > 0)) def.arrive_time = 0.5;
+    if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
+    cell = def.neighbor_dist / 2;
+    inv_cell = 1 / cell;
+    // Cells of the 5x5 block around an agent, nearest rings first.
+    for (int ring = 0; ring <= 2; ++ring) {
+      for (int dy = -ring; dy <= ring; ++dy) {
+        for (int dx = -ring; dx <= ring; ++dx) {
+          if (std::max(std::abs(dx), std::abs(dy)) != ring) continue;
+          cell_order_dx.push_back(dx);
+          cell_order_dy.push_back(dy);
+        }
+      }
+    }
+  }
+
+  int n() const { return static_cast<int>(pos.size()); }
+  void resize_scratch();
+  void release_rec(int agent);
+  Vec2 eval_rec(const CommandRec& r, int g, Vec2 d, double t) const;
+  Vec2 target_at(int i, double t) const;
+  void compute_pref(double dt);
+  void build_grid();
+  void build_edge_grid();
+  const int* edge_candidates(Vec2 p, int* count) const;
+  Vec2 constrain_move(Vec2 p0, Vec2 p1) const;
+  Vec2 project_out(Vec2 p) const;
+  void compute_velocities(double dt);
+  void substep(double dt);
+};
+
+// [SECTION] Motion validation and command records ----------------------------------------------
+
+namespace {
+Status check_motion(const CrowdMotion& m) {
+  if (m.groups.empty()) return Status::Error("crowd motion has no groups");
+  if (m.groups.size() > 64) return Status::Error("crowd motion has more than 64 groups");
+  if (m.steps < 1 || m.steps > 100000)
+    return Status::Error("crowd motion steps must be in [1, 100000], got " +
+                         std::to_string(m.steps));
+  if (!std::isfinite(m.duration) || m.duration <= 0)
+    return Status::Error("crowd motion duration must be a finite number > 0 s");
+  double wsum = 0;
+  for (size_t g = 0; g < m.groups.size(); ++g) {
+    const MotionGroup& grp = m.groups[g];
+    const std::string where = "crowd motion group " + std::to_string(g);
+    if (!std::isfinite(grp.weight) || grp.weight < 0)
+      return Status::Error(where + ": weight must be finite and >= 0");
+    wsum += grp.weight;
+    if (static_cast<int>(grp.steps.size()) != m.steps)
+      return Status::Error(where + ": has " + std::to_string(grp.steps.size()) +
+                           " Gaussians, expected steps = " + std::to_string(m.steps));
+    for (size_t i = 0; i < grp.steps.size(); ++i) {
+      const Gaussian2& gs = grp.steps[i];
+      const std::string at = where + " step " + std::to_string(i);
+      if (!is_finite(gs.mean) || std::fabs(gs.mean.x) > 1e6 || std::fabs(gs.mean.y) > 1e6)
+        return Status::Error(at + ": mean must be finite (|x| <= 1e6 local units)");
+      const Mat2& c = gs.cov;
+      if (!std::isfinite(c.xx) || !std::isfinite(c.xy) || !std::isfinite(c.yy) || c.xx > 1e12 ||
+          c.yy > 1e12)
+        return Status::Error(at + ": covariance must be finite");
+      if (!(c.xx > 0) || !(c.yy > 0) || !(c.det() > 0))
+        return Status::Error(at + ": covariance must be positive definite");
+    }
+  }
+  if (std::fabs(wsum - 1) > 1e-3)
+    return Status::Error("crowd motion weights must sum to 1 (got " + std::to_string(wsum) + ")");
+  return Status::Ok();
+}
+}  // namespace
+
+void CrowdSim::Impl::release_rec(int agent) {
+  if (mode[agent] == kCommand && rec[agent] >= 0) --recs[rec[agent]].refs;
+  rec[agent] = -1;
+}
+
+Vec2 CrowdSim::Impl::eval_rec(const CommandRec& r, int g, Vec2 d, double t) const {
+  const GroupTrack& tr = r.groups[g];
+  if (r.steps == 1) return tr.mean[0] + tr.a[0].mul(d);
+  const double u = std::clamp((t - r.t0) / r.dur, 0.0, 1.0);
+  const double f = u * (r.steps - 1);
+  const int i = std::min(static_cast<int>(f), r.steps - 2);
+  const double w = f - i;
+  const Vec2 m = tr.mean[i] * (1 - w) + tr.mean[i + 1] * w;
+  const M22& a0 = tr.a[i];
+  const M22& a1 = tr.a[i + 1];
+  const M22 a{a0.a * (1 - w) + a1.a * w, a0.b * (1 - w) + a1.b * w, a0.c * (1 - w) + a1.c * w,
+              a0.d * (1 - w) + a1.d * w};
+  return m + a.mul(d);
+}
+
+// [SECTION] Targets and preferred velocities ---------------------------------------------------
+
+Vec2 CrowdSim::Impl::target_at(int i, double t) const {
+  if (mode[i] != kCommand) return goal[i];
+  const CommandRec& r = recs[rec[i]];
+  Vec2 x = eval_rec(r, group[i], offset[i], t);
+  if (r.blend > 0 && t < r.t0 + r.blend) x += blend_off[i] * (1 - smoothstep((t - r.t0) / r.blend));
+  return x;
+}
+
+void CrowdSim::Impl::compute_pref(double dt) {
+  const int count = n();
+  const double goal_speed =
+      def.goal_speed >= 0 ? std::min(def.goal_speed, def.max_speed) : def.max_speed;
+  const double inv_arrive = 1 / def.arrive_time;
+  for (int i = 0; i < count; ++i) {
+    Vec2 p;
+    double cap = def.max_speed;
+    if (mode[i] == kCommand) {
+      const Vec2 t_now = target_at(i, time);
+      const Vec2 t_next = target_at(i, time + dt);
+      tgt[i] = t_now;
+      p = (t_next - t_now) / dt + (t_now - pos[i]) * inv_arrive;
+    } else {
+      tgt[i] = goal[i];
+      p = (goal[i] - pos[i]) * inv_arrive;
+      if (mode[i] == kGoal) cap = goal_speed;
+    }
+    const double l2 = length_sq(p);
+    if (l2 > cap * cap) p *= cap / std::sqrt(l2);
+    if (!is_finite(p)) p = {0, 0};
+    pref[i] = p;
+  }
+}
+
+// [SECTION] Neighbour grid ---------------------------------------------------------------------
+
+void CrowdSim::Impl::resize_scratch() {
+  const size_t count = pos.size();
+  pref.resize(count);
+  new_vel.resize(count);
+  agent_bucket.resize(count);
+  sid.resize(count);
+  spos.resize(count);
+  svel.resize(count);
+  scx.resize(count);
+  scy.resize(count);
+  std::uint32_t m = 16;
+  while (m < 2 * count) m <<= 1;
+  mask = m - 1;
+  bucket_start.resize(m + 1);
+}
+
+void CrowdSim::Impl::build_grid() {
+  const int count = n();
+  std::fill(bucket_start.begin(), bucket_start.end(), 0u);
+  for (int i = 0; i < count; ++i) {
+    const std::uint32_t b =
+        cell_hash(cell_coord(pos[i].x, inv_cell), cell_coord(pos[i].y, inv_cell), mask);
+    agent_bucket[i] = b;
+    ++bucket_start[b + 1];
+  }
+  for (std::uint32_t b = 0; b <= mask; ++b) bucket_start[b + 1] += bucket_start[b];
+  // Scatter (stable: agents keep index order inside a bucket). bucket_start[b] is used as the
+  // write cursor and restored afterwards.
+  for (int i = 0; i < count; ++i) {
+    const std::uint32_t k = bucket_start[agent_bucket[i]]++;
+    sid[k] = i;
+    spos[k] = pos[i];
+    svel[k] = vel[i];
+    scx[k] = cell_coord(pos[i].x, inv_cell);
+    scy[k] = cell_coord(pos[i].y, inv_cell);
+  }
+  for (std::uint32_t b = mask + 1; b > 0; --b) bucket_start[b] = bucket_start[b - 1];
+  bucket_start[0] = 0;
+}
+
+// [SECTION] Obstacles --------------------------------------------------------------------------
+
+void CrowdSim::Impl::build_edge_grid() {
+  verts.clear();
+  vert_poly.clear();
+  eg_start.clear();
+  eg_edges.clear();
+  eg_nx = eg_ny = 0;
+  for (size_t pi = 0; pi < obstacles.size(); ++pi) {
+    const auto& vs = obstacles[pi].vertices;
+    const int base = static_cast<int>(verts.size());
+    const int m = static_cast<int>(vs.size());
+    for (int k = 0; k < m; ++k) {
+      ObstacleVertex v;
+      v.point = vs[k];
+      v.next = base + (k + 1) % m;
+      v.prev = base + (k + m - 1) % m;
+      const Vec2 d = vs[(k + 1) % m] - vs[k];
+      v.unit_dir = d / length(d);
+      v.convex = m == 2 ? true : cross(vs[k] - vs[(k + m - 1) % m], vs[(k + 1) % m] - vs[k]) >= 0;
+      verts.push_back(v);
+      vert_poly.push_back(static_cast<int>(pi));
+    }
+  }
+  if (verts.empty()) return;
+  // Every edge goes into each cell within `expand` of it, so one cell lookup finds every edge
+  // an agent in that cell can see (ORCA range) or reach during a sub-step.
+  const double range_obst = def.time_horizon_obst * def.max_speed + def.radius;
+  const double expand = range_obst + def.max_speed * def.max_step + 2 * def.radius + 1e-3;
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& v : verts) {
+    x0 = std::min(x0, v.point.x);
+    y0 = std::min(y0, v.point.y);
+    x1 = std::max(x1, v.point.x);
+    y1 = std::max(y1, v.point.y);
+  }
+  x0 -= expand;
+  y0 -= expand;
+  x1 += expand;
+  y1 += expand;
+  eg_cell = std::max(expand, std::max(x1 - x0, y1 - y0) / 512);
+  eg_x0 = x0;
+  eg_y0 = y0;
+  eg_nx = static_cast<int>((x1 - x0) / eg_cell) + 1;
+  eg_ny = static_cast<int>((y1 - y0) / eg_cell) + 1;
+  std::vector<std::vector<int>> cells(static_cast<size_t>(eg_nx) * eg_ny);
+  for (int e = 0; e < static_cast<int>(verts.size()); ++e) {
+    const Vec2 a = verts[e].point, b = verts[verts[e].next].point;
+    const int cx0 = std::max(0, static_cast<int>((std::min(a.x, b.x) - expand - x0) / eg_cell));
+    const int cx1 =
+        std::min(eg_nx - 1, static_cast<int>((std::max(a.x, b.x) + expand - x0) / eg_cell));
+    const int cy0 = std::max(0, static_cast<int>((std::min(a.y, b.y) - expand - y0) / eg_cell));
+    const int cy1 =
+        std::min(eg_ny - 1, static_cast<int>((std::max(a.y, b.y) + expand - y0) / eg_cell));
+    for (int cy = cy0; cy <= cy1; ++cy) {
+      for (int cx = cx0; cx <= cx1; ++cx) {
+        // Keep only cells whose box is within `expand` of the segment.
+        const Vec2 c{x0 + (cx + 0.5) * eg_cell, y0 + (cy + 0.5) * eg_cell};
+        const double reach = expand + eg_cell * 0.7072;
+        if (detail::dist_sq_point_segment(a, b, c) > reach * reach) continue;
+        cells[static_cast<size_t>(cy) * eg_nx + cx].push_back(e);
+      }
+    }
+  }
+  eg_start.assign(cells.size() + 1, 0);
+  for (size_t c = 0; c < cells.size(); ++c)
+    eg_start[c + 1] = eg_start[c] + static_cast<int>(cells[c].size());
+  eg_edges.reserve(eg_start.back());
+  for (const auto& c : cells) eg_edges.insert(eg_edges.end(), c.begin(), c.end());
+}
+
+const int* CrowdSim::Impl::edge_candidates(Vec2 p, int* count) const {
+  *count = 0;
+  if (eg_nx == 0) return nullptr;
+  const double fx = (p.x - eg_x0) / eg_cell, fy = (p.y - eg_y0) / eg_cell;
+  if (!(fx >= 0 && fy >= 0 && fx < eg_nx && fy < eg_ny)) return nullptr;
+  const size_t c = static_cast<size_t>(static_cast<int>(fy)) * eg_nx + static_cast<int>(fx);
+  *count = eg_start[c + 1] - eg_start[c];
+  return eg_edges.data() + eg_start[c];
+}
+
+// Moves from p0 toward p1 without the centre crossing any obstacle edge from outside, then
+// pushes the disc out of edges it overlaps (never across another edge).
+Vec2 CrowdSim::Impl::constrain_move(Vec2 p0, Vec2 p1) const {
+  int ne = 0;
+  const int* edges = edge_candidates(p0, &ne);
+  if (ne == 0) return p1;
+  auto first_hit = [&](Vec2 a0, Vec2 a1) {
+    const Vec2 r = a1 - a0;
+    double t_min = 2;
+    for (int k = 0; k < ne; ++k) {
+      const ObstacleVertex& v = verts[edges[k]];
+      const Vec2 a = v.point, s = verts[v.next].point - a;
+      if (cross(s, a0 - a) > 0) continue;  // start is on the inner side of this edge
+      const double denom = cross(r, s);
+      if (denom <= 1e-300 && denom >= -1e-300) continue;
+      const double t = cross(a - a0, s) / denom;
+      const double u = cross(a - a0, r) / denom;
+      if (t >= 0 && t <= 1 && u >= -1e-9 && u <= 1 + 1e-9 && cross(s, r) > 0) {
+        t_min = std::min(t_min, t);
+      }
+    }
+    return t_min;
+  };
+  Vec2 p = p1;
+  const double t_hit = first_hit(p0, p1);
+  if (t_hit <= 1) {
+    const double len = length(p1 - p0);
+    const double back = len > 0 ? 1e-6 / len : 0;
+    p = p0 + (p1 - p0) * std::max(0.0, t_hit - back);
+  }
+  // Disc push-out.
+  const double r = def.radius;
+  for (int k = 0; k < ne; ++k) {
+    const ObstacleVertex& v = verts[edges[k]];
+    const Vec2 a = v.point, b = verts[v.next].point, s = b - a;
+    if (cross(s, p - a) > 0) continue;  // inner side
+    const double l2 = length_sq(s);
+    const double u = std::clamp(dot(p - a, s) / l2, 0.0, 1.0);
+    const Vec2 q = a + s * u;
+    const Vec2 d = p - q;
+    const double dl = length(d);
+    if (dl >= r) continue;
+    const Vec2 dir = dl > 1e-12 ? d / dl : Vec2(s.y, -s.x) / std::sqrt(l2);
+    const Vec2 pushed = q + dir * r;
+    if (first_hit(p, pushed) > 1) p = pushed;
+  }
+  return p;
+}
+
+Vec2 CrowdSim::Impl::project_out(Vec2 p) const {
+  for (int iter = 0; iter < 4; ++iter) {
+    int inside = -1;
+    for (size_t k = 0; k < obstacles.size(); ++k) {
+      if (obstacles[k].vertices.size() >= 3 && point_in_obstacle(obstacles[k], p)) {
+        inside = static_cast<int>(k);
+        break;
+      }
+    }
+    if (inside < 0) return p;
+    // Nearest boundary point, then radius outward.
+    const auto& vs = obstacles[inside].vertices;
+    double best = 1e300;
+    Vec2 out = p;
+    for (size_t k = 0; k < vs.size(); ++k) {
+      const Vec2 a = vs[k], b = vs[(k + 1) % vs.size()], s = b - a;
+      const double u = std::clamp(dot(p - a, s) / length_sq(s), 0.0, 1.0);
+      const Vec2 q = a + s * u;
+      const double d = length_sq(p - q);
+      if (d < best) {
+        best = d;
+        out = q + Vec2(s.y, -s.x) / length(s) * (def.radius * 1.01);
+      }
+    }
+    p = out;
+  }
+  return p;
+}
+
+// [SECTION] Step -------------------------------------------------------------------------------
+
+void CrowdSim::Impl::compute_velocities(double dt) {
+  const int count = n();
+  const double range0 = def.neighbor_dist * def.neighbor_dist;
+  const double range_obst = def.time_horizon_obst * def.max_speed + def.radius;
+  const double range_obst_sq = range_obst * range_obst;
+  const double inv_th = 1 / def.time_horizon;
+  const double inv_th_obst = 1 / def.time_horizon_obst;
+  const double inv_dt = 1 / dt;
+  const double comb_r = 2 * def.radius;
+  const int max_nb = def.max_neighbors;
+  const int num_offsets = static_cast<int>(cell_order_dx.size());
+  OrcaLine lines[kMaxLines];
+  OrcaLine scratch[kMaxLines];
+  double nb_d[kMaxNeighborsCap + 1];
+  int nb_j[kMaxNeighborsCap + 1];
+  double ob_d[kMaxObstNeighbors + 1];
+  int ob_e[kMaxObstNeighbors + 1];
+
+  for (int si = 0; si < count; ++si) {
+    const int id = sid[si];
+    const Vec2 p = spos[si];
+    const Vec2 v = svel[si];
+    int num_lines = 0;
+
+    // Obstacle neighbours: visible edges (agent on the outer side) within range, by distance.
+    if (eg_nx > 0) {
+      int ne = 0;
+      const int* edges = edge_candidates(p, &ne);
+      int nob = 0;
+      for (int k = 0; k < ne; ++k) {
+        const ObstacleVertex& o1 = verts[edges[k]];
+        const Vec2 a = o1.point, b = verts[o1.next].point;
+        if (cross(a - p, b - a) >= 0) continue;  // RVO2 leftOf(a, b, p) >= 0: not visible
+        const double d = detail::dist_sq_point_segment(a, b, p);
+        if (d >= range_obst_sq) continue;
+        int q;
+        if (nob < kMaxObstNeighbors) {
+          q = nob++;
+        } else {
+          if (d >= ob_d[kMaxObstNeighbors - 1]) continue;
+          q = kMaxObstNeighbors - 1;
+        }
+        while (q > 0 && ob_d[q - 1] > d) {
+          ob_d[q] = ob_d[q - 1];
+          ob_e[q] = ob_e[q - 1];
+          --q;
+        }
+        ob_d[q] = d;
+        ob_e[q] = edges[k];
+      }
+      num_lines = detail::obstacle_orca_lines(verts, ob_e, nob, p, v, def.radius, inv_th_obst,
+                                              lines, 0);
+    }
+    const int num_obst_lines = num_lines;
+
+    // Agent neighbours: the max_nb nearest within neighbor_dist (range shrinks once full).
+    int nnb = 0;
+    if (max_nb > 0) {
+      double range_sq = range0;
+      const std::int32_t cx = scx[si], cy = scy[si];
+      for (int o = 0; o < num_offsets; ++o) {
+        const std::int32_t qx = cx + cell_order_dx[o], qy = cy + cell_order_dy[o];
+        // Distance from p to the cell's box.
+        const double bx0 = qx * cell, by0 = qy * cell;
+        const double ddx = p.x < bx0 ? bx0 - p.x : (p.x > bx0 + cell ? p.x - bx0 - cell : 0);
+        const double ddy = p.y < by0 ? by0 - p.y : (p.y > by0 + cell ? p.y - by0 - cell : 0);
+        if (ddx * ddx + ddy * ddy >= range_sq) continue;
+        const std::uint32_t b = cell_hash(qx, qy, mask);
+        const std::uint32_t end = bucket_start[b + 1];
+        for (std::uint32_t j = bucket_start[b]; j < end; ++j) {
+          if (scx[j] != qx || scy[j] != qy || static_cast<int>(j) == si) continue;
+          const double ex = spos[j].x - p.x, ey = spos[j].y - p.y;
+          const double d = ex * ex + ey * ey;
+          if (d >= range_sq) continue;
+          int q = nnb < max_nb ? nnb++ : max_nb - 1;
+          while (q > 0 && nb_d[q - 1] > d) {
+            nb_d[q] = nb_d[q - 1];
+            nb_j[q] = nb_j[q - 1];
+            --q;
+          }
+          nb_d[q] = d;
+          nb_j[q] = static_cast<int>(j);
+          if (nnb == max_nb) range_sq = nb_d[max_nb - 1];
+        }
+      }
+    }
+    for (int k = 0; k < nnb; ++k) {
+      const int j = nb_j[k];
+      Vec2 rel_pos = spos[j] - p;
+      if (nb_d[k] < 1e-18) {
+        // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
+        const int other = sid[j];
+        const std::uint64_t h = mix64(def.seed * 0x9e3779b97f4a7c15ULL ^
+                                      (static_cast<std::uint64_t>(std::min(id, other)) << 32 |
+                                       static_cast<std::uint32_t>(std::max(id, other))));
+        const double ang = (h >> 11) * (6.283185307179586 / 9007199254740992.0);
+        rel_pos = Vec2(std::cos(ang), std::sin(ang)) * (id < other ? 1e-6 : -1e-6);
+      }
+      lines[num_lines++] =
+          detail::agent_orca_line(v, rel_pos, v - svel[j], comb_r, inv_th, inv_dt);
+    }
+
+    Vec2 result;
+    const Vec2 pv = pref[id];
+    const int fail = detail::linear_program2(lines, num_lines, def.max_speed, pv, false, &result);
+    if (fail < num_lines) {
+      detail::linear_program3(lines, num_lines, num_obst_lines, fail, def.max_speed, &result,
+                              scratch);
+    }
+    if (!is_finite(result)) result = {0, 0};
+    new_vel[id] = result;
+  }
+}
+
+void CrowdSim::Impl::substep(double dt) {
+  const int count = n();
+  compute_pref(dt);
+  build_grid();
+  compute_velocities(dt);
+  const double max_dv = std::isfinite(def.max_accel) ? def.max_accel * dt : -1;
+  const bool have_obst = eg_nx > 0;
+  for (int i = 0; i < count; ++i) {
+    Vec2 nv = new_vel[i];
+    if (max_dv >= 0) {
+      const Vec2 dv = nv - vel[i];
+      const double l2 = length_sq(dv);
+      if (l2 > max_dv * max_dv) nv = vel[i] + dv * (max_dv / std::sqrt(l2));
+    }
+    const Vec2 p0 = pos[i];
+    Vec2 p1 = p0 + nv * dt;
+    if (have_obst) {
+      p1 = constrain_move(p0, p1);
+      nv = (p1 - p0) / dt;
+    }
+    if (!is_finite(p1)) {  // cannot happen with finite inputs; keep the agent where it is
+      p1 = p0;
+      nv = {0, 0};
+    }
+    pos[i] = p1;
+    vel[i] = nv;
+  }
+  time += dt;
+}
+
+// [SECTION] Public API -------------------------------------------------------------------------
+
+CrowdSim::CrowdSim(const CrowdSimDef& def) : impl_(new Impl(def)) {}
+CrowdSim::~CrowdSim() { delete impl_; }
+CrowdSim::CrowdSim(CrowdSim&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
+CrowdSim& CrowdSim::operator=(CrowdSim&& o) noexcept {
+  if (this != &o) {
+    delete impl_;
+    impl_ = o.impl_;
+    o.impl_ = nullptr;
+  }
+  return *this;
+}
+
+int CrowdSim::add_agent(Vec2 p) {
+  Impl& s = *impl_;
+  if (!is_finite(p)) p = {0, 0};  // never let NaN into the crowd
+  p.x = std::clamp(p.x, -1e7, 1e7);
+  p.y = std::clamp(p.y, -1e7, 1e7);
+  p = s.project_out(p);
+  s.pos.push_back(p);
+  s.vel.push_back({0, 0});
+  s.tgt.push_back(p);
+  s.group.push_back(-1);
+  s.squad.push_back(0);
+  s.mode.push_back(Impl::kHold);
+  s.goal.push_back(p);
+  s.rec.push_back(-1);
+  s.offset.push_back({0, 0});
+  s.blend_off.push_back({0, 0});
+  s.resize_scratch();
+  return s.n() - 1;
+}
+
+void CrowdSim::clear_agents() {
+  Impl& s = *impl_;
+  for (auto* v : {&s.pos, &s.vel, &s.tgt, &s.goal, &s.offset, &s.blend_off}) v->clear();
+  s.group.clear();
+  s.squad.clear();
+  s.mode.clear();
+  s.rec.clear();
+  s.recs.clear();
+  s.resize_scratch();
+}
+
+int CrowdSim::num_agents() const { return impl_->n(); }
+
+void CrowdSim::set_obstacles(const std::vector<Obstacle>& obstacles) {
+  Impl& s = *impl_;
+  s.obstacles.clear();
+  for (const Obstacle& o : obstacles) {
+    // Drop non-finite and repeated vertices; orient counter-clockwise.
+    Obstacle c;
+    for (const Vec2& v : o.vertices) {
+      if (!is_finite(v)) {
+        c.vertices.clear();
+        break;
+      }
+      if (c.vertices.empty() || length_sq(v - c.vertices.back()) > 1e-18) c.vertices.push_back(v);
+    }
+    while (c.vertices.size() > 1 && length_sq(c.vertices.front() - c.vertices.back()) <= 1e-18)
+      c.vertices.pop_back();
+    if (c.vertices.size() < 2) continue;
+    double area = 0;
+    for (size_t k = 0; k < c.vertices.size(); ++k)
+      area += cross(c.vertices[k], c.vertices[(k + 1) % c.vertices.size()]);
+    if (c.vertices.size() >= 3 && area < 0) std::reverse(c.vertices.begin(), c.vertices.end());
+    if (c.vertices.size() >= 3 && std::fabs(area) < 1e-12) continue;  // degenerate polygon
+    s.obstacles.push_back(std::move(c));
+  }
+  s.build_edge_grid();
+  for (int i = 0; i < s.n(); ++i) {
+    const Vec2 p = s.project_out(s.pos[i]);
+    if (!(p == s.pos[i])) {
+      s.pos[i] = p;
+      s.vel[i] = {0, 0};
+      if (s.mode[i] == Impl::kHold) s.goal[i] = p;
+    }
+  }
+}
+
+const std::vector<Obstacle>& CrowdSim::obstacles() const { return impl_->obstacles; }
+
+void CrowdSim::set_goal(int agent, Vec2 goal) {
+  Impl& s = *impl_;
+  assert(agent >= 0 && agent < s.n() && "set_goal: agent index out of range");
+  if (agent < 0 || agent >= s.n() || !is_finite(goal)) return;
+  s.release_rec(agent);
+  s.mode[agent] = Impl::kGoal;
+  s.goal[agent] = goal;
+  s.group[agent] = -1;
+}
+
+Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& motion,
+                         const CommandParams& params, CommandId* id) {
+  Impl& s = *impl_;
+  if (Status st = check_motion(motion); !st) return Status::Error("rejected: " + st.message());
+  if (!std::isfinite(params.playback_speed) || params.playback_speed < 0.1 ||
+      params.playback_speed > 10)
+    return Status::Error("playback_speed must be in [0.1, 10]");
+  if (!std::isfinite(params.blend_time) || params.blend_time < 0)
+    return Status::Error("blend_time must be finite and >= 0 s");
+  std::vector<char> seen(s.n(), 0);
+  for (int a : agents) {
+    if (a < 0 || a >= s.n())
+      return Status::Error("command: agent index " + std::to_string(a) + " out of range [0, " +
+                           std::to_string(s.n()) + ")");
+    if (seen[a]) return Status::Error("command: agent " + std::to_string(a) + " listed twice");
+    seen[a] = 1;
+  }
+  if (agents.empty()) return Status::Ok();
+
+  // Current targets (before this command), so the blend starts exactly there.
+  const int na = static_cast<int>(agents.size());
+  std::vector<Vec2> cur_tgt(na), x(na);
+  for (int k = 0; k < na; ++k) {
+    cur_tgt[k] = s.target_at(agents[k], s.time);
+    x[k] = s.pos[agents[k]];
+  }
+  // Frame of these agents now.
+  CrowdFrame frame;
+  {
+    Vec2 c{0, 0};
+    for (const Vec2& p : x) c += p;
+    c = c / na;
+    double ss = 0;
+    for (const Vec2& p : x) ss += length_sq(p - c);
+    frame.centroid = c;
+    frame.spread = std::max(std::sqrt(ss / na), s.def.min_spread);
+  }
+
+  // Command record: world means and affine maps per step.
+  Impl::CommandRec r;
+  r.id = s.next_id++;
+  if (s.next_id == 0) s.next_id = 1;
+  r.t0 = s.time;
+  r.dur = motion.duration / params.playback_speed;
+  r.blend = params.blend_time;
+  r.steps = motion.steps;
+  const int ng = motion.num_groups();
+  r.groups.resize(ng);
+  std::vector<Vec2> start(ng), end(ng);
+  std::vector<double> weights(ng);
+  for (int g = 0; g < ng; ++g) {
+    const MotionGroup& mg = motion.groups[g];
+    Impl::GroupTrack& tr = r.groups[g];
+    tr.mean.resize(r.steps);
+    tr.a.resize(r.steps);
+    const M22 s0_inv = inverse(sqrtm(floor_cov(mg.steps[0].cov)));
+    for (int i = 0; i < r.steps; ++i) {
+      tr.mean[i] = frame.to_world(mg.steps[i].mean);
+      M22 a = mat_mul(sqrtm(floor_cov(mg.steps[i].cov)), s0_inv);
+      const double fn = std::sqrt(a.a * a.a + a.b * a.b + a.c * a.c + a.d * a.d);
+      if (!(fn <= kMaxAffineNorm)) {
+        const double k = std::isfinite(fn) ? kMaxAffineNorm / fn : 0;
+        a = {a.a * k, a.b * k, a.c * k, a.d * k};
+      }
+      tr.a[i] = a;
+    }
+    start[g] = tr.mean[0];
+    end[g] = tr.mean[r.steps - 1];
+    weights[g] = mg.weight;
+  }
+
+  // Assignment: proportional counts, minimal travel (+ a small end-position term).
+  std::vector<double> cost(static_cast<size_t>(na) * ng);
+  for (int k = 0; k < na; ++k) {
+    for (int g = 0; g < ng; ++g) {
+      cost[static_cast<size_t>(k) * ng + g] =
+          length(x[k] - start[g]) + s.def.assign_end_weight * length(x[k] - end[g]);
+    }
+  }
+  const std::vector<int> assign =
+      detail::min_cost_assignment(cost, na, ng, detail::proportional_counts(weights, na));
+
+  // Garbage-collect unreferenced records (indices of live ones are remapped).
+  for (int a : agents) s.release_rec(a);
+  {
+    std::vector<int> remap(s.recs.size(), -1);
+    std::vector<Impl::CommandRec> kept;
+    for (size_t k = 0; k < s.recs.size(); ++k) {
+      if (s.recs[k].refs > 0) {
+        remap[k] = static_cast<int>(kept.size());
+        kept.push_back(std::move(s.recs[k]));
+      }
+    }
+    s.recs = std::move(kept);
+    for (int i = 0; i < s.n(); ++i)
+      if (s.mode[i] == Impl::kCommand && s.rec[i] >= 0) s.rec[i] = remap[s.rec[i]];
+  }
+  const int ri = static_cast<int>(s.recs.size());
+  r.refs = na;
+  s.recs.push_back(std::move(r));
+  const Impl::CommandRec& rr = s.recs.back();
+  for (int k = 0; k < na; ++k) {
+    const int a = agents[k];
+    const int g = assign[k];
+    s.mode[a] = Impl::kCommand;
+    s.rec[a] = ri;
+    s.group[a] = g;
+    s.offset[a] = x[k] - rr.groups[g].mean[0];
+    // eval at t0 == x[k]; the blend absorbs the gap to the previous target.
+    s.blend_off[a] = rr.blend > 0 ? cur_tgt[k] - s.eval_rec(rr, g, s.offset[a], s.time)
+                                  : Vec2(0, 0);
+  }
+  if (id) *id = rr.id;
+  return Status::Ok();
+}
+
+void CrowdSim::step(double dt) {
+  Impl& s = *impl_;
+  if (!(dt > 0) || !std::isfinite(dt)) return;  // zero, negative or NaN dt: ignored
+  dt = std::min(dt, s.def.max_frame);            // huge dt: clamped
+  const int sub = std::max(1, static_cast<int>(std::ceil(dt / s.def.max_step - 1e-9)));
+  const double h = dt / sub;
+  for (int k = 0; k < sub; ++k) s.substep(h);
+  // Targets as of the new time (what the commands want now).
+  for (int i = 0; i < s.n(); ++i) s.tgt[i] = s.target_at(i, s.time);
+}
+
+const std::vector<Vec2>& CrowdSim::positions() const { return impl_->pos; }
+const std::vector<Vec2>& CrowdSim::velocities() const { return impl_->vel; }
+const std::vector<Vec2>& CrowdSim::targets() const { return impl_->tgt; }
+const std::vector<int>& CrowdSim::agent_groups() const { return impl_->group; }
+const std::vector<int>& CrowdSim::squads() const { return impl_->squad; }
+
+void CrowdSim::set_squad(int agent, int squad) {
+  assert(agent >= 0 && agent < impl_->n() && "set_squad: agent index out of range");
+  if (agent >= 0 && agent < impl_->n()) impl_->squad[agent] = squad;
+}
+
+int CrowdSim::squads_from_groups(const std::vector<int>& agents) {
+  Impl& s = *impl_;
+  // New squad ids in group order; agents without a group keep their squad.
+  std::vector<int> group_squad;
+  int made = 0;
+  for (int a : agents) {
+    if (a < 0 || a >= s.n() || s.group[a] < 0) continue;
+    const int g = s.group[a];
+    if (g >= static_cast<int>(group_squad.size())) group_squad.resize(g + 1, -1);
+  }
+  for (size_t g = 0; g < group_squad.size(); ++g) {
+    bool used = false;
+    for (int a : agents) used = used || (a >= 0 && a < s.n() && s.group[a] == static_cast<int>(g));
+    if (used) {
+      group_squad[g] = s.next_squad++;
+      ++made;
+    }
+  }
+  for (int a : agents) {
+    if (a < 0 || a >= s.n() || s.group[a] < 0) continue;
+    s.squad[a] = group_squad[s.group[a]];
+  }
+  return made;
+}
+
+bool CrowdSim::busy() const {
+  const Impl& s = *impl_;
+  const double tol_sq = s.def.radius * s.def.radius;
+  for (int i = 0; i < s.n(); ++i) {
+    if (s.mode[i] == Impl::kCommand) {
+      const auto& r = s.recs[s.rec[i]];
+      if (s.time < r.t0 + std::max(r.dur, r.blend)) return true;
+    }
+    if (s.mode[i] != Impl::kHold && length_sq(s.tgt[i] - s.pos[i]) > tol_sq) return true;
+  }
+  return false;
+}
+
+double CrowdSim::time() const { return impl_->time; }
+const CrowdSimDef& CrowdSim::def() const { return impl_->def; }
+
+bool point_in_obstacle(const Obstacle& o, Vec2 p) {
+  const auto& v = o.vertices;
+  const size_t m = v.size();
+  if (m < 3) return false;
+  bool inside = false;
+  for (size_t i = 0, j = m - 1; i < m; j = i++) {
+    if ((v[i].y > p.y) != (v[j].y > p.y)) {
+      const double xi = v[j].x + (p.y - v[j].y) * (v[i].x - v[j].x) / (v[i].y - v[j].y);
+      if (p.x < xi) inside = !inside;
+    }
+  }
+  return inside;
+}
+
+}  // namespace sim

@@ -1,0 +1,71 @@
+// crowd_internal.h - private pieces of the crowd simulator shared by crowd.cpp, orca.cpp,
+// assign.cpp and grid.cpp. Not installed; not part of the public API.
+//
+// [SECTION] ORCA half-planes and the 2-D / 3-D linear programs (orca.cpp)
+// [SECTION] Static obstacle edges (orca.cpp)
+// [SECTION] Exact few-sink transport (assign.cpp)
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "sim/types.h"
+
+namespace sim::detail {
+
+// [SECTION] ORCA half-planes and the 2-D / 3-D linear programs ------------------------------
+
+/// A directed line; the permitted half-plane is to its left (as in RVO2).
+struct OrcaLine {
+  Vec2 point;
+  Vec2 direction;  ///< unit length
+};
+
+/// Smallest change of `pref` (or, with direction_opt, the point furthest along `pref`) inside
+/// the speed disc `radius` satisfying lines[0..n). Returns n on success, else the index of the
+/// first line that made it infeasible (`result` then holds the best point before that line).
+int linear_program2(const OrcaLine* lines, int n, double radius, Vec2 pref, bool direction_opt,
+                    Vec2* result);
+/// RVO2's 3-D fallback: minimises the maximum violation of the agent lines [begin, n), keeping
+/// the first `num_obst` (obstacle) lines hard. `scratch` needs room for n lines.
+void linear_program3(const OrcaLine* lines, int n, int num_obst, int begin, double radius,
+                     Vec2* result, OrcaLine* scratch);
+
+/// ORCA half-plane induced by one neighbour (relative position / velocity of the neighbour
+/// with respect to the agent; both agents take half of the avoidance).
+OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_radius,
+                         double inv_time_horizon, double inv_dt);
+
+// [SECTION] Static obstacle edges -------------------------------------------------------------
+
+/// Obstacle vertices as in RVO2: each vertex knows its successor along the polygon (CCW), the
+/// unit direction to it and whether the polygon is convex at the vertex.
+struct ObstacleVertex {
+  Vec2 point;
+  Vec2 unit_dir;
+  int next = 0;
+  int prev = 0;
+  bool convex = true;
+};
+
+/// Adds the obstacle ORCA lines (RVO2 algorithm) for edges `edges` (vertex indices, each edge
+/// vertex -> next, sorted by distance) to `lines`; returns the new line count.
+int obstacle_orca_lines(const std::vector<ObstacleVertex>& verts, const int* edges, int num_edges,
+                        Vec2 pos, Vec2 vel, double radius, double inv_time_horizon_obst,
+                        OrcaLine* lines, int num_lines);
+
+/// Squared distance from p to segment ab.
+double dist_sq_point_segment(Vec2 a, Vec2 b, Vec2 p);
+
+// [SECTION] Exact few-sink transport ---------------------------------------------------------
+
+/// Minimum-cost assignment of n items to g sinks with capacities caps (sum caps == n).
+/// cost is n x g row-major. Exact (successive shortest paths over the sink graph with
+/// potentials). Returns the sink of each item. Deterministic.
+std::vector<int> min_cost_assignment(const std::vector<double>& cost, int n, int g,
+                                     const std::vector<int>& caps);
+
+/// Counts proportional to weights (largest remainder; ties to the lower index); sum == n.
+/// Non-finite or negative weights count as 0; all-zero weights are treated as equal.
+std::vector<int> proportional_counts(const std::vector<double>& weights, int n);
+
+}  // namespace sim::detail
