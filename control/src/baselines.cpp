@@ -1,0 +1,407 @@
+// baselines.cpp - template recognisers for the evaluation: ours (features.h + KNN
+// interpolation), Gesture Coder T/R/S only, $P point clouds, DTW on the centroid path.
+//
+// [SECTION] template recogniser (shared by all)
+// [SECTION] ours and Gesture Coder T/R/S
+// [SECTION] $P
+// [SECTION] DTW
+#include "control/baselines.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+
+namespace control {
+
+// [SECTION] template recogniser (shared by all)
+
+namespace {
+
+// A recogniser that stores one representation per training example and answers with the
+// K nearest ones. Rejection: the query's nearest distance is compared with a threshold
+// calibrated on the training set itself: for (up to 400) training examples, the distance to
+// the nearest example of ANOTHER designer (a new designer is what a held-out query is);
+// threshold = quantile(reject_quantile) * reject_factor.
+class TemplateKnn : public Recognizer {
+ public:
+  TemplateKnn(std::string name, KnnParams kp, bool interpolate)
+      : name_(std::move(name)), kp_(kp), interpolate_(interpolate) {}
+  std::string name() const override { return name_; }
+
+  Status train(const std::vector<const EvalExample*>& train) override {
+    train_ = train;
+    reps_.clear();
+    reps_.reserve(train.size());
+    std::vector<const EvalExample*> kept;
+    for (const EvalExample* e : train) {
+      std::vector<float> r;
+      if (!represent(e->recording, &r)) continue;  // unusable recording: not a template
+      reps_.push_back(std::move(r));
+      kept.push_back(e);
+    }
+    train_ = kept;
+    if (train_.empty()) return Status::Error(name_ + ": no usable training example");
+    post_fit(&reps_);
+    // Calibrate the rejection threshold.
+    std::vector<double> nn;
+    const size_t n = train_.size();
+    const size_t step = std::max<size_t>(1, n / 400);
+    for (size_t i = 0; i < n; i += step) {
+      double best = HUGE_VAL;
+      for (size_t j = 0; j < n; ++j) {
+        if (train_[j]->designer == train_[i]->designer) continue;
+        best = std::min(best, distance(reps_[i], reps_[j]));
+      }
+      if (std::isfinite(best)) nn.push_back(best);
+    }
+    if (nn.empty()) {
+      threshold_ = HUGE_VAL;
+    } else {
+      std::sort(nn.begin(), nn.end());
+      const double q = std::clamp(kp_.reject_quantile, 0.0, 1.0);
+      threshold_ = nn[std::min(nn.size() - 1, static_cast<size_t>(q * (nn.size() - 1) + 0.5))] *
+                   std::max(kp_.reject_factor, 1.0);
+    }
+    return Status::Ok();
+  }
+
+  Status answer(const Recording& query, EvalAnswer* out) const override {
+    *out = EvalAnswer();
+    std::vector<float> r;
+    if (!represent(query, &r)) {
+      out->rejected = true;
+      return Status::Ok();
+    }
+    post_apply(&r);
+    const int k = interpolate_ ? std::clamp(kp_.k, 1, 64) : 1;
+    std::vector<std::pair<double, size_t>> best;  // (distance, index), sorted, size <= k
+    for (size_t j = 0; j < reps_.size(); ++j) {
+      const double d = distance(r, reps_[j]);
+      if (static_cast<int>(best.size()) < k || d < best.back().first) {
+        best.emplace_back(d, j);
+        std::sort(best.begin(), best.end());
+        if (static_cast<int>(best.size()) > k) best.pop_back();
+      }
+    }
+    if (best.empty() || !(best.front().first <= threshold_)) {
+      out->rejected = true;
+      return Status::Ok();
+    }
+    std::vector<double> w;
+    std::vector<const sim::CrowdMotion*> ms;
+    std::map<std::string, double> votes;
+    const double d0 = best.front().first;
+    for (const auto& [d, j] : best) {
+      // Inverse-distance weights relative to the nearest (scale free); eps avoids 1/0.
+      const double wi = 1.0 / (d + 1e-3 * (d0 + 1e-6) + 1e-9);
+      w.push_back(wi);
+      ms.push_back(train_[j]->motion);
+      votes[train_[j]->label] += wi;
+    }
+    out->label = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+    const EvalExample* nearest = train_[best.front().second];
+    bool ok = false;
+    if (interpolate_ && ms.size() > 1) {
+      bool all = std::all_of(ms.begin(), ms.end(), [](const sim::CrowdMotion* m) { return m != nullptr; });
+      if (all) ok = static_cast<bool>(sim::interpolate_motions(ms, w, &out->motion));
+    }
+    if (!ok && nearest->motion) out->motion = *nearest->motion;
+    return Status::Ok();
+  }
+
+ protected:
+  virtual bool represent(const Recording& rec, std::vector<float>* out) const = 0;
+  virtual double distance(const std::vector<float>& a, const std::vector<float>& b) const = 0;
+  virtual void post_fit(std::vector<std::vector<float>>* reps) { (void)reps; }
+  virtual void post_apply(std::vector<float>* r) const { (void)r; }
+
+ private:
+  std::string name_;
+  KnnParams kp_;
+  bool interpolate_;
+  std::vector<const EvalExample*> train_;
+  std::vector<std::vector<float>> reps_;
+  double threshold_ = HUGE_VAL;
+};
+
+double l2(const std::vector<float>& a, const std::vector<float>& b) {
+  double s = 0;
+  const size_t n = std::min(a.size(), b.size());
+  for (size_t i = 0; i < n; ++i) {
+    const double d = a[i] - b[i];
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+// [SECTION] ours and Gesture Coder T/R/S
+
+class FeatureKnn : public TemplateKnn {
+ public:
+  FeatureKnn(std::string name, FeatureParams fp, KnnParams kp)
+      : TemplateKnn(std::move(name), kp, true), fp_(fp) {}
+
+ protected:
+  bool represent(const Recording& rec, std::vector<float>* out) const override {
+    Gesture g;
+    if (!recording_to_gesture(rec, &g)) return false;
+    return static_cast<bool>(extract_features(g, fp_, out));
+  }
+  double distance(const std::vector<float>& a, const std::vector<float>& b) const override { return l2(a, b); }
+  void post_fit(std::vector<std::vector<float>>* reps) override {
+    norm_.fit(*reps, fp_);
+    for (auto& r : *reps) norm_.apply(&r);
+  }
+  void post_apply(std::vector<float>* r) const override { norm_.apply(r); }
+
+ private:
+  FeatureParams fp_;
+  FeatureNormalizer norm_;
+};
+
+}  // namespace
+
+std::unique_ptr<Recognizer> make_feature_knn(const FeatureParams& fp, const KnnParams& kp,
+                                             const std::string& name) {
+  return std::make_unique<FeatureKnn>(name, fp, kp);
+}
+
+std::unique_ptr<Recognizer> make_gesture_coder_trs(const KnnParams& kp) {
+  FeatureParams fp;
+  fp.w_translation = fp.w_rotation = fp.w_scaling = 1;
+  fp.w_orbit = fp.w_obb = fp.w_start = fp.w_fingers = 0;
+  return std::make_unique<FeatureKnn>("gesture_coder_trs", fp, kp);
+}
+
+// [SECTION] $P
+
+namespace {
+// All points of all tracks in time order of their strokes, resampled to n points equally
+// spaced along the (concatenated) path, then scaled into the unit box and centred ($P).
+std::vector<Vec2> resample_path(const Gesture& g, int n) {
+  std::vector<std::vector<Vec2>> strokes;
+  for (const FingerTrack& tr : g.tracks)
+    if (!tr.p.empty()) strokes.push_back(tr.p);
+  double total = 0;
+  for (const auto& s : strokes)
+    for (size_t i = 1; i < s.size(); ++i) total += length(s[i] - s[i - 1]);
+  std::vector<Vec2> out;
+  if (strokes.empty()) return out;
+  if (!(total > 0)) {
+    out.assign(n, strokes[0][0]);
+    return out;
+  }
+  const double I = total / (n - 1);
+  double D = 0;
+  out.push_back(strokes[0][0]);
+  for (const auto& s0 : strokes) {
+    std::vector<Vec2> s = s0;
+    for (size_t i = 1; i < s.size(); ++i) {
+      const double d = length(s[i] - s[i - 1]);
+      if (D + d >= I && d > 0) {
+        const Vec2 q = s[i - 1] + (s[i] - s[i - 1]) * ((I - D) / d);
+        out.push_back(q);
+        s.insert(s.begin() + i, q);
+        D = 0;
+      } else {
+        D += d;
+      }
+      if (static_cast<int>(out.size()) >= n) break;
+    }
+    if (static_cast<int>(out.size()) >= n) break;
+  }
+  while (static_cast<int>(out.size()) < n) out.push_back(strokes.back().back());
+  return out;
+}
+}  // namespace
+
+std::vector<Vec2> dollar_p_cloud(const Gesture& g, int points) {
+  points = std::clamp(points, 4, 256);
+  std::vector<Vec2> p = resample_path(g, points);
+  if (p.empty()) return p;
+  double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+  for (Vec2 q : p) {
+    x0 = std::min(x0, q.x);
+    x1 = std::max(x1, q.x);
+    y0 = std::min(y0, q.y);
+    y1 = std::max(y1, q.y);
+  }
+  const double s = std::max({x1 - x0, y1 - y0, 1e-9});
+  Vec2 c;
+  for (Vec2& q : p) {
+    q = Vec2((q.x - x0) / s, (q.y - y0) / s);
+    c += q;
+  }
+  c = c / static_cast<double>(p.size());
+  for (Vec2& q : p) q -= c;
+  return p;
+}
+
+static double cloud_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b, size_t start) {
+  const size_t n = a.size();
+  std::vector<char> matched(n, 0);
+  double sum = 0;
+  size_t i = start;
+  do {
+    double best = HUGE_VAL;
+    size_t idx = 0;
+    for (size_t j = 0; j < n; ++j)
+      if (!matched[j]) {
+        const double d = length_sq(a[i] - b[j]);
+        if (d < best) {
+          best = d;
+          idx = j;
+        }
+      }
+    matched[idx] = 1;
+    const double w = 1 - static_cast<double>((i + n - start) % n) / n;
+    sum += w * std::sqrt(best);
+    i = (i + 1) % n;
+  } while (i != start);
+  return sum;
+}
+
+double dollar_p_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  if (a.empty() || a.size() != b.size()) return HUGE_VAL;
+  const size_t n = a.size();
+  const size_t step = std::max<size_t>(1, static_cast<size_t>(std::floor(std::pow(n, 0.5))));
+  double best = HUGE_VAL;
+  for (size_t i = 0; i < n; i += step)
+    best = std::min({best, cloud_distance(a, b, i), cloud_distance(b, a, i)});
+  return best;
+}
+
+namespace {
+std::vector<float> flatten(const std::vector<Vec2>& v) {
+  std::vector<float> f;
+  f.reserve(2 * v.size());
+  for (Vec2 p : v) {
+    f.push_back(static_cast<float>(p.x));
+    f.push_back(static_cast<float>(p.y));
+  }
+  return f;
+}
+std::vector<Vec2> unflatten(const std::vector<float>& f) {
+  std::vector<Vec2> v(f.size() / 2);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = Vec2(f[2 * i], f[2 * i + 1]);
+  return v;
+}
+
+class DollarP : public TemplateKnn {
+ public:
+  DollarP(KnnParams kp, int points) : TemplateKnn("dollar_p", kp, false), n_(points) {}
+
+ protected:
+  bool represent(const Recording& rec, std::vector<float>* out) const override {
+    Gesture g;
+    if (!recording_to_gesture(rec, &g)) return false;
+    *out = flatten(dollar_p_cloud(g, n_));
+    return !out->empty();
+  }
+  double distance(const std::vector<float>& a, const std::vector<float>& b) const override {
+    return dollar_p_distance(unflatten(a), unflatten(b));
+  }
+
+ private:
+  int n_;
+};
+}  // namespace
+
+std::unique_ptr<Recognizer> make_dollar_p(const KnnParams& kp, int points) {
+  return std::make_unique<DollarP>(kp, points);
+}
+
+// [SECTION] DTW
+
+std::vector<Vec2> centroid_trajectory(const Gesture& g, int points) {
+  points = std::clamp(points, 2, 1024);
+  double D = 0;
+  for (const FingerTrack& tr : g.tracks)
+    if (!tr.t.empty()) D = std::max(D, tr.t.back());
+  std::vector<Vec2> out;
+  Vec2 last;
+  for (int i = 0; i < points; ++i) {
+    const double t = D * i / (points - 1);
+    Vec2 c;
+    int m = 0;
+    for (const FingerTrack& tr : g.tracks) {
+      if (tr.t.empty() || t < tr.t.front() || t > tr.t.back()) continue;
+      auto it = std::upper_bound(tr.t.begin(), tr.t.end(), t);
+      size_t j = static_cast<size_t>(it - tr.t.begin());
+      Vec2 p;
+      if (j == 0) p = tr.p.front();
+      else if (j >= tr.t.size()) p = tr.p.back();
+      else {
+        const double t0 = tr.t[j - 1], t1 = tr.t[j];
+        const double a = t1 > t0 ? (t - t0) / (t1 - t0) : 1;
+        p = tr.p[j - 1] * (1 - a) + tr.p[j] * a;
+      }
+      c += p;
+      ++m;
+    }
+    if (m > 0) last = c / m;
+    out.push_back(last);  // no finger down at t (between strokes): hold the last centroid
+  }
+  return out;
+}
+
+double dtw_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b, int band) {
+  const size_t n = a.size(), m = b.size();
+  if (n == 0 || m == 0) return HUGE_VAL;
+  const size_t w = band < 0 ? std::max(n, m) : std::max<size_t>(band, n > m ? n - m : m - n);
+  std::vector<double> prev(m + 1, HUGE_VAL), cur(m + 1, HUGE_VAL);
+  std::vector<int> plen(m + 1, 0), clen(m + 1, 0);
+  prev[0] = 0;
+  for (size_t i = 1; i <= n; ++i) {
+    std::fill(cur.begin(), cur.end(), HUGE_VAL);
+    const size_t lo = i > w ? i - w : 1, hi = std::min(m, i + w);
+    for (size_t j = lo; j <= hi; ++j) {
+      const double c = length(a[i - 1] - b[j - 1]);
+      double best = prev[j - 1];
+      int len = plen[j - 1];
+      if (prev[j] < best) {
+        best = prev[j];
+        len = plen[j];
+      }
+      if (cur[j - 1] < best) {
+        best = cur[j - 1];
+        len = clen[j - 1];
+      }
+      cur[j] = best + c;
+      clen[j] = len + 1;
+    }
+    std::swap(prev, cur);
+    std::swap(plen, clen);
+  }
+  return plen[m] > 0 ? prev[m] / plen[m] : HUGE_VAL;
+}
+
+namespace {
+class CentroidDtw : public TemplateKnn {
+ public:
+  CentroidDtw(KnnParams kp, int points) : TemplateKnn("centroid_dtw", kp, false), n_(points) {}
+
+ protected:
+  bool represent(const Recording& rec, std::vector<float>* out) const override {
+    Gesture g;
+    if (!recording_to_gesture(rec, &g)) return false;
+    *out = flatten(centroid_trajectory(g, n_));
+    return !out->empty();
+  }
+  double distance(const std::vector<float>& a, const std::vector<float>& b) const override {
+    return dtw_distance(unflatten(a), unflatten(b), std::max(2, n_ / 4));
+  }
+
+ private:
+  int n_;
+};
+}  // namespace
+
+std::unique_ptr<Recognizer> make_centroid_dtw(const KnnParams& kp, int points) {
+  return std::make_unique<CentroidDtw>(kp, points);
+}
+
+}  // namespace control
