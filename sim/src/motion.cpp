@@ -10,6 +10,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -71,97 +72,6 @@ Mat2 add(const Mat2& a, const Mat2& b, double wb = 1) {
 }
 Mat2 scale(const Mat2& a, double s) { return {a.xx * s, a.xy * s, a.yy * s}; }
 Mat2 zero2() { return {0, 0, 0}; }
-
-// [SECTION] Exact small transport problem (successive shortest paths, real masses)
-// [SECTION] Fitting (characters present part of the clip, grouping rule, per-step Gaussians)
-// [SECTION] Distance, interpolation, resampling
-// [SECTION] JSON
-#include "sim/motion.h"
-
-#include <Eigen/Eigenvalues>
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#include <nlohmann/json.hpp>
-#include <numeric>
-#include <sstream>
-
-#include "sim/gmm.h"
-
-namespace sim {
-namespace {
-
-// [SECTION] 2x2 symmetric matrix helpers
-
-bool finite(const Mat2& m) {
-  return std::isfinite(m.xx) && std::isfinite(m.xy) && std::isfinite(m.yy);
-}
-bool is_pd(const Mat2& m) { return finite(m) && m.xx > 0 && m.yy > 0 && m.det() > 0; }
-
-/// Eigen-decomposition of a symmetric 2x2: eigenvalues l1 >= l2, unit eigenvector (c, s) of l1.
-struct Eig2 {
-  double l1, l2, c, s;
-};
-Eig2 eig(const Mat2& m) {
-  const double half_tr = 0.5 * (m.xx + m.yy);
-  const double d = 0.5 * (m.xx - m.yy);
-  const double r = std::hypot(d, m.xy);
-  Eig2 e{half_tr + r, half_tr - r, 1, 0};
-  if (r > 0) {
-    const double th = 0.5 * std::atan2(m.xy, d);
-    e.c = std::cos(th);
-    e.s = std::sin(th);
-  }
-  return e;
-}
-Mat2 compose(const Eig2& e, double f1, double f2) {
-  // V diag(f1, f2) V^T with V = [[c, -s], [s, c]].
-  Mat2 m;
-  m.xx = f1 * e.c * e.c + f2 * e.s * e.s;
-  m.xy = (f1 - f2) * e.c * e.s;
-  m.yy = f1 * e.s * e.s + f2 * e.c * e.c;
-  return m;
-}
-/// Eigenvalues floored at `floor` (> 0): the result is PD.
-Mat2 floor_eig(const Mat2& m, double floor) {
-  Eig2 e = eig(m);
-  return compose(e, std::max(e.l1, floor), std::max(e.l2, floor));
-}
-Mat2 sym_log(const Mat2& m) {
-  Eig2 e = eig(m);
-  const double tiny = 1e-300;
-  return compose(e, std::log(std::max(e.l1, tiny)), std::log(std::max(e.l2, tiny)));
-}
-Mat2 sym_exp(const Mat2& m) {
-  Eig2 e = eig(m);
-  return compose(e, std::exp(e.l1), std::exp(e.l2));
-}
-Mat2 add(const Mat2& a, const Mat2& b, double wb = 1) {
-  return {a.xx + wb * b.xx, a.xy + wb * b.xy, a.yy + wb * b.yy};
-}
-Mat2 scale(const Mat2& a, double s) { return {a.xx * s, a.xy * s, a.yy * s}; }
-Mat2 zero2() { return {0, 0, 0}; }
-
-/// Moment-matched merge of Gaussians with (unnormalised, non-negative) weights.
-Gaussian2 merge(const std::vector<Gaussian2>& gs, const std::vector<double>& w) {
-  double tot = 0;
-  Vec2 m;
-  for (size_t i = 0; i < gs.size(); ++i) {
-    tot += w[i];
-    m += gs[i].mean * w[i];
-  }
-  Gaussian2 out;
-  if (!(tot > 0)) return gs.front();
-  m = m / tot;
-  Mat2 c = zero2();
-  for (size_t i = 0; i < gs.size(); ++i) {
-    const Vec2 d = gs[i].mean - m;
-    c = add(c, add(gs[i].cov, Mat2{d.x * d.x, d.x * d.y, d.y * d.y}), w[i] / tot);
-  }
-  out.mean = m;
-  out.cov = c;
-  return out;
-}
 
 // [SECTION] Exact small transport problem
 
