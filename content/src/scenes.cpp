@@ -1,0 +1,222 @@
+// scenes.cpp - the game's scenes, defined once (game, benchmarks and tests use these).
+//
+// [SECTION] Geometry helpers
+// [SECTION] Scene definitions
+// [SECTION] Spawning and zones
+#include "content/scenes.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+
+namespace content {
+namespace {
+
+using sim::Obstacle;
+using sim::Vec2;
+constexpr double kPi = 3.14159265358979323846;
+
+// [SECTION] Geometry helpers
+
+Obstacle rect(double x0, double y0, double x1, double y1) {
+  return Obstacle{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
+}
+std::vector<Vec2> rect_poly(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+/// Regular polygon (CCW), e.g. a tree trunk or a rock.
+Obstacle ngon(Vec2 c, double r, int sides, double phase = 0) {
+  Obstacle o;
+  for (int k = 0; k < sides; ++k) {
+    const double a = phase + 2 * kPi * k / sides;
+    o.vertices.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+  }
+  return o;
+}
+
+/// Deterministic hash noise in [0, 1).
+double noise(unsigned a, unsigned b) {
+  std::uint64_t z = (static_cast<std::uint64_t>(a) << 32 | b) + 0x9E3779B97F4A7C15ull;
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+bool point_in_polygon(Vec2 p, const std::vector<Vec2>& poly) {
+  bool in = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2 a = poly[i], b = poly[j];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
+      in = !in;
+  }
+  return in;
+}
+
+double dist_to_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 ab = b - a;
+  const double l2 = length_sq(ab);
+  const double t = l2 > 0 ? std::clamp(dot(p - a, ab) / l2, 0.0, 1.0) : 0.0;
+  return length(p - (a + ab * t));
+}
+
+/// true if a disc of `clearance` at p touches no obstacle.
+bool clear_of(Vec2 p, const std::vector<Obstacle>& obstacles, double clearance) {
+  for (const auto& o : obstacles) {
+    if (point_in_polygon(p, o.vertices)) return false;
+    const auto& v = o.vertices;
+    for (size_t i = 0; i < v.size(); ++i)
+      if (dist_to_segment(p, v[i], v[(i + 1) % v.size()]) < clearance) return false;
+  }
+  return true;
+}
+
+// [SECTION] Scene definitions
+
+Scene open_field() {
+  Scene s;
+  s.name = "open_field";
+  s.title = "Open field (tutorial)";
+  s.tutorial =
+      "Drag with one finger to move the crowd.\n"
+      "Pinch out to spread, pinch in to close up; twist two fingers to rotate.\n"
+      "Draw two fingers apart to split the crowd, together to merge it.\n"
+      "Reach the green zone, then the blue one, then hold both at once.";
+  s.world_min = {-40, -30};
+  s.world_max = {40, 30};
+  s.obstacles = {ngon({-5, 12}, 1.5, 7), ngon({8, -14}, 2.0, 6, 0.3), ngon({-20, -10}, 1.2, 5)};
+  s.zones = {{"east meadow", rect_poly(22, -6, 34, 6)}, {"north hill", rect_poly(-6, 18, 6, 28)}};
+  s.objectives = {
+      {"Move 80 % of the crowd into the east meadow", {0}, 0.8, false, 90},
+      {"Now move them to the north hill", {1}, 0.8, false, 90},
+      {"Split the crowd: hold the meadow and the hill at once (40 % each)", {0, 1}, 0.8, true, 120},
+  };
+  s.spawn_center = {-22, 0};
+  s.spawn_radius = 6;
+  s.default_agents = 120;
+  return s;
+}
+
+Scene canyon() {
+  Scene s;
+  s.name = "canyon";
+  s.title = "Canyon: the narrow pass";
+  s.tutorial =
+      "The only way through is a 4 m pass.\n"
+      "Form a column (or squeeze the crowd) before the pass, then spread out on the far side.";
+  s.world_min = {-50, -25};
+  s.world_max = {50, 25};
+  // Canyon walls: two long rock masses leave a corridor that narrows to a 4 m pass at x = 0.
+  s.obstacles = {
+      Obstacle{{{-30, 6}, {-10, 6}, {-4, 2}, {4, 2}, {10, 6}, {30, 6}, {30, 25}, {-30, 25}}},
+      Obstacle{{{-30, -25}, {30, -25}, {30, -6}, {10, -6}, {4, -2}, {-4, -2}, {-10, -6}, {-30, -6}}},
+      ngon({18, 0}, 1.0, 6),  // a boulder past the pass
+  };
+  s.zones = {{"far side", rect_poly(36, -10, 48, 10)}};
+  s.objectives = {{"Get 80 % of the crowd through the pass to the far side", {0}, 0.8, false, 150}};
+  s.spawn_center = {-40, 0};
+  s.spawn_radius = 6;
+  s.default_agents = 150;
+  return s;
+}
+
+Scene forest() {
+  Scene s;
+  s.name = "forest";
+  s.title = "Forest";
+  s.tutorial =
+      "Many trees: keep the crowd loose and moving, or split it round the thickets.\n"
+      "Reach the clearing on the east side.";
+  s.world_min = {-50, -30};
+  s.world_max = {50, 30};
+  // Trees on a jittered grid between x = -25 and 25, leaving paths of ~2-4 m.
+  unsigned k = 0;
+  for (int gx = 0; gx < 11; ++gx)
+    for (int gy = 0; gy < 12; ++gy, ++k) {
+      const double x = -25 + gx * 5 + (noise(k, 1) - 0.5) * 2.4;
+      const double y = -27.5 + gy * 5 + (noise(k, 2) - 0.5) * 2.4;
+      if (noise(k, 3) < 0.2) continue;  // clearings
+      const double r = 0.5 + 0.7 * noise(k, 4);
+      s.obstacles.push_back(ngon({x, y}, r, 8, noise(k, 5)));
+    }
+  s.zones = {{"clearing", rect_poly(34, -8, 46, 8)}};
+  s.objectives = {{"Lead 80 % of the crowd through the forest to the clearing", {0}, 0.8, false, 150}};
+  s.spawn_center = {-40, 0};
+  s.spawn_radius = 6;
+  s.default_agents = 200;
+  return s;
+}
+
+Scene two_gates() {
+  Scene s;
+  s.name = "two_gates";
+  s.title = "Two gates";
+  s.tutorial =
+      "A wall with two gates. Two flags lie behind it, one behind each gate.\n"
+      "Split the crowd in two and hold both flags at once.";
+  s.world_min = {-45, -30};
+  s.world_max = {45, 30};
+  // A wall at x in [0, 2] with gates of 5 m at y = +-15.
+  s.obstacles = {rect(0, 17.5, 2, 30), rect(0, -12.5, 2, 12.5), rect(0, -30, 2, -17.5)};
+  s.zones = {{"flag A", rect_poly(22, 9, 32, 21)}, {"flag B", rect_poly(22, -21, 32, -9)}};
+  s.objectives = {
+      {"Hold both flags at once: 40 % of the crowd at each", {0, 1}, 0.8, true, 180}};
+  s.spawn_center = {-25, 0};
+  s.spawn_radius = 6;
+  s.default_agents = 200;
+  return s;
+}
+
+}  // namespace
+
+const std::vector<Scene>& scenes() {
+  static const std::vector<Scene> s = {open_field(), canyon(), forest(), two_gates()};
+  return s;
+}
+
+const Scene* find_scene(const std::string& name) {
+  for (const auto& s : scenes())
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+// [SECTION] Spawning and zones
+
+std::vector<Vec2> spawn_positions(const Scene& scene, int agents, unsigned seed) {
+  assert(agents >= 0 && "spawn_positions: agents must be >= 0");
+  std::vector<Vec2> out;
+  if (agents <= 0) return out;
+  out.reserve(agents);
+  const double spacing = 0.8;    // m between neighbours
+  const double clearance = 0.45; // m from obstacles (agent radius 0.3 + margin)
+  const double golden = kPi * (3 - std::sqrt(5.0));
+  // Sunflower spiral from the spawn centre outwards: point i sits at radius
+  // spacing*sqrt(0.866 i / pi); points that hit an obstacle or leave the world are skipped
+  // and the spiral continues, so the crowd grows round obstacles instead of into them.
+  for (unsigned i = 0; static_cast<int>(out.size()) < agents; ++i) {
+    if (i > 200u * static_cast<unsigned>(agents) + 100000u) break;  // world too full
+    const double r = spacing * std::sqrt(0.866 * (i + 0.5) / kPi);
+    const double a = i * golden;
+    Vec2 p{scene.spawn_center.x + r * std::cos(a), scene.spawn_center.y + r * std::sin(a)};
+    p.x += (noise(seed, 2 * i) - 0.5) * 0.1;
+    p.y += (noise(seed, 2 * i + 1) - 0.5) * 0.1;
+    if (p.x < scene.world_min.x + clearance || p.x > scene.world_max.x - clearance ||
+        p.y < scene.world_min.y + clearance || p.y > scene.world_max.y - clearance)
+      continue;
+    if (!clear_of(p, scene.obstacles, clearance)) continue;
+    out.push_back(p);
+  }
+  return out;
+}
+
+double fraction_in_zone(const Scene& scene, int zone, const std::vector<Vec2>& positions) {
+  assert(zone >= 0 && zone < static_cast<int>(scene.zones.size()) &&
+         "fraction_in_zone: zone must index scene.zones");
+  if (positions.empty() || zone < 0 || zone >= static_cast<int>(scene.zones.size())) return 0;
+  int in = 0;
+  for (const auto& p : positions) in += point_in_polygon(p, scene.zones[zone].polygon);
+  return static_cast<double>(in) / static_cast<double>(positions.size());
+}
+
+}  // namespace content

@@ -1,0 +1,102 @@
+// test_scenes.cpp - the game's scenes: well-formed, spawns outside obstacles, zones count.
+#include <catch2/catch.hpp>
+#include <set>
+
+#include "content/scenes.h"
+
+namespace {
+bool inside(sim::Vec2 p, const std::vector<sim::Vec2>& poly) {
+  bool in = false;
+  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const auto a = poly[i], b = poly[j];
+    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
+      in = !in;
+  }
+  return in;
+}
+double signed_area(const std::vector<sim::Vec2>& v) {
+  double a = 0;
+  for (size_t i = 0; i < v.size(); ++i) a += sim::cross(v[i], v[(i + 1) % v.size()]);
+  return a / 2;
+}
+}  // namespace
+
+TEST_CASE("The four scenes exist and are well formed", "[scenes]") {
+  std::set<std::string> names;
+  for (const auto& s : content::scenes()) names.insert(s.name);
+  for (const char* n : {"open_field", "canyon", "forest", "two_gates"}) {
+    INFO(n);
+    CHECK(names.count(n) == 1);
+    REQUIRE(content::find_scene(n) != nullptr);
+  }
+  CHECK(content::find_scene("nowhere") == nullptr);
+  for (const auto& s : content::scenes()) {
+    INFO(s.name);
+    CHECK_FALSE(s.title.empty());
+    CHECK_FALSE(s.tutorial.empty());
+    CHECK(s.world_min.x < s.world_max.x);
+    CHECK(s.world_min.y < s.world_max.y);
+    CHECK_FALSE(s.obstacles.empty());
+    CHECK_FALSE(s.zones.empty());
+    REQUIRE_FALSE(s.objectives.empty());
+    for (const auto& o : s.obstacles) CHECK(signed_area(o.vertices) > 0);  // CCW
+    for (const auto& z : s.zones) {
+      CHECK(signed_area(z.polygon) > 0);
+      // Zones are reachable: their centre is not inside an obstacle.
+      sim::Vec2 c;
+      for (const auto& p : z.polygon) c += p;
+      c = c / static_cast<double>(z.polygon.size());
+      for (const auto& o : s.obstacles) CHECK_FALSE(inside(c, o.vertices));
+    }
+    for (const auto& ob : s.objectives) {
+      CHECK(ob.time_limit > 0);
+      CHECK(ob.fraction > 0);
+      CHECK(ob.fraction <= 1);
+      for (int z : ob.zones) CHECK((z >= 0 && z < static_cast<int>(s.zones.size())));
+    }
+    CHECK(s.default_agents >= 20);
+    CHECK(s.default_agents <= 5000);
+  }
+  SECTION("Should make two_gates need a split: two zones held at once") {
+    const auto* s = content::find_scene("two_gates");
+    CHECK(s->objectives[0].each_zone);
+    CHECK(s->objectives[0].zones.size() == 2);
+  }
+}
+
+TEST_CASE("Spawn positions are outside obstacles, inside the world and spaced", "[scenes]") {
+  for (const auto& s : content::scenes()) {
+    for (int n : {1, 50, s.default_agents, 2000}) {
+      INFO(s.name << " " << n);
+      const auto p = content::spawn_positions(s, n, 7);
+      REQUIRE(p.size() == static_cast<size_t>(n));
+      for (const auto& q : p) {
+        CHECK(q.x > s.world_min.x);
+        CHECK(q.x < s.world_max.x);
+        CHECK(q.y > s.world_min.y);
+        CHECK(q.y < s.world_max.y);
+        for (const auto& o : s.obstacles) REQUIRE_FALSE(inside(q, o.vertices));
+      }
+      if (n <= 200) {
+        double m = 1e9;
+        for (size_t i = 0; i < p.size(); ++i)
+          for (size_t j = i + 1; j < p.size(); ++j) m = std::min(m, sim::length(p[i] - p[j]));
+        if (n > 1) CHECK(m > 0.6);
+      }
+    }
+    CHECK(content::spawn_positions(s, 30, 1) == content::spawn_positions(s, 30, 1));
+  }
+}
+
+TEST_CASE("fraction_in_zone counts positions inside a zone", "[scenes]") {
+  const auto* s = content::find_scene("open_field");
+  REQUIRE(s);
+  const auto& z = s->zones[0].polygon;
+  sim::Vec2 c;
+  for (const auto& p : z) c += p;
+  c = c / static_cast<double>(z.size());
+  CHECK(content::fraction_in_zone(*s, 0, {c, c, {1000, 1000}, c}) == Approx(0.75));
+  CHECK(content::fraction_in_zone(*s, 0, {}) == 0);
+  const auto spawn = content::spawn_positions(*s, 40, 1);
+  CHECK(content::fraction_in_zone(*s, 0, spawn) == 0);  // the crowd starts outside the goal
+}
