@@ -568,6 +568,10 @@ Status interpolate_motions(const std::vector<const CrowdMotion*>& motions,
   }
   std::swap(ms[0], ms[ref]);  // the reference (highest weight) first
   std::swap(lam[0], lam[ref]);
+  if (ms.size() == 1) {  // exactly the endpoint (no log/exp round trip)
+    *out = *ms[0];
+    return Status::Ok();
+  }
   const int steps = ms[0]->steps;
   std::vector<CrowdMotion> rs;
   for (const auto* m : ms) rs.push_back(resample_motion(*m, steps));
