@@ -1,0 +1,91 @@
+// app.h - everything the main loop (main.cpp) works on: window, camera, renderer, input,
+// replay, recording, the world, the example store and the two tools (play, designer).
+#pragma once
+#include <SDL.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "camera.h"
+#include "designer_tool.h"
+#include "examples.h"
+#include "input.h"
+#include "options.h"
+#include "play_tool.h"
+#include "renderer.h"
+#include "replay.h"
+#include "world.h"
+
+namespace game {
+
+enum class Mode { Play, Designer };
+
+/// Milliseconds spent per frame in each phase.
+struct FrameTimes {
+  double input = 0, control = 0, sim = 0, render = 0, total = 0;
+};
+
+struct App {
+  Options opt;
+  SDL_Window* window = nullptr;
+  SDL_GLContext gl = nullptr;
+  std::string video_driver;
+  std::string gl_renderer;
+
+  Camera cam;
+  Renderer renderer;
+  InputMapper input;
+  Replayer replay;
+  World world;
+  ExampleStore store;
+  std::unique_ptr<PlayTool> play;
+  std::unique_ptr<DesignerTool> designer;
+  Mode mode = Mode::Play;
+
+  double clock = 0;      ///< game time, s (fixed 1/60 steps when headless)
+  int frame = 0;
+  bool quit = false;
+  bool paused = false;
+  bool show_help = true;
+
+  // Session recording (--record): every touch of the session, window pixels.
+  bool recording = false;
+  control::Recording session;
+
+  FrameTimes last, avg;  ///< last frame, and an exponential moving average
+  std::vector<PixelRect> ui_rects;  ///< panels of the last frame
+  sim::Vec2 centroid_start;
+  int agents_setting = 200;         ///< the crowd-size panel's value
+  std::string scene_setting;
+  std::string message;              ///< transient status line
+  std::string screenshot_now;       ///< if set, written after this frame's drawing
+  bool benchmarking = false;        ///< bench: glFinish in the render phase, no panels moved
+
+  /// Mode switch: releases fingers, ends gestures in progress, moves the camera.
+  void set_mode(Mode m);
+  /// Loads a scene (by name) with n agents and fits the camera to it.
+  bool load_scene(const std::string& name, int n);
+};
+
+/// Draws every ImGui panel of the current mode (panels.cpp).
+void draw_panels(App& app);
+/// Draws the world (scene, crowd, tool overlays) with the renderer (main.cpp's render phase).
+void draw_world(App& app);
+
+/// The shipped demo sessions: recordings synthesised for a scene's crowd (demo.cpp).
+struct DemoShot {
+  std::string scene;
+  std::string file;        ///< screenshot file name
+  control::Recording rec;  ///< touches in window pixels for the scene's default camera
+  int frames = 0;          ///< frames to run before the screenshot
+};
+/// Builds a gesture recording of `kind` (drag_e, drag_n, spread, rotate, scribble) drawn on
+/// the crowd frame `crowd` as seen through `cam`; t in seconds from the recording start.
+control::Recording make_gesture(const std::string& kind, const sim::CrowdFrame& crowd,
+                                const Camera& cam, double t0);
+/// Re-maps a recording so it is drawn on `crowd` in the same crowd-local way as it was drawn
+/// on its own meta.crowd (same pixels; mapping scaled and shifted), for camera `cam`.
+void retarget_recording(control::Recording* rec, const sim::CrowdFrame& crowd, const Camera& cam);
+
+}  // namespace game

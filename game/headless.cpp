@@ -1,0 +1,292 @@
+// headless.cpp - see headless.h.
+// [SECTION] Session (interactive or headless)
+// [SECTION] Report
+// [SECTION] Demo
+// [SECTION] Benchmark
+#include "headless.h"
+
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "content/library.h"
+#include "sim/motion.h"
+
+namespace game {
+namespace {
+constexpr double kFixedDt = 1.0 / 60.0;
+
+std::string iso_now() {
+  std::time_t t = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+void start_recording(App& app) {
+  app.recording = true;
+  control::RecordingMeta& m = app.session.meta;
+  m.designer = "player";
+  m.source = "game";
+  m.created = iso_now();
+  m.screen_w = app.cam.width;
+  m.screen_h = app.cam.height;
+  m.world_per_px = app.cam.world_per_px();
+  m.world_origin = app.cam.world_origin();
+  m.crowd = app.world.frame_of(app.world.agents_of({}));
+}
+
+/// Starts replaying app.replay's recording, retargeted to the crowd on screen now.
+void start_replay(App& app, double delay) {
+  control::Recording rec = app.replay.recording();
+  sim::CrowdFrame crowd = app.mode == Mode::Designer ? sim::start_frame(app.designer->clip())
+                                                     : app.world.frame_of(app.world.agents_of({}));
+  retarget_recording(&rec, crowd, app.cam);
+  app.replay.set(std::move(rec));
+  app.replay.start(app.clock + delay, &app.cam);
+}
+}  // namespace
+
+// [SECTION] Session (interactive or headless)
+int run_session(App& app) {
+  const Options& o = app.opt;
+  if (!app.load_scene(o.scene, o.agents)) return 1;
+  if (!o.designer.empty() || !o.clip.empty()) {
+    app.set_mode(Mode::Designer);
+    if (!o.clip.empty() && !app.designer->select_clip(o.clip)) {
+      std::fprintf(stderr, "crowdctl-game: %s\n", app.designer->status().c_str());
+      return 1;
+    }
+  }
+  if (!o.replay.empty()) {
+    sim::Status s = app.replay.load(o.replay);
+    if (!s) {
+      std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
+      return 1;
+    }
+    start_replay(app, o.replay_delay);
+  }
+  if (!o.record.empty()) start_recording(app);
+  int frames = o.frames;
+  if (o.headless && frames == 0)  // run through the replay and let the crowd act on it
+    frames = app.replay.loaded() ? static_cast<int>((app.replay.end_time() + 8) / kFixedDt) : 600;
+  size_t logged = 0;
+  auto prev = std::chrono::steady_clock::now();
+  while (!app.quit) {
+    auto now = std::chrono::steady_clock::now();
+    double dt = o.headless ? kFixedDt
+                           : std::clamp(std::chrono::duration<double>(now - prev).count(), 1e-4, 0.1);
+    prev = now;
+    if (frames > 0 && app.frame == frames - 1 && !o.screenshot.empty()) app.screenshot_now = o.screenshot;
+    run_frame(app, dt);
+    if (frames > 0 && app.frame >= frames) break;
+    if (app.recording && app.play->log().size() != logged) {
+      logged = app.play->log().size();  // keep the file current: a crash loses one gesture at most
+      control::save_recording(o.record, app.session);
+    }
+  }
+  int code = 0;
+  if (app.recording) {
+    sim::Status s = control::save_recording(o.record, app.session);
+    if (!s) {
+      std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
+      code = 1;
+    }
+  }
+  if (!o.report.empty()) {
+    sim::Status s = write_report(app, o.report);
+    if (!s) {
+      std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
+      code = 1;
+    }
+  }
+  return code;
+}
+
+// [SECTION] Report
+sim::Status write_report(const App& app, const std::string& path) {
+  using nlohmann::json;
+  json j;
+  const World& w = app.world;
+  j["scene"] = w.scene().name;
+  j["agents"] = w.num_agents();
+  j["frames"] = app.frame;
+  j["game_time_s"] = app.clock;
+  j["video_driver"] = app.video_driver;
+  j["gl_renderer"] = app.gl_renderer;
+  j["mode"] = app.mode == Mode::Play ? "play" : "designer";
+  j["database"] = {{"path", app.store.path()},
+                   {"ready", app.store.ready()},
+                   {"examples", app.store.ready() ? app.store.engine().size() : 0},
+                   {"recordings", app.store.recordings()},
+                   {"synthetic", app.store.synthetic()},
+                   {"error", app.store.ready() ? "" : app.store.last_error()}};
+  sim::Vec2 c = w.centroid();
+  j["centroid_start"] = {app.centroid_start.x, app.centroid_start.y};
+  j["centroid_end"] = {c.x, c.y};
+  j["groups_end"] = static_cast<int>(w.squad_ids().size());
+  j["spatial_clusters_end"] = w.spatial_clusters();
+  json squads = json::array();
+  for (int s : w.squad_ids()) {
+    std::vector<int> a = w.agents_of({s});
+    sim::Vec2 sc = w.centroid_of(a);
+    squads.push_back({{"squad", s}, {"agents", a.size()}, {"centroid", {sc.x, sc.y}}});
+  }
+  j["squads_end"] = squads;
+  bool any_nan = false;
+  for (const sim::Vec2& p : w.sim().positions()) any_nan |= !sim::is_finite(p);
+  j["positions_finite"] = !any_nan;
+  json gestures = json::array();
+  for (const GestureLogEntry& e : app.play->log()) {
+    json g = {{"frame_end", e.frame_end},     {"frame_command", e.frame_command},
+              {"t_start", e.t_start},         {"t_end", e.t_end},
+              {"fingers", e.fingers},         {"squads", e.squads},
+              {"agents", e.agents},           {"status", e.status},
+              {"label", e.label},             {"confidence", e.confidence},
+              {"nearest_distance", e.nearest_distance}, {"threshold", e.threshold},
+              {"groups", e.groups},           {"message", e.message}};
+    json nb = json::array();
+    for (const auto& n : e.neighbours)
+      nb.push_back({{"recording_id", n.recording_id}, {"clip", app.store.clip_name(n.clip_id)},
+                    {"label", n.label}, {"distance", n.distance}, {"weight", n.weight},
+                    {"synthetic", n.synthetic}});
+    g["neighbours"] = nb;
+    gestures.push_back(g);
+  }
+  j["gestures"] = gestures;
+  j["designer"] = {{"name", app.designer->designer},
+                   {"clip", app.designer->clip().name},
+                   {"saved_recordings", app.designer->saved_ids()},
+                   {"status", app.designer->status()}};
+  j["objective"] = {{"index", w.objective()}, {"of", w.scene().objectives.size()},
+                    {"progress", w.progress()}, {"score", w.score()},
+                    {"won", w.won()}, {"failed", w.failed()}};
+  j["frame_ms_avg"] = {{"input", app.avg.input}, {"control", app.avg.control},
+                       {"sim", app.avg.sim}, {"render", app.avg.render}, {"total", app.avg.total}};
+  std::ofstream f(path);
+  if (!f) return sim::Status::Error("report: cannot write '" + path + "'");
+  f << j.dump(2) << "\n";
+  return f ? sim::Status::Ok() : sim::Status::Error("report: write to '" + path + "' failed");
+}
+
+// [SECTION] Demo
+int run_demo(App& app) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(app.opt.demo, ec);
+  if (ec) {
+    std::fprintf(stderr, "crowdctl-game: cannot create '%s': %s\n", app.opt.demo.c_str(),
+                 ec.message().c_str());
+    return 1;
+  }
+  // One replayed gesture per scene: a drag towards the goal (the split scene gets a spread).
+  struct Step { std::string scene, kind; };
+  const std::vector<Step> steps = {{"open_field", "drag_e"}, {"canyon", "drag_e"},
+                                   {"forest", "drag_e"}, {"two_gates", "spread"}};
+  int written = 0;
+  for (const Step& st : steps) {
+    if (!content::find_scene(st.scene)) continue;
+    if (!app.load_scene(st.scene, app.opt.agents)) continue;
+    app.set_mode(Mode::Play);
+    control::Recording rec =
+        make_gesture(st.kind, app.world.frame_of(app.world.agents_of({})), app.cam, 0.0);
+    app.replay.set(std::move(rec));
+    start_replay(app, 0.5);
+    const double t_end = app.replay.end_time();
+    const int f_draw = static_cast<int>((app.clock + 0.5 + 0.75 * (t_end - app.clock - 0.5)) / kFixedDt);
+    const int f_after = static_cast<int>((t_end + 6.0) / kFixedDt);
+    const std::string base = app.opt.demo + "/demo_" + st.scene;
+    while (app.frame < f_after) {
+      if (app.frame == f_draw) app.screenshot_now = base + "_drawing.png";
+      if (app.frame == f_after - 1) app.screenshot_now = base + "_after.png";
+      run_frame(app, kFixedDt);
+    }
+    written += 2;
+    const auto& log = app.play->log();
+    std::printf("demo: %-10s gesture %-7s -> %s %s (confidence %.2f); screenshots %s_{drawing,after}.png\n",
+                st.scene.c_str(), st.kind.c_str(), log.empty() ? "none" : log.back().status.c_str(),
+                log.empty() ? "" : log.back().label.c_str(), log.empty() ? 0.0 : log.back().confidence,
+                base.c_str());
+    write_report(app, base + ".json");
+    app.replay.set(control::Recording());
+    app.frame = 0;
+    app.clock = 0;
+  }
+  // Designer mode, with the first library clip playing.
+  if (!content::clip_library().empty()) {
+    app.set_mode(Mode::Designer);
+    for (int i = 0; i < 90; ++i) {
+      if (i == 89) app.screenshot_now = app.opt.demo + "/demo_designer.png";
+      run_frame(app, kFixedDt);
+    }
+    ++written;
+  }
+  std::printf("demo: wrote %d screenshots to %s\n", written, app.opt.demo.c_str());
+  return written > 0 ? 0 : 1;
+}
+
+// [SECTION] Benchmark
+int run_bench(App& app) {
+  using nlohmann::json;
+  app.benchmarking = true;
+  json out = json::array();
+  std::printf("crowdctl-game --bench: %dx%d, video driver %s, GL renderer %s\n", app.cam.width,
+              app.cam.height, app.video_driver.c_str(), app.gl_renderer.c_str());
+  std::printf("%8s %8s %9s %9s %9s %9s %9s %7s\n", "agents", "frames", "input_ms", "control_ms",
+              "sim_ms", "render_ms", "frame_ms", "FPS");
+  // A command that keeps every agent moving: the first 'move' clip of the library, fitted.
+  sim::CrowdMotion motion;
+  bool have_motion = false;
+  for (const auto& spec : content::clip_library()) {
+    if (spec.motion_type != "move") continue;
+    sim::CrowdClip clip;
+    if (content::make_clip(spec.name, 80, 1, &clip) &&
+        sim::fit_crowd_motion(clip, sim::MotionFitParams(), &motion))
+      have_motion = true;
+    break;
+  }
+  for (int n : {5000, 20000}) {
+    app.load_scene(app.opt.scene, n);
+    app.frame = 0;
+    app.clock = 0;
+    if (have_motion) app.world.sim().command(app.world.agents_of({}), motion, sim::CommandParams());
+    for (int i = 0; i < 20; ++i) run_frame(app, kFixedDt);  // warm-up
+    FrameTimes sum;
+    auto w0 = std::chrono::steady_clock::now();
+    const int frames = app.opt.bench_frames;
+    for (int i = 0; i < frames; ++i) {
+      run_frame(app, kFixedDt);
+      sum.input += app.last.input;
+      sum.control += app.last.control;
+      sum.sim += app.last.sim;
+      sum.render += app.last.render;
+      sum.total += app.last.total;
+    }
+    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    double fps = frames / wall;
+    std::printf("%8d %8d %9.3f %9.3f %9.3f %9.3f %9.3f %7.1f\n", app.world.num_agents(), frames,
+                sum.input / frames, sum.control / frames, sum.sim / frames, sum.render / frames,
+                sum.total / frames, fps);
+    out.push_back({{"agents", app.world.num_agents()}, {"frames", frames},
+                   {"input_ms", sum.input / frames}, {"control_ms", sum.control / frames},
+                   {"sim_ms", sum.sim / frames}, {"render_ms", sum.render / frames},
+                   {"frame_ms", sum.total / frames}, {"fps", fps},
+                   {"moving", have_motion}, {"width", app.cam.width}, {"height", app.cam.height},
+                   {"video_driver", app.video_driver}, {"gl_renderer", app.gl_renderer}});
+  }
+  std::printf("(render_ms includes glFinish + swap: the GPU work of llvmpipe is in it)\n");
+  if (!app.opt.bench_json.empty()) {
+    std::ofstream f(app.opt.bench_json);
+    f << out.dump(2) << "\n";
+  }
+  return 0;
+}
+
+}  // namespace game

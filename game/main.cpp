@@ -1,0 +1,298 @@
+// main.cpp - crowdctl-game: the whole main loop in one file.
+// Each frame: input (SDL events -> touches -> the active tool's gesture capture), control
+// (finished gestures are answered by the example database, the live preview is refreshed),
+// sim (a command from a gesture that ended in an earlier frame is executed, the crowd steps),
+// render (world, crowd in one instanced draw call, overlays, ImGui panels).
+//
+// [SECTION] Window, GL context, ImGui
+// [SECTION] App methods
+// [SECTION] One frame
+// [SECTION] World drawing
+// [SECTION] main
+#include <GL/glcorearb.h>
+#include <SDL.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <backends/imgui_impl_sdl.h>
+#include <imgui.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+
+#include "app.h"
+#include "content/library.h"
+#include "headless.h"
+#include "screenshot.h"
+
+namespace game {
+
+// [SECTION] Window, GL context, ImGui
+namespace {
+
+bool try_create_window(App& app, std::string* error) {
+  if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_EVENTS | SDL_INIT_TIMER) != 0) {
+    *error = std::string("SDL_Init: ") + SDL_GetError();
+    return false;
+  }
+  SDL_GL_SetAttribute(SDL_GL_CONTEXT_PROFILE_MASK, SDL_GL_CONTEXT_PROFILE_CORE);
+  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MAJOR_VERSION, 3);
+  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MINOR_VERSION, 3);
+  SDL_GL_SetAttribute(SDL_GL_DOUBLEBUFFER, 1);
+  SDL_GL_SetAttribute(SDL_GL_DEPTH_SIZE, 0);
+  Uint32 flags = SDL_WINDOW_OPENGL | SDL_WINDOW_ALLOW_HIGHDPI;
+  if (!app.opt.headless) flags |= SDL_WINDOW_RESIZABLE;
+  app.window = SDL_CreateWindow("crowdctl - gesture crowd control", SDL_WINDOWPOS_CENTERED,
+                                SDL_WINDOWPOS_CENTERED, app.opt.width, app.opt.height, flags);
+  if (!app.window) {
+    *error = std::string("SDL_CreateWindow: ") + SDL_GetError();
+    SDL_Quit();
+    return false;
+  }
+  app.gl = SDL_GL_CreateContext(app.window);
+  if (!app.gl) {
+    *error = std::string("SDL_GL_CreateContext (OpenGL 3.3 core): ") + SDL_GetError();
+    SDL_DestroyWindow(app.window);
+    app.window = nullptr;
+    SDL_Quit();
+    return false;
+  }
+  SDL_GL_MakeCurrent(app.window, app.gl);
+  SDL_GL_SetSwapInterval(app.opt.vsync ? 1 : 0);
+  app.video_driver = SDL_GetCurrentVideoDriver() ? SDL_GetCurrentVideoDriver() : "?";
+  const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  app.gl_renderer = r ? r : "?";
+  return true;
+}
+
+/// Headless: SDL's offscreen driver (EGL, no X server) first, then whatever SDL picks (Xvfb).
+bool create_window(App& app) {
+  std::string err, first_err;
+  if (app.opt.headless && !std::getenv("SDL_VIDEODRIVER")) {
+    setenv("SDL_VIDEODRIVER", "offscreen", 1);
+    if (try_create_window(app, &first_err)) return true;
+    unsetenv("SDL_VIDEODRIVER");
+    std::fprintf(stderr, "crowdctl-game: offscreen driver failed (%s); trying the default\n",
+                 first_err.c_str());
+  }
+  if (try_create_window(app, &err)) return true;
+  std::fprintf(stderr,
+               "crowdctl-game: cannot open an OpenGL 3.3 window: %s\n"
+               "  (no display? run with --headless, or under `xvfb-run -a -s \"-screen 0 "
+               "1280x720x24\"`)\n",
+               err.c_str());
+  return false;
+}
+
+void init_imgui(App& app) {
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGuiIO& io = ImGui::GetIO();
+  io.IniFilename = nullptr;  // no file written next to wherever the game was started
+  ImGui::StyleColorsDark();
+  ImGui::GetStyle().WindowRounding = 4;
+  ImGui::GetStyle().Alpha = 0.94f;
+  ImGui_ImplSDL2_InitForOpenGL(app.window, app.gl);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+}
+
+double ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+}  // namespace
+
+// [SECTION] App methods
+bool App::load_scene(const std::string& name, int n) {
+  const content::Scene* s = content::find_scene(name);
+  if (!s) {
+    std::fprintf(stderr, "crowdctl-game: unknown scene '%s'; scenes:", name.c_str());
+    for (const auto& sc : content::scenes()) std::fprintf(stderr, " %s", sc.name.c_str());
+    std::fprintf(stderr, "\n");
+    return false;
+  }
+  if (n <= 0) n = s->default_agents;
+  play->capture().finish();
+  world.load(*s, n, opt.seed);
+  scene_setting = s->name;
+  agents_setting = world.num_agents();
+  cam.fit(s->world_min, s->world_max, 0.03);
+  centroid_start = world.centroid();
+  return true;
+}
+
+void App::set_mode(Mode m) {
+  if (m == mode) return;
+  std::vector<control::TouchEvent> ups;
+  input.release_all(clock, &ups);
+  GestureCapture& cap = mode == Mode::Play ? play->capture() : designer->capture();
+  for (const auto& e : ups) cap.feed(e);
+  cap.finish();
+  mode = m;
+  if (mode == Mode::Designer) {
+    if (designer->clip().tracks.empty() && !content::clip_library().empty())
+      designer->select_clip(opt.clip.empty() ? content::clip_library().front().name : opt.clip);
+    else if (!designer->clip().tracks.empty())
+      designer->select_clip(designer->clip().name);
+  } else {
+    cam.fit(world.scene().world_min, world.scene().world_max, 0.03);
+  }
+}
+
+// [SECTION] One frame
+/// Runs one frame of `dt` seconds of game time.
+void run_frame(App& app, double dt) {
+  auto t0 = std::chrono::steady_clock::now();
+  // --- input ---
+  if (app.replay.loaded()) app.replay.push_due(app.clock, app.cam.width, app.cam.height);
+  ImGuiIO& io = ImGui::GetIO();
+  std::vector<control::TouchEvent> touches;
+  SDL_Event e;
+  while (SDL_PollEvent(&e)) {
+    const bool finger = e.type == SDL_FINGERDOWN || e.type == SDL_FINGERMOTION || e.type == SDL_FINGERUP;
+    if (!finger) ImGui_ImplSDL2_ProcessEvent(&e);  // ImGui 1.86 reads the mouse, not fingers
+    if (e.type == SDL_QUIT) app.quit = true;
+    if (e.type == SDL_WINDOWEVENT && e.window.event == SDL_WINDOWEVENT_SIZE_CHANGED) {
+      SDL_GL_GetDrawableSize(app.window, &app.cam.width, &app.cam.height);
+    }
+    if (e.type == SDL_KEYDOWN && !io.WantCaptureKeyboard) {
+      switch (e.key.keysym.sym) {
+        case SDLK_F1: app.show_help = !app.show_help; break;
+        case SDLK_TAB: app.set_mode(app.mode == Mode::Play ? Mode::Designer : Mode::Play); break;
+        case SDLK_SPACE: app.paused = !app.paused; break;
+        case SDLK_r: if (app.mode == Mode::Play) app.load_scene(app.scene_setting, app.agents_setting); break;
+        default: break;
+      }
+    }
+    app.input.handle(e, app.clock, io.WantCaptureMouse, app.ui_rects, &app.cam, &touches);
+  }
+  app.input.update_keys(dt, io.WantCaptureKeyboard, &app.cam);
+  GestureCapture& cap = app.mode == Mode::Play ? app.play->capture() : app.designer->capture();
+  for (const control::TouchEvent& t : touches) {
+    if (app.recording) app.session.events.push_back(t);
+    cap.feed(t);
+  }
+  if (app.replay.finished() && app.clock > app.replay.end_time() + 0.5 && cap.active()) cap.finish();
+  auto t1 = std::chrono::steady_clock::now();
+
+  // --- control: finished gestures are answered, the live preview refreshed ---
+  if (app.mode == Mode::Play)
+    app.play->update(app.clock, app.frame);
+  else
+    app.designer->update(app.clock, dt);
+  auto t2 = std::chrono::steady_clock::now();
+
+  // --- sim: a gesture that ended in an earlier frame is executed now, then the crowd steps ---
+  if (app.mode == Mode::Play && !app.paused) {
+    app.play->apply_pending(app.frame);
+    app.world.step(dt);
+  }
+  auto t3 = std::chrono::steady_clock::now();
+
+  // --- render ---
+  draw_world(app);
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplSDL2_NewFrame();
+  ImGui::NewFrame();
+  app.ui_rects.clear();
+  draw_panels(app);
+  ImGui::Render();
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  if (!app.screenshot_now.empty()) {
+    sim::Status s = write_screenshot(app.screenshot_now, app.cam.width, app.cam.height);
+    if (!s) std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
+    app.screenshot_now.clear();
+  }
+  if (app.benchmarking) glFinish();
+  SDL_GL_SwapWindow(app.window);
+  auto t4 = std::chrono::steady_clock::now();
+
+  app.last = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t0, t4)};
+  const double a = app.frame == 0 ? 1.0 : 0.05;
+  app.avg.input += a * (app.last.input - app.avg.input);
+  app.avg.control += a * (app.last.control - app.avg.control);
+  app.avg.sim += a * (app.last.sim - app.avg.sim);
+  app.avg.render += a * (app.last.render - app.avg.render);
+  app.avg.total += a * (app.last.total - app.avg.total);
+  app.clock += dt;
+  ++app.frame;
+}
+
+// [SECTION] World drawing
+void draw_world(App& app) {
+  Renderer& r = app.renderer;
+  r.begin(app.cam);
+  static std::vector<Rgba> colors;
+  const double radius = std::max(app.world.sim().def().radius, 1.6 * app.cam.world_per_px());
+  if (app.mode == Mode::Designer) {
+    r.grid(app.cam.to_world({0, double(app.cam.height)}), app.cam.to_world({double(app.cam.width), 0}),
+           5.0, Rgba{255, 255, 255, 18});
+    app.designer->draw(r, app.clock);
+    r.flush();
+    std::vector<sim::Vec2> pos = app.designer->positions_now();
+    colors.assign(pos.size(), squad_color(0));
+    r.agents(pos, colors, radius);
+    return;
+  }
+  const content::Scene& s = app.world.scene();
+  r.quad(s.world_min, {s.world_max.x, s.world_min.y}, s.world_max, {s.world_min.x, s.world_max.y},
+         Rgba{38, 44, 40, 255});
+  r.grid(s.world_min, s.world_max, 10.0, Rgba{255, 255, 255, 14});
+  for (size_t z = 0; z < s.zones.size(); ++z) {
+    Rgba zc = z % 2 == 0 ? Rgba{80, 200, 120, 60} : Rgba{230, 200, 60, 60};
+    r.polygon(s.zones[z].polygon, zc);
+    r.polyline(s.zones[z].polygon, 2.0f, with_alpha(zc, 200), true);
+  }
+  for (const sim::Obstacle& o : s.obstacles) {
+    r.polygon(o.vertices, Rgba{95, 90, 85, 255});
+    r.polyline(o.vertices, 1.5f, Rgba{150, 140, 130, 255}, true);
+  }
+  r.flush();
+  const sim::CrowdSim& sim = app.world.sim();
+  const std::vector<int>& squads = sim.squads();
+  colors.resize(squads.size());
+  for (size_t i = 0; i < squads.size(); ++i) colors[i] = squad_color(squads[i]);
+  r.agents(sim.positions(), colors, radius);  // one instanced draw call for the whole crowd
+  app.play->draw(r, app.clock);
+  r.flush();
+}
+
+}  // namespace game
+
+// [SECTION] main
+int main(int argc, char** argv) {
+  using namespace game;
+  App app;
+  int code = 0;
+  if (!parse_options(argc, argv, &app.opt, &code)) return code;
+  if (!create_window(app)) return 2;
+  SDL_GL_GetDrawableSize(app.window, &app.cam.width, &app.cam.height);
+  std::string err;
+  if (!app.renderer.init(&err)) {
+    std::fprintf(stderr, "crowdctl-game: %s\n", err.c_str());
+    return 2;
+  }
+  init_imgui(app);
+
+  control::QueryParams qp;
+  qp.k = app.opt.k;
+  qp.threshold_factor = app.opt.threshold_factor;
+  sim::Status db = app.store.open(app.opt.db, qp);
+  if (!db) std::fprintf(stderr, "crowdctl-game: %s (gestures will be answered 'unknown')\n", db.message().c_str());
+  app.play = std::make_unique<PlayTool>(&app.world, &app.store, &app.cam);
+  app.designer = std::make_unique<DesignerTool>(&app.store, &app.cam);
+  app.designer->autosave = app.opt.autosave;
+  if (!app.opt.designer.empty()) app.designer->designer = app.opt.designer;
+
+  if (app.opt.bench) code = run_bench(app);
+  else if (!app.opt.demo.empty()) code = run_demo(app);
+  else code = run_session(app);
+
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplSDL2_Shutdown();
+  ImGui::DestroyContext();
+  app.renderer.shutdown();
+  SDL_GL_DeleteContext(app.gl);
+  SDL_DestroyWindow(app.window);
+  SDL_Quit();
+  return code;
+}

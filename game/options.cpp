@@ -1,0 +1,57 @@
+// options.cpp - see options.h.
+#include "options.h"
+
+#include <CLI/CLI.hpp>
+
+namespace game {
+
+bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
+  CLI::App app{
+      "crowdctl-game: command a crowd by drawing multi-finger gestures (mouse: left = one "
+      "finger, right-drag = two mirrored fingers, Shift+click pins a finger). See docs/game.md."};
+  app.add_option("--scene", o->scene, "scene: open_field, canyon, forest, two_gates");
+  app.add_option("--agents", o->agents, "crowd size [20, 5000]; default: the scene's")
+      ->check(CLI::Range(0, 20000));
+  app.add_option("--db", o->db, "example database (SQLite; `crowdctl db build --out FILE`)");
+  app.add_option("--record", o->record, "record this session's touches (.touch.jsonl)");
+  app.add_option("--replay", o->replay, "replay a touch recording through the SDL event queue")
+      ->check(CLI::ExistingFile);
+  app.add_option("--replay-delay", o->replay_delay, "s of game time before the replay starts")
+      ->check(CLI::Range(0.0, 60.0));
+  app.add_flag("--headless", o->headless,
+               "no visible window (SDL offscreen driver, else Xvfb); fixed 1/60 s time step");
+  app.add_option("--frames", o->frames, "stop after N frames (0 = until closed)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--screenshot", o->screenshot, "write a PNG of the last frame");
+  app.add_option("--report", o->report,
+                 "write a JSON report (centroids, groups, answers to each gesture)");
+  app.add_option("--demo", o->demo,
+                 "headless demo: replay the shipped sessions and write screenshots to DIR");
+  app.add_flag("--bench", o->bench, "print FPS and the frame-time breakdown at 5,000 and 20,000 agents");
+  app.add_option("--bench-frames", o->bench_frames, "frames per benchmark size")
+      ->check(CLI::Range(10, 100000));
+  app.add_option("--bench-json", o->bench_json, "also write the benchmark figures as JSON");
+  app.add_option("--designer", o->designer, "start in designer mode under this designer name");
+  app.add_option("--clip", o->clip, "designer mode: the library clip to show");
+  app.add_flag("--autosave", o->autosave, "designer mode: save every finished gesture");
+  app.add_option("--k", o->k, "neighbours interpolated")->check(CLI::Range(1, 64));
+  app.add_option("--threshold-factor", o->threshold_factor, "unknown-gesture threshold factor")
+      ->check(CLI::Range(0.01, 100.0));
+  app.add_option("--seed", o->seed, "crowd spawn seed");
+  app.add_option("--width", o->width, "window width")->check(CLI::Range(320, 7680));
+  app.add_option("--height", o->height, "window height")->check(CLI::Range(240, 4320));
+  bool no_vsync = false;
+  app.add_flag("--no-vsync", no_vsync, "do not wait for the display refresh");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    *exit_code = app.exit(e);
+    return false;
+  }
+  o->vsync = !no_vsync;
+  if (!o->demo.empty()) o->headless = true;
+  if (o->bench) o->vsync = false;
+  return true;
+}
+
+}  // namespace game

@@ -1,0 +1,36 @@
+// options.h - command line of crowdctl-game (CLI11). See docs/game.md.
+#pragma once
+#include <string>
+
+namespace game {
+
+struct Options {
+  std::string scene = "open_field";  ///< content::scenes() name
+  int agents = 0;                    ///< crowd size [20, 5000] in the panel; 0 = scene default
+  std::string db;                    ///< example database (SQLite); empty = none (all unknown)
+  std::string record;                ///< write this session's touches here (.touch.jsonl)
+  std::string replay;                ///< push this recording's events through SDL
+  double replay_delay = 0.5;         ///< s of game time before the recording's t = 0 [>= 0]
+  bool headless = false;             ///< no visible window; fixed 1/60 s time step
+  int frames = 0;                    ///< stop after this many frames (0 = run until closed)
+  std::string screenshot;            ///< PNG written after the last frame
+  std::string report;                ///< JSON report written at exit
+  std::string demo;                  ///< headless demo: replay shipped sessions, PNGs here
+  bool bench = false;                ///< frame-time benchmark at 5,000 and 20,000 agents
+  int bench_frames = 300;            ///< frames per benchmark size [>= 10]
+  std::string bench_json;            ///< also write the benchmark figures as JSON here
+  std::string designer;              ///< start in designer mode under this designer name
+  std::string clip;                  ///< designer mode: library clip to show
+  bool autosave = false;             ///< designer mode: save every finished gesture (tests)
+  int k = 5;                         ///< neighbours interpolated [1, 64]
+  double threshold_factor = 1.5;     ///< unknown-gesture threshold factor [> 0]
+  unsigned seed = 1;
+  int width = 1280, height = 720;    ///< window size, pixels
+  bool vsync = true;
+};
+
+/// Parses argv; returns false (after printing help or the error) if the program should exit
+/// with `*exit_code`.
+bool parse_options(int argc, char** argv, Options* out, int* exit_code);
+
+}  // namespace game

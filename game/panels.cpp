@@ -1,0 +1,186 @@
+// panels.cpp - the ImGui panels: game (mode, scene, crowd size, objective), gesture answer
+// (neighbours and weights, K and threshold), database, frame-time breakdown, controls help,
+// and the answer banner. Every panel remembers its rectangle so presses there never become
+// gestures.
+#include <imgui.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "app.h"
+#include "content/scenes.h"
+#include "ui_util.h"
+
+namespace game {
+namespace {
+
+void game_panel(App& app) {
+  ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
+  ImGui::Begin("crowdctl", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+  remember_window_rect(&app.ui_rects);
+  int mode = app.mode == Mode::Play ? 0 : 1;
+  if (ImGui::RadioButton("Play", &mode, 0)) app.set_mode(Mode::Play);
+  ImGui::SameLine();
+  if (ImGui::RadioButton("Designer (Tab)", &mode, 1)) app.set_mode(Mode::Designer);
+  if (app.mode == Mode::Play) {
+    const auto& scenes = content::scenes();
+    if (ImGui::BeginCombo("scene", app.world.scene().title.c_str())) {
+      for (const auto& s : scenes)
+        if (ImGui::Selectable(s.title.c_str(), s.name == app.world.scene().name))
+          app.load_scene(s.name, app.agents_setting);
+      ImGui::EndCombo();
+    }
+    ImGui::SliderInt("crowd size", &app.agents_setting, 20, 5000, "%d", ImGuiSliderFlags_Logarithmic);
+    if (ImGui::IsItemDeactivatedAfterEdit()) app.load_scene(app.world.scene().name, app.agents_setting);
+    if (ImGui::Button("Restart (R)")) app.load_scene(app.world.scene().name, app.agents_setting);
+    ImGui::SameLine();
+    ImGui::Checkbox("pause (Space)", &app.paused);
+    ImGui::Separator();
+    const World& w = app.world;
+    const auto& objs = w.scene().objectives;
+    if (w.won()) {
+      ImGui::TextColored(ImVec4(0.4f, 1, 0.4f, 1), "All objectives done! Score %.0f", w.score());
+    } else if (!objs.empty()) {
+      const content::Objective& o = objs[w.objective()];
+      ImGui::TextWrapped("Objective %d/%zu: %s", w.objective() + 1, objs.size(), o.text.c_str());
+      double left = o.time_limit - w.objective_time();
+      if (w.failed())
+        ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "Time is up - Restart to try again");
+      else
+        ImGui::Text("time left %d:%02d", int(left) / 60, int(left) % 60);
+      ImGui::ProgressBar(static_cast<float>(std::min(1.0, w.progress())), ImVec2(-1, 0));
+      ImGui::Text("score %.0f   squads %zu", w.score(), w.squad_ids().size());
+    }
+    if (!w.scene().tutorial.empty()) ImGui::TextWrapped("%s", w.scene().tutorial.c_str());
+  }
+  if (app.recording) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "REC %zu touches", app.session.events.size());
+  if (app.replay.active()) ImGui::TextColored(ImVec4(0.5f, 0.8f, 1, 1), "replaying...");
+  ImGui::End();
+}
+
+void gesture_panel(App& app) {
+  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 400.f, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(390, 330), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Gesture answer");
+  remember_window_rect(&app.ui_rects);
+  control::QueryParams& p = app.store.params();
+  ImGui::SliderInt("K", &p.k, 1, 16);
+  bool k_done = ImGui::IsItemDeactivatedAfterEdit();
+  float f = static_cast<float>(p.threshold_factor);
+  if (ImGui::SliderFloat("threshold factor", &f, 0.2f, 5.0f, "%.2f")) p.threshold_factor = f;
+  bool t_done = ImGui::IsItemDeactivatedAfterEdit();
+  if (k_done || t_done) app.store.reload();
+  ImGui::Text("unknown if nearest > T = %.3f", app.store.ready() ? app.store.engine().threshold() : 0.0);
+  ImGui::Separator();
+  const auto& log = app.play->log();
+  if (log.empty()) {
+    ImGui::TextWrapped("Draw a gesture on the crowd (see Controls).");
+  } else {
+    const GestureLogEntry& e = log.back();
+    if (e.status == "accepted")
+      ImGui::Text("last: %s  confidence %.2f", e.label.c_str(), e.confidence);
+    else
+      ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "last: %s gesture", e.status.c_str());
+    ImGui::Text("nearest %.3f / T %.3f, %d finger(s), %d agents%s", e.nearest_distance,
+                e.threshold, e.fingers, e.agents, e.squads.empty() ? " (all)" : "");
+    ImGui::Text("answer %.2f ms, live preview %.2f ms", app.play->answer_ms(), app.play->preview_ms());
+    if (ImGui::BeginTable("nb", 4, ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders)) {
+      ImGui::TableSetupColumn("example");
+      ImGui::TableSetupColumn("clip / label");
+      ImGui::TableSetupColumn("dist");
+      ImGui::TableSetupColumn("weight");
+      ImGui::TableHeadersRow();
+      for (const auto& n : e.neighbours) {
+        ImGui::TableNextRow();
+        ImGui::TableSetColumnIndex(0);
+        ImGui::Text("#%lld%s", static_cast<long long>(n.recording_id), n.synthetic ? " syn" : "");
+        ImGui::TableSetColumnIndex(1);
+        ImGui::Text("%s", app.store.clip_name(n.clip_id).empty() ? n.label.c_str()
+                                                                 : app.store.clip_name(n.clip_id).c_str());
+        ImGui::TableSetColumnIndex(2);
+        ImGui::Text("%.3f", n.distance);
+        ImGui::TableSetColumnIndex(3);
+        ImGui::ProgressBar(static_cast<float>(n.weight), ImVec2(-1, 0));
+      }
+      ImGui::EndTable();
+    }
+  }
+  ImGui::End();
+}
+
+void stats_panel(App& app) {
+  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 400.f, app.cam.height - 190.f), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(390, 180), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Database and frame time");
+  remember_window_rect(&app.ui_rects);
+  if (app.store.ready()) {
+    ImGui::Text("%s", app.store.path().c_str());
+    ImGui::Text("%d examples, %lld recordings, %lld designers%s", app.store.engine().size(),
+                static_cast<long long>(app.store.recordings()),
+                static_cast<long long>(app.store.designers()),
+                app.store.synthetic() ? " (synthetic content)" : "");
+  } else {
+    ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", app.store.last_error().c_str());
+  }
+  const FrameTimes& t = app.avg;
+  ImGui::Text("frame %.2f ms (%.0f FPS)  agents %d", t.total, t.total > 0 ? 1000 / t.total : 0,
+              app.mode == Mode::Play ? app.world.num_agents() : 0);
+  ImGui::Text("input %.2f  control %.2f  sim %.2f  render %.2f ms", t.input, t.control, t.sim, t.render);
+  float parts[4] = {float(t.input), float(t.control), float(t.sim), float(t.render)};
+  ImGui::PlotHistogram("##ft", parts, 4, 0, "input control sim render", 0, std::max(1.0f, float(t.total)),
+                       ImVec2(-1, 40));
+  ImGui::Text("%s / %s", app.video_driver.c_str(), app.gl_renderer.c_str());
+  ImGui::End();
+}
+
+void help_panel(App& app) {
+  if (!app.show_help) return;
+  ImGui::SetNextWindowPos(ImVec2(10, app.cam.height - 200.f), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Controls (F1)", &app.show_help, ImGuiWindowFlags_AlwaysAutoResize);
+  remember_window_rect(&app.ui_rects);
+  ImGui::TextUnformatted(
+      "touch: any number of fingers on the world\n"
+      "mouse: left drag = one finger\n"
+      "       right drag = two fingers mirrored about the press\n"
+      "         (along the pair: spread/pinch, across: rotate)\n"
+      "       Ctrl + right drag = two fingers moving together\n"
+      "       Shift + left click = pin an extra finger (Esc drops)\n"
+      "start a gesture on a squad to command it alone;\n"
+      "enclose several squads to command them together\n"
+      "camera: WASD / arrows / middle drag = pan, wheel = zoom");
+  ImGui::End();
+}
+
+void banner(App& app) {
+  if (app.mode != Mode::Play) return;
+  bool bad = false;
+  std::string text = app.play->banner(app.clock, &bad);
+  if (text.empty()) return;
+  ImVec2 sz = ImGui::CalcTextSize(text.c_str());
+  ImGui::SetNextWindowPos(ImVec2((app.cam.width - sz.x) * 0.5f - 12, 12));
+  ImGui::SetNextWindowBgAlpha(0.75f);
+  ImGui::Begin("##banner", nullptr,
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs |
+                   ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
+                   ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
+  ImGui::TextColored(bad ? ImVec4(1, 0.45f, 0.35f, 1) : ImVec4(0.6f, 1, 0.6f, 1), "%s", text.c_str());
+  ImGui::End();  // NoInputs: not remembered as a panel, touches pass through
+}
+
+}  // namespace
+
+void draw_panels(App& app) {
+  game_panel(app);
+  if (app.mode == Mode::Play) {
+    gesture_panel(app);
+  } else {
+    app.designer->panel(&app.ui_rects);
+  }
+  stats_panel(app);
+  help_panel(app);
+  banner(app);
+}
+
+}  // namespace game

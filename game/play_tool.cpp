@@ -1,0 +1,193 @@
+// play_tool.cpp - see play_tool.h.
+#include "play_tool.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+namespace game {
+namespace {
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+constexpr double kPreviewPeriod = 0.05;  // s between live-preview queries
+constexpr double kBannerTime = 3.0;      // s the answer stays on screen
+}  // namespace
+
+PlayTool::PlayTool(World* world, ExampleStore* store, const Camera* cam)
+    : world_(world), store_(store), cam_(cam), capture_(cam) {
+  capture_.set_begin([this](sim::Vec2 w) {
+    // Sub-group control: starting on a squad commands it alone (when there are several).
+    start_squads_.clear();
+    if (world_->squad_ids().size() > 1) {
+      double pick_m = std::max(1.2, 14.0 * cam_->world_per_px());
+      int s = world_->squad_at(w, pick_m);
+      if (s >= 0) start_squads_ = {s};
+    }
+    preview_.reset();
+    last_preview_t_ = -1e9;
+    preview_frame_ = world_->frame_of(world_->agents_of(start_squads_));
+    return preview_frame_;
+  });
+}
+
+void PlayTool::update(double t, int frame) {
+  capture_.update(t);
+  while (capture_.has_done()) finish_gesture(capture_.take(), frame);
+  // Live preview of the partial gesture.
+  if (capture_.active() && t - last_preview_t_ >= kPreviewPeriod) {
+    last_preview_t_ = t;
+    control::Gesture g = capture_.partial();
+    size_t samples = 0;
+    for (const auto& tr : g.tracks) samples += tr.p.size();
+    if (samples >= 3 && g.duration > 0) {
+      auto t0 = std::chrono::steady_clock::now();
+      control::QueryAnswer a;
+      if (store_->answer(g, &a)) preview_ = a;
+      preview_ms_ = ms_since(t0);
+    }
+  }
+}
+
+void PlayTool::finish_gesture(CapturedGesture cg, int frame) {
+  GestureLogEntry e;
+  e.frame_end = frame;
+  e.t_start = cg.t_start;
+  e.t_end = cg.t_end;
+  e.fingers = static_cast<int>(cg.gesture.tracks.size());
+  std::vector<int> squads = start_squads_;
+  sim::CrowdFrame fr = cg.frame;
+  control::Gesture g = std::move(cg.gesture);
+  if (squads.empty() && world_->squad_ids().size() > 1) {
+    // Not started on a squad: the squads it encloses, together (if not all of them).
+    std::vector<int> enc = world_->squads_enclosed(cg.world_points);
+    if (!enc.empty() && enc.size() < world_->squad_ids().size()) {
+      squads = enc;
+      fr = world_->frame_of(world_->agents_of(squads));
+      g = capture_.regesture(cg.raw, fr);
+    }
+  }
+  e.squads = squads;
+  std::vector<int> agents = world_->agents_of(squads);
+  e.agents = static_cast<int>(agents.size());
+  auto t0 = std::chrono::steady_clock::now();
+  control::QueryAnswer a;
+  sim::Status s = store_->answer(g, &a);
+  answer_ms_ = ms_since(t0);
+  if (!s) {
+    e.status = "error";
+    e.message = s.message();
+    a = control::QueryAnswer();
+  } else {
+    e.status = control::answer_status_name(a.status);
+    e.label = a.label;
+    e.confidence = a.confidence;
+    e.nearest_distance = a.nearest_distance;
+    e.threshold = a.threshold;
+    e.neighbours = a.neighbours;
+    if (!store_->ready()) e.message = store_->last_error();
+  }
+  last_ = a;
+  has_last_ = true;
+  last_t_ = cg.t_end;
+  last_frame_ = fr;
+  preview_.reset();
+  log_.push_back(e);
+  if (s && a.status == control::AnswerStatus::Accepted && a.motion.valid() && !agents.empty())
+    pending_ = Pending{std::move(agents), a.motion, log_.size() - 1, squads};
+}
+
+void PlayTool::apply_pending(int frame) {
+  if (!pending_) return;
+  Pending p = std::move(*pending_);
+  pending_.reset();
+  GestureLogEntry& e = log_[p.log_index];
+  sim::Status s = world_->sim().command(p.agents, p.motion, params_);
+  if (!s) {
+    e.message = "command refused: " + s.message();
+    return;
+  }
+  e.frame_command = frame;
+  e.groups = p.motion.num_groups();
+  if (p.motion.num_groups() > 1) world_->sim().squads_from_groups(p.agents);
+}
+
+void draw_motion_preview(Renderer& r, const sim::CrowdMotion& m, const sim::CrowdFrame& frame,
+                         std::uint8_t alpha) {
+  if (m.steps < 1) return;
+  const double s2 = frame.spread * frame.spread;
+  for (int gi = 0; gi < m.num_groups(); ++gi) {
+    const sim::MotionGroup& g = m.groups[gi];
+    Rgba col = squad_color(gi + 1);
+    std::vector<sim::Vec2> path;
+    for (const sim::Gaussian2& st : g.steps) path.push_back(frame.to_world(st.mean));
+    r.polyline(path, 2.0f, with_alpha(col, alpha), false);
+    const int n = static_cast<int>(g.steps.size());
+    const int every = std::max(1, n / 5);
+    for (int i = 0; i < n; i += every) {
+      const sim::Gaussian2& st = g.steps[i];
+      double u = n > 1 ? double(i) / (n - 1) : 1.0;
+      auto a = static_cast<std::uint8_t>(alpha * (0.25 + 0.5 * u));
+      r.gaussian_ellipse(frame.to_world(st.mean), st.cov.xx * s2, st.cov.xy * s2, st.cov.yy * s2,
+                         1.0, with_alpha(col, a / 4), with_alpha(col, a), 1.5f);
+    }
+    const sim::Gaussian2& last = g.steps.back();
+    r.gaussian_ellipse(frame.to_world(last.mean), last.cov.xx * s2, last.cov.xy * s2,
+                       last.cov.yy * s2, 1.0, with_alpha(col, alpha / 3), with_alpha(col, alpha),
+                       2.5f);
+  }
+}
+
+void PlayTool::draw(Renderer& r, double t) const {
+  if (capture_.active() && preview_ && preview_->status == control::AnswerStatus::Accepted)
+    draw_motion_preview(r, preview_->motion, preview_frame_, 200);
+  else if (!capture_.active() && has_last_ && last_.status == control::AnswerStatus::Accepted &&
+           t - last_t_ < kBannerTime)
+    draw_motion_preview(r, last_.motion, last_frame_,
+                        static_cast<std::uint8_t>(200 * (1 - (t - last_t_) / kBannerTime)));
+  // Finger ink: bright while drawing, fading after release.
+  double fade = capture_.active() ? 1.0 : std::max(0.0, 1.0 - (t - capture_.last_end_time()) / 1.5);
+  if (fade > 0) {
+    for (const auto& [finger, pts] : capture_.ink()) {
+      r.polyline(pts, 5.0f, Rgba{255, 255, 255, static_cast<std::uint8_t>(220 * fade)});
+      if (!pts.empty())
+        r.disc(pts.back(), 9 * cam_->world_per_px(), Rgba{255, 230, 120, static_cast<std::uint8_t>(230 * fade)});
+    }
+  }
+}
+
+std::string PlayTool::banner(double t, bool* bad) const {
+  *bad = false;
+  if (capture_.active()) {
+    if (preview_ && preview_->status == control::AnswerStatus::Accepted) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "drawing... looks like '%s' (confidence %.2f)",
+                    preview_->label.c_str(), preview_->confidence);
+      return buf;
+    }
+    return "drawing...";
+  }
+  if (log_.empty() || t - last_t_ > kBannerTime) return "";
+  const GestureLogEntry& e = log_.back();
+  char buf[256];
+  if (e.status == "accepted") {
+    std::snprintf(buf, sizeof buf, "%s  -  confidence %.2f  (%d agents)", e.label.c_str(),
+                  e.confidence, e.agents);
+  } else if (e.status == "unknown") {
+    *bad = true;
+    if (!store_->ready())
+      std::snprintf(buf, sizeof buf, "Unknown gesture: %s - the crowd does not move",
+                    store_->last_error().c_str());
+    else
+      std::snprintf(buf, sizeof buf,
+                    "Unknown gesture (nearest example %.2f > threshold %.2f) - the crowd does "
+                    "not move",
+                    e.nearest_distance, e.threshold);
+  } else {
+    *bad = true;
+    std::snprintf(buf, sizeof buf, "Gesture error: %s", e.message.c_str());
+  }
+  return buf;
+}
+
+}  // namespace game

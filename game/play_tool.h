@@ -1,0 +1,87 @@
+// play_tool.h - play mode: gestures on the world command the crowd. While a gesture is drawn
+// the partial gesture is queried and the predicted motion previewed (each group's Gaussian as
+// ellipses along its future path); on release the answer is shown (label and confidence, or
+// "unknown gesture" and the crowd does not move) and the crowd executes in the next frame.
+// Sub-group control: a gesture starting on a squad commands that squad alone; one enclosing
+// several squads commands them together; otherwise the whole crowd.
+#pragma once
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "capture.h"
+#include "control/query.h"
+#include "examples.h"
+#include "renderer.h"
+#include "world.h"
+
+namespace game {
+
+/// What happened to one gesture (the report and the panels show these).
+struct GestureLogEntry {
+  int frame_end = 0;              ///< frame in which the gesture ended
+  int frame_command = -1;         ///< frame in which the crowd was commanded (-1 = never)
+  double t_start = 0, t_end = 0;  ///< game time, s
+  int fingers = 0;                ///< tracks in the gesture
+  std::vector<int> squads;        ///< squads commanded (empty = whole crowd)
+  int agents = 0;
+  std::string status;             ///< "accepted", "unknown", or "error"
+  std::string label;
+  double confidence = 0, nearest_distance = 0, threshold = 0;
+  std::vector<control::QueryNeighbour> neighbours;
+  std::string message;            ///< error text or note
+  int groups = 0;                 ///< groups of the executed motion
+};
+
+class PlayTool {
+ public:
+  PlayTool(World* world, ExampleStore* store, const Camera* cam);
+  GestureCapture& capture() { return capture_; }
+
+  /// After input: finishes gestures (queries them) and refreshes the live preview.
+  void update(double t, int frame);
+  /// Before the sim step: executes the command of a gesture that ended in an earlier frame.
+  void apply_pending(int frame);
+  void draw(Renderer& r, double t) const;
+  /// Banner text of the last answer ("" when none is to be shown at time t), and its colour.
+  std::string banner(double t, bool* bad) const;
+
+  const std::vector<GestureLogEntry>& log() const { return log_; }
+  const control::QueryAnswer* last_answer() const { return has_last_ ? &last_ : nullptr; }
+  double preview_ms() const { return preview_ms_; }
+  double answer_ms() const { return answer_ms_; }
+  sim::CommandParams& command_params() { return params_; }
+
+ private:
+  void finish_gesture(CapturedGesture cg, int frame);
+  World* world_;
+  ExampleStore* store_;
+  const Camera* cam_;
+  GestureCapture capture_;
+  sim::CommandParams params_;
+  // live state of the gesture in progress
+  std::vector<int> start_squads_;     // decided at its start ({} = whole crowd)
+  std::optional<control::QueryAnswer> preview_;
+  sim::CrowdFrame preview_frame_;
+  double last_preview_t_ = -1e9;
+  double preview_ms_ = 0, answer_ms_ = 0;
+  // the last finished gesture
+  control::QueryAnswer last_;
+  bool has_last_ = false;
+  double last_t_ = -1e9;
+  sim::CrowdFrame last_frame_;
+  struct Pending {
+    std::vector<int> agents;
+    sim::CrowdMotion motion;
+    size_t log_index;
+    std::vector<int> squads;
+  };
+  std::optional<Pending> pending_;
+  std::vector<GestureLogEntry> log_;
+};
+
+/// Draws a crowd motion's groups (in `frame`) as Gaussian ellipses along their path.
+void draw_motion_preview(Renderer& r, const sim::CrowdMotion& m, const sim::CrowdFrame& frame,
+                         std::uint8_t alpha);
+
+}  // namespace game

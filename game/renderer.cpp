@@ -1,0 +1,317 @@
+// renderer.cpp - see renderer.h.
+// [SECTION] Colours
+// [SECTION] Shaders
+// [SECTION] Renderer: shapes batch
+// [SECTION] Renderer: instanced agents
+#include "renderer.h"
+
+#include <GL/glcorearb.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+
+namespace game {
+
+// [SECTION] Colours
+Rgba squad_color(int squad) {
+  static const Rgba kPalette[] = {{66, 135, 245, 255}, {245, 130, 48, 255}, {60, 180, 75, 255},
+                                  {230, 25, 75, 255},  {145, 30, 180, 255}, {70, 240, 240, 255},
+                                  {240, 50, 230, 255}, {210, 245, 60, 255}, {250, 190, 212, 255},
+                                  {0, 128, 128, 255}};
+  if (squad < 0) return {170, 170, 170, 255};
+  return kPalette[squad % 10];
+}
+Rgba with_alpha(Rgba c, std::uint8_t a) {
+  c.a = a;
+  return c;
+}
+
+// [SECTION] Shaders
+namespace {
+const char* kShapeVs = R"(#version 330 core
+layout(location = 0) in vec2 a_pos;
+layout(location = 1) in vec4 a_col;
+uniform mat4 u_mvp;
+out vec4 v_col;
+void main() { v_col = a_col; gl_Position = u_mvp * vec4(a_pos, 0.0, 1.0); }
+)";
+const char* kShapeFs = R"(#version 330 core
+in vec4 v_col;
+out vec4 o_col;
+void main() { o_col = v_col; }
+)";
+// Agents: a unit quad per instance, shaded as a disc with a dark rim (anti-aliased edge).
+const char* kAgentVs = R"(#version 330 core
+layout(location = 0) in vec2 a_corner;
+layout(location = 1) in vec2 i_pos;
+layout(location = 2) in vec4 i_col;
+uniform mat4 u_mvp;
+uniform float u_radius;
+out vec2 v_uv;
+out vec4 v_col;
+void main() {
+  v_uv = a_corner; v_col = i_col;
+  gl_Position = u_mvp * vec4(i_pos + a_corner * u_radius, 0.0, 1.0);
+}
+)";
+const char* kAgentFs = R"(#version 330 core
+in vec2 v_uv;
+in vec4 v_col;
+uniform float u_px;   // radius in pixels, for the anti-aliasing width
+out vec4 o_col;
+void main() {
+  float r = length(v_uv);
+  float aa = 1.5 / max(u_px, 1.0);
+  float alpha = 1.0 - smoothstep(1.0 - aa, 1.0, r);
+  if (alpha <= 0.0) discard;
+  float rim = smoothstep(0.62, 0.78, r);
+  o_col = vec4(mix(v_col.rgb, v_col.rgb * 0.35, rim), v_col.a * alpha);
+}
+)";
+
+unsigned compile(GLenum type, const char* src, std::string* error) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[1024];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    *error = std::string("shader compile failed: ") + log;
+    glDeleteShader(s);
+    return 0;
+  }
+  return s;
+}
+
+unsigned link_program(const char* vs, const char* fs, std::string* error) {
+  GLuint v = compile(GL_VERTEX_SHADER, vs, error);
+  if (!v) return 0;
+  GLuint f = compile(GL_FRAGMENT_SHADER, fs, error);
+  if (!f) return 0;
+  GLuint p = glCreateProgram();
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[1024];
+    glGetProgramInfoLog(p, sizeof log, nullptr, log);
+    *error = std::string("shader link failed: ") + log;
+    glDeleteProgram(p);
+    return 0;
+  }
+  return p;
+}
+}  // namespace
+
+bool Renderer::init(std::string* error) {
+  shape_prog_ = link_program(kShapeVs, kShapeFs, error);
+  agent_prog_ = link_program(kAgentVs, kAgentFs, error);
+  if (!shape_prog_ || !agent_prog_) return false;
+  shape_mvp_loc_ = glGetUniformLocation(shape_prog_, "u_mvp");
+  agent_mvp_loc_ = glGetUniformLocation(agent_prog_, "u_mvp");
+  agent_radius_loc_ = glGetUniformLocation(agent_prog_, "u_radius");
+  agent_px_loc_ = glGetUniformLocation(agent_prog_, "u_px");
+
+  glGenVertexArrays(1, &shape_vao_);
+  glGenBuffers(1, &shape_vbo_);
+  glBindVertexArray(shape_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, shape_vbo_);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
+                        reinterpret_cast<void*>(offsetof(Vertex, c)));
+
+  const float corners[] = {-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1};
+  glGenVertexArrays(1, &agent_vao_);
+  glGenBuffers(1, &quad_vbo_);
+  glGenBuffers(1, &inst_pos_vbo_);
+  glGenBuffers(1, &inst_col_vbo_);
+  glBindVertexArray(agent_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, quad_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glBindBuffer(GL_ARRAY_BUFFER, inst_pos_vbo_);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glVertexAttribDivisor(1, 1);
+  glBindBuffer(GL_ARRAY_BUFFER, inst_col_vbo_);
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
+  glVertexAttribDivisor(2, 1);
+  glBindVertexArray(0);
+  return true;
+}
+
+void Renderer::shutdown() {
+  if (shape_prog_) glDeleteProgram(shape_prog_);
+  if (agent_prog_) glDeleteProgram(agent_prog_);
+  GLuint bufs[] = {shape_vbo_, quad_vbo_, inst_pos_vbo_, inst_col_vbo_};
+  glDeleteBuffers(4, bufs);
+  GLuint vaos[] = {shape_vao_, agent_vao_};
+  glDeleteVertexArrays(2, vaos);
+  shape_prog_ = agent_prog_ = 0;
+}
+
+void Renderer::begin(const Camera& cam) {
+  cam.matrix(mvp_);
+  m_per_px_ = cam.world_per_px();
+  draw_calls_ = 0;
+  glViewport(0, 0, cam.width, cam.height);
+  glClearColor(0.11f, 0.12f, 0.14f, 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+}
+
+// [SECTION] Renderer: shapes batch
+void Renderer::triangle(sim::Vec2 a, sim::Vec2 b, sim::Vec2 c, Rgba col) {
+  tris_.push_back({float(a.x), float(a.y), col});
+  tris_.push_back({float(b.x), float(b.y), col});
+  tris_.push_back({float(c.x), float(c.y), col});
+}
+void Renderer::quad(sim::Vec2 a, sim::Vec2 b, sim::Vec2 c, sim::Vec2 d, Rgba col) {
+  triangle(a, b, c, col);
+  triangle(a, c, d, col);
+}
+void Renderer::line(sim::Vec2 a, sim::Vec2 b, float width_px, Rgba col) {
+  sim::Vec2 d = b - a;
+  double len = sim::length(d);
+  if (!(len > 1e-12)) return;
+  sim::Vec2 n = sim::Vec2(-d.y, d.x) * (0.5 * width_px * m_per_px_ / len);
+  quad(a + n, b + n, b - n, a - n, col);
+}
+void Renderer::polyline(const std::vector<sim::Vec2>& pts, float width_px, Rgba col, bool closed) {
+  for (size_t i = 1; i < pts.size(); ++i) line(pts[i - 1], pts[i], width_px, col);
+  if (closed && pts.size() > 2) line(pts.back(), pts.front(), width_px, col);
+  // Round joints: small discs at interior vertices keep thick ink smooth.
+  if (width_px > 2.5f)
+    for (size_t i = 0; i < pts.size(); ++i) disc(pts[i], 0.5 * width_px * m_per_px_, col, 8);
+}
+
+void Renderer::polygon(const std::vector<sim::Vec2>& pts_in, Rgba col) {
+  if (pts_in.size() < 3) return;
+  std::vector<sim::Vec2> p = pts_in;
+  double area = 0;
+  for (size_t i = 0; i < p.size(); ++i) area += sim::cross(p[i], p[(i + 1) % p.size()]);
+  if (area < 0) std::reverse(p.begin(), p.end());
+  std::vector<int> idx(p.size());
+  for (size_t i = 0; i < p.size(); ++i) idx[i] = static_cast<int>(i);
+  // Ear clipping, O(n^3) worst case: scene polygons have few vertices.
+  int guard = 0;
+  while (idx.size() > 3 && guard++ < 10000) {
+    bool clipped = false;
+    for (size_t i = 0; i < idx.size(); ++i) {
+      int i0 = idx[(i + idx.size() - 1) % idx.size()], i1 = idx[i], i2 = idx[(i + 1) % idx.size()];
+      sim::Vec2 a = p[i0], b = p[i1], c = p[i2];
+      if (sim::cross(b - a, c - b) <= 0) continue;  // reflex
+      bool inside = false;
+      for (int j : idx) {
+        if (j == i0 || j == i1 || j == i2) continue;
+        sim::Vec2 q = p[j];
+        if (sim::cross(b - a, q - a) > 0 && sim::cross(c - b, q - b) > 0 &&
+            sim::cross(a - c, q - c) > 0) {
+          inside = true;
+          break;
+        }
+      }
+      if (inside) continue;
+      triangle(a, b, c, col);
+      idx.erase(idx.begin() + static_cast<long>(i));
+      clipped = true;
+      break;
+    }
+    if (!clipped) break;  // degenerate polygon: fall back to a fan below
+  }
+  for (size_t i = 1; i + 1 < idx.size(); ++i) triangle(p[idx[0]], p[idx[i]], p[idx[i + 1]], col);
+}
+
+void Renderer::disc(sim::Vec2 c, double r, Rgba col, int segments) {
+  for (int i = 0; i < segments; ++i) {
+    double a0 = 2 * M_PI * i / segments, a1 = 2 * M_PI * (i + 1) / segments;
+    triangle(c, c + sim::Vec2(std::cos(a0), std::sin(a0)) * r,
+             c + sim::Vec2(std::cos(a1), std::sin(a1)) * r, col);
+  }
+}
+
+void Renderer::gaussian_ellipse(sim::Vec2 mean, double cxx, double cxy, double cyy, double sigmas,
+                                Rgba fill, Rgba outline, float outline_px) {
+  // Eigen-decomposition of the symmetric 2x2 covariance.
+  double tr = cxx + cyy, det = cxx * cyy - cxy * cxy;
+  double disc_ = std::sqrt(std::max(0.0, tr * tr / 4 - det));
+  double l1 = std::max(tr / 2 + disc_, 1e-9), l2 = std::max(tr / 2 - disc_, 1e-9);
+  double ang = (std::abs(cxy) > 1e-12 || std::abs(cxx - cyy) > 1e-12)
+                   ? 0.5 * std::atan2(2 * cxy, cxx - cyy) : 0.0;
+  if (!std::isfinite(l1) || !std::isfinite(ang) || !sim::is_finite(mean)) return;
+  sim::Vec2 u(std::cos(ang), std::sin(ang)), v(-u.y, u.x);
+  double a = sigmas * std::sqrt(l1), b = sigmas * std::sqrt(l2);
+  const int n = 40;
+  std::vector<sim::Vec2> pts(n);
+  for (int i = 0; i < n; ++i) {
+    double t = 2 * M_PI * i / n;
+    pts[i] = mean + u * (a * std::cos(t)) + v * (b * std::sin(t));
+  }
+  if (fill.a > 0)
+    for (int i = 0; i < n; ++i) triangle(mean, pts[i], pts[(i + 1) % n], fill);
+  if (outline.a > 0) polyline(pts, outline_px, outline, true);
+}
+
+void Renderer::grid(sim::Vec2 lo, sim::Vec2 hi, double spacing, Rgba col) {
+  if (!(spacing > 0)) return;
+  for (double x = std::ceil(lo.x / spacing) * spacing; x <= hi.x; x += spacing)
+    line({x, lo.y}, {x, hi.y}, 1.0f, col);
+  for (double y = std::ceil(lo.y / spacing) * spacing; y <= hi.y; y += spacing)
+    line({lo.x, y}, {hi.x, y}, 1.0f, col);
+}
+
+void Renderer::flush() {
+  if (tris_.empty()) return;
+  glUseProgram(shape_prog_);
+  glUniformMatrix4fv(shape_mvp_loc_, 1, GL_FALSE, mvp_);
+  glBindVertexArray(shape_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, shape_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tris_.size() * sizeof(Vertex)),
+               tris_.data(), GL_STREAM_DRAW);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(tris_.size()));
+  ++draw_calls_;
+  glBindVertexArray(0);
+  tris_.clear();
+}
+
+// [SECTION] Renderer: instanced agents
+void Renderer::agents(const std::vector<sim::Vec2>& positions, const std::vector<Rgba>& colors,
+                      double radius_m) {
+  // Programmer error: one colour per agent. Fix the caller to fill `colors` in step.
+  if (positions.empty() || colors.size() != positions.size()) return;
+  inst_pos_.resize(positions.size() * 2);
+  for (size_t i = 0; i < positions.size(); ++i) {
+    inst_pos_[2 * i] = static_cast<float>(positions[i].x);
+    inst_pos_[2 * i + 1] = static_cast<float>(positions[i].y);
+  }
+  glUseProgram(agent_prog_);
+  glUniformMatrix4fv(agent_mvp_loc_, 1, GL_FALSE, mvp_);
+  glUniform1f(agent_radius_loc_, static_cast<float>(radius_m));
+  glUniform1f(agent_px_loc_, static_cast<float>(radius_m / m_per_px_));
+  glBindVertexArray(agent_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, inst_pos_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst_pos_.size() * sizeof(float)),
+               inst_pos_.data(), GL_STREAM_DRAW);
+  glBindBuffer(GL_ARRAY_BUFFER, inst_col_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(colors.size() * sizeof(Rgba)),
+               colors.data(), GL_STREAM_DRAW);
+  glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(positions.size()));
+  ++draw_calls_;
+  glBindVertexArray(0);
+}
+
+}  // namespace game
