@@ -15,11 +15,13 @@
 // So a finger lifting or landing changes no increment by itself: nothing jumps. The
 // accumulated values are read at `steps` normalised times (the first is always 0 and kept so
 // the layout is simple). Shape, per step:
-//   ink box      min-area box of all ink drawn so far: major, minor extent, and the major
-//                axis as (cos 2a, sin 2a) * elongation (axis has no sign; round boxes have
-//                no reliable axis, so it fades to 0)                          (4 per step)
-//   finger box   the same for the finger set, each finger held at its first position before
-//                it lands and at its last after it lifts (continuous in time)  (4 per step)
+//   path box     min-area box of the finger set's path so far (the accumulated translation):
+//                major, minor extent, and the major axis as (cos 2a, sin 2a) * elongation
+//                (an axis has no sign; round boxes have no reliable axis: it fades to 0)
+//                                                                              (4 per step)
+//   finger box   the same for the finger positions; a finger not down yet / lifted already
+//                is carried along with the set's translation from its first / last position
+//                (so landing and lifting do not make it jump)                  (4 per step)
 // Global:
 //   start        centroid of the first finger positions (x, y) and its distance from the
 //                crowd centre                                                       (3)
@@ -136,15 +138,6 @@ bool sample_at(const FingerTrack& tr, double t, Vec2* p) {
   return true;
 }
 
-// Held position: first point before the track starts, last after it ends.
-Vec2 held_at(const FingerTrack& tr, double t) {
-  Vec2 p;
-  if (t <= tr.t.front()) return tr.p.front();
-  if (t >= tr.t.back()) return tr.p.back();
-  sample_at(tr, t, &p);
-  return p;
-}
-
 void push_box(const OrientedBox& b, std::vector<float>* out, size_t at) {
   const double el = (b.major - b.minor) / (b.major + b.minor + 1e-9);
   const double a = std::atan2(b.axis.y, b.axis.x);
@@ -201,27 +194,26 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
 
   std::vector<Vec2> prev(n), cur(n);
   std::vector<char> prev_ok(n, 0), cur_ok(n, 0);
+  std::vector<Vec2> transG(S);  // accumulated translation at each fine grid time
   Vec2 trans;
   double rot = 0, scl = 0, orbit = 0;
   double count_sum = 0;
   int count_max = 0;
-  std::vector<Vec2> ink_hull, ink_new;
-  std::vector<size_t> ink_next(n, 0);  // next raw sample of each track not yet in the ink
-  std::vector<Vec2> fingers(n);
 
   const size_t o_tr = L.groups[0].begin, o_rot = L.groups[1].begin, o_scl = L.groups[2].begin,
                o_orb = L.groups[3].begin, o_obb = L.groups[4].begin, o_start = L.groups[5].begin,
                o_fing = L.groups[6].begin;
+  auto grid_t = [&](int j) { return S > 1 ? D * j / (S - 1) : 0.0; };
 
+  // Pass 1: increments over fingers present at both grid times, accumulated.
   for (int j = 0; j < S; ++j) {
-    const double t = S > 1 ? D * j / (S - 1) : 0;
+    const double t = grid_t(j);
     int present = 0;
     for (size_t k = 0; k < n; ++k) {
       cur_ok[k] = sample_at(*tracks[k], t, &cur[k]);
       present += cur_ok[k];
     }
     if (j > 0) {
-      // Increments over fingers present at both grid times.
       Vec2 c0, c1;
       int m = 0;
       for (size_t k = 0; k < n; ++k)
@@ -252,9 +244,9 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
         orbit += 0.5 * cross(c0, c1);
       }
     }
+    transG[j] = trans;
     count_sum += present;
     count_max = std::max(count_max, present);
-
     if (j % sub == 0) {
       const int i = j / sub;  // output step
       (*out)[o_tr + 2 * i] = static_cast<float>(trans.x);
@@ -262,20 +254,42 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
       (*out)[o_rot + i] = static_cast<float>(rot);
       (*out)[o_scl + i] = static_cast<float>(scl);
       (*out)[o_orb + i] = static_cast<float>(orbit);
-      // Ink so far: the previous hull plus raw samples up to t plus the current positions.
-      ink_new = ink_hull;
-      for (size_t k = 0; k < n; ++k) {
-        const FingerTrack& tr = *tracks[k];
-        while (ink_next[k] < tr.t.size() && tr.t[ink_next[k]] <= t) ink_new.push_back(tr.p[ink_next[k]++]);
-        if (cur_ok[k]) ink_new.push_back(cur[k]);
-      }
-      ink_hull = convex_hull(ink_new);
-      push_box(box_of_hull(ink_hull), out, o_obb + 8 * i);
-      for (size_t k = 0; k < n; ++k) fingers[k] = held_at(*tracks[k], t);
-      push_box(min_area_box(fingers), out, o_obb + 8 * i + 4);
     }
     std::swap(prev, cur);
     std::swap(prev_ok, cur_ok);
+  }
+
+  // Pass 2: shapes. The path box is the box of the accumulated translation so far (the
+  // finger set's path, immune to fingers landing/lifting). In the finger box a finger that
+  // has not landed yet / has lifted is carried along with the set's translation from its
+  // first / last position, so the set's shape does not jump either.
+  auto trans_at = [&](double t) {
+    if (S == 1 || !(D > 0)) return transG[0];
+    const double x = std::clamp(t / D, 0.0, 1.0) * (S - 1);
+    const int j = std::min(static_cast<int>(x), S - 2);
+    const double a = x - j;
+    return transG[j] * (1 - a) + transG[j + 1] * a;
+  };
+  std::vector<Vec2> path_hull, path_new, fingers(n);
+  std::vector<Vec2> front_shift(n), back_shift(n);
+  for (size_t k = 0; k < n; ++k) {
+    front_shift[k] = trans_at(tracks[k]->t.front());
+    back_shift[k] = trans_at(tracks[k]->t.back());
+  }
+  for (int i = 0; i < T; ++i) {
+    const int j = i * sub;
+    const double t = grid_t(j);
+    path_new = path_hull;
+    for (int q = std::max(0, j - sub + 1); q <= j; ++q) path_new.push_back(transG[q]);
+    path_hull = convex_hull(path_new);
+    push_box(box_of_hull(path_hull), out, o_obb + 8 * i);
+    for (size_t k = 0; k < n; ++k) {
+      const FingerTrack& tr = *tracks[k];
+      if (t < tr.t.front()) fingers[k] = tr.p.front() - (front_shift[k] - transG[j]);
+      else if (t > tr.t.back()) fingers[k] = tr.p.back() + (transG[j] - back_shift[k]);
+      else sample_at(tr, t, &fingers[k]);
+    }
+    push_box(min_area_box(fingers), out, o_obb + 8 * i + 4);
   }
 
   // Start: the fingers that land in the first 10% of the gesture (at least the first one).

@@ -242,8 +242,9 @@ Vec2 principal_axis(const std::vector<Vec2>& pts, double* extent) {
   return ax;
 }
 
-// Deterministic k-means (farthest-point init); returns centroids ordered by angle.
-std::vector<Vec2> kmeans(const std::vector<Vec2>& pts, int k) {
+// Deterministic k-means (farthest-point init); returns centroids ordered by angle, and
+// (if `labels`) each point's index into them.
+std::vector<Vec2> kmeans(const std::vector<Vec2>& pts, int k, std::vector<int>* labels = nullptr) {
   std::vector<Vec2> c;
   if (pts.empty()) return c;
   c.push_back(pts[0]);
@@ -280,10 +281,22 @@ std::vector<Vec2> kmeans(const std::vector<Vec2>& pts, int k) {
       if (n[j]) c[j] = s[j] / n[j];
   }
   const Vec2 m = mean_of(pts);
-  std::sort(c.begin(), c.end(), [&](Vec2 a, Vec2 b) {
-    return std::atan2(a.y - m.y, a.x - m.x) < std::atan2(b.y - m.y, b.x - m.x);
+  std::vector<int> order(k);
+  for (int j = 0; j < k; ++j) order[j] = j;
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return std::atan2(c[a].y - m.y, c[a].x - m.x) < std::atan2(c[b].y - m.y, c[b].x - m.x);
   });
-  return c;
+  std::vector<int> rank(k);
+  std::vector<Vec2> sorted(k);
+  for (int j = 0; j < k; ++j) {
+    rank[order[j]] = j;
+    sorted[j] = c[order[j]];
+  }
+  if (labels) {
+    labels->resize(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) (*labels)[i] = rank[lab[i]];
+  }
+  return sorted;
 }
 
 std::string kind_for(const std::string& type) {
@@ -307,6 +320,7 @@ struct Intention {
   std::vector<Vec2> path;         // centroid path (local), 17 samples from 0
   std::vector<Vec2> end_groups;   // group centroids at the end (local)
   std::vector<Vec2> start_groups; // group centroids at the start (local)
+  std::vector<std::vector<Vec2>> group_paths;  // per group, its centroid path (local), K+1
   double end_extent = 2;          // extent of the final formation along its axis (local)
   double end_radius = 1;          // RMS radius of the final formation (local)
 };
@@ -321,7 +335,7 @@ Intention measure(const sim::CrowdClip& clip, const std::string& label) {
   }
   g.kind = kind_for(type);
   if (g.kind.empty()) g.kind = "drag";
-  g.parts = type == "split3" ? 3 : (type == "split2" || type == "gap" || type == "merge") ? 2 : 1;
+  g.parts = type == "split3" ? 3 : (type == "split2" || type == "flank" || type == "merge") ? 2 : 1;
 
   const sim::CrowdFrame f = clip_start_frame(clip);
   double t0 = HUGE_VAL, t1 = -HUGE_VAL;
@@ -371,10 +385,59 @@ Intention measure(const sim::CrowdClip& clip, const std::string& label) {
     if (g.kind == "merge" && in.start_groups.size() >= 2)
       g.axis = unit(in.start_groups[1] - in.start_groups[0], g.axis);
   }
+  if (g.parts > 1) {
+    // Group the characters present throughout (by where they end for a split, start for a
+    // merge, are half-way for a flank) and follow each group's centroid.
+    std::vector<const sim::Track*> whole;
+    std::vector<Vec2> key;
+    const double tk = g.kind == "merge" ? t0 : g.kind == "flank" ? 0.5 * (t0 + t1) : t1;
+    for (const sim::Track& tr : clip.tracks) {
+      Vec2 a, b, c;
+      if (track_at(tr, t0, &a) && track_at(tr, t1, &b) && track_at(tr, tk, &c)) {
+        whole.push_back(&tr);
+        key.push_back(f.to_local(c));
+      }
+    }
+    std::vector<int> lab;
+    if (static_cast<int>(key.size()) >= g.parts) {
+      kmeans(key, g.parts, &lab);
+      in.group_paths.assign(g.parts, {});
+      for (int i = 0; i <= K; ++i) {
+        const double t = t0 + (t1 - t0) * i / K;
+        std::vector<Vec2> sum(g.parts);
+        std::vector<int> cnt(g.parts, 0);
+        for (size_t q = 0; q < whole.size(); ++q) {
+          Vec2 p;
+          if (track_at(*whole[q], t, &p)) {
+            sum[lab[q]] += f.to_local(p);
+            ++cnt[lab[q]];
+          }
+        }
+        for (int j = 0; j < g.parts; ++j)
+          in.group_paths[j].push_back(cnt[j] ? sum[j] / cnt[j]
+                                             : (in.group_paths[j].empty() ? Vec2() : in.group_paths[j].back()));
+      }
+      in.end_groups.clear();
+      in.start_groups.clear();
+      for (const auto& gp : in.group_paths) {
+        in.start_groups.push_back(gp.front());
+        in.end_groups.push_back(gp.back());
+      }
+    }
+  }
   while (static_cast<int>(in.end_groups.size()) < g.parts) {  // empty clip: synthesise groups
     const double a = 2 * M_PI * in.end_groups.size() / g.parts;
     in.end_groups.push_back({1.5 * std::cos(a), 1.5 * std::sin(a)});
     in.start_groups.push_back({1.5 * std::cos(a), 1.5 * std::sin(a)});
+  }
+  if (static_cast<int>(in.group_paths.size()) != g.parts) {
+    in.group_paths.clear();
+    for (int j = 0; j < g.parts; ++j) {
+      std::vector<Vec2> gp;
+      for (int i = 0; i <= K; ++i)
+        gp.push_back(in.start_groups[j] + (in.end_groups[j] - in.start_groups[j]) * (double(i) / K));
+      in.group_paths.push_back(gp);
+    }
   }
   return in;
 }
@@ -452,14 +515,46 @@ std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mir
   const std::vector<Vec2> path = in.path;
   const double ring = std::max(0.6, hand_span * 0.6);  // radius fingers are placed at for geometry
 
-  if (g.kind == "drag" || g.kind == "flank") {
-    // Fingers on the crowd, dragged along the crowd's centroid path. A flank is drawn with the
-    // hand rotating with the path (the crowd swings round).
-    const bool swing = g.kind == "flank";
+  const std::vector<std::vector<Vec2>> gpaths = in.group_paths;
+  if (g.kind == "drag" || g.kind == "gap") {
+    // Fingers on the crowd, dragged along the crowd's centroid path. Through a gap the hand
+    // narrows (fingers close up across the heading) half-way and opens again.
+    const bool narrow = g.kind == "gap";
     each([=](int k, double s) {
-      const Vec2 o = swing ? rot(offs[k], g.rotation * s) : offs[k];
-      return start_off + path_at(path, s) + (N > 1 ? o : Vec2());
+      Vec2 o = N > 1 ? offs[k] : Vec2();
+      if (narrow) {
+        const double across = dot(o, Vec2(-heading.y, heading.x)), along = dot(o, heading);
+        const double f = 1 - 0.7 * std::sin(M_PI * std::clamp(s, 0.0, 1.0));
+        o = heading * along + Vec2(-heading.y, heading.x) * (across * f);
+      }
+      return start_off + path_at(path, s) + o;
     });
+  } else if (g.kind == "flank" || (g.kind == "merge" && N > 1) || (g.kind == "split" && N >= g.parts)) {
+    // Several fingers: each follows one group of the crowd (fingers shared out round robin).
+    if (N == 1) {  // flank with one finger: the two halves' paths, one stroke each
+      seq(g.parts, [=](int k, double s) { return start_off + path_at(gpaths[k], s); });
+    } else {
+      each([=](int k, double s) {
+        const int part = k % g.parts;
+        return start_off + offs[k] * 0.25 + path_at(gpaths[part], s);
+      });
+    }
+  } else if (g.kind == "split") {
+    // Fewer fingers than parts. One finger cuts a two-way split across the split axis;
+    // otherwise radial strokes from the centre to each part that moves.
+    if (g.parts == 2 && N == 1) {
+      each([=](int, double s) { return start_off + perp * (1.4 * (2 * s - 1)); });
+    } else {
+      std::vector<Vec2> ends;
+      for (const Vec2& e : in.end_groups)
+        if (length(e) > 0.5) ends.push_back(e);
+      if (ends.empty()) ends = in.end_groups;
+      seq(static_cast<int>(ends.size()), [=](int k, double s) { return start_off + ends[k] * (0.15 + 0.85 * s); });
+    }
+  } else if (g.kind == "merge") {  // one finger: from each group towards the meeting point
+    const std::vector<Vec2> groups = in.start_groups;
+    const Vec2 end = g.translation;
+    seq(2, [=](int k, double s) { return groups[k] + (end - groups[k]) * (0.85 * s); });
   } else if (g.kind == "spread" || g.kind == "pinch" || g.kind == "scatter") {
     const double sc = g.kind == "pinch" ? std::clamp(g.scale, 0.15, 0.8) : std::clamp(g.scale, 1.3, 4.0);
     const Vec2 tr = g.translation;
@@ -501,34 +596,6 @@ std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mir
       each([=](int k, double s) {
         const double a = phase + 2 * M_PI * k / N + turn * std::min(1.0, s);
         return start_off + Vec2(std::cos(a), std::sin(a)) * ring;
-      });
-    }
-  } else if (g.kind == "split" || g.kind == "gap") {
-    const std::vector<Vec2> groups = in.end_groups;
-    const double gap_scale = g.kind == "gap" ? 0.6 : 1.0;
-    if (N < g.parts || N == 1) {
-      if (g.parts == 2) {  // one finger cuts across the crowd, perpendicular to the split axis
-        each([=](int, double s) { return start_off + perp * (1.4 * (2 * s - 1)) * (N == 1 ? 1.0 : 1.0); });
-        cs.resize(1);
-      } else {  // radial strokes from the centre to each part
-        seq(g.parts, [=](int k, double s) { return start_off + groups[k] * (0.15 + 0.85 * s) * gap_scale; });
-      }
-    } else {
-      each([=](int k, double s) {
-        const int part = k % g.parts;
-        const Vec2 o = offs[k] * 0.25;
-        return start_off + o + groups[part] * (s * gap_scale);
-      });
-    }
-  } else if (g.kind == "merge") {
-    const std::vector<Vec2> groups = in.start_groups;
-    const Vec2 end = g.translation;
-    if (N == 1) {
-      seq(2, [=](int k, double s) { return groups[k] + (end - groups[k]) * (0.85 * s); });
-    } else {
-      each([=](int k, double s) {
-        const int part = k % 2;
-        return offs[k] * 0.25 + groups[part] + (end - groups[part]) * (0.85 * s);
       });
     }
   } else if (g.kind == "line" || g.kind == "column") {
