@@ -1,0 +1,77 @@
+// emd.h - exact Earth Mover's Distance, and the EMD between two interaction-mesh frames.
+//
+// emd() solves the balanced transportation problem exactly with LEMON's network simplex on
+// integers: masses are scaled to 2^40 units and rounded by largest remainder so that both sides
+// balance exactly; costs are scaled so the largest is 2^40. The returned cost is recomputed in
+// double from the optimal flow and the unscaled costs, so it agrees with a double-precision
+// solver (POT's ot.emd2) to about 1e-11 relative (tests/mocap/test_emd.cpp checks 1e-9).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "mocap/mesh.h"
+
+namespace mocap::interaction {
+
+/// A transported amount from source item i to target item j.
+struct Flow {
+  int i, j;
+  double amount;
+};
+
+/// Exact EMD between histograms a (n items) and b (m items) with ground costs `cost`
+/// (row-major n x m, finite, >= 0). a and b are non-negative with positive totals; each is
+/// normalised to total 1 (so the result is the cost per unit mass). If `flow` is given it
+/// receives the optimal flow (amounts sum to 1). Returns -1 on invalid input (sizes 0, negative
+/// or non-finite values).
+double emd(const std::vector<double>& a, const std::vector<double>& b,
+           const std::vector<double>& cost, std::vector<Flow>* flow = nullptr);
+
+/// How two frames' edge sets are compared.
+struct FrameDistanceOptions {
+  enum class Weights { Uniform, InverseLength };
+  Weights weights = Weights::InverseLength;  ///< larger weight for shorter (closer-contact) edges
+  double length_scale = 0.1;     ///< m; InverseLength weight = 1 / (length + length_scale) [> 0]
+  double position_weight = 1.0;  ///< per metre of summed endpoint distance [>= 0]
+  double direction_weight = 0.5; ///< multiplies 1/2 (1 - cos theta) of the edge angle [>= 0]
+  uint32_t part_mask = kAllParts;  ///< keep only edges with an endpoint in these parts; a frame
+                                   ///< with no such edge keeps all its edges
+  bool operator==(const FrameDistanceOptions&) const = default;
+};
+
+/// A frame's edges prepared for comparison: weights (total 1), endpoints, unit directions.
+struct FrameSignature {
+  std::vector<double> w;
+  std::vector<Vec3> pa, pb, dir;
+  std::vector<BodyPart> part_a, part_b;
+  Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();  ///< weighted (pa, pb)
+  int size() const { return static_cast<int>(w.size()); }
+};
+
+FrameSignature make_signature(const FrameMesh& m, const FrameDistanceOptions& o);
+
+/// Ground distance between edge i of x and edge j of y:
+/// position_weight * (|pa_i - pa_j| + |pb_i - pb_j|) + direction_weight * (1 - cos theta) / 2.
+double edge_ground_distance(const FrameSignature& x, int i, const FrameSignature& y, int j,
+                            const FrameDistanceOptions& o);
+
+/// Contributions of each body part of person A and of person B to a distance (they sum to it):
+/// each matched edge pair's cost is split half to the A-endpoint's part, half to the B-endpoint's.
+struct PartBreakdown {
+  std::array<double, kBodyPartCount> a{}, b{};
+  double total() const;
+  PartBreakdown& operator+=(const PartBreakdown& o);
+  PartBreakdown& operator*=(double s);
+};
+
+/// EMD between two frames (see FrameDistanceOptions). `breakdown` (optional) is accumulated into.
+double frame_distance(const FrameSignature& x, const FrameSignature& y,
+                      const FrameDistanceOptions& o, PartBreakdown* breakdown = nullptr);
+
+/// Cheap lower bound of frame_distance: position_weight * |mean_x - mean_y| (centroid bound,
+/// valid because the ground distance is >= position_weight * the 6-D Euclidean distance).
+double frame_distance_lower_bound(const FrameSignature& x, const FrameSignature& y,
+                                  const FrameDistanceOptions& o);
+
+}  // namespace mocap::interaction

@@ -1,0 +1,99 @@
+// interaction.h - two-person motion: skeleton definitions, pair motions, status values.
+//
+// The interaction-retrieval pipeline (issue 6) works on *pair motions*: two people, the same
+// skeleton, the same frame count, positions in metres with +Y up. Loaders (butepage.h, the BVH
+// pair loader) produce them; mesh.h turns each frame into an interaction mesh; emd.h compares
+// two frames; retrieval.h aggregates over time (dtw.h) and searches a collection.
+//
+// [SECTION] Status
+// [SECTION] Skeletons and body parts
+// [SECTION] Pair motions
+#pragma once
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mocap/bvh.h"
+
+namespace mocap::interaction {
+
+// [SECTION] Status
+
+/// The library's error value (mocap/bvh.h): `if (!s)` means failure; message() names the file,
+/// line or field and what was expected.
+using mocap::Status;
+
+// [SECTION] Skeletons and body parts
+
+using Vec3 = Eigen::Vector3d;
+
+/// Coarse body parts, used for constraints ("only edges touching the hands") and for the
+/// per-part breakdown of a distance. Bit i of a part mask is BodyPart(i).
+enum class BodyPart : uint8_t {
+  Torso = 0,
+  Head,
+  RightArm,  ///< shoulder .. elbow
+  LeftArm,
+  RightHand,  ///< forearm end / hand
+  LeftHand,
+  RightLeg,
+  LeftLeg,
+  Count
+};
+constexpr int kBodyPartCount = static_cast<int>(BodyPart::Count);
+constexpr uint32_t kAllParts = (1u << kBodyPartCount) - 1;
+inline constexpr uint32_t part_bit(BodyPart p) { return 1u << static_cast<int>(p); }
+/// Lower-case name ("torso", "right_hand", ...).
+const char* body_part_name(BodyPart p);
+/// Parses a comma-separated list of part names ("hands", "arms" and "all" are accepted as
+/// groups) into a mask; false with `error` set on an unknown name.
+bool parse_part_mask(const std::string& text, uint32_t& mask, std::string& error);
+
+/// Joints, bones and body-part labels of one person.
+struct Skeleton {
+  std::string name;                     ///< e.g. "butepage8"
+  std::vector<std::string> joints;      ///< joint names, index = joint id
+  std::vector<BodyPart> part;           ///< body part of each joint (same size as joints)
+  std::vector<std::array<int, 2>> bones;  ///< (joint, joint) pairs; points are sampled along them
+  /// Body part of a point sampled on bone `bone` (the part of its child end, bones[bone][1]).
+  BodyPart bone_part(int bone) const { return part[bones[bone][1]]; }
+  int joint_index(const std::string& n) const;  ///< -1 if absent
+};
+
+/// The 8-joint upper-body skeleton of the Butepage et al. text format. Joint identities are not
+/// documented by the data set; they were inferred from bone-length statistics and which hand
+/// meets the partner's in hand shakes (see docs/interaction.md): 0 torso, 1 head,
+/// 2/3 right/left shoulder, 4/5 right/left elbow, 6/7 right/left hand.
+const Skeleton& butepage_skeleton();
+
+// [SECTION] Pair motions
+
+/// One person's pose in one frame: a position per skeleton joint, metres.
+using Pose = std::vector<Vec3>;
+
+/// Two people moving together. a[f] and b[f] are the poses of person A and B in frame f.
+struct PairMotion {
+  Skeleton skeleton;
+  double fps = 30.0;  ///< frames per second [> 0]
+  std::vector<Pose> a, b;
+  std::string source;  ///< where it came from (file names), for messages
+  int frames() const { return static_cast<int>(a.size()); }
+};
+
+/// Checks sizes (a and b same frame count, each pose skeleton-sized) and that every coordinate
+/// is finite; the message names the frame and person.
+Status validate(const PairMotion& m);
+
+/// Linear resampling to `fps` [> 0] by time (frame f at f / m.fps seconds).
+PairMotion resample(const PairMotion& m, double fps);
+
+/// Frames [begin, end) (clamped to the motion).
+PairMotion slice(const PairMotion& m, int begin, int end);
+
+/// The same motion with A and B swapped.
+PairMotion swapped(const PairMotion& m);
+
+}  // namespace mocap::interaction

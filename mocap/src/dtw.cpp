@@ -1,0 +1,129 @@
+// dtw.cpp - banded DTW and subsequence DTW (see dtw.h).
+#include "mocap/dtw.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mocap::interaction {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Column range [lo, hi] of row i for a band of half-width w around the diagonal.
+void band_range(int i, int n, int m, double w, int& lo, int& hi) {
+  const double c = n > 1 ? static_cast<double>(i) * (m - 1) / (n - 1) : 0.0;
+  lo = std::max(0, static_cast<int>(std::ceil(c - w)));
+  hi = std::min(m - 1, static_cast<int>(std::floor(c + w)));
+}
+}  // namespace
+
+double dtw(int n, int m, const CostFn& cost, const DtwOptions& o,
+           std::vector<std::pair<int, int>>* path) {
+  if (path) path->clear();
+  if (n <= 0 || m <= 0) return kInf;
+  const double slope = n > 1 ? static_cast<double>(m - 1) / (n - 1) : m;
+  const double w = std::max({std::clamp(o.band, 0.0, 1.0) * std::max(n, m), slope + 1.0,
+                             1.0 / std::max(slope, 1e-9) + 1.0, 1.0});
+  const double norm = n + m;
+  std::vector<double> D(static_cast<size_t>(n) * m, kInf);
+  auto at = [&](int i, int j) -> double& { return D[static_cast<size_t>(i) * m + j]; };
+  for (int i = 0; i < n; ++i) {
+    int lo, hi;
+    band_range(i, n, m, w, lo, hi);
+    double row_min = kInf;
+    for (int j = lo; j <= hi; ++j) {
+      double best = kInf;
+      double c = 0;
+      if (i == 0 && j == 0) {
+        c = cost(0, 0);
+        best = 2 * c;
+      } else {
+        const double up = i > 0 ? at(i - 1, j) : kInf;
+        const double left = j > 0 ? at(i, j - 1) : kInf;
+        const double diag = (i > 0 && j > 0) ? at(i - 1, j - 1) : kInf;
+        if (up == kInf && left == kInf && diag == kInf) continue;
+        c = cost(i, j);
+        best = std::min({up + c, left + c, diag + 2 * c});
+      }
+      at(i, j) = best;
+      row_min = std::min(row_min, best);
+    }
+    if (row_min / norm > o.abandon_above) return kInf;
+  }
+  const double total = at(n - 1, m - 1);
+  if (path && total < kInf) {
+    int i = n - 1, j = m - 1;
+    path->push_back({i, j});
+    while (i > 0 || j > 0) {
+      const double up = i > 0 ? at(i - 1, j) : kInf;
+      const double left = j > 0 ? at(i, j - 1) : kInf;
+      const double diag = (i > 0 && j > 0) ? at(i - 1, j - 1) : kInf;
+      if (diag <= up && diag <= left) --i, --j;
+      else if (up <= left) --i;
+      else --j;
+      path->push_back({i, j});
+    }
+    std::reverse(path->begin(), path->end());
+  }
+  return total / norm;
+}
+
+double dtw_matrix(int n, int m, const std::vector<double>& cost, const DtwOptions& o,
+                  std::vector<std::pair<int, int>>* path) {
+  return dtw(n, m, [&](int i, int j) { return cost[static_cast<size_t>(i) * m + j]; }, o, path);
+}
+
+std::vector<SubsequenceMatch> subsequence_dtw(int n, int m, const CostFn& cost, int k) {
+  std::vector<SubsequenceMatch> out;
+  if (n <= 0 || m <= 0 || k <= 0) return out;
+  // D: accumulated cost with symmetric weights; S: start column; L: matched length in the long
+  // sequence is end - start + 1, used for normalisation by n + length.
+  std::vector<double> C(static_cast<size_t>(n) * m);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) C[static_cast<size_t>(i) * m + j] = cost(i, j);
+  std::vector<bool> used(m, false);
+  for (int round = 0; round < k; ++round) {
+    std::vector<double> D(static_cast<size_t>(n) * m, kInf);
+    std::vector<int> S(static_cast<size_t>(n) * m, 0);
+    auto idx = [&](int i, int j) { return static_cast<size_t>(i) * m + j; };
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < m; ++j) {
+        if (used[j]) continue;
+        const double c = C[idx(i, j)];
+        if (i == 0) {
+          D[idx(i, j)] = 2 * c;  // free start
+          S[idx(i, j)] = j;
+          continue;
+        }
+        double best = kInf;
+        int s = j;
+        auto consider = [&](int pi, int pj, double v) {
+          if (pi < 0 || pj < 0 || D[idx(pi, pj)] == kInf) return;
+          // Compare normalised costs so that long and short paths compete fairly.
+          const double len = n + (j - S[idx(pi, pj)] + 1);
+          const double bl = n + (j - s + 1);
+          if (best == kInf || (D[idx(pi, pj)] + v) / len < best / bl) {
+            best = D[idx(pi, pj)] + v;
+            s = S[idx(pi, pj)];
+          }
+        };
+        consider(i - 1, j - 1, 2 * c);
+        consider(i - 1, j, c);
+        consider(i, j - 1, c);
+        D[idx(i, j)] = best;
+        S[idx(i, j)] = s;
+      }
+    SubsequenceMatch best;
+    for (int j = 0; j < m; ++j) {
+      const double d = D[idx(n - 1, j)];
+      if (d == kInf) continue;
+      const double v = d / (n + (j - S[idx(n - 1, j)] + 1));
+      if (v < best.cost) best = {S[idx(n - 1, j)], j, v};
+    }
+    if (best.begin < 0) break;
+    out.push_back(best);
+    for (int j = best.begin; j <= best.end; ++j) used[j] = true;
+  }
+  return out;
+}
+
+}  // namespace mocap::interaction

@@ -1,0 +1,186 @@
+// emd.cpp - exact EMD with LEMON's network simplex, frame distances (see emd.h).
+#include "mocap/emd.h"
+
+#include <lemon/network_simplex.h>
+#include <lemon/smart_graph.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace mocap::interaction {
+namespace {
+
+constexpr double kMassUnits = 1099511627776.0;  // 2^40
+constexpr double kCostUnits = 1099511627776.0;  // 2^40
+
+// Integer masses in units of 1/kMassUnits summing exactly to kMassUnits (largest remainder).
+bool integer_masses(const std::vector<double>& a, std::vector<int64_t>& out) {
+  double total = 0;
+  for (double v : a) {
+    if (!(v >= 0) || !std::isfinite(v)) return false;
+    total += v;
+  }
+  if (!(total > 0)) return false;
+  const int64_t units = static_cast<int64_t>(kMassUnits);
+  out.resize(a.size());
+  std::vector<std::pair<double, int>> rem(a.size());
+  int64_t sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    const double x = a[i] / total * kMassUnits;
+    const double f = std::floor(x);
+    out[i] = static_cast<int64_t>(f);
+    sum += out[i];
+    rem[i] = {x - f, static_cast<int>(i)};
+  }
+  int64_t left = units - sum;
+  if (left < 0 || left > static_cast<int64_t>(a.size())) return false;
+  std::partial_sort(rem.begin(), rem.begin() + left, rem.end(),
+                    [](const auto& p, const auto& q) { return p.first > q.first; });
+  for (int64_t k = 0; k < left; ++k) ++out[rem[k].second];
+  return true;
+}
+
+}  // namespace
+
+double emd(const std::vector<double>& a, const std::vector<double>& b,
+           const std::vector<double>& cost, std::vector<Flow>* flow) {
+  if (flow) flow->clear();
+  const int n = static_cast<int>(a.size()), m = static_cast<int>(b.size());
+  if (n == 0 || m == 0 || cost.size() != static_cast<size_t>(n) * m) return -1;
+  std::vector<int64_t> ia, ib;
+  if (!integer_masses(a, ia) || !integer_masses(b, ib)) return -1;
+  double cmax = 0;
+  for (double c : cost) {
+    if (!(c >= 0) || !std::isfinite(c)) return -1;
+    cmax = std::max(cmax, c);
+  }
+  // Items with zero mass carry no flow: leave them out of the network.
+  std::vector<int> ra, rb;
+  for (int i = 0; i < n; ++i)
+    if (ia[i] > 0) ra.push_back(i);
+  for (int j = 0; j < m; ++j)
+    if (ib[j] > 0) rb.push_back(j);
+  if (ra.size() == 1 || rb.size() == 1) {  // a single source or sink: the flow is forced
+    double total = 0;
+    for (int i : ra)
+      for (int j : rb) {
+        const double amt = (ra.size() == 1 ? ib[j] : ia[i]) / kMassUnits;
+        total += amt * cost[static_cast<size_t>(i) * m + j];
+        if (flow) flow->push_back({i, j, amt});
+      }
+    return total;
+  }
+  const double scale = cmax > 0 ? kCostUnits / cmax : 0.0;
+  using Graph = lemon::SmartDigraph;
+  Graph g;
+  g.reserveNode(static_cast<int>(ra.size() + rb.size()));
+  g.reserveArc(static_cast<int>(ra.size() * rb.size()));
+  std::vector<Graph::Node> na(ra.size()), nb(rb.size());
+  for (auto& v : na) v = g.addNode();
+  for (auto& v : nb) v = g.addNode();
+  Graph::NodeMap<int64_t> supply(g);
+  for (size_t i = 0; i < ra.size(); ++i) supply[na[i]] = ia[ra[i]];
+  for (size_t j = 0; j < rb.size(); ++j) supply[nb[j]] = -ib[rb[j]];
+  Graph::ArcMap<int64_t> icost(g);
+  for (size_t i = 0; i < ra.size(); ++i)
+    for (size_t j = 0; j < rb.size(); ++j) {
+      Graph::Arc arc = g.addArc(na[i], nb[j]);
+      icost[arc] = std::llround(cost[static_cast<size_t>(ra[i]) * m + rb[j]] * scale);
+    }
+  lemon::NetworkSimplex<Graph, int64_t, int64_t> ns(g);
+  ns.supplyMap(supply).costMap(icost);
+  if (ns.run() != lemon::NetworkSimplex<Graph, int64_t, int64_t>::OPTIMAL) return -1;
+  double total = 0;
+  int arc_id = 0;
+  for (size_t i = 0; i < ra.size(); ++i)
+    for (size_t j = 0; j < rb.size(); ++j, ++arc_id) {
+      const int64_t f = ns.flow(g.arcFromId(arc_id));
+      if (f == 0) continue;
+      const double amt = f / kMassUnits;
+      total += amt * cost[static_cast<size_t>(ra[i]) * m + rb[j]];
+      if (flow) flow->push_back({ra[i], rb[j], amt});
+    }
+  return total;
+}
+
+FrameSignature make_signature(const FrameMesh& mesh, const FrameDistanceOptions& o) {
+  FrameSignature s;
+  auto keep = [&](const MeshEdge& e) {
+    return ((o.part_mask >> static_cast<int>(e.part_a)) & 1u) ||
+           ((o.part_mask >> static_cast<int>(e.part_b)) & 1u);
+  };
+  bool any = false;
+  for (const MeshEdge& e : mesh.edges) any = any || keep(e);
+  double total = 0;
+  for (const MeshEdge& e : mesh.edges) {
+    if (any && !keep(e)) continue;
+    const Vec3 d = e.pb - e.pa;
+    const double len = d.norm();
+    const double w = o.weights == FrameDistanceOptions::Weights::Uniform
+                         ? 1.0
+                         : 1.0 / (len + std::max(o.length_scale, 1e-6));
+    s.w.push_back(w);
+    s.pa.push_back(e.pa);
+    s.pb.push_back(e.pb);
+    s.dir.push_back(len > 1e-12 ? Vec3(d / len) : Vec3(1, 0, 0));
+    s.part_a.push_back(e.part_a);
+    s.part_b.push_back(e.part_b);
+    total += w;
+  }
+  for (size_t i = 0; i < s.w.size(); ++i) {
+    s.w[i] /= total;
+    s.mean.head<3>() += s.w[i] * s.pa[i];
+    s.mean.tail<3>() += s.w[i] * s.pb[i];
+  }
+  return s;
+}
+
+double edge_ground_distance(const FrameSignature& x, int i, const FrameSignature& y, int j,
+                            const FrameDistanceOptions& o) {
+  const double pos = (x.pa[i] - y.pa[j]).norm() + (x.pb[i] - y.pb[j]).norm();
+  const double ang = 0.5 * (1.0 - x.dir[i].dot(y.dir[j]));
+  return o.position_weight * pos + o.direction_weight * std::max(ang, 0.0);
+}
+
+double PartBreakdown::total() const {
+  double t = 0;
+  for (int p = 0; p < kBodyPartCount; ++p) t += a[p] + b[p];
+  return t;
+}
+PartBreakdown& PartBreakdown::operator+=(const PartBreakdown& o) {
+  for (int p = 0; p < kBodyPartCount; ++p) a[p] += o.a[p], b[p] += o.b[p];
+  return *this;
+}
+PartBreakdown& PartBreakdown::operator*=(double s) {
+  for (int p = 0; p < kBodyPartCount; ++p) a[p] *= s, b[p] *= s;
+  return *this;
+}
+
+double frame_distance(const FrameSignature& x, const FrameSignature& y,
+                      const FrameDistanceOptions& o, PartBreakdown* breakdown) {
+  const int n = x.size(), m = y.size();
+  if (n == 0 && m == 0) return 0;
+  if (n == 0 || m == 0) return -1;
+  std::vector<double> cost(static_cast<size_t>(n) * m);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < m; ++j) cost[static_cast<size_t>(i) * m + j] = edge_ground_distance(x, i, y, j, o);
+  std::vector<Flow> flow;
+  const double d = emd(x.w, y.w, cost, breakdown ? &flow : nullptr);
+  if (breakdown) {
+    for (const Flow& f : flow) {
+      const double c = 0.5 * f.amount * cost[static_cast<size_t>(f.i) * m + f.j];
+      breakdown->a[static_cast<int>(x.part_a[f.i])] += c;
+      breakdown->b[static_cast<int>(x.part_b[f.i])] += c;
+    }
+  }
+  return d;
+}
+
+double frame_distance_lower_bound(const FrameSignature& x, const FrameSignature& y,
+                                  const FrameDistanceOptions& o) {
+  if (x.size() == 0 || y.size() == 0) return 0;
+  return o.position_weight * (x.mean - y.mean).norm();
+}
+
+}  // namespace mocap::interaction

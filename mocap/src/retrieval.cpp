@@ -1,0 +1,214 @@
+// retrieval.cpp - clip distances over time and the clip index (see retrieval.h).
+#include "mocap/retrieval.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <thread>
+
+namespace mocap::interaction {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// Which assignments of the candidate's people to try: 0 = as recorded, 1 = swapped.
+std::vector<int> orders_for(const Clip& q, const Clip& c, PersonOrder order) {
+  if (order == PersonOrder::AsRecorded) return {0};
+  if (order == PersonOrder::MatchLeader && q.leader >= 0 && c.leader >= 0)
+    return {q.leader == c.leader ? 0 : 1};
+  return {0, 1};
+}
+
+template <class F>
+void parallel_for(int n, int threads, F&& f) {
+  threads = std::max(1, std::min(threads, n));
+  if (threads == 1) {
+    for (int i = 0; i < n; ++i) f(i);
+    return;
+  }
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&] {
+      for (int i = next++; i < n; i = next++) f(i);
+    });
+  for (auto& t : pool) t.join();
+}
+}  // namespace
+
+Clip make_clip(const PairMotion& m, const std::string& id, const std::string& cls, int leader,
+               const ClipOptions& o, int threads) {
+  Clip c;
+  c.id = id;
+  c.cls = cls;
+  c.leader = leader;
+  c.motion = std::abs(m.fps - o.fps) > 1e-9 ? resample(m, o.fps) : m;
+  c.meshes = build_meshes(c.motion, o.mesh, threads);
+  return c;
+}
+
+PreparedClip prepare_clip(const Clip& c, const FrameDistanceOptions& o) {
+  PreparedClip p;
+  p.sig[0].reserve(c.meshes.size());
+  p.sig[1].reserve(c.meshes.size());
+  for (const FrameMesh& m : c.meshes) {
+    p.sig[0].push_back(make_signature(m, o));
+    p.sig[1].push_back(make_signature(swap_mesh(m), o));
+  }
+  return p;
+}
+
+double clip_distance(const Clip& q, const PreparedClip& pq, const Clip& c, const PreparedClip& pc,
+                     const ClipDistanceOptions& o, ClipMatch* match, double abandon_above) {
+  const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pc.sig[0].size());
+  double best = kInf;
+  DtwOptions d = o.dtw;
+  for (int s : orders_for(q, c, o.order)) {
+    d.abandon_above = std::min(abandon_above, best);
+    std::vector<std::pair<int, int>> path;
+    const double v = dtw(
+        n, m, [&](int i, int j) { return frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame); },
+        d, match ? &path : nullptr);
+    if (v < best) {
+      best = v;
+      if (match) {
+        match->distance = v;
+        match->swapped = s == 1;
+        match->path = std::move(path);
+      }
+    }
+  }
+  return best;
+}
+
+double clip_lower_bound(const Clip& q, const PreparedClip& pq, const Clip& c,
+                        const PreparedClip& pc, const ClipDistanceOptions& o) {
+  const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pc.sig[0].size());
+  double best = kInf;
+  for (int s : orders_for(q, c, o.order)) {
+    best = std::min(best, dtw(n, m,
+                              [&](int i, int j) {
+                                return frame_distance_lower_bound(pq.sig[0][i], pc.sig[s][j],
+                                                                  o.frame);
+                              },
+                              o.dtw));
+  }
+  return best;
+}
+
+PartBreakdown explain_clip_distance(const Clip& q, const Clip& c, const ClipDistanceOptions& o,
+                                    ClipMatch* match) {
+  const PreparedClip pq = prepare_clip(q, o.frame), pc = prepare_clip(c, o.frame);
+  ClipMatch mm;
+  clip_distance(q, pq, c, pc, o, &mm);
+  PartBreakdown total;
+  const int s = mm.swapped ? 1 : 0;
+  const double norm = static_cast<double>(pq.sig[0].size() + pc.sig[0].size());
+  for (size_t k = 0; k < mm.path.size(); ++k) {
+    const auto [i, j] = mm.path[k];
+    const bool diagonal = k == 0 || (mm.path[k - 1].first != i && mm.path[k - 1].second != j);
+    PartBreakdown b;
+    frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame, &b);
+    b *= (diagonal ? 2.0 : 1.0) / norm;
+    total += b;
+  }
+  if (match) *match = std::move(mm);
+  return total;
+}
+
+std::vector<SubsequenceMatch> find_in_recording(const Clip& query, const Clip& recording,
+                                                const ClipDistanceOptions& o, int k,
+                                                int threads) {
+  const PreparedClip pq = prepare_clip(query, o.frame), pr = prepare_clip(recording, o.frame);
+  const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pr.sig[0].size());
+  std::vector<SubsequenceMatch> best;
+  double best_cost = kInf;
+  for (int s : orders_for(query, recording, o.order)) {
+    std::vector<double> C(static_cast<size_t>(n) * m);
+    parallel_for(n, threads, [&](int i) {
+      for (int j = 0; j < m; ++j)
+        C[static_cast<size_t>(i) * m + j] = frame_distance(pq.sig[0][i], pr.sig[s][j], o.frame);
+    });
+    auto r = subsequence_dtw(
+        n, m, [&](int i, int j) { return C[static_cast<size_t>(i) * m + j]; }, k);
+    if (!r.empty() && r[0].cost < best_cost) {
+      best_cost = r[0].cost;
+      best = std::move(r);
+    }
+  }
+  return best;
+}
+
+void ClipIndex::add(Clip c) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  clips_.push_back(std::move(c));
+  cache_.clear();
+}
+
+const std::vector<PreparedClip>& ClipIndex::prepared(const FrameDistanceOptions& o) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (auto& [opt, v] : cache_)
+    if (opt == o) return v;
+  std::vector<PreparedClip> v(clips_.size());
+  parallel_for(static_cast<int>(clips_.size()), 2,
+               [&](int i) { v[i] = prepare_clip(clips_[i], o); });
+  cache_.emplace_back(o, std::move(v));
+  return cache_.back().second;
+}
+
+std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, Stats* stats) const {
+  const std::vector<PreparedClip>& prep = prepared(opt.distance.frame);
+  const PreparedClip pq = prepare_clip(q, opt.distance.frame);
+  std::vector<int> cand;
+  for (int i = 0; i < static_cast<int>(clips_.size()); ++i) {
+    if (i == opt.exclude) continue;
+    if (!opt.class_filter.empty() && clips_[i].cls != opt.class_filter) continue;
+    cand.push_back(i);
+  }
+  Stats st;
+  st.candidates = static_cast<int>(cand.size());
+  std::vector<double> lb(clips_.size(), 0.0);
+  if (opt.use_lower_bounds) {
+    parallel_for(static_cast<int>(cand.size()), opt.threads, [&](int k) {
+      lb[cand[k]] = clip_lower_bound(q, pq, clips_[cand[k]], prep[cand[k]], opt.distance);
+    });
+    std::sort(cand.begin(), cand.end(), [&](int a, int b) { return lb[a] < lb[b]; });
+  }
+  const size_t k = static_cast<size_t>(std::max(opt.k, 1));
+  std::mutex hits_mutex;
+  std::vector<Hit> hits;  // kept sorted, at most k
+  double threshold = kInf;
+  std::atomic<int> evaluated{0}, pruned{0};
+  parallel_for(static_cast<int>(cand.size()), opt.threads, [&](int idx) {
+    const int i = cand[idx];
+    double thr;
+    {
+      std::lock_guard<std::mutex> lock(hits_mutex);
+      thr = threshold;
+    }
+    if (opt.use_lower_bounds && lb[i] > thr) {
+      ++pruned;
+      return;
+    }
+    ClipMatch match;
+    const double d = clip_distance(q, pq, clips_[i], prep[i], opt.distance, &match,
+                                   opt.use_lower_bounds ? thr : kInf);
+    ++evaluated;
+    if (!(d < kInf)) {
+      ++pruned;
+      return;
+    }
+    std::lock_guard<std::mutex> lock(hits_mutex);
+    hits.push_back({i, d, match.swapped});
+    std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) {
+      return a.distance < b.distance || (a.distance == b.distance && a.index < b.index);
+    });
+    if (hits.size() > k) hits.resize(k);
+    if (hits.size() == k) threshold = hits.back().distance;
+  });
+  st.evaluated = evaluated;
+  st.pruned = pruned;
+  if (stats) *stats = st;
+  return hits;
+}
+
+}  // namespace mocap::interaction
