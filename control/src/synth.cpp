@@ -658,22 +658,19 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
   if (!(st.screen_dpi > 0)) st.screen_dpi = 96;
   const Intention in = measure(clip, label);
   const sim::CrowdFrame frame = clip_start_frame(clip);
-  // The view: the crowd at the screen centre, its spread shown as ~1 inch (at most 15% of the
-  // smaller screen side).
-  const double spread_px = std::min(1.0 * st.screen_dpi, 0.15 * std::min(st.screen_w, st.screen_h));
-  const double hand_span = 1.6 * st.screen_dpi / spread_px * 0.5;  // ~0.8 inch finger spread, local
-  RecordingMeta meta;
-  meta.designer = "synthetic:" + st.name;
-  meta.clip = clip.name;
-  meta.screen_w = st.screen_w;
-  meta.screen_h = st.screen_h;
-  meta.screen_dpi = st.screen_dpi;
-  meta.created = "2026-01-01T00:00:00Z";  // fixed: generation is deterministic
-  meta.source = "synthetic";
-  meta.crowd = frame;
-  meta.world_per_px = frame.spread / spread_px;
-  const double cx = st.screen_w / 2, cy = st.screen_h / 2;
-  meta.world_origin = {frame.centroid.x - cx * meta.world_per_px, frame.centroid.y + cy * meta.world_per_px};
+  // The view: the crowd's spread shown as ~1 inch (at most 15% of the smaller screen side);
+  // zoomed out (per gesture) if the gesture would not fit, and centred on the gesture, as a
+  // designer frames the crowd before drawing.
+  const double spread_px0 = std::min(1.0 * st.screen_dpi, 0.15 * std::min(st.screen_w, st.screen_h));
+  RecordingMeta meta0;
+  meta0.designer = "synthetic:" + st.name;
+  meta0.clip = clip.name;
+  meta0.screen_w = st.screen_w;
+  meta0.screen_h = st.screen_h;
+  meta0.screen_dpi = st.screen_dpi;
+  meta0.created = "2026-01-01T00:00:00Z";  // fixed: generation is deterministic
+  meta0.source = "synthetic";
+  meta0.crowd = frame;
 
   std::uint64_t base = seed ^ fnv1a(clip.name) ^ (fnv1a(label) * 31) ^ (fnv1a(st.name) * 131);
   for (int n = 0; n < count; ++n) {
@@ -681,7 +678,36 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
     Rng rng(splitmix(sseed));
     int per_hand = st.fingers;
     if (st.fingers == 5 && st.hands == 1 && rng.uniform() < 0.4) per_hand = 4;
-    const std::vector<Contact> cs = plan(in, st.hands, per_hand, st.mirrored, hand_span, rng);
+    double spread_px = spread_px0;
+    std::vector<Contact> cs;
+    Vec2 view_c;  // local point shown at the screen centre
+    for (int pass = 0; pass < 3; ++pass) {
+      Rng r2 = rng;
+      const double hand_span = 1.6 * st.screen_dpi / spread_px * 0.5;  // ~0.8 inch spread, local
+      cs = plan(in, st.hands, per_hand, st.mirrored, hand_span, r2);
+      double x0 = HUGE_VAL, x1 = -HUGE_VAL, y0 = HUGE_VAL, y1 = -HUGE_VAL;
+      for (const Contact& c : cs)
+        for (int i = 0; i <= 20; ++i) {
+          const Vec2 p = c.pos(i / 20.0);
+          x0 = std::min(x0, p.x);
+          x1 = std::max(x1, p.x);
+          y0 = std::min(y0, p.y);
+          y1 = std::max(y1, p.y);
+        }
+      view_c = Vec2((x0 + x1) / 2, (y0 + y1) / 2);
+      const double fit = std::min(0.75 * st.screen_w / std::max(x1 - x0, 1e-3),
+                                  0.75 * st.screen_h / std::max(y1 - y0, 1e-3));
+      if (fit >= spread_px || pass == 2) {
+        if (pass == 2) spread_px = std::min(spread_px, fit);
+        rng = r2;
+        break;
+      }
+      spread_px = fit;
+    }
+    RecordingMeta meta = meta0;
+    meta.world_per_px = frame.spread / spread_px;
+    const double cx = st.screen_w / 2 - view_c.x * spread_px, cy = st.screen_h / 2 + view_c.y * spread_px;
+    meta.world_origin = {frame.centroid.x - cx * meta.world_per_px, frame.centroid.y + cy * meta.world_per_px};
     // Per-gesture variation.
     const double size = std::max(0.5, 1 + st.size_jitter * rng.normal());
     const double ang = st.angle_jitter * rng.normal();
@@ -708,6 +734,10 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
       lift[k] = cs[k].u1 * duration + (cs.size() > 1 ? 0.015 * order + 0.02 * rng.uniform() : 0);
       if (lift[k] <= land[k]) lift[k] = land[k] + 0.03;
     }
+    // Sequential strokes: the finger is up for 40-100 ms between strokes (within the touch
+    // stream's grace period, so it stays one gesture).
+    for (size_t k = 0; k + 1 < cs.size(); ++k)
+      if (cs[k].u1 < 1 && cs[k + 1].u0 > 0) lift[k] = std::max(lift[k], land[k + 1] - rng.uniform(0.04, 0.1));
     auto to_px = [&](Vec2 l) {
       Vec2 p(cx + l.x * spread_px, cy - l.y * spread_px);
       p.x = std::clamp(p.x, 0.0, st.screen_w - 1);
