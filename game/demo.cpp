@@ -50,12 +50,10 @@ void strokes(control::Recording* rec, const std::vector<sim::Vec2>& a,
   for (size_t f = 0; f < a.size(); ++f) add(rec, control::TouchType::Up, int(f) + 1, t0 + dur, b[f]);
 }
 
-/// A synthetic designer's recording for the first library clip of `motion_type`.
-bool synthetic(const std::string& motion_type, const std::string& label_has, int style,
-               control::Recording* out) {
+/// A synthetic designer's recording (style index `style`) for library clip `name`.
+bool synthetic(const std::string& name, int style, control::Recording* out) {
   for (const content::ClipSpec& spec : content::clip_library()) {
-    if (spec.motion_type != motion_type) continue;
-    if (!label_has.empty() && spec.label.find(label_has) == std::string::npos) continue;
+    if (spec.name != name) continue;
     sim::CrowdClip clip;
     if (!content::make_clip(spec.name, 80, 1, &clip)) return false;
     const auto& styles = control::designer_styles();
@@ -76,11 +74,11 @@ control::Recording make_gesture(const std::string& kind, const sim::CrowdFrame& 
   const sim::Vec2 c = cam.to_screen(crowd.centroid);
   const double r = std::max(crowd.spread * cam.px_per_m, 10.0);  // crowd spread, pixels
   control::Recording syn;
-  if (kind == "drag_e" && synthetic("move", "_e", 0, &syn)) {
+  if (kind == "drag_e" && synthetic("move_e_10m", 0, &syn)) {
     retarget_recording(&syn, crowd, cam);
     return syn;
   }
-  if (kind == "spread" && synthetic("split2", "", 1, &syn)) {
+  if (kind == "spread" && synthetic("split2_x", 1, &syn)) {
     retarget_recording(&syn, crowd, cam);
     return syn;
   }

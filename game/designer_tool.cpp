@@ -154,7 +154,7 @@ void DesignerTool::draw(Renderer& r, double t) const {
 }
 
 void DesignerTool::panel(std::vector<PixelRect>* rects) {
-  ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x - 400.f, 10), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(390, 520), ImGuiCond_FirstUseEver);
   ImGui::Begin("Designer mode");
   remember_window_rect(rects);

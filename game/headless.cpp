@@ -252,8 +252,27 @@ int run_bench(App& app) {
       have_motion = true;
     break;
   }
+  // The scene, with its bounds grown so 20,000 agents fit (spawn spacing 0.8 m), and the
+  // camera on the crowd so every agent is on screen and rasterised.
+  static content::Scene bench_scene;
+  const content::Scene* base = content::find_scene(app.opt.scene);
+  if (!base) base = &content::scenes().front();
   for (int n : {5000, 20000}) {
-    app.load_scene(app.opt.scene, n);
+    bench_scene = *base;
+    bench_scene.name = base->name + "_bench";
+    const double need = std::sqrt(n * 0.8 * 0.8 * 2.5);  // m of side for n agents, with room
+    sim::Vec2 c = bench_scene.spawn_center;
+    bench_scene.world_min = {std::min(base->world_min.x, c.x - need), std::min(base->world_min.y, c.y - need)};
+    bench_scene.world_max = {std::max(base->world_max.x, c.x + need), std::max(base->world_max.y, c.y + need)};
+    app.world.load(bench_scene, n, app.opt.seed);
+    {
+      sim::Vec2 lo{1e18, 1e18}, hi{-1e18, -1e18};
+      for (const sim::Vec2& p : app.world.sim().positions()) {
+        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+      }
+      app.cam.fit(lo - sim::Vec2(20, 5), hi + sim::Vec2(40, 5), 0.02);
+    }
     app.frame = 0;
     app.clock = 0;
     if (have_motion) app.world.sim().command(app.world.agents_of({}), motion, sim::CommandParams());

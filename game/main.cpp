@@ -238,7 +238,9 @@ void draw_world(App& app) {
          Rgba{38, 44, 40, 255});
   r.grid(s.world_min, s.world_max, 10.0, Rgba{255, 255, 255, 14});
   for (size_t z = 0; z < s.zones.size(); ++z) {
-    Rgba zc = z % 2 == 0 ? Rgba{80, 200, 120, 60} : Rgba{230, 200, 60, 60};
+    static const Rgba kZone[] = {{80, 200, 120, 60}, {90, 160, 255, 60}, {230, 200, 60, 60},
+                                 {200, 110, 230, 60}};
+    Rgba zc = kZone[z % 4];
     r.polygon(s.zones[z].polygon, zc);
     r.polyline(s.zones[z].polygon, 2.0f, with_alpha(zc, 200), true);
   }

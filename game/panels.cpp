@@ -61,8 +61,8 @@ void game_panel(App& app) {
 }
 
 void gesture_panel(App& app) {
-  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 400.f, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(390, 330), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, 10), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(360, 250), ImGuiCond_FirstUseEver);
   ImGui::Begin("Gesture answer");
   remember_window_rect(&app.ui_rects);
   control::QueryParams& p = app.store.params();
@@ -111,8 +111,8 @@ void gesture_panel(App& app) {
 }
 
 void stats_panel(App& app) {
-  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 400.f, app.cam.height - 190.f), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(390, 180), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, app.cam.height - 150.f), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(360, 140), ImGuiCond_FirstUseEver);
   ImGui::Begin("Database and frame time");
   remember_window_rect(&app.ui_rects);
   if (app.store.ready()) {
@@ -130,7 +130,7 @@ void stats_panel(App& app) {
   ImGui::Text("input %.2f  control %.2f  sim %.2f  render %.2f ms", t.input, t.control, t.sim, t.render);
   float parts[4] = {float(t.input), float(t.control), float(t.sim), float(t.render)};
   ImGui::PlotHistogram("##ft", parts, 4, 0, "input control sim render", 0, std::max(1.0f, float(t.total)),
-                       ImVec2(-1, 40));
+                       ImVec2(-1, 24));
   ImGui::Text("%s / %s", app.video_driver.c_str(), app.gl_renderer.c_str());
   ImGui::End();
 }

@@ -1,0 +1,313 @@
+// test_game.cpp - end-to-end tests of crowdctl-game: recorded touch sessions are replayed
+// through the game's real input path (SDL_PushEvent of finger events) in headless mode, and
+// the JSON report / screenshot / database are checked.
+//
+// The example database is the default one (control::build_default_database, the same code
+// as `crowdctl db build`), built once per test run into a temporary directory.
+#include <catch2/catch.hpp>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "content/library.h"
+#include "control/database.h"
+#include "control/query.h"
+#include "control/synth.h"
+
+#define STB_IMAGE_IMPLEMENTATION
+#define STBI_ONLY_PNG
+#include <stb/stb_image.h>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const std::string kGame = CROWDCTL_BINARY_DIR "/game/crowdctl-game";
+
+fs::path tmp_dir() {
+  static fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("crowdctl_game_test_" + std::to_string(getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+/// The default database, built once.
+const std::string& default_db() {
+  static std::string path = [] {
+    std::string p = (tmp_dir() / "default.db").string();
+    control::Database db;
+    REQUIRE(control::Database::open(p, control::OpenMode::Create, &db));
+    control::DefaultBuildParams params;
+    sim::Status s = control::build_default_database(db, params);
+    INFO(s.message());
+    REQUIRE(s);
+    return p;
+  }();
+  return path;
+}
+
+/// Runs the game; returns its exit code. Output goes to `log` (stdout + stderr).
+int run_game(const std::string& args, const std::string& log) {
+  // GUI subprocess: LeakSanitizer reports leaks inside Mesa/libdbus, so leaks are not checked.
+  std::string cmd = "ASAN_OPTIONS=detect_leaks=0 '" + kGame + "' " + args + " > '" + log + "' 2>&1";
+  int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+json read_report(const std::string& path) {
+  std::ifstream f(path);
+  REQUIRE(f.good());
+  return json::parse(f);
+}
+
+/// A synthetic designer's gesture for library clip `clip` (style by name), saved as JSONL.
+std::string synthetic_recording(const std::string& clip_name, const std::string& style,
+                                const std::string& file) {
+  sim::CrowdClip clip;
+  REQUIRE(content::make_clip(clip_name, 60, 3, &clip));
+  const control::DesignerStyle* st = control::find_designer_style(style);
+  REQUIRE(st != nullptr);
+  auto recs = control::synthesize_gestures(clip, clip.label, *st, 1, 11);
+  REQUIRE(recs.size() == 1);
+  std::string path = (tmp_dir() / file).string();
+  REQUIRE(control::save_recording(path, recs[0]));
+  return path;
+}
+
+/// Three fingers zig-zagging at random far from the crowd for 2.5 s: no command looks so.
+std::string scribble_recording(const std::string& file) {
+  control::Recording rec;
+  rec.meta.designer = "test";
+  rec.meta.source = "test";
+  rec.meta.world_per_px = 0.05;
+  rec.meta.world_origin = {-32, 18};
+  rec.meta.crowd.centroid = {0, 0};
+  rec.meta.crowd.spread = 2;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<sim::Vec2> p = {{1100, 120}, {1140, 160}, {1080, 170}};
+  auto add = [&](control::TouchType type, int f, double t) {
+    control::TouchEvent e;
+    e.type = type;
+    e.finger = f;
+    e.t = t;
+    e.x = p[f].x;
+    e.y = p[f].y;
+    rec.events.push_back(e);
+  };
+  for (int f = 0; f < 3; ++f) add(control::TouchType::Down, f, 0);
+  for (int i = 1; i <= 150; ++i)
+    for (int f = 0; f < 3; ++f) {
+      p[f].x = std::clamp(p[f].x + u(rng) * 70, 900.0, 1270.0);
+      p[f].y = std::clamp(p[f].y + u(rng) * 70, 10.0, 300.0);
+      add(control::TouchType::Move, f, i / 60.0);
+    }
+  for (int f = 0; f < 3; ++f) add(control::TouchType::Up, f, 2.6);
+  std::string path = (tmp_dir() / file).string();
+  REQUIRE(control::save_recording(path, rec));
+  return path;
+}
+
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+}  // namespace
+
+TEST_CASE("replaying a recorded one-finger drag east moves the crowd east", "[game]") {
+  std::string rec = synthetic_recording("move_e_10m", "one_finger", "drag_e.touch.jsonl");
+  std::string report = (tmp_dir() / "drag.json").string();
+  int rc = run_game("--headless --frames 600 --scene open_field --db " + q(default_db()) +
+                        " --replay " + q(rec) + " --report " + q(report),
+                    (tmp_dir() / "drag.log").string());
+  INFO(slurp((tmp_dir() / "drag.log").string()));
+  REQUIRE(rc == 0);
+  json r = read_report(report);
+  REQUIRE(r["gestures"].size() == 1);
+  const json& g = r["gestures"][0];
+  INFO(g.dump(2));
+  CHECK(g["status"] == "accepted");
+  CHECK(g["label"].get<std::string>().rfind("move_", 0) == 0);
+  CHECK(g["neighbours"].size() >= 1);
+  // The command runs in the sim phase of the frame whose input phase ended the gesture, so
+  // the next frame presented already shows the crowd moving (never later than that).
+  CHECK(g["frame_command"].get<int>() >= g["frame_end"].get<int>());
+  CHECK(g["frame_command"].get<int>() <= g["frame_end"].get<int>() + 1);
+  double dx = r["centroid_end"][0].get<double>() - r["centroid_start"][0].get<double>();
+  double dy = r["centroid_end"][1].get<double>() - r["centroid_start"][1].get<double>();
+  CHECK(dx > 3.0);
+  CHECK(std::abs(dy) < 0.5 * dx);
+  CHECK(r["positions_finite"] == true);
+}
+
+TEST_CASE("replaying a two-finger spread splits the crowd into two groups", "[game]") {
+  std::string rec = synthetic_recording("split2_x", "two_fingers", "spread.touch.jsonl");
+  std::string report = (tmp_dir() / "split.json").string();
+  int rc = run_game("--headless --frames 700 --scene open_field --db " + q(default_db()) +
+                        " --replay " + q(rec) + " --report " + q(report),
+                    (tmp_dir() / "split.log").string());
+  INFO(slurp((tmp_dir() / "split.log").string()));
+  REQUIRE(rc == 0);
+  json r = read_report(report);
+  REQUIRE(r["gestures"].size() == 1);
+  INFO(r["gestures"][0].dump(2));
+  CHECK(r["gestures"][0]["status"] == "accepted");
+  CHECK(r["groups_end"] == 2);
+  // The two squads stand apart, not just relabelled.
+  CHECK(r["spatial_clusters_end"].get<int>() >= 2);
+  REQUIRE(r["squads_end"].size() == 2);
+  const json& a = r["squads_end"][0]["centroid"];
+  const json& b = r["squads_end"][1]["centroid"];
+  CHECK(std::hypot(a[0].get<double>() - b[0].get<double>(), a[1].get<double>() - b[1].get<double>()) > 3.0);
+}
+
+TEST_CASE("a gesture unlike any example is answered unknown and the crowd does not move", "[game]") {
+  std::string rec = scribble_recording("scribble.touch.jsonl");
+  std::string report = (tmp_dir() / "unknown.json").string();
+  int rc = run_game("--headless --frames 400 --scene open_field --db " + q(default_db()) +
+                        " --replay " + q(rec) + " --report " + q(report),
+                    (tmp_dir() / "unknown.log").string());
+  INFO(slurp((tmp_dir() / "unknown.log").string()));
+  REQUIRE(rc == 0);
+  json r = read_report(report);
+  REQUIRE(r["gestures"].size() == 1);
+  INFO(r["gestures"][0].dump(2));
+  CHECK(r["gestures"][0]["status"] == "unknown");
+  CHECK(r["gestures"][0]["frame_command"] == -1);
+  double d = std::hypot(r["centroid_end"][0].get<double>() - r["centroid_start"][0].get<double>(),
+                        r["centroid_end"][1].get<double>() - r["centroid_start"][1].get<double>());
+  CHECK(d < 0.3);
+  CHECK(r["groups_end"] == 1);
+}
+
+TEST_CASE("the headless screenshot is not blank and shows the crowd", "[game]") {
+  std::string png = (tmp_dir() / "shot.png").string();
+  int rc = run_game("--headless --frames 5 --scene open_field --agents 300 --screenshot " + q(png),
+                    (tmp_dir() / "shot.log").string());
+  INFO(slurp((tmp_dir() / "shot.log").string()));
+  REQUIRE(rc == 0);
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load(png.c_str(), &w, &h, &n, 3);
+  REQUIRE(px != nullptr);
+  CHECK(w == 1280);
+  CHECK(h == 720);
+  // Distinct colours (not one flat fill) and pixels of the crowd's colour (squad 0 is blue,
+  // (66, 135, 245), darker at the rim).
+  long crowd = 0;
+  std::vector<bool> seen(1 << 15, false);
+  int distinct = 0;
+  for (int i = 0; i < w * h; ++i) {
+    int r = px[3 * i], g = px[3 * i + 1], b = px[3 * i + 2];
+    int key = (r >> 3) << 10 | (g >> 3) << 5 | (b >> 3);
+    if (!seen[key]) {
+      seen[key] = true;
+      ++distinct;
+    }
+    if (std::abs(r - 66) < 12 && std::abs(g - 135) < 12 && std::abs(b - 245) < 12) ++crowd;
+  }
+  stbi_image_free(px);
+  CHECK(distinct > 50);
+  // 300 agents of ~3-4 px radius: well over a thousand crowd-coloured pixels.
+  CHECK(crowd > 1000);
+}
+
+TEST_CASE("designer mode saves a drawn gesture to the database and the index uses it", "[game]") {
+  std::string db = (tmp_dir() / "designer.db").string();
+  fs::copy_file(default_db(), db, fs::copy_options::overwrite_existing);
+  std::int64_t before = 0;
+  {
+    control::Database d;
+    REQUIRE(control::Database::open(db, control::OpenMode::ReadOnly, &d));
+    std::vector<control::RecordingRow> rows;
+    REQUIRE(d.list_recordings(&rows));
+    before = static_cast<std::int64_t>(rows.size());
+  }
+  std::string rec = synthetic_recording("move_n_10m", "whole_hand", "designer.touch.jsonl");
+  std::string report = (tmp_dir() / "designer.json").string();
+  int rc = run_game("--headless --frames 300 --designer test_designer --clip move_n_10m --autosave --db " +
+                        q(db) + " --replay " + q(rec) + " --report " + q(report),
+                    (tmp_dir() / "designer.log").string());
+  INFO(slurp((tmp_dir() / "designer.log").string()));
+  REQUIRE(rc == 0);
+  json r = read_report(report);
+  INFO(r["designer"].dump(2));
+  REQUIRE(r["designer"]["saved_recordings"].size() == 1);
+  std::int64_t id = r["designer"]["saved_recordings"][0].get<std::int64_t>();
+  control::Database d;
+  REQUIRE(control::Database::open(db, control::OpenMode::ReadOnly, &d));
+  REQUIRE(d.integrity_check());
+  std::vector<control::RecordingRow> rows;
+  REQUIRE(d.list_recordings(&rows));
+  CHECK(static_cast<std::int64_t>(rows.size()) == before + 1);
+  control::Recording saved;
+  REQUIRE(d.get_recording(id, &saved));
+  CHECK(saved.meta.designer == "test_designer");
+  CHECK(saved.meta.clip == "move_n_10m");
+  CHECK(saved.meta.source == "game");
+  CHECK(saved.events.size() > 10);
+  std::vector<control::DesignerRow> designers;
+  REQUIRE(d.list_designers(&designers));
+  bool found = false;
+  for (const auto& dr : designers) found |= dr.name == "test_designer" && !dr.synthetic;
+  CHECK(found);
+  // The query engine over the updated database holds the new example.
+  control::QueryEngine engine;
+  REQUIRE(engine.load(d));
+  bool in_index = false;
+  for (const auto& e : engine.examples().examples) in_index |= e.recording_id == id;
+  CHECK(in_index);
+}
+
+TEST_CASE("a damaged replay file is refused with a message naming the file", "[game]") {
+  std::string bad = (tmp_dir() / "bad.touch.jsonl").string();
+  {
+    std::ofstream f(bad);
+    f << "{\"type\":\"session\"}\n{\"type\":\"down\",\"f\":1,\"t\":\"soon\",\"x\":1,\"y\":2}\n";
+  }
+  std::string log = (tmp_dir() / "bad.log").string();
+  int rc = run_game("--headless --frames 10 --replay " + q(bad), log);
+  std::string out = slurp(log);
+  INFO(out);
+  CHECK(rc == 1);
+  CHECK(out.find("bad.touch.jsonl") != std::string::npos);
+}
+
+TEST_CASE("a recorded session replays to the same outcome", "[game]") {
+  // Record: replay a synthetic drag while recording the session; then replay the recording.
+  std::string syn = synthetic_recording("move_w_10m", "two_fingers", "drag_w.touch.jsonl");
+  std::string session = (tmp_dir() / "session.touch.jsonl").string();
+  std::string r1 = (tmp_dir() / "rec1.json").string(), r2 = (tmp_dir() / "rec2.json").string();
+  REQUIRE(run_game("--headless --frames 400 --db " + q(default_db()) + " --replay " + q(syn) +
+                       " --record " + q(session) + " --report " + q(r1),
+                   (tmp_dir() / "rec1.log").string()) == 0);
+  control::Recording rec;
+  REQUIRE(control::load_recording(session, &rec));
+  CHECK(rec.meta.source == "game");
+  CHECK(rec.events.size() > 10);
+  REQUIRE(run_game("--headless --frames 400 --replay-delay 0 --db " + q(default_db()) +
+                       " --replay " + q(session) + " --report " + q(r2),
+                   (tmp_dir() / "rec2.log").string()) == 0);
+  json a = read_report(r1), b = read_report(r2);
+  REQUIRE(a["gestures"].size() == 1);
+  REQUIRE(b["gestures"].size() == 1);
+  CHECK(a["gestures"][0]["label"] == b["gestures"][0]["label"]);
+  CHECK(a["gestures"][0]["status"] == b["gestures"][0]["status"]);
+  CHECK(b["centroid_end"][0].get<double>() == Approx(a["centroid_end"][0].get<double>()).margin(0.5));
+}
