@@ -1,0 +1,230 @@
+// test_query.cpp - the query answer over a small synthetic database: held-out gestures are
+// recognised, gestures unlike any example are "unknown", weights/confidence are well formed,
+// real designers take precedence; plus the real-data MMG report.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "content/library.h"
+#include "control/mmg.h"
+#include "control/query.h"
+#include "control/synth.h"
+#include "real_data.h"
+
+namespace fs = std::filesystem;
+using namespace control;
+
+namespace {
+
+// Eight library clips of different motion types, four styles, four gestures per style.
+const std::vector<std::string> kStyles = {"one_finger", "two_fingers", "whole_hand", "sloppy"};
+
+std::vector<std::string> some_clips() {
+  std::vector<std::string> names;
+  std::map<std::string, bool> seen;
+  for (const auto& s : content::clip_library()) {
+    if (seen[s.motion_type]) continue;
+    seen[s.motion_type] = true;
+    names.push_back(s.name);
+    if (names.size() == 8) break;
+  }
+  return names;
+}
+
+struct Fixture {
+  std::string path;
+  Database db;
+  QueryEngine engine;
+  Fixture() {
+    fs::path dir = fs::temp_directory_path() / ("crowdctl_test_query_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    path = (dir / "small.db").string();
+    fs::remove(path);
+    fs::remove(path + "-wal");
+    fs::remove(path + "-shm");
+    REQUIRE(Database::open(path, OpenMode::Create, &db));
+    DefaultBuildParams p;
+    p.styles = kStyles;
+    p.clips = some_clips();
+    p.gestures_per_style = 4;
+    p.agents = 30;
+    DefaultBuildStats st;
+    Status s = build_default_database(db, p, nullptr, &st);
+    INFO(s.message());
+    REQUIRE(s);
+    REQUIRE(st.recordings == 8 * 4 * 4);
+    s = engine.load(db);
+    INFO(s.message());
+    REQUIRE(s);
+  }
+};
+
+Fixture& fixture() {
+  static Fixture f;
+  return f;
+}
+
+/// A gesture nobody draws for a crowd command: a fast zigzag scribble far from the crowd.
+Recording scribble() {
+  Recording r;
+  r.meta.designer = "test";
+  r.meta.source = "test";
+  r.meta.world_per_px = 0.05;
+  r.meta.world_origin = {-32, 18};
+  r.meta.crowd.spread = 2;
+  double t = 0;
+  r.events.push_back({TouchType::Down, 0, t, 1200, 50});
+  for (int i = 1; i < 120; ++i) {
+    t += 1.0 / 60;
+    r.events.push_back({TouchType::Move, 0, t, 1200 - 9.0 * i, 50 + (i % 2 ? 500.0 : 0.0)});
+  }
+  r.events.push_back({TouchType::Up, 0, t + 0.01, 100, 50});
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("The unknown threshold is calibrated from leave-one-out distances", "[query]") {
+  Fixture& f = fixture();
+  const auto& loo = f.engine.loo_distances();
+  REQUIRE(loo.size() == static_cast<std::size_t>(f.engine.size()));
+  std::vector<double> s = loo;
+  std::sort(s.begin(), s.end());
+  double pos = 0.95 * (s.size() - 1);
+  std::size_t lo = static_cast<std::size_t>(pos);
+  double q = s[lo] + (s[std::min(lo + 1, s.size() - 1)] - s[lo]) * (pos - lo);
+  CHECK(f.engine.threshold() == Approx(1.5 * q));
+  CHECK(f.engine.threshold() > 0);
+}
+
+TEST_CASE("Held-out synthetic gestures are recognised with their clip's label", "[query]") {
+  Fixture& f = fixture();
+  int total = 0, accepted = 0, correct = 0;
+  for (const auto& name : some_clips()) {
+    sim::CrowdClip clip;
+    REQUIRE(content::make_clip(name, 30, 77, &clip));
+    for (const auto& style : kStyles) {
+      auto recs = synthesize_gestures(clip, clip.label, *find_designer_style(style), 2, 424242);
+      for (const auto& r : recs) {
+        QueryAnswer a;
+        Status s = f.engine.answer_recording(r, &a);
+        INFO(s.message());
+        REQUIRE(s);
+        ++total;
+        CHECK(a.confidence >= 0);
+        CHECK(a.confidence <= 1);
+        double wsum = 0;
+        for (const auto& n : a.neighbours) wsum += n.weight;
+        CHECK(wsum == Approx(1));
+        if (a.status == AnswerStatus::Accepted) {
+          ++accepted;
+          CHECK(a.motion.valid());
+          CHECK(a.motion.label == a.label);
+          if (a.label == clip.label) ++correct;
+        } else {
+          CHECK(a.label.empty());
+          CHECK(a.nearest_distance > a.threshold);
+        }
+      }
+    }
+  }
+  INFO("accepted " << accepted << " / " << total << ", correct " << correct);
+  CHECK(accepted >= 0.85 * total);
+  CHECK(correct >= 0.7 * total);
+}
+
+TEST_CASE("A gesture far from every example is answered unknown", "[query]") {
+  Fixture& f = fixture();
+  QueryAnswer a;
+  REQUIRE(f.engine.answer_recording(scribble(), &a));
+  INFO("d1 " << a.nearest_distance << " T " << a.threshold);
+  CHECK(a.status == AnswerStatus::Unknown);
+  CHECK(a.label.empty());
+  CHECK(a.confidence == 0);
+  CHECK(a.motion.groups.empty());
+  CHECK_FALSE(a.guess.empty());
+  CHECK(a.neighbours.size() == 5);
+}
+
+TEST_CASE("Bad feature vectors are refused with a message", "[query]") {
+  Fixture& f = fixture();
+  QueryAnswer a;
+  CHECK_FALSE(f.engine.answer_features({1, 2, 3}, &a));
+  std::vector<float> v(static_cast<std::size_t>(f.engine.index().dim()), 0.f);
+  v[3] = NAN;
+  CHECK_FALSE(f.engine.answer_features(v, &a));
+}
+
+TEST_CASE("Real designers' recordings take precedence over synthetic ones", "[query]") {
+  Fixture& f = fixture();
+  ExampleSet set = f.engine.examples();
+  // A real designer drew exactly the gesture of synthetic example 0, but for another clip.
+  const Example e0 = set.examples[0];  // a copy: set is modified and moved below
+  std::int64_t other_clip = 0;
+  for (const auto& e : set.examples)
+    if (e.label != e0.label) {
+      other_clip = e.clip_id;
+      break;
+    }
+  REQUIRE(other_clip != 0);
+  Example real = e0;
+  real.recording_id = 999999;
+  real.synthetic = false;
+  real.priority = kRealDesignerPriority;
+  real.clip_id = other_clip;
+  for (const auto& e : set.examples)
+    if (e.clip_id == other_clip) real.label = e.label;
+  set.examples.push_back(real);
+  QueryEngine eng;
+  REQUIRE(eng.build(std::move(set)));
+  QueryAnswer a;
+  Status s = eng.answer_features(e0.features, &a);
+  INFO(s.message());
+  REQUIRE(s);
+  REQUIRE(a.neighbours.size() >= 2);
+  CHECK(a.neighbours[0].recording_id == 999999);  // ranked first at equal distance
+  CHECK_FALSE(a.neighbours[0].synthetic);
+  CHECK(a.neighbours[0].weight == Approx(a.neighbours[1].weight * 4).epsilon(0.05));
+}
+
+TEST_CASE("An empty database answers unknown, not an arbitrary motion", "[query]") {
+  QueryEngine eng;
+  REQUIRE(eng.build(ExampleSet()));
+  QueryAnswer a;
+  REQUIRE(eng.answer_features({1, 2}, &a));
+  CHECK(a.status == AnswerStatus::Unknown);
+}
+
+TEST_CASE("Real MMG symbols are queried against the synthetic database and reported",
+          "[query][real]") {
+  REQUIRE_REAL_DATA(dir);
+  fs::path mmg = fs::path(dir) / "touch" / "mmg";
+  REQUIRE(fs::is_directory(mmg));
+  Fixture& f = fixture();
+  int files = 0, unknown = 0, errors = 0;
+  std::map<std::string, int> taken_as;
+  for (const auto& it : fs::recursive_directory_iterator(mmg)) {
+    if (!it.is_regular_file() || it.path().extension() != ".json") continue;
+    Recording rec;
+    std::string label;
+    QueryAnswer a;
+    Status s = load_any_recording(it.path().string(), &rec, &label);
+    if (s) s = f.engine.answer_recording(rec, &a);
+    ++files;
+    if (!s) {
+      ++errors;
+      continue;
+    }
+    CHECK(a.confidence >= 0);
+    CHECK(a.confidence <= 1);
+    if (a.status == AnswerStatus::Unknown) ++unknown;
+    else taken_as[a.label]++;
+  }
+  std::string report;
+  for (const auto& [l, n] : taken_as) report += l + " " + std::to_string(n) + ", ";
+  WARN("MMG vs small synthetic db: " << files << " files, " << unknown << " unknown, " << errors
+                                     << " errors; accepted as: " << report);
+  CHECK(files == 480);
+  CHECK(errors == 0);
+}
