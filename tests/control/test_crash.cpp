@@ -1,0 +1,97 @@
+// test_crash.cpp - a writer process saving recordings is killed (SIGKILL) at random moments,
+// many times; afterwards the database opens, passes SQLite's integrity check and holds every
+// recording the writer reported saved (it reports an id only after the commit returned).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <filesystem>
+#include <random>
+#include <set>
+#include <thread>
+
+#include "control/database.h"
+
+namespace fs = std::filesystem;
+using namespace control;
+
+namespace {
+
+Recording writer_recording(int n) {
+  Recording r;
+  r.meta.designer = n % 3 ? "ana" : "synthetic:fast";
+  r.meta.source = "crash-test";
+  r.meta.created = "2026-12-12T12:00:00Z";
+  r.events.push_back({TouchType::Down, 0, 0.0, 100.0 + n, 200});
+  for (int i = 1; i < 60; ++i) r.events.push_back({TouchType::Move, 0, i / 60.0, 100.0 + n + i, 200.0 + i});
+  r.events.push_back({TouchType::Up, 0, 1.0, 160.0 + n, 260});
+  return r;
+}
+
+/// The child: saves recordings forever, writing each committed id to `fd`.
+[[noreturn]] void writer(const std::string& path, int fd, int round) {
+  Database db;
+  if (!Database::open(path, OpenMode::Create, &db)) _exit(3);
+  for (int n = 0;; ++n) {
+    std::int64_t id = 0;
+    Status s = db.add_recording(writer_recording(round * 100000 + n), &id);
+    if (!s) _exit(4);
+    if (write(fd, &id, sizeof id) != static_cast<ssize_t>(sizeof id)) _exit(5);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("A writer killed at random moments never loses a saved recording", "[crash]") {
+  fs::path dir = fs::temp_directory_path() / ("crowdctl_test_crash_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "crash.db").string();
+  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(path + suffix);
+  std::mt19937 rng(12345);
+  std::uniform_int_distribution<int> delay_us(0, 60000);
+  std::set<std::int64_t> reported;
+  const int rounds = 30;
+  for (int round = 0; round < rounds; ++round) {
+    int fds[2];
+    REQUIRE(pipe(fds) == 0);
+    pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      close(fds[0]);
+      writer(path, fds[1], round);
+    }
+    close(fds[1]);
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK(WIFSIGNALED(status));  // killed, not failed on its own (exit codes 3-5)
+    // Every id the writer wrote before dying (8-byte pipe writes are atomic).
+    std::int64_t id;
+    while (read(fds[0], &id, sizeof id) == static_cast<ssize_t>(sizeof id)) reported.insert(id);
+    close(fds[0]);
+  }
+  Database db;
+  Status s = Database::open(path, OpenMode::ReadWrite, &db);
+  INFO(s.message());
+  REQUIRE(s);
+  CHECK(db.integrity_check());
+  std::vector<RecordingRow> rows;
+  REQUIRE(db.list_recordings(&rows));
+  std::set<std::int64_t> present;
+  for (const auto& r : rows) present.insert(r.id);
+  std::size_t missing = 0;
+  for (std::int64_t id : reported) missing += present.count(id) ? 0 : 1;
+  INFO(reported.size() << " recordings reported saved over " << rounds << " kills, "
+                       << present.size() << " in the file");
+  CHECK(reported.size() > 0);
+  CHECK(missing == 0);
+  // At most one recording per kill was in flight (saved but not yet reported).
+  CHECK(present.size() <= reported.size() + rounds);
+  // The saved recordings read back intact.
+  Recording r;
+  REQUIRE(db.get_recording(*reported.rbegin(), &r));
+  CHECK(r.events.size() == 61);
+}
