@@ -85,7 +85,7 @@ struct DemoShot {
 control::Recording make_gesture(const std::string& kind, const sim::CrowdFrame& crowd,
                                 const Camera& cam, double t0);
 /// Re-maps a recording so it is drawn on `crowd` in the same crowd-local way as it was drawn
-/// on its own meta.crowd (same pixels; mapping scaled and shifted), for camera `cam`.
+/// on its own meta.crowd, expressed in the pixels of camera `cam` (its mapping becomes cam's).
 void retarget_recording(control::Recording* rec, const sim::CrowdFrame& crowd, const Camera& cam);
 
 }  // namespace game

@@ -131,19 +131,16 @@ void retarget_recording(control::Recording* rec, const sim::CrowdFrame& crowd, c
   m.world_per_px = wpp * k;
   m.world_origin = crowd.centroid + (origin - m.crowd.centroid) * k;
   m.crowd = crowd;
-  // 3. Keep the zoom in the camera's range: scale pixels about the crowd's pixel instead.
-  const double ppm = 1.0 / m.world_per_px;
-  const double clamped = std::clamp(ppm, Camera::kMinZoom, Camera::kMaxZoom);
-  if (clamped != ppm) {
-    const double f = clamped / ppm;  // pixels scale by f about the crowd centre's pixel
-    sim::Vec2 cpx = control::world_to_screen(m, crowd.centroid);
-    for (control::TouchEvent& e : rec->events) {
-      e.x = cpx.x + (e.x - cpx.x) * f;
-      e.y = cpx.y + (e.y - cpx.y) * f;
-    }
-    m.world_per_px = 1.0 / clamped;
-    m.world_origin = crowd.centroid - sim::Vec2(cpx.x * m.world_per_px, -cpx.y * m.world_per_px);
+  // 3. Into the current camera's pixels (the view stays where the player has it): every
+  // event keeps its world position, hence its crowd-local position.
+  for (control::TouchEvent& e : rec->events) {
+    if (!std::isfinite(e.x) || !std::isfinite(e.y)) continue;  // bad samples stay bad
+    sim::Vec2 px = cam.to_screen(control::screen_to_world(m, e.x, e.y));
+    e.x = px.x;
+    e.y = px.y;
   }
+  m.world_per_px = cam.world_per_px();
+  m.world_origin = cam.world_origin();
 }
 
 }  // namespace game

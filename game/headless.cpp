@@ -198,10 +198,13 @@ int run_demo(App& app) {
     control::Recording rec =
         make_gesture(st.kind, app.world.frame_of(app.world.agents_of({})), app.cam, 0.0);
     app.replay.set(std::move(rec));
+    // The game clock runs on across scenes (touch streams need non-decreasing time).
+    const double t_begin = app.clock;
     start_replay(app, 0.5);
     const double t_end = app.replay.end_time();
-    const int f_draw = static_cast<int>((app.clock + 0.5 + 0.75 * (t_end - app.clock - 0.5)) / kFixedDt);
-    const int f_after = static_cast<int>((t_end + 6.0) / kFixedDt);
+    const int f0 = app.frame;
+    const int f_draw = f0 + static_cast<int>((0.5 + 0.75 * (t_end - t_begin - 0.5)) / kFixedDt);
+    const int f_after = f0 + static_cast<int>((t_end - t_begin + 6.0) / kFixedDt);
     const std::string base = app.opt.demo + "/demo_" + st.scene;
     while (app.frame < f_after) {
       if (app.frame == f_draw) app.screenshot_now = base + "_drawing.png";
@@ -216,16 +219,23 @@ int run_demo(App& app) {
                 base.c_str());
     write_report(app, base + ".json");
     app.replay.set(control::Recording());
-    app.frame = 0;
-    app.clock = 0;
   }
   // Designer mode, with the first library clip playing.
   if (!content::clip_library().empty()) {
+    // The designer draws a drag for the clip; the panel shows how the database reads it now
+    // (nothing is saved: the demo never writes to the database).
     app.set_mode(Mode::Designer);
-    for (int i = 0; i < 90; ++i) {
-      if (i == 89) app.screenshot_now = app.opt.demo + "/demo_designer.png";
+    app.designer->autosave = false;
+    const std::string clip = content::find_scene("open_field") ? "move_e_10m" : "";
+    if (!clip.empty()) app.designer->select_clip(clip);
+    app.replay.set(make_gesture("drag_e", sim::start_frame(app.designer->clip()), app.cam, 0.0));
+    start_replay(app, 0.3);
+    const int f_shot = app.frame + static_cast<int>((app.replay.end_time() - app.clock + 0.5) / kFixedDt);
+    while (app.frame <= f_shot) {
+      if (app.frame == f_shot) app.screenshot_now = app.opt.demo + "/demo_designer.png";
       run_frame(app, kFixedDt);
     }
+    app.replay.set(control::Recording());
     ++written;
   }
   std::printf("demo: wrote %d screenshots to %s\n", written, app.opt.demo.c_str());
@@ -274,7 +284,6 @@ int run_bench(App& app) {
       app.cam.fit(lo - sim::Vec2(20, 5), hi + sim::Vec2(40, 5), 0.02);
     }
     app.frame = 0;
-    app.clock = 0;
     if (have_motion) app.world.sim().command(app.world.agents_of({}), motion, sim::CommandParams());
     for (int i = 0; i < 20; ++i) run_frame(app, kFixedDt);  // warm-up
     FrameTimes sum;

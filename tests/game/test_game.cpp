@@ -311,3 +311,61 @@ TEST_CASE("a recorded session replays to the same outcome", "[game]") {
   CHECK(a["gestures"][0]["status"] == b["gestures"][0]["status"]);
   CHECK(b["centroid_end"][0].get<double>() == Approx(a["centroid_end"][0].get<double>()).margin(0.5));
 }
+
+TEST_CASE("after a split, a gesture starting on one squad commands that squad alone", "[game]") {
+  // Run 1: split, recording the session (its mapping and crowd frame are the game's own).
+  std::string syn = synthetic_recording("split2_x", "two_fingers", "spread2.touch.jsonl");
+  std::string session = (tmp_dir() / "split_session.touch.jsonl").string();
+  std::string r1 = (tmp_dir() / "squad1.json").string(), r2 = (tmp_dir() / "squad2.json").string();
+  const int frames1 = 700;
+  REQUIRE(run_game("--headless --frames " + std::to_string(frames1) + " --db " + q(default_db()) +
+                       " --replay " + q(syn) + " --record " + q(session) + " --report " + q(r1),
+                   (tmp_dir() / "squad1.log").string()) == 0);
+  json a = read_report(r1);
+  REQUIRE(a["groups_end"] == 2);
+  control::Recording rec;
+  REQUIRE(control::load_recording(session, &rec));
+  // Run 2: the same session plus a one-finger drag north that starts on squad A's centroid.
+  const json& sa = a["squads_end"][0];
+  sim::Vec2 ca{sa["centroid"][0].get<double>(), sa["centroid"][1].get<double>()};
+  sim::Vec2 start = control::world_to_screen(rec.meta, ca);
+  const double t0 = frames1 / 60.0;
+  const double px = 12.0 / rec.meta.world_per_px;  // 12 m north, in pixels
+  auto add = [&](control::TouchType type, double t, sim::Vec2 p) {
+    control::TouchEvent e;
+    e.type = type;
+    e.finger = 77;
+    e.t = t;
+    e.x = p.x;
+    e.y = p.y;
+    rec.events.push_back(e);
+  };
+  add(control::TouchType::Down, t0, start);
+  for (int i = 1; i <= 48; ++i) {
+    double u = i / 48.0, s = u * u * (3 - 2 * u);
+    add(control::TouchType::Move, t0 + 0.8 * u, start + sim::Vec2(0, -px * s));
+  }
+  add(control::TouchType::Up, t0 + 0.8, start + sim::Vec2(0, -px));
+  std::string two = (tmp_dir() / "split_then_drag.touch.jsonl").string();
+  REQUIRE(control::save_recording(two, rec));
+  REQUIRE(run_game("--headless --frames " + std::to_string(frames1 + 600) + " --replay-delay 0 --db " +
+                       q(default_db()) + " --replay " + q(two) + " --report " + q(r2),
+                   (tmp_dir() / "squad2.log").string()) == 0);
+  json b = read_report(r2);
+  REQUIRE(b["gestures"].size() == 2);
+  const json& g = b["gestures"][1];
+  INFO(g.dump(2));
+  REQUIRE(g["status"] == "accepted");
+  REQUIRE(g["squads"].size() == 1);
+  CHECK(g["squads"][0] == sa["squad"]);
+  CHECK(g["agents"] == sa["agents"]);
+  // Squad A walked north; squad B stayed where it was.
+  json end_a, end_b;
+  for (const json& s : b["squads_end"]) (s["squad"] == sa["squad"] ? end_a : end_b) = s;
+  const json& sb = a["squads_end"][1];
+  REQUIRE(!end_a.is_null());
+  REQUIRE(!end_b.is_null());
+  CHECK(end_a["centroid"][1].get<double>() - ca.y > 2.0);
+  CHECK(std::hypot(end_b["centroid"][0].get<double>() - sb["centroid"][0].get<double>(),
+                   end_b["centroid"][1].get<double>() - sb["centroid"][1].get<double>()) < 0.5);
+}
