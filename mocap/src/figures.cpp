@@ -1,0 +1,559 @@
+// figures.cpp - cairo figures of the boxing skill graphs (see figures.h).
+//
+// [SECTION] Drawing helpers
+// [SECTION] Layout (shared PCA)
+// [SECTION] Fat Graph
+// [SECTION] Action-based graph
+// [SECTION] Signals
+// [SECTION] Entry point
+#include "mocap/figures.h"
+
+#include <cairo-svg.h>
+#include <cairo.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <map>
+
+namespace mocap {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// [SECTION] Drawing helpers
+
+using Painter = std::function<void(cairo_t*)>;
+
+/// Renders `paint` to a PNG and (if svg_path is non-empty) an SVG of the same size.
+Status render(const std::string& png_path, const std::string& svg_path, int w, int h,
+              const Painter& paint) {
+  cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
+  cairo_t* cr = cairo_create(s);
+  paint(cr);
+  cairo_destroy(cr);
+  const cairo_status_t st = cairo_surface_write_to_png(s, png_path.c_str());
+  cairo_surface_destroy(s);
+  if (st != CAIRO_STATUS_SUCCESS)
+    return Status::Error(png_path + ": cannot write PNG (" + cairo_status_to_string(st) + ")");
+  if (!svg_path.empty()) {
+    cairo_surface_t* sv = cairo_svg_surface_create(svg_path.c_str(), w, h);
+    cairo_t* c2 = cairo_create(sv);
+    paint(c2);
+    cairo_destroy(c2);
+    cairo_surface_finish(sv);
+    const cairo_status_t s2 = cairo_surface_status(sv);
+    cairo_surface_destroy(sv);
+    if (s2 != CAIRO_STATUS_SUCCESS)
+      return Status::Error(svg_path + ": cannot write SVG (" + cairo_status_to_string(s2) + ")");
+  }
+  return Status::Ok();
+}
+
+void text(cairo_t* cr, double x, double y, const std::string& s, double size, bool center = false,
+          bool bold = false) {
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, size);
+  cairo_text_extents_t e;
+  cairo_text_extents(cr, s.c_str(), &e);
+  cairo_move_to(cr, center ? x - e.width / 2 - e.x_bearing : x, y);
+  cairo_show_text(cr, s.c_str());
+}
+
+void background(cairo_t* cr) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+}
+
+/// Stick figure of a posture centred at (cx, cy), `height_px` tall for a body of `height_m`.
+void stick_figure(cairo_t* cr, const Skeleton& sk, const PostureModel& pm, const Posture& p,
+                  double scale_to_m, double cx, double cy, double height_px, double height_m,
+                  double line_w, double r, double g, double b) {
+  const std::vector<Eigen::Vector3d> pos = posture_positions(sk, pm, p, scale_to_m);
+  if (pm.joints.empty()) return;
+  std::vector<uint8_t> in(sk.size(), 0);
+  in[pm.joints[0]] = 1;
+  double ymin = 1e9, ymax = -1e9;
+  for (int j = pm.joints[0]; j < sk.size(); ++j) {
+    if (j != pm.joints[0]) {
+      const int par = sk.joints[j].parent;
+      if (par < 0 || !in[par]) continue;
+      in[j] = 1;
+    }
+    ymin = std::min(ymin, pos[j].y());
+    ymax = std::max(ymax, pos[j].y());
+  }
+  const double k = height_px / std::max(1e-6, height_m);
+  const double ymid = 0.5 * (ymin + ymax);
+  auto X = [&](int j) { return cx + k * pos[j].x(); };
+  auto Y = [&](int j) { return cy - k * (pos[j].y() - ymid); };
+  cairo_set_source_rgb(cr, r, g, b);
+  cairo_set_line_width(cr, line_w);
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  for (int j = pm.joints[0] + 1; j < sk.size(); ++j) {
+    if (!in[j]) continue;
+    const int par = sk.joints[j].parent;
+    cairo_move_to(cr, X(par), Y(par));
+    cairo_line_to(cr, X(j), Y(j));
+  }
+  cairo_stroke(cr);
+}
+
+void arrow_head(cairo_t* cr, double x, double y, double dx, double dy, double size) {
+  const double n = std::hypot(dx, dy);
+  if (n < 1e-9) return;
+  dx /= n;
+  dy /= n;
+  cairo_move_to(cr, x, y);
+  cairo_line_to(cr, x - size * dx + 0.5 * size * dy, y - size * dy - 0.5 * size * dx);
+  cairo_line_to(cr, x - size * dx - 0.5 * size * dy, y - size * dy + 0.5 * size * dx);
+  cairo_close_path(cr);
+  cairo_fill(cr);
+}
+
+struct P2 {
+  double x = 0, y = 0;
+};
+P2 bezier2(P2 a, P2 c, P2 b, double t) {
+  const double u = 1 - t;
+  return {u * u * a.x + 2 * u * t * c.x + t * t * b.x, u * u * a.y + 2 * u * t * c.y + t * t * b.y};
+}
+P2 bezier3(P2 a, P2 c1, P2 c2, P2 b, double t) {
+  const double u = 1 - t;
+  return {u * u * u * a.x + 3 * u * u * t * c1.x + 3 * u * t * t * c2.x + t * t * t * b.x,
+          u * u * u * a.y + 3 * u * u * t * c1.y + 3 * u * t * t * c2.y + t * t * t * b.y};
+}
+
+const double kPalette[8][3] = {{0.12, 0.47, 0.71}, {0.84, 0.15, 0.16}, {0.17, 0.63, 0.17},
+                               {0.58, 0.40, 0.74}, {1.00, 0.50, 0.05}, {0.55, 0.34, 0.29},
+                               {0.89, 0.47, 0.76}, {0.50, 0.50, 0.50}};
+
+std::string joints_label(const Skeleton& sk, const std::vector<int>& js) {
+  std::string s;
+  for (size_t i = 0; i < js.size(); ++i) {
+    if (i) s += "+";
+    s += js[i] >= 0 && js[i] < sk.size() ? sk.joints[js[i]].name : "?";
+  }
+  return s;
+}
+
+// [SECTION] Layout (shared PCA)
+
+/// 2-D PCA of posture vectors; returns coordinates normalised to [-1, 1] (shared scale).
+std::vector<P2> pca2(const std::vector<Eigen::VectorXd>& v) {
+  std::vector<P2> out(v.size());
+  if (v.empty()) return out;
+  const int d = static_cast<int>(v[0].size());
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
+  for (const auto& x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
+  for (const auto& x : v) cov += (x - mean) * (x - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
+  const Eigen::VectorXd e1 = es.eigenvectors().col(d - 1);
+  const Eigen::VectorXd e2 = d >= 2 ? Eigen::VectorXd(es.eigenvectors().col(d - 2)) : Eigen::VectorXd::Zero(d);
+  double m = 1e-9;
+  for (size_t i = 0; i < v.size(); ++i) {
+    out[i] = {(v[i] - mean).dot(e1), (v[i] - mean).dot(e2)};
+    m = std::max({m, std::abs(out[i].x), std::abs(out[i].y)});
+  }
+  for (auto& p : out) p = {p.x / m, p.y / m};
+  return out;
+}
+
+/// Spreads points apart so no two are closer than `min_d` (a few relaxation sweeps).
+void spread(std::vector<P2>* pts, double min_d) {
+  for (int it = 0; it < 60; ++it) {
+    bool moved = false;
+    for (size_t i = 0; i < pts->size(); ++i)
+      for (size_t j = i + 1; j < pts->size(); ++j) {
+        P2& a = (*pts)[i];
+        P2& b = (*pts)[j];
+        double dx = b.x - a.x, dy = b.y - a.y, d = std::hypot(dx, dy);
+        if (d >= min_d) continue;
+        if (d < 1e-9) dx = std::cos(i + j), dy = std::sin(i + j), d = 1;
+        const double push = 0.5 * (min_d - d) / d;
+        a.x -= dx * push, a.y -= dy * push, b.x += dx * push, b.y += dy * push;
+        moved = true;
+      }
+    if (!moved) break;
+  }
+}
+
+// [SECTION] Fat Graph
+
+void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalysis& a,
+                    const std::vector<P2>& layout, const std::string& title) {
+  background(cr);
+  const Skeleton& sk = m.skeleton;
+  const PostureModel& pm = a.posture_model;
+  const double margin = 110;
+  // Node pixel positions.
+  std::vector<P2> px(a.nodes.size());
+  for (size_t i = 0; i < a.nodes.size(); ++i)
+    px[i] = {W / 2.0 + layout[i].x * (W / 2.0 - margin), H / 2.0 + 20 - layout[i].y * (H / 2.0 - margin)};
+  int max_members = 1;
+  for (const auto& nd : a.nodes) max_members = std::max(max_members, static_cast<int>(nd.postures.size()));
+  auto node_size = [&](size_t i) {
+    return 40 + 50 * std::sqrt(static_cast<double>(a.nodes[i].postures.size()) / max_members);
+  };
+  // Density for the greedy bending choice: nodes and already placed curve midpoints.
+  std::vector<P2> occupied(px.begin(), px.end());
+  auto density = [&](P2 q) {
+    double d = 0;
+    for (const P2& o : occupied) d += 1.0 / (std::pow(q.x - o.x, 2) + std::pow(q.y - o.y, 2) + 400.0);
+    // Penalise leaving the canvas.
+    if (q.x < 20 || q.x > W - 20 || q.y < 60 || q.y > H - 20) d += 1.0;
+    return d;
+  };
+  // Edges, heaviest first.
+  std::vector<int> order(a.edges.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int x, int y) { return a.edges[x].actions.size() > a.edges[y].actions.size(); });
+  std::map<std::pair<int, int>, int> pair_count;
+  for (int ei : order) {
+    const FatEdge& e = a.edges[ei];
+    const double thick = 1.0 + 1.6 * static_cast<double>(e.actions.size());
+    const double* col = kPalette[ei % 8];
+    cairo_set_source_rgba(cr, col[0], col[1], col[2], 0.75);
+    cairo_set_line_width(cr, std::min(thick, 24.0));
+    std::vector<P2> curve;
+    if (e.from != e.to) {
+      const P2 A = px[e.from], B = px[e.to];
+      const double dx = B.x - A.x, dy = B.y - A.y, L = std::max(1e-6, std::hypot(dx, dy));
+      const P2 nrm{-dy / L, dx / L};
+      const int k = pair_count[{std::min(e.from, e.to), std::max(e.from, e.to)}]++;
+      const double bend = (0.18 + 0.12 * k) * L;
+      const P2 mid{(A.x + B.x) / 2, (A.y + B.y) / 2};
+      const P2 c1{mid.x + nrm.x * bend, mid.y + nrm.y * bend}, c2{mid.x - nrm.x * bend, mid.y - nrm.y * bend};
+      const P2 c = density(bezier2(A, c1, B, 0.5)) <= density(bezier2(A, c2, B, 0.5)) ? c1 : c2;
+      for (int s = 0; s <= 40; ++s) curve.push_back(bezier2(A, c, B, s / 40.0));
+    } else {
+      const P2 A = px[e.from];
+      const double R = node_size(e.from) * 1.6 + 18 * pair_count[{e.from, e.from}]++;
+      double best_ang = 0, best_d = 1e18;
+      for (int s = 0; s < 16; ++s) {
+        const double ang = s * 2 * kPi / 16;
+        const P2 q{A.x + R * std::cos(ang), A.y + R * std::sin(ang)};
+        const double d = density(q);
+        if (d < best_d) best_d = d, best_ang = ang;
+      }
+      const P2 c1{A.x + 1.3 * R * std::cos(best_ang - 0.45), A.y + 1.3 * R * std::sin(best_ang - 0.45)};
+      const P2 c2{A.x + 1.3 * R * std::cos(best_ang + 0.45), A.y + 1.3 * R * std::sin(best_ang + 0.45)};
+      for (int s = 0; s <= 40; ++s) curve.push_back(bezier3(A, c1, c2, A, s / 40.0));
+    }
+    cairo_move_to(cr, curve[0].x, curve[0].y);
+    for (const P2& q : curve) cairo_line_to(cr, q.x, q.y);
+    cairo_stroke(cr);
+    const P2 tip = curve[34], pre = curve[31];
+    cairo_set_source_rgb(cr, col[0] * 0.7, col[1] * 0.7, col[2] * 0.7);
+    arrow_head(cr, tip.x, tip.y, tip.x - pre.x, tip.y - pre.y, 10 + std::min(thick, 24.0));
+    occupied.push_back(curve[20]);
+    occupied.push_back(curve[10]);
+    occupied.push_back(curve[30]);
+    // Landmark patterns: 1-D PCA of the members' highest-energy postures.
+    std::vector<Eigen::VectorXd> peaks;
+    for (int k : e.actions) peaks.push_back(posture_vector(a.postures[a.actions[k].peak_frame]));
+    Eigen::VectorXd mean = Eigen::VectorXd::Zero(peaks[0].size());
+    for (const auto& v : peaks) mean += v;
+    mean /= static_cast<double>(peaks.size());
+    Eigen::VectorXd dir = Eigen::VectorXd::Zero(mean.size());
+    double sd = 0;
+    if (peaks.size() >= 2) {
+      Eigen::MatrixXd X(peaks.size(), mean.size());
+      for (size_t i = 0; i < peaks.size(); ++i) X.row(i) = (peaks[i] - mean).transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X.transpose() * X);
+      dir = es.eigenvectors().col(mean.size() - 1);
+      sd = std::sqrt(std::max(0.0, es.eigenvalues()(mean.size() - 1)) / peaks.size());
+    }
+    const double ts[5] = {0.2, 0.35, 0.5, 0.65, 0.8};
+    const double ss[5] = {-1, -0.5, 0, 0.5, 1};
+    for (int q = 0; q < 5; ++q) {
+      if (peaks.size() < 2 && q != 2) continue;
+      const P2 at = curve[static_cast<int>(ts[q] * 40)];
+      const Posture pp = posture_from_vector(mean + ss[q] * sd * dir);
+      cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+      cairo_arc(cr, at.x, at.y, 15, 0, 2 * kPi);
+      cairo_fill(cr);
+      stick_figure(cr, sk, pm, pp, m.unit_to_metre, at.x, at.y, 26, a.options.span_m, 1.4,
+                   col[0] * 0.6, col[1] * 0.6, col[2] * 0.6);
+    }
+    // Label.
+    const P2 lab = curve[20];
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "E%d x%zu %s", ei, e.actions.size(), joints_label(sk, e.effective_joints).c_str());
+    cairo_set_source_rgb(cr, col[0] * 0.6, col[1] * 0.6, col[2] * 0.6);
+    text(cr, lab.x + 16, lab.y - 16, buf, 11);
+  }
+  // Nodes on top.
+  for (size_t i = 0; i < a.nodes.size(); ++i) {
+    const double s = node_size(i);
+    cairo_set_source_rgba(cr, a.nodes[i].intentional ? 0.93 : 0.97, 0.95, a.nodes[i].intentional ? 1.0 : 0.97, 0.95);
+    cairo_arc(cr, px[i].x, px[i].y, s * 0.62, 0, 2 * kPi);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgb(cr, 0.3, 0.3, 0.4);
+    cairo_set_line_width(cr, 1.2);
+    if (!a.nodes[i].intentional) {
+      const double dash[] = {4, 3};
+      cairo_set_dash(cr, dash, 2, 0);
+    }
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0);
+    stick_figure(cr, sk, pm, a.nodes[i].mean, m.unit_to_metre, px[i].x, px[i].y, s, a.options.span_m,
+                 2.2, 0.1, 0.1, 0.15);
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(), a.nodes[i].intentional ? "" : " *");
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    text(cr, px[i].x, px[i].y + s * 0.62 + 14, buf, 12, true, true);
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, 16, 28, title, 16, false, true);
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "Fat Graph: %zu nodes, %zu edges, CI = %d/%d = %.2f.  Nodes at a 2-D PCA of mean postures "
+                "(front view), size ~ postures; edge width ~ actions; * = unintentional (1 action)",
+                a.nodes.size(), a.edges.size(), a.ci.counted_edges, a.ci.counted_nodes, a.ci.value);
+  text(cr, 16, 48, buf, 11);
+}
+
+// [SECTION] Action-based graph
+
+void draw_action_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalysis& a,
+                       const std::string& title) {
+  background(cr);
+  const Skeleton& sk = m.skeleton;
+  const int n = static_cast<int>(a.groups.size());
+  std::vector<P2> px(n);
+  const double R = std::min(W, H) * 0.32;
+  for (int i = 0; i < n; ++i) {
+    const double ang = -kPi / 2 + 2 * kPi * i / std::max(1, n);
+    px[i] = {W / 2.0 + (n > 1 ? R * std::cos(ang) : 0), H / 2.0 + 25 + (n > 1 ? R * std::sin(ang) : 0)};
+  }
+  int maxm = 1;
+  for (const auto& g : a.groups) maxm = std::max(maxm, static_cast<int>(g.actions.size()));
+  auto rad = [&](int i) { return 18 + 22 * std::sqrt(static_cast<double>(a.groups[i].actions.size()) / maxm); };
+  const Eigen::MatrixXd& T = a.strategy.transitions;
+  const P2 centre{W / 2.0, H / 2.0 + 25};
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (T(i, j) <= 0) continue;
+      const double w = 1 + 30 * T(i, j);
+      cairo_set_source_rgba(cr, 0.2, 0.3, 0.6, 0.6);
+      cairo_set_line_width(cr, w);
+      std::vector<P2> c;
+      if (i != j) {
+        const P2 A = px[i], B = px[j];
+        const double dx = B.x - A.x, dy = B.y - A.y, L = std::hypot(dx, dy);
+        const P2 ctl{(A.x + B.x) / 2 - dy / L * 0.15 * L, (A.y + B.y) / 2 + dx / L * 0.15 * L};
+        for (int s = 0; s <= 40; ++s) c.push_back(bezier2(A, ctl, B, s / 40.0));
+      } else {
+        const P2 A = px[i];
+        double ang = std::atan2(A.y - centre.y, A.x - centre.x);
+        if (n == 1) ang = -kPi / 2;
+        const double r = rad(i) * 2.6;
+        const P2 c1{A.x + r * std::cos(ang - 0.5), A.y + r * std::sin(ang - 0.5)};
+        const P2 c2{A.x + r * std::cos(ang + 0.5), A.y + r * std::sin(ang + 0.5)};
+        for (int s = 0; s <= 40; ++s) c.push_back(bezier3(A, c1, c2, A, s / 40.0));
+      }
+      cairo_move_to(cr, c[0].x, c[0].y);
+      for (const P2& q : c) cairo_line_to(cr, q.x, q.y);
+      cairo_stroke(cr);
+      // Arrow head just outside the target circle.
+      int k = 40;
+      while (k > 20 && std::hypot(c[k].x - px[j].x, c[k].y - px[j].y) < rad(j) + 2) --k;
+      cairo_set_source_rgb(cr, 0.15, 0.2, 0.45);
+      arrow_head(cr, c[k].x, c[k].y, c[k].x - c[k - 2].x, c[k].y - c[k - 2].y, 9 + w * 0.6);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.2f", T(i, j));
+      text(cr, c[20].x + 4, c[20].y - 4, buf, 11);
+    }
+  for (int i = 0; i < n; ++i) {
+    const double* col = kPalette[i % 8];
+    cairo_set_source_rgb(cr, col[0], col[1], col[2]);
+    cairo_arc(cr, px[i].x, px[i].y, rad(i), 0, 2 * kPi);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "G%d x%zu", i, a.groups[i].actions.size());
+    text(cr, px[i].x, px[i].y + 4, buf, 11, true, true);
+    std::snprintf(buf, sizeof buf, "%s  out %d  H %.2f b", joints_label(sk, a.groups[i].effective_joints).c_str(),
+                  a.strategy.out_degree[i], a.strategy.entropy[i]);
+    text(cr, px[i].x, px[i].y + rad(i) + 14, buf, 11, true);
+  }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  text(cr, 16, 28, title, 16, false, true);
+  char buf[256];
+  if (a.strategy.asi_infinite)
+    std::snprintf(buf, sizeof buf, "Action-based graph: %d groups; edge width ~ T_ij; ASI = inf (all out-degrees equal)", n);
+  else
+    std::snprintf(buf, sizeof buf, "Action-based graph: %d groups; edge width ~ T_ij; ASI = 1/%.3f = %.3f", n,
+                  a.strategy.out_degree_std, a.strategy.asi);
+  text(cr, 16, 48, buf, 11);
+}
+
+// [SECTION] Signals
+
+void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalysis& a,
+                  const std::string& title) {
+  background(cr);
+  const Skeleton& sk = m.skeleton;
+  const int n = a.frames;
+  const double x0 = 70, x1 = W - 20;
+  auto X = [&](double f) { return x0 + (x1 - x0) * f / std::max(1, n - 1); };
+  // Panel 1: log10 energy.
+  const double e_top = 70, e_bot = H * 0.55;
+  double emax = 1;
+  for (double e : a.energy) emax = std::max(emax, e);
+  const double lmin = 0, lmax = std::log10(emax) + 0.2;
+  auto YE = [&](double e) { return e_bot - (e_bot - e_top) * (std::log10(std::max(1.0, e)) - lmin) / (lmax - lmin); };
+  // Actions as shaded bands.
+  for (size_t k = 0; k < a.actions.size(); ++k) {
+    const Action& ac = a.actions[k];
+    const double* col = kPalette[ac.kind == 1 ? 7 : (ac.kind == 2 ? 0 : 1)];
+    cairo_set_source_rgba(cr, col[0], col[1], col[2], 0.15);
+    cairo_rectangle(cr, X(ac.start), e_top, X(ac.end) - X(ac.start), H - 40 - e_top);
+    cairo_fill(cr);
+  }
+  for (const ActivitySegment& s : a.activities) {
+    cairo_set_source_rgba(cr, 1.0, 0.5, 0.0, 0.35);
+    cairo_rectangle(cr, X(s.start), e_top, std::max(1.0, X(s.end) - X(s.start)), e_bot - e_top);
+    cairo_fill(cr);
+  }
+  cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+  cairo_set_line_width(cr, 1);
+  for (int f = 0; f < n; ++f) {
+    if (f == 0) cairo_move_to(cr, X(f), YE(a.energy[f]));
+    else cairo_line_to(cr, X(f), YE(a.energy[f]));
+  }
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0.8, 0, 0);
+  const double dash[] = {6, 4};
+  cairo_set_dash(cr, dash, 2, 0);
+  cairo_move_to(cr, x0, YE(a.activity_threshold));
+  cairo_line_to(cr, x1, YE(a.activity_threshold));
+  cairo_stroke(cr);
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  for (int d = 0; d <= static_cast<int>(lmax); ++d) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "1e%d", d);
+    text(cr, 10, YE(std::pow(10.0, d)) + 4, buf, 10);
+  }
+  text(cr, x0, e_top - 6, "E(t) = sum_j |a_j|^2  (m^2/s^4, log scale); red dashed = activity threshold; orange = activity segments", 11);
+  // Effective joint labels on activity peaks.
+  for (const ActivitySegment& s : a.activities) {
+    cairo_set_source_rgb(cr, 0.5, 0.25, 0);
+    const std::string& nm = sk.joints[s.effective_joint].name;
+    text(cr, X(s.peak_frame) - 10, e_top + 12 + 11.0 * ((&s - a.activities.data()) % 3), nm, 9);
+  }
+  // Panel 2: foot heights.
+  const double f_top = e_bot + 40, f_bot = H - 40;
+  double hmax = 0.05;
+  for (int f = 0; f < n; ++f) hmax = std::max({hmax, a.left_height[f], a.right_height[f]});
+  hmax = std::min(hmax, 3 * a.options.foot_height + 0.3);
+  auto YF = [&](double h) { return f_bot - (f_bot - f_top) * std::clamp(h, 0.0, hmax) / hmax; };
+  for (const FrameRange& r : a.double_support_states) {
+    cairo_set_source_rgba(cr, 0.2, 0.6, 0.2, 0.35);
+    cairo_rectangle(cr, X(r.start), f_bot + 4, std::max(1.0, X(r.end) - X(r.start)), 8);
+    cairo_fill(cr);
+  }
+  for (int side = 0; side < 2; ++side) {
+    const auto& hv = side ? a.right_height : a.left_height;
+    cairo_set_source_rgb(cr, side ? 0.8 : 0.1, 0.2, side ? 0.2 : 0.8);
+    for (int f = 0; f < n; ++f) {
+      if (f == 0) cairo_move_to(cr, X(f), YF(hv[f]));
+      else cairo_line_to(cr, X(f), YF(hv[f]));
+    }
+    cairo_stroke(cr);
+  }
+  cairo_set_source_rgb(cr, 0.4, 0.4, 0.4);
+  cairo_set_dash(cr, dash, 2, 0);
+  cairo_move_to(cr, x0, YF(a.options.foot_height));
+  cairo_line_to(cr, x1, YF(a.options.foot_height));
+  cairo_stroke(cr);
+  cairo_set_dash(cr, nullptr, 0, 0);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "foot height above floor (m, 0..%.2f): blue left, red right; dashed = contact height; green = double-support states", hmax);
+  text(cr, x0, f_top - 6, buf, 11);
+  // Frame axis.
+  const int step = n > 2000 ? 250 : (n > 600 ? 100 : 30);
+  for (int f = 0; f < n; f += step) {
+    std::snprintf(buf, sizeof buf, "%d", f);
+    text(cr, X(f), H - 12, buf, 10, true);
+  }
+  text(cr, x1 - 40, H - 12, "frame", 10);
+  text(cr, 16, 28, title, 16, false, true);
+  std::snprintf(buf, sizeof buf, "%zu actions (bands: grey case 1, blue case 2, red case 3), %zu activity segments, %.0f fps",
+                a.actions.size(), a.activities.size(), a.fps);
+  text(cr, 16, 48, buf, 11);
+}
+
+}  // namespace
+
+// [SECTION] Entry point
+
+Status write_boxing_figures(const std::vector<const Motion*>& motions,
+                            const std::vector<const BoxingAnalysis*>& analyses,
+                            const std::vector<std::string>& stems, std::vector<FigurePaths>* out) {
+  out->assign(stems.size(), FigurePaths());
+  // Group takes by skeleton (same joint names in the same order) for a shared PCA layout.
+  std::map<std::string, std::vector<size_t>> groups;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    std::string key;
+    for (const Joint& j : motions[i]->skeleton.joints) key += j.name + "|";
+    groups[key].push_back(i);
+  }
+  std::vector<std::vector<P2>> layouts(motions.size());
+  for (const auto& [key, takes] : groups) {
+    std::vector<Eigen::VectorXd> vecs;
+    std::vector<std::pair<size_t, size_t>> owner;
+    for (size_t t : takes)
+      for (size_t k = 0; k < analyses[t]->nodes.size(); ++k) {
+        vecs.push_back(posture_vector(analyses[t]->nodes[k].mean));
+        owner.push_back({t, k});
+      }
+    std::vector<P2> xy = pca2(vecs);
+    for (size_t t : takes) layouts[t].resize(analyses[t]->nodes.size());
+    // Spread per take so node figures do not overlap.
+    for (size_t i = 0; i < xy.size(); ++i) layouts[owner[i].first][owner[i].second] = xy[i];
+    for (size_t t : takes) spread(&layouts[t], 0.32);
+    for (size_t t : takes)
+      for (auto& p : layouts[t]) {  // keep inside after spreading
+        p.x = std::clamp(p.x, -1.0, 1.0);
+        p.y = std::clamp(p.y, -1.0, 1.0);
+      }
+  }
+  for (size_t i = 0; i < motions.size(); ++i) {
+    FigurePaths& f = (*out)[i];
+    const Motion& m = *motions[i];
+    const BoxingAnalysis& a = *analyses[i];
+    std::string name = m.source;
+    if (auto s = name.find_last_of('/'); s != std::string::npos) name = name.substr(s + 1);
+    if (name == "<synthetic>") name = "SYNTHETIC take (generated, not real data)";
+    f.fat_graph_png = stems[i] + "_fat_graph.png";
+    f.fat_graph_svg = stems[i] + "_fat_graph.svg";
+    f.action_graph_png = stems[i] + "_action_graph.png";
+    f.action_graph_svg = stems[i] + "_action_graph.svg";
+    f.signals_png = stems[i] + "_signals.png";
+    if (Status s = render(f.fat_graph_png, f.fat_graph_svg, 1100, 900,
+                          [&](cairo_t* cr) { draw_fat_graph(cr, 1100, 900, m, a, layouts[i], name); });
+        !s)
+      return s;
+    if (Status s = render(f.action_graph_png, f.action_graph_svg, 900, 800,
+                          [&](cairo_t* cr) { draw_action_graph(cr, 900, 800, m, a, name); });
+        !s)
+      return s;
+    if (Status s = render(f.signals_png, "", 1600, 560,
+                          [&](cairo_t* cr) { draw_signals(cr, 1600, 560, m, a, name); });
+        !s)
+      return s;
+  }
+  return Status::Ok();
+}
+
+}  // namespace mocap
