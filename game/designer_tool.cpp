@@ -48,7 +48,10 @@ bool DesignerTool::select_clip(const std::string& name) {
       lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
       hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
     }
-  if (lo.x <= hi.x) cam_->fit(lo - sim::Vec2(3, 3), hi + sim::Vec2(3, 3), 0.12);
+  if (lo.x <= hi.x) {
+    cam_->fit(lo - sim::Vec2(3, 3), hi + sim::Vec2(3, 3), 0.2);
+    cam_->pan_pixels(-0.16 * cam_->width, 0);  // keep the clip clear of the designer panel
+  }
   status_ = "watch the clip, then draw the gesture you would use for it";
   return true;
 }
