@@ -6,6 +6,7 @@
 #include "headless.h"
 
 #include <GL/glcorearb.h>
+#include <SDL.h>
 
 #include <algorithm>
 #include <chrono>
@@ -71,6 +72,8 @@ int run_session(App& app) {
       std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
       return 1;
     }
+    if (o.replay_mouse == "left") app.replay.set_mouse_button(SDL_BUTTON_LEFT);
+    if (o.replay_mouse == "right") app.replay.set_mouse_button(SDL_BUTTON_RIGHT);
     start_replay(app, o.replay_delay);
   }
   if (!o.record.empty()) start_recording(app);

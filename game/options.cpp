@@ -16,6 +16,9 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
   app.add_option("--record", o->record, "record this session's touches (.touch.jsonl)");
   app.add_option("--replay", o->replay, "replay a touch recording through the SDL event queue")
       ->check(CLI::ExistingFile);
+  app.add_option("--replay-mouse", o->replay_mouse,
+                 "replay the recording's first finger as this mouse button (tests the emulation)")
+      ->check(CLI::IsMember({"left", "right"}));
   app.add_option("--replay-delay", o->replay_delay, "s of game time before the replay starts")
       ->check(CLI::Range(0.0, 60.0));
   app.add_flag("--headless", o->headless,

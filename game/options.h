@@ -10,6 +10,7 @@ struct Options {
   std::string db;                    ///< example database (SQLite); empty = none (all unknown)
   std::string record;                ///< write this session's touches here (.touch.jsonl)
   std::string replay;                ///< push this recording's events through SDL
+  std::string replay_mouse;           ///< "", "left" or "right": replay finger 1 as that button
   double replay_delay = 0.5;         ///< s of game time before the recording's t = 0 [>= 0]
   bool headless = false;             ///< no visible window; fixed 1/60 s time step
   int frames = 0;                    ///< stop after this many frames (0 = run until closed)

@@ -3,6 +3,8 @@
 
 #include <SDL.h>
 
+#include <cmath>
+
 #include "input.h"
 
 namespace game {
@@ -28,6 +30,7 @@ void Replayer::set(control::Recording rec) {
 void Replayer::start(double t0, Camera* cam) {
   t0_ = t0;
   next_ = 0;
+  mouse_finger_ = -1;
   started_ = true;
   const control::RecordingMeta& m = rec_.meta;
   if (m.world_per_px > 0 && m.screen_w > 0)
@@ -38,7 +41,7 @@ double Replayer::end_time() const {
   return rec_.events.empty() ? t0_ : t0_ + rec_.events.back().t;
 }
 
-int Replayer::push_due(double t, int, int) {
+int Replayer::push_due(double t, int w, int h) {
   if (!started_) return 0;
   int pushed = 0;
   const double sw = rec_.meta.screen_w > 0 ? rec_.meta.screen_w : 1280;
@@ -46,6 +49,29 @@ int Replayer::push_due(double t, int, int) {
   while (next_ < rec_.events.size() && t0_ + rec_.events[next_].t <= t + 1e-9) {
     const control::TouchEvent& ev = rec_.events[next_++];
     SDL_Event e{};
+    if (mouse_button_ != 0) {
+      if (mouse_finger_ < 0 && ev.type == control::TouchType::Down) mouse_finger_ = ev.finger;
+      if (ev.finger != mouse_finger_) continue;
+      const int x = static_cast<int>(std::lround(ev.x / sw * w)), y = static_cast<int>(std::lround(ev.y / sh * h));
+      if (ev.type == control::TouchType::Move) {
+        e.type = SDL_MOUSEMOTION;
+        e.motion.which = 0;
+        e.motion.x = x;
+        e.motion.y = y;
+        e.motion.state = SDL_BUTTON(mouse_button_);
+      } else {
+        e.type = ev.type == control::TouchType::Down ? SDL_MOUSEBUTTONDOWN : SDL_MOUSEBUTTONUP;
+        e.button.which = 0;
+        e.button.button = static_cast<Uint8>(mouse_button_);
+        e.button.state = ev.type == control::TouchType::Down ? SDL_PRESSED : SDL_RELEASED;
+        e.button.clicks = 1;
+        e.button.x = x;
+        e.button.y = y;
+        if (ev.type == control::TouchType::Up) mouse_finger_ = -1;
+      }
+      if (SDL_PushEvent(&e) == 1) ++pushed;
+      continue;
+    }
     e.type = ev.type == control::TouchType::Down ? SDL_FINGERDOWN
              : ev.type == control::TouchType::Up ? SDL_FINGERUP
                                                  : SDL_FINGERMOTION;

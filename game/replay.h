@@ -2,6 +2,7 @@
 // SDL_FINGERDOWN/MOTION/UP with touchId kReplayTouchId), at the recording's timestamps against
 // the game clock, so a replay exercises exactly the input path of a real touch screen.
 #pragma once
+#include <cstdint>
 #include <string>
 
 #include "camera.h"
@@ -25,6 +26,10 @@ class Replayer {
   bool active() const { return started_ && next_ < rec_.events.size(); }
   bool finished() const { return started_ && next_ >= rec_.events.size(); }
   bool loaded() const { return !rec_.events.empty(); }
+  /// Replays the recording's first finger as the mouse instead (SDL_MOUSEBUTTONDOWN/MOTION/UP
+  /// with `button`, e.g. SDL_BUTTON_LEFT = one finger, SDL_BUTTON_RIGHT = two mirrored fingers),
+  /// to exercise the mouse emulation; other fingers are skipped. 0 = finger events (default).
+  void set_mouse_button(int button) { mouse_button_ = button; }
   /// Game time of the last event (s), valid after start().
   double end_time() const;
   const control::Recording& recording() const { return rec_; }
@@ -34,6 +39,8 @@ class Replayer {
   size_t next_ = 0;
   double t0_ = 0;
   bool started_ = false;
+  int mouse_button_ = 0;
+  std::int64_t mouse_finger_ = -1;
 };
 
 }  // namespace game

@@ -369,3 +369,52 @@ TEST_CASE("after a split, a gesture starting on one squad commands that squad al
   CHECK(std::hypot(end_b["centroid"][0].get<double>() - sb["centroid"][0].get<double>(),
                    end_b["centroid"][1].get<double>() - sb["centroid"][1].get<double>()) < 0.5);
 }
+
+TEST_CASE("mouse emulation: left drag is one finger, right drag two mirrored fingers", "[game]") {
+  SECTION("Should move the crowd east with a left-button drag") {
+    std::string rec = synthetic_recording("move_e_10m", "one_finger", "mouse_drag.touch.jsonl");
+    std::string report = (tmp_dir() / "mouse_left.json").string();
+    REQUIRE(run_game("--headless --frames 500 --db " + q(default_db()) + " --replay " + q(rec) +
+                         " --replay-mouse left --report " + q(report),
+                     (tmp_dir() / "mouse_left.log").string()) == 0);
+    json r = read_report(report);
+    REQUIRE(r["gestures"].size() == 1);
+    INFO(r["gestures"][0].dump(2));
+    CHECK(r["gestures"][0]["fingers"] == 1);
+    CHECK(r["gestures"][0]["status"] == "accepted");
+    CHECK(r["centroid_end"][0].get<double>() - r["centroid_start"][0].get<double>() > 3.0);
+  }
+  SECTION("Should split the crowd with a right-button drag (two fingers drawn apart)") {
+    // The mouse goes right from the crowd's centre by 3 spreads: the emulated pair starts
+    // 80 px apart about the press point and moves apart mirrored.
+    control::Recording m;
+    m.meta.source = "test";
+    m.meta.world_per_px = 0.05;
+    m.meta.world_origin = {-32, 18};  // world (0, 0) at pixel (640, 360)
+    m.meta.crowd.centroid = {0, 0};
+    m.meta.crowd.spread = 2;
+    for (int i = 0; i <= 50; ++i) {
+      control::TouchEvent e;
+      e.type = i == 0 ? control::TouchType::Down : control::TouchType::Move;
+      double u = i / 50.0;
+      e.t = 0.9 * u;
+      e.x = 640 + 120 * u * u * (3 - 2 * u);
+      e.y = 360;
+      m.events.push_back(e);
+    }
+    m.events.push_back(m.events.back());
+    m.events.back().type = control::TouchType::Up;
+    std::string rec = (tmp_dir() / "mouse_split.touch.jsonl").string();
+    REQUIRE(control::save_recording(rec, m));
+    std::string report = (tmp_dir() / "mouse_right.json").string();
+    REQUIRE(run_game("--headless --frames 700 --db " + q(default_db()) + " --replay " + q(rec) +
+                         " --replay-mouse right --report " + q(report),
+                     (tmp_dir() / "mouse_right.log").string()) == 0);
+    json r = read_report(report);
+    REQUIRE(r["gestures"].size() == 1);
+    INFO(r["gestures"][0].dump(2));
+    CHECK(r["gestures"][0]["fingers"] == 2);
+    CHECK(r["gestures"][0]["status"] == "accepted");
+    CHECK(r["groups_end"] == 2);
+  }
+}
