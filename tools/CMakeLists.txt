@@ -10,3 +10,11 @@ target_link_libraries(crowdctl PRIVATE sim content control mocap CLI11::CLI11
 if(CROWDCTL_BUILD_GAME AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boxing_viewer/CMakeLists.txt)
   add_subdirectory(boxing_viewer)
 endif()
+
+# DetourCrowd (Debian librecast-dev) for `crowdctl bench sim`'s side-by-side run. Only crowdctl
+# links it; the sim library never does.
+find_path(RECAST_INCLUDE_DIR DetourCrowd.h PATH_SUFFIXES recastnavigation REQUIRED)
+find_library(DETOUR_CROWD_LIBRARY DetourCrowd REQUIRED)
+find_library(DETOUR_LIBRARY Detour REQUIRED)
+target_include_directories(crowdctl PRIVATE ${RECAST_INCLUDE_DIR})
+target_link_libraries(crowdctl PRIVATE ${DETOUR_CROWD_LIBRARY} ${DETOUR_LIBRARY})

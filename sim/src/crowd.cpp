@@ -131,7 +131,9 @@ struct CrowdSim::Impl {
   int next_squad = 1;
 
   // Per-step scratch (sized once per agent count; no allocation in step()).
-  std::vector<Vec2> pref, new_vel;
+  std::vector<Vec2> pref, new_vel, prev_pos;
+  std::vector<int> nb_list;            // per agent id: up to max_neighbors agent ids (-1 = none)
+  std::uint64_t step_count = 0;
   std::vector<std::uint32_t> bucket_start, agent_bucket;
   std::vector<int> sid;
   std::vector<Vec2> spos, svel;
@@ -156,6 +158,8 @@ struct CrowdSim::Impl {
     assert(def.time_horizon > 0 && def.time_horizon_obst > 0 && "horizons must be > 0");
     assert(def.max_step > 0 && def.max_frame > 0 && "max_step/max_frame must be > 0");
     def.max_neighbors = std::clamp(def.max_neighbors, 0, kMaxNeighborsCap);
+    def.separation_iters = std::clamp(def.separation_iters, 0, 8);
+    if (!(def.jitter >= 0)) def.jitter = 0;
     if (!(def.min_spread > 0)) def.min_spread = 1.0;
     if (!(def.arrive_time > 0)) def.arrive_time = 0.5;
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
@@ -174,6 +178,17 @@ struct CrowdSim::Impl {
   }
 
   int n() const { return static_cast<int>(pos.size()); }
+  // Seeded unit direction for a coincident pair; pair_direction(a, b) == -pair_direction(b, a).
+  Vec2 pair_direction(int a, int b) const {
+    const std::uint64_t h =
+        mix64(def.seed * 0x9e3779b97f4a7c15ULL ^
+              (static_cast<std::uint64_t>(std::min(a, b)) << 32 |
+               static_cast<std::uint32_t>(std::max(a, b))));
+    const double ang = static_cast<double>(h >> 11) * (6.283185307179586 / 9007199254740992.0);
+    const Vec2 d{std::cos(ang), std::sin(ang)};
+    return a < b ? d : d * -1.0;
+  }
+  double separate();
   void resize_scratch();
   void release_rec(int agent);
   Vec2 eval_rec(const CommandRec& r, int g, Vec2 d, double t) const;
@@ -278,6 +293,16 @@ void CrowdSim::Impl::compute_pref(double dt) {
     }
     const double l2 = length_sq(p);
     if (l2 > cap * cap) p *= cap / std::sqrt(l2);
+    // Seeded perturbation proportional to the preferred speed: breaks perfectly symmetric
+    // standoffs (a ring converging on one point packs and stalls without it).
+    const double jit = def.jitter * std::sqrt(length_sq(p));
+    if (jit > 0) {
+      const std::uint64_t h = mix64(def.seed ^ (step_count * 0x9e3779b97f4a7c15ULL) ^
+                                    (static_cast<std::uint64_t>(i) << 1));
+      const double jx = static_cast<double>(h & 0xffffffffu) * (2.0 / 4294967296.0) - 1.0;
+      const double jy = static_cast<double>(h >> 32) * (2.0 / 4294967296.0) - 1.0;
+      p += Vec2(jx, jy) * jit;
+    }
     if (!is_finite(p)) p = {0, 0};
     pref[i] = p;
   }
@@ -288,7 +313,9 @@ void CrowdSim::Impl::compute_pref(double dt) {
 void CrowdSim::Impl::resize_scratch() {
   const size_t count = pos.size();
   pref.resize(count);
+  nb_list.resize(count * static_cast<size_t>(std::max(1, def.max_neighbors)));
   new_vel.resize(count);
+  prev_pos.resize(count);
   agent_bucket.resize(count);
   sid.resize(count);
   spos.resize(count);
@@ -572,17 +599,16 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         }
       }
     }
+    {
+      int* out = &nb_list[static_cast<size_t>(id) * std::max(1, max_nb)];
+      for (int k = 0; k < std::max(1, max_nb); ++k) out[k] = k < nnb ? sid[nb_j[k]] : -1;
+    }
     for (int k = 0; k < nnb; ++k) {
       const int j = nb_j[k];
       Vec2 rel_pos = spos[j] - p;
       if (nb_d[k] < 1e-18) {
         // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
-        const int other = sid[j];
-        const std::uint64_t h = mix64(def.seed * 0x9e3779b97f4a7c15ULL ^
-                                      (static_cast<std::uint64_t>(std::min(id, other)) << 32 |
-                                       static_cast<std::uint32_t>(std::max(id, other))));
-        const double ang = (h >> 11) * (6.283185307179586 / 9007199254740992.0);
-        rel_pos = Vec2(std::cos(ang), std::sin(ang)) * (id < other ? 1e-6 : -1e-6);
+        rel_pos = pair_direction(id, sid[j]) * 1e-6;
       }
       lines[num_lines++] =
           detail::agent_orca_line(v, rel_pos, v - svel[j], comb_r, inv_th, inv_dt);
@@ -615,6 +641,7 @@ void CrowdSim::Impl::substep(double dt) {
       if (l2 > max_dv * max_dv) nv = vel[i] + dv * (max_dv / std::sqrt(l2));
     }
     const Vec2 p0 = pos[i];
+    prev_pos[i] = p0;
     Vec2 p1 = p0 + nv * dt;
     if (have_obst) {
       p1 = constrain_move(p0, p1);
@@ -627,7 +654,57 @@ void CrowdSim::Impl::substep(double dt) {
     pos[i] = p1;
     vel[i] = nv;
   }
+  if (def.separation_iters > 0) {
+    // Gauss-Seidel passes until the worst overlap is below 0.2 % of the contact distance.
+    for (int it = 0; it < def.separation_iters; ++it) {
+      if (separate() < 0.002 * 2 * def.radius) break;
+    }
+    // Velocities follow the corrected motion (position-based dynamics), so agents stop pushing
+    // into each other; capped at max_speed.
+    const double inv_dt = 1 / dt;
+    const double vmax_sq = def.max_speed * def.max_speed;
+    for (int i = 0; i < count; ++i) {
+      Vec2 v = (pos[i] - prev_pos[i]) * inv_dt;
+      const double l2 = length_sq(v);
+      if (l2 > vmax_sq) v *= def.max_speed / std::sqrt(l2);
+      vel[i] = v;
+    }
+  }
   time += dt;
+  ++step_count;
+}
+
+// Positional pass: pushes overlapping neighbours (from this step's neighbour lists) apart,
+// half each, Gauss-Seidel in the grid order; obstacles stay hard (constrain_move).
+double CrowdSim::Impl::separate() {
+  const int count = n();
+  const int stride = std::max(1, def.max_neighbors);
+  const double d_min = 2 * def.radius;
+  const double d_min_sq = d_min * d_min;
+  const bool have_obst = eg_nx > 0;
+  double worst = 0;
+  for (int si = 0; si < count; ++si) {
+    const int i = sid[si];
+    const int* nb = &nb_list[static_cast<size_t>(i) * stride];
+    for (int k = 0; k < stride && nb[k] >= 0; ++k) {
+      const int j = nb[k];
+      const Vec2 d = pos[j] - pos[i];
+      const double l2 = length_sq(d);
+      if (l2 >= d_min_sq) continue;
+      const double l = std::sqrt(l2);
+      worst = std::max(worst, d_min - l);
+      const Vec2 dir = l > 1e-9 ? d / l : pair_direction(i, j);
+      const Vec2 push = dir * (0.5 * (d_min - l) * 1.0001);
+      Vec2 pi = pos[i] - push, pj = pos[j] + push;
+      if (have_obst) {
+        pi = constrain_move(pos[i], pi);
+        pj = constrain_move(pos[j], pj);
+      }
+      pos[i] = pi;
+      pos[j] = pj;
+    }
+  }
+  return worst;
 }
 
 // [SECTION] Public API -------------------------------------------------------------------------

@@ -1,0 +1,475 @@
+// test_crowd.cpp - behaviour of sim::CrowdSim: collision avoidance, obstacles, synthesis of
+// crowd motions (assignment, affine targets, blending), determinism and bad input.
+// Crowd motions are built by hand here (groups of Gaussians), independent of the fitter.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <functional>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "sim/crowd.h"
+
+using sim::CommandParams;
+using sim::CrowdMotion;
+using sim::CrowdSim;
+using sim::CrowdSimDef;
+using sim::Gaussian2;
+using sim::Mat2;
+using sim::Obstacle;
+using sim::Vec2;
+
+namespace {
+
+// A motion whose group g at normalised time u is gauss[g](u).
+CrowdMotion make_motion(const std::vector<std::function<Gaussian2(double)>>& gauss,
+                        const std::vector<double>& weights, int steps, double duration) {
+  CrowdMotion m;
+  m.steps = steps;
+  m.duration = duration;
+  m.label = "test";
+  for (size_t g = 0; g < gauss.size(); ++g) {
+    sim::MotionGroup grp;
+    grp.weight = weights[g];
+    for (int i = 0; i < steps; ++i) grp.steps.push_back(gauss[g](i / double(steps - 1)));
+    m.groups.push_back(grp);
+  }
+  return m;
+}
+
+Gaussian2 gauss(Vec2 mean, double var) {
+  Gaussian2 g;
+  g.mean = mean;
+  g.cov = Mat2{var, 0, var};
+  return g;
+}
+
+// Agents on a square lattice, `spacing` apart, centred at `c`.
+std::vector<int> add_block(CrowdSim& sim, int side, double spacing, Vec2 c) {
+  std::vector<int> ids;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x)
+      ids.push_back(sim.add_agent(
+          c + Vec2((x - (side - 1) / 2.0) * spacing, (y - (side - 1) / 2.0) * spacing)));
+  return ids;
+}
+
+Vec2 centroid(const std::vector<Vec2>& p, const std::vector<int>& ids) {
+  Vec2 c{0, 0};
+  for (int i : ids) c += p[i];
+  return c / double(ids.size());
+}
+
+double rms_spread(const std::vector<Vec2>& p, const std::vector<int>& ids) {
+  const Vec2 c = centroid(p, ids);
+  double s = 0;
+  for (int i : ids) s += sim::length_sq(p[i] - c);
+  return std::sqrt(s / ids.size());
+}
+
+std::uint64_t hash_positions(const std::vector<Vec2>& p) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (const Vec2& v : p) {
+    for (double d : {v.x, v.y}) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &d, sizeof bits);
+      h = (h ^ bits) * 1099511628211ULL;
+    }
+  }
+  return h;
+}
+
+bool all_finite(const CrowdSim& sim) {
+  for (int i = 0; i < sim.num_agents(); ++i) {
+    if (!sim::is_finite(sim.positions()[i]) || !sim::is_finite(sim.velocities()[i]) ||
+        !sim::is_finite(sim.targets()[i]))
+      return false;
+  }
+  return true;
+}
+
+double dist_to_polygon(const Obstacle& o, Vec2 p) {
+  double best = std::numeric_limits<double>::infinity();
+  const auto& v = o.vertices;
+  for (size_t k = 0; k < v.size(); ++k) {
+    const Vec2 a = v[k], b = v[(k + 1) % v.size()], s = b - a;
+    const double u = std::clamp(sim::dot(p - a, s) / sim::length_sq(s), 0.0, 1.0);
+    best = std::min(best, sim::length(p - (a + s * u)));
+  }
+  return best;
+}
+
+Obstacle box(Vec2 lo, Vec2 hi) { return Obstacle{{lo, {hi.x, lo.y}, hi, {lo.x, hi.y}}}; }
+
+}  // namespace
+
+TEST_CASE("CrowdSim collision avoidance", "[crowd]") {
+  SECTION("Should keep two agents walking head-on from overlapping") {
+    CrowdSimDef def;
+    def.radius = 0.3;
+    CrowdSim sim(def);
+    sim.add_agent({-5, 0});
+    sim.add_agent({5, 0.0});
+    sim.set_goal(0, {5, 0});
+    sim.set_goal(1, {-5, 0});
+    double min_d = 1e9;
+    for (int s = 0; s < 600; ++s) {
+      sim.step(1.0 / 60);
+      min_d = std::min(min_d, sim::length(sim.positions()[0] - sim.positions()[1]));
+    }
+    CHECK(min_d >= 2 * def.radius * 0.99);
+    CHECK(sim::length(sim.positions()[0] - Vec2(5, 0)) < 0.3);
+    CHECK(sim::length(sim.positions()[1] - Vec2(-5, 0)) < 0.3);
+  }
+
+  SECTION("Should keep agents of a small circle scenario apart and get them home") {
+    CrowdSimDef def;
+    def.radius = 0.3;
+    def.max_speed = 1.5;
+    def.goal_speed = 1.0;  // headroom above the cruise speed for avoiding, as in RVO2's example
+    CrowdSim sim(def);
+    const int n = 40;
+    std::vector<Vec2> goals;
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * M_PI * i / n;
+      sim.add_agent({6 * std::cos(a), 6 * std::sin(a)});
+      goals.push_back({-6 * std::cos(a), -6 * std::sin(a)});
+      sim.set_goal(i, goals.back());
+    }
+    double min_d = 1e9;
+    for (int s = 0; s < 3000; ++s) {
+      sim.step(1.0 / 30);
+      min_d = std::min(min_d, sim::min_pair_distance(sim.positions(), 2.0));
+    }
+    CHECK(min_d >= 2 * def.radius * 0.95);
+    int home = 0;
+    for (int i = 0; i < n; ++i) home += sim::length(sim.positions()[i] - goals[i]) < 0.5;
+    CHECK(home == n);
+  }
+}
+
+TEST_CASE("CrowdSim obstacles", "[crowd]") {
+  SECTION("Should never let an agent enter an obstacle (random configurations)") {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int trial = 0; trial < 12; ++trial) {
+      CrowdSimDef def;
+      def.seed = trial;
+      CrowdSim sim(def);
+      std::vector<Obstacle> obs;
+      // A random convex polygon (regular-ish) and a random box in the middle.
+      Obstacle tri;
+      const double r = 1.0 + 1.5 * std::abs(U(rng));
+      const int m = 3 + trial % 4;
+      const Vec2 c{2 * U(rng), 2 * U(rng)};
+      for (int k = 0; k < m; ++k) {
+        const double a = 2 * M_PI * k / m + 0.3 * U(rng);
+        tri.vertices.push_back(c + Vec2(std::cos(a), std::sin(a)) * r);
+      }
+      if (trial % 2) std::reverse(tri.vertices.begin(), tri.vertices.end());  // clockwise ok
+      obs.push_back(tri);
+      obs.push_back(box({4 + U(rng), -3}, {5 + U(rng), 3 + U(rng)}));
+      sim.set_obstacles(obs);
+      const int n = 30;
+      std::vector<Vec2> goals;
+      for (int i = 0; i < n; ++i) {
+        const double a = 2 * M_PI * i / n;
+        sim.add_agent({8 * std::cos(a), 8 * std::sin(a)});
+        sim.set_goal(i, {-8 * std::cos(a) + U(rng), -8 * std::sin(a) + U(rng)});
+      }
+      bool inside = false;
+      double min_clear = 1e9;
+      for (int s = 0; s < 900 && !inside; ++s) {
+        sim.step(1.0 / 30);
+        for (const Vec2& p : sim.positions()) {
+          for (const Obstacle& o : sim.obstacles()) {
+            inside = inside || sim::point_in_obstacle(o, p);
+            min_clear = std::min(min_clear, dist_to_polygon(o, p));
+          }
+        }
+      }
+      CHECK_FALSE(inside);
+      CHECK(min_clear > 0.5 * def.radius);
+      CHECK(all_finite(sim));
+    }
+  }
+
+  SECTION("Should hold a wall against a crowd pushed into it (hard constraint)") {
+    CrowdSimDef def;
+    CrowdSim sim(def);
+    const Obstacle wall = box({-40, -0.2}, {40, 0.2});
+    sim.set_obstacles({wall});
+    auto ids = add_block(sim, 8, 0.7, {0, -4});
+    for (int i : ids) sim.set_goal(i, {sim.positions()[i].x * 0.3, 5});  // behind the wall
+    bool inside = false;
+    double min_clear = 1e9;
+    for (int s = 0; s < 900; ++s) {
+      sim.step(1.0 / 60);
+      for (const Vec2& p : sim.positions()) {
+        inside = inside || sim::point_in_obstacle(sim.obstacles()[0], p) ||
+                 p.y > 0;
+        min_clear = std::min(min_clear, dist_to_polygon(sim.obstacles()[0], p));
+      }
+    }
+    CHECK_FALSE(inside);
+    CHECK(min_clear > 0.5 * def.radius);
+  }
+
+  SECTION("Should move an agent added inside an obstacle out of it") {
+    CrowdSim sim;
+    sim.set_obstacles({box({-1, -1}, {1, 1})});
+    sim.add_agent({0.2, 0.1});
+    CHECK_FALSE(sim::point_in_obstacle(sim.obstacles()[0], sim.positions()[0]));
+  }
+}
+
+TEST_CASE("assign_to_groups", "[crowd][assign]") {
+  SECTION("Should be optimal against brute force on small cases") {
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> U(-5, 5);
+    for (int trial = 0; trial < 300; ++trial) {
+      const int n = 2 + trial % 7;
+      const int g = 2 + trial % 3;
+      std::vector<Vec2> pts(n), gp(g);
+      std::vector<double> w(g);
+      for (auto& p : pts) p = {U(rng), U(rng)};
+      for (auto& p : gp) p = {U(rng), U(rng)};
+      for (auto& x : w) x = 0.1 + std::abs(U(rng));
+      if (trial % 5 == 0) gp[1] = gp[0];  // coincident groups
+      const auto a = sim::assign_to_groups(pts, gp, w);
+      std::vector<int> counts(g, 0);
+      double cost = 0;
+      for (int i = 0; i < n; ++i) {
+        REQUIRE(a[i] >= 0);
+        REQUIRE(a[i] < g);
+        ++counts[a[i]];
+        cost += sim::length(pts[i] - gp[a[i]]);
+      }
+      // Brute force over all assignments with the same counts.
+      double best = 1e300;
+      std::vector<int> cur(n, 0);
+      long total = 1;
+      for (int i = 0; i < n; ++i) total *= g;
+      for (long code = 0; code < total; ++code) {
+        long c = code;
+        std::vector<int> cc(g, 0);
+        double cst = 0;
+        for (int i = 0; i < n; ++i) {
+          cur[i] = c % g;
+          c /= g;
+          ++cc[cur[i]];
+          cst += sim::length(pts[i] - gp[cur[i]]);
+        }
+        if (cc == counts) best = std::min(best, cst);
+      }
+      CHECK(cost == Approx(best).margin(1e-9));
+    }
+  }
+
+  SECTION("Should give counts proportional to the weights") {
+    std::vector<Vec2> pts;
+    for (int i = 0; i < 1000; ++i) pts.push_back({double(i % 37), double(i / 37)});
+    const auto a = sim::assign_to_groups(pts, {{0, 0}, {30, 0}, {0, 30}}, {0.5, 0.3, 0.2});
+    std::vector<int> c(3, 0);
+    for (int x : a) ++c[x];
+    CHECK(c == std::vector<int>{500, 300, 200});
+    // Largest remainder with 10 points and thirds: 4, 3, 3.
+    std::vector<Vec2> few(10, Vec2(1, 1));
+    const auto b = sim::assign_to_groups(few, {{0, 0}, {1, 0}, {2, 0}}, {1, 1, 1});
+    std::vector<int> cb(3, 0);
+    for (int x : b) ++cb[x];
+    CHECK(cb == std::vector<int>{4, 3, 3});
+  }
+
+  SECTION("Should send each agent to the side it is on when groups are far apart") {
+    std::vector<Vec2> pts;
+    for (int i = 0; i < 200; ++i) pts.push_back({i < 100 ? -10.0 - i * 0.01 : 10.0 + i * 0.01, 0});
+    const auto a = sim::assign_to_groups(pts, {{10, 0}, {-10, 0}}, {0.5, 0.5});
+    for (int i = 0; i < 200; ++i) CHECK(a[i] == (i < 100 ? 1 : 0));
+  }
+}
+
+TEST_CASE("min_pair_distance", "[crowd]") {
+  SECTION("Should match brute force") {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(0, 20);
+    std::vector<Vec2> p(400);
+    for (auto& v : p) v = {U(rng), U(rng)};
+    double best = 3.0;
+    for (size_t i = 0; i < p.size(); ++i)
+      for (size_t j = i + 1; j < p.size(); ++j) best = std::min(best, sim::length(p[i] - p[j]));
+    CHECK(sim::min_pair_distance(p, 3.0) == Approx(best));
+  }
+}
+
+TEST_CASE("CrowdSim synthesis", "[crowd]") {
+  const double dt = 1.0 / 30;
+
+  SECTION("Should move the centroid by the translation of a move motion") {
+    CrowdSim sim;
+    auto ids = add_block(sim, 6, 1.0, {3, 2});
+    const double spread = rms_spread(sim.positions(), ids);
+    const Vec2 c0 = centroid(sim.positions(), ids);
+    const auto m = make_motion({[](double u) { return gauss({2.0 * u, -1.0 * u}, 0.5); }}, {1.0},
+                               9, 6.0);
+    REQUIRE(sim.command(ids, m, CommandParams{}).ok());
+    for (int s = 0; s < 12 * 30; ++s) sim.step(dt);
+    const Vec2 shift = centroid(sim.positions(), ids) - c0;
+    CHECK(shift.x == Approx(2.0 * spread).epsilon(0.05));
+    CHECK(shift.y == Approx(-1.0 * spread).epsilon(0.05));
+    CHECK_FALSE(sim.busy());
+  }
+
+  SECTION("Should end a split motion with two separated clusters") {
+    CrowdSim sim;
+    auto ids = add_block(sim, 8, 0.8, {0, 0});
+    const auto m = make_motion({[](double u) { return gauss({-3.0 * u, 0}, 0.5 - 0.3 * u); },
+                                [](double u) { return gauss({3.0 * u, 0}, 0.5 - 0.3 * u); }},
+                               {0.5, 0.5}, 11, 8.0);
+    REQUIRE(sim.command(ids, m, CommandParams{}).ok());
+    std::vector<int> a, b;
+    for (int i : ids) (sim.agent_groups()[i] == 0 ? a : b).push_back(i);
+    CHECK(a.size() == 32);
+    CHECK(b.size() == 32);
+    for (int s = 0; s < 14 * 30; ++s) sim.step(dt);
+    const Vec2 ca = centroid(sim.positions(), a), cb = centroid(sim.positions(), b);
+    const double sep = sim::length(ca - cb);
+    CHECK(ca.x < cb.x);
+    CHECK(sep > 3 * std::max(rms_spread(sim.positions(), a), rms_spread(sim.positions(), b)));
+    // Every agent is nearer its own cluster.
+    for (int i : a) CHECK(sim::length(sim.positions()[i] - ca) < sim::length(sim.positions()[i] - cb));
+    for (int i : b) CHECK(sim::length(sim.positions()[i] - cb) < sim::length(sim.positions()[i] - ca));
+    // Squads from the split.
+    CHECK(sim.squads_from_groups(ids) == 2);
+    CHECK(sim.squads()[a[0]] != sim.squads()[b[0]]);
+    for (int i : a) CHECK(sim.squads()[i] == sim.squads()[a[0]]);
+  }
+
+  SECTION("Should not jump when a new command arrives mid-motion") {
+    CrowdSimDef def;
+    auto run = [&](double blend_time, double* max_dp, double* max_dv, double* max_dtgt) {
+      CrowdSim sim(def);
+      auto ids = add_block(sim, 6, 1.0, {0, 0});
+      const auto east =
+          make_motion({[](double u) { return gauss({4.0 * u, 0}, 0.5); }}, {1.0}, 5, 4.0);
+      const auto north =
+          make_motion({[](double u) { return gauss({0, 4.0 * u}, 0.5); }}, {1.0}, 5, 4.0);
+      CommandParams cp;
+      cp.blend_time = blend_time;
+      REQUIRE(sim.command(ids, east, cp).ok());
+      for (int s = 0; s < 60; ++s) sim.step(dt);  // mid-motion: agents lag behind targets
+      std::vector<Vec2> p_prev = sim.positions(), v_prev = sim.velocities(),
+                        t_prev = sim.targets();
+      REQUIRE(sim.command(ids, north, cp).ok());
+      *max_dp = *max_dv = *max_dtgt = 0;
+      for (int s = 0; s < 30; ++s) {
+        sim.step(dt);
+        for (int i : ids) {
+          *max_dp = std::max(*max_dp, sim::length(sim.positions()[i] - p_prev[i]));
+          *max_dv = std::max(*max_dv, sim::length(sim.velocities()[i] - v_prev[i]));
+          *max_dtgt = std::max(*max_dtgt, sim::length(sim.targets()[i] - t_prev[i]));
+        }
+        p_prev = sim.positions();
+        v_prev = sim.velocities();
+        t_prev = sim.targets();
+      }
+    };
+    double dp, dv, dtgt, dp0, dv0, dtgt0;
+    run(0.5, &dp, &dv, &dtgt);
+    run(0.0, &dp0, &dv0, &dtgt0);
+    CHECK(dp <= def.max_speed * dt * 1.05);  // no position jump (separation may add a little)
+    CHECK(dv <= def.max_accel * dt * 1.0001);
+    // The blended targets move continuously; without blending they jump by the lag.
+    CHECK(dtgt < 0.35);
+    CHECK(dtgt0 > 2 * dtgt);
+  }
+
+  SECTION("Should be deterministic for a seed") {
+    auto run = [](std::uint64_t seed) {
+      CrowdSimDef def;
+      def.seed = seed;
+      CrowdSim sim(def);
+      auto ids = add_block(sim, 7, 0.7, {0, 0});
+      for (int k = 0; k < 5; ++k) sim.add_agent({0, 0});  // coincident with each other
+      ids.resize(sim.num_agents());
+      for (int i = 0; i < sim.num_agents(); ++i) ids[i] = i;
+      sim.set_obstacles({box({5, -1}, {6, 1})});
+      const auto m = make_motion({[](double u) { return gauss({6.0 * u, 1.0 * u}, 0.5); },
+                                  [](double u) { return gauss({-2.0 * u, 3.0 * u}, 0.4); }},
+                                 {0.6, 0.4}, 7, 5.0);
+      sim.command(ids, m, CommandParams{});
+      for (int s = 0; s < 300; ++s) sim.step(1.0 / 60);
+      return hash_positions(sim.positions());
+    };
+    CHECK(run(1) == run(1));
+    CHECK(run(2) == run(2));
+  }
+}
+
+TEST_CASE("CrowdSim bad input", "[crowd]") {
+  SECTION("Should reject a motion with NaN and leave the agents alone") {
+    CrowdSim sim;
+    auto ids = add_block(sim, 3, 1.0, {0, 0});
+    auto bad = make_motion({[](double u) { return gauss({u, 0}, 0.5); }}, {1.0}, 4, 2.0);
+    bad.groups[0].steps[2].mean.x = std::nan("");
+    const auto before = sim.targets();
+    CHECK_FALSE(sim.command(ids, bad, CommandParams{}).ok());
+    auto bad2 = make_motion({[](double u) { return gauss({u, 0}, 0.5); }}, {1.0}, 4, 2.0);
+    bad2.groups[0].steps[1].cov.xy = std::numeric_limits<double>::infinity();
+    CHECK_FALSE(sim.command(ids, bad2, CommandParams{}).ok());
+    auto bad3 = make_motion({[](double u) { return gauss({u, 0}, 0.5); }}, {1.0}, 4, 2.0);
+    bad3.groups[0].steps[1].cov = Mat2{1, 2, 1};  // not positive definite
+    CHECK_FALSE(sim.command(ids, bad3, CommandParams{}).ok());
+    auto bad4 = make_motion({[](double u) { return gauss({u, 0}, 0.5); }}, {0.5}, 4, 2.0);
+    CHECK_FALSE(sim.command(ids, bad4, CommandParams{}).ok());  // weights do not sum to 1
+    auto bad5 = make_motion({[](double u) { return gauss({u, 0}, 0.5); }}, {1.0}, 4, 0.0);
+    CHECK_FALSE(sim.command(ids, bad5, CommandParams{}).ok());  // zero duration
+    const auto good = make_motion({[](double u) { return gauss({u, 0}, 0.5); }}, {1.0}, 4, 2.0);
+    CHECK_FALSE(sim.command({0, 0}, good, CommandParams{}).ok());   // duplicate agent
+    CHECK_FALSE(sim.command({0, 99}, good, CommandParams{}).ok());  // out of range
+    for (int s = 0; s < 30; ++s) sim.step(1.0 / 30);
+    for (int i : ids) CHECK(sim.targets()[i] == before[i]);
+    CHECK(sim.agent_groups()[0] == -1);
+  }
+
+  SECTION("Should keep one agent and coincident agents finite") {
+    CrowdSim one;
+    one.add_agent({1, 1});
+    const auto m = make_motion({[](double u) { return gauss({3.0 * u, 0}, 1e-9 + 0.5 * u); }},
+                               {1.0}, 4, 2.0);
+    REQUIRE(one.command({0}, m, CommandParams{}).ok());
+    for (int s = 0; s < 200; ++s) one.step(1.0 / 60);
+    CHECK(all_finite(one));
+
+    CrowdSim pile;
+    std::vector<int> ids;
+    for (int i = 0; i < 100; ++i) ids.push_back(pile.add_agent({2, 2}));
+    const auto grow = make_motion({[](double u) { return gauss({0, 0}, 0.01 + 2.0 * u); }}, {1.0},
+                                  4, 2.0);
+    REQUIRE(pile.command(ids, grow, CommandParams{}).ok());
+    for (int s = 0; s < 600; ++s) pile.step(1.0 / 60);
+    CHECK(all_finite(pile));
+    // ORCA pushes them apart.
+    CHECK(sim::min_pair_distance(pile.positions(), 1.0) > 0.3);
+  }
+
+  SECTION("Should ignore zero/negative/NaN dt and clamp a huge dt") {
+    CrowdSimDef def;
+    CrowdSim sim(def);
+    sim.add_agent({0, 0});
+    sim.add_agent({0.1, 0});
+    sim.set_goal(0, {10, 0});
+    sim.step(0.0);
+    sim.step(-1.0);
+    sim.step(std::nan(""));
+    CHECK(sim.time() == 0.0);
+    sim.step(1e9);
+    CHECK(sim.time() <= def.max_frame + 1e-9);
+    CHECK(all_finite(sim));
+    sim.add_agent({std::nan(""), 1});  // NaN position never enters
+    CHECK(all_finite(sim));
+  }
+}
