@@ -449,7 +449,7 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
   for (int f = 0; f < n; ++f) dev[f] = std::abs(out->energy[f] - med);
   const double sigma = 1.4826 * median_of(dev);
   out->activity_threshold = med + o.activity_k * sigma;
-  const double low_threshold = med + sigma;
+  const double low_threshold = med + 0.5 * o.activity_k * sigma;
   // Feet.
   auto low_point = [&](int f, int foot, int toe, double* h, double* v) {
     const double hf = sp.at(f, foot)[up];

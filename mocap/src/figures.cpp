@@ -62,6 +62,7 @@ void text(cairo_t* cr, double x, double y, const std::string& s, double size, bo
   cairo_text_extents(cr, s.c_str(), &e);
   cairo_move_to(cr, center ? x - e.width / 2 - e.x_bearing : x, y);
   cairo_show_text(cr, s.c_str());
+  cairo_new_path(cr);
 }
 
 void background(cairo_t* cr) {
@@ -277,6 +278,7 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
       const P2 at = curve[static_cast<int>(ts[q] * 40)];
       const Posture pp = posture_from_vector(mean + ss[q] * sd * dir);
       cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+      cairo_new_sub_path(cr);
       cairo_arc(cr, at.x, at.y, 15, 0, 2 * kPi);
       cairo_fill(cr);
       stick_figure(cr, sk, pm, pp, m.unit_to_metre, at.x, at.y, 26, a.options.span_m, 1.4,
@@ -293,7 +295,8 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
   for (size_t i = 0; i < a.nodes.size(); ++i) {
     const double s = node_size(i);
     cairo_set_source_rgba(cr, a.nodes[i].intentional ? 0.93 : 0.97, 0.95, a.nodes[i].intentional ? 1.0 : 0.97, 0.95);
-    cairo_arc(cr, px[i].x, px[i].y, s * 0.62, 0, 2 * kPi);
+    cairo_new_sub_path(cr);
+      cairo_arc(cr, px[i].x, px[i].y, s * 0.62, 0, 2 * kPi);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.4);
     cairo_set_line_width(cr, 1.2);
@@ -374,7 +377,8 @@ void draw_action_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingA
   for (int i = 0; i < n; ++i) {
     const double* col = kPalette[i % 8];
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
-    cairo_arc(cr, px[i].x, px[i].y, rad(i), 0, 2 * kPi);
+    cairo_new_sub_path(cr);
+      cairo_arc(cr, px[i].x, px[i].y, rad(i), 0, 2 * kPi);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
     char buf[200];

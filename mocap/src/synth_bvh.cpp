@@ -98,11 +98,11 @@ SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthO
   const double sp = o.speed > 0 ? o.speed : 1.0;
   auto dur = [&](SynthKind k) {
     switch (k) {
-      case SynthKind::kStep: return 0.7 / sp;
+      case SynthKind::kStep: return 0.9 / sp;
       case SynthKind::kJabLeft:
       case SynthKind::kCrossRight: return 0.35 / sp;
       case SynthKind::kHook: return 0.45 / sp;
-      case SynthKind::kCombo: return (0.35 + 0.12 + 0.35) / sp;
+      case SynthKind::kCombo: return (0.35 + 0.15 + 0.35) / sp;
     }
     return 0.5;
   };
@@ -123,6 +123,17 @@ SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthO
   std::mt19937_64 rng(o.seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   const double hips_y = 5 + 42 + 42 + 6;
+  const int nk = static_cast<int>(std::ceil(t * 30.0)) + 3;
+  std::vector<std::vector<double>> knots(nk, std::vector<double>(sk.num_channels, 0.0));
+  for (auto& kn : knots)
+    for (int j = 0; j < sk.size(); ++j) {
+      const Joint& jt = sk.joints[j];
+      for (size_t c = 0; c < jt.channels.size(); ++c) {
+        const bool is_pos = jt.channels[c] == Channel::kXpos || jt.channels[c] == Channel::kYpos ||
+                            jt.channels[c] == Channel::kZpos;
+        kn[jt.first_channel + c] = gauss(rng) * (is_pos ? o.noise_cm : o.noise_deg);
+      }
+    }
   for (int f = 0; f < n; ++f) {
     const double tf = f / o.fps;
     double* v = m.frame(f);
@@ -167,7 +178,7 @@ SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthO
         }
         case SynthKind::kCombo: {
           const double T = it.t1 - it.t0;
-          const double a = 0.35 / sp / T, g = 0.12 / sp / T;
+          const double a = 0.35 / sp / T, g = 0.15 / sp / T;
           const double b1 = bump(u / a), b2 = bump((u - a - g) / a);
           v[rot(sk, kLArm, X)] += -45 * b1;
           v[rot(sk, kLFore, X)] += 105 * b1;
@@ -179,15 +190,11 @@ SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthO
       }
     }
     v[2] = root_z;
-    // Noise.
-    for (int j = 0; j < sk.size(); ++j) {
-      const Joint& jt = sk.joints[j];
-      for (size_t c = 0; c < jt.channels.size(); ++c) {
-        const bool is_pos = jt.channels[c] == Channel::kXpos || jt.channels[c] == Channel::kYpos ||
-                            jt.channels[c] == Channel::kZpos;
-        v[jt.first_channel + c] += gauss(rng) * (is_pos ? o.noise_cm : o.noise_deg);
-      }
-    }
+    // Noise: smooth (knots every 1/30 s, smoothstep between), so its size is the same at any fps.
+    const double kt = tf * 30.0;
+    const int k0 = static_cast<int>(std::floor(kt));
+    const double w = smoothstep(kt - k0);
+    for (int c = 0; c < sk.num_channels; ++c) v[c] += (1 - w) * knots[k0][c] + w * knots[k0 + 1][c];
   }
   for (const Item& it : items) {
     PlantedAction p;

@@ -16,7 +16,7 @@
 // - Activity: E(t) = sum over joints of |a_j(t)|^2, a from Gaussian-smoothed world positions
 //   (sigma `smoothing`) by central differences. Activity segments: E above
 //   median(E) + activity_k * 1.4826 * MAD(E) (a robust mean + k sigma), grown outward while E
-//   stays above median + 1 sigma, merged across gaps < `activity_merge_gap`, kept if at least
+//   stays above median + (activity_k / 2) sigma, merged across gaps < `activity_merge_gap`, kept if at least
 //   `activity_min` long.
 // - Double-support STATES are runs (>= `min_double_support`) of double support outside any
 //   activity segment (a punch thrown on both feet is therefore an action, which the thesis's
@@ -50,7 +50,7 @@ struct BoxingOptions {
   double smoothing = 0.03;      ///< s [>= 0], Gaussian sigma on positions before differencing
   double activity_k = 3.0;      ///< robust sigmas above the median energy [> 0]
   double activity_min = 0.05;   ///< s [>= 0]: shorter activity segments are dropped
-  double activity_merge_gap = 0.08;  ///< s [>= 0]: closer activity segments are merged
+  double activity_merge_gap = 0.1;  ///< s [>= 0]: closer activity segments are merged
   double min_action = 0.2;      ///< s [>= 0]: shorter pure transitions are dropped (foot noise)
   // Clustering thresholds
   double posture_threshold = -1;  ///< rad summed over posture joints [> 0]; < 0: 0.2 rad * joints

@@ -18,7 +18,7 @@ enum class SynthKind : uint8_t {
   kStep,        ///< a step forward with the left foot, then the right foot joins (pelvis moves)
   kJabLeft,     ///< left straight punch, feet planted
   kCrossRight,  ///< right straight punch, feet planted
-  kCombo,       ///< left then right punch with a short pause (< 0.2 s), feet planted
+  kCombo,       ///< left then right punch with a 0.15 s pause, feet planted
   kHook,        ///< left hook: the punch arm swings sideways, body turns
 };
 const char* synth_kind_name(SynthKind k);
@@ -26,7 +26,7 @@ const char* synth_kind_name(SynthKind k);
 struct SynthOptions {
   double fps = 60;             ///< frames per second [> 0]
   double rest = 0.6;           ///< s of guard stance before, between and after actions [>= 0.3]
-  double noise_deg = 0.3;      ///< Gaussian noise on rotation channels, degrees [>= 0]
+  double noise_deg = 0.3;      ///< smooth (30 Hz) Gaussian noise on rotations, degrees [>= 0]
   double noise_cm = 0.1;       ///< Gaussian noise on the root position, cm [>= 0]
   double speed = 1.0;          ///< time scale of every action (2 = twice as fast) [> 0]
   uint64_t seed = 1;
