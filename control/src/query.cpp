@@ -83,6 +83,7 @@ Status QueryEngine::build(ExampleSet set, const QueryParams& params) {
   // Leave-one-out nearest-neighbour distances on a deterministic subsample.
   loo_.clear();
   threshold_ = 0;
+  base_ = 0;
   if (n >= 2) {
     int samples = std::min(n, std::max(10, params_.calibration_samples));
     std::vector<KnnHit> hits;
@@ -98,6 +99,7 @@ Status QueryEngine::build(ExampleSet set, const QueryParams& params) {
       std::size_t lo = static_cast<std::size_t>(std::floor(pos));
       std::size_t hi = std::min(sorted.size() - 1, lo + 1);
       double q = sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - static_cast<double>(lo));
+      base_ = q;
       threshold_ = params_.threshold_factor * q;
     }
   }

@@ -94,7 +94,8 @@ TEST_CASE("The unknown threshold is calibrated from leave-one-out distances", "[
   double pos = 0.95 * (s.size() - 1);
   std::size_t lo = static_cast<std::size_t>(pos);
   double q = s[lo] + (s[std::min(lo + 1, s.size() - 1)] - s[lo]) * (pos - lo);
-  CHECK(f.engine.threshold() == Approx(1.5 * q));
+  CHECK(f.engine.threshold() == Approx(QueryParams().threshold_factor * q));
+  CHECK(f.engine.base_distance() == Approx(q));
   CHECK(f.engine.threshold() > 0);
 }
 
@@ -130,8 +131,42 @@ TEST_CASE("Held-out synthetic gestures are recognised with their clip's label", 
     }
   }
   INFO("accepted " << accepted << " / " << total << ", correct " << correct);
-  CHECK(accepted >= 0.85 * total);
-  CHECK(correct >= 0.7 * total);
+  CHECK(accepted >= 0.7 * total);
+  CHECK(correct >= 0.95 * accepted);  // what is accepted is (nearly always) right
+}
+
+TEST_CASE("Calibration on synthetic data separates commands from doodles", "[query]") {
+  Fixture& f = fixture();
+  std::vector<Recording> pos;
+  std::vector<std::string> labels;
+  for (const auto& name : some_clips()) {
+    sim::CrowdClip clip;
+    REQUIRE(content::make_clip(name, 30, 91, &clip));
+    for (const auto& style : kStyles)
+      for (auto& r : synthesize_gestures(clip, clip.label, *find_designer_style(style), 2, 5150)) {
+        pos.push_back(std::move(r));
+        labels.push_back(clip.label);
+      }
+  }
+  auto neg = synthetic_doodles(200, 3);
+  REQUIRE(neg.size() == 200);
+  Calibration cal;
+  REQUIRE(calibrate_unknown_rule(f.engine, pos, labels, neg, &cal));
+  CHECK(cal.positives == static_cast<int>(pos.size()));
+  REQUIRE_FALSE(cal.rows.empty());
+  for (std::size_t i = 1; i < cal.rows.size(); ++i) {
+    CHECK(cal.rows[i].accept_positive >= cal.rows[i - 1].accept_positive);
+    CHECK(cal.rows[i].reject_negative <= cal.rows[i - 1].reject_negative);
+  }
+  REQUIRE(cal.best_factor > 0);
+  const CalibrationRow* chosen = nullptr;
+  for (const auto& r : cal.rows)
+    if (r.factor == cal.best_factor) chosen = &r;
+  REQUIRE(chosen);
+  INFO("factor " << chosen->factor << " accepts " << chosen->accept_positive << " rejects "
+                 << chosen->reject_negative);
+  CHECK(chosen->accept_positive >= 0.9);
+  CHECK(chosen->reject_negative >= 0.8);
 }
 
 TEST_CASE("A gesture far from every example is answered unknown", "[query]") {
@@ -201,7 +236,15 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
   REQUIRE_REAL_DATA(dir);
   fs::path mmg = fs::path(dir) / "touch" / "mmg";
   REQUIRE(fs::is_directory(mmg));
-  Fixture& f = fixture();
+  // The default database (as `crowdctl db build` makes it) and the default rule, which was
+  // tuned on synthetic data only (`crowdctl db calibrate`).
+  fs::path p = fs::temp_directory_path() / ("crowdctl_test_mmg_" + std::to_string(::getpid()) + ".db");
+  for (const char* s : {"", "-wal", "-shm"}) fs::remove(p.string() + s);
+  Database db;
+  REQUIRE(Database::open(p.string(), OpenMode::Create, &db));
+  REQUIRE(build_default_database(db, DefaultBuildParams()));
+  QueryEngine engine;
+  REQUIRE(engine.load(db));
   int files = 0, unknown = 0, errors = 0;
   std::map<std::string, int> taken_as;
   for (const auto& it : fs::recursive_directory_iterator(mmg)) {
@@ -210,7 +253,7 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
     std::string label;
     QueryAnswer a;
     Status s = load_any_recording(it.path().string(), &rec, &label);
-    if (s) s = f.engine.answer_recording(rec, &a);
+    if (s) s = engine.answer_recording(rec, &a);
     ++files;
     if (!s) {
       ++errors;
@@ -223,8 +266,11 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
   }
   std::string report;
   for (const auto& [l, n] : taken_as) report += l + " " + std::to_string(n) + ", ";
-  WARN("MMG vs small synthetic db: " << files << " files, " << unknown << " unknown, " << errors
+  WARN("MMG vs the default synthetic db: " << files << " files, " << unknown << " unknown, " << errors
                                      << " errors; accepted as: " << report);
   CHECK(files == 480);
   CHECK(errors == 0);
+  // None of these symbols is a crowd command; with the rule tuned on synthetic data most are
+  // rejected (measured: all 480 at factor 0.625; see docs/control-database.md).
+  CHECK(unknown > files / 2);
 }

@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "content/library.h"
 #include "control/database.h"
 #include "control/mmg.h"
 #include "control/query.h"
@@ -295,7 +296,7 @@ struct QueryOpts {
   bool verbose = false;
   std::string png_dir;
   int k = 5;
-  double factor = 1.5;
+  double factor = control::QueryParams().threshold_factor;
 };
 
 void run_query(const QueryOpts& o) {
@@ -410,6 +411,53 @@ void run_query(const QueryOpts& o) {
   }
 }
 
+// [SECTION] db calibrate (synthetic data only)
+
+void run_calibrate(const std::string& path, int negatives, std::uint64_t seed, bool as_json) {
+  control::Database db = open_db(path, control::OpenMode::ReadOnly);
+  control::QueryEngine engine;
+  if (auto s = engine.load(db); !s) db_fail(s.message());
+  // Positives: held-out gestures (a seed the build did not use) of every library clip, one
+  // per designer style. Negatives: synthetic doodles. No real data is used.
+  std::vector<control::Recording> pos;
+  std::vector<std::string> labels;
+  std::size_t ci = 0;
+  for (const auto& spec : content::clip_library()) {
+    sim::CrowdClip clip;
+    if (!content::make_clip(spec.name, 40, seed + ci++, &clip)) continue;
+    for (const auto& st : control::designer_styles()) {
+      auto recs = control::synthesize_gestures(clip, clip.label, st, 1, seed * 31 + ci * 7 + pos.size());
+      for (auto& r : recs) {
+        pos.push_back(std::move(r));
+        labels.push_back(clip.label);
+      }
+    }
+  }
+  std::vector<control::Recording> neg = control::synthetic_doodles(negatives, seed);
+  control::Calibration cal;
+  if (auto s = control::calibrate_unknown_rule(engine, pos, labels, neg, &cal); !s) db_fail(s.message());
+  if (as_json) {
+    json rows = json::array();
+    for (const auto& r : cal.rows)
+      rows.push_back({{"factor", r.factor}, {"accept_positive", r.accept_positive},
+                      {"correct_positive", r.correct_positive}, {"reject_negative", r.reject_negative}});
+    std::cout << json{{"synthetic", true}, {"positives", cal.positives}, {"negatives", cal.negatives},
+                      {"base_distance", engine.base_distance()}, {"best_factor", cal.best_factor},
+                      {"rows", rows}}.dump(1)
+              << "\n";
+    return;
+  }
+  std::printf("unknown-gesture rule on SYNTHETIC data: %d held-out command gestures, %d doodles; "
+              "base distance (p95 leave-one-out NN) %.3f\n",
+              cal.positives, cal.negatives, engine.base_distance());
+  std::printf("chosen: the factor rejecting most doodles while accepting >= %.0f%% of the commands\n",
+              100 * cal.min_accept);
+  std::printf("%8s %16s %17s %16s\n", "factor", "accept_commands", "correct_commands", "reject_doodles");
+  for (const auto& r : cal.rows)
+    std::printf("%8.3f %16.3f %17.3f %16.3f%s\n", r.factor, r.accept_positive, r.correct_positive,
+                r.reject_negative, std::fabs(r.factor - cal.best_factor) < 1e-9 ? "  <- chosen" : "");
+}
+
 }  // namespace
 
 // [SECTION] Registration
@@ -485,9 +533,22 @@ void register_db(CLI::App& app) {
   q->add_option("--png", qo.png_dir, "Folder to draw each answer into (<file>.png)");
   q->add_option("--k", qo.k, "Neighbours interpolated [1, 64]")->check(CLI::Range(1, 64));
   q->add_option("--threshold-factor", qo.factor,
-                "Unknown if nearest distance > factor * 95th percentile of leave-one-out NN distances")
+                "Unknown if nearest distance > factor * 95th percentile of leave-one-out NN distances "
+                "(default from `db calibrate` on synthetic data)")
       ->check(CLI::PositiveNumber);
   q->callback([] { run_query(qo); });
+
+  static std::string cal_db;
+  static int cal_neg = 500;
+  static std::uint64_t cal_seed = 9001;
+  static bool cal_json = false;
+  CLI::App* cal = db->add_subcommand("calibrate", "Tune the unknown-gesture threshold factor on synthetic data: "
+                                                  "held-out command gestures vs synthetic doodles");
+  cal->add_option("--db", cal_db, "Database file")->required();
+  cal->add_option("--negatives", cal_neg, "Synthetic doodles [10, 100000]")->check(CLI::Range(10, 100000));
+  cal->add_option("--seed", cal_seed, "Seed of the held-out gestures and doodles");
+  cal->add_flag("--json", cal_json, "JSON output");
+  cal->callback([] { run_calibrate(cal_db, cal_neg, cal_seed, cal_json); });
 
   register_db_eval(*db);
 }

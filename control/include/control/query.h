@@ -2,7 +2,7 @@
 // of their crowd motions (sim::interpolate_motions), with a confidence and an "unknown
 // gesture" verdict when the gesture is far from every example.
 //
-// Unknown-gesture rule (see docs/control-database.md): T = threshold_factor * the
+// Unknown-gesture rule (see docs/control-database.md): T = threshold_factor (0.625) * the
 // `percentile` of the database's own leave-one-out nearest-neighbour distances (normalised
 // feature space). A gesture whose nearest example is farther than T is "unknown".
 // Confidence = (weight share of the winning label) * max(0, 1 - d1 / T).
@@ -25,7 +25,9 @@ namespace control {
 struct QueryParams {
   int k = 5;                       ///< neighbours interpolated [1, 64]
   double percentile = 0.95;        ///< of leave-one-out NN distances [0.5, 1]
-  double threshold_factor = 1.5;   ///< T = factor * percentile distance [> 0]
+  /// T = factor * percentile distance [> 0]. 0.625 = `crowdctl db calibrate` on the default
+  /// database (synthetic held-out commands vs synthetic doodles, >= 90% commands accepted).
+  double threshold_factor = 0.625;
   double weight_softening = 0.05;  ///< w = priority / (d + s*T)^2, s [> 0]
   double min_confidence = 0.0;     ///< answers below are "unknown" too [0, 1]
   int calibration_samples = 2000;  ///< examples used for leave-one-out calibration [>= 10]
@@ -87,6 +89,35 @@ Status build_default_database(Database& db, const DefaultBuildParams& params,
                               const Progress& progress = nullptr,
                               DefaultBuildStats* stats = nullptr);
 
+/// Synthetic "non-command" gestures, used only to tune the unknown-gesture rule (never real
+/// data): doodles of 1-4 sequential single-finger strokes (random polylines, arcs and loops,
+/// zigzags), 1-5 crowd spreads in size, drawn over the crowd at 300-1200 px/s, 60 Hz.
+std::vector<Recording> synthetic_doodles(int count, std::uint64_t seed);
+
+/// Acceptance of command gestures and rejection of doodles as a function of the threshold
+/// factor (T = factor * percentile of leave-one-out NN distances).
+struct CalibrationRow {
+  double factor = 0;
+  double accept_positive = 0;   ///< fraction of held-out command gestures accepted
+  double correct_positive = 0;  ///< fraction of held-out command gestures accepted with the right label
+  double reject_negative = 0;   ///< fraction of doodles rejected
+};
+struct Calibration {
+  std::vector<CalibrationRow> rows;
+  /// The factor rejecting the most doodles while accepting >= min_accept of the held-out
+  /// command gestures (the smallest such factor; ties go to the smaller one).
+  double best_factor = 0;
+  double min_accept = 0.9;
+  int positives = 0, negatives = 0;
+};
+class QueryEngine;
+/// Evaluates the rule over factors [0.25, 4] in steps of 0.125 on held-out synthetic command
+/// gestures (`positives`, with their labels) and synthetic `negatives` (doodles).
+Status calibrate_unknown_rule(const QueryEngine& engine, const std::vector<Recording>& positives,
+                              const std::vector<std::string>& positive_labels,
+                              const std::vector<Recording>& negatives, Calibration* out,
+                              double min_accept = 0.9);
+
 class QueryEngine {
  public:
   /// Loads examples (current feature version, motion fit version) and builds the index.
@@ -100,6 +131,8 @@ class QueryEngine {
   Status answer_features(const std::vector<float>& raw, QueryAnswer* out) const;
 
   double threshold() const { return threshold_; }
+  /// The calibrated percentile distance itself (threshold = factor * this).
+  double base_distance() const { return base_; }
   int size() const { return static_cast<int>(set_.examples.size()); }
   const ExampleSet& examples() const { return set_; }
   const FeatureNormalizer& normalizer() const { return norm_; }
@@ -116,6 +149,7 @@ class QueryEngine {
   std::vector<float> normalised_;
   std::vector<double> loo_;
   double threshold_ = 0;
+  double base_ = 0;
 };
 
 }  // namespace control
