@@ -19,6 +19,10 @@
 #include <limits>
 #include <sstream>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
+
 namespace sim {
 namespace {
 
@@ -26,6 +30,11 @@ namespace {
 
 constexpr double kLog2Pi = 1.8378770664093453;  // log(2 pi)
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+// Lloyd rounds after k-means++ seeding: to convergence (<= 30) on small problems, 3 on large
+// ones (EM refines the rest; measured: more rounds cost more than the EM iterations they save).
+constexpr int kLloydRoundsSmall = 30, kLloydRoundsLarge = 3;
+constexpr double kLloydSmallWork = 20000;  // n * k at or below which Lloyd runs to convergence
+constexpr int kMaxAccK = 64;  // stack accumulators up to this k (heap beyond)
 
 /// splitmix64: small deterministic RNG (identical results on every platform and library).
 struct Rng {
@@ -162,12 +171,19 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
   Eigen::MatrixXd centres(k, dim);
   Eigen::ArrayXd d2(n), cand(n), best_cand(n), pw(n);
 
-  auto dist2_to = [&](const Eigen::RowVectorXd& c, Eigen::ArrayXd& out) {
-    out = (X.rowwise() - c).rowwise().squaredNorm().array();
+  // Squared distances of every sample to point `c` (column by column: contiguous, vectorised).
+  auto dist2_to = [&](const double* c, Eigen::ArrayXd& out) {
+    out = (X.col(0).array() - c[0]).square();
+    for (int q = 1; q < dim; ++q) out += (X.col(q).array() - c[q]).square();
+  };
+  std::vector<double> pt(dim);
+  auto row = [&](int i) {
+    for (int q = 0; q < dim; ++q) pt[q] = X(i, q);
+    return pt.data();
   };
   int first = draw(d.w.data(), n, d.total, rng);
   centres.row(0) = X.row(first);
-  dist2_to(centres.row(0), d2);
+  dist2_to(row(first), d2);
   const int trials = 2 + static_cast<int>(std::log(static_cast<double>(k)));
   for (int c = 1; c < k; ++c) {
     pw = d2 * d.w;
@@ -176,7 +192,7 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
     double best_pot = std::numeric_limits<double>::infinity();
     for (int t = 0; t < trials; ++t) {
       int idx = pot > 0 ? draw(pw.data(), n, pot, rng) : draw(d.w.data(), n, d.total, rng);
-      dist2_to(X.row(idx), cand);
+      dist2_to(row(idx), cand);
       cand = cand.min(d2);
       double cpot = (cand * d.w).sum();
       if (cpot < best_pot) {
@@ -189,22 +205,30 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
     d2 = best_cand;
   }
 
-  // Lloyd refinement.
+  // Lloyd refinement until the assignment is stable (at most kLloydRounds rounds).
   std::vector<int> label(n, -1);
   Eigen::VectorXd cnt(k);
   Eigen::MatrixXd sums(k, dim);
-  for (int iter = 0; iter < 30; ++iter) {
+  Eigen::ArrayXXd D(n, k);
+  std::vector<double> cen(dim);
+  const int rounds = static_cast<double>(n) * k <= kLloydSmallWork ? kLloydRoundsSmall
+                                                                    : kLloydRoundsLarge;
+  for (int iter = 0; iter < rounds; ++iter) {
+    for (int j = 0; j < k; ++j) {
+      for (int q = 0; q < dim; ++q) cen[q] = centres(j, q);
+      Eigen::ArrayXd dj;
+      dist2_to(cen.data(), dj);
+      D.col(j) = dj;
+    }
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       int bj = 0;
-      double bd = std::numeric_limits<double>::infinity();
-      for (int j = 0; j < k; ++j) {
-        double dd = (X.row(i) - centres.row(j)).squaredNorm();
-        if (dd < bd) {
-          bd = dd;
+      double bd = D(i, 0);
+      for (int j = 1; j < k; ++j)
+        if (D(i, j) < bd) {
+          bd = D(i, j);
           bj = j;
         }
-      }
       if (label[i] != bj) {
         label[i] = bj;
         changed = true;
@@ -213,9 +237,10 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
     if (!changed && iter > 0) break;
     cnt.setZero();
     sums.setZero();
-    for (int i = 0; i < n; ++i) {
-      cnt(label[i]) += d.w(i);
-      sums.row(label[i]) += d.w(i) * X.row(i);
+    for (int i = 0; i < n; ++i) cnt(label[i]) += d.w(i);
+    for (int q = 0; q < dim; ++q) {
+      const double* col = X.col(q).data();
+      for (int i = 0; i < n; ++i) sums(label[i], q) += d.w(i) * col[i];
     }
     for (int j = 0; j < k; ++j)
       if (cnt(j) > 0) centres.row(j) = sums.row(j) / cnt(j);
@@ -226,21 +251,34 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
   g.weights.assign(k, 0.0);
   g.means.assign(k, Eigen::VectorXd::Zero(dim));
   g.covs.assign(k, Eigen::MatrixXd::Zero(dim, dim));
-  Eigen::VectorXd gmean = ((X.array().colwise() * d.w).colwise().sum() / d.total).transpose();
-  Eigen::MatrixXd gcov = Eigen::MatrixXd::Zero(dim, dim);
-  for (int i = 0; i < n; ++i) {
-    Eigen::VectorXd df = X.row(i).transpose() - gmean;
-    gcov += d.w(i) * df * df.transpose();
-  }
-  gcov /= d.total;
   cnt.setZero();
   for (int i = 0; i < n; ++i) cnt(label[i]) += d.w(i);
   for (int j = 0; j < k; ++j) g.means[j] = centres.row(j).transpose();
-  for (int i = 0; i < n; ++i) {
-    if (d.w(i) == 0) continue;
-    int j = label[i];
-    Eigen::VectorXd df = X.row(i).transpose() - g.means[j];
-    g.covs[j] += d.w(i) * df * df.transpose();
+  // Scatter about each cluster's centre, one (q1 <= q2) pair of columns at a time.
+  for (int q1 = 0; q1 < dim; ++q1)
+    for (int q2 = q1; q2 < dim; ++q2) {
+      const double* c1 = X.col(q1).data();
+      const double* c2 = X.col(q2).data();
+      double acc[kMaxAccK] = {0};
+      std::vector<double> big;
+      double* a = acc;
+      if (k > kMaxAccK) {
+        big.assign(k, 0.0);
+        a = big.data();
+      }
+      for (int i = 0; i < n; ++i) {
+        const int j = label[i];
+        a[j] += d.w(i) * (c1[i] - centres(j, q1)) * (c2[i] - centres(j, q2));
+      }
+      for (int j = 0; j < k; ++j) g.covs[j](q1, q2) = g.covs[j](q2, q1) = a[j];
+    }
+  bool any_empty = false;
+  for (int j = 0; j < k; ++j) any_empty = any_empty || !(cnt(j) > 0);
+  Eigen::MatrixXd gcov;
+  if (any_empty) {
+    Eigen::RowVectorXd gmean = (X.array().colwise() * d.w).colwise().sum().matrix() / d.total;
+    Eigen::MatrixXd Xc = X.rowwise() - gmean;
+    gcov = (Xc.array().colwise() * d.w).matrix().transpose() * Xc / d.total;
   }
   double wsum = 0;
   for (int j = 0; j < k; ++j) {
@@ -322,90 +360,235 @@ void em_general(const Data& d, const GmmParams& p, Gmm& g) {
 
 // [SECTION] EM, 2-D fast path
 
-/// 2-D EM with closed-form 2x2 inverses and determinants. Densities are evaluated in the
-/// linear domain with vectorised exp/log over contiguous columns; rows whose total density
-/// under- or overflows are redone in the log domain (log-sum-exp), so far outliers stay exact.
-/// All buffers are allocated once per fit.
+/// One component in the form the 2-D kernels use: log(w N(x)) = cst - 0.5 q(dx, dy) with
+/// q = ia dx^2 + ib2 dx dy + ic dy^2 (closed-form 2x2 inverse; ib2 = 2 * off-diagonal).
+struct Comp2 {
+  double mx, my, ia, ib2, ic, cst;
+};
+/// Responsibility-weighted moments of one component about its current mean.
+struct Acc2 {
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+};
+constexpr int kMaxK2 = 32;  // the fused 2-D kernels handle up to this many components
+
+/// Fused E+M pass over samples [begin, end): returns sum_i w_i log p(x_i) (log-sum-exp per
+/// sample, so far outliers never underflow) and, if `acc`, adds each component's
+/// responsibility-weighted moments. Portable scalar version.
+double pass2_scalar(const double* x, const double* y, const double* w, Eigen::Index begin,
+                    Eigen::Index end, const Comp2* c, int k, Acc2* acc) {
+  double ll = 0;
+  double l[kMaxK2];
+  for (Eigen::Index i = begin; i < end; ++i) {
+    double m = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < k; ++j) {
+      const double dx = x[i] - c[j].mx, dy = y[i] - c[j].my;
+      l[j] = c[j].cst - 0.5 * (c[j].ia * dx * dx + c[j].ib2 * dx * dy + c[j].ic * dy * dy);
+      m = std::max(m, l[j]);
+    }
+    double s = 0;
+    for (int j = 0; j < k; ++j) s += (l[j] = std::exp(l[j] - m));
+    ll += w[i] * (m + std::log(s));
+    if (!acc) continue;
+    const double ws = w[i] / s;
+    for (int j = 0; j < k; ++j) {
+      const double r = l[j] * ws, dx = x[i] - c[j].mx, dy = y[i] - c[j].my;
+      Acc2& a = acc[j];
+      a.n += r;
+      a.sx += r * dx;
+      a.sy += r * dy;
+      a.sxx += r * dx * dx;
+      a.sxy += r * dx * dy;
+      a.syy += r * dy * dy;
+    }
+  }
+  return ll;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define SIM_GMM_AVX2 1
+/// exp for 4 doubles (AVX2 + FMA): Cody-Waite reduction by ln 2, degree-12 Taylor polynomial on
+/// |r| <= ln2/2 (relative error ~2e-16), scaling by 2^n through the exponent bits. Inputs are
+/// clamped to [-708, 708] (callers pass log-sum-exp offsets <= 0).
+__attribute__((target("avx2,fma"))) inline __m256d exp4(__m256d x) {
+  x = _mm256_max_pd(x, _mm256_set1_pd(-708.0));
+  x = _mm256_min_pd(x, _mm256_set1_pd(708.0));
+  const __m256d n = _mm256_round_pd(_mm256_mul_pd(x, _mm256_set1_pd(1.4426950408889634)),
+                                    _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  __m256d r = _mm256_fnmadd_pd(n, _mm256_set1_pd(6.93145751953125e-1), x);
+  r = _mm256_fnmadd_pd(n, _mm256_set1_pd(1.42860682030941723212e-6), r);
+  __m256d p = _mm256_set1_pd(1.0 / 479001600.0);  // 1/12!
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 39916800.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 3628800.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 362880.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 40320.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 5040.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 720.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 120.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 24.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0 / 6.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(0.5));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0));
+  p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0));
+  const __m256d magic = _mm256_set1_pd(0x1.8p52);
+  const __m256i ni = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(n, magic)),
+                                      _mm256_castpd_si256(magic));
+  const __m256i e = _mm256_slli_epi64(_mm256_add_epi64(ni, _mm256_set1_epi64x(1023)), 52);
+  return _mm256_mul_pd(p, _mm256_castsi256_pd(e));
+}
+
+/// log for 4 doubles in [1, 2^20) (AVX2 + FMA): s = 2^e m with m in [sqrt(1/2), sqrt(2)),
+/// log m = 2 atanh(t), t = (m-1)/(m+1), |t| <= 0.172, series to t^21 (error < 1e-17).
+__attribute__((target("avx2,fma"))) inline __m256d log4(__m256d s) {
+  const __m256i bits = _mm256_castpd_si256(s);
+  __m256i e = _mm256_sub_epi64(_mm256_srli_epi64(bits, 52), _mm256_set1_epi64x(1023));
+  __m256d m = _mm256_castsi256_pd(_mm256_or_si256(
+      _mm256_and_si256(bits, _mm256_set1_epi64x(0x000FFFFFFFFFFFFFll)),
+      _mm256_set1_epi64x(0x3FF0000000000000ll)));  // [1, 2)
+  const __m256d big = _mm256_cmp_pd(m, _mm256_set1_pd(1.4142135623730951), _CMP_GE_OQ);
+  m = _mm256_blendv_pd(m, _mm256_mul_pd(m, _mm256_set1_pd(0.5)), big);
+  e = _mm256_add_epi64(e, _mm256_and_si256(_mm256_castpd_si256(big), _mm256_set1_epi64x(1)));
+  // int64 -> double for small values through the magic-number trick.
+  const __m256d magic = _mm256_set1_pd(0x1.8p52);
+  const __m256d ed = _mm256_sub_pd(
+      _mm256_castsi256_pd(_mm256_add_epi64(e, _mm256_castpd_si256(magic))), magic);
+  const __m256d one = _mm256_set1_pd(1.0);
+  const __m256d t = _mm256_div_pd(_mm256_sub_pd(m, one), _mm256_add_pd(m, one));
+  const __m256d t2 = _mm256_mul_pd(t, t);
+  __m256d p = _mm256_set1_pd(1.0 / 21);
+  for (int c = 19; c >= 1; c -= 2) p = _mm256_fmadd_pd(p, t2, _mm256_set1_pd(1.0 / c));
+  const __m256d logm = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(2.0), t), p);
+  return _mm256_fmadd_pd(ed, _mm256_set1_pd(0.6931471805599453), logm);
+}
+
+__attribute__((target("avx2,fma"))) inline double hsum(__m256d v) {
+  alignas(32) double t[4];
+  _mm256_store_pd(t, v);
+  return (t[0] + t[1]) + (t[2] + t[3]);
+}
+
+/// The fused pass over samples [0, n4) (n4 a multiple of 4), 4 samples per step (AVX2 + FMA).
+__attribute__((target("avx2,fma"))) double pass2_avx2(const double* x, const double* y,
+                                                      const double* w, Eigen::Index n4,
+                                                      const Comp2* c, int k, Acc2* acc) {
+  __m256d l[kMaxK2];
+  __m256d A[kMaxK2][6];
+  for (int j = 0; j < k; ++j)
+    for (int q = 0; q < 6; ++q) A[j][q] = _mm256_setzero_pd();
+  __m256d ll = _mm256_setzero_pd();
+  const __m256d half = _mm256_set1_pd(-0.5);
+  for (Eigen::Index i = 0; i < n4; i += 4) {
+    const __m256d X = _mm256_loadu_pd(x + i), Y = _mm256_loadu_pd(y + i),
+                  W = _mm256_loadu_pd(w + i);
+    __m256d m = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+    for (int j = 0; j < k; ++j) {
+      const __m256d dx = _mm256_sub_pd(X, _mm256_set1_pd(c[j].mx));
+      const __m256d dy = _mm256_sub_pd(Y, _mm256_set1_pd(c[j].my));
+      __m256d q = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(c[j].ia), dx), dx);
+      q = _mm256_fmadd_pd(_mm256_mul_pd(_mm256_set1_pd(c[j].ib2), dx), dy, q);
+      q = _mm256_fmadd_pd(_mm256_mul_pd(_mm256_set1_pd(c[j].ic), dy), dy, q);
+      l[j] = _mm256_fmadd_pd(half, q, _mm256_set1_pd(c[j].cst));
+      m = _mm256_max_pd(m, l[j]);
+    }
+    __m256d s = _mm256_setzero_pd();
+    for (int j = 0; j < k; ++j) {
+      l[j] = exp4(_mm256_sub_pd(l[j], m));
+      s = _mm256_add_pd(s, l[j]);
+    }
+    ll = _mm256_fmadd_pd(W, _mm256_add_pd(m, log4(s)), ll);
+    if (!acc) continue;
+    const __m256d ws = _mm256_div_pd(W, s);
+    for (int j = 0; j < k; ++j) {
+      const __m256d r = _mm256_mul_pd(l[j], ws);
+      const __m256d dx = _mm256_sub_pd(X, _mm256_set1_pd(c[j].mx));
+      const __m256d dy = _mm256_sub_pd(Y, _mm256_set1_pd(c[j].my));
+      const __m256d rdx = _mm256_mul_pd(r, dx);
+      A[j][0] = _mm256_add_pd(A[j][0], r);
+      A[j][1] = _mm256_add_pd(A[j][1], rdx);
+      A[j][2] = _mm256_fmadd_pd(r, dy, A[j][2]);
+      A[j][3] = _mm256_fmadd_pd(rdx, dx, A[j][3]);
+      A[j][4] = _mm256_fmadd_pd(rdx, dy, A[j][4]);
+      A[j][5] = _mm256_fmadd_pd(_mm256_mul_pd(r, dy), dy, A[j][5]);
+    }
+  }
+  if (acc)
+    for (int j = 0; j < k; ++j) {
+      acc[j].n += hsum(A[j][0]);
+      acc[j].sx += hsum(A[j][1]);
+      acc[j].sy += hsum(A[j][2]);
+      acc[j].sxx += hsum(A[j][3]);
+      acc[j].sxy += hsum(A[j][4]);
+      acc[j].syy += hsum(A[j][5]);
+    }
+  return hsum(ll);
+}
+
+bool cpu_has_avx2_fma() {
+  static const bool ok = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  return ok;
+}
+#endif
+
+/// 2-D EM: one fused pass per iteration (E-step of the current parameters and the moments for
+/// the M-step together), closed-form 2x2 inverses, AVX2 when the CPU has it, no allocation in
+/// the loop. Same iteration, M-step and stopping rule as the general path.
 void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
   const Eigen::MatrixXd& X = *d.X;
   const Eigen::Index n = X.rows();
   const int k = g.k();
-  const auto x = X.col(0).array();
-  const auto y = X.col(1).array();
-  Eigen::ArrayXXd P(n, k);  // density of each component (times its weight), possibly rescaled
-  Eigen::ArrayXd s(n), off(n), ws(n), r(n), dx(n), dy(n);
-  std::vector<double> cst(k), ia(k), ib(k), ic(k), mxs(k), mys(k);
-  constexpr double kTiny = 1e-280, kHuge = 1e280;
+  const double* x = X.col(0).data();
+  const double* y = X.col(1).data();
+  const double* w = d.w.data();
+  Comp2 c[kMaxK2];
+  Acc2 acc[kMaxK2];
+#ifdef SIM_GMM_AVX2
+  const bool avx = cpu_has_avx2_fma();
+#else
+  const bool avx = false;
+#endif
+  const Eigen::Index n4 = avx ? (n / 4) * 4 : 0;
 
   auto load = [&](int j) {
-    double a = g.covs[j](0, 0), b = 0.5 * (g.covs[j](0, 1) + g.covs[j](1, 0)), c = g.covs[j](1, 1);
-    double det = a * c - b * b;
+    double a = g.covs[j](0, 0), b = 0.5 * (g.covs[j](0, 1) + g.covs[j](1, 0)), cc = g.covs[j](1, 1);
+    double det = a * cc - b * b;
     double jitter = 1e-12 * d.scale2;
-    while (!(a > 0 && c > 0 && det > 1e-14 * a * c) && jitter < 1e30) {
+    while (!(a > 0 && cc > 0 && det > 1e-14 * a * cc) && jitter < 1e30) {
       a += jitter;
-      c += jitter;
-      det = a * c - b * b;
+      cc += jitter;
+      det = a * cc - b * b;
       jitter *= 10;
     }
-    g.covs[j] << a, b, b, c;
-    cst[j] = std::log(g.weights[j]) - kLog2Pi - 0.5 * std::log(det);
-    ia[j] = c / det;
-    ib[j] = -b / det;
-    ic[j] = a / det;
-    mxs[j] = g.means[j](0);
-    mys[j] = g.means[j](1);
+    g.covs[j] << a, b, b, cc;
+    c[j] = Comp2{g.means[j](0), g.means[j](1), cc / det, -2 * b / det, a / det,
+                 std::log(g.weights[j]) - kLog2Pi - 0.5 * std::log(det)};
   };
-
-  auto estep = [&]() -> double {
-    for (int j = 0; j < k; ++j) load(j);
+  auto pass = [&](bool with_acc) {
     for (int j = 0; j < k; ++j) {
-      const double mx = mxs[j], my = mys[j], A = -0.5 * ia[j], B = -ib[j], C = -0.5 * ic[j],
-                   K = cst[j];
-      P.col(j) = (K + A * (x - mx).square() + B * (x - mx) * (y - my) + C * (y - my).square()).exp();
+      load(j);
+      acc[j] = Acc2{};
     }
-    s = P.col(0);
-    for (int j = 1; j < k; ++j) s += P.col(j);
-    off.setZero();
-    if (!(s.minCoeff() > kTiny && s.maxCoeff() < kHuge)) {
-      for (Eigen::Index i = 0; i < n; ++i) {
-        if (s(i) > kTiny && s(i) < kHuge) continue;
-        double lp[64], m = -std::numeric_limits<double>::infinity();
-        std::vector<double> big;
-        double* l = lp;
-        if (k > 64) {
-          big.resize(k);
-          l = big.data();
-        }
-        for (int j = 0; j < k; ++j) {
-          double ddx = x(i) - mxs[j], ddy = y(i) - mys[j];
-          l[j] = cst[j] - 0.5 * (ia[j] * ddx * ddx + 2 * ib[j] * ddx * ddy + ic[j] * ddy * ddy);
-          m = std::max(m, l[j]);
-        }
-        double tot = 0;
-        for (int j = 0; j < k; ++j) tot += (P(i, j) = std::exp(l[j] - m));
-        s(i) = tot;
-        off(i) = m;
-      }
-    }
-    if (d.unit_weights) return (off + s.log()).sum() / d.total;
-    return (d.w * (off + s.log())).sum() / d.total;
+    Acc2* a = with_acc ? acc : nullptr;
+    double ll = 0;
+#ifdef SIM_GMM_AVX2
+    if (n4 > 0) ll += pass2_avx2(x, y, w, n4, c, k, a);
+#endif
+    ll += pass2_scalar(x, y, w, n4, n, c, k, a);
+    return ll / d.total;
   };
   auto mstep = [&]() {
-    ws = d.w / s;
     double wsum = 0;
     for (int j = 0; j < k; ++j) {
-      r = P.col(j) * ws;
-      double raw = r.sum();
-      double nk = raw + 10 * kEps;
+      const Acc2& a = acc[j];
+      const double nk = a.n + 10 * kEps;
       g.weights[j] = nk / d.total;
       wsum += g.weights[j];
-      if (raw < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
-      double mx = (r * x).sum() / nk, my = (r * y).sum() / nk;
-      dx = x - mx;
-      dy = y - my;
-      double sxx = (r * dx.square()).sum() / nk, sxy = (r * dx * dy).sum() / nk,
-             syy = (r * dy.square()).sum() / nk;
-      g.means[j] << mx, my;
+      if (a.n < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
+      // Moments were taken about the old mean mo: with delta = new mean - mo,
+      // sum r (x - mean)^2 = sxx - 2 delta sx + n delta^2 (and likewise for xy, yy).
+      const double ddx = a.sx / nk, ddy = a.sy / nk;
+      const double sxx = (a.sxx - 2 * ddx * a.sx + a.n * ddx * ddx) / nk;
+      const double syy = (a.syy - 2 * ddy * a.sy + a.n * ddy * ddy) / nk;
+      const double sxy = (a.sxy - ddx * a.sy - ddy * a.sx + a.n * ddx * ddy) / nk;
+      g.means[j] << c[j].mx + ddx, c[j].my + ddy;
       g.covs[j] << sxx + p.reg_covar, sxy, sxy, syy + p.reg_covar;
     }
     for (double& wj : g.weights) wj /= wsum;
@@ -415,7 +598,7 @@ void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
   g.converged = false;
   g.iterations = 0;
   for (int it = 1; it <= p.max_iter; ++it) {
-    double ll = estep();
+    const double ll = pass(true);
     mstep();
     g.iterations = it;
     if (std::abs(ll - prev) < p.tol) {
@@ -424,14 +607,14 @@ void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
     }
     prev = ll;
   }
-  g.mean_log_likelihood = estep();  // also makes the final covariances PD (load())
+  g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
 }
 
 Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) {
   int k = std::min(p.k, std::max(1, d.positive));
   Gmm g = initialise(d, k, p.reg_covar, seed);
   g.total_weight = d.total;
-  if (g.dim == 2)
+  if (g.dim == 2 && g.k() <= kMaxK2)
     em_2d(d, p, g);
   else
     em_general(d, p, g);

@@ -1,6 +1,355 @@
-// bench_gmm.cpp - `crowdctl bench gmm` (work in progress: not registered yet).
+// bench_gmm.cpp - `crowdctl bench gmm`: our EM (sim/gmm.h) against scikit-learn 1.2's
+// GaussianMixture on the same synthetic 2-D data, same settings and same initial parameters,
+// side by side in one run. Reports time ratios and mean log-likelihoods for one fit (K = 4)
+// and for a BIC sweep (K = 1..6).
+//
+// [SECTION] Synthetic data
+// [SECTION] Running the reference (bench/gmm_sklearn.py under /usr/bin/python3)
+// [SECTION] The benchmark
+// [SECTION] Registration
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "commands.h"
+#include "sim/gmm.h"
 
 namespace crowdctl {
-void register_bench_gmm(CLI::App& bench) { (void)bench; }
+namespace {
+
+struct GmmBenchOptions {
+  int points = 10000;
+  int repeats = 15;
+  int k = 4;
+  int k_max = 6;
+  std::uint64_t seed = 1;
+  std::string python = "/usr/bin/python3";
+  std::string script;  // empty: located next to the source tree
+  bool json = false;
+  bool quiet = false;
+};
+
+// [SECTION] Synthetic data
+
+/// `n` 2-D points from 4 overlapping Gaussian clusters (synthetic; deterministic for `seed`).
+Eigen::MatrixXd synthetic_points(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> nd(0, 1);
+  const double w[4] = {0.4, 0.3, 0.2, 0.1};
+  const double mean[4][2] = {{0, 0}, {4, 1}, {1, 5}, {6, 6}};
+  const double L[4][3] = {{1.0, 0.3, 0.8}, {0.7, -0.4, 1.2}, {1.5, 0.0, 0.5}, {0.6, 0.2, 0.6}};
+  Eigen::MatrixXd X(n, 2);
+  std::discrete_distribution<int> pick(w, w + 4);
+  for (int i = 0; i < n; ++i) {
+    const int j = pick(rng);
+    const double z0 = nd(rng), z1 = nd(rng);
+    X(i, 0) = mean[j][0] + L[j][0] * z0;
+    X(i, 1) = mean[j][1] + L[j][1] * z0 + L[j][2] * z1;
+  }
+  return X;
+}
+
+nlohmann::json model_json(const sim::Gmm& g) {
+  nlohmann::json j;
+  j["k"] = g.k();
+  j["weights"] = g.weights;
+  nlohmann::json means = nlohmann::json::array(), covs = nlohmann::json::array();
+  for (int c = 0; c < g.k(); ++c) {
+    means.push_back({g.means[c](0), g.means[c](1)});
+    covs.push_back({{g.covs[c](0, 0), g.covs[c](0, 1)}, {g.covs[c](1, 0), g.covs[c](1, 1)}});
+  }
+  j["means"] = means;
+  j["covariances"] = covs;
+  return j;
+}
+
+// [SECTION] Running the reference
+
+std::string locate_script(const std::string& override_path) {
+  if (!override_path.empty()) return override_path;
+  std::error_code ec;
+  std::vector<std::filesystem::path> candidates;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    // The binary is <source>/build*/tools/crowdctl: <exe dir>/../../bench.
+    candidates.push_back(exe.parent_path().parent_path().parent_path() / "bench" /
+                         "gmm_sklearn.py");
+    candidates.push_back(exe.parent_path().parent_path() / "bench" / "gmm_sklearn.py");
+  }
+  candidates.push_back(std::filesystem::current_path(ec) / "bench" / "gmm_sklearn.py");
+  for (const auto& c : candidates)
+    if (std::filesystem::is_regular_file(c, ec)) return c.string();
+  return "";
+}
+
+/// Runs `python script a b`, capturing stdout (stderr passes through). Returns the exit code
+/// (-1 if it could not be started).
+int run_capture(const std::vector<std::string>& argv, std::string* out) {
+  int fds[2];
+  if (pipe(fds) != 0) return -1;
+  pid_t pid = fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    dup2(fds[1], 1);
+    close(fds[0]);
+    close(fds[1]);
+    std::vector<char*> args;
+    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  char buf[4096];
+  ssize_t r;
+  while ((r = read(fds[0], buf, sizeof buf)) > 0) out->append(buf, static_cast<size_t>(r));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// [SECTION] The benchmark
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+template <class F>
+std::vector<double> time_ms(int repeats, F&& f) {
+  std::vector<double> t;
+  for (int r = 0; r < repeats; ++r) {
+    auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                    .count());
+  }
+  return t;
+}
+
+[[noreturn]] void bench_fail(const std::string& m) {
+  std::cerr << "crowdctl bench gmm: " << m << "\n";
+  throw CLI::RuntimeError(1);
+}
+
+void run_gmm_bench(const GmmBenchOptions& o) {
+  auto progress = [&](const std::string& s) {
+    if (!o.quiet) std::cerr << "[bench gmm] " << s << "\n";
+  };
+  const Eigen::MatrixXd X = synthetic_points(o.points, o.seed);
+  sim::GmmParams gp;
+  gp.k = o.k;
+  gp.tol = 1e-3;
+  gp.reg_covar = 1e-6;
+  gp.max_iter = 100;
+  gp.restarts = 1;
+  gp.seed = o.seed;
+
+  // Ours: one fit and the sweep, timed over repeats (after one warm-up run each).
+  progress("ours: fit K=" + std::to_string(o.k) + " x " + std::to_string(o.repeats));
+  sim::Gmm fit;
+  if (sim::Status s = sim::fit_gmm(X, {}, gp, &fit); !s) bench_fail(s.message());
+  auto fit_t = time_ms(o.repeats, [&] { (void)sim::fit_gmm(X, {}, gp, &fit); });
+  progress("ours: BIC sweep K=1.." + std::to_string(o.k_max) + " x " + std::to_string(o.repeats));
+  sim::GmmSelection sel;
+  if (sim::Status s = sim::select_gmm(X, {}, 1, o.k_max, gp, sim::Criterion::BIC, &sel); !s)
+    bench_fail(s.message());
+  auto sweep_t = time_ms(o.repeats, [&] {
+    (void)sim::select_gmm(X, {}, 1, o.k_max, gp, sim::Criterion::BIC, &sel);
+  });
+  // Our per-k models of the sweep (same seeds as select_gmm uses) for the per-k table.
+  std::vector<sim::Gmm> per_k;
+  for (int k = 1; k <= o.k_max; ++k) {
+    sim::GmmParams p = gp;
+    p.k = k;
+    sim::Gmm g;
+    (void)sim::fit_gmm(X, {}, p, &g);
+    per_k.push_back(g);
+  }
+
+  // Reference.
+  nlohmann::json ref;
+  std::string ref_error;
+  const std::string script = locate_script(o.script);
+  std::error_code ec;
+  const auto dir = std::filesystem::temp_directory_path(ec) /
+                   ("crowdctl-bench-gmm-" + std::to_string(getpid()));
+  if (script.empty()) {
+    ref_error = "reference script bench/gmm_sklearn.py not found (use --reference-script)";
+  } else if (!std::filesystem::exists(o.python, ec)) {
+    ref_error = "python interpreter " + o.python + " not found (scikit-learn 1.2.1 needs "
+                "Debian's python3-sklearn under /usr/bin/python3)";
+  } else {
+    std::filesystem::create_directories(dir, ec);
+    const auto pts = dir / "points.csv", init = dir / "init.json";
+    {
+      std::ofstream f(pts);
+      char line[64];
+      for (Eigen::Index i = 0; i < X.rows(); ++i) {
+        std::snprintf(line, sizeof line, "%.17g %.17g\n", X(i, 0), X(i, 1));
+        f << line;
+      }
+    }
+    nlohmann::json cfg;
+    cfg["tol"] = gp.tol;
+    cfg["reg_covar"] = gp.reg_covar;
+    cfg["max_iter"] = gp.max_iter;
+    cfg["repeats"] = o.repeats;
+    sim::Gmm g0;
+    (void)sim::gmm_initial_model(X, {}, gp, 0, &g0);
+    cfg["fit"] = model_json(g0);
+    cfg["sweep"] = nlohmann::json::array();
+    for (int k = 1; k <= o.k_max; ++k) {
+      sim::GmmParams p = gp;
+      p.k = k;
+      (void)sim::gmm_initial_model(X, {}, p, 0, &g0);
+      cfg["sweep"].push_back(model_json(g0));
+    }
+    std::ofstream(init) << cfg.dump();
+    progress("reference: " + o.python + " " + script);
+    std::string out;
+    const int rc = run_capture({o.python, script, pts.string(), init.string()}, &out);
+    try {
+      ref = nlohmann::json::parse(out);
+      if (ref.contains("error")) ref_error = ref["error"].get<std::string>();
+    } catch (const std::exception&) {
+      ref_error = "reference script failed (exit " + std::to_string(rc) + "), output: " + out;
+    }
+    if (rc != 0 && ref_error.empty()) ref_error = "reference exited with " + std::to_string(rc);
+    std::filesystem::remove_all(dir, ec);
+  }
+  const bool have_ref = ref_error.empty();
+
+  const double ours_fit = median(fit_t), ours_sweep = median(sweep_t);
+  nlohmann::json j;
+  j["data"] = "synthetic: " + std::to_string(o.points) +
+              " 2-D points from 4 overlapping Gaussian clusters (seed " + std::to_string(o.seed) +
+              ")";
+  j["settings"] = {{"k", o.k},           {"covariance", "full"}, {"tol", gp.tol},
+                   {"reg_covar", gp.reg_covar}, {"max_iter", gp.max_iter}, {"n_init", 1},
+                   {"init", "crowdctl k-means++ (+Lloyd) initial model, passed to scikit-learn "
+                            "via weights_init/means_init/precisions_init"}};
+  j["points"] = o.points;
+  j["repeats"] = o.repeats;
+  j["timing"] = "median over repeats; ours steady_clock around fit_gmm/select_gmm (including "
+                "initialisation); reference time.perf_counter around GaussianMixture.fit()";
+  auto section = [&](double ours_ms, double ours_ll, int ours_iter, const char* key) {
+    nlohmann::json s;
+    s["ours_ms"] = ours_ms;
+    s["ours_loglik"] = ours_ll;
+    s["ours_iterations"] = ours_iter;
+    s["target_ratio"] = 0.2;
+    if (have_ref) {
+      const auto& r = ref[key];
+      const double rms = r["ms_median"].get<double>();
+      const double rll = r.contains("best_loglik") ? r["best_loglik"].get<double>()
+                                                   : r["loglik"].get<double>();
+      s["reference_ms"] = rms;
+      s["reference_loglik"] = rll;
+      s["ratio"] = ours_ms / rms;
+      s["loglik_diff"] = std::abs(ours_ll - rll);
+      s["pass"] = ours_ms / rms <= 0.2 && std::abs(ours_ll - rll) <= 1e-3;
+    } else {
+      s["reference_ms"] = nullptr;
+      s["reference_loglik"] = nullptr;
+      s["ratio"] = nullptr;
+      s["pass"] = nullptr;
+    }
+    return s;
+  };
+  j["fit"] = section(ours_fit, fit.mean_log_likelihood, fit.iterations, "fit");
+  if (have_ref) j["fit"]["reference_iterations"] = ref["fit"]["n_iter"];
+  j["sweep"] = section(ours_sweep, sel.best.mean_log_likelihood, 0, "sweep");
+  j["sweep"].erase("ours_iterations");
+  j["sweep"]["ks"] = sel.ks;
+  j["sweep"]["ours_bic"] = sel.scores;
+  j["sweep"]["ours_best_k"] = sel.best.k();
+  std::vector<double> lls;
+  std::vector<int> its;
+  for (const auto& g : per_k) {
+    lls.push_back(g.mean_log_likelihood);
+    its.push_back(g.iterations);
+  }
+  j["sweep"]["ours_loglik_per_k"] = lls;
+  j["sweep"]["ours_iterations_per_k"] = its;
+  if (have_ref) {
+    j["sweep"]["reference_best_k"] = ref["sweep"]["best_k"];
+    j["sweep"]["reference_bic"] = ref["sweep"]["bic"];
+    j["sweep"]["reference_loglik_per_k"] = ref["sweep"]["loglik"];
+    j["sweep"]["reference_iterations_per_k"] = ref["sweep"]["n_iter"];
+  }
+  j["reference"] = {{"available", have_ref}, {"script", script}, {"python", o.python}};
+  if (have_ref) {
+    j["reference"]["implementation"] = "scikit-learn " + ref["sklearn_version"].get<std::string>() +
+                                       " GaussianMixture";
+  } else {
+    j["reference"]["error"] = ref_error;
+  }
+
+  if (o.json) {
+    std::cout << j.dump(2) << "\n";
+    return;
+  }
+  std::printf("crowdctl bench gmm - %s\n", j["data"].get<std::string>().c_str());
+  std::printf("settings: K=%d full, tol %g, reg_covar %g, max_iter %d, n_init 1, same initial "
+              "model for both; median of %d runs\n",
+              o.k, gp.tol, gp.reg_covar, gp.max_iter, o.repeats);
+  if (!have_ref) std::printf("REFERENCE UNAVAILABLE: %s\n", ref_error.c_str());
+  auto row = [&](const char* name, const nlohmann::json& s) {
+    if (have_ref)
+      std::printf("%-16s ours %8.3f ms  reference %8.3f ms  ratio %.3f (target <= 0.2)  "
+                  "loglik ours %.6f ref %.6f (|diff| %.2g, target <= 1e-3)  %s\n",
+                  name, s["ours_ms"].get<double>(), s["reference_ms"].get<double>(),
+                  s["ratio"].get<double>(), s["ours_loglik"].get<double>(),
+                  s["reference_loglik"].get<double>(), s["loglik_diff"].get<double>(),
+                  s["pass"].get<bool>() ? "PASS" : "FAIL");
+    else
+      std::printf("%-16s ours %8.3f ms  loglik %.6f\n", name, s["ours_ms"].get<double>(),
+                  s["ours_loglik"].get<double>());
+  };
+  row(("fit K=" + std::to_string(o.k)).c_str(), j["fit"]);
+  std::printf("                 EM iterations: ours %d", fit.iterations);
+  if (have_ref) std::printf(", reference %d", ref["fit"]["n_iter"].get<int>());
+  std::printf("\n");
+  row(("BIC sweep 1.." + std::to_string(o.k_max)).c_str(), j["sweep"]);
+  std::printf("                 best K by BIC: ours %d", sel.best.k());
+  if (have_ref) std::printf(", reference %d", ref["sweep"]["best_k"].get<int>());
+  std::printf("\n");
+  if (have_ref) std::printf("reference: %s\n", j["reference"]["implementation"].get<std::string>().c_str());
+}
+
+}  // namespace
+
+// [SECTION] Registration
+
+void register_bench_gmm(CLI::App& bench) {
+  auto o = std::make_shared<GmmBenchOptions>();
+  CLI::App* cmd = bench.add_subcommand(
+      "gmm", "EM fit of 2-D points (K=4, full) and BIC sweep K=1..6 vs scikit-learn 1.2 "
+             "GaussianMixture, same data, settings and initial model (synthetic data)");
+  cmd->add_option("--points", o->points, "number of synthetic 2-D points (default 10000)")
+      ->check(CLI::Range(10, 10000000));
+  cmd->add_option("--repeats", o->repeats, "timed runs per side; the median is reported (default 15)")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--seed", o->seed, "seed of the synthetic data and of k-means++ (default 1)");
+  cmd->add_option("--python", o->python, "python interpreter with scikit-learn (default /usr/bin/python3)");
+  cmd->add_option("--reference-script", o->script,
+                  "path of gmm_sklearn.py (default: <exe>/../../bench/gmm_sklearn.py)");
+  cmd->add_flag("--json", o->json, "print one JSON object");
+  cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
+  cmd->callback([o]() { run_gmm_bench(*o); });
+}
+
 }  // namespace crowdctl
