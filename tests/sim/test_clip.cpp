@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "content/library.h"
 #include "real_data.h"
 #include "sim/clip.h"
+#include "sim/clip_eval.h"
 
 using sim::CrowdClip;
 
@@ -237,4 +239,65 @@ TEST_CASE("Every real ETH/UCY file loads", "[clip][real]") {
     ++files;
   }
   CHECK(files == 6);
+}
+
+TEST_CASE("Real-data check: feature + simulator vs constant velocity on students001",
+          "[clip][real]") {
+  REQUIRE_REAL_DATA(data);
+  const std::string path = data + "/crowd/eth_ucy/students001.txt";
+  sim::CrowdClip clip;
+  REQUIRE(sim::load_eth_ucy(path, {}, &clip, nullptr));
+  sim::RealEvalParams p = sim::default_real_eval_params();
+  p.window = 8;
+  p.max_windows = 3;
+  sim::RealEvalResult r;
+  const sim::Status s = sim::evaluate_real(clip, p, &r);
+  INFO(s.message());
+  REQUIRE(s);
+  REQUIRE(r.windows.size() == 3);
+  for (const auto& w : r.windows) {
+    CHECK(w.agents >= p.min_agents);
+    CHECK(std::isfinite(w.representation_error));
+    CHECK(std::isfinite(w.constant_velocity_error));
+    CHECK(w.representation_error >= 0);
+    CHECK(w.constant_velocity_error > 0);  // real people do not walk exactly straight
+    CHECK(w.spread_end > 0);
+  }
+  CHECK(std::isfinite(r.representation_error));
+  CHECK(std::isfinite(r.constant_velocity_error));
+  // Recorded, not required: whether the representation beats the baseline on these windows.
+  WARN("students001, 3 windows of 8 s: representation " << r.representation_error
+       << ", constant velocity " << r.constant_velocity_error << " (ours better in " << r.wins
+       << "/3)");
+}
+
+TEST_CASE("Real-data check rejects bad settings and short clips", "[clip]") {
+  sim::CrowdClip c;
+  c.duration = 2;
+  c.tracks.push_back(sim::Track{1, {0, 2}, {{0, 0}, {1, 0}}});
+  sim::RealEvalResult r;
+  sim::RealEvalParams p = sim::default_real_eval_params();
+  CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("shorter than one window"));
+  p.window = 1;
+  p.cv_fit_time = 2;
+  CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("cv_fit_time"));
+  p.cv_fit_time = 0.4;
+  CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("no window"));
+}
+
+TEST_CASE("Real-data check on a synthetic turn: the feature beats constant velocity",
+          "[clip]") {
+  // Synthetic (content library): a crowd that walks east then turns left. Constant velocity
+  // keeps walking east; the fitted motion turns.
+  sim::CrowdClip c;
+  REQUIRE(content::make_clip("turn_left", 30, 1, &c));
+  sim::RealEvalParams p = sim::default_real_eval_params();
+  p.window = std::floor(c.duration);
+  sim::RealEvalResult r;
+  const sim::Status s = sim::evaluate_real(c, p, &r);
+  INFO(s.message());
+  REQUIRE(s);
+  REQUIRE(r.windows.size() == 1);
+  CHECK(r.windows[0].agents == 30);
+  CHECK(r.representation_error < r.constant_velocity_error);
 }

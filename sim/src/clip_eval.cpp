@@ -1,0 +1,185 @@
+// clip_eval.cpp - the real-data check (see clip_eval.h): crowd-motion feature + simulator vs
+// a constant-velocity baseline, on windows of a real recording.
+#include "sim/clip_eval.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sim {
+
+RealEvalParams default_real_eval_params() {
+  RealEvalParams p;
+  // People in ETH/UCY walk in couples closer than 0.6 m and some run: a slightly smaller
+  // radius and a higher speed cap than the game's defaults, so the simulator is not what
+  // limits the reproduction.
+  p.sim.radius = 0.25;
+  p.sim.max_speed = 2.5;
+  p.sim.max_accel = 5.0;
+  p.command.blend_time = 0;  // the crowd already stands where the motion starts
+  return p;
+}
+
+namespace {
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/// Median time between consecutive samples over all tracks (the recording's frame step).
+double frame_step(const CrowdClip& clip) {
+  std::vector<double> dts;
+  for (const auto& tr : clip.tracks)
+    for (size_t i = 1; i < tr.t.size() && dts.size() < 20000; ++i) dts.push_back(tr.t[i] - tr.t[i - 1]);
+  const double m = median(dts);
+  return m > 0 ? m : 0.4;
+}
+
+bool present_throughout(const Track& tr, double t0, double t1, double max_gap) {
+  const double eps = 1e-6;
+  if (tr.t.empty() || tr.t.front() > t0 + eps || tr.t.back() < t1 - eps) return false;
+  for (size_t i = 1; i < tr.t.size(); ++i) {
+    if (tr.t[i] < t0 || tr.t[i - 1] > t1) continue;
+    if (tr.t[i] - tr.t[i - 1] > max_gap + eps) return false;
+  }
+  return true;
+}
+
+double rms_spread(const std::vector<Vec2>& p) {
+  Vec2 c;
+  for (const auto& q : p) c += q;
+  c = c / static_cast<double>(p.size());
+  double s = 0;
+  for (const auto& q : p) s += length_sq(q - c);
+  return std::sqrt(s / p.size());
+}
+
+}  // namespace
+
+Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
+                     const std::function<void(int, int)>& progress) {
+  if (!std::isfinite(params.window) || !(params.window > 0))
+    return Status::Error("evaluate_real: window must be > 0 s, got " + std::to_string(params.window));
+  if (!std::isfinite(params.stride) || params.stride < 0)
+    return Status::Error("evaluate_real: stride must be >= 0 s");
+  if (!std::isfinite(params.cv_fit_time) || !(params.cv_fit_time > 0) ||
+      !(params.cv_fit_time < params.window))
+    return Status::Error("evaluate_real: cv_fit_time must be in (0, window) s");
+  if (!std::isfinite(params.dt) || !(params.dt > 0) || params.dt > 0.2)
+    return Status::Error("evaluate_real: dt must be in (0, 0.2] s");
+  if (!(params.max_gap >= 0) || params.min_agents < 1 || params.max_windows < 0)
+    return Status::Error("evaluate_real: max_gap >= 0, min_agents >= 1, max_windows >= 0");
+  if (params.window > clip.duration + 1e-9)
+    return Status::Error("evaluate_real: the clip (" + std::to_string(clip.duration) +
+                         " s) is shorter than one window (" + std::to_string(params.window) + " s)");
+  *out = RealEvalResult{};
+  const double stride = params.stride > 0 ? params.stride : params.window;
+  const double fdt = frame_step(clip);
+  const int E = std::clamp(static_cast<int>(std::lround(params.window / fdt)) + 1, 2, 256);
+  const double edt = params.window / (E - 1);  // evaluation interval (one recording frame)
+  const int cv_k = std::clamp(static_cast<int>(std::lround(params.cv_fit_time / edt)), 1, E - 1);
+  const int sub = std::max(1, static_cast<int>(std::ceil(edt / params.dt - 1e-9)));
+  const double dt = edt / sub;
+
+  std::vector<double> starts;
+  for (double t0 = 0; t0 + params.window <= clip.duration + 1e-9; t0 += stride) starts.push_back(t0);
+  if (params.max_windows > 0 && static_cast<int>(starts.size()) > params.max_windows)
+    starts.resize(params.max_windows);
+
+  int done = 0;
+  for (double t0 : starts) {
+    const double t1 = t0 + params.window;
+    CrowdClip kept;
+    kept.duration = clip.duration;
+    kept.name = clip.name;
+    for (const auto& tr : clip.tracks)
+      if (present_throughout(tr, t0, t1, params.max_gap)) kept.tracks.push_back(tr);
+    if (static_cast<int>(kept.tracks.size()) < params.min_agents) {
+      ++out->windows_skipped;
+      if (progress) progress(++done, static_cast<int>(starts.size()));
+      continue;
+    }
+    const CrowdClip w = window(kept, t0, t1);
+    const ResampledClip real = resample(w, E);
+    const int n = static_cast<int>(real.pos.size());
+
+    MotionFitParams fp = params.fit;
+    fp.steps = E;
+    fp.trajectory_samples = std::min(fp.trajectory_samples, E);
+    CrowdMotion motion;
+    if (Status s = fit_crowd_motion(w, fp, &motion); !s)
+      return Status::Error("evaluate_real: window at " + std::to_string(t0) + " s: " + s.message());
+
+    CrowdSim simu(params.sim);
+    std::vector<int> agents(n);
+    for (int c = 0; c < n; ++c) agents[c] = simu.add_agent(real.pos[c][0]);
+    if (Status s = simu.command(agents, motion, params.command); !s)
+      return Status::Error("evaluate_real: window at " + std::to_string(t0) + " s: " + s.message());
+
+    std::vector<Vec2> final_real(n);
+    for (int c = 0; c < n; ++c) final_real[c] = real.pos[c][E - 1];
+    const double spread = std::max(0.3, rms_spread(final_real));  // floored: see docs
+
+    double ours = 0, cv = 0, ours_final = 0, cv_final = 0;
+    for (int k = 1; k < E; ++k) {
+      for (int s = 0; s < sub; ++s) simu.step(dt);
+      const auto& pos = simu.positions();
+      const double tau = k * edt;
+      double e_ours = 0, e_cv = 0;
+      for (int c = 0; c < n; ++c) {
+        const Vec2 v = (real.pos[c][cv_k] - real.pos[c][0]) / (cv_k * edt);
+        const Vec2 pred = real.pos[c][0] + v * tau;
+        e_ours += length(pos[agents[c]] - real.pos[c][k]);
+        e_cv += length(pred - real.pos[c][k]);
+      }
+      e_ours /= n;
+      e_cv /= n;
+      ours += e_ours;
+      cv += e_cv;
+      if (k == E - 1) ours_final = e_ours, cv_final = e_cv;
+    }
+    ours /= (E - 1);
+    cv /= (E - 1);
+    RealEvalWindow rw;
+    rw.t0 = t0;
+    rw.agents = n;
+    rw.groups = motion.num_groups();
+    rw.spread_end = spread;
+    rw.representation_error_m = ours;
+    rw.constant_velocity_error_m = cv;
+    rw.representation_error = ours / spread;
+    rw.constant_velocity_error = cv / spread;
+    rw.representation_final = ours_final / spread;
+    rw.constant_velocity_final = cv_final / spread;
+    if (!std::isfinite(rw.representation_error) || !std::isfinite(rw.constant_velocity_error))
+      return Status::Error("evaluate_real: non-finite error in window at " + std::to_string(t0) +
+                           " s (a bug: please report)");
+    out->windows.push_back(rw);
+    if (progress) progress(++done, static_cast<int>(starts.size()));
+  }
+  if (out->windows.empty())
+    return Status::Error("evaluate_real: no window has at least " +
+                         std::to_string(params.min_agents) + " characters present throughout");
+  std::vector<double> a, b;
+  for (const auto& rw : out->windows) {
+    out->representation_error += rw.representation_error;
+    out->constant_velocity_error += rw.constant_velocity_error;
+    out->representation_final += rw.representation_final;
+    out->constant_velocity_final += rw.constant_velocity_final;
+    out->wins += rw.representation_error < rw.constant_velocity_error;
+    a.push_back(rw.representation_error);
+    b.push_back(rw.constant_velocity_error);
+  }
+  const double m = static_cast<double>(out->windows.size());
+  out->representation_error /= m;
+  out->constant_velocity_error /= m;
+  out->representation_final /= m;
+  out->constant_velocity_final /= m;
+  out->representation_median = median(a);
+  out->constant_velocity_median = median(b);
+  return Status::Ok();
+}
+
+}  // namespace sim
