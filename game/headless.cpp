@@ -14,6 +14,9 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <thread>
+#include <cstdlib>
+#include <time.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -23,6 +26,17 @@
 namespace game {
 namespace {
 constexpr double kFixedDt = 1.0 / 60.0;
+
+double process_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+double load_average() {
+  double l[1] = {0};
+  return getloadavg(l, 1) == 1 ? l[0] : -1;
+}
 
 std::string iso_now() {
   std::time_t t = std::time(nullptr);
@@ -252,8 +266,8 @@ int run_bench(App& app) {
   json out = json::array();
   std::printf("crowdctl-game --bench: %dx%d, video driver %s, GL renderer %s\n", app.cam.width,
               app.cam.height, app.video_driver.c_str(), app.gl_renderer.c_str());
-  std::printf("%8s %8s %9s %9s %9s %9s %9s %7s\n", "agents", "frames", "input_ms", "control_ms",
-              "sim_ms", "render_ms", "frame_ms", "FPS");
+  std::printf("%8s %8s %9s %9s %9s %9s %9s %7s %9s\n", "agents", "frames", "input_ms",
+              "control_ms", "sim_ms", "render_ms", "frame_ms", "FPS", "cpu_ms");
   // A command that keeps every agent moving: the first 'move' clip of the library, fitted.
   sim::CrowdMotion motion;
   bool have_motion = false;
@@ -291,6 +305,7 @@ int run_bench(App& app) {
     for (int i = 0; i < 20; ++i) run_frame(app, kFixedDt);  // warm-up
     FrameTimes sum;
     auto w0 = std::chrono::steady_clock::now();
+    const double c0 = process_cpu_s();
     const int frames = app.opt.bench_frames;
     for (int i = 0; i < frames; ++i) {
       run_frame(app, kFixedDt);
@@ -302,17 +317,21 @@ int run_bench(App& app) {
     }
     double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     double fps = frames / wall;
-    std::printf("%8d %8d %9.3f %9.3f %9.3f %9.3f %9.3f %7.1f\n", app.world.num_agents(), frames,
-                sum.input / frames, sum.control / frames, sum.sim / frames, sum.render / frames,
-                sum.total / frames, fps);
+    double cpu_ms = (process_cpu_s() - c0) * 1000 / frames;  // all threads (llvmpipe's too)
+    std::printf("%8d %8d %9.3f %9.3f %9.3f %9.3f %9.3f %7.1f %9.3f\n", app.world.num_agents(),
+                frames, sum.input / frames, sum.control / frames, sum.sim / frames,
+                sum.render / frames, sum.total / frames, fps, cpu_ms);
     out.push_back({{"agents", app.world.num_agents()}, {"frames", frames},
                    {"input_ms", sum.input / frames}, {"control_ms", sum.control / frames},
                    {"sim_ms", sum.sim / frames}, {"render_ms", sum.render / frames},
-                   {"frame_ms", sum.total / frames}, {"fps", fps},
+                   {"frame_ms", sum.total / frames}, {"fps", fps}, {"cpu_ms_per_frame", cpu_ms},
+                   {"load_average_1min", load_average()},
                    {"moving", have_motion}, {"width", app.cam.width}, {"height", app.cam.height},
                    {"video_driver", app.video_driver}, {"gl_renderer", app.gl_renderer}});
   }
-  std::printf("(render_ms includes glFinish + swap: the GPU work of llvmpipe is in it)\n");
+  std::printf("(render_ms includes glFinish + swap: the GPU work of llvmpipe is in it; cpu_ms is\n"
+              " the process CPU time per frame over all threads; load average now %.1f on %u cores)\n",
+              load_average(), std::thread::hardware_concurrency());
   if (!app.opt.bench_json.empty()) {
     std::ofstream f(app.opt.bench_json);
     f << out.dump(2) << "\n";

@@ -34,13 +34,23 @@ namespace {
 
 const std::string kGame = CROWDCTL_BINARY_DIR "/game/crowdctl-game";
 
+/// A scratch directory per test process, removed at exit (kept if CROWDCTL_KEEP_TEST_FILES
+/// is set, to look at the screenshots, reports and logs).
+struct ScratchDir {
+  fs::path path;
+  ScratchDir() {
+    path = fs::temp_directory_path() / ("crowdctl_game_test_" + std::to_string(getpid()));
+    fs::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!std::getenv("CROWDCTL_KEEP_TEST_FILES")) fs::remove_all(path, ec);
+  }
+};
+
 fs::path tmp_dir() {
-  static fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("crowdctl_game_test_" + std::to_string(getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static ScratchDir dir;
+  return dir.path;
 }
 
 /// The default database, built once.
