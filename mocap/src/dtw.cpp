@@ -8,11 +8,16 @@ namespace mocap::interaction {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Column range [lo, hi] of row i for a band of half-width w around the diagonal.
-void band_range(int i, int n, int m, double w, int& lo, int& hi) {
-  const double c = n > 1 ? static_cast<double>(i) * (m - 1) / (n - 1) : 0.0;
-  lo = std::max(0, static_cast<int>(std::ceil(c - w)));
-  hi = std::min(m - 1, static_cast<int>(std::floor(c + w)));
+// Column range [lo, hi] of row i: cells with |i (m-1) - j (n-1)| <= W (symmetric in the two
+// sequences, so dtw(x, y) == dtw(y, x)).
+void band_range(int i, int n, int m, double W, int& lo, int& hi) {
+  if (n == 1) {
+    lo = 0, hi = m - 1;
+    return;
+  }
+  const double c = static_cast<double>(i) * (m - 1);
+  lo = std::max(0, static_cast<int>(std::ceil((c - W) / (n - 1) - 1e-9)));
+  hi = std::min(m - 1, static_cast<int>(std::floor((c + W) / (n - 1) + 1e-9)));
 }
 }  // namespace
 
@@ -20,15 +25,16 @@ double dtw(int n, int m, const CostFn& cost, const DtwOptions& o,
            std::vector<std::pair<int, int>>* path) {
   if (path) path->clear();
   if (n <= 0 || m <= 0) return kInf;
-  const double slope = n > 1 ? static_cast<double>(m - 1) / (n - 1) : m;
-  const double w = std::max({std::clamp(o.band, 0.0, 1.0) * std::max(n, m), slope + 1.0,
-                             1.0 / std::max(slope, 1e-9) + 1.0, 1.0});
+  // Band: |i/(n-1) - j/(m-1)| <= band, widened to at least one step of the longer sequence.
+  const double W = std::max(std::clamp(o.band, 0.0, 1.0) * (n - 1) * (m - 1),
+                            static_cast<double>(std::max(n - 1, m - 1)));
   const double norm = n + m;
   std::vector<double> D(static_cast<size_t>(n) * m, kInf);
+  std::vector<double> C(path ? static_cast<size_t>(n) * m : 0, 0.0);
   auto at = [&](int i, int j) -> double& { return D[static_cast<size_t>(i) * m + j]; };
   for (int i = 0; i < n; ++i) {
     int lo, hi;
-    band_range(i, n, m, w, lo, hi);
+    band_range(i, n, m, W, lo, hi);
     double row_min = kInf;
     for (int j = lo; j <= hi; ++j) {
       double best = kInf;
@@ -45,6 +51,7 @@ double dtw(int n, int m, const CostFn& cost, const DtwOptions& o,
         best = std::min({up + c, left + c, diag + 2 * c});
       }
       at(i, j) = best;
+      if (path) C[static_cast<size_t>(i) * m + j] = c;
       row_min = std::min(row_min, best);
     }
     if (row_min / norm > o.abandon_above) return kInf;
@@ -54,9 +61,11 @@ double dtw(int n, int m, const CostFn& cost, const DtwOptions& o,
     int i = n - 1, j = m - 1;
     path->push_back({i, j});
     while (i > 0 || j > 0) {
-      const double up = i > 0 ? at(i - 1, j) : kInf;
-      const double left = j > 0 ? at(i, j - 1) : kInf;
-      const double diag = (i > 0 && j > 0) ? at(i - 1, j - 1) : kInf;
+      // The predecessor the recurrence chose (same weights as the forward pass).
+      const double c = C[static_cast<size_t>(i) * m + j];
+      const double up = i > 0 ? at(i - 1, j) + c : kInf;
+      const double left = j > 0 ? at(i, j - 1) + c : kInf;
+      const double diag = (i > 0 && j > 0) ? at(i - 1, j - 1) + 2 * c : kInf;
       if (diag <= up && diag <= left) --i, --j;
       else if (up <= left) --i;
       else --j;

@@ -5,6 +5,7 @@
 //   explain  per-body-part breakdown of a distance + heat-map PNG
 //   map      distance matrix + 2-D MDS map PNG of a data set
 //   find     find a segment inside a (long) recording
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -111,7 +112,19 @@ nlohmann::json scores_json(const mi::RetrievalScores& s) {
           {"map", s.map}};
 }
 
-int run_eval(const Common& c, const std::string& queries, bool json) {
+struct Figures {
+  std::string map_png, matrix_png;
+};
+
+int find_segment(const std::vector<mi::ButepageSegment>& segs, const std::string& id) {
+  for (size_t i = 0; i < segs.size(); ++i)
+    if (segs[i].id == id || std::to_string(i) == id) return static_cast<int>(i);
+  std::cerr << "crowdctl interaction: no segment '" << id << "' (use an id like "
+            << (segs.empty() ? "" : segs[0].id) << " or an index 0.." << segs.size() - 1 << ")\n";
+  return -1;
+}
+
+int run_eval(const Common& c, const std::string& queries, bool json, const Figures& fig) {
   mi::EvalOptions eo;
   if (!to_options(c, eo.clip, eo.distance, eo.threads)) return 2;
   std::vector<mi::ButepageSegment> db, qs;
@@ -122,6 +135,40 @@ int run_eval(const Common& c, const std::string& queries, bool json) {
   if (!s) {
     std::cerr << "crowdctl interaction eval: " << s.message() << "\n";
     return 1;
+  }
+  if (!fig.map_png.empty() || !fig.matrix_png.empty()) {
+    std::vector<std::vector<double>> sq = r.distances;
+    if (queries.empty()) {
+      std::vector<std::string> names;
+      for (size_t i = 0; i < db.size(); ++i)
+        names.push_back(db[i].ann.class_name.substr(0, 1) + std::to_string(db[i].ann.pair) +
+                        std::to_string(db[i].ann.rec));
+      if (!fig.map_png.empty()) {
+        mocap::Status ps = mi::write_map_png(
+            fig.map_png, mi::classical_mds(sq, 2), r.db_labels, names,
+            "MDS map of interaction-mesh EMD distances (" + std::to_string(db.size()) +
+                " Butepage segments)");
+        if (!ps) std::cerr << ps.message() << "\n";
+      }
+      if (!fig.matrix_png.empty()) {
+        // Sort by class for the matrix image.
+        std::vector<int> order(db.size());
+        for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+        std::stable_sort(order.begin(), order.end(),
+                         [&](int x, int y) { return r.db_labels[x] < r.db_labels[y]; });
+        std::vector<std::vector<double>> m(order.size(), std::vector<double>(order.size()));
+        std::vector<std::string> labels;
+        for (size_t i = 0; i < order.size(); ++i) {
+          labels.push_back(r.db_labels[order[i]]);
+          for (size_t j = 0; j < order.size(); ++j) m[i][j] = sq[order[i]][order[j]];
+        }
+        mocap::Status ps = mi::write_matrix_png(fig.matrix_png, m, labels, "interaction-mesh EMD");
+        if (!ps) std::cerr << ps.message() << "\n";
+      }
+    } else {
+      std::cerr << "crowdctl interaction eval: --map-png/--matrix-png need leave-one-out "
+                   "(no --queries)\n";
+    }
   }
   if (json) {
     nlohmann::json j = scores_json(r.ours);
@@ -146,6 +193,114 @@ int run_eval(const Common& c, const std::string& queries, bool json) {
   return 0;
 }
 
+int run_explain(const Common& c, const std::string& qid, const std::string& tid,
+                const std::string& png, bool json) {
+  mi::ClipOptions co;
+  mi::ClipDistanceOptions cd;
+  int threads = 1;
+  if (!to_options(c, co, cd, threads)) return 2;
+  std::vector<mi::ButepageSegment> segs;
+  if (!load(data_dir(c), segs, false)) return 1;
+  const int qi = find_segment(segs, qid), ti = find_segment(segs, tid);
+  if (qi < 0 || ti < 0) return 2;
+  const mi::Clip q = mi::segment_clip(segs[qi], co, threads), t = mi::segment_clip(segs[ti], co, threads);
+  mi::ClipMatch match;
+  const mi::PartBreakdown b = mi::explain_clip_distance(q, t, cd, &match);
+  const double total = std::max(b.total(), 1e-300);
+  if (json) {
+    nlohmann::json j;
+    j["query"] = segs[qi].id;
+    j["target"] = segs[ti].id;
+    j["distance"] = match.distance;
+    j["swapped"] = match.swapped;
+    for (int p = 0; p < mi::kBodyPartCount; ++p) {
+      j["person_a"][mi::body_part_name(static_cast<mi::BodyPart>(p))] = b.a[p];
+      j["person_b"][mi::body_part_name(static_cast<mi::BodyPart>(p))] = b.b[p];
+    }
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("distance %s -> %s: %.4f (people %s)\n", segs[qi].id.c_str(), segs[ti].id.c_str(),
+                match.distance, match.swapped ? "swapped" : "as recorded");
+    for (int who = 0; who < 2; ++who)
+      for (int p = 0; p < 6; ++p) {
+        const double v = who == 0 ? b.a[p] : b.b[p];
+        std::printf("  %s %-11s %8.4f  %5.1f%%\n", who == 0 ? "A" : "B",
+                    mi::body_part_name(static_cast<mi::BodyPart>(p)), v, 100 * v / total);
+      }
+  }
+  if (!png.empty()) {
+    const int f = q.motion.frames() / 2;
+    mocap::Status s = mi::write_breakdown_png(
+        png, q.motion, f, q.meshes[f], b,
+        "distance breakdown: " + segs[qi].id + " vs " + segs[ti].id);
+    if (!s) {
+      std::cerr << s.message() << "\n";
+      return 1;
+    }
+  }
+  return 0;
+}
+
+int run_query(const Common& c, const std::string& qid, int k, const std::string& cls, bool json) {
+  mi::ClipOptions co;
+  mi::ClipIndex::Query qo;
+  if (!to_options(c, co, qo.distance, qo.threads)) return 2;
+  std::vector<mi::ButepageSegment> segs;
+  if (!load(data_dir(c), segs, false)) return 1;
+  const int qi = find_segment(segs, qid);
+  if (qi < 0) return 2;
+  mi::ClipIndex index;
+  for (const auto& s : segs) index.add(mi::segment_clip(s, co, qo.threads));
+  qo.k = k;
+  qo.class_filter = cls;
+  qo.exclude = qi;
+  mi::ClipIndex::Stats st;
+  const auto hits = index.query(index.clip(qi), qo, &st);
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& h : hits) {
+    if (json) {
+      j.push_back({{"id", segs[h.index].id}, {"class", segs[h.index].ann.class_name},
+                   {"distance", h.distance}, {"swapped", h.swapped}});
+    } else {
+      std::printf("%-28s %-10s %.4f%s\n", segs[h.index].id.c_str(),
+                  segs[h.index].ann.class_name.c_str(), h.distance, h.swapped ? " (swapped)" : "");
+    }
+  }
+  if (json) std::cout << j.dump(2) << "\n";
+  std::fprintf(stderr, "%d candidates, %d evaluated exactly, %d pruned by lower bounds\n",
+               st.candidates, st.evaluated, st.pruned);
+  return 0;
+}
+
+int run_find(const Common& c, const std::string& qid, const std::string& rec, int k) {
+  mi::ClipOptions co;
+  mi::ClipDistanceOptions cd;
+  int threads = 1;
+  if (!to_options(c, co, cd, threads)) return 2;
+  std::vector<mi::ButepageSegment> segs;
+  const std::string dir = data_dir(c);
+  if (!load(dir, segs, false)) return 1;
+  const int qi = find_segment(segs, qid);
+  if (qi < 0) return 2;
+  mi::PairMotion m;
+  std::vector<std::string> w;
+  mocap::Status s = mi::load_butepage_recording(dir + "/" + rec + "_user_1.txt",
+                                                dir + "/" + rec + "_user_2.txt", m, w);
+  if (!s) {
+    std::cerr << "crowdctl interaction find: " << s.message() << "\n";
+    return 1;
+  }
+  const mi::Clip q = mi::segment_clip(segs[qi], co, threads);
+  const mi::Clip r = mi::make_clip(m, rec, "", -1, co, threads);
+  const auto found = mi::find_in_recording(q, r, cd, k, threads);
+  const double scale = m.fps / co.fps;  // processed frames -> file frames
+  for (const auto& f : found)
+    std::printf("%s: frames %d..%d of %s (cost %.4f)\n", segs[qi].id.c_str(),
+                static_cast<int>(f.begin * scale), static_cast<int>(f.end * scale), rec.c_str(),
+                f.cost);
+  return 0;
+}
+
 }  // namespace
 
 void register_interaction(CLI::App& app) {
@@ -162,7 +317,47 @@ void register_interaction(CLI::App& app) {
   ev->add_option("--queries", eval_queries, "query set in the Butepage layout (searched "
                                             "against --data)");
   ev->add_flag("--json", eval_json, "print JSON (precision_at_1, precision_at_5, map, baselines)");
-  ev->callback([] { std::exit(run_eval(eval_c, eval_queries, eval_json)); });
+  static Figures eval_fig;
+  ev->add_option("--map-png", eval_fig.map_png, "write the 2-D MDS map of the distances (PNG)");
+  ev->add_option("--matrix-png", eval_fig.matrix_png, "write the distance matrix (PNG)");
+  ev->callback([] { std::exit(run_eval(eval_c, eval_queries, eval_json, eval_fig)); });
+
+  static Common ex_c;
+  static std::string ex_q, ex_t, ex_png;
+  static bool ex_json = false;
+  CLI::App* ex = ia->add_subcommand("explain", "Per-body-part breakdown of the distance between "
+                                               "two segments, heat-map PNG");
+  add_common(ex, ex_c);
+  ex->add_option("--query", ex_q, "segment id (e.g. shaking/pair_1_rec_0) or index")->required();
+  ex->add_option("--target", ex_t, "segment id or index")->required();
+  ex->add_option("--png", ex_png, "write the heat map on the query's skeletons (PNG)");
+  ex->add_flag("--json", ex_json, "print JSON");
+  ex->callback([] { std::exit(run_explain(ex_c, ex_q, ex_t, ex_png, ex_json)); });
+
+  static Common qu_c;
+  static std::string qu_q, qu_class;
+  static int qu_k = 5;
+  static bool qu_json = false;
+  CLI::App* qu = ia->add_subcommand("query", "Top-k segments nearest to one segment (constraints: "
+                                             "--parts, --order leader, --class)");
+  add_common(qu, qu_c);
+  qu->add_option("--query", qu_q, "segment id or index")->required();
+  qu->add_option("-k", qu_k, "results [1, 1000]")->check(CLI::Range(1, 1000));
+  qu->add_option("--class", qu_class, "only segments of this class (waving, shaking, ...)");
+  qu->add_flag("--json", qu_json, "print JSON");
+  qu->callback([] { std::exit(run_query(qu_c, qu_q, qu_k, qu_class, qu_json)); });
+
+  static Common fi_c;
+  static std::string fi_q, fi_rec;
+  static int fi_k = 1;
+  CLI::App* fi = ia->add_subcommand("find", "Find a segment inside a whole recording "
+                                            "(subsequence DTW)");
+  add_common(fi, fi_c);
+  fi->add_option("--query", fi_q, "segment id or index")->required();
+  fi->add_option("--recording", fi_rec, "recording under --data, e.g. waving/pair_0_rec_0")
+      ->required();
+  fi->add_option("-k", fi_k, "matches [1, 100]")->check(CLI::Range(1, 100));
+  fi->callback([] { std::exit(run_find(fi_c, fi_q, fi_rec, fi_k)); });
 }
 
 }  // namespace crowdctl
