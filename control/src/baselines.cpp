@@ -21,10 +21,9 @@ namespace control {
 namespace {
 
 // A recogniser that stores one representation per training example and answers with the
-// K nearest ones. Rejection: the query's nearest distance is compared with a threshold
-// calibrated on the training set itself: for (up to 400) training examples, the distance to
-// the nearest example of ANOTHER designer (a new designer is what a held-out query is);
-// threshold = quantile(reject_quantile) * reject_factor.
+// K nearest ones (1 for the nearest-template baselines). Rejection as in query.h: the
+// query's nearest distance against a quantile of the training set's own leave-one-out
+// nearest-neighbour distances, times a factor.
 class TemplateKnn : public Recognizer {
  public:
   TemplateKnn(std::string name, KnnParams kp, bool interpolate)
@@ -45,25 +44,24 @@ class TemplateKnn : public Recognizer {
     train_ = kept;
     if (train_.empty()) return Status::Error(name_ + ": no usable training example");
     post_fit(&reps_);
-    // Calibrate the rejection threshold.
+    // Calibrate the rejection threshold: leave-one-out nearest distances (query.h's rule).
     std::vector<double> nn;
     const size_t n = train_.size();
-    const size_t step = std::max<size_t>(1, n / 400);
-    for (size_t i = 0; i < n; i += step) {
+    const size_t samples = std::min(n, static_cast<size_t>(std::max(10, kp_.calibration_samples)));
+    for (size_t s = 0; s < samples; ++s) {
+      const size_t i = s * n / samples;
       double best = HUGE_VAL;
-      for (size_t j = 0; j < n; ++j) {
-        if (train_[j]->designer == train_[i]->designer) continue;
-        best = std::min(best, distance(reps_[i], reps_[j]));
-      }
+      for (size_t j = 0; j < n; ++j)
+        if (j != i) best = std::min(best, distance_bounded(reps_[i], reps_[j], best));
       if (std::isfinite(best)) nn.push_back(best);
     }
     if (nn.empty()) {
       threshold_ = HUGE_VAL;
     } else {
       std::sort(nn.begin(), nn.end());
-      const double q = std::clamp(kp_.reject_quantile, 0.0, 1.0);
-      threshold_ = nn[std::min(nn.size() - 1, static_cast<size_t>(q * (nn.size() - 1) + 0.5))] *
-                   std::max(kp_.reject_factor, 1.0);
+      const double pos = std::clamp(kp_.reject_quantile, 0.0, 1.0) * (nn.size() - 1);
+      const size_t lo = static_cast<size_t>(pos), hi = std::min(nn.size() - 1, lo + 1);
+      threshold_ = (nn[lo] + (nn[hi] - nn[lo]) * (pos - lo)) * std::max(kp_.reject_factor, 1.0);
     }
     return Status::Ok();
   }
@@ -79,7 +77,8 @@ class TemplateKnn : public Recognizer {
     const int k = interpolate_ ? std::clamp(kp_.k, 1, 64) : 1;
     std::vector<std::pair<double, size_t>> best;  // (distance, index), sorted, size <= k
     for (size_t j = 0; j < reps_.size(); ++j) {
-      const double d = distance(r, reps_[j]);
+      const double bound = static_cast<int>(best.size()) < k ? HUGE_VAL : best.back().first;
+      const double d = distance_bounded(r, reps_[j], bound);
       if (static_cast<int>(best.size()) < k || d < best.back().first) {
         best.emplace_back(d, j);
         std::sort(best.begin(), best.end());
@@ -115,6 +114,11 @@ class TemplateKnn : public Recognizer {
  protected:
   virtual bool represent(const Recording& rec, std::vector<float>* out) const = 0;
   virtual double distance(const std::vector<float>& a, const std::vector<float>& b) const = 0;
+  /// Distance, or any value >= bound once it is known to exceed bound (early abandoning).
+  virtual double distance_bounded(const std::vector<float>& a, const std::vector<float>& b, double bound) const {
+    (void)bound;
+    return distance(a, b);
+  }
   virtual void post_fit(std::vector<std::vector<float>>* reps) { (void)reps; }
   virtual void post_apply(std::vector<float>* r) const { (void)r; }
 
@@ -240,7 +244,8 @@ std::vector<Vec2> dollar_p_cloud(const Gesture& g, int points) {
   return p;
 }
 
-static double cloud_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b, size_t start) {
+static double cloud_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b, size_t start,
+                             double bound = HUGE_VAL) {
   const size_t n = a.size();
   std::vector<char> matched(n, 0);
   double sum = 0;
@@ -259,19 +264,26 @@ static double cloud_distance(const std::vector<Vec2>& a, const std::vector<Vec2>
     matched[idx] = 1;
     const double w = 1 - static_cast<double>((i + n - start) % n) / n;
     sum += w * std::sqrt(best);
+    if (sum >= bound) return sum;  // early abandoning: cannot beat the best so far
     i = (i + 1) % n;
   } while (i != start);
   return sum;
 }
 
-double dollar_p_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+static double dollar_p_bounded(const std::vector<Vec2>& a, const std::vector<Vec2>& b, double bound) {
   if (a.empty() || a.size() != b.size()) return HUGE_VAL;
   const size_t n = a.size();
   const size_t step = std::max<size_t>(1, static_cast<size_t>(std::floor(std::pow(n, 0.5))));
-  double best = HUGE_VAL;
-  for (size_t i = 0; i < n; i += step)
-    best = std::min({best, cloud_distance(a, b, i), cloud_distance(b, a, i)});
+  double best = bound;
+  for (size_t i = 0; i < n; i += step) {
+    best = std::min(best, cloud_distance(a, b, i, best));
+    best = std::min(best, cloud_distance(b, a, i, best));
+  }
   return best;
+}
+
+double dollar_p_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  return dollar_p_bounded(a, b, HUGE_VAL);
 }
 
 namespace {
@@ -303,6 +315,9 @@ class DollarP : public TemplateKnn {
   }
   double distance(const std::vector<float>& a, const std::vector<float>& b) const override {
     return dollar_p_distance(unflatten(a), unflatten(b));
+  }
+  double distance_bounded(const std::vector<float>& a, const std::vector<float>& b, double bound) const override {
+    return dollar_p_bounded(unflatten(a), unflatten(b), bound);
   }
 
  private:

@@ -7,7 +7,68 @@
 #include <map>
 #include <set>
 
+#include "control/query.h"
+
 namespace control {
+
+namespace {
+// Ours as shipped: the product's QueryEngine over the fold's training examples.
+class QueryRecognizer : public Recognizer {
+ public:
+  QueryRecognizer(const QueryParams& qp, std::string name) : qp_(qp), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
+  Status train(const std::vector<const EvalExample*>& train) override {
+    ExampleSet set;
+    set.feature_version = kFeatureVersion;
+    std::map<const sim::CrowdMotion*, std::int64_t> ids;
+    std::map<std::string, std::int64_t> designer_ids;
+    std::int64_t rid = 0;
+    for (const EvalExample* e : train) {
+      if (!e->motion) continue;
+      Example x;
+      if (!recording_features(e->recording, qp_.features, &x.features, qp_.stream)) continue;
+      x.recording_id = ++rid;
+      auto [it, fresh] = ids.emplace(e->motion, e->clip_id > 0 ? e->clip_id : static_cast<std::int64_t>(ids.size() + 1));
+      x.clip_id = it->second;
+      if (fresh) set.motions.emplace_back(x.clip_id, *e->motion);
+      x.designer_id = designer_ids.emplace(e->designer, static_cast<std::int64_t>(designer_ids.size() + 1)).first->second;
+      x.label = e->label;
+      x.synthetic = e->synthetic;
+      x.priority = e->synthetic ? kSyntheticDesignerPriority : kRealDesignerPriority;
+      set.examples.push_back(std::move(x));
+    }
+    if (set.examples.empty()) return Status::Error(name_ + ": no usable training example");
+    std::sort(set.motions.begin(), set.motions.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (size_t i = 1; i < set.motions.size(); ++i)
+      if (set.motions[i].first == set.motions[i - 1].first)
+        return Status::Error(name_ + ": two different motions share clip id " + std::to_string(set.motions[i].first));
+    return engine_.build(std::move(set), qp_);
+  }
+  Status answer(const Recording& query, EvalAnswer* out) const override {
+    *out = EvalAnswer();
+    QueryAnswer a;
+    Status s = engine_.answer_recording(query, &a);
+    if (!s) {  // a recording with no usable sample is an unknown gesture, not a failure
+      out->rejected = true;
+      return Status::Ok();
+    }
+    out->rejected = a.status != AnswerStatus::Accepted;
+    out->label = a.label;
+    out->motion = std::move(a.motion);
+    return Status::Ok();
+  }
+
+ private:
+  QueryParams qp_;
+  std::string name_;
+  QueryEngine engine_;
+};
+}  // namespace
+
+std::unique_ptr<Recognizer> make_query_recognizer(const QueryParams& qp, const std::string& name) {
+  return std::make_unique<QueryRecognizer>(qp, name);
+}
 
 double motion_scale(const std::vector<EvalExample>& examples) {
   std::vector<std::pair<const sim::CrowdMotion*, std::string>> ms;

@@ -19,6 +19,8 @@ struct EvalExample {
   std::string label;
   Recording recording;
   const sim::CrowdMotion* motion = nullptr;  ///< the true crowd motion (owned by the caller)
+  std::int64_t clip_id = 0;     ///< clip identity (0: derived from the motion pointer)
+  bool synthetic = true;        ///< designer is synthetic (query precedence)
 };
 
 /// What a recogniser answers for one test gesture.
@@ -38,19 +40,26 @@ class Recognizer {
   virtual Status answer(const Recording& query, EvalAnswer* out) const = 0;
 };
 
-/// Settings shared by the KNN-style recognisers.
+/// Settings shared by the template (KNN-style) recognisers. The rejection rule is the one of
+/// the product's query (query.h): a query is unknown when its nearest distance exceeds
+/// `reject_factor` times the `reject_quantile` of the training set's own leave-one-out
+/// nearest-neighbour distances (measured on `calibration_samples` training examples).
 struct KnnParams {
-  int k = 5;                    ///< neighbours interpolated [1, 64]
-  /// Rejection: a query is unknown when its nearest distance exceeds this quantile of the
-  /// training set's own leave-one-out nearest-neighbour distances, times `reject_factor`.
-  double reject_quantile = 0.99;  ///< [0.5, 1]
+  int k = 5;                      ///< neighbours interpolated [1, 64]
+  double reject_quantile = 0.95;  ///< [0.5, 1]
   double reject_factor = 1.5;     ///< [>= 1]
+  int calibration_samples = 200;  ///< [10, n]
 };
 
-/// Ours: features.h vector, normalised with training statistics, K nearest (Euclidean),
-/// label by weighted vote, motion = sim::interpolate_motions with 1/(d + eps) weights.
+/// Our features (features.h), normalised with training statistics, brute-force K nearest,
+/// label by weighted vote, motion = sim::interpolate_motions with inverse-distance weights.
 std::unique_ptr<Recognizer> make_feature_knn(const FeatureParams& fp, const KnnParams& kp,
-                                             const std::string& name = "ours");
+                                             const std::string& name = "features_knn");
+
+/// Ours as shipped: control::QueryEngine (query.h: FLANN index, calibrated unknown rule,
+/// distance-weighted interpolation) built per fold from the training examples.
+struct QueryParams;
+std::unique_ptr<Recognizer> make_query_recognizer(const QueryParams& qp, const std::string& name = "ours");
 
 struct EvalMetrics {
   std::string name;
