@@ -192,7 +192,7 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
   background(cr);
   const Skeleton& sk = m.skeleton;
   const PostureModel& pm = a.posture_model;
-  const double margin = 110;
+  const double margin = 175;
   // Node pixel positions.
   std::vector<P2> px(a.nodes.size());
   for (size_t i = 0; i < a.nodes.size(); ++i)
