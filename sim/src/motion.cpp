@@ -678,8 +678,9 @@ Status motion_from_json(const std::string& text, CrowdMotion* out) {
     return err("version", "1");
   CrowdMotion m;
   if (!j.contains("steps") || !j["steps"].is_number_integer()) return err("steps", "an integer");
-  m.steps = j["steps"].get<int>();
-  if (m.steps < 2 || m.steps > 4096) return err("steps", "2..4096");
+  const auto steps64 = j["steps"].get<std::int64_t>();
+  if (steps64 < 2 || steps64 > 4096) return err("steps", "2..4096");
+  m.steps = static_cast<int>(steps64);
   if (!j.contains("duration") || !j["duration"].is_number()) return err("duration", "a number");
   m.duration = j["duration"].get<double>();
   if (!std::isfinite(m.duration) || !(m.duration > 0)) return err("duration", "> 0 seconds");

@@ -6,6 +6,7 @@
 #include <functional>
 #include <random>
 
+#include "real_data.h"
 #include "sim/motion.h"
 
 using sim::CrowdClip;
@@ -371,5 +372,37 @@ TEST_CASE("Crowd-motion resampling and serialisation", "[motion]") {
     bad = m;
     bad.groups[0].steps[0].cov = sim::Mat2{1, 2, 1};  // not positive definite
     CHECK_FALSE(sim::motion_from_json(sim::motion_to_json(bad), &out));
+  }
+}
+
+TEST_CASE("Crowd-motion fitting on real ETH/UCY windows", "[motion][real]") {
+  REQUIRE_REAL_DATA(dir);
+  SECTION("Should give valid motions for every 8-second window of every ETH/UCY file") {
+    int windows = 0, multi = 0;
+    for (const char* name : {"students001.txt", "crowds_zara01.txt", "crowds_zara02.txt",
+                             "biwi_eth.txt", "biwi_hotel.txt", "uni_examples.txt"}) {
+      CrowdClip clip;
+      std::vector<std::string> warnings;
+      const std::string path = dir + "/crowd/eth_ucy/" + name;
+      sim::Status s = sim::load_eth_ucy(path, {}, &clip, &warnings);
+      INFO(path << ": " << s.message());
+      REQUIRE(s);
+      for (double t0 = 0; t0 + 8 <= clip.duration; t0 += 8) {
+        CrowdClip win = sim::window(clip, t0, t0 + 8);
+        if (win.tracks.empty()) continue;
+        CrowdMotion m;
+        std::vector<int> asg;
+        s = sim::fit_crowd_motion(win, sim::MotionFitParams(), &m, &asg);
+        INFO(name << " window at " << t0 << " s: " << s.message());
+        REQUIRE(s);
+        REQUIRE(m.valid());
+        REQUIRE(asg.size() == win.tracks.size());
+        ++windows;
+        multi += m.num_groups() > 1;
+      }
+    }
+    CHECK(windows > 50);
+    // Dense scenes with several walking directions give several groups in some windows.
+    CHECK(multi > 0);
   }
 }

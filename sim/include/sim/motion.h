@@ -57,7 +57,7 @@ struct MotionFitParams {
   double min_group_separation = 0.25;
   /// ... and by at least this multiple of the typical nearest-neighbour distance inside the
   /// group [>= 0], so a continuous spread of motions (expand, rotate, noise) stays one group.
-  double gap_ratio = 3.0;
+  double gap_ratio = 1.5;
 };
 
 /// Groups the clip's characters by how they move (GMM over trajectories, k by BIC), then
