@@ -310,11 +310,12 @@ sim::CrowdClip gen_split(Ctx& x, int parts, double axis_deg, double dist, bool f
     // Three sectors of 120 degrees, each walking out along its bisector.
     for (size_t i = 0; i < s.size(); ++i) {
       const Vec2 d = s[i] - c;
-      double ang = std::atan2(d.y, d.x) - axis_deg * kPi / 180;
-      ang = std::fmod(ang + 3 * kPi, 2 * kPi) - kPi + kPi / 3;  // sector 0 centred on axis
-      int sector = static_cast<int>(std::floor((ang + kPi) / (2 * kPi / 3)));
-      sector = std::clamp(sector, 0, 2);
-      offset[i] = rot(ax, (sector - 1) * 2 * kPi / 3 + kPi) * dist;
+      // Sector 0 spans [-60, 60) degrees around the axis, 1 and 2 follow counter-clockwise.
+      double ang = std::atan2(d.y, d.x) - axis_deg * kPi / 180 + kPi / 3;
+      ang = std::fmod(ang, 2 * kPi);
+      if (ang < 0) ang += 2 * kPi;
+      const int sector = std::clamp(static_cast<int>(std::floor(ang / (2 * kPi / 3))), 0, 2);
+      offset[i] = rot(ax, sector * 2 * kPi / 3) * dist;
     }
     // Balance: the sector rule with a sunflower lattice is already within a few agents.
   } else {
