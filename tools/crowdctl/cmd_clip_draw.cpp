@@ -308,7 +308,7 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
     ly += 20;
   }
   ly += 10;
-  text(cr, lx, ly, fmt("crowd frame: centroid (%.1f, %.1f) m,", frame.centroid.x, frame.centroid.y),
+  text(cr, lx, ly, fmt("crowd frame: centroid (%.1f, %.1f) m,", frame.centroid.x + 0.0, frame.centroid.y + 0.0),
        11, false, 0.4);
   ly += 16;
   text(cr, lx, ly, fmt("spread %.2f m; grid in metres", frame.spread), 11, false, 0.4);
