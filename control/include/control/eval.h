@@ -80,6 +80,12 @@ Status evaluate(const std::vector<EvalExample>& examples, Recognizer& rec,
                 double motion_scale, EvalMetrics* out,
                 const std::function<void(int, int)>& progress = nullptr);
 
+/// The crowd-motion error of the evaluation: the same definition as sim::motion_distance
+/// (both resampled to a common step count; groups matched by optimal transport on their
+/// weights with the time-averaged squared W2 cost; square root), with the transport solved by
+/// LEMON's network simplex on integer masses (exact and always terminating).
+double eval_motion_distance(const sim::CrowdMotion& a, const sim::CrowdMotion& b);
+
 /// Mean motion_distance over pairs of examples' motions with different labels (distinct
 /// motion objects); 1 if fewer than two labels.
 double motion_scale(const std::vector<EvalExample>& examples);
