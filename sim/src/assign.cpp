@@ -74,18 +74,40 @@ struct HeapGreater {
 };
 }  // namespace
 
+namespace {
+// The exact solver, starting from potentials `psi` (any values are valid starting potentials:
+// nothing is placed yet); returns the final potentials in `psi`.
+std::vector<int> solve(const std::vector<double>& cost, int n, int g, const std::vector<int>& caps,
+                       std::vector<double>& psi);
+}  // namespace
+
 std::vector<int> min_cost_assignment(const std::vector<double>& cost, int n, int g,
                                      const std::vector<int>& caps) {
   assert(static_cast<int>(cost.size()) == n * g && "cost must be n x g row-major");
   assert(static_cast<int>(caps.size()) == g && "one capacity per sink");
   assert(std::accumulate(caps.begin(), caps.end(), 0) == n && "capacities must sum to n");
-  std::vector<int> sink(n, -1);
-  if (n == 0 || g == 0) return sink;
-  if (g == 1) {
-    std::fill(sink.begin(), sink.end(), 0);
-    return sink;
-  }
+  if (n == 0 || g == 0) return std::vector<int>(n, -1);
+  if (g == 1) return std::vector<int>(n, 0);
   std::vector<double> psi(g, 0.0);
+  // Warm start for large n: solve an evenly strided subsample with proportional capacities and
+  // start from its potentials, so most items then take the fast path. Exactness is unaffected.
+  constexpr int kSample = 512;
+  if (n > 4 * kSample && g > 2) {
+    const int stride = n / kSample;
+    const int m = n / stride;
+    std::vector<double> sub(static_cast<size_t>(m) * g);
+    for (int k = 0; k < m; ++k)
+      std::copy_n(&cost[static_cast<size_t>(k) * stride * g], g, &sub[static_cast<size_t>(k) * g]);
+    std::vector<double> w(caps.begin(), caps.end());
+    solve(sub, m, g, proportional_counts(w, m), psi);
+  }
+  return solve(cost, n, g, caps, psi);
+}
+
+namespace {
+std::vector<int> solve(const std::vector<double>& cost, int n, int g, const std::vector<int>& caps,
+                       std::vector<double>& psi) {
+  std::vector<int> sink(n, -1);
   std::vector<int> count(g, 0);
   // heaps[a * g + b]: items in sink a keyed by c(k,b) - c(k,a); stale entries skipped lazily.
   std::vector<std::vector<HeapItem>> heaps(static_cast<size_t>(g) * g);
@@ -175,6 +197,7 @@ std::vector<int> min_cost_assignment(const std::vector<double>& cost, int n, int
   }
   return sink;
 }
+}  // namespace
 
 }  // namespace detail
 

@@ -26,6 +26,10 @@ namespace {
 constexpr int kMaxObstNeighbors = 32;
 constexpr int kMaxNeighborsCap = 64;
 constexpr int kMaxLines = kMaxObstNeighbors + kMaxNeighborsCap;
+#ifndef CROWD_CELLS_PER_RANGE
+#define CROWD_CELLS_PER_RANGE 2
+#endif
+constexpr int kCellsPerRange = CROWD_CELLS_PER_RANGE;  // grid cell = neighbor_dist / this
 constexpr double kMinCovEig = 1e-4;  // local units^2: floor of a group's covariance eigenvalues
 constexpr double kMaxAffineNorm = 50;  // cap of |A(u)| (Frobenius) against degenerate groups
 
@@ -141,6 +145,7 @@ struct CrowdSim::Impl {
   std::uint32_t mask = 0;
   double cell = 1, inv_cell = 1;
   std::vector<int> cell_order_dx, cell_order_dy;
+  std::vector<double> cell_order_lb;
 
   // Obstacles.
   std::vector<Obstacle> obstacles;
@@ -163,17 +168,29 @@ struct CrowdSim::Impl {
     if (!(def.min_spread > 0)) def.min_spread = 1.0;
     if (!(def.arrive_time > 0)) def.arrive_time = 0.5;
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
-    cell = def.neighbor_dist / 2;
+    cell = def.neighbor_dist / kCellsPerRange;
     inv_cell = 1 / cell;
-    // Cells of the 5x5 block around an agent, nearest rings first.
-    for (int ring = 0; ring <= 2; ++ring) {
-      for (int dy = -ring; dy <= ring; ++dy) {
-        for (int dx = -ring; dx <= ring; ++dx) {
-          if (std::max(std::abs(dx), std::abs(dy)) != ring) continue;
-          cell_order_dx.push_back(dx);
-          cell_order_dy.push_back(dy);
-        }
+    // Cells around an agent's cell that can hold a neighbour within neighbor_dist, sorted by a
+    // lower bound of their distance to any point of the agent's cell (the search stops at the
+    // first offset beyond the current range).
+    struct Off {
+      int dx, dy;
+      double lb;
+    };
+    std::vector<Off> offs;
+    for (int dy = -kCellsPerRange; dy <= kCellsPerRange; ++dy) {
+      for (int dx = -kCellsPerRange; dx <= kCellsPerRange; ++dx) {
+        const double gx = std::max(std::abs(dx) - 1, 0) * cell;
+        const double gy = std::max(std::abs(dy) - 1, 0) * cell;
+        offs.push_back({dx, dy, gx * gx + gy * gy});
       }
+    }
+    std::stable_sort(offs.begin(), offs.end(),
+                     [](const Off& a, const Off& b) { return a.lb < b.lb; });
+    for (const Off& o : offs) {
+      cell_order_dx.push_back(o.dx);
+      cell_order_dy.push_back(o.dy);
+      cell_order_lb.push_back(o.lb);
     }
   }
 
@@ -574,6 +591,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       double range_sq = range0;
       const std::int32_t cx = scx[si], cy = scy[si];
       for (int o = 0; o < num_offsets; ++o) {
+        if (cell_order_lb[o] >= range_sq) break;
         const std::int32_t qx = cx + cell_order_dx[o], qy = cy + cell_order_dy[o];
         // Distance from p to the cell's box.
         const double bx0 = qx * cell, by0 = qy * cell;

@@ -11,6 +11,9 @@
 #include <random>
 #include <vector>
 
+#include <lemon/network_simplex.h>
+#include <lemon/smart_graph.h>
+
 #include "sim/crowd.h"
 
 using sim::CommandParams;
@@ -267,6 +270,41 @@ TEST_CASE("assign_to_groups", "[crowd][assign]") {
       }
       CHECK(cost == Approx(best).margin(1e-9));
     }
+  }
+
+  SECTION("Should match LEMON's network simplex on a large case (warm-started path)") {
+    std::mt19937 rng(11);
+    std::normal_distribution<double> N(0, 10);
+    const int n = 3000, g = 5;
+    std::vector<Vec2> pts(n), gp(g);
+    std::vector<double> w(g);
+    for (auto& p : pts) p = {N(rng), N(rng)};
+    for (int k = 0; k < g; ++k) {
+      gp[k] = {0.5 * N(rng), 0.5 * N(rng)};
+      w[k] = 1.0 + k;
+    }
+    const auto a = sim::assign_to_groups(pts, gp, w);
+    std::vector<int> counts(g, 0);
+    double ours = 0;
+    for (int i = 0; i < n; ++i) {
+      ++counts[a[i]];
+      ours += sim::length(pts[i] - gp[a[i]]);
+    }
+    lemon::SmartDigraph graph;
+    std::vector<lemon::SmartDigraph::Node> src(n), dst(g);
+    for (auto& v : src) v = graph.addNode();
+    for (auto& v : dst) v = graph.addNode();
+    lemon::SmartDigraph::ArcMap<double> cost(graph);
+    lemon::SmartDigraph::NodeMap<int> supply(graph);
+    for (int i = 0; i < n; ++i) {
+      supply[src[i]] = 1;
+      for (int k = 0; k < g; ++k) cost[graph.addArc(src[i], dst[k])] = sim::length(pts[i] - gp[k]);
+    }
+    for (int k = 0; k < g; ++k) supply[dst[k]] = -counts[k];
+    lemon::NetworkSimplex<lemon::SmartDigraph, int, double> ns(graph);
+    ns.costMap(cost).supplyMap(supply);
+    REQUIRE(ns.run() == lemon::NetworkSimplex<lemon::SmartDigraph, int, double>::OPTIMAL);
+    CHECK(ours == Approx(ns.totalCost()).epsilon(1e-9));
   }
 
   SECTION("Should give counts proportional to the weights") {
