@@ -8,6 +8,8 @@
 // [SECTION] Obstacles (edge grid, hard position constraint)
 // [SECTION] Step
 // [SECTION] Public API
+#include "sim/crowd.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -16,7 +18,6 @@
 #include <string>
 
 #include "crowd_internal.h"
-#include "sim/crowd.h"
 
 namespace sim {
 using detail::ObstacleVertex;
@@ -30,7 +31,7 @@ constexpr int kMaxLines = kMaxObstNeighbors + kMaxNeighborsCap;
 #define CROWD_CELLS_PER_RANGE 2
 #endif
 constexpr int kCellsPerRange = CROWD_CELLS_PER_RANGE;  // grid cell = neighbor_dist / this
-constexpr double kMinCovEig = 1e-4;  // local units^2: floor of a group's covariance eigenvalues
+constexpr double kMinCovEig = 1e-4;    // local units^2: floor of a group's covariance eigenvalues
 constexpr double kMaxAffineNorm = 50;  // cap of |A(u)| (Frobenius) against degenerate groups
 
 // General 2x2 matrix (row-major).
@@ -112,12 +113,12 @@ struct CrowdSim::Impl {
   };
   struct CommandRec {
     CommandId id = 0;
-    double t0 = 0;    // start time, s
-    double dur = 1;   // playback duration, s
-    double blend = 0; // blend time, s
+    double t0 = 0;     // start time, s
+    double dur = 1;    // playback duration, s
+    double blend = 0;  // blend time, s
     int steps = 1;
     std::vector<GroupTrack> groups;
-    int refs = 0;     // agents whose current command this is
+    int refs = 0;  // agents whose current command this is
   };
   enum Mode : std::uint8_t { kHold = 0, kGoal = 1, kCommand = 2 };
 
@@ -126,17 +127,17 @@ struct CrowdSim::Impl {
   std::vector<Vec2> pos, vel, tgt;
   std::vector<int> group, squad;
   std::vector<std::uint8_t> mode;
-  std::vector<Vec2> goal;      // hold point / goal
-  std::vector<int> rec;        // command record (kCommand)
-  std::vector<Vec2> offset;    // x_agent_at_start - group mean(0), world
-  std::vector<Vec2> blend_off; // target discontinuity absorbed by the blend
+  std::vector<Vec2> goal;       // hold point / goal
+  std::vector<int> rec;         // command record (kCommand)
+  std::vector<Vec2> offset;     // x_agent_at_start - group mean(0), world
+  std::vector<Vec2> blend_off;  // target discontinuity absorbed by the blend
   std::vector<CommandRec> recs;
   CommandId next_id = 1;
   int next_squad = 1;
 
   // Per-step scratch (sized once per agent count; no allocation in step()).
   std::vector<Vec2> pref, new_vel, prev_pos;
-  std::vector<int> nb_list;            // per agent id: up to max_neighbors agent ids (-1 = none)
+  std::vector<int> nb_list;  // per agent id: up to max_neighbors agent ids (-1 = none)
   std::uint64_t step_count = 0;
   std::vector<std::uint32_t> bucket_start, agent_bucket;
   std::vector<int> sid;
@@ -198,9 +199,8 @@ struct CrowdSim::Impl {
   // Seeded unit direction for a coincident pair; pair_direction(a, b) == -pair_direction(b, a).
   Vec2 pair_direction(int a, int b) const {
     const std::uint64_t h =
-        mix64(def.seed * 0x9e3779b97f4a7c15ULL ^
-              (static_cast<std::uint64_t>(std::min(a, b)) << 32 |
-               static_cast<std::uint32_t>(std::max(a, b))));
+        mix64(def.seed * 0x9e3779b97f4a7c15ULL ^ (static_cast<std::uint64_t>(std::min(a, b)) << 32 |
+                                                  static_cast<std::uint32_t>(std::max(a, b))));
     const double ang = static_cast<double>(h >> 11) * (6.283185307179586 / 9007199254740992.0);
     const Vec2 d{std::cos(ang), std::sin(ang)};
     return a < b ? d : d * -1.0;
@@ -580,8 +580,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         ob_d[q] = d;
         ob_e[q] = edges[k];
       }
-      num_lines = detail::obstacle_orca_lines(verts, ob_e, nob, p, v, def.radius, inv_th_obst,
-                                              lines, 0);
+      num_lines =
+          detail::obstacle_orca_lines(verts, ob_e, nob, p, v, def.radius, inv_th_obst, lines, 0);
     }
     const int num_obst_lines = num_lines;
 
@@ -628,8 +628,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
         rel_pos = pair_direction(id, sid[j]) * 1e-6;
       }
-      lines[num_lines++] =
-          detail::agent_orca_line(v, rel_pos, v - svel[j], comb_r, inv_th, inv_dt);
+      lines[num_lines++] = detail::agent_orca_line(v, rel_pos, v - svel[j], comb_r, inv_th, inv_dt);
     }
 
     Vec2 result;
@@ -728,8 +727,12 @@ double CrowdSim::Impl::separate() {
 // [SECTION] Public API -------------------------------------------------------------------------
 
 CrowdSim::CrowdSim(const CrowdSimDef& def) : impl_(new Impl(def)) {}
-CrowdSim::~CrowdSim() { delete impl_; }
-CrowdSim::CrowdSim(CrowdSim&& o) noexcept : impl_(o.impl_) { o.impl_ = nullptr; }
+CrowdSim::~CrowdSim() {
+  delete impl_;
+}
+CrowdSim::CrowdSim(CrowdSim&& o) noexcept : impl_(o.impl_) {
+  o.impl_ = nullptr;
+}
 CrowdSim& CrowdSim::operator=(CrowdSim&& o) noexcept {
   if (this != &o) {
     delete impl_;
@@ -770,7 +773,9 @@ void CrowdSim::clear_agents() {
   s.resize_scratch();
 }
 
-int CrowdSim::num_agents() const { return impl_->n(); }
+int CrowdSim::num_agents() const {
+  return impl_->n();
+}
 
 void CrowdSim::set_obstacles(const std::vector<Obstacle>& obstacles) {
   Impl& s = *impl_;
@@ -806,7 +811,9 @@ void CrowdSim::set_obstacles(const std::vector<Obstacle>& obstacles) {
   }
 }
 
-const std::vector<Obstacle>& CrowdSim::obstacles() const { return impl_->obstacles; }
+const std::vector<Obstacle>& CrowdSim::obstacles() const {
+  return impl_->obstacles;
+}
 
 void CrowdSim::set_goal(int agent, Vec2 goal) {
   Impl& s = *impl_;
@@ -927,8 +934,8 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
     s.group[a] = g;
     s.offset[a] = x[k] - rr.groups[g].mean[0];
     // eval at t0 == x[k]; the blend absorbs the gap to the previous target.
-    s.blend_off[a] = rr.blend > 0 ? cur_tgt[k] - s.eval_rec(rr, g, s.offset[a], s.time)
-                                  : Vec2(0, 0);
+    s.blend_off[a] =
+        rr.blend > 0 ? cur_tgt[k] - s.eval_rec(rr, g, s.offset[a], s.time) : Vec2(0, 0);
   }
   if (id) *id = rr.id;
   return Status::Ok();
@@ -937,7 +944,7 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
 void CrowdSim::step(double dt) {
   Impl& s = *impl_;
   if (!(dt > 0) || !std::isfinite(dt)) return;  // zero, negative or NaN dt: ignored
-  dt = std::min(dt, s.def.max_frame);            // huge dt: clamped
+  dt = std::min(dt, s.def.max_frame);           // huge dt: clamped
   const int sub = std::max(1, static_cast<int>(std::ceil(dt / s.def.max_step - 1e-9)));
   const double h = dt / sub;
   for (int k = 0; k < sub; ++k) s.substep(h);
@@ -945,11 +952,21 @@ void CrowdSim::step(double dt) {
   for (int i = 0; i < s.n(); ++i) s.tgt[i] = s.target_at(i, s.time);
 }
 
-const std::vector<Vec2>& CrowdSim::positions() const { return impl_->pos; }
-const std::vector<Vec2>& CrowdSim::velocities() const { return impl_->vel; }
-const std::vector<Vec2>& CrowdSim::targets() const { return impl_->tgt; }
-const std::vector<int>& CrowdSim::agent_groups() const { return impl_->group; }
-const std::vector<int>& CrowdSim::squads() const { return impl_->squad; }
+const std::vector<Vec2>& CrowdSim::positions() const {
+  return impl_->pos;
+}
+const std::vector<Vec2>& CrowdSim::velocities() const {
+  return impl_->vel;
+}
+const std::vector<Vec2>& CrowdSim::targets() const {
+  return impl_->tgt;
+}
+const std::vector<int>& CrowdSim::agent_groups() const {
+  return impl_->group;
+}
+const std::vector<int>& CrowdSim::squads() const {
+  return impl_->squad;
+}
 
 void CrowdSim::set_squad(int agent, int squad) {
   assert(agent >= 0 && agent < impl_->n() && "set_squad: agent index out of range");
@@ -994,8 +1011,12 @@ bool CrowdSim::busy() const {
   return false;
 }
 
-double CrowdSim::time() const { return impl_->time; }
-const CrowdSimDef& CrowdSim::def() const { return impl_->def; }
+double CrowdSim::time() const {
+  return impl_->time;
+}
+const CrowdSimDef& CrowdSim::def() const {
+  return impl_->def;
+}
 
 bool point_in_obstacle(const Obstacle& o, Vec2 p) {
   const auto& v = o.vertices;

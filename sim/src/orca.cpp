@@ -20,8 +20,12 @@ inline Vec2 normalize(Vec2 v) {
   const double l = length(v);
   return l > 0 ? v / l : Vec2(0, 0);
 }
-inline double det(Vec2 a, Vec2 b) { return cross(a, b); }
-inline Vec2 perp_left(Vec2 v) { return {-v.y, v.x}; }
+inline double det(Vec2 a, Vec2 b) {
+  return cross(a, b);
+}
+inline Vec2 perp_left(Vec2 v) {
+  return {-v.y, v.x};
+}
 }  // namespace
 
 // [SECTION] Linear programs ------------------------------------------------------------------

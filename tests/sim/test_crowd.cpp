@@ -1,6 +1,9 @@
 // test_crowd.cpp - behaviour of sim::CrowdSim: collision avoidance, obstacles, synthesis of
 // crowd motions (assignment, affine targets, blending), determinism and bad input.
 // Crowd motions are built by hand here (groups of Gaussians), independent of the fitter.
+#include <lemon/network_simplex.h>
+#include <lemon/smart_graph.h>
+
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -10,9 +13,6 @@
 #include <limits>
 #include <random>
 #include <vector>
-
-#include <lemon/network_simplex.h>
-#include <lemon/smart_graph.h>
 
 #include "sim/crowd.h"
 
@@ -105,7 +105,9 @@ double dist_to_polygon(const Obstacle& o, Vec2 p) {
   return best;
 }
 
-Obstacle box(Vec2 lo, Vec2 hi) { return Obstacle{{lo, {hi.x, lo.y}, hi, {lo.x, hi.y}}}; }
+Obstacle box(Vec2 lo, Vec2 hi) {
+  return Obstacle{{lo, {hi.x, lo.y}, hi, {lo.x, hi.y}}};
+}
 
 }  // namespace
 
@@ -212,8 +214,7 @@ TEST_CASE("CrowdSim obstacles", "[crowd]") {
     for (int s = 0; s < 900; ++s) {
       sim.step(1.0 / 60);
       for (const Vec2& p : sim.positions()) {
-        inside = inside || sim::point_in_obstacle(sim.obstacles()[0], p) ||
-                 p.y > 0;
+        inside = inside || sim::point_in_obstacle(sim.obstacles()[0], p) || p.y > 0;
         min_clear = std::min(min_clear, dist_to_polygon(sim.obstacles()[0], p));
       }
     }
@@ -351,8 +352,10 @@ TEST_CASE("CrowdSim synthesis", "[crowd]") {
     auto ids = add_block(sim, 6, 1.0, {3, 2});
     const double spread = rms_spread(sim.positions(), ids);
     const Vec2 c0 = centroid(sim.positions(), ids);
-    const auto m = make_motion({[](double u) { return gauss({2.0 * u, -1.0 * u}, 0.5); }}, {1.0},
-                               9, 6.0);
+    const auto m = make_motion({[](double u) {
+                                 return gauss({2.0 * u, -1.0 * u}, 0.5);
+                               }},
+                               {1.0}, 9, 6.0);
     REQUIRE(sim.command(ids, m, CommandParams{}).ok());
     for (int s = 0; s < 12 * 30; ++s) sim.step(dt);
     const Vec2 shift = centroid(sim.positions(), ids) - c0;
@@ -364,8 +367,12 @@ TEST_CASE("CrowdSim synthesis", "[crowd]") {
   SECTION("Should end a split motion with two separated clusters") {
     CrowdSim sim;
     auto ids = add_block(sim, 8, 0.8, {0, 0});
-    const auto m = make_motion({[](double u) { return gauss({-3.0 * u, 0}, 0.5 - 0.3 * u); },
-                                [](double u) { return gauss({3.0 * u, 0}, 0.5 - 0.3 * u); }},
+    const auto m = make_motion({[](double u) {
+                                  return gauss({-3.0 * u, 0}, 0.5 - 0.3 * u);
+                                },
+                                [](double u) {
+                                  return gauss({3.0 * u, 0}, 0.5 - 0.3 * u);
+                                }},
                                {0.5, 0.5}, 11, 8.0);
     REQUIRE(sim.command(ids, m, CommandParams{}).ok());
     std::vector<int> a, b;
@@ -378,8 +385,10 @@ TEST_CASE("CrowdSim synthesis", "[crowd]") {
     CHECK(ca.x < cb.x);
     CHECK(sep > 3 * std::max(rms_spread(sim.positions(), a), rms_spread(sim.positions(), b)));
     // Every agent is nearer its own cluster.
-    for (int i : a) CHECK(sim::length(sim.positions()[i] - ca) < sim::length(sim.positions()[i] - cb));
-    for (int i : b) CHECK(sim::length(sim.positions()[i] - cb) < sim::length(sim.positions()[i] - ca));
+    for (int i : a)
+      CHECK(sim::length(sim.positions()[i] - ca) < sim::length(sim.positions()[i] - cb));
+    for (int i : b)
+      CHECK(sim::length(sim.positions()[i] - cb) < sim::length(sim.positions()[i] - ca));
     // Squads from the split.
     CHECK(sim.squads_from_groups(ids) == 2);
     CHECK(sim.squads()[a[0]] != sim.squads()[b[0]]);
@@ -391,16 +400,19 @@ TEST_CASE("CrowdSim synthesis", "[crowd]") {
     auto run = [&](double blend_time, double* max_dp, double* max_dv, double* max_dtgt) {
       CrowdSim sim(def);
       auto ids = add_block(sim, 6, 1.0, {0, 0});
-      const auto east =
-          make_motion({[](double u) { return gauss({4.0 * u, 0}, 0.5); }}, {1.0}, 5, 4.0);
-      const auto north =
-          make_motion({[](double u) { return gauss({0, 4.0 * u}, 0.5); }}, {1.0}, 5, 4.0);
+      const auto east = make_motion({[](double u) {
+                                      return gauss({4.0 * u, 0}, 0.5);
+                                    }},
+                                    {1.0}, 5, 4.0);
+      const auto north = make_motion({[](double u) {
+                                       return gauss({0, 4.0 * u}, 0.5);
+                                     }},
+                                     {1.0}, 5, 4.0);
       CommandParams cp;
       cp.blend_time = blend_time;
       REQUIRE(sim.command(ids, east, cp).ok());
       for (int s = 0; s < 60; ++s) sim.step(dt);  // mid-motion: agents lag behind targets
-      std::vector<Vec2> p_prev = sim.positions(), v_prev = sim.velocities(),
-                        t_prev = sim.targets();
+      std::vector<Vec2> p_prev = sim.positions(), v_prev = sim.velocities(), t_prev = sim.targets();
       REQUIRE(sim.command(ids, north, cp).ok());
       *max_dp = *max_dv = *max_dtgt = 0;
       for (int s = 0; s < 30; ++s) {
@@ -435,8 +447,12 @@ TEST_CASE("CrowdSim synthesis", "[crowd]") {
       ids.resize(sim.num_agents());
       for (int i = 0; i < sim.num_agents(); ++i) ids[i] = i;
       sim.set_obstacles({box({5, -1}, {6, 1})});
-      const auto m = make_motion({[](double u) { return gauss({6.0 * u, 1.0 * u}, 0.5); },
-                                  [](double u) { return gauss({-2.0 * u, 3.0 * u}, 0.4); }},
+      const auto m = make_motion({[](double u) {
+                                    return gauss({6.0 * u, 1.0 * u}, 0.5);
+                                  },
+                                  [](double u) {
+                                    return gauss({-2.0 * u, 3.0 * u}, 0.4);
+                                  }},
                                  {0.6, 0.4}, 7, 5.0);
       sim.command(ids, m, CommandParams{});
       for (int s = 0; s < 300; ++s) sim.step(1.0 / 60);
@@ -476,7 +492,9 @@ TEST_CASE("CrowdSim bad input", "[crowd]") {
   SECTION("Should keep one agent and coincident agents finite") {
     CrowdSim one;
     one.add_agent({1, 1});
-    const auto m = make_motion({[](double u) { return gauss({3.0 * u, 0}, 1e-9 + 0.5 * u); }},
+    const auto m = make_motion({[](double u) {
+                                 return gauss({3.0 * u, 0}, 1e-9 + 0.5 * u);
+                               }},
                                {1.0}, 4, 2.0);
     REQUIRE(one.command({0}, m, CommandParams{}).ok());
     for (int s = 0; s < 200; ++s) one.step(1.0 / 60);
@@ -485,8 +503,10 @@ TEST_CASE("CrowdSim bad input", "[crowd]") {
     CrowdSim pile;
     std::vector<int> ids;
     for (int i = 0; i < 100; ++i) ids.push_back(pile.add_agent({2, 2}));
-    const auto grow = make_motion({[](double u) { return gauss({0, 0}, 0.01 + 2.0 * u); }}, {1.0},
-                                  4, 2.0);
+    const auto grow = make_motion({[](double u) {
+                                    return gauss({0, 0}, 0.01 + 2.0 * u);
+                                  }},
+                                  {1.0}, 4, 2.0);
     REQUIRE(pile.command(ids, grow, CommandParams{}).ok());
     for (int s = 0; s < 600; ++s) pile.step(1.0 / 60);
     CHECK(all_finite(pile));

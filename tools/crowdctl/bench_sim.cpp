@@ -11,7 +11,6 @@
 #include <DetourNavMesh.h>
 #include <DetourNavMeshBuilder.h>
 #include <DetourNavMeshQuery.h>
-
 #include <time.h>
 
 #include <algorithm>
@@ -104,7 +103,7 @@ sim::CrowdSimDef circle_def() {
   d.max_neighbors = 10;
   d.time_horizon = 10;
   d.time_horizon_obst = 10;
-  d.goal_speed = 1;    // RVO2 Circle: pref velocity = goal - pos, clamped to length 1
+  d.goal_speed = 1;  // RVO2 Circle: pref velocity = goal - pos, clamped to length 1
   d.arrive_time = 1;
   d.max_step = 0.25;
   return d;
@@ -322,15 +321,15 @@ nlohmann::json to_json(const RunStats& r) {
 }
 
 void print_run(const RunStats& r) {
-  std::printf("%-11s agents %6d  steps %5d  arrived %s  wall: mean %.4f ms median %.4f p95 %.4f "
-              "worst100 %.4f | cpu: mean %.4f median %.4f p95 %.4f worst100 %.4f | min_dist %.3f "
-              "(2r=%.1f)%s  VmHWM %.1f MB\n",
-              r.engine.c_str(), r.agents, r.steps,
-              r.steps_until_arrived >= 0 ? ("at " + std::to_string(r.steps_until_arrived)).c_str()
-                                         : "no",
-              r.mean_ms, r.median_ms, r.p95_ms, r.worst_window_ms, r.cpu_mean_ms, r.cpu_median_ms,
-              r.cpu_p95_ms, r.cpu_worst_window_ms, r.min_distance, 2 * r.radius,
-              r.overlap_failure ? " OVERLAP-FAIL" : "", r.vmhwm_mb);
+  std::printf(
+      "%-11s agents %6d  steps %5d  arrived %s  wall: mean %.4f ms median %.4f p95 %.4f "
+      "worst100 %.4f | cpu: mean %.4f median %.4f p95 %.4f worst100 %.4f | min_dist %.3f "
+      "(2r=%.1f)%s  VmHWM %.1f MB\n",
+      r.engine.c_str(), r.agents, r.steps,
+      r.steps_until_arrived >= 0 ? ("at " + std::to_string(r.steps_until_arrived)).c_str() : "no",
+      r.mean_ms, r.median_ms, r.p95_ms, r.worst_window_ms, r.cpu_mean_ms, r.cpu_median_ms,
+      r.cpu_p95_ms, r.cpu_worst_window_ms, r.min_distance, 2 * r.radius,
+      r.overlap_failure ? " OVERLAP-FAIL" : "", r.vmhwm_mb);
   if (!r.note.empty()) std::printf("            note: %s\n", r.note.c_str());
 }
 
@@ -366,7 +365,8 @@ void register_bench_sim(CLI::App& bench) {
   cmd->add_option("--detour-agents", o->detour_agents,
                   "agents for the DetourCrowd side-by-side run (0 = skip; default 500)")
       ->check(CLI::Range(0, 100000));
-  cmd->add_option("--dt", o->dt, "time step, s (default 0.25 as RVO2)")->check(CLI::Range(1e-4, 1.0));
+  cmd->add_option("--dt", o->dt, "time step, s (default 0.25 as RVO2)")
+      ->check(CLI::Range(1e-4, 1.0));
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o]() {
@@ -396,12 +396,16 @@ void register_bench_sim(CLI::App& bench) {
         std::printf("\nside by side, %d agents, same scenario:\n", n);
         print_run(ours);
         print_run(det);
-        std::printf("per-step time ratio crowdsim / detourcrowd: wall %.3f, cpu %.3f (lower is "
-                    "better)\n",
-                    ratio, cpu_ratio);
+        std::printf(
+            "per-step time ratio crowdsim / detourcrowd: wall %.3f, cpu %.3f (lower is "
+            "better)\n",
+            ratio, cpu_ratio);
       }
-      side = {{"agents", n}, {"ours", to_json(ours)}, {"detourcrowd", to_json(det)},
-              {"ratio", ratio}, {"cpu_ratio", cpu_ratio}};
+      side = {{"agents", n},
+              {"ours", to_json(ours)},
+              {"detourcrowd", to_json(det)},
+              {"ratio", ratio},
+              {"cpu_ratio", cpu_ratio}};
     }
     const Target targets[] = {{1000, 0.27, 0.54, "mean over the whole run"},
                               {10000, 1.6, 3.3, "mean over the first 500 steps"}};
@@ -411,15 +415,22 @@ void register_bench_sim(CLI::App& bench) {
         if (r.agents != t.agents) continue;
         const bool ok = r.mean_ms <= t.ms;
         const bool ok_cpu = r.cpu_mean_ms <= t.ms;
-        tj.push_back({{"agents", t.agents}, {"target_ms", t.ms}, {"rvo2_ms", t.rvo2_ms},
-                      {"mean_ms", r.mean_ms}, {"cpu_mean_ms", r.cpu_mean_ms}, {"steps", r.steps},
-                      {"met", ok}, {"met_cpu", ok_cpu}, {"ratio_to_rvo2", r.mean_ms / t.rvo2_ms},
+        tj.push_back({{"agents", t.agents},
+                      {"target_ms", t.ms},
+                      {"rvo2_ms", t.rvo2_ms},
+                      {"mean_ms", r.mean_ms},
+                      {"cpu_mean_ms", r.cpu_mean_ms},
+                      {"steps", r.steps},
+                      {"met", ok},
+                      {"met_cpu", ok_cpu},
+                      {"ratio_to_rvo2", r.mean_ms / t.rvo2_ms},
                       {"cpu_ratio_to_rvo2", r.cpu_mean_ms / t.rvo2_ms}});
         if (!o->json)
-          std::printf("target %d agents %s: wall %.4f ms, cpu %.4f ms (target <= %.2f, RVO2 "
-                      "%.2f ms) -> wall %s, cpu %s\n",
-                      t.agents, t.what, r.mean_ms, r.cpu_mean_ms, t.ms, t.rvo2_ms,
-                      ok ? "met" : "MISSED", ok_cpu ? "met" : "MISSED");
+          std::printf(
+              "target %d agents %s: wall %.4f ms, cpu %.4f ms (target <= %.2f, RVO2 "
+              "%.2f ms) -> wall %s, cpu %s\n",
+              t.agents, t.what, r.mean_ms, r.cpu_mean_ms, t.ms, t.rvo2_ms, ok ? "met" : "MISSED",
+              ok_cpu ? "met" : "MISSED");
       }
     }
     for (const auto& r : runs) {
