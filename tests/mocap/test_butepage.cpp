@@ -48,15 +48,17 @@ TEST_CASE("Butepage loader rejects NaN, bad joint counts and extra fields naming
           "[butepage]") {
   mi::ButepagePerson p;
   std::vector<std::string> w;
-  std::string nan_line = frame_line(0.03, 1);
-  nan_line.replace(nan_line.find(" 1001 "), 6, " nan ");
+  const std::string good = frame_line(0.03, 1);
+  const size_t at = good.find(" 1001 ");
+  const std::string nan_line = good.substr(0, at) + " nan " + good.substr(at + 6);
   auto s = mi::parse_butepage_person(frame_line(0.03, 0) + "\n" + nan_line + "\n", "f.txt", p, w);
   REQUIRE_FALSE(s);
   CHECK(s.message().find("f.txt:2") != std::string::npos);
   CHECK(s.message().find("nan") != std::string::npos);
 
-  std::string bad_count = frame_line(0.03, 0);
-  bad_count.replace(bad_count.find(" 8 "), 3, " 7 ");
+  const std::string line0 = frame_line(0.03, 0);
+  const size_t at8 = line0.find(" 8 ");
+  const std::string bad_count = line0.substr(0, at8) + " 7 " + line0.substr(at8 + 3);
   s = mi::parse_butepage_person(bad_count, "g.txt", p, w);
   REQUIRE_FALSE(s);
   CHECK(s.message().find("g.txt:1") != std::string::npos);
@@ -65,7 +67,7 @@ TEST_CASE("Butepage loader rejects NaN, bad joint counts and extra fields naming
   REQUIRE_FALSE(s);
   CHECK(s.message().find("27 fields") != std::string::npos);
 
-  s = mi::parse_butepage_person(frame_line(0.03, 0).replace(0, 4, "abcd"), "i.txt", p, w);
+  s = mi::parse_butepage_person("abcd" + line0.substr(4), "i.txt", p, w);
   REQUIRE_FALSE(s);
   CHECK(s.message().find("dt") != std::string::npos);
 

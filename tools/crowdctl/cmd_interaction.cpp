@@ -23,7 +23,7 @@ namespace {
 
 struct Common {
   std::string data;
-  double fps = 10.0;
+  double fps = 3.0;
   double band = 0.2;
   int samples = 1;
   std::string weights = "inverse_length";

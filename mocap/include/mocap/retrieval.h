@@ -20,7 +20,7 @@
 namespace mocap::interaction {
 
 struct ClipOptions {
-  double fps = 10.0;  ///< clips are resampled to this rate, Hz [> 0]; 10 Hz measured enough
+  double fps = 3.0;  ///< clips are resampled to this rate (key frames), Hz [> 0]
   MeshOptions mesh;
 };
 
