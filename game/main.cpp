@@ -111,7 +111,10 @@ bool App::load_scene(const std::string& name, int n) {
     return false;
   }
   if (n <= 0) n = s->default_agents;
-  play->capture().finish();
+  std::vector<control::TouchEvent> ups;
+  input.release_all(clock, &ups);
+  for (const auto& e : ups) play->capture().feed(e);
+  play->reset();
   world.load(*s, n, opt.seed);
   scene_setting = s->name;
   agents_setting = world.num_agents();

@@ -97,10 +97,20 @@ void PlayTool::finish_gesture(CapturedGesture cg, int frame) {
     pending_ = Pending{std::move(agents), a.motion, log_.size() - 1, squads};
 }
 
+void PlayTool::reset() {
+  capture_.finish();
+  while (capture_.has_done()) capture_.take();
+  pending_.reset();
+  preview_.reset();
+  start_squads_.clear();
+}
+
 void PlayTool::apply_pending(int frame) {
   if (!pending_) return;
   Pending p = std::move(*pending_);
   pending_.reset();
+  for (int a : p.agents)
+    if (a < 0 || a >= world_->num_agents()) return;  // stale (the scene changed)
   GestureLogEntry& e = log_[p.log_index];
   sim::Status s = world_->sim().command(p.agents, p.motion, params_);
   if (!s) {

@@ -40,6 +40,9 @@ class PlayTool {
 
   /// After input: finishes gestures (queries them) and refreshes the live preview.
   void update(double t, int frame);
+  /// Drops the gesture in progress, finished-but-unanswered gestures and a pending command
+  /// (scene change: agent indices are no longer valid).
+  void reset();
   /// Before the sim step: executes the command of a gesture that ended in an earlier frame.
   void apply_pending(int frame);
   void draw(Renderer& r, double t) const;
