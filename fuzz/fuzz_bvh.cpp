@@ -22,9 +22,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (m.values.size() != static_cast<size_t>(m.num_frames) * m.skeleton.num_channels) std::abort();
   if (!(m.frame_time > 0)) std::abort();
   for (const mocap::Joint& j : m.skeleton.joints)
-    if (j.first_channel + static_cast<int>(j.channels.size()) > m.skeleton.num_channels) std::abort();
+    if (j.first_channel + static_cast<int>(j.channels.size()) > m.skeleton.num_channels)
+      std::abort();
   std::vector<Eigen::Vector3d> p;
-  for (int f = 0; f < std::min(m.num_frames, 4); ++f) mocap::forward_kinematics(m.skeleton, m.frame(f), m.unit_to_metre, &p);
+  for (int f = 0; f < std::min(m.num_frames, 4); ++f)
+    mocap::forward_kinematics(m.skeleton, m.frame(f), m.unit_to_metre, &p);
   mocap::JointRoles roles;
   (void)mocap::find_joint_roles(m.skeleton, &roles);
   (void)mocap::write_bvh(m);

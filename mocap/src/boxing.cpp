@@ -23,7 +23,9 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-Eigen::Vector3d axis(int a) { return Eigen::Vector3d::Unit(std::clamp(a, 0, 2)); }
+Eigen::Vector3d axis(int a) {
+  return Eigen::Vector3d::Unit(std::clamp(a, 0, 2));
+}
 
 double median_of(std::vector<double> v) {
   if (v.empty()) return 0;
@@ -212,14 +214,17 @@ ActionTrajectory action_trajectory(const Positions& pos, const PostureModel& pm,
   ActionTrajectory t;
   t.effective_joints = effective_joints;
   for (int j : effective_joints)
-    if (std::find(t.distinct.begin(), t.distinct.end(), j) == t.distinct.end()) t.distinct.push_back(j);
+    if (std::find(t.distinct.begin(), t.distinct.end(), j) == t.distinct.end())
+      t.distinct.push_back(j);
   start = std::max(0, start);
   end = std::min(pos.num_frames - 1, end);
   t.frames = std::max(0, end - start + 1);
   t.p.resize(static_cast<size_t>(t.frames) * t.distinct.size());
   auto frame_h = [&](int f) {
-    const Eigen::Vector3d l = pm.left_thigh >= 0 ? pos.at(f, pm.left_thigh) : Eigen::Vector3d::Zero();
-    const Eigen::Vector3d r = pm.right_thigh >= 0 ? pos.at(f, pm.right_thigh) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d l =
+        pm.left_thigh >= 0 ? pos.at(f, pm.left_thigh) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d r =
+        pm.right_thigh >= 0 ? pos.at(f, pm.right_thigh) : Eigen::Vector3d::Zero();
     return heading_frame(l, r, Eigen::Matrix3d::Identity(), up_axis);
   };
   const Eigen::Matrix3d h0 = t.frames > 0 ? frame_h(start) : Eigen::Matrix3d::Identity();
@@ -229,8 +234,10 @@ ActionTrajectory action_trajectory(const Positions& pos, const PostureModel& pm,
     for (size_t e = 0; e < t.distinct.size(); ++e) {
       const int j = t.distinct[e];
       Eigen::Vector3d v;
-      if (j == pelvis) v = h0.transpose() * (pp - pos.at(start, pelvis));
-      else v = h.transpose() * (pos.at(start + f, j) - pp);
+      if (j == pelvis)
+        v = h0.transpose() * (pp - pos.at(start, pelvis));
+      else
+        v = h.transpose() * (pos.at(start + f, j) - pp);
       t.p[f * t.distinct.size() + e] = v;
     }
   }
@@ -380,7 +387,8 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
     for (const Joint& j : sk.joints)
       if (j.parent >= 0 && !j.end_site) ++kids[j.parent];
     out->limb_of_joint.assign(sk.size(), roles.pelvis);
-    for (int role : {roles.left_hand, roles.right_hand, roles.left_foot, roles.right_foot, roles.head}) {
+    for (int role :
+         {roles.left_hand, roles.right_hand, roles.left_foot, roles.right_foot, roles.head}) {
       if (role < 0) continue;
       for (int j = role; j >= 0 && j != roles.pelvis; j = sk.joints[j].parent) {
         out->limb_of_joint[j] = role;
@@ -388,7 +396,8 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
         if (p < 0 || kids[p] >= 2) break;
       }
       for (int j = role + 1; j < sk.size(); ++j)
-        if (sk.joints[j].parent >= 0 && out->limb_of_joint[sk.joints[j].parent] == role) out->limb_of_joint[j] = role;
+        if (sk.joints[j].parent >= 0 && out->limb_of_joint[sk.joints[j].parent] == role)
+          out->limb_of_joint[j] = role;
     }
     if (!o.limb_effective_joints)
       for (int j = 0; j < sk.size(); ++j) out->limb_of_joint[j] = j;
@@ -409,10 +418,9 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
       std::copy(p.begin(), p.end(), pos.p.begin() + static_cast<size_t>(f) * sk.size());
       Posture& q = out->postures[f];
       q.resize(pm.size());
-      const Eigen::Matrix3d h =
-          heading_frame(pm.left_thigh >= 0 ? p[pm.left_thigh] : Eigen::Vector3d::Zero(),
-                        pm.right_thigh >= 0 ? p[pm.right_thigh] : Eigen::Vector3d::Zero(),
-                        rot[roles.pelvis], up);
+      const Eigen::Matrix3d h = heading_frame(
+          pm.left_thigh >= 0 ? p[pm.left_thigh] : Eigen::Vector3d::Zero(),
+          pm.right_thigh >= 0 ? p[pm.right_thigh] : Eigen::Vector3d::Zero(), rot[roles.pelvis], up);
       q[0] = Eigen::Quaterniond(Eigen::Matrix3d(h.transpose() * rot[roles.pelvis]));
       for (int k = 1; k < pm.size(); ++k)
         q[k] = Eigen::Quaterniond(local_rotation(sk.joints[pm.joints[k]], m.frame(f)));
@@ -454,8 +462,10 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
   auto low_point = [&](int f, int foot, int toe, double* h, double* v) {
     const double hf = sp.at(f, foot)[up];
     const double ht = toe >= 0 ? sp.at(f, toe)[up] : hf;
-    if (ht < hf) *h = ht, *v = speed(f, toe);
-    else *h = hf, *v = speed(f, foot);
+    if (ht < hf)
+      *h = ht, *v = speed(f, toe);
+    else
+      *h = hf, *v = speed(f, foot);
   };
   std::vector<double> lh(n), rh(n), lv(n), rv(n), lows(n);
   for (int f = 0; f < n; ++f) {
@@ -498,8 +508,10 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
     const int gap = static_cast<int>(std::lround(o.activity_merge_gap * fps));
     std::vector<FrameRange> merged;
     for (const FrameRange& s : segs) {
-      if (!merged.empty() && s.start - merged.back().end - 1 < gap) merged.back().end = s.end;
-      else merged.push_back(s);
+      if (!merged.empty() && s.start - merged.back().end - 1 < gap)
+        merged.back().end = s.end;
+      else
+        merged.push_back(s);
     }
     const int min_len = std::max(1, static_cast<int>(std::lround(o.activity_min * fps)));
     for (const FrameRange& s : merged) {
@@ -602,7 +614,8 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
   {
     std::map<std::tuple<int, int, std::vector<int>>, std::vector<int>> by_key;
     for (int k = 0; k < na; ++k)
-      by_key[{out->actions[k].start_node, out->actions[k].end_node, out->actions[k].effective_joints}]
+      by_key[{out->actions[k].start_node, out->actions[k].end_node,
+              out->actions[k].effective_joints}]
           .push_back(k);
     for (const auto& [key, members] : by_key) {
       const int g = static_cast<int>(members.size());
@@ -610,7 +623,8 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
       for (int i = 0; i < g; ++i)
         for (int j = 0; j < g; ++j) d(i, j) = dist(members[i], members[j]);
       const std::vector<int> assign = grow_kmedoids(d, ro.action_threshold);
-      const int k_clusters = assign.empty() ? 0 : *std::max_element(assign.begin(), assign.end()) + 1;
+      const int k_clusters =
+          assign.empty() ? 0 : *std::max_element(assign.begin(), assign.end()) + 1;
       const size_t base = out->edges.size();
       for (int c = 0; c < k_clusters; ++c) {
         FatEdge e;
@@ -644,7 +658,8 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
     }
     const int ng = static_cast<int>(out->groups.size());
     out->counts = Eigen::MatrixXi::Zero(ng, ng);
-    for (int k = 0; k + 1 < na; ++k) ++out->counts(out->actions[k].group, out->actions[k + 1].group);
+    for (int k = 0; k + 1 < na; ++k)
+      ++out->counts(out->actions[k].group, out->actions[k + 1].group);
     out->strategy = strategy_index(out->counts);
   }
   out->times.groups = seconds_since(t0);

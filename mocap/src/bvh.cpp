@@ -72,7 +72,9 @@ std::vector<std::string_view> split_lines(std::string_view text) {
   return lines;
 }
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v' || c == '\0'; }
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\f' || c == '\v' || c == '\0';
+}
 
 void tokenize_line(std::string_view line, int line_no, std::vector<Token>* out) {
   size_t i = 0;
@@ -102,34 +104,50 @@ std::string quote(std::string_view s) {
 
 const char* channel_name(Channel c) {
   switch (c) {
-    case Channel::kXpos: return "Xposition";
-    case Channel::kYpos: return "Yposition";
-    case Channel::kZpos: return "Zposition";
-    case Channel::kXrot: return "Xrotation";
-    case Channel::kYrot: return "Yrotation";
-    case Channel::kZrot: return "Zrotation";
+    case Channel::kXpos:
+      return "Xposition";
+    case Channel::kYpos:
+      return "Yposition";
+    case Channel::kZpos:
+      return "Zposition";
+    case Channel::kXrot:
+      return "Xrotation";
+    case Channel::kYrot:
+      return "Yrotation";
+    case Channel::kZrot:
+      return "Zrotation";
   }
   return "?";
 }
 
 const char* units_name(Units u) {
   switch (u) {
-    case Units::kAuto: return "auto";
-    case Units::kMetres: return "m";
-    case Units::kCentimetres: return "cm";
-    case Units::kMillimetres: return "mm";
-    case Units::kInches: return "in";
+    case Units::kAuto:
+      return "auto";
+    case Units::kMetres:
+      return "m";
+    case Units::kCentimetres:
+      return "cm";
+    case Units::kMillimetres:
+      return "mm";
+    case Units::kInches:
+      return "in";
   }
   return "?";
 }
 
 double units_to_metre(Units u) {
   switch (u) {
-    case Units::kMetres: return 1.0;
-    case Units::kCentimetres: return 0.01;
-    case Units::kMillimetres: return 0.001;
-    case Units::kInches: return 0.0254;
-    case Units::kAuto: break;
+    case Units::kMetres:
+      return 1.0;
+    case Units::kCentimetres:
+      return 0.01;
+    case Units::kMillimetres:
+      return 0.001;
+    case Units::kInches:
+      return 0.0254;
+    case Units::kAuto:
+      break;
   }
   return 0.01;
 }
@@ -220,7 +238,8 @@ class Parser {
   Status hierarchy(Skeleton* sk) {
     if (Status s = expect("HIERARCHY"); !s) return s;
     if (done() || !(iequals(peek(), "ROOT")))
-      return error(line(), "expected 'ROOT', found " + (done() ? std::string("end of file") : quote(peek())));
+      return error(line(), "expected 'ROOT', found " +
+                               (done() ? std::string("end of file") : quote(peek())));
     // Iterative: stack of open joints.
     std::vector<int> stack;
     constexpr int kMaxJoints = 100000;
@@ -231,9 +250,12 @@ class Parser {
         const int ln = line();
         const bool is_root = iequals(w, "ROOT");
         next();
-        if (is_root && !stack.empty()) return error(ln, "'ROOT' inside another joint; expected 'JOINT'");
-        if (!is_root && stack.empty()) return error(ln, "'JOINT' outside any ROOT; expected 'ROOT'");
-        if (done() || peek() == "{") return error(ln, "expected a joint name after " + std::string(w));
+        if (is_root && !stack.empty())
+          return error(ln, "'ROOT' inside another joint; expected 'JOINT'");
+        if (!is_root && stack.empty())
+          return error(ln, "'JOINT' outside any ROOT; expected 'ROOT'");
+        if (done() || peek() == "{")
+          return error(ln, "expected a joint name after " + std::string(w));
         Joint j;
         j.name = std::string(next());
         // Names with spaces: join until '{'.
@@ -276,7 +298,8 @@ class Parser {
       return error(line(), "expected 'JOINT', 'End Site', '}' or 'MOTION', found " + quote(w));
     }
     if (!stack.empty())
-      return error(line(), "expected '}' closing joint '" + sk->joints[stack.back()].name + "' before " +
+      return error(line(), "expected '}' closing joint '" + sk->joints[stack.back()].name +
+                               "' before " +
                                (done() ? std::string("end of file") : std::string("'MOTION'")));
     if (sk->joints.empty()) return error(line(), "no joints in HIERARCHY");
     return Status::Ok();
@@ -300,12 +323,18 @@ class Parser {
         const int cl = line();
         std::string_view c = next();
         Channel ch;
-        if (iequals(c, "Xposition")) ch = Channel::kXpos;
-        else if (iequals(c, "Yposition")) ch = Channel::kYpos;
-        else if (iequals(c, "Zposition")) ch = Channel::kZpos;
-        else if (iequals(c, "Xrotation")) ch = Channel::kXrot;
-        else if (iequals(c, "Yrotation")) ch = Channel::kYrot;
-        else if (iequals(c, "Zrotation")) ch = Channel::kZrot;
+        if (iequals(c, "Xposition"))
+          ch = Channel::kXpos;
+        else if (iequals(c, "Yposition"))
+          ch = Channel::kYpos;
+        else if (iequals(c, "Zposition"))
+          ch = Channel::kZpos;
+        else if (iequals(c, "Xrotation"))
+          ch = Channel::kXrot;
+        else if (iequals(c, "Yrotation"))
+          ch = Channel::kYrot;
+        else if (iequals(c, "Zrotation"))
+          ch = Channel::kZrot;
         else
           return error(cl, "expected a channel name (Xposition..Zrotation), found " +
                                (c.empty() ? std::string("end of file") : quote(c)));
@@ -349,7 +378,8 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
   if (p.done()) return p.error(1, "expected 'HIERARCHY', found an empty file");
   Skeleton& sk = out->skeleton;
   if (Status s = p.hierarchy(&sk); !s) return s;
-  if (motion_line >= lines.size()) return p.error(p.line(), "expected 'MOTION' after the HIERARCHY, found end of file");
+  if (motion_line >= lines.size())
+    return p.error(p.line(), "expected 'MOTION' after the HIERARCHY, found end of file");
 
   auto err = [&](size_t line_idx, const std::string& what) {
     return Status::Error(std::string(source) + ":" + std::to_string(line_idx + 1) + ": " + what);
@@ -365,19 +395,26 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
     }
   };
   next_nonblank();
-  if (li >= lines.size()) return err(motion_line, "expected 'Frames: N' after 'MOTION', found end of file");
+  if (li >= lines.size())
+    return err(motion_line, "expected 'Frames: N' after 'MOTION', found end of file");
   double declared = 0;
   {
     std::vector<Token> lt;
     tokenize_line(lines[li], static_cast<int>(li + 1), &lt);
     std::string_view a = lt[0].text;
     std::string_view num;
-    if (iequals(a, "Frames:") && lt.size() == 2) num = lt[1].text;
-    else if (a.size() > 7 && iequals(a.substr(0, 7), "Frames:") && lt.size() == 1) num = a.substr(7);
-    else if (iequals(a, "Frames") && lt.size() == 3 && lt[1].text == ":") num = lt[2].text;
-    else return err(li, "expected 'Frames: N', found " + quote(lines[li]));
-    if (!parse_double(num, &declared) || declared < 0 || declared != std::floor(declared) || declared > 2e9)
-      return err(li, "expected a non-negative whole frame count after 'Frames:', found " + quote(num));
+    if (iequals(a, "Frames:") && lt.size() == 2)
+      num = lt[1].text;
+    else if (a.size() > 7 && iequals(a.substr(0, 7), "Frames:") && lt.size() == 1)
+      num = a.substr(7);
+    else if (iequals(a, "Frames") && lt.size() == 3 && lt[1].text == ":")
+      num = lt[2].text;
+    else
+      return err(li, "expected 'Frames: N', found " + quote(lines[li]));
+    if (!parse_double(num, &declared) || declared < 0 || declared != std::floor(declared) ||
+        declared > 2e9)
+      return err(li,
+                 "expected a non-negative whole frame count after 'Frames:', found " + quote(num));
     ++li;
   }
   next_nonblank();
@@ -386,11 +423,13 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
     std::vector<Token> lt;
     tokenize_line(lines[li], static_cast<int>(li + 1), &lt);
     std::string_view num;
-    if (lt.size() == 3 && iequals(lt[0].text, "Frame") && iequals(lt[1].text, "Time:")) num = lt[2].text;
+    if (lt.size() == 3 && iequals(lt[0].text, "Frame") && iequals(lt[1].text, "Time:"))
+      num = lt[2].text;
     else if (lt.size() == 2 && iequals(lt[0].text, "Frame") && lt[1].text.size() > 5 &&
              iequals(lt[1].text.substr(0, 5), "Time:"))
       num = lt[1].text.substr(5);
-    else return err(li, "expected 'Frame Time: seconds', found " + quote(lines[li]));
+    else
+      return err(li, "expected 'Frame Time: seconds', found " + quote(lines[li]));
     if (!parse_double(num, &out->frame_time) || out->frame_time <= 0 || out->frame_time > 3600)
       return err(li, "expected a frame time in seconds (0, 3600], found " + quote(num));
     ++li;
@@ -433,7 +472,10 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
       bool rest_blank = true;
       for (size_t r = li + 1; r < lines.size() && rest_blank; ++r)
         for (char c : lines[r])
-          if (!is_space(c)) { rest_blank = false; break; }
+          if (!is_space(c)) {
+            rest_blank = false;
+            break;
+          }
       if (rest_blank) {
         dropped_truncated = true;
         out->warnings.push_back(std::string(source) + ":" + std::to_string(li + 1) +
@@ -552,10 +594,17 @@ Eigen::Matrix3d local_rotation(const Joint& joint, const double* v) {
   for (size_t k = 0; k < joint.channels.size(); ++k) {
     const double a = v[joint.first_channel + k] * kDeg;
     switch (joint.channels[k]) {
-      case Channel::kXrot: r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); break;
-      case Channel::kYrot: r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); break;
-      case Channel::kZrot: r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); break;
-      default: break;
+      case Channel::kXrot:
+        r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix();
+        break;
+      case Channel::kYrot:
+        r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix();
+        break;
+      case Channel::kZrot:
+        r = r * Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        break;
+      default:
+        break;
     }
   }
   return r;
@@ -565,10 +614,17 @@ Eigen::Vector3d local_translation(const Joint& joint, const double* v) {
   Eigen::Vector3d t = joint.offset;
   for (size_t k = 0; k < joint.channels.size(); ++k) {
     switch (joint.channels[k]) {
-      case Channel::kXpos: t.x() = v[joint.first_channel + k]; break;
-      case Channel::kYpos: t.y() = v[joint.first_channel + k]; break;
-      case Channel::kZpos: t.z() = v[joint.first_channel + k]; break;
-      default: break;
+      case Channel::kXpos:
+        t.x() = v[joint.first_channel + k];
+        break;
+      case Channel::kYpos:
+        t.y() = v[joint.first_channel + k];
+        break;
+      case Channel::kZpos:
+        t.z() = v[joint.first_channel + k];
+        break;
+      default:
+        break;
     }
   }
   return t;
@@ -619,22 +675,40 @@ Status find_joint_roles(const Skeleton& sk, JointRoles* roles, const RoleNames& 
     std::vector<std::string> pelvis, lfoot, rfoot, ltoe, rtoe, lhand, rhand, head;
   };
   static const std::vector<Conv> convs = {
-      {"cmu", {"Hips"}, {"LeftFoot"}, {"RightFoot"}, {"LeftToeBase"}, {"RightToeBase"},
-       {"LeftHand"}, {"RightHand"}, {"Head"}},
-      {"bandai-namco", {"Hips"}, {"Foot_L"}, {"Foot_R"}, {"Toes_L"}, {"Toes_R"}, {"Hand_L"},
-       {"Hand_R"}, {"Head"}},
-      {"assimp", {"Hips", "pelvis", "Root"}, {"LeftAnkle", "LeftFoot", "l_ankle", "LFoot"},
+      {"cmu",
+       {"Hips"},
+       {"LeftFoot"},
+       {"RightFoot"},
+       {"LeftToeBase"},
+       {"RightToeBase"},
+       {"LeftHand"},
+       {"RightHand"},
+       {"Head"}},
+      {"bandai-namco",
+       {"Hips"},
+       {"Foot_L"},
+       {"Foot_R"},
+       {"Toes_L"},
+       {"Toes_R"},
+       {"Hand_L"},
+       {"Hand_R"},
+       {"Head"}},
+      {"assimp",
+       {"Hips", "pelvis", "Root"},
+       {"LeftAnkle", "LeftFoot", "l_ankle", "LFoot"},
        {"RightAnkle", "RightFoot", "r_ankle", "RFoot"},
        {"LeftToes", "LeftToeBase", "LeftToe", "LeftToe_End", "l_toe"},
        {"RightToes", "RightToeBase", "RightToe", "RightToe_End", "r_toe"},
-       {"LeftWrist", "LeftHand", "l_wrist", "LHand"}, {"RightWrist", "RightHand", "r_wrist", "RHand"},
+       {"LeftWrist", "LeftHand", "l_wrist", "LHand"},
+       {"RightWrist", "RightHand", "r_wrist", "RHand"},
        {"Head", "head"}},
   };
   auto pick = [&](const std::string& o, const std::vector<std::string>& names, int* out,
                   const char* role, bool* used_override) -> Status {
     if (!o.empty()) {
       *out = sk.find_loose(o);
-      if (*out < 0) return Status::Error("joint role " + std::string(role) + ": no joint named '" + o + "'");
+      if (*out < 0)
+        return Status::Error("joint role " + std::string(role) + ": no joint named '" + o + "'");
       *used_override = true;
       return Status::Ok();
     }

@@ -156,7 +156,8 @@ std::vector<P2> pca2(const std::vector<Eigen::VectorXd>& v) {
   for (const auto& x : v) cov += (x - mean) * (x - mean).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
   const Eigen::VectorXd e1 = es.eigenvectors().col(d - 1);
-  const Eigen::VectorXd e2 = d >= 2 ? Eigen::VectorXd(es.eigenvectors().col(d - 2)) : Eigen::VectorXd::Zero(d);
+  const Eigen::VectorXd e2 =
+      d >= 2 ? Eigen::VectorXd(es.eigenvectors().col(d - 2)) : Eigen::VectorXd::Zero(d);
   double m = 1e-9;
   for (size_t i = 0; i < v.size(); ++i) {
     out[i] = {(v[i] - mean).dot(e1), (v[i] - mean).dot(e2)};
@@ -196,9 +197,11 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
   // Node pixel positions.
   std::vector<P2> px(a.nodes.size());
   for (size_t i = 0; i < a.nodes.size(); ++i)
-    px[i] = {W / 2.0 + layout[i].x * (W / 2.0 - margin), H / 2.0 + 20 - layout[i].y * (H / 2.0 - margin)};
+    px[i] = {W / 2.0 + layout[i].x * (W / 2.0 - margin),
+             H / 2.0 + 20 - layout[i].y * (H / 2.0 - margin)};
   int max_members = 1;
-  for (const auto& nd : a.nodes) max_members = std::max(max_members, static_cast<int>(nd.postures.size()));
+  for (const auto& nd : a.nodes)
+    max_members = std::max(max_members, static_cast<int>(nd.postures.size()));
   auto node_size = [&](size_t i) {
     return 40 + 50 * std::sqrt(static_cast<double>(a.nodes[i].postures.size()) / max_members);
   };
@@ -206,7 +209,8 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
   std::vector<P2> occupied(px.begin(), px.end());
   auto density = [&](P2 q) {
     double d = 0;
-    for (const P2& o : occupied) d += 1.0 / (std::pow(q.x - o.x, 2) + std::pow(q.y - o.y, 2) + 400.0);
+    for (const P2& o : occupied)
+      d += 1.0 / (std::pow(q.x - o.x, 2) + std::pow(q.y - o.y, 2) + 400.0);
     // Penalise leaving the canvas.
     if (q.x < 20 || q.x > W - 20 || q.y < 60 || q.y > H - 20) d += 1.0;
     return d;
@@ -214,7 +218,8 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
   // Edges, heaviest first.
   std::vector<int> order(a.edges.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(), [&](int x, int y) { return a.edges[x].actions.size() > a.edges[y].actions.size(); });
+  std::sort(order.begin(), order.end(),
+            [&](int x, int y) { return a.edges[x].actions.size() > a.edges[y].actions.size(); });
   std::map<std::pair<int, int>, int> pair_count;
   for (int ei : order) {
     const FatEdge& e = a.edges[ei];
@@ -230,7 +235,8 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
       const int k = pair_count[{std::min(e.from, e.to), std::max(e.from, e.to)}]++;
       const double bend = (0.18 + 0.12 * k) * L;
       const P2 mid{(A.x + B.x) / 2, (A.y + B.y) / 2};
-      const P2 c1{mid.x + nrm.x * bend, mid.y + nrm.y * bend}, c2{mid.x - nrm.x * bend, mid.y - nrm.y * bend};
+      const P2 c1{mid.x + nrm.x * bend, mid.y + nrm.y * bend},
+          c2{mid.x - nrm.x * bend, mid.y - nrm.y * bend};
       const P2 c = density(bezier2(A, c1, B, 0.5)) <= density(bezier2(A, c2, B, 0.5)) ? c1 : c2;
       for (int s = 0; s <= 40; ++s) curve.push_back(bezier2(A, c, B, s / 40.0));
     } else {
@@ -243,8 +249,10 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
         const double d = density(q);
         if (d < best_d) best_d = d, best_ang = ang;
       }
-      const P2 c1{A.x + 1.3 * R * std::cos(best_ang - 0.45), A.y + 1.3 * R * std::sin(best_ang - 0.45)};
-      const P2 c2{A.x + 1.3 * R * std::cos(best_ang + 0.45), A.y + 1.3 * R * std::sin(best_ang + 0.45)};
+      const P2 c1{A.x + 1.3 * R * std::cos(best_ang - 0.45),
+                  A.y + 1.3 * R * std::sin(best_ang - 0.45)};
+      const P2 c2{A.x + 1.3 * R * std::cos(best_ang + 0.45),
+                  A.y + 1.3 * R * std::sin(best_ang + 0.45)};
       for (int s = 0; s <= 40; ++s) curve.push_back(bezier3(A, c1, c2, A, s / 40.0));
     }
     cairo_move_to(cr, curve[0].x, curve[0].y);
@@ -287,16 +295,18 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
     // Label.
     const P2 lab = curve[20];
     char buf[160];
-    std::snprintf(buf, sizeof buf, "E%d x%zu %s", ei, e.actions.size(), joints_label(sk, e.effective_joints).c_str());
+    std::snprintf(buf, sizeof buf, "E%d x%zu %s", ei, e.actions.size(),
+                  joints_label(sk, e.effective_joints).c_str());
     cairo_set_source_rgb(cr, col[0] * 0.6, col[1] * 0.6, col[2] * 0.6);
     text(cr, lab.x + 16, lab.y - 16, buf, 11);
   }
   // Nodes on top.
   for (size_t i = 0; i < a.nodes.size(); ++i) {
     const double s = node_size(i);
-    cairo_set_source_rgba(cr, a.nodes[i].intentional ? 0.93 : 0.97, 0.95, a.nodes[i].intentional ? 1.0 : 0.97, 0.95);
+    cairo_set_source_rgba(cr, a.nodes[i].intentional ? 0.93 : 0.97, 0.95,
+                          a.nodes[i].intentional ? 1.0 : 0.97, 0.95);
     cairo_new_sub_path(cr);
-      cairo_arc(cr, px[i].x, px[i].y, s * 0.62, 0, 2 * kPi);
+    cairo_arc(cr, px[i].x, px[i].y, s * 0.62, 0, 2 * kPi);
     cairo_fill_preserve(cr);
     cairo_set_source_rgb(cr, 0.3, 0.3, 0.4);
     cairo_set_line_width(cr, 1.2);
@@ -306,20 +316,22 @@ void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnal
     }
     cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
-    stick_figure(cr, sk, pm, a.nodes[i].mean, m.unit_to_metre, px[i].x, px[i].y, s, a.options.span_m,
-                 2.2, 0.1, 0.1, 0.15);
+    stick_figure(cr, sk, pm, a.nodes[i].mean, m.unit_to_metre, px[i].x, px[i].y, s,
+                 a.options.span_m, 2.2, 0.1, 0.1, 0.15);
     char buf[64];
-    std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(), a.nodes[i].intentional ? "" : " *");
+    std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(),
+                  a.nodes[i].intentional ? "" : " *");
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, px[i].x, px[i].y + s * 0.62 + 14, buf, 12, true, true);
   }
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, 16, 28, title, 16, false, true);
   char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "Fat Graph: %zu nodes, %zu edges, CI = %d/%d = %.2f.  Nodes at a 2-D PCA of mean postures "
-                "(front view), size ~ postures; edge width ~ actions; * = unintentional (1 action)",
-                a.nodes.size(), a.edges.size(), a.ci.counted_edges, a.ci.counted_nodes, a.ci.value);
+  std::snprintf(
+      buf, sizeof buf,
+      "Fat Graph: %zu nodes, %zu edges, CI = %d/%d = %.2f.  Nodes at a 2-D PCA of mean postures "
+      "(front view), size ~ postures; edge width ~ actions; * = unintentional (1 action)",
+      a.nodes.size(), a.edges.size(), a.ci.counted_edges, a.ci.counted_nodes, a.ci.value);
   text(cr, 16, 48, buf, 11);
 }
 
@@ -334,11 +346,14 @@ void draw_action_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingA
   const double R = std::min(W, H) * 0.32;
   for (int i = 0; i < n; ++i) {
     const double ang = -kPi / 2 + 2 * kPi * i / std::max(1, n);
-    px[i] = {W / 2.0 + (n > 1 ? R * std::cos(ang) : 0), H / 2.0 + 25 + (n > 1 ? R * std::sin(ang) : 0)};
+    px[i] = {W / 2.0 + (n > 1 ? R * std::cos(ang) : 0),
+             H / 2.0 + 25 + (n > 1 ? R * std::sin(ang) : 0)};
   }
   int maxm = 1;
   for (const auto& g : a.groups) maxm = std::max(maxm, static_cast<int>(g.actions.size()));
-  auto rad = [&](int i) { return 18 + 22 * std::sqrt(static_cast<double>(a.groups[i].actions.size()) / maxm); };
+  auto rad = [&](int i) {
+    return 18 + 22 * std::sqrt(static_cast<double>(a.groups[i].actions.size()) / maxm);
+  };
   const Eigen::MatrixXd& T = a.strategy.transitions;
   const P2 centre{W / 2.0, H / 2.0 + 25};
   for (int i = 0; i < n; ++i)
@@ -378,23 +393,27 @@ void draw_action_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingA
     const double* col = kPalette[i % 8];
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
     cairo_new_sub_path(cr);
-      cairo_arc(cr, px[i].x, px[i].y, rad(i), 0, 2 * kPi);
+    cairo_arc(cr, px[i].x, px[i].y, rad(i), 0, 2 * kPi);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
     char buf[200];
     std::snprintf(buf, sizeof buf, "G%d x%zu", i, a.groups[i].actions.size());
     text(cr, px[i].x, px[i].y + 4, buf, 11, true, true);
-    std::snprintf(buf, sizeof buf, "%s  out %d  H %.2f b", joints_label(sk, a.groups[i].effective_joints).c_str(),
-                  a.strategy.out_degree[i], a.strategy.entropy[i]);
+    std::snprintf(buf, sizeof buf, "%s  out %d  H %.2f b",
+                  joints_label(sk, a.groups[i].effective_joints).c_str(), a.strategy.out_degree[i],
+                  a.strategy.entropy[i]);
     text(cr, px[i].x, px[i].y + rad(i) + 14, buf, 11, true);
   }
   cairo_set_source_rgb(cr, 0, 0, 0);
   text(cr, 16, 28, title, 16, false, true);
   char buf[256];
   if (a.strategy.asi_infinite)
-    std::snprintf(buf, sizeof buf, "Action-based graph: %d groups; edge width ~ T_ij; ASI = inf (all out-degrees equal)", n);
+    std::snprintf(
+        buf, sizeof buf,
+        "Action-based graph: %d groups; edge width ~ T_ij; ASI = inf (all out-degrees equal)", n);
   else
-    std::snprintf(buf, sizeof buf, "Action-based graph: %d groups; edge width ~ T_ij; ASI = 1/%.3f = %.3f", n,
+    std::snprintf(buf, sizeof buf,
+                  "Action-based graph: %d groups; edge width ~ T_ij; ASI = 1/%.3f = %.3f", n,
                   a.strategy.out_degree_std, a.strategy.asi);
   text(cr, 16, 48, buf, 11);
 }
@@ -413,7 +432,9 @@ void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalys
   double emax = 1;
   for (double e : a.energy) emax = std::max(emax, e);
   const double lmin = 0, lmax = std::log10(emax) + 0.2;
-  auto YE = [&](double e) { return e_bot - (e_bot - e_top) * (std::log10(std::max(1.0, e)) - lmin) / (lmax - lmin); };
+  auto YE = [&](double e) {
+    return e_bot - (e_bot - e_top) * (std::log10(std::max(1.0, e)) - lmin) / (lmax - lmin);
+  };
   // Actions as shaded bands.
   for (size_t k = 0; k < a.actions.size(); ++k) {
     const Action& ac = a.actions[k];
@@ -430,8 +451,10 @@ void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalys
   cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
   cairo_set_line_width(cr, 1);
   for (int f = 0; f < n; ++f) {
-    if (f == 0) cairo_move_to(cr, X(f), YE(a.energy[f]));
-    else cairo_line_to(cr, X(f), YE(a.energy[f]));
+    if (f == 0)
+      cairo_move_to(cr, X(f), YE(a.energy[f]));
+    else
+      cairo_line_to(cr, X(f), YE(a.energy[f]));
   }
   cairo_stroke(cr);
   cairo_set_source_rgb(cr, 0.8, 0, 0);
@@ -447,7 +470,10 @@ void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalys
     std::snprintf(buf, sizeof buf, "1e%d", d);
     text(cr, 10, YE(std::pow(10.0, d)) + 4, buf, 10);
   }
-  text(cr, x0, e_top - 6, "E(t) = sum_j |a_j|^2  (m^2/s^4, log scale); red dashed = activity threshold; orange = activity segments", 11);
+  text(cr, x0, e_top - 6,
+       "E(t) = sum_j |a_j|^2  (m^2/s^4, log scale); red dashed = activity threshold; orange = "
+       "activity segments",
+       11);
   // Effective joint labels on activity peaks.
   for (const ActivitySegment& s : a.activities) {
     cairo_set_source_rgb(cr, 0.5, 0.25, 0);
@@ -469,8 +495,10 @@ void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalys
     const auto& hv = side ? a.right_height : a.left_height;
     cairo_set_source_rgb(cr, side ? 0.8 : 0.1, 0.2, side ? 0.2 : 0.8);
     for (int f = 0; f < n; ++f) {
-      if (f == 0) cairo_move_to(cr, X(f), YF(hv[f]));
-      else cairo_line_to(cr, X(f), YF(hv[f]));
+      if (f == 0)
+        cairo_move_to(cr, X(f), YF(hv[f]));
+      else
+        cairo_line_to(cr, X(f), YF(hv[f]));
     }
     cairo_stroke(cr);
   }
@@ -482,7 +510,10 @@ void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalys
   cairo_set_dash(cr, nullptr, 0, 0);
   cairo_set_source_rgb(cr, 0, 0, 0);
   char buf[256];
-  std::snprintf(buf, sizeof buf, "foot height above floor (m, 0..%.2f): blue left, red right; dashed = contact height; green = double-support states", hmax);
+  std::snprintf(buf, sizeof buf,
+                "foot height above floor (m, 0..%.2f): blue left, red right; dashed = contact "
+                "height; green = double-support states",
+                hmax);
   text(cr, x0, f_top - 6, buf, 11);
   // Frame axis.
   const int step = n > 2000 ? 250 : (n > 600 ? 100 : 30);
@@ -492,8 +523,10 @@ void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalys
   }
   text(cr, x1 - 40, H - 12, "frame", 10);
   text(cr, 16, 28, title, 16, false, true);
-  std::snprintf(buf, sizeof buf, "%zu actions (bands: grey case 1, blue case 2, red case 3), %zu activity segments, %.0f fps",
-                a.actions.size(), a.activities.size(), a.fps);
+  std::snprintf(
+      buf, sizeof buf,
+      "%zu actions (bands: grey case 1, blue case 2, red case 3), %zu activity segments, %.0f fps",
+      a.actions.size(), a.activities.size(), a.fps);
   text(cr, 16, 48, buf, 11);
 }
 
@@ -544,8 +577,9 @@ Status write_boxing_figures(const std::vector<const Motion*>& motions,
     f.action_graph_png = stems[i] + "_action_graph.png";
     f.action_graph_svg = stems[i] + "_action_graph.svg";
     f.signals_png = stems[i] + "_signals.png";
-    if (Status s = render(f.fat_graph_png, f.fat_graph_svg, 1100, 900,
-                          [&](cairo_t* cr) { draw_fat_graph(cr, 1100, 900, m, a, layouts[i], name); });
+    if (Status s =
+            render(f.fat_graph_png, f.fat_graph_svg, 1100, 900,
+                   [&](cairo_t* cr) { draw_fat_graph(cr, 1100, 900, m, a, layouts[i], name); });
         !s)
       return s;
     if (Status s = render(f.action_graph_png, f.action_graph_svg, 900, 800,

@@ -79,7 +79,8 @@ std::vector<int> grow_kmedoids(const Eigen::MatrixXd& dist, double threshold,
   std::vector<int> remap(medoids.size(), -1);
   std::vector<int> kept;
   for (int i = 0; i < n; ++i)
-    if (remap[assign[i]] < 0) remap[assign[i]] = static_cast<int>(kept.size()), kept.push_back(medoids[assign[i]]);
+    if (remap[assign[i]] < 0)
+      remap[assign[i]] = static_cast<int>(kept.size()), kept.push_back(medoids[assign[i]]);
   for (int i = 0; i < n; ++i) assign[i] = remap[assign[i]];
   if (medoids_out) *medoids_out = kept;
   return assign;
@@ -141,7 +142,8 @@ std::vector<int> grow_kmeans_postures(const std::vector<Posture>& items, double 
   std::vector<int> remap(means.size(), -1);
   std::vector<Posture> kept;
   for (int i = 0; i < n; ++i)
-    if (remap[assign[i]] < 0) remap[assign[i]] = static_cast<int>(kept.size()), kept.push_back(means[assign[i]]);
+    if (remap[assign[i]] < 0)
+      remap[assign[i]] = static_cast<int>(kept.size()), kept.push_back(means[assign[i]]);
   for (int i = 0; i < n; ++i) assign[i] = remap[assign[i]];
   if (means_out) *means_out = kept;
   return assign;

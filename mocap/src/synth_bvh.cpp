@@ -8,11 +8,16 @@ namespace mocap {
 
 const char* synth_kind_name(SynthKind k) {
   switch (k) {
-    case SynthKind::kStep: return "step";
-    case SynthKind::kJabLeft: return "jab_left";
-    case SynthKind::kCrossRight: return "cross_right";
-    case SynthKind::kCombo: return "combo";
-    case SynthKind::kHook: return "hook_left";
+    case SynthKind::kStep:
+      return "step";
+    case SynthKind::kJabLeft:
+      return "jab_left";
+    case SynthKind::kCrossRight:
+      return "cross_right";
+    case SynthKind::kCombo:
+      return "combo";
+    case SynthKind::kHook:
+      return "hook_left";
   }
   return "?";
 }
@@ -20,11 +25,32 @@ const char* synth_kind_name(SynthKind k) {
 namespace {
 
 enum J {
-  kHips, kSpine, kChest, kNeck, kHead, kHeadEnd,
-  kLSh, kLArm, kLFore, kLHand, kLHandEnd,
-  kRSh, kRArm, kRFore, kRHand, kRHandEnd,
-  kLUp, kLLeg, kLFoot, kLToe, kLToeEnd,
-  kRUp, kRLeg, kRFoot, kRToe, kRToeEnd,
+  kHips,
+  kSpine,
+  kChest,
+  kNeck,
+  kHead,
+  kHeadEnd,
+  kLSh,
+  kLArm,
+  kLFore,
+  kLHand,
+  kLHandEnd,
+  kRSh,
+  kRArm,
+  kRFore,
+  kRHand,
+  kRHandEnd,
+  kLUp,
+  kLLeg,
+  kLFoot,
+  kLToe,
+  kLToeEnd,
+  kRUp,
+  kRLeg,
+  kRFoot,
+  kRToe,
+  kRToeEnd,
   kNumJ
 };
 
@@ -36,19 +62,32 @@ Skeleton make_skeleton() {
     bool end;
   };
   const Def defs[kNumJ] = {
-      {"Hips", -1, 0, 0, 0, false},         {"Spine", kHips, 0, 10, 0, false},
-      {"Chest", kSpine, 0, 20, 0, false},   {"Neck", kChest, 0, 20, 0, false},
-      {"Head", kNeck, 0, 8, 0, false},      {"Head_End", kHead, 0, 15, 0, true},
-      {"LeftShoulder", kChest, 5, 18, 0, false}, {"LeftArm", kLSh, 12, 0, 0, false},
-      {"LeftForeArm", kLArm, 0, -28, 0, false},  {"LeftHand", kLFore, 0, -25, 0, false},
-      {"LeftHand_End", kLHand, 0, -8, 0, true},  {"RightShoulder", kChest, -5, 18, 0, false},
-      {"RightArm", kRSh, -12, 0, 0, false},      {"RightForeArm", kRArm, 0, -28, 0, false},
-      {"RightHand", kRFore, 0, -25, 0, false},   {"RightHand_End", kRHand, 0, -8, 0, true},
-      {"LeftUpLeg", kHips, 9, -5, 0, false},     {"LeftLeg", kLUp, 0, -42, 0, false},
-      {"LeftFoot", kLLeg, 0, -42, 0, false},     {"LeftToeBase", kLFoot, 0, -6, 12, false},
-      {"LeftToeBase_End", kLToe, 0, 0, 5, true}, {"RightUpLeg", kHips, -9, -5, 0, false},
-      {"RightLeg", kRUp, 0, -42, 0, false},      {"RightFoot", kRLeg, 0, -42, 0, false},
-      {"RightToeBase", kRFoot, 0, -6, 12, false}, {"RightToeBase_End", kRToe, 0, 0, 5, true},
+      {"Hips", -1, 0, 0, 0, false},
+      {"Spine", kHips, 0, 10, 0, false},
+      {"Chest", kSpine, 0, 20, 0, false},
+      {"Neck", kChest, 0, 20, 0, false},
+      {"Head", kNeck, 0, 8, 0, false},
+      {"Head_End", kHead, 0, 15, 0, true},
+      {"LeftShoulder", kChest, 5, 18, 0, false},
+      {"LeftArm", kLSh, 12, 0, 0, false},
+      {"LeftForeArm", kLArm, 0, -28, 0, false},
+      {"LeftHand", kLFore, 0, -25, 0, false},
+      {"LeftHand_End", kLHand, 0, -8, 0, true},
+      {"RightShoulder", kChest, -5, 18, 0, false},
+      {"RightArm", kRSh, -12, 0, 0, false},
+      {"RightForeArm", kRArm, 0, -28, 0, false},
+      {"RightHand", kRFore, 0, -25, 0, false},
+      {"RightHand_End", kRHand, 0, -8, 0, true},
+      {"LeftUpLeg", kHips, 9, -5, 0, false},
+      {"LeftLeg", kLUp, 0, -42, 0, false},
+      {"LeftFoot", kLLeg, 0, -42, 0, false},
+      {"LeftToeBase", kLFoot, 0, -6, 12, false},
+      {"LeftToeBase_End", kLToe, 0, 0, 5, true},
+      {"RightUpLeg", kHips, -9, -5, 0, false},
+      {"RightLeg", kRUp, 0, -42, 0, false},
+      {"RightFoot", kRLeg, 0, -42, 0, false},
+      {"RightToeBase", kRFoot, 0, -6, 12, false},
+      {"RightToeBase_End", kRToe, 0, 0, 5, true},
   };
   Skeleton sk;
   for (const Def& d : defs) {
@@ -81,7 +120,9 @@ double smoothstep(double u) {
 }
 
 /// Channel index of a rotation (0 = Z, 1 = X, 2 = Y) of joint j (ZXY order; root has 3 first).
-int rot(const Skeleton& sk, int j, int zxy) { return sk.joints[j].first_channel + (j == kHips ? 3 : 0) + zxy; }
+int rot(const Skeleton& sk, int j, int zxy) {
+  return sk.joints[j].first_channel + (j == kHips ? 3 : 0) + zxy;
+}
 constexpr int Z = 0, X = 1, Y = 2;
 
 }  // namespace
@@ -98,11 +139,15 @@ SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthO
   const double sp = o.speed > 0 ? o.speed : 1.0;
   auto dur = [&](SynthKind k) {
     switch (k) {
-      case SynthKind::kStep: return 0.9 / sp;
+      case SynthKind::kStep:
+        return 0.9 / sp;
       case SynthKind::kJabLeft:
-      case SynthKind::kCrossRight: return 0.35 / sp;
-      case SynthKind::kHook: return 0.45 / sp;
-      case SynthKind::kCombo: return (0.35 + 0.15 + 0.35) / sp;
+      case SynthKind::kCrossRight:
+        return 0.35 / sp;
+      case SynthKind::kHook:
+        return 0.45 / sp;
+      case SynthKind::kCombo:
+        return (0.35 + 0.15 + 0.35) / sp;
     }
     return 0.5;
   };
@@ -202,11 +247,19 @@ SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthO
     p.start = static_cast<int>(std::lround(it.t0 * o.fps));
     p.end = static_cast<int>(std::lround(it.t1 * o.fps));
     switch (it.kind) {
-      case SynthKind::kStep: p.effective_joints = {"Hips"}; break;
+      case SynthKind::kStep:
+        p.effective_joints = {"Hips"};
+        break;
       case SynthKind::kJabLeft:
-      case SynthKind::kHook: p.effective_joints = {"LeftHand"}; break;
-      case SynthKind::kCrossRight: p.effective_joints = {"RightHand"}; break;
-      case SynthKind::kCombo: p.effective_joints = {"LeftHand", "RightHand"}; break;
+      case SynthKind::kHook:
+        p.effective_joints = {"LeftHand"};
+        break;
+      case SynthKind::kCrossRight:
+        p.effective_joints = {"RightHand"};
+        break;
+      case SynthKind::kCombo:
+        p.effective_joints = {"LeftHand", "RightHand"};
+        break;
     }
     take.planted.push_back(p);
   }

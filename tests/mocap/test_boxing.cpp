@@ -19,10 +19,10 @@ std::vector<std::string> names(const mocap::Skeleton& sk, const std::vector<int>
   for (int j : js) r.push_back(sk.joints[j].name);
   return r;
 }
-const std::vector<SynthKind> kScript = {SynthKind::kJabLeft, SynthKind::kStep,   SynthKind::kJabLeft,
-                                        SynthKind::kCombo,   SynthKind::kJabLeft, SynthKind::kStep,
-                                        SynthKind::kCombo,   SynthKind::kJabLeft, SynthKind::kStep,
-                                        SynthKind::kCombo,   SynthKind::kCrossRight};
+const std::vector<SynthKind> kScript = {
+    SynthKind::kJabLeft, SynthKind::kStep,  SynthKind::kJabLeft,   SynthKind::kCombo,
+    SynthKind::kJabLeft, SynthKind::kStep,  SynthKind::kCombo,     SynthKind::kJabLeft,
+    SynthKind::kStep,    SynthKind::kCombo, SynthKind::kCrossRight};
 }  // namespace
 
 TEST_CASE("Boxing: planted actions are segmented with their effective joints", "[boxing]") {
@@ -73,8 +73,10 @@ TEST_CASE("Boxing: planted take gives the known Fat Graph and action graph", "[b
   std::map<SynthKind, int> group_of;
   for (size_t k = 0; k < take.planted.size(); ++k) {
     const auto it = group_of.find(take.planted[k].kind);
-    if (it == group_of.end()) group_of[take.planted[k].kind] = a.actions[k].group;
-    else CHECK(it->second == a.actions[k].group);
+    if (it == group_of.end())
+      group_of[take.planted[k].kind] = a.actions[k].group;
+    else
+      CHECK(it->second == a.actions[k].group);
   }
   const int J = group_of[SynthKind::kJabLeft], S = group_of[SynthKind::kStep],
             C = group_of[SynthKind::kCombo], X = group_of[SynthKind::kCrossRight];
@@ -220,12 +222,14 @@ TEST_CASE("Boxing: figures are written as PNG and SVG", "[boxing]") {
   std::vector<mocap::FigurePaths> f;
   REQUIRE(mocap::write_boxing_figures({&take.motion}, {&a}, {dir + "/synth"}, &f));
   REQUIRE(f.size() == 1);
-  for (const auto& p : {f[0].fat_graph_png, f[0].fat_graph_svg, f[0].action_graph_png, f[0].signals_png})
+  for (const auto& p :
+       {f[0].fat_graph_png, f[0].fat_graph_svg, f[0].action_graph_png, f[0].signals_png})
     CHECK(std::filesystem::file_size(p) > 1000);
   CHECK(!mocap::write_boxing_figures({&take.motion}, {&a}, {"/nonexistent/dir/x"}, &f));
 }
 
-TEST_CASE("Boxing real data: every take is analysed with actions on visible movement", "[boxing][real]") {
+TEST_CASE("Boxing real data: every take is analysed with actions on visible movement",
+          "[boxing][real]") {
   REQUIRE_REAL_DATA(dir);
   struct Take {
     const char* path;

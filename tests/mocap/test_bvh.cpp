@@ -32,7 +32,8 @@ const char* kTwoJoint =
     "0 100 0 90 0 0 0 0 0\n";
 
 std::string replace_all(std::string s, const std::string& a, const std::string& b) {
-  for (size_t p = 0; (p = s.find(a, p)) != std::string::npos; p += b.size()) s.replace(p, a.size(), b);
+  for (size_t p = 0; (p = s.find(a, p)) != std::string::npos; p += b.size())
+    s.replace(p, a.size(), b);
   return s;
 }
 }  // namespace
@@ -107,7 +108,8 @@ TEST_CASE("BVH: one more frame line than declared loads all with a warning", "[b
   CHECK(m.num_frames == 3);
   REQUIRE(m.warnings.size() == 1);
   CHECK(m.warnings[0].find("Frames: 2") != std::string::npos);
-  CHECK(!mocap::parse_bvh(s, &m, {.units = mocap::Units::kCentimetres, .strict_frame_count = true}));
+  CHECK(
+      !mocap::parse_bvh(s, &m, {.units = mocap::Units::kCentimetres, .strict_frame_count = true}));
 }
 
 TEST_CASE("BVH: fewer frame lines than declared truncate with a warning", "[bvh]") {
@@ -130,13 +132,15 @@ TEST_CASE("BVH: a cut-off last frame line is dropped with a warning", "[bvh]") {
 TEST_CASE("BVH: errors name the line and what was expected", "[bvh]") {
   Motion m;
   SECTION("bad number in OFFSET") {
-    auto st = mocap::parse_bvh(replace_all(kTwoJoint, "OFFSET 0 10 0", "OFFSET 0 ten 0"), &m, {}, "x.bvh");
+    auto st = mocap::parse_bvh(replace_all(kTwoJoint, "OFFSET 0 10 0", "OFFSET 0 ten 0"), &m, {},
+                               "x.bvh");
     REQUIRE(!st);
     CHECK(st.message().find("x.bvh:8:") != std::string::npos);
     CHECK(st.message().find("OFFSET") != std::string::npos);
   }
   SECTION("unknown channel") {
-    auto st = mocap::parse_bvh(replace_all(kTwoJoint, "Xrotation Yrotation\n    End", "Wrotation Yrotation\n    End"), &m);
+    auto st = mocap::parse_bvh(
+        replace_all(kTwoJoint, "Xrotation Yrotation\n    End", "Wrotation Yrotation\n    End"), &m);
     REQUIRE(!st);
     CHECK(st.message().find(":9:") != std::string::npos);
     CHECK(st.message().find("channel name") != std::string::npos);
@@ -211,7 +215,8 @@ TEST_CASE("BVH: joint roles by name with overrides", "[bvh]") {
 
 // [SECTION] Real files (read in place from $CROWDCTL_REAL_DATA)
 
-TEST_CASE("BVH real data: Boxing_Toes.bvh loads 3070 frames with a frame-count warning", "[bvh][real]") {
+TEST_CASE("BVH real data: Boxing_Toes.bvh loads 3070 frames with a frame-count warning",
+          "[bvh][real]") {
   REQUIRE_REAL_DATA(dir);
   Motion m;
   auto st = mocap::load_bvh(dir + "/boxing/assimp_boxing_toes/Boxing_Toes.bvh", &m);
@@ -230,12 +235,14 @@ TEST_CASE("BVH real data: Boxing_Toes.bvh loads 3070 frames with a frame-count w
   CHECK(m.skeleton.joints[r.right_hand].name == "RightWrist");
   // Plausible human: head above feet by 1.2-2.2 m in the first frame.
   auto pos = mocap::compute_positions(m);
-  const double h = pos.at(0, r.head).y() - std::min(pos.at(0, r.left_foot).y(), pos.at(0, r.right_foot).y());
+  const double h =
+      pos.at(0, r.head).y() - std::min(pos.at(0, r.left_foot).y(), pos.at(0, r.right_foot).y());
   CHECK(h > 1.2);
   CHECK(h < 2.2);
 }
 
-TEST_CASE("BVH real data: the three Bandai-Namco takes load (6 channels per joint)", "[bvh][real]") {
+TEST_CASE("BVH real data: the three Bandai-Namco takes load (6 channels per joint)",
+          "[bvh][real]") {
   REQUIRE_REAL_DATA(dir);
   for (const char* name : {"dataset-1_kick_normal_001.bvh", "dataset-1_punch_normal_001.bvh",
                            "dataset-1_punch_normal_002.bvh"}) {
@@ -253,7 +260,8 @@ TEST_CASE("BVH real data: the three Bandai-Namco takes load (6 channels per join
     CHECK(r.convention == "bandai-namco");
     CHECK(m.skeleton.joints[r.pelvis].name == "Hips");
     auto pos = mocap::compute_positions(m);
-    const double h = pos.at(0, r.head).y() - std::min(pos.at(0, r.left_toe).y(), pos.at(0, r.right_toe).y());
+    const double h =
+        pos.at(0, r.head).y() - std::min(pos.at(0, r.left_toe).y(), pos.at(0, r.right_toe).y());
     CHECK(h > 1.2);
     CHECK(h < 2.2);
   }

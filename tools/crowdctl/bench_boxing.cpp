@@ -61,7 +61,8 @@ int run_bench_boxing(const std::string& file_in, const std::string& data, int re
     if (figures) {
       auto t1 = Clock::now();
       std::vector<mocap::FigurePaths> fp;
-      const std::string stem = (std::filesystem::temp_directory_path() / "crowdctl_bench_boxing").string();
+      const std::string stem =
+          (std::filesystem::temp_directory_path() / "crowdctl_bench_boxing").string();
       if (mocap::Status s = mocap::write_boxing_figures({&m}, {&a}, {stem}, &fp); !s) {
         std::cerr << "\ncrowdctl bench boxing: " << s.message() << "\n";
         return 1;
@@ -72,14 +73,24 @@ int run_bench_boxing(const std::string& file_in, const std::string& data, int re
   std::cerr << "\n";
   const double total = median(t_total);
   if (json) {
-    nlohmann::json j = {{"file", file}, {"frames", m.num_frames}, {"fps", m.fps()}, {"reps", reps},
-                        {"median_s", {{"load", median(t_load)}, {"fk_postures", median(t_fk)},
-                                      {"signals", median(t_sig)}, {"segmentation", median(t_seg)},
-                                      {"fat_nodes", median(t_nodes)}, {"fat_edges", median(t_edges)},
-                                      {"action_graph", median(t_groups)}, {"total", total},
-                                      {"figures", figures ? median(t_fig) : 0.0}}},
-                        {"target_s", 1.0}, {"ratio_to_target", total / 1.0},
-                        {"actions", a.actions.size()}, {"fat_nodes", a.nodes.size()},
+    nlohmann::json j = {{"file", file},
+                        {"frames", m.num_frames},
+                        {"fps", m.fps()},
+                        {"reps", reps},
+                        {"median_s",
+                         {{"load", median(t_load)},
+                          {"fk_postures", median(t_fk)},
+                          {"signals", median(t_sig)},
+                          {"segmentation", median(t_seg)},
+                          {"fat_nodes", median(t_nodes)},
+                          {"fat_edges", median(t_edges)},
+                          {"action_graph", median(t_groups)},
+                          {"total", total},
+                          {"figures", figures ? median(t_fig) : 0.0}}},
+                        {"target_s", 1.0},
+                        {"ratio_to_target", total / 1.0},
+                        {"actions", a.actions.size()},
+                        {"fat_nodes", a.nodes.size()},
                         {"fat_edges", a.edges.size()}};
     std::cout << j.dump(2) << "\n";
     return 0;
@@ -95,8 +106,11 @@ int run_bench_boxing(const std::string& file_in, const std::string& data, int re
   std::printf("  %-26s %9.2f ms\n", "action graph (ASI)", 1e3 * median(t_groups));
   std::printf("  %-26s %9.2f ms   target < 1000 ms: ratio %.3f %s\n", "total (load + analysis)",
               1e3 * total, total, total < 1.0 ? "(met)" : "(NOT met)");
-  if (figures) std::printf("  %-26s %9.2f ms (not part of the target)\n", "figures (PNG+SVG)", 1e3 * median(t_fig));
-  std::printf("  %zu actions, %zu Fat Nodes, %zu Fat Edges\n", a.actions.size(), a.nodes.size(), a.edges.size());
+  if (figures)
+    std::printf("  %-26s %9.2f ms (not part of the target)\n", "figures (PNG+SVG)",
+                1e3 * median(t_fig));
+  std::printf("  %zu actions, %zu Fat Nodes, %zu Fat Edges\n", a.actions.size(), a.nodes.size(),
+              a.edges.size());
   return 0;
 }
 
@@ -109,10 +123,15 @@ void register_bench_boxing(CLI::App& bench) {
     bool json = false, figures = true;
   };
   auto args = std::make_shared<Args>();
-  CLI::App* c = bench.add_subcommand("boxing", "Boxing analysis stage times on a take (target: whole analysis < 1 s)");
-  c->add_option("file", args->file, "BVH take (default: <data>/boxing/assimp_boxing_toes/Boxing_Toes.bvh)");
-  c->add_option("--data", args->data, "Real-data directory (default $CROWDCTL_REAL_DATA or ../shared/data)");
-  c->add_option("--reps", args->reps, "Repetitions (median reported)")->capture_default_str()->check(CLI::Range(1, 1000));
+  CLI::App* c = bench.add_subcommand(
+      "boxing", "Boxing analysis stage times on a take (target: whole analysis < 1 s)");
+  c->add_option("file", args->file,
+                "BVH take (default: <data>/boxing/assimp_boxing_toes/Boxing_Toes.bvh)");
+  c->add_option("--data", args->data,
+                "Real-data directory (default $CROWDCTL_REAL_DATA or ../shared/data)");
+  c->add_option("--reps", args->reps, "Repetitions (median reported)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   c->add_flag("--json", args->json, "JSON output");
   c->add_flag("!--no-figures", args->figures, "Do not time the figures");
   c->callback([args]() {

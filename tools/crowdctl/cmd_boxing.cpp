@@ -56,16 +56,23 @@ nlohmann::json report(const std::string& file, const mocap::Motion& m,
                   {"skeleton_span_m", a.options.span_m}};
   json acts = json::array();
   for (const auto& s : a.activities)
-    acts.push_back({{"start", s.start}, {"end", s.end}, {"peak_frame", s.peak_frame},
+    acts.push_back({{"start", s.start},
+                    {"end", s.end},
+                    {"peak_frame", s.peak_frame},
                     {"effective_joint", sk.joints[s.effective_joint].name}});
   j["activity_segments"] = acts;
   json segs = json::array();
   for (size_t k = 0; k < a.actions.size(); ++k) {
     const auto& s = a.actions[k];
-    segs.push_back({{"start", s.start}, {"end", s.end}, {"case", s.kind},
+    segs.push_back({{"start", s.start},
+                    {"end", s.end},
+                    {"case", s.kind},
                     {"effective_joints", joint_names(sk, s.effective_joints)},
-                    {"activities", s.activities}, {"start_node", s.start_node},
-                    {"end_node", s.end_node}, {"fat_edge", s.fat_edge}, {"group", s.group}});
+                    {"activities", s.activities},
+                    {"start_node", s.start_node},
+                    {"end_node", s.end_node},
+                    {"fat_edge", s.fat_edge},
+                    {"group", s.group}});
   }
   j["segments"] = segs;
   j["dropped_short_actions"] = a.dropped_short_actions;
@@ -74,23 +81,29 @@ nlohmann::json report(const std::string& file, const mocap::Motion& m,
   j["double_support_states"] = ds;
   json nodes = json::array();
   for (size_t k = 0; k < a.nodes.size(); ++k)
-    nodes.push_back({{"id", k}, {"postures", a.nodes[k].postures.size()},
-                     {"actions", a.nodes[k].actions}, {"intentional", a.nodes[k].intentional}});
+    nodes.push_back({{"id", k},
+                     {"postures", a.nodes[k].postures.size()},
+                     {"actions", a.nodes[k].actions},
+                     {"intentional", a.nodes[k].intentional}});
   j["fat_nodes"] = nodes;
   json edges = json::array();
   for (size_t k = 0; k < a.edges.size(); ++k)
-    edges.push_back({{"id", k}, {"from", a.edges[k].from}, {"to", a.edges[k].to},
+    edges.push_back({{"id", k},
+                     {"from", a.edges[k].from},
+                     {"to", a.edges[k].to},
                      {"members", a.edges[k].actions},
                      {"effective_joints", joint_names(sk, a.edges[k].effective_joints)}});
   j["fat_edges"] = edges;
   j["connectivity_index"] = a.ci.value;
   j["connectivity_index_detail"] = {{"counted_edges", a.ci.counted_edges},
                                     {"counted_nodes", a.ci.counted_nodes},
-                                    {"rule", "edges with >= 3 actions / nodes touched by more than "
-                                             "one action"}};
+                                    {"rule",
+                                     "edges with >= 3 actions / nodes touched by more than "
+                                     "one action"}};
   json groups = json::array();
   for (size_t k = 0; k < a.groups.size(); ++k)
-    groups.push_back({{"id", k}, {"members", a.groups[k].actions},
+    groups.push_back({{"id", k},
+                      {"members", a.groups[k].actions},
                       {"effective_joints", joint_names(sk, a.groups[k].effective_joints)},
                       {"out_degree", a.strategy.out_degree[k]},
                       {"entropy_bits", a.strategy.entropy[k]}});
@@ -98,7 +111,8 @@ nlohmann::json report(const std::string& file, const mocap::Motion& m,
   json tm = json::array();
   for (int r = 0; r < a.strategy.transitions.rows(); ++r) {
     json row = json::array();
-    for (int c = 0; c < a.strategy.transitions.cols(); ++c) row.push_back(a.strategy.transitions(r, c));
+    for (int c = 0; c < a.strategy.transitions.cols(); ++c)
+      row.push_back(a.strategy.transitions(r, c));
     tm.push_back(row);
   }
   j["transition_matrix"] = tm;
@@ -106,13 +120,17 @@ nlohmann::json report(const std::string& file, const mocap::Motion& m,
   j["action_strategy_index_infinite"] = a.strategy.asi_infinite;
   j["out_degree_std"] = a.strategy.out_degree_std;
   j["entropy"] = a.strategy.entropy;
-  j["figures"] = {{"fat_graph_png", figs.fat_graph_png}, {"fat_graph_svg", figs.fat_graph_svg},
+  j["figures"] = {{"fat_graph_png", figs.fat_graph_png},
+                  {"fat_graph_svg", figs.fat_graph_svg},
                   {"action_graph_png", figs.action_graph_png},
                   {"action_graph_svg", figs.action_graph_svg},
                   {"signals_png", figs.signals_png}};
-  j["times_s"] = {{"fk", a.times.fk}, {"signals", a.times.signals},
-                  {"segmentation", a.times.segmentation}, {"fat_nodes", a.times.fat_nodes},
-                  {"fat_edges", a.times.fat_edges}, {"groups", a.times.groups},
+  j["times_s"] = {{"fk", a.times.fk},
+                  {"signals", a.times.signals},
+                  {"segmentation", a.times.segmentation},
+                  {"fat_nodes", a.times.fat_nodes},
+                  {"fat_edges", a.times.fat_edges},
+                  {"groups", a.times.groups},
                   {"total", a.times.total}};
   return j;
 }
@@ -120,11 +138,16 @@ nlohmann::json report(const std::string& file, const mocap::Motion& m,
 int run_analyze(const BoxingArgs& args) {
   namespace fs = std::filesystem;
   mocap::BvhOptions bo;
-  if (args.units == "auto") bo.units = mocap::Units::kAuto;
-  else if (args.units == "m") bo.units = mocap::Units::kMetres;
-  else if (args.units == "cm") bo.units = mocap::Units::kCentimetres;
-  else if (args.units == "mm") bo.units = mocap::Units::kMillimetres;
-  else if (args.units == "in") bo.units = mocap::Units::kInches;
+  if (args.units == "auto")
+    bo.units = mocap::Units::kAuto;
+  else if (args.units == "m")
+    bo.units = mocap::Units::kMetres;
+  else if (args.units == "cm")
+    bo.units = mocap::Units::kCentimetres;
+  else if (args.units == "mm")
+    bo.units = mocap::Units::kMillimetres;
+  else if (args.units == "in")
+    bo.units = mocap::Units::kInches;
   std::error_code ec;
   fs::create_directories(args.out_dir, ec);
   if (ec) {
@@ -188,8 +211,10 @@ int run_analyze(const BoxingArgs& args) {
     for (double h : a.strategy.entropy) hm += h;
     if (!a.strategy.entropy.empty()) hm /= a.strategy.entropy.size();
     char asi[32];
-    if (a.strategy.asi_infinite) std::snprintf(asi, sizeof asi, "inf");
-    else std::snprintf(asi, sizeof asi, "%.3f", a.strategy.asi);
+    if (a.strategy.asi_infinite)
+      std::snprintf(asi, sizeof asi, "inf");
+    else
+      std::snprintf(asi, sizeof asi, "%.3f", a.strategy.asi);
     std::printf("%-34s %6d %5.0f %6zu %6zu %6zu %6.3f %6zu %7s %8.3f\n",
                 fs::path(args.files[i]).filename().string().substr(0, 34).c_str(), a.frames, a.fps,
                 a.actions.size(), a.nodes.size(), a.edges.size(), a.ci.value, a.groups.size(), asi,
@@ -197,25 +222,43 @@ int run_analyze(const BoxingArgs& args) {
   }
   std::printf("report: %s\n", json_path.c_str());
   for (const auto& f : figs)
-    if (!f.fat_graph_png.empty()) std::printf("figures: %s %s %s\n", f.fat_graph_png.c_str(), f.action_graph_png.c_str(), f.signals_png.c_str());
+    if (!f.fat_graph_png.empty())
+      std::printf("figures: %s %s %s\n", f.fat_graph_png.c_str(), f.action_graph_png.c_str(),
+                  f.signals_png.c_str());
   return 0;
 }
 
 }  // namespace
 
 void add_boxing_options(CLI::App* c, mocap::BoxingOptions* o) {
-  c->add_option("--foot-height", o->foot_height, "Foot contact height above the floor, m (default 0.06 x skeleton span)");
-  c->add_option("--foot-speed", o->foot_speed, "Foot contact speed, m/s (default 0.5 x span per s)");
-  c->add_option("--min-double-support", o->min_double_support, "Shortest double-support state, s")->capture_default_str();
-  c->add_option("--smoothing", o->smoothing, "Gaussian sigma on positions before differencing, s")->capture_default_str();
-  c->add_option("--activity-k", o->activity_k, "Activity threshold: robust sigmas above the median energy")->capture_default_str();
-  c->add_option("--activity-min", o->activity_min, "Shortest activity segment, s")->capture_default_str();
-  c->add_option("--activity-merge-gap", o->activity_merge_gap, "Merge activity segments closer than this, s")->capture_default_str();
-  c->add_option("--min-action", o->min_action, "Drop pure transitions shorter than this, s")->capture_default_str();
-  c->add_option("--posture-threshold", o->posture_threshold, "Fat Node threshold, rad summed over joints (default 0.2 x joints)");
-  c->add_option("--action-threshold", o->action_threshold, "Fat Edge / action group threshold, m (default 0.12 x span)");
-  c->add_option("--min-edge-members", o->min_edge_members, "CI counts Fat Edges with at least this many actions")->capture_default_str();
-  c->add_option("--up-axis", o->up_axis, "Up axis: 0 X, 1 Y, 2 Z")->capture_default_str()->check(CLI::Range(0, 2));
+  c->add_option("--foot-height", o->foot_height,
+                "Foot contact height above the floor, m (default 0.06 x skeleton span)");
+  c->add_option("--foot-speed", o->foot_speed,
+                "Foot contact speed, m/s (default 0.5 x span per s)");
+  c->add_option("--min-double-support", o->min_double_support, "Shortest double-support state, s")
+      ->capture_default_str();
+  c->add_option("--smoothing", o->smoothing, "Gaussian sigma on positions before differencing, s")
+      ->capture_default_str();
+  c->add_option("--activity-k", o->activity_k,
+                "Activity threshold: robust sigmas above the median energy")
+      ->capture_default_str();
+  c->add_option("--activity-min", o->activity_min, "Shortest activity segment, s")
+      ->capture_default_str();
+  c->add_option("--activity-merge-gap", o->activity_merge_gap,
+                "Merge activity segments closer than this, s")
+      ->capture_default_str();
+  c->add_option("--min-action", o->min_action, "Drop pure transitions shorter than this, s")
+      ->capture_default_str();
+  c->add_option("--posture-threshold", o->posture_threshold,
+                "Fat Node threshold, rad summed over joints (default 0.2 x joints)");
+  c->add_option("--action-threshold", o->action_threshold,
+                "Fat Edge / action group threshold, m (default 0.12 x span)");
+  c->add_option("--min-edge-members", o->min_edge_members,
+                "CI counts Fat Edges with at least this many actions")
+      ->capture_default_str();
+  c->add_option("--up-axis", o->up_axis, "Up axis: 0 X, 1 Y, 2 Z")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 2));
   c->add_option("--pelvis", o->roles.pelvis, "Pelvis joint name (overrides the convention)");
   c->add_option("--left-foot", o->roles.left_foot, "Left ankle joint name");
   c->add_option("--right-foot", o->roles.right_foot, "Right ankle joint name");
@@ -224,12 +267,15 @@ void add_boxing_options(CLI::App* c, mocap::BoxingOptions* o) {
 }
 
 void register_boxing(CLI::App& app) {
-  CLI::App* boxing = app.add_subcommand("boxing", "Boxing skill analysis of BVH takes (Fat Graph, CI, action graph, ASI)");
+  CLI::App* boxing = app.add_subcommand(
+      "boxing", "Boxing skill analysis of BVH takes (Fat Graph, CI, action graph, ASI)");
   boxing->require_subcommand(1);
   auto args = std::make_shared<BoxingArgs>();
-  CLI::App* an = boxing->add_subcommand("analyze", "Segment takes into actions, build the skill graphs, write figures and a report");
+  CLI::App* an = boxing->add_subcommand(
+      "analyze", "Segment takes into actions, build the skill graphs, write figures and a report");
   an->add_option("files", args->files, "BVH takes")->required();
-  an->add_option("--out", args->out_dir, "Output directory for figures and boxing_report.json")->capture_default_str();
+  an->add_option("--out", args->out_dir, "Output directory for figures and boxing_report.json")
+      ->capture_default_str();
   an->add_flag("--json", args->json, "Print the JSON report on stdout instead of the text summary");
   an->add_flag("--no-figures", args->no_figures, "Skip the figures");
   an->add_option("--units", args->units, "Length unit of the files: auto, m, cm, mm, in")

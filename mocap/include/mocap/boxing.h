@@ -16,8 +16,8 @@
 // - Activity: E(t) = sum over joints of |a_j(t)|^2, a from Gaussian-smoothed world positions
 //   (sigma `smoothing`) by central differences. Activity segments: E above
 //   median(E) + activity_k * 1.4826 * MAD(E) (a robust mean + k sigma), grown outward while E
-//   stays above median + (activity_k / 2) sigma, merged across gaps < `activity_merge_gap`, kept if at least
-//   `activity_min` long.
+//   stays above median + (activity_k / 2) sigma, merged across gaps < `activity_merge_gap`, kept if
+//   at least `activity_min` long.
 // - Double-support STATES are runs (>= `min_double_support`) of double support outside any
 //   activity segment (a punch thrown on both feet is therefore an action, which the thesis's
 //   stepping boxers did not need). Actions run from the last frame of one state to the first
@@ -40,18 +40,18 @@ namespace mocap {
 // [SECTION] Options
 
 struct BoxingOptions {
-  RoleNames roles;              ///< joint-name overrides (pelvis, feet, toes, hands, head)
-  int up_axis = 1;              ///< 0 = X, 1 = Y, 2 = Z up [0..2]; usually 1 (Y up)
+  RoleNames roles;  ///< joint-name overrides (pelvis, feet, toes, hands, head)
+  int up_axis = 1;  ///< 0 = X, 1 = Y, 2 = Z up [0..2]; usually 1 (Y up)
   // Feet and double support
-  double foot_height = -1;      ///< m above the floor [> 0]; < 0: 0.06 * body height
-  double foot_speed = -1;       ///< m/s [> 0]; < 0: 0.5 * body height per second
+  double foot_height = -1;          ///< m above the floor [> 0]; < 0: 0.06 * body height
+  double foot_speed = -1;           ///< m/s [> 0]; < 0: 0.5 * body height per second
   double min_double_support = 0.2;  ///< s [>= 0]; shorter double-support states are ignored
   // Activity
-  double smoothing = 0.03;      ///< s [>= 0], Gaussian sigma on positions before differencing
-  double activity_k = 3.0;      ///< robust sigmas above the median energy [> 0]
-  double activity_min = 0.05;   ///< s [>= 0]: shorter activity segments are dropped
+  double smoothing = 0.03;          ///< s [>= 0], Gaussian sigma on positions before differencing
+  double activity_k = 3.0;          ///< robust sigmas above the median energy [> 0]
+  double activity_min = 0.05;       ///< s [>= 0]: shorter activity segments are dropped
   double activity_merge_gap = 0.1;  ///< s [>= 0]: closer activity segments are merged
-  double min_action = 0.2;      ///< s [>= 0]: shorter pure transitions are dropped (foot noise)
+  double min_action = 0.2;          ///< s [>= 0]: shorter pure transitions are dropped (foot noise)
   // Clustering thresholds
   double posture_threshold = -1;  ///< rad summed over posture joints [> 0]; < 0: 0.2 rad * joints
   double action_threshold = -1;   ///< m (mean over frames, summed over effective joints) [> 0];
@@ -61,17 +61,19 @@ struct BoxingOptions {
   /// place from punch to punch; limbs keep one punch type one effective joint. false = the
   /// thesis's raw joint.
   bool limb_effective_joints = true;
-  int min_edge_members = 3;     ///< CI counts Fat Edges with at least this many actions [>= 1]
+  int min_edge_members = 3;  ///< CI counts Fat Edges with at least this many actions [>= 1]
 };
 
 /// Options with every derived (< 0) value resolved for a take (fps, span in metres).
 struct ResolvedOptions {
-  double foot_height, foot_speed, posture_threshold, action_threshold, span_m, fps;  ///< span_m = body height (m)
+  double foot_height, foot_speed, posture_threshold, action_threshold, span_m,
+      fps;  ///< span_m = body height (m)
 };
 /// Body height (m): the OFFSET path from the head (its end site) to the left toe (end site);
 /// the skeleton span if those roles are missing. Thresholds scale with it.
 double body_height_m(const Motion& m, const JointRoles& roles);
-ResolvedOptions resolve_options(const BoxingOptions& o, double fps, double span_m, int posture_joints);
+ResolvedOptions resolve_options(const BoxingOptions& o, double fps, double span_m,
+                                int posture_joints);
 
 // [SECTION] Postures and distances
 
@@ -82,7 +84,7 @@ using Posture = std::vector<Eigen::Quaterniond>;
 /// is the pelvis's world orientation with the heading (rotation about the up axis, from the
 /// thighs) removed; the others are the local rotations of every non-end-site joint below it.
 struct PostureModel {
-  std::vector<int> joints;  ///< skeleton index of each posture joint; joints[0] = pelvis
+  std::vector<int> joints;            ///< skeleton index of each posture joint; joints[0] = pelvis
   std::vector<int> posture_of_joint;  ///< skeleton joint -> posture index or -1
   int left_thigh = -1, right_thigh = -1;
   static PostureModel build(const Skeleton& sk, const JointRoles& roles);
@@ -109,7 +111,7 @@ struct ActionTrajectory {
   std::vector<int> effective_joints;  ///< skeleton joints, in activity order (may repeat)
   std::vector<int> distinct;          ///< distinct effective joints, order of first use
   int frames = 0;
-  std::vector<Eigen::Vector3d> p;     ///< frames * distinct.size()
+  std::vector<Eigen::Vector3d> p;  ///< frames * distinct.size()
 };
 /// +inf if the effective-joint sequences differ; else the mean over the longer action's frames
 /// of the summed distance between the distinct effective joints, the shorter action linearly
@@ -136,21 +138,21 @@ struct FrameRange {
 };
 
 struct ActivitySegment {
-  int start = 0, end = 0;     ///< frames, inclusive
-  int effective_joint = -1;   ///< skeleton joint with the largest summed |a|^2 over the segment
-  int peak_frame = 0;         ///< frame of the largest E(t)
-  double peak_energy = 0;     ///< m^2/s^4
+  int start = 0, end = 0;    ///< frames, inclusive
+  int effective_joint = -1;  ///< skeleton joint with the largest summed |a|^2 over the segment
+  int peak_frame = 0;        ///< frame of the largest E(t)
+  double peak_energy = 0;    ///< m^2/s^4
 };
 
 struct Action {
-  int start = 0, end = 0;             ///< frames, inclusive (double-support postures)
-  int kind = 1;                       ///< thesis case 1, 2 or 3
-  std::vector<int> activities;        ///< indices into BoxingAnalysis::activities
-  std::vector<int> effective_joints;  ///< skeleton joints (pelvis for case 1)
-  int peak_frame = 0;                 ///< highest-energy frame (landmark posture)
-  int start_node = -1, end_node = -1; ///< Fat Nodes
-  int fat_edge = -1;                  ///< Fat Edge
-  int group = -1;                     ///< action group (node of the action-based graph)
+  int start = 0, end = 0;              ///< frames, inclusive (double-support postures)
+  int kind = 1;                        ///< thesis case 1, 2 or 3
+  std::vector<int> activities;         ///< indices into BoxingAnalysis::activities
+  std::vector<int> effective_joints;   ///< skeleton joints (pelvis for case 1)
+  int peak_frame = 0;                  ///< highest-energy frame (landmark posture)
+  int start_node = -1, end_node = -1;  ///< Fat Nodes
+  int fat_edge = -1;                   ///< Fat Edge
+  int group = -1;                      ///< action group (node of the action-based graph)
 };
 
 struct FatNode {
@@ -174,7 +176,7 @@ struct ActionGroup {
 
 /// Connectivity Index: edges with >= min_edge_members actions / intentional nodes.
 struct ConnectivityIndex {
-  double value = 0;      ///< 0 when there is no intentional node
+  double value = 0;  ///< 0 when there is no intentional node
   int counted_edges = 0;
   int counted_nodes = 0;
 };
@@ -205,14 +207,14 @@ struct BoxingAnalysis {
   int frames = 0;
   double fps = 0;
   // Per-frame signals
-  std::vector<double> energy;                  ///< m^2/s^4
-  double activity_threshold = 0;               ///< m^2/s^4
+  std::vector<double> energy;                     ///< m^2/s^4
+  double activity_threshold = 0;                  ///< m^2/s^4
   std::vector<double> left_height, right_height;  ///< m above the floor
   std::vector<uint8_t> left_contact, right_contact, double_support;
-  std::vector<Posture> postures;               ///< per frame
+  std::vector<Posture> postures;  ///< per frame
   // Segmentation
   std::vector<FrameRange> double_support_states;
-  std::vector<FrameRange> movement_segments;   ///< between foot-only double-support runs
+  std::vector<FrameRange> movement_segments;  ///< between foot-only double-support runs
   std::vector<ActivitySegment> activities;
   std::vector<Action> actions;
   int dropped_short_actions = 0;

@@ -53,12 +53,12 @@ enum class Channel : uint8_t { kXpos, kYpos, kZpos, kXrot, kYrot, kZrot };
 const char* channel_name(Channel c);
 
 struct Joint {
-  std::string name;              ///< as in the file; end sites are named "<parent>_End"
-  int parent = -1;               ///< index into Skeleton::joints; -1 for a root
+  std::string name;                 ///< as in the file; end sites are named "<parent>_End"
+  int parent = -1;                  ///< index into Skeleton::joints; -1 for a root
   Eigen::Vector3d offset{0, 0, 0};  ///< from the parent, in the file's unit
   std::vector<Channel> channels;    ///< in file order (empty for end sites)
-  int first_channel = 0;         ///< index of channels[0] in a frame's channel vector
-  bool end_site = false;         ///< an "End Site" leaf (no channels)
+  int first_channel = 0;            ///< index of channels[0] in a frame's channel vector
+  bool end_site = false;            ///< an "End Site" leaf (no channels)
 };
 
 /// Joints in file order: a parent always comes before its children.
@@ -94,15 +94,17 @@ struct BvhOptions {
 struct Motion {
   Skeleton skeleton;
   int num_frames = 0;
-  double frame_time = 0;        ///< s [> 0]
-  std::vector<double> values;   ///< num_frames * skeleton.num_channels, frame-major
+  double frame_time = 0;              ///< s [> 0]
+  std::vector<double> values;         ///< num_frames * skeleton.num_channels, frame-major
   Units units = Units::kCentimetres;  ///< unit of OFFSETs and position channels
   double unit_to_metre = 0.01;        ///< multiply file lengths by this to get metres
   std::vector<std::string> warnings;  ///< non-fatal problems found while loading
   std::string source;                 ///< file name (or "<memory>")
 
   double fps() const { return frame_time > 0 ? 1.0 / frame_time : 0.0; }
-  const double* frame(int f) const { return values.data() + static_cast<size_t>(f) * skeleton.num_channels; }
+  const double* frame(int f) const {
+    return values.data() + static_cast<size_t>(f) * skeleton.num_channels;
+  }
   double* frame(int f) { return values.data() + static_cast<size_t>(f) * skeleton.num_channels; }
   /// Skeleton span in metres (about the body height for a human).
   double span_m() const { return skeleton.span() * unit_to_metre; }
@@ -146,7 +148,9 @@ struct Positions {
   int num_frames = 0;
   int num_joints = 0;
   std::vector<Eigen::Vector3d> p;  ///< num_frames * num_joints
-  const Eigen::Vector3d& at(int f, int j) const { return p[static_cast<size_t>(f) * num_joints + j]; }
+  const Eigen::Vector3d& at(int f, int j) const {
+    return p[static_cast<size_t>(f) * num_joints + j];
+  }
   Eigen::Vector3d& at(int f, int j) { return p[static_cast<size_t>(f) * num_joints + j]; }
 };
 Positions compute_positions(const Motion& motion);

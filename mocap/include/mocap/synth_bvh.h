@@ -24,18 +24,18 @@ enum class SynthKind : uint8_t {
 const char* synth_kind_name(SynthKind k);
 
 struct SynthOptions {
-  double fps = 60;             ///< frames per second [> 0]
-  double rest = 0.6;           ///< s of guard stance before, between and after actions [>= 0.3]
-  double noise_deg = 0.3;      ///< smooth (30 Hz) Gaussian noise on rotations, degrees [>= 0]
-  double noise_cm = 0.1;       ///< Gaussian noise on the root position, cm [>= 0]
-  double speed = 1.0;          ///< time scale of every action (2 = twice as fast) [> 0]
+  double fps = 60;         ///< frames per second [> 0]
+  double rest = 0.6;       ///< s of guard stance before, between and after actions [>= 0.3]
+  double noise_deg = 0.3;  ///< smooth (30 Hz) Gaussian noise on rotations, degrees [>= 0]
+  double noise_cm = 0.1;   ///< Gaussian noise on the root position, cm [>= 0]
+  double speed = 1.0;      ///< time scale of every action (2 = twice as fast) [> 0]
   uint64_t seed = 1;
 };
 
 /// A planted action: frames (inclusive) of its movement and the joints that drive it.
 struct PlantedAction {
   SynthKind kind;
-  int start = 0, end = 0;                   ///< first/last frame of the movement
+  int start = 0, end = 0;                     ///< first/last frame of the movement
   std::vector<std::string> effective_joints;  ///< "LeftHand", "RightHand"; "Hips" for steps
 };
 
@@ -45,6 +45,7 @@ struct SynthTake {
 };
 
 /// Builds a take doing `script` in order (rest between actions).
-SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthOptions& options = {});
+SynthTake make_synthetic_take(const std::vector<SynthKind>& script,
+                              const SynthOptions& options = {});
 
 }  // namespace mocap
