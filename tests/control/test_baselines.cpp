@@ -142,3 +142,27 @@ TEST_CASE("eval_motion_distance: agrees with sim::motion_distance's definition",
   CHECK(eval_motion_distance(*ms[0], *ms[1]) == Approx(sim::motion_distance(*ms[0], *ms[1])).epsilon(1e-3));
   CHECK(eval_motion_distance(*ms[2], *ms[3]) == Approx(sim::motion_distance(*ms[2], *ms[3])).epsilon(1e-3));
 }
+
+// The full synthetic table of docs/control-gestures.md (hidden: run with "[.eval]" explicitly;
+// `crowdctl db eval --synthetic --per-style 2` prints the same).
+TEST_CASE("evaluate: full synthetic leave-one-designer-out table", "[.eval]") {
+  std::vector<std::string> names;
+  for (const auto& s : content::clip_library()) names.push_back(s.name);
+  Corpus c = corpus(names, 2);
+  const double scale = motion_scale(c.examples);
+  KnnParams kp;  // the same unknown-gesture rule as ours
+  kp.reject_quantile = QueryParams().percentile;
+  kp.reject_factor = QueryParams().threshold_factor;
+  std::vector<std::unique_ptr<Recognizer>> recs;
+  recs.push_back(make_query_recognizer(QueryParams()));
+  recs.push_back(make_gesture_coder_trs(kp));
+  recs.push_back(make_dollar_p(kp));
+  recs.push_back(make_centroid_dtw(kp));
+  WARN("examples " << c.examples.size() << ", motion scale " << scale);
+  for (auto& r : recs) {
+    EvalMetrics m;
+    REQUIRE(evaluate(c.examples, *r, scale, &m));
+    WARN(m.name << ": accuracy " << m.accuracy << " acc_accepted " << m.accuracy_accepted << " crowd_error "
+                << m.crowd_error << " rejected " << m.rejection_rate << " latency_ms " << m.latency_ms);
+  }
+}

@@ -133,8 +133,10 @@ int run(const EvalOptions& o) {
   const double scale = control::motion_scale(corpus.examples);
   control::QueryParams qp;
   qp.k = o.k;
-  control::KnnParams kp;
+  control::KnnParams kp;  // baselines use the same unknown-gesture rule as ours
   kp.k = o.k;
+  kp.reject_quantile = qp.percentile;
+  kp.reject_factor = qp.threshold_factor;
   std::vector<std::unique_ptr<control::Recognizer>> recs;
   recs.push_back(control::make_query_recognizer(qp, "ours"));
   if (!o.no_baselines) {

@@ -47,7 +47,7 @@ class Recognizer {
 struct KnnParams {
   int k = 5;                      ///< neighbours interpolated [1, 64]
   double reject_quantile = 0.95;  ///< [0.5, 1]
-  double reject_factor = 1.5;     ///< [>= 1]
+  double reject_factor = 1.5;     ///< [> 0]; `db eval` uses QueryParams::threshold_factor
   int calibration_samples = 200;  ///< [10, n]
 };
 
