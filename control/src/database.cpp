@@ -296,6 +296,17 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
   sqlite3_busy_timeout(impl->db, 5000);
   sqlite3* db = impl->db;
 
+  if (!empty) {
+    // A valid SQLite file without a single table holds nobody's data: it is what a process
+    // killed while creating a database leaves behind (journal mode set, schema not yet
+    // committed). Initialise it rather than refusing it.
+    Stmt s(db, "SELECT count(*) FROM sqlite_schema");
+    if (s.ok() && s.step() == SQLITE_ROW && s.i64(0) == 0) {
+      if (mode == OpenMode::ReadOnly)
+        return Status::Error(path + ": an empty SQLite file (no tables), not a crowdctl gesture database yet");
+      empty = true;
+    }
+  }
   if (empty) {
     // A new file: create the current schema.
     Status s = exec(db, "PRAGMA journal_mode = WAL", "journal mode");

@@ -7,6 +7,7 @@
 
 #include <catch2/catch.hpp>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <set>
@@ -33,11 +34,17 @@ Recording writer_recording(int n) {
 /// The child: saves recordings forever, writing each committed id to `fd`.
 [[noreturn]] void writer(const std::string& path, int fd, int round) {
   Database db;
-  if (!Database::open(path, OpenMode::Create, &db)) _exit(3);
+  if (Status s = Database::open(path, OpenMode::Create, &db); !s) {
+    std::fprintf(stderr, "crash-test writer: %s\n", s.message().c_str());
+    _exit(3);
+  }
   for (int n = 0;; ++n) {
     std::int64_t id = 0;
     Status s = db.add_recording(writer_recording(round * 100000 + n), &id);
-    if (!s) _exit(4);
+    if (!s) {
+      std::fprintf(stderr, "crash-test writer: %s\n", s.message().c_str());
+      _exit(4);
+    }
     if (write(fd, &id, sizeof id) != static_cast<ssize_t>(sizeof id)) _exit(5);
   }
 }
@@ -67,6 +74,7 @@ TEST_CASE("A writer killed at random moments never loses a saved recording", "[c
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
+    INFO("round " << round << " writer exit code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1));
     CHECK(WIFSIGNALED(status));  // killed, not failed on its own (exit codes 3-5)
     // Every id the writer wrote before dying (8-byte pipe writes are atomic).
     std::int64_t id;

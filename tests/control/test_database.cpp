@@ -208,6 +208,17 @@ TEST_CASE("Newer, foreign and damaged files are refused and left unchanged", "[d
     CHECK(s.message().find("newer") != std::string::npos);
     CHECK(read_bytes(p) == before);
   }
+  SECTION("Should initialise an SQLite file without any table (a creation that was killed)") {
+    std::string p = temp_path("half_created.db");
+    raw_exec(p, "PRAGMA journal_mode = WAL");
+    Database ro;
+    CHECK_FALSE(Database::open(p, OpenMode::ReadOnly, &ro));
+    Database db;
+    REQUIRE(Database::open(p, OpenMode::ReadWrite, &db));
+    DbMeta m;
+    REQUIRE(db.meta(&m));
+    CHECK(m.schema_version == kSchemaVersion);
+  }
   SECTION("Should refuse a text file") {
     std::string p = temp_path("text.db");
     { std::ofstream(p) << "hello, I am not a database\n"; }

@@ -21,10 +21,10 @@ const char* knn_method_name(KnnMethod m);
 struct KnnIndexParams {
   KnnMethod method = KnnMethod::Auto;
   int approx_threshold = 50000;  ///< point count above which Auto goes approximate [>= 1]
-  int pca_dims = 24;             ///< PCA dimensions for the approximate index [1, dim]; 0 = no PCA
+  int pca_dims = 40;             ///< PCA dimensions for the approximate index [1, dim]; 0 = no PCA
   int trees = 4;                 ///< randomised kd-trees [1, 16]
-  int checks = 256;              ///< leaves checked per query (approximate) [>= 1]
-  int rerank_factor = 6;         ///< candidates fetched per wanted neighbour, re-ranked exactly [>= 1]
+  int checks = 768;              ///< leaves checked per query (approximate) [>= 1]
+  int rerank_factor = 8;         ///< candidates fetched per wanted neighbour, re-ranked exactly [>= 1]
   int leaf_size = 16;            ///< exact kd-tree leaf size [>= 1]
   std::uint64_t seed = 1;        ///< FLANN's random seed (deterministic build)
 };
