@@ -107,11 +107,11 @@ Status parse_butepage_person(std::string_view text, const std::string& name, But
                                ") is not a number: '" + std::string(tok[f]) + "'");
         if (!std::isfinite(v))
           return Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) +
-                               " (joint " + std::to_string(j + 1) + " " + "xyz"[c] +
-                               ") is " + std::string(tok[f]) + ", expected a finite position");
+                               " (joint " + std::to_string(j + 1) + " " + "xyz"[c] + ") is " +
+                               std::string(tok[f]) + ", expected a finite position");
         if (std::abs(v) > 1e7)
-          return Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) +
-                               " = " + std::string(tok[f]) +
+          return Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) + " = " +
+                               std::string(tok[f]) +
                                " mm is outside +-10 km; expected millimetres");
         pose[j][c] = v * 1e-3;  // mm -> m
       }
@@ -124,8 +124,8 @@ Status parse_butepage_person(std::string_view text, const std::string& name, But
   return Status::Ok();
 }
 
-Status load_butepage_recording(const std::string& user1, const std::string& user2,
-                               PairMotion& out, std::vector<std::string>& warnings) {
+Status load_butepage_recording(const std::string& user1, const std::string& user2, PairMotion& out,
+                               std::vector<std::string>& warnings) {
   out = PairMotion{};
   ButepagePerson p[2];
   const std::string* paths[2] = {&user1, &user2};
@@ -140,9 +140,9 @@ Status load_butepage_recording(const std::string& user1, const std::string& user
   }
   size_t n = std::min(p[0].poses.size(), p[1].poses.size());
   if (p[0].poses.size() != p[1].poses.size())
-    warnings.push_back(user1 + ": " + std::to_string(p[0].poses.size()) + " frames but " +
-                       user2 + " has " + std::to_string(p[1].poses.size()) +
-                       "; truncated both to " + std::to_string(n));
+    warnings.push_back(user1 + ": " + std::to_string(p[0].poses.size()) + " frames but " + user2 +
+                       " has " + std::to_string(p[1].poses.size()) + "; truncated both to " +
+                       std::to_string(n));
   p[0].poses.resize(n);
   p[1].poses.resize(n);
   std::vector<double> dts;
@@ -164,11 +164,16 @@ Status load_butepage_recording(const std::string& user1, const std::string& user
 
 std::string butepage_class_name(char cls) {
   switch (cls) {
-    case 'w': return "waving";
-    case 's': return "shaking";
-    case 'r': return "rocket";
-    case 'p': return "parachute";
-    default: return "";
+    case 'w':
+      return "waving";
+    case 's':
+      return "shaking";
+    case 'r':
+      return "rocket";
+    case 'p':
+      return "parachute";
+    default:
+      return "";
   }
 }
 

@@ -66,9 +66,12 @@ double dtw(int n, int m, const CostFn& cost, const DtwOptions& o,
       const double up = i > 0 ? at(i - 1, j) + c : kInf;
       const double left = j > 0 ? at(i, j - 1) + c : kInf;
       const double diag = (i > 0 && j > 0) ? at(i - 1, j - 1) + 2 * c : kInf;
-      if (diag <= up && diag <= left) --i, --j;
-      else if (up <= left) --i;
-      else --j;
+      if (diag <= up && diag <= left)
+        --i, --j;
+      else if (up <= left)
+        --i;
+      else
+        --j;
       path->push_back({i, j});
     }
     std::reverse(path->begin(), path->end());
@@ -78,7 +81,8 @@ double dtw(int n, int m, const CostFn& cost, const DtwOptions& o,
 
 double dtw_matrix(int n, int m, const std::vector<double>& cost, const DtwOptions& o,
                   std::vector<std::pair<int, int>>* path) {
-  return dtw(n, m, [&](int i, int j) { return cost[static_cast<size_t>(i) * m + j]; }, o, path);
+  return dtw(
+      n, m, [&](int i, int j) { return cost[static_cast<size_t>(i) * m + j]; }, o, path);
 }
 
 std::vector<SubsequenceMatch> subsequence_dtw(int n, int m, const CostFn& cost, int k) {

@@ -164,7 +164,8 @@ double frame_distance(const FrameSignature& x, const FrameSignature& y,
   if (n == 0 || m == 0) return -1;
   std::vector<double> cost(static_cast<size_t>(n) * m);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < m; ++j) cost[static_cast<size_t>(i) * m + j] = edge_ground_distance(x, i, y, j, o);
+    for (int j = 0; j < m; ++j)
+      cost[static_cast<size_t>(i) * m + j] = edge_ground_distance(x, i, y, j, o);
   std::vector<Flow> flow;
   const double d = emd(x.w, y.w, cost, breakdown ? &flow : nullptr);
   if (breakdown) {

@@ -34,7 +34,8 @@ std::string find_emd_pot_script(const std::string& hint) {
   namespace fs = std::filesystem;
   std::vector<fs::path> c;
   if (!hint.empty()) c.push_back(fs::path(hint) / "bench" / "emd_pot.py");
-  if (const char* e = std::getenv("CROWDCTL_SOURCE_DIR")) c.push_back(fs::path(e) / "bench/emd_pot.py");
+  if (const char* e = std::getenv("CROWDCTL_SOURCE_DIR"))
+    c.push_back(fs::path(e) / "bench/emd_pot.py");
   c.push_back("bench/emd_pot.py");
   c.push_back("../bench/emd_pot.py");
   c.push_back("../../bench/emd_pot.py");
@@ -72,8 +73,8 @@ Status run_pot(const std::string& script, const std::vector<EmdProblem>& problem
     }
     if (!out) return Status::Error(tmp.string() + ": cannot write the problem file");
   }
-  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + tmp.string() + "' --repeat " +
-                          std::to_string(repeat);
+  const std::string cmd =
+      "/usr/bin/python3 '" + script + "' '" + tmp.string() + "' --repeat " + std::to_string(repeat);
   FILE* f = popen(cmd.c_str(), "r");
   if (!f) return Status::Error("cannot run: " + cmd);
   std::string text;
@@ -89,8 +90,8 @@ Status run_pot(const std::string& script, const std::vector<EmdProblem>& problem
   double v, t;
   while (in >> v >> t) values.push_back(v), seconds.push_back(t);
   if (values.size() != problems.size())
-    return Status::Error("POT reference printed " + std::to_string(values.size()) +
-                         " values for " + std::to_string(problems.size()) + " problems");
+    return Status::Error("POT reference printed " + std::to_string(values.size()) + " values for " +
+                         std::to_string(problems.size()) + " problems");
   return Status::Ok();
 }
 

@@ -9,15 +9,24 @@ namespace mocap::interaction {
 
 const char* body_part_name(BodyPart p) {
   switch (p) {
-    case BodyPart::Torso: return "torso";
-    case BodyPart::Head: return "head";
-    case BodyPart::RightArm: return "right_arm";
-    case BodyPart::LeftArm: return "left_arm";
-    case BodyPart::RightHand: return "right_hand";
-    case BodyPart::LeftHand: return "left_hand";
-    case BodyPart::RightLeg: return "right_leg";
-    case BodyPart::LeftLeg: return "left_leg";
-    default: return "?";
+    case BodyPart::Torso:
+      return "torso";
+    case BodyPart::Head:
+      return "head";
+    case BodyPart::RightArm:
+      return "right_arm";
+    case BodyPart::LeftArm:
+      return "left_arm";
+    case BodyPart::RightHand:
+      return "right_hand";
+    case BodyPart::LeftHand:
+      return "left_hand";
+    case BodyPart::RightLeg:
+      return "right_leg";
+    case BodyPart::LeftLeg:
+      return "left_leg";
+    default:
+      return "?";
   }
 }
 
@@ -70,8 +79,8 @@ const Skeleton& butepage_skeleton() {
   static const Skeleton s = [] {
     Skeleton k;
     k.name = "butepage8";
-    k.joints = {"torso",      "head",        "r_shoulder", "l_shoulder",
-                "r_elbow",    "l_elbow",     "r_hand",     "l_hand"};
+    k.joints = {"torso",   "head",    "r_shoulder", "l_shoulder",
+                "r_elbow", "l_elbow", "r_hand",     "l_hand"};
     k.part = {BodyPart::Torso,    BodyPart::Head,    BodyPart::RightArm,  BodyPart::LeftArm,
               BodyPart::RightArm, BodyPart::LeftArm, BodyPart::RightHand, BodyPart::LeftHand};
     // torso-head, torso-shoulders, shoulder-elbow, elbow-hand.

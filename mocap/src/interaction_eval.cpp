@@ -58,8 +58,9 @@ std::vector<Eigen::VectorXd> baseline_relative_distances(const PairMotion& m) {
 
 double feature_dtw(const std::vector<Eigen::VectorXd>& x, const std::vector<Eigen::VectorXd>& y,
                    const DtwOptions& o) {
-  return dtw(static_cast<int>(x.size()), static_cast<int>(y.size()),
-             [&](int i, int j) { return (x[i] - y[j]).norm(); }, o);
+  return dtw(
+      static_cast<int>(x.size()), static_cast<int>(y.size()),
+      [&](int i, int j) { return (x[i] - y[j]).norm(); }, o);
 }
 
 RetrievalScores score_retrieval(const std::vector<std::vector<double>>& dist,
@@ -137,7 +138,8 @@ Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
   }
   const std::vector<PreparedClip>& qp = loo ? dprep : qprep;
 
-  for (const auto& s : db) report.db_ids.push_back(s.id), report.db_labels.push_back(s.ann.class_name);
+  for (const auto& s : db)
+    report.db_ids.push_back(s.id), report.db_labels.push_back(s.ann.class_name);
   for (const auto& s : qs)
     report.query_ids.push_back(s.id), report.query_labels.push_back(s.ann.class_name);
   std::vector<int> self(nq, -1);
@@ -173,9 +175,9 @@ Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
   report.ours.name = "interaction_mesh_emd";
   if (o.baselines) {
     using FeatFn = std::vector<Eigen::VectorXd> (*)(const PairMotion&);
-    const std::pair<const char*, FeatFn> bl[2] = {{"joint_positions", &baseline_joint_positions},
-                                                  {"relative_distances",
-                                                   &baseline_relative_distances}};
+    const std::pair<const char*, FeatFn> bl[2] = {
+        {"joint_positions", &baseline_joint_positions},
+        {"relative_distances", &baseline_relative_distances}};
     for (const auto& [name, fn] : bl) {
       std::vector<std::vector<Eigen::VectorXd>> fd(nd), fq;
       for (int i = 0; i < nd; ++i) fd[i] = fn(dclips[i].motion);
@@ -190,8 +192,7 @@ Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
       report.baselines.push_back(s);
     }
   }
-  report.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return Status::Ok();
 }
 

@@ -44,8 +44,8 @@ void text(cairo_t* cr, double x, double y, const std::string& s, double size = 1
 }  // namespace
 
 Status write_breakdown_png(const std::string& path, const PairMotion& m, int frame,
-                           const FrameMesh& mesh, const PartBreakdown& b,
-                           const std::string& title, int width, int height) {
+                           const FrameMesh& mesh, const PartBreakdown& b, const std::string& title,
+                           int width, int height) {
   if (frame < 0 || frame >= m.frames())
     return Status::Error("breakdown figure: frame " + std::to_string(frame) + " out of range");
   Pose ca, cb;
@@ -62,8 +62,10 @@ Status write_breakdown_png(const std::string& path, const PairMotion& m, int fra
       ymin = std::min(ymin, v.y()), ymax = std::max(ymax, v.y());
     }
   const double plot_w = width * 0.62, plot_h = height - 70.0;
-  const double s = std::min(plot_w / std::max(xmax - xmin, 0.1), plot_h / std::max(ymax - ymin, 0.1)) * 0.9;
-  const double ox = 20 + plot_w / 2 - s * (xmin + xmax) / 2, oy = 45 + plot_h / 2 + s * (ymin + ymax) / 2;
+  const double s =
+      std::min(plot_w / std::max(xmax - xmin, 0.1), plot_h / std::max(ymax - ymin, 0.1)) * 0.9;
+  const double ox = 20 + plot_w / 2 - s * (xmin + xmax) / 2,
+               oy = 45 + plot_h / 2 + s * (ymin + ymax) / 2;
   auto P = [&](const Vec3& v) { return std::pair<double, double>(ox + s * v.x(), oy - s * v.y()); };
   double maxv = 1e-12;
   for (int p = 0; p < kBodyPartCount; ++p) maxv = std::max({maxv, b.a[p], b.b[p]});
@@ -121,8 +123,8 @@ Status write_breakdown_png(const std::string& path, const PairMotion& m, int fra
   for (int who = 0; who < 2; ++who) {
     for (int p = 0; p < kBodyPartCount; ++p) {
       const double v = who == 0 ? b.a[p] : b.b[p];
-      if (v <= 0 && (p == static_cast<int>(BodyPart::RightLeg) ||
-                     p == static_cast<int>(BodyPart::LeftLeg)))
+      if (v <= 0 &&
+          (p == static_cast<int>(BodyPart::RightLeg) || p == static_cast<int>(BodyPart::LeftLeg)))
         continue;
       const Rgb c = heat(v / maxv);
       cairo_rectangle(cr, width * 0.68, y - 10, 14, 12);

@@ -66,8 +66,8 @@ double clip_distance(const Clip& q, const PreparedClip& pq, const Clip& c, const
     d.abandon_above = std::min(abandon_above, best);
     std::vector<std::pair<int, int>> path;
     const double v = dtw(
-        n, m, [&](int i, int j) { return frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame); },
-        d, match ? &path : nullptr);
+        n, m, [&](int i, int j) { return frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame); }, d,
+        match ? &path : nullptr);
     if (v < best) {
       best = v;
       if (match) {
@@ -85,12 +85,13 @@ double clip_lower_bound(const Clip& q, const PreparedClip& pq, const Clip& c,
   const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pc.sig[0].size());
   double best = kInf;
   for (int s : orders_for(q, c, o.order)) {
-    best = std::min(best, dtw(n, m,
-                              [&](int i, int j) {
-                                return frame_distance_lower_bound(pq.sig[0][i], pc.sig[s][j],
-                                                                  o.frame);
-                              },
-                              o.dtw));
+    best =
+        std::min(best, dtw(
+                           n, m,
+                           [&](int i, int j) {
+                             return frame_distance_lower_bound(pq.sig[0][i], pc.sig[s][j], o.frame);
+                           },
+                           o.dtw));
   }
   return best;
 }
@@ -116,8 +117,7 @@ PartBreakdown explain_clip_distance(const Clip& q, const Clip& c, const ClipDist
 }
 
 std::vector<SubsequenceMatch> find_in_recording(const Clip& query, const Clip& recording,
-                                                const ClipDistanceOptions& o, int k,
-                                                int threads) {
+                                                const ClipDistanceOptions& o, int k, int threads) {
   const PreparedClip pq = prepare_clip(query, o.frame), pr = prepare_clip(recording, o.frame);
   const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pr.sig[0].size());
   std::vector<SubsequenceMatch> best;

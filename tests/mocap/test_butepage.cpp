@@ -79,8 +79,8 @@ TEST_CASE("Butepage loader rejects NaN, bad joint counts and extra fields naming
 TEST_CASE("Butepage recordings truncate mismatched frame counts and report a missing person",
           "[butepage]") {
   const std::string dir = temp_dir("rec");
-  write(dir + "/u1.txt", frame_line(0.033, 0) + "\n" + frame_line(0.033, 1) + "\n" +
-                             frame_line(0.033, 2) + "\n");
+  write(dir + "/u1.txt",
+        frame_line(0.033, 0) + "\n" + frame_line(0.033, 1) + "\n" + frame_line(0.033, 2) + "\n");
   write(dir + "/u2.txt", frame_line(0.033, 5) + "\n" + frame_line(0.033, 6) + "\n");
   mi::PairMotion m;
   std::vector<std::string> w;
@@ -116,8 +116,7 @@ TEST_CASE("Butepage annotations parse and bad lines are rejected", "[butepage]")
   CHECK(s.message().find("leader") != std::string::npos);
 }
 
-TEST_CASE("Butepage data sets load segments and clamp stops beyond the recording",
-          "[butepage]") {
+TEST_CASE("Butepage data sets load segments and clamp stops beyond the recording", "[butepage]") {
   const std::string dir = temp_dir("set");
   std::string u;
   for (int f = 0; f < 10; ++f) u += frame_line(0.033, f) + "\n";

@@ -43,7 +43,8 @@ TEST_CASE("EMD is symmetric and matches POT's ot.emd2 to 1e-9 relative", "[emd][
     const int n = static_cast<int>(p.a.size()), m = static_cast<int>(p.b.size());
     std::vector<double> ct(p.cost.size());
     for (int i = 0; i < n; ++i)
-      for (int j = 0; j < m; ++j) ct[static_cast<size_t>(j) * n + i] = p.cost[static_cast<size_t>(i) * m + j];
+      for (int j = 0; j < m; ++j)
+        ct[static_cast<size_t>(j) * n + i] = p.cost[static_cast<size_t>(i) * m + j];
     CHECK(mi::emd(p.b, p.a, ct) == Approx(d).epsilon(1e-9));
   }
   if (!mi::pot_available()) {
@@ -62,5 +63,5 @@ TEST_CASE("EMD is symmetric and matches POT's ot.emd2 to 1e-9 relative", "[emd][
     CHECK(rel <= 1e-9);
   }
   WARN("EMD vs POT: worst relative difference " << worst << " over " << probs.size()
-                                                 << " problems");
+                                                << " problems");
 }

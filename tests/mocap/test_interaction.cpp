@@ -20,11 +20,17 @@ mi::PairMotion motion(int frames, double speed, double phase, double reach, unsi
   m.fps = 10;
   for (int f = 0; f < frames; ++f) {
     const double t = f / 10.0, s = std::sin(speed * t + phase);
-    mi::Pose a = {{-0.5, 1.2, 0}, {-0.5, 1.6, 0},        {-0.5, 1.45, 0.2}, {-0.5, 1.45, -0.2},
-                  {-0.4, 1.2, 0.2}, {-0.45, 1.2, -0.2}, {-0.2 + reach * (1 + s), 1.25, 0.15},
+    mi::Pose a = {{-0.5, 1.2, 0},
+                  {-0.5, 1.6, 0},
+                  {-0.5, 1.45, 0.2},
+                  {-0.5, 1.45, -0.2},
+                  {-0.4, 1.2, 0.2},
+                  {-0.45, 1.2, -0.2},
+                  {-0.2 + reach * (1 + s), 1.25, 0.15},
                   {-0.45, 0.95, -0.2}};
-    mi::Pose b = {{0.5, 1.2, 0},   {0.5, 1.6, 0},   {0.5, 1.45, -0.2},        {0.5, 1.45, 0.2},
-                  {0.45, 1.2, -0.2}, {0.45, 1.2, 0.2}, {0.4, 1.5 + 0.2 * s, -0.25}, {0.45, 0.95, 0.2}};
+    mi::Pose b = {
+        {0.5, 1.2, 0},     {0.5, 1.6, 0},    {0.5, 1.45, -0.2},           {0.5, 1.45, 0.2},
+        {0.45, 1.2, -0.2}, {0.45, 1.2, 0.2}, {0.4, 1.5 + 0.2 * s, -0.25}, {0.45, 0.95, 0.2}};
     for (mi::Pose* p : {&a, &b})
       for (auto& v : *p) v += mi::Vec3(noise(rng), noise(rng), noise(rng));
     m.a.push_back(a);
@@ -38,7 +44,8 @@ mi::PairMotion moved(const mi::PairMotion& m, double angle, const mi::Vec3& t) {
     for (auto& p : *ps)
       for (auto& v : p)
         v = mi::Vec3(std::cos(angle) * v.x() + std::sin(angle) * v.z(), v.y(),
-                     -std::sin(angle) * v.x() + std::cos(angle) * v.z()) + t;
+                     -std::sin(angle) * v.x() + std::cos(angle) * v.z()) +
+            t;
   return r;
 }
 mi::ClipOptions copt() {
@@ -83,8 +90,8 @@ TEST_CASE("Lower bounds never exceed the distance, and the index agrees with bru
           "[interaction]") {
   mi::ClipIndex index;
   for (int c = 0; c < 12; ++c)
-    index.add(mi::make_clip(motion(20 + c, 1.5 + 0.2 * c, 0.3 * c, 0.05 * (c % 4), c), "c" + std::to_string(c),
-                            c % 2 ? "odd" : "even", 0, copt()));
+    index.add(mi::make_clip(motion(20 + c, 1.5 + 0.2 * c, 0.3 * c, 0.05 * (c % 4), c),
+                            "c" + std::to_string(c), c % 2 ? "odd" : "even", 0, copt()));
   const mi::Clip q = mi::make_clip(motion(24, 2.0, 0.2, 0.12, 99), "q", "", 0, copt());
   mi::ClipDistanceOptions o;
   const auto pq = mi::prepare_clip(q, o.frame);
@@ -143,8 +150,7 @@ TEST_CASE("DTW aligns time-warped sequences and subsequence DTW finds a planted 
   CHECK(r[0].end == 159);
 }
 
-TEST_CASE("find_in_recording locates an interaction inside a longer recording",
-          "[interaction]") {
+TEST_CASE("find_in_recording locates an interaction inside a longer recording", "[interaction]") {
   const mi::PairMotion q = motion(20, 3.0, 0, 0.3, 5);
   mi::PairMotion rec = motion(30, 0.5, 0, 0.0, 6);
   const mi::PairMotion tail = motion(25, 0.7, 1, 0.0, 7);
@@ -167,7 +173,8 @@ TEST_CASE("Classical MDS recovers planar distances; retrieval scores", "[interac
     for (int j = 0; j < 4; ++j) d[i][j] = (pts[i] - pts[j]).norm();
   const Eigen::MatrixXd xy = mi::classical_mds(d, 2);
   for (int i = 0; i < 4; ++i)
-    for (int j = 0; j < 4; ++j) CHECK((xy.row(i) - xy.row(j)).norm() == Approx(d[i][j]).margin(1e-9));
+    for (int j = 0; j < 4; ++j)
+      CHECK((xy.row(i) - xy.row(j)).norm() == Approx(d[i][j]).margin(1e-9));
   // Two classes, perfectly separated distances: all scores 1.
   std::vector<std::vector<double>> D = {{0, 1, 5, 5}, {1, 0, 5, 5}, {5, 5, 0, 1}, {5, 5, 1, 0}};
   const std::vector<std::string> l = {"a", "a", "b", "b"};
@@ -175,7 +182,7 @@ TEST_CASE("Classical MDS recovers planar distances; retrieval scores", "[interac
   CHECK(s.precision_at_1 == Approx(1));
   CHECK(s.map == Approx(1));
   CHECK(s.precision_at_5 == Approx(0.2));  // one relevant item among the top 5
-  D[0] = {0, 5, 1, 1};  // query 0 now ranks its class last
+  D[0] = {0, 5, 1, 1};                     // query 0 now ranks its class last
   s = mi::score_retrieval(D, l, l, {0, 1, 2, 3});
   CHECK(s.precision_at_1 == Approx(0.75));
   CHECK(s.map == Approx((1.0 / 3 + 3) / 4));

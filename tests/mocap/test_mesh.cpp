@@ -16,7 +16,8 @@ mi::Pose random_pose(std::mt19937& rng, double x0) {
   return p;
 }
 mi::Vec3 rot_y(const mi::Vec3& v, double a) {
-  return {std::cos(a) * v.x() + std::sin(a) * v.z(), v.y(), -std::sin(a) * v.x() + std::cos(a) * v.z()};
+  return {std::cos(a) * v.x() + std::sin(a) * v.z(), v.y(),
+          -std::sin(a) * v.x() + std::cos(a) * v.z()};
 }
 }  // namespace
 

@@ -24,8 +24,10 @@ TEST_CASE("Real data: interaction-mesh EMD retrieval leads the baselines on mAP"
   s = mi::evaluate_retrieval(segs, nullptr, o, r);
   INFO(s.message());
   REQUIRE(s);
-  std::printf("\nButepage leave-one-out retrieval (24 segments, 4 classes, %.0f Hz key frames, "
-              "%.1f s)\n%-24s %6s %6s %6s\n", o.clip.fps, r.seconds, "method", "P@1", "P@5", "mAP");
+  std::printf(
+      "\nButepage leave-one-out retrieval (24 segments, 4 classes, %.0f Hz key frames, "
+      "%.1f s)\n%-24s %6s %6s %6s\n",
+      o.clip.fps, r.seconds, "method", "P@1", "P@5", "mAP");
   std::printf("%-24s %6.3f %6.3f %6.3f\n", r.ours.name.c_str(), r.ours.precision_at_1,
               r.ours.precision_at_5, r.ours.map);
   REQUIRE(r.baselines.size() == 2);

@@ -20,8 +20,7 @@ namespace mi = mocap::interaction;
 namespace {
 
 double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 // A synthetic two-person clip (SYNTHETIC: generated here, not recorded): two 8-joint upper
@@ -99,9 +98,10 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
                         {"ratio_ours_over_pot", ours_ms / pot_ms},
                         {"max_rel_diff", worst}};
   if (!json)
-    std::printf("EMD 200x200 (random, %d problems, best of 5): ours %.3f ms, POT ot.emd2 %.3f ms, "
-                "ratio ours/POT %.2f, max rel diff %.2e\n",
-                problems, ours_ms, pot_ms, ours_ms / pot_ms, worst);
+    std::printf(
+        "EMD 200x200 (random, %d problems, best of 5): ours %.3f ms, POT ot.emd2 %.3f ms, "
+        "ratio ours/POT %.2f, max rel diff %.2e\n",
+        problems, ours_ms, pot_ms, ours_ms / pot_ms, worst);
 
   // [2] Real-data frame distance (mesh sizes as used by the evaluation), if available.
   const std::string root = default_real_data_dir();
@@ -120,7 +120,8 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
       const double t0 = now_s();
       int count = 0;
       for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; j += 7, ++count) mi::frame_distance(pa.sig[0][i], pb.sig[0][j], cd.frame);
+        for (int j = 0; j < n; j += 7, ++count)
+          mi::frame_distance(pa.sig[0][i], pb.sig[0][j], cd.frame);
       const double us = 1e6 * (now_s() - t0) / count;
       const double t1 = now_s();
       const double mesh_n = 200;
@@ -128,12 +129,13 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
         mi::build_frame_mesh(a.motion.a[i % a.motion.frames()], a.motion.b[i % a.motion.frames()],
                              a.motion.skeleton, co.mesh);
       const double mesh_us = 1e6 * (now_s() - t1) / mesh_n;
-      out["real_frames"] = {{"edges_per_frame", edges}, {"frame_distance_us", us},
-                            {"mesh_us", mesh_us}};
+      out["real_frames"] = {
+          {"edges_per_frame", edges}, {"frame_distance_us", us}, {"mesh_us", mesh_us}};
       if (!json)
-        std::printf("real frames (Butepage, %d samples/bone): %.1f inter-person edges/frame, "
-                    "frame EMD %.1f us, mesh (Delaunay) %.1f us\n",
-                    co.mesh.samples_per_bone, edges, us, mesh_us);
+        std::printf(
+            "real frames (Butepage, %d samples/bone): %.1f inter-person edges/frame, "
+            "frame EMD %.1f us, mesh (Delaunay) %.1f us\n",
+            co.mesh.samples_per_bone, edges, us, mesh_us);
     }
   }
 
@@ -145,7 +147,8 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
     index.add(mi::make_clip(synthetic_pair(frames, 30.0, 7 + c), "syn" + std::to_string(c),
                             "k" + std::to_string((7 + c) % 4), -1, co, threads));
   const double build_s = now_s() - tb;
-  const mi::Clip q = mi::make_clip(synthetic_pair(frames, 30.0, 5000), "query", "", -1, co, threads);
+  const mi::Clip q =
+      mi::make_clip(synthetic_pair(frames, 30.0, 5000), "query", "", -1, co, threads);
   mi::ClipIndex::Query qo;
   qo.k = 5;
   qo.threads = threads;
@@ -165,19 +168,26 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
   const double brute_s = now_s() - t2;
   auto hl = index.query(q, qo);
   const bool same = hb.size() == hl.size() && (hb.empty() || hb[0].index == hl[0].index);
-  out["query"] = {{"synthetic", true},        {"clips", clips},
-                  {"frames_per_clip", frames}, {"clip_fps", 30},
-                  {"processing_fps", co.fps},  {"threads", threads},
-                  {"index_build_s", build_s},  {"query_s", best_q},
-                  {"brute_force_s", brute_s},  {"evaluated", st.evaluated},
-                  {"pruned", st.pruned},       {"same_top1_as_brute_force", same},
+  out["query"] = {{"synthetic", true},
+                  {"clips", clips},
+                  {"frames_per_clip", frames},
+                  {"clip_fps", 30},
+                  {"processing_fps", co.fps},
+                  {"threads", threads},
+                  {"index_build_s", build_s},
+                  {"query_s", best_q},
+                  {"brute_force_s", brute_s},
+                  {"evaluated", st.evaluated},
+                  {"pruned", st.pruned},
+                  {"same_top1_as_brute_force", same},
                   {"goal_s", 2.0}};
   if (!json) {
-    std::printf("query (SYNTHETIC clips): %d clips x %d frames @30 Hz, processed at %.0f Hz, %d "
-                "threads: %.3f s per top-5 query (goal < 2 s); %d evaluated exactly, %d pruned "
-                "by lower bounds; brute force %.3f s; same top-1: %s; index build %.2f s\n",
-                clips, frames, co.fps, threads, best_q, st.evaluated, st.pruned, brute_s,
-                same ? "yes" : "NO", build_s);
+    std::printf(
+        "query (SYNTHETIC clips): %d clips x %d frames @30 Hz, processed at %.0f Hz, %d "
+        "threads: %.3f s per top-5 query (goal < 2 s); %d evaluated exactly, %d pruned "
+        "by lower bounds; brute force %.3f s; same top-1: %s; index build %.2f s\n",
+        clips, frames, co.fps, threads, best_q, st.evaluated, st.pruned, brute_s,
+        same ? "yes" : "NO", build_s);
   } else {
     std::cout << out.dump(2) << "\n";
   }
@@ -193,7 +203,8 @@ void register_bench_interaction(CLI::App& bench) {
   c->add_flag("--json", json, "print JSON");
   c->add_option("--problems", problems, "random 200x200 EMD problems [1, 1000]")
       ->check(CLI::Range(1, 1000));
-  c->add_option("--clips", clips, "synthetic clips in the index [1, 10000]")->check(CLI::Range(1, 10000));
+  c->add_option("--clips", clips, "synthetic clips in the index [1, 10000]")
+      ->check(CLI::Range(1, 10000));
   c->add_option("--frames", frames, "frames per synthetic clip at 30 Hz [2, 100000]")
       ->check(CLI::Range(2, 100000));
   c->add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));

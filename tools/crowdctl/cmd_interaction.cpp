@@ -36,8 +36,9 @@ struct Common {
 };
 
 void add_common(CLI::App* c, Common& o) {
-  c->add_option("--data", o.data, "Butepage-layout directory (class folders, annotation.txt); "
-                                  "default $CROWDCTL_REAL_DATA/interaction/butepage_hh");
+  c->add_option("--data", o.data,
+                "Butepage-layout directory (class folders, annotation.txt); "
+                "default $CROWDCTL_REAL_DATA/interaction/butepage_hh");
   c->add_option("--fps", o.fps, "resample clips to this rate, Hz (0 < fps <= 120)")
       ->check(CLI::Range(0.5, 120.0));
   c->add_option("--band", o.band, "DTW Sakoe-Chiba half-width, fraction of length [0,1]")
@@ -48,17 +49,20 @@ void add_common(CLI::App* c, Common& o) {
       ->check(CLI::IsMember({"uniform", "inverse_length"}));
   c->add_option("--length-scale", o.length_scale, "m, inverse_length weight 1/(len+scale) (>0)")
       ->check(CLI::Range(1e-4, 10.0));
-  c->add_option("--position-weight", o.position_weight, "ground distance: per m of endpoint "
-                                                        "distance (>=0)")
+  c->add_option("--position-weight", o.position_weight,
+                "ground distance: per m of endpoint "
+                "distance (>=0)")
       ->check(CLI::Range(0.0, 1e6));
   c->add_option("--direction-weight", o.direction_weight,
                 "ground distance: times (1-cos)/2 of the edge angle (>=0)")
       ->check(CLI::Range(0.0, 1e6));
-  c->add_option("--parts", o.parts, "only edges touching these parts: comma list of torso, head, "
-                                    "right_arm, left_arm, right_hand, left_hand, hands, arms, all");
+  c->add_option("--parts", o.parts,
+                "only edges touching these parts: comma list of torso, head, "
+                "right_arm, left_arm, right_hand, left_hand, hands, arms, all");
   c->add_option("--order", o.order, "people order: min (order-invariant) | recorded | leader")
       ->check(CLI::IsMember({"min", "recorded", "leader"}));
-  c->add_option("--threads", o.threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+  c->add_option("--threads", o.threads, "worker threads (0 = all cores)")
+      ->check(CLI::Range(0, 256));
 }
 
 bool to_options(const Common& c, mi::ClipOptions& clip, mi::ClipDistanceOptions& dist,
@@ -107,9 +111,8 @@ bool load(const std::string& dir, std::vector<mi::ButepageSegment>& segs, bool v
 }
 
 nlohmann::json scores_json(const mi::RetrievalScores& s) {
-  return {{"precision_at_1", s.precision_at_1},
-          {"precision_at_5", s.precision_at_5},
-          {"map", s.map}};
+  return {
+      {"precision_at_1", s.precision_at_1}, {"precision_at_5", s.precision_at_5}, {"map", s.map}};
 }
 
 struct Figures {
@@ -144,10 +147,10 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
         names.push_back(db[i].ann.class_name.substr(0, 1) + std::to_string(db[i].ann.pair) +
                         std::to_string(db[i].ann.rec));
       if (!fig.map_png.empty()) {
-        mocap::Status ps = mi::write_map_png(
-            fig.map_png, mi::classical_mds(sq, 2), r.db_labels, names,
-            "MDS map of interaction-mesh EMD distances (" + std::to_string(db.size()) +
-                " Butepage segments)");
+        mocap::Status ps =
+            mi::write_map_png(fig.map_png, mi::classical_mds(sq, 2), r.db_labels, names,
+                              "MDS map of interaction-mesh EMD distances (" +
+                                  std::to_string(db.size()) + " Butepage segments)");
         if (!ps) std::cerr << ps.message() << "\n";
       }
       if (!fig.matrix_png.empty()) {
@@ -187,8 +190,8 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
     std::printf("%-24s %8.3f %8.3f %8.3f\n", r.ours.name.c_str(), r.ours.precision_at_1,
                 r.ours.precision_at_5, r.ours.map);
     for (const auto& b : r.baselines)
-      std::printf("%-24s %8.3f %8.3f %8.3f\n", b.name.c_str(), b.precision_at_1,
-                  b.precision_at_5, b.map);
+      std::printf("%-24s %8.3f %8.3f %8.3f\n", b.name.c_str(), b.precision_at_1, b.precision_at_5,
+                  b.map);
   }
   return 0;
 }
@@ -203,7 +206,8 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
   if (!load(data_dir(c), segs, false)) return 1;
   const int qi = find_segment(segs, qid), ti = find_segment(segs, tid);
   if (qi < 0 || ti < 0) return 2;
-  const mi::Clip q = mi::segment_clip(segs[qi], co, threads), t = mi::segment_clip(segs[ti], co, threads);
+  const mi::Clip q = mi::segment_clip(segs[qi], co, threads),
+                 t = mi::segment_clip(segs[ti], co, threads);
   mi::ClipMatch match;
   const mi::PartBreakdown b = mi::explain_clip_distance(q, t, cd, &match);
   const double total = std::max(b.total(), 1e-300);
@@ -230,9 +234,9 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
   }
   if (!png.empty()) {
     const int f = q.motion.frames() / 2;
-    mocap::Status s = mi::write_breakdown_png(
-        png, q.motion, f, q.meshes[f], b,
-        "distance breakdown: " + segs[qi].id + " vs " + segs[ti].id);
+    mocap::Status s =
+        mi::write_breakdown_png(png, q.motion, f, q.meshes[f], b,
+                                "distance breakdown: " + segs[qi].id + " vs " + segs[ti].id);
     if (!s) {
       std::cerr << s.message() << "\n";
       return 1;
@@ -259,8 +263,10 @@ int run_query(const Common& c, const std::string& qid, int k, const std::string&
   nlohmann::json j = nlohmann::json::array();
   for (const auto& h : hits) {
     if (json) {
-      j.push_back({{"id", segs[h.index].id}, {"class", segs[h.index].ann.class_name},
-                   {"distance", h.distance}, {"swapped", h.swapped}});
+      j.push_back({{"id", segs[h.index].id},
+                   {"class", segs[h.index].ann.class_name},
+                   {"distance", h.distance},
+                   {"swapped", h.swapped}});
     } else {
       std::printf("%-28s %-10s %.4f%s\n", segs[h.index].id.c_str(),
                   segs[h.index].ann.class_name.c_str(), h.distance, h.swapped ? " (swapped)" : "");
@@ -311,11 +317,13 @@ void register_interaction(CLI::App& app) {
   static Common eval_c;
   static std::string eval_queries;
   static bool eval_json = false;
-  CLI::App* ev = ia->add_subcommand("eval", "Leave-one-out (or --queries) retrieval: P@1, P@5, "
-                                            "mAP for ours and two baselines");
+  CLI::App* ev = ia->add_subcommand("eval",
+                                    "Leave-one-out (or --queries) retrieval: P@1, P@5, "
+                                    "mAP for ours and two baselines");
   add_common(ev, eval_c);
-  ev->add_option("--queries", eval_queries, "query set in the Butepage layout (searched "
-                                            "against --data)");
+  ev->add_option("--queries", eval_queries,
+                 "query set in the Butepage layout (searched "
+                 "against --data)");
   ev->add_flag("--json", eval_json, "print JSON (precision_at_1, precision_at_5, map, baselines)");
   static Figures eval_fig;
   ev->add_option("--map-png", eval_fig.map_png, "write the 2-D MDS map of the distances (PNG)");
@@ -325,8 +333,9 @@ void register_interaction(CLI::App& app) {
   static Common ex_c;
   static std::string ex_q, ex_t, ex_png;
   static bool ex_json = false;
-  CLI::App* ex = ia->add_subcommand("explain", "Per-body-part breakdown of the distance between "
-                                               "two segments, heat-map PNG");
+  CLI::App* ex = ia->add_subcommand("explain",
+                                    "Per-body-part breakdown of the distance between "
+                                    "two segments, heat-map PNG");
   add_common(ex, ex_c);
   ex->add_option("--query", ex_q, "segment id (e.g. shaking/pair_1_rec_0) or index")->required();
   ex->add_option("--target", ex_t, "segment id or index")->required();
@@ -338,8 +347,9 @@ void register_interaction(CLI::App& app) {
   static std::string qu_q, qu_class;
   static int qu_k = 5;
   static bool qu_json = false;
-  CLI::App* qu = ia->add_subcommand("query", "Top-k segments nearest to one segment (constraints: "
-                                             "--parts, --order leader, --class)");
+  CLI::App* qu = ia->add_subcommand("query",
+                                    "Top-k segments nearest to one segment (constraints: "
+                                    "--parts, --order leader, --class)");
   add_common(qu, qu_c);
   qu->add_option("--query", qu_q, "segment id or index")->required();
   qu->add_option("-k", qu_k, "results [1, 1000]")->check(CLI::Range(1, 1000));
@@ -350,8 +360,9 @@ void register_interaction(CLI::App& app) {
   static Common fi_c;
   static std::string fi_q, fi_rec;
   static int fi_k = 1;
-  CLI::App* fi = ia->add_subcommand("find", "Find a segment inside a whole recording "
-                                            "(subsequence DTW)");
+  CLI::App* fi = ia->add_subcommand("find",
+                                    "Find a segment inside a whole recording "
+                                    "(subsequence DTW)");
   add_common(fi, fi_c);
   fi->add_option("--query", fi_q, "segment id or index")->required();
   fi->add_option("--recording", fi_rec, "recording under --data, e.g. waving/pair_0_rec_0")

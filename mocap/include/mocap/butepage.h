@@ -33,8 +33,8 @@ Status parse_butepage_person(std::string_view text, const std::string& name, But
 
 /// Loads `user1` and `user2` (the two files of one recording) into a pair motion (A = user 1).
 /// fps is 1 / median(dt).
-Status load_butepage_recording(const std::string& user1, const std::string& user2,
-                               PairMotion& out, std::vector<std::string>& warnings);
+Status load_butepage_recording(const std::string& user1, const std::string& user2, PairMotion& out,
+                               std::vector<std::string>& warnings);
 
 /// One line of annotation.txt.
 struct ButepageAnnotation {

@@ -32,9 +32,9 @@ double emd(const std::vector<double>& a, const std::vector<double>& b,
 struct FrameDistanceOptions {
   enum class Weights { Uniform, InverseLength };
   Weights weights = Weights::InverseLength;  ///< larger weight for shorter (closer-contact) edges
-  double length_scale = 0.1;     ///< m; InverseLength weight = 1 / (length + length_scale) [> 0]
-  double position_weight = 1.0;  ///< per metre of summed endpoint distance [>= 0]
-  double direction_weight = 0.5; ///< multiplies 1/2 (1 - cos theta) of the edge angle [>= 0]
+  double length_scale = 0.1;       ///< m; InverseLength weight = 1 / (length + length_scale) [> 0]
+  double position_weight = 1.0;    ///< per metre of summed endpoint distance [>= 0]
+  double direction_weight = 0.5;   ///< multiplies 1/2 (1 - cos theta) of the edge angle [>= 0]
   uint32_t part_mask = kAllParts;  ///< keep only edges with an endpoint in these parts; a frame
                                    ///< with no such edge keeps all its edges
   bool operator==(const FrameDistanceOptions&) const = default;

@@ -45,7 +45,9 @@ enum class BodyPart : uint8_t {
 };
 constexpr int kBodyPartCount = static_cast<int>(BodyPart::Count);
 constexpr uint32_t kAllParts = (1u << kBodyPartCount) - 1;
-inline constexpr uint32_t part_bit(BodyPart p) { return 1u << static_cast<int>(p); }
+inline constexpr uint32_t part_bit(BodyPart p) {
+  return 1u << static_cast<int>(p);
+}
 /// Lower-case name ("torso", "right_hand", ...).
 const char* body_part_name(BodyPart p);
 /// Parses a comma-separated list of part names ("hands", "arms" and "all" are accepted as
@@ -54,9 +56,9 @@ bool parse_part_mask(const std::string& text, uint32_t& mask, std::string& error
 
 /// Joints, bones and body-part labels of one person.
 struct Skeleton {
-  std::string name;                     ///< e.g. "butepage8"
-  std::vector<std::string> joints;      ///< joint names, index = joint id
-  std::vector<BodyPart> part;           ///< body part of each joint (same size as joints)
+  std::string name;                       ///< e.g. "butepage8"
+  std::vector<std::string> joints;        ///< joint names, index = joint id
+  std::vector<BodyPart> part;             ///< body part of each joint (same size as joints)
   std::vector<std::array<int, 2>> bones;  ///< (joint, joint) pairs; points are sampled along them
   /// Body part of a point sampled on bone `bone` (the part of its child end, bones[bone][1]).
   BodyPart bone_part(int bone) const { return part[bones[bone][1]]; }

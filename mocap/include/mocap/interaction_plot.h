@@ -14,8 +14,8 @@ namespace mocap::interaction {
 /// the breakdown (person A's parts from b.a, B's from b.b; white = 0, red = the largest part),
 /// the frame's inter-person mesh edges in grey, and a legend with each part's share.
 Status write_breakdown_png(const std::string& path, const PairMotion& m, int frame,
-                           const FrameMesh& mesh, const PartBreakdown& b,
-                           const std::string& title, int width = 640, int height = 420);
+                           const FrameMesh& mesh, const PartBreakdown& b, const std::string& title,
+                           int width = 640, int height = 420);
 
 /// Scatter plot of 2-D coordinates with a colour per label and the item names.
 Status write_map_png(const std::string& path, const Eigen::MatrixXd& xy,

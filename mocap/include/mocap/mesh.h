@@ -28,9 +28,9 @@ struct MeshOptions {
 
 /// One edge joining a point of A to a point of B.
 struct MeshEdge {
-  Vec3 pa, pb;        ///< endpoint on person A, on person B (canonical frame, metres)
-  BodyPart part_a;    ///< body part of the A endpoint
-  BodyPart part_b;    ///< body part of the B endpoint
+  Vec3 pa, pb;      ///< endpoint on person A, on person B (canonical frame, metres)
+  BodyPart part_a;  ///< body part of the A endpoint
+  BodyPart part_b;  ///< body part of the B endpoint
   double length() const { return (pb - pa).norm(); }
 };
 

@@ -25,10 +25,10 @@ struct ClipOptions {
 };
 
 struct Clip {
-  std::string id;         ///< e.g. "shaking/pair_1_rec_0"
-  std::string cls;        ///< class label ("shaking"); may be empty
-  int leader = -1;        ///< 0: person A leads, 1: person B leads, -1: unknown
-  PairMotion motion;      ///< resampled
+  std::string id;                 ///< e.g. "shaking/pair_1_rec_0"
+  std::string cls;                ///< class label ("shaking"); may be empty
+  int leader = -1;                ///< 0: person A leads, 1: person B leads, -1: unknown
+  PairMotion motion;              ///< resampled
   std::vector<FrameMesh> meshes;  ///< one per frame
 };
 
@@ -56,7 +56,7 @@ PreparedClip prepare_clip(const Clip& c, const FrameDistanceOptions& o);
 
 struct ClipMatch {
   double distance = 0;
-  bool swapped = false;  ///< the candidate's people were swapped to match
+  bool swapped = false;                   ///< the candidate's people were swapped to match
   std::vector<std::pair<int, int>> path;  ///< DTW path (query frame, candidate frame)
 };
 
