@@ -8,80 +8,16 @@
 #include <numeric>
 #include <set>
 
-#include <lemon/network_simplex.h>
-#include <lemon/smart_graph.h>
-
 #include "control/query.h"
 
 namespace control {
 
 double eval_motion_distance(const sim::CrowdMotion& a, const sim::CrowdMotion& b) {
+  // sim's exact optimal-transport distance (tests/sim/test_motion.cpp checks it against LEMON's
+  // network simplex on random, tie-heavy problems).
   if (a.groups.empty() || b.groups.empty()) return a.groups.empty() && b.groups.empty() ? 0.0 : HUGE_VAL;
-  const int steps = std::max({a.steps, b.steps, 2});
-  const sim::CrowdMotion ra = sim::resample_motion(a, steps), rb = sim::resample_motion(b, steps);
-  const size_t na = ra.groups.size(), nb = rb.groups.size();
-  std::vector<std::vector<double>> C(na, std::vector<double>(nb, 0.0));
-  double cmax = 0;
-  for (size_t i = 0; i < na; ++i)
-    for (size_t j = 0; j < nb; ++j) {
-      const size_t n = std::min(ra.groups[i].steps.size(), rb.groups[j].steps.size());
-      double s = 0;
-      for (size_t q = 0; q < n; ++q) s += sim::wasserstein2_sq(ra.groups[i].steps[q], rb.groups[j].steps[q]);
-      C[i][j] = n ? s / static_cast<double>(n) : 0.0;
-      if (!std::isfinite(C[i][j])) return HUGE_VAL;
-      cmax = std::max(cmax, C[i][j]);
-    }
-  // Integer masses (largest remainder) that balance exactly, integer costs.
-  constexpr std::int64_t kMass = 1000000;
-  auto masses = [&](const sim::CrowdMotion& m) {
-    std::vector<double> w;
-    double tot = 0;
-    for (const auto& g : m.groups) {
-      w.push_back(std::isfinite(g.weight) && g.weight > 0 ? g.weight : 0.0);
-      tot += w.back();
-    }
-    std::vector<std::int64_t> out(w.size(), 0);
-    if (!(tot > 0)) {
-      for (size_t i = 0; i < w.size(); ++i) out[i] = kMass / static_cast<std::int64_t>(w.size());
-      out[0] += kMass - std::accumulate(out.begin(), out.end(), std::int64_t{0});
-      return out;
-    }
-    std::vector<std::pair<double, size_t>> rem;
-    std::int64_t used = 0;
-    for (size_t i = 0; i < w.size(); ++i) {
-      const double x = w[i] / tot * kMass;
-      out[i] = static_cast<std::int64_t>(std::floor(x));
-      used += out[i];
-      rem.emplace_back(x - std::floor(x), i);
-    }
-    std::sort(rem.rbegin(), rem.rend());
-    for (size_t k = 0; used < kMass; ++k, ++used) ++out[rem[k % rem.size()].second];
-    return out;
-  };
-  const auto ma = masses(ra), mb = masses(rb);
-  lemon::SmartDigraph g;
-  std::vector<lemon::SmartDigraph::Node> A, B;
-  for (size_t i = 0; i < na; ++i) A.push_back(g.addNode());
-  for (size_t j = 0; j < nb; ++j) B.push_back(g.addNode());
-  lemon::SmartDigraph::ArcMap<std::int64_t> cost(g);
-  lemon::SmartDigraph::NodeMap<std::int64_t> supply(g);
-  const double cscale = cmax > 0 ? 1e9 / cmax : 1.0;
-  std::vector<std::vector<lemon::SmartDigraph::Arc>> arcs(na);
-  for (size_t i = 0; i < na; ++i) {
-    supply[A[i]] = ma[i];
-    for (size_t j = 0; j < nb; ++j) {
-      arcs[i].push_back(g.addArc(A[i], B[j]));
-      cost[arcs[i][j]] = static_cast<std::int64_t>(std::llround(C[i][j] * cscale));
-    }
-  }
-  for (size_t j = 0; j < nb; ++j) supply[B[j]] = -mb[j];
-  lemon::NetworkSimplex<lemon::SmartDigraph, std::int64_t, std::int64_t> ns(g);
-  ns.costMap(cost).supplyMap(supply);
-  if (ns.run() != decltype(ns)::OPTIMAL) return HUGE_VAL;
-  double total = 0;  // exact costs with the optimal plan
-  for (size_t i = 0; i < na; ++i)
-    for (size_t j = 0; j < nb; ++j) total += static_cast<double>(ns.flow(arcs[i][j])) / kMass * C[i][j];
-  return std::sqrt(std::max(0.0, total));
+  const double d = sim::motion_distance(a, b);
+  return std::isfinite(d) ? d : HUGE_VAL;
 }
 
 namespace {

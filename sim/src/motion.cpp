@@ -86,6 +86,12 @@ double transport(const std::vector<double>& a, const std::vector<double>& b,
   std::vector<double> ra = a, rb = b;  // remaining supply / demand
   const double total = std::accumulate(a.begin(), a.end(), 0.0);
   const double eps = 1e-14 * std::max(1.0, total);
+  // Relaxations must improve by more than rounding noise, else a zero-cost cycle made
+  // negative by rounding can put a cycle into `pred` (seen as a hang in live queries).
+  double cmax = 0;
+  for (const auto& row : C)
+    for (double c : row) cmax = std::max(cmax, std::abs(c));
+  const double tol = 1e-12 * (1.0 + cmax);
   // Nodes: sources 0..na-1, sinks na..na+nb-1. Edges i->j (cost C, unbounded), reverse j->i
   // (cost -C, capacity f). Virtual source feeds sources with ra > 0; sinks with rb > 0 drain.
   const int nn = na + nb;
@@ -105,7 +111,7 @@ double transport(const std::vector<double>& a, const std::vector<double>& b,
         if (!std::isfinite(dist[i])) continue;
         for (int j = 0; j < nb; ++j) {
           double nd = dist[i] + C[i][j];
-          if (nd < dist[na + j] - 1e-15 * std::abs(nd)) {
+          if (nd < dist[na + j] - tol) {
             dist[na + j] = nd;
             pred[na + j] = i;
             changed = true;
@@ -117,7 +123,7 @@ double transport(const std::vector<double>& a, const std::vector<double>& b,
         for (int i = 0; i < na; ++i) {
           if (f[i][j] <= eps) continue;
           double nd = dist[na + j] - C[i][j];
-          if (nd < dist[i] - 1e-15 * std::abs(nd)) {
+          if (nd < dist[i] - tol) {
             dist[i] = nd;
             pred[i] = na + j;
             changed = true;
@@ -134,7 +140,12 @@ double transport(const std::vector<double>& a, const std::vector<double>& b,
     // Bottleneck along the path.
     double push = rb[best];
     int v = na + best;
-    while (true) {
+    bool cycle = false;
+    for (int hops = 0;; ++hops) {
+      if (hops > nn) {  // pred holds a cycle: stop augmenting, finish greedily below
+        cycle = true;
+        break;
+      }
       int u = pred[v];
       if (v >= na) {  // forward edge u -> v (unbounded)
         v = u;
@@ -144,6 +155,7 @@ double transport(const std::vector<double>& a, const std::vector<double>& b,
         v = u;
       }
     }
+    if (cycle) break;
     push = std::min(push, ra[v]);
     const int src = v;
     v = na + best;
@@ -157,6 +169,20 @@ double transport(const std::vector<double>& a, const std::vector<double>& b,
     }
     ra[src] -= push;
     rb[best] -= push;
+  }
+  // Whatever is left (only after a rounding-induced cycle, or masses that do not balance to
+  // rounding) goes to the cheapest sinks that still have demand, so the plan is always full.
+  for (int i = 0; i < na; ++i) {
+    while (ra[i] > eps) {
+      int jb = -1;
+      for (int j = 0; j < nb; ++j)
+        if (rb[j] > eps && (jb < 0 || C[i][j] < C[i][jb])) jb = j;
+      if (jb < 0) break;
+      const double push = std::min(ra[i], rb[jb]);
+      f[i][jb] += push;
+      ra[i] -= push;
+      rb[jb] -= push;
+    }
   }
   double cost = 0;
   for (int i = 0; i < na; ++i)

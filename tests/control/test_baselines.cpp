@@ -122,27 +122,6 @@ TEST_CASE("evaluate: ours beats every baseline on a synthetic leave-one-designer
   }
 }
 
-TEST_CASE("eval_motion_distance: agrees with sim::motion_distance's definition", "[baselines]") {
-  std::vector<std::unique_ptr<sim::CrowdMotion>> ms;
-  for (const char* name : {"move_e_10m", "expand_2x", "split2_x", "split3_fan"}) {
-    sim::CrowdClip clip;
-    REQUIRE(content::make_clip(name, 30, 5, &clip));
-    auto m = std::make_unique<sim::CrowdMotion>();
-    REQUIRE(standard_motion_fitter()(clip, m.get()));
-    ms.push_back(std::move(m));
-  }
-  for (size_t i = 0; i < ms.size(); ++i) {
-    CHECK(eval_motion_distance(*ms[i], *ms[i]) == Approx(0).margin(1e-6));
-    for (size_t j = 0; j < ms.size(); ++j) {
-      const double d = eval_motion_distance(*ms[i], *ms[j]);
-      CHECK(d == Approx(eval_motion_distance(*ms[j], *ms[i])).epsilon(1e-4));
-      if (i != j) CHECK(d > 0);
-    }
-  }
-  CHECK(eval_motion_distance(*ms[0], *ms[1]) == Approx(sim::motion_distance(*ms[0], *ms[1])).epsilon(1e-3));
-  CHECK(eval_motion_distance(*ms[2], *ms[3]) == Approx(sim::motion_distance(*ms[2], *ms[3])).epsilon(1e-3));
-}
-
 // The full synthetic table of docs/control-gestures.md (hidden: run with "[.eval]" explicitly;
 // `crowdctl db eval --synthetic --per-style 2` prints the same).
 TEST_CASE("evaluate: full synthetic leave-one-designer-out table", "[.eval]") {

@@ -89,9 +89,12 @@ TEST_CASE("Clip distance is zero for itself, invariant to placement and to swapp
 TEST_CASE("Lower bounds never exceed the distance, and the index agrees with brute force",
           "[interaction]") {
   mi::ClipIndex index;
-  for (int c = 0; c < 12; ++c)
-    index.add(mi::make_clip(motion(20 + c, 1.5 + 0.2 * c, 0.3 * c, 0.05 * (c % 4), c),
-                            "c" + std::to_string(c), c % 2 ? "odd" : "even", 0, copt()));
+  for (int c = 0; c < 12; ++c) {
+    std::string name = "c";  // (not "c" + to_string(c): GCC 12 gives a false -Wrestrict there)
+    name += std::to_string(c);
+    index.add(mi::make_clip(motion(20 + c, 1.5 + 0.2 * c, 0.3 * c, 0.05 * (c % 4), c), name,
+                            c % 2 ? "odd" : "even", 0, copt()));
+  }
   const mi::Clip q = mi::make_clip(motion(24, 2.0, 0.2, 0.12, 99), "q", "", 0, copt());
   mi::ClipDistanceOptions o;
   const auto pq = mi::prepare_clip(q, o.frame);

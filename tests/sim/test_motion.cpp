@@ -2,12 +2,16 @@
 // partial presence, degenerate crowds, W2, distance, interpolation, resampling, JSON.
 #include <Eigen/Eigenvalues>
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
 
 #include "real_data.h"
 #include "sim/motion.h"
+
+#include <lemon/network_simplex.h>
+#include <lemon/smart_graph.h>
 
 using sim::CrowdClip;
 using sim::CrowdMotion;
@@ -404,5 +408,119 @@ TEST_CASE("Crowd-motion fitting on real ETH/UCY windows", "[motion][real]") {
     CHECK(windows > 50);
     // Dense scenes with several walking directions give several groups in some windows.
     CHECK(multi > 0);
+  }
+}
+
+namespace {
+// Independent reference for motion_distance: the same definition solved with LEMON's network
+// simplex on integer masses (largest remainder) and the exact double costs of its plan.
+double lemon_motion_distance(const CrowdMotion& a, const CrowdMotion& b) {
+  const int steps = std::max({a.steps, b.steps, 2});
+  const CrowdMotion ra = sim::resample_motion(a, steps), rb = sim::resample_motion(b, steps);
+  const size_t na = ra.groups.size(), nb = rb.groups.size();
+  std::vector<std::vector<double>> C(na, std::vector<double>(nb, 0.0));
+  double cmax = 0;
+  for (size_t i = 0; i < na; ++i)
+    for (size_t j = 0; j < nb; ++j) {
+      double s = 0;
+      for (int q = 0; q < steps; ++q)
+        s += sim::wasserstein2_sq(ra.groups[i].steps[q], rb.groups[j].steps[q]);
+      C[i][j] = s / steps;
+      cmax = std::max(cmax, C[i][j]);
+    }
+  constexpr std::int64_t kMass = 1000000000;
+  auto masses = [&](const CrowdMotion& m) {
+    double tot = 0;
+    for (const auto& g : m.groups) tot += g.weight;
+    std::vector<std::int64_t> out;
+    std::vector<std::pair<double, size_t>> rem;
+    std::int64_t used = 0;
+    for (size_t i = 0; i < m.groups.size(); ++i) {
+      const double x = m.groups[i].weight / tot * kMass;
+      out.push_back(static_cast<std::int64_t>(std::floor(x)));
+      used += out.back();
+      rem.emplace_back(x - std::floor(x), i);
+    }
+    std::sort(rem.rbegin(), rem.rend());
+    for (size_t k = 0; used < kMass; ++k, ++used) ++out[rem[k % rem.size()].second];
+    return out;
+  };
+  const auto ma = masses(ra), mb = masses(rb);
+  lemon::SmartDigraph g;
+  std::vector<lemon::SmartDigraph::Node> A, B;
+  for (size_t i = 0; i < na; ++i) A.push_back(g.addNode());
+  for (size_t j = 0; j < nb; ++j) B.push_back(g.addNode());
+  lemon::SmartDigraph::ArcMap<std::int64_t> cost(g);
+  lemon::SmartDigraph::NodeMap<std::int64_t> supply(g);
+  const double cscale = cmax > 0 ? 1e12 / cmax : 1.0;
+  std::vector<std::vector<lemon::SmartDigraph::Arc>> arcs(na);
+  for (size_t i = 0; i < na; ++i) {
+    supply[A[i]] = ma[i];
+    for (size_t j = 0; j < nb; ++j) {
+      arcs[i].push_back(g.addArc(A[i], B[j]));
+      cost[arcs[i][j]] = static_cast<std::int64_t>(std::llround(C[i][j] * cscale));
+    }
+  }
+  for (size_t j = 0; j < nb; ++j) supply[B[j]] = -mb[j];
+  lemon::NetworkSimplex<lemon::SmartDigraph, std::int64_t, std::int64_t> ns(g);
+  ns.costMap(cost).supplyMap(supply);
+  REQUIRE(ns.run() == decltype(ns)::OPTIMAL);
+  double total = 0;
+  for (size_t i = 0; i < na; ++i)
+    for (size_t j = 0; j < nb; ++j)
+      total += static_cast<double>(ns.flow(arcs[i][j])) / kMass * C[i][j];
+  return std::sqrt(std::max(0.0, total));
+}
+
+CrowdMotion random_motion(std::mt19937& rng, int groups, int steps, bool ties) {
+  std::uniform_real_distribution<double> u(-2, 2), w(0.05, 1);
+  CrowdMotion m;
+  m.steps = steps;
+  m.duration = 4;
+  double tot = 0;
+  for (int g = 0; g < groups; ++g) {
+    sim::MotionGroup grp;
+    grp.weight = ties ? 1.0 : w(rng);
+    tot += grp.weight;
+    // With ties, groups repeat (same path) so many transport plans share the optimal cost.
+    std::mt19937 path_rng(ties ? static_cast<unsigned>(g % 2) : rng());
+    Vec2 p{u(path_rng), u(path_rng)}, v{u(path_rng) * 0.2, u(path_rng) * 0.2};
+    for (int q = 0; q < steps; ++q) {
+      sim::Gaussian2 gs;
+      gs.mean = p + v * q;
+      gs.cov = {0.1 + 0.01 * q, 0.0, 0.1};
+      grp.steps.push_back(gs);
+    }
+    m.groups.push_back(grp);
+  }
+  for (auto& g : m.groups) g.weight /= tot;
+  return m;
+}
+}  // namespace
+
+TEST_CASE("Crowd-motion distance is exact and terminates on random and tie-heavy problems",
+          "[motion]") {
+  std::mt19937 rng(7);
+  SECTION("Should match LEMON's network simplex on random group weights and paths") {
+    for (int trial = 0; trial < 200; ++trial) {
+      const CrowdMotion a = random_motion(rng, 1 + trial % 8, 8, false);
+      const CrowdMotion b = random_motion(rng, 1 + (trial / 8) % 8, 12, false);
+      const double d = sim::motion_distance(a, b);
+      REQUIRE(std::isfinite(d));
+      CHECK(d == Approx(lemon_motion_distance(a, b)).epsilon(1e-6).margin(1e-9));
+      CHECK(d == Approx(sim::motion_distance(b, a)).epsilon(1e-9).margin(1e-12));
+    }
+  }
+  SECTION("Should terminate with the optimal cost when many plans tie") {
+    for (int trial = 0; trial < 200; ++trial) {
+      const CrowdMotion a = random_motion(rng, 2 + trial % 7, 8, true);
+      const CrowdMotion b = random_motion(rng, 2 + (trial / 7) % 7, 8, true);
+      const double d = sim::motion_distance(a, b);
+      REQUIRE(std::isfinite(d));
+      CHECK(d == Approx(lemon_motion_distance(a, b)).epsilon(1e-6).margin(1e-9));
+      CrowdMotion out;
+      REQUIRE(sim::interpolate_motions({&a, &b}, {0.5, 0.5}, &out));
+      CHECK(out.valid());
+    }
   }
 }
