@@ -18,6 +18,11 @@ endif()
 add_compile_options(-Wall -Wextra)
 if(CROWDCTL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 + ASan reports false -Wmaybe-uninitialized inside libstdc++ (std::function in
+  # <regex>, stl_construct.h); the Release build keeps the warning on.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(CROWDCTL_BUILD_FUZZ)
