@@ -647,21 +647,29 @@ double Gmm::aic() const {
   return -2.0 * mean_log_likelihood * total_weight + 2.0 * num_parameters();
 }
 
-Eigen::VectorXd Gmm::score_samples(const Eigen::MatrixXd& X) const {
-  assert(X.cols() == dim && "score_samples: X must have `dim` columns");
-  const Eigen::Index n = X.rows();
-  Eigen::MatrixXd logp(n, k());
-  for (int j = 0; j < k(); ++j) {
-    Eigen::MatrixXd c = covs[j];
+namespace {
+/// log(w_j N(x_i; mu_j, S_j)) for every row i of X and component j (n x k).
+Eigen::MatrixXd weighted_log_prob(const Gmm& g, const Eigen::MatrixXd& X) {
+  Eigen::MatrixXd logp(X.rows(), g.k());
+  for (int j = 0; j < g.k(); ++j) {
+    Eigen::MatrixXd c = g.covs[j];
     Eigen::LLT<Eigen::MatrixXd> llt = make_pd(c, 1.0);
     Eigen::MatrixXd L = llt.matrixL();
     double logdet = 2 * L.diagonal().array().log().sum();
-    Eigen::MatrixXd diff = X.rowwise() - means[j].transpose();
+    Eigen::MatrixXd diff = X.rowwise() - g.means[j].transpose();
     Eigen::MatrixXd z = L.triangularView<Eigen::Lower>().solve(diff.transpose());
-    logp.col(j) = (std::log(weights[j]) - 0.5 * (dim * kLog2Pi + logdet) -
+    logp.col(j) = (std::log(g.weights[j]) - 0.5 * (g.dim * kLog2Pi + logdet) -
                    0.5 * z.colwise().squaredNorm().transpose().array())
                       .matrix();
   }
+  return logp;
+}
+}  // namespace
+
+Eigen::VectorXd Gmm::score_samples(const Eigen::MatrixXd& X) const {
+  assert(X.cols() == dim && "score_samples: X must have `dim` columns");
+  const Eigen::Index n = X.rows();
+  Eigen::MatrixXd logp = weighted_log_prob(*this, X);
   Eigen::VectorXd out(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     double m = logp.row(i).maxCoeff();
@@ -673,18 +681,7 @@ Eigen::VectorXd Gmm::score_samples(const Eigen::MatrixXd& X) const {
 Eigen::MatrixXd Gmm::predict_proba(const Eigen::MatrixXd& X) const {
   assert(X.cols() == dim && "predict_proba: X must have `dim` columns");
   const Eigen::Index n = X.rows();
-  Eigen::MatrixXd logp(n, k());
-  for (int j = 0; j < k(); ++j) {
-    Eigen::MatrixXd c = covs[j];
-    Eigen::LLT<Eigen::MatrixXd> llt = make_pd(c, 1.0);
-    Eigen::MatrixXd L = llt.matrixL();
-    double logdet = 2 * L.diagonal().array().log().sum();
-    Eigen::MatrixXd diff = X.rowwise() - means[j].transpose();
-    Eigen::MatrixXd z = L.triangularView<Eigen::Lower>().solve(diff.transpose());
-    logp.col(j) = (std::log(weights[j]) - 0.5 * (dim * kLog2Pi + logdet) -
-                   0.5 * z.colwise().squaredNorm().transpose().array())
-                      .matrix();
-  }
+  Eigen::MatrixXd logp = weighted_log_prob(*this, X);
   for (Eigen::Index i = 0; i < n; ++i) {
     double m = logp.row(i).maxCoeff();
     logp.row(i) = (logp.row(i).array() - m).exp().matrix();
