@@ -1,4 +1,4 @@
-// emd.cpp - exact EMD with LEMON's network simplex, frame distances (see emd.h).
+// emd.cpp - exact EMD entry points (LEMON reference), frame distances (see emd.h).
 #include "mocap/emd.h"
 
 #include <lemon/network_simplex.h>
@@ -45,6 +45,11 @@ bool integer_masses(const std::vector<double>& a, std::vector<int64_t>& out) {
 
 double emd(const std::vector<double>& a, const std::vector<double>& b,
            const std::vector<double>& cost, std::vector<Flow>* flow) {
+  return emd_transport(a, b, cost, flow);
+}
+
+double emd_lemon(const std::vector<double>& a, const std::vector<double>& b,
+                 const std::vector<double>& cost, std::vector<Flow>* flow) {
   if (flow) flow->clear();
   const int n = static_cast<int>(a.size()), m = static_cast<int>(b.size());
   if (n == 0 || m == 0 || cost.size() != static_cast<size_t>(n) * m) return -1;

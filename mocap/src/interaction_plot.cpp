@@ -79,6 +79,7 @@ Status write_breakdown_png(const std::string& path, const PairMotion& m, int fra
   }
   cairo_stroke(cr);
   const Skeleton& sk = m.skeleton;
+  const int head = std::max(0, sk.joint_index("head"));  // the big dot and the label
   for (int who = 0; who < 2; ++who) {
     const Pose& p = who == 0 ? ca : cb;
     const auto& vals = who == 0 ? b.a : b.b;
@@ -102,14 +103,14 @@ Status write_breakdown_png(const std::string& path, const PairMotion& m, int fra
     for (size_t j = 0; j < p.size(); ++j) {
       const Rgb c = heat(vals[static_cast<int>(sk.part[j])] / maxv);
       auto [x, y] = P(p[j]);
-      cairo_arc(cr, x, y, j == 1 ? 12 : 5, 0, 2 * M_PI);
+      cairo_arc(cr, x, y, static_cast<int>(j) == head ? 12 : 5, 0, 2 * M_PI);
       cairo_set_source_rgb(cr, c.r, c.g, c.b);
       cairo_fill_preserve(cr);
       cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
       cairo_set_line_width(cr, 1.5);
       cairo_stroke(cr);
     }
-    auto [lx, ly] = P(p[1]);
+    auto [lx, ly] = P(p[head]);
     cairo_set_source_rgb(cr, 0, 0, 0);
     text(cr, lx - 30, ly - 20, who == 0 ? "person A" : "person B", 13);
   }

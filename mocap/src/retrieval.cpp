@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <thread>
 
@@ -57,17 +58,25 @@ PreparedClip prepare_clip(const Clip& c, const FrameDistanceOptions& o) {
   return p;
 }
 
-double clip_distance(const Clip& q, const PreparedClip& pq, const Clip& c, const PreparedClip& pc,
-                     const ClipDistanceOptions& o, ClipMatch* match, double abandon_above) {
+namespace {
+// clip_distance that also counts the frame EMDs it solves.
+double clip_distance_counted(const Clip& q, const PreparedClip& pq, const Clip& c,
+                             const PreparedClip& pc, const ClipDistanceOptions& o, ClipMatch* match,
+                             double abandon_above, int64_t* emds) {
   const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pc.sig[0].size());
   double best = kInf;
   DtwOptions d = o.dtw;
+  int64_t count = 0;
   for (int s : orders_for(q, c, o.order)) {
     d.abandon_above = std::min(abandon_above, best);
     std::vector<std::pair<int, int>> path;
     const double v = dtw(
-        n, m, [&](int i, int j) { return frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame); }, d,
-        match ? &path : nullptr);
+        n, m,
+        [&](int i, int j) {
+          ++count;
+          return frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame);
+        },
+        d, match ? &path : nullptr);
     if (v < best) {
       best = v;
       if (match) {
@@ -77,7 +86,30 @@ double clip_distance(const Clip& q, const PreparedClip& pq, const Clip& c, const
       }
     }
   }
+  if (emds) *emds += count;
   return best;
+}
+
+// Frame EMDs an unpruned clip_distance solves (band cells x person orders).
+int64_t unpruned_emds(const Clip& q, const PreparedClip& pq, const Clip& c, const PreparedClip& pc,
+                      const ClipDistanceOptions& o) {
+  int64_t count = 0;
+  const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pc.sig[0].size());
+  for (size_t k = 0; k < orders_for(q, c, o.order).size(); ++k)
+    dtw(
+        n, m,
+        [&](int, int) {
+          ++count;
+          return 0.0;
+        },
+        o.dtw);
+  return count;
+}
+}  // namespace
+
+double clip_distance(const Clip& q, const PreparedClip& pq, const Clip& c, const PreparedClip& pc,
+                     const ClipDistanceOptions& o, ClipMatch* match, double abandon_above) {
+  return clip_distance_counted(q, pq, c, pc, o, match, abandon_above, nullptr);
 }
 
 double clip_lower_bound(const Clip& q, const PreparedClip& pq, const Clip& c,
@@ -156,28 +188,40 @@ const std::vector<PreparedClip>& ClipIndex::prepared(const FrameDistanceOptions&
 }
 
 std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, Stats* stats) const {
+  auto now = [] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  };
+  Stats st;
+  double t0 = now();
   const std::vector<PreparedClip>& prep = prepared(opt.distance.frame);
   const PreparedClip pq = prepare_clip(q, opt.distance.frame);
+  st.prepare_s = now() - t0;
   std::vector<int> cand;
   for (int i = 0; i < static_cast<int>(clips_.size()); ++i) {
     if (i == opt.exclude) continue;
     if (!opt.class_filter.empty() && clips_[i].cls != opt.class_filter) continue;
     cand.push_back(i);
   }
-  Stats st;
   st.candidates = static_cast<int>(cand.size());
+  t0 = now();
   std::vector<double> lb(clips_.size(), 0.0);
   if (opt.use_lower_bounds) {
     parallel_for(static_cast<int>(cand.size()), opt.threads, [&](int k) {
       lb[cand[k]] = clip_lower_bound(q, pq, clips_[cand[k]], prep[cand[k]], opt.distance);
     });
-    std::sort(cand.begin(), cand.end(), [&](int a, int b) { return lb[a] < lb[b]; });
+    // Ties by index, so the evaluation order (and so the result) does not depend on the sort.
+    std::sort(cand.begin(), cand.end(),
+              [&](int a, int b) { return lb[a] < lb[b] || (lb[a] == lb[b] && a < b); });
   }
+  st.lower_bound_s = now() - t0;
+  t0 = now();
   const size_t k = static_cast<size_t>(std::max(opt.k, 1));
   std::mutex hits_mutex;
   std::vector<Hit> hits;  // kept sorted, at most k
   double threshold = kInf;
   std::atomic<int> evaluated{0}, pruned{0};
+  std::atomic<int64_t> emds{0};
   parallel_for(static_cast<int>(cand.size()), opt.threads, [&](int idx) {
     const int i = cand[idx];
     double thr;
@@ -190,8 +234,10 @@ std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, St
       return;
     }
     ClipMatch match;
-    const double d = clip_distance(q, pq, clips_[i], prep[i], opt.distance, &match,
-                                   opt.use_lower_bounds ? thr : kInf);
+    int64_t count = 0;
+    const double d = clip_distance_counted(q, pq, clips_[i], prep[i], opt.distance, &match,
+                                           opt.use_lower_bounds ? thr : kInf, &count);
+    emds += count;
     ++evaluated;
     if (!(d < kInf)) {
       ++pruned;
@@ -205,9 +251,15 @@ std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, St
     if (hits.size() > k) hits.resize(k);
     if (hits.size() == k) threshold = hits.back().distance;
   });
+  st.exact_s = now() - t0;
   st.evaluated = evaluated;
   st.pruned = pruned;
-  if (stats) *stats = st;
+  st.frame_emds = emds;
+  if (stats) {
+    for (int i : cand)
+      st.frame_emds_unpruned += unpruned_emds(q, pq, clips_[i], prep[i], opt.distance);
+    *stats = st;
+  }
   return hits;
 }
 

@@ -1,6 +1,7 @@
 // bench_interaction.cpp - `crowdctl bench interaction`: EMD of ~200-edge frames next to POT's
-// ot.emd2 on the same problems in the same run, frame-distance cost on real meshes, and a
-// top-k query against 100 synthetic clips of 300 frames (lower bounds, cached meshes, threads).
+// ot.emd2 and LEMON on the same problems in the same run, frame-distance cost on real meshes,
+// and a top-k query against 100 clips of 300 frames made from the real recordings (lower
+// bounds, cached meshes, threads).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -66,20 +67,85 @@ mi::PairMotion synthetic_pair(int frames, double fps, unsigned seed) {
   return m;
 }
 
-int run_bench(bool json, int problems, int clips, int frames, int threads) {
-  nlohmann::json out;
-  // [1] EMD of ~200-edge frames vs POT on the same problems.
+// Every recording (both people) of a Butepage-layout directory; empty if none loads.
+std::vector<mi::PairMotion> real_recordings(const std::string& dir) {
+  std::vector<mi::PairMotion> out;
+  for (const char* cls : {"waving", "shaking", "rocket", "parachute"})
+    for (int pair = 0; pair < 4; ++pair)
+      for (int rec = 0; rec < 2; ++rec) {
+        const std::string base = dir + "/" + cls + "/pair_" + std::to_string(pair) + "_rec_" +
+                                 std::to_string(rec) + "_user_";
+        mi::PairMotion m;
+        std::vector<std::string> w;
+        if (!mi::load_butepage_recording(base + "1.txt", base + "2.txt", m, w)) continue;
+        if (m.frames() < 30) continue;  // e.g. the 44-frame shaking/pair_0_rec_1
+        m.source = cls;
+        out.push_back(std::move(m));
+      }
+  return out;
+}
+
+// A clip of `frames` frames at 30 Hz made from a real recording: time-stretched by a random
+// factor in [0.8, 1.25] (linear interpolation), played forward and backward (ping-pong) from a
+// random offset until long enough, and moved to a random place and heading (rotation about +Y).
+mi::PairMotion window_of(const mi::PairMotion& r, int frames, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const double stretch = 0.8 + 0.45 * u(rng);
+  const double len = r.frames() - 1;
+  const double offset = u(rng) * len;
+  const double heading = 6.283 * u(rng), tx = 4 * u(rng) - 2, tz = 4 * u(rng) - 2;
+  const double c = std::cos(heading), s = std::sin(heading);
+  mi::PairMotion m;
+  m.skeleton = r.skeleton;
+  m.fps = 30.0;
+  m.source = r.source;
+  auto place = [&](const mi::Vec3& v) {
+    return mi::Vec3(c * v.x() + s * v.z() + tx, v.y(), -s * v.x() + c * v.z() + tz);
+  };
+  for (int f = 0; f < frames; ++f) {
+    double t = std::fmod(offset + f * (r.fps / 30.0) / stretch, 2 * len);
+    if (t > len) t = 2 * len - t;  // ping-pong
+    const int i0 = std::min(static_cast<int>(t), r.frames() - 2);
+    const double w = t - i0;
+    mi::Pose a(r.a[i0].size()), b(r.b[i0].size());
+    for (size_t j = 0; j < a.size(); ++j) {
+      a[j] = place((1 - w) * r.a[i0][j] + w * r.a[i0 + 1][j]);
+      b[j] = place((1 - w) * r.b[i0][j] + w * r.b[i0 + 1][j]);
+    }
+    m.a.push_back(std::move(a));
+    m.b.push_back(std::move(b));
+  }
+  return m;
+}
+
+// EMD timing of one problem set: ours (transport simplex), LEMON, POT; best of 5 each.
+nlohmann::json emd_section(bool json, int problems, int n, int m, unsigned seed0) {
   std::vector<mi::EmdProblem> probs;
-  for (int k = 0; k < problems; ++k) probs.push_back(mi::random_emd_problem(200, 200, 1000 + k));
-  std::vector<double> ours(probs.size()), ours_t(probs.size(), 1e9);
-  for (size_t k = 0; k < probs.size(); ++k)
+  for (int k = 0; k < problems; ++k) probs.push_back(mi::random_emd_problem(n, m, seed0 + k));
+  std::vector<double> ours(probs.size()), ours_t(probs.size(), 1e9), lem(probs.size()),
+      lem_t(probs.size(), 1e9);
+  double pivots = 0;
+  int fallbacks = 0;
+  for (size_t k = 0; k < probs.size(); ++k) {
+    for (int r = 0; r < 5; ++r) {
+      mi::EmdStats st;
+      const double t0 = now_s();
+      ours[k] = mi::emd_transport(probs[k].a, probs[k].b, probs[k].cost, nullptr, &st);
+      ours_t[k] = std::min(ours_t[k], now_s() - t0);
+      if (r == 0) pivots += st.pivots, fallbacks += st.fallback;
+    }
     for (int r = 0; r < 5; ++r) {
       const double t0 = now_s();
-      ours[k] = mi::emd(probs[k].a, probs[k].b, probs[k].cost);
-      ours_t[k] = std::min(ours_t[k], now_s() - t0);
+      lem[k] = mi::emd_lemon(probs[k].a, probs[k].b, probs[k].cost);
+      lem_t[k] = std::min(lem_t[k], now_s() - t0);
     }
-  double ours_sum = 0, pot_sum = 0, worst = 0;
-  for (double t : ours_t) ours_sum += t;
+  }
+  double ours_sum = 0, lem_sum = 0, pot_sum = 0, worst = 0, worst_lemon = 0;
+  for (size_t k = 0; k < probs.size(); ++k) {
+    ours_sum += ours_t[k];
+    lem_sum += lem_t[k];
+    worst_lemon = std::max(worst_lemon, std::abs(ours[k] - lem[k]) / std::abs(lem[k]));
+  }
   std::vector<double> ref, ref_t;
   const std::string script = mi::find_emd_pot_script();
   mocap::Status s = mi::run_pot(script, probs, 5, ref, ref_t);
@@ -91,17 +157,35 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
     std::cerr << "bench interaction: POT reference unavailable: " << s.message() << "\n";
   }
   const double ours_ms = 1e3 * ours_sum / probs.size();
+  const double lem_ms = 1e3 * lem_sum / probs.size();
   const double pot_ms = s ? 1e3 * pot_sum / probs.size() : NAN;
-  out["emd_200x200"] = {{"problems", problems},
-                        {"ours_ms", ours_ms},
-                        {"pot_ms", pot_ms},
-                        {"ratio_ours_over_pot", ours_ms / pot_ms},
-                        {"max_rel_diff", worst}};
   if (!json)
     std::printf(
-        "EMD 200x200 (random, %d problems, best of 5): ours %.3f ms, POT ot.emd2 %.3f ms, "
-        "ratio ours/POT %.2f, max rel diff %.2e\n",
-        problems, ours_ms, pot_ms, ours_ms / pot_ms, worst);
+        "EMD %dx%d (random, %d problems, best of 5 each): ours %.3f ms, POT ot.emd2 %.3f ms, "
+        "LEMON %.3f ms; ratio ours/POT %.2f, ours/LEMON %.2f; max rel diff vs POT %.1e, vs "
+        "LEMON %.1e; %.0f pivots/problem, %d fallbacks\n",
+        n, m, problems, ours_ms, pot_ms, lem_ms, ours_ms / pot_ms, ours_ms / lem_ms, worst,
+        worst_lemon, pivots / problems, fallbacks);
+  return {{"n", n},
+          {"m", m},
+          {"problems", problems},
+          {"ours_ms", ours_ms},
+          {"pot_ms", pot_ms},
+          {"lemon_ms", lem_ms},
+          {"ratio_ours_over_pot", ours_ms / pot_ms},
+          {"ratio_ours_over_lemon", ours_ms / lem_ms},
+          {"max_rel_diff", worst},
+          {"max_rel_diff_lemon", worst_lemon},
+          {"pivots_per_problem", pivots / problems},
+          {"fallbacks", fallbacks}};
+}
+
+int run_bench(bool json, int problems, int clips, int frames, int threads) {
+  nlohmann::json out;
+  // [1] EMD of ~200-edge frames vs POT (and LEMON) on the same problems; 40x40 is the size of
+  // the real frames' meshes.
+  out["emd_200x200"] = emd_section(json, problems, 200, 200, 1000);
+  out["emd_40x40"] = emd_section(json, problems * 5, 40, 40, 5000);
 
   // [2] Real-data frame distance (mesh sizes as used by the evaluation), if available.
   const std::string root = default_real_data_dir();
@@ -139,55 +223,97 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
     }
   }
 
-  // [3] Query against `clips` synthetic clips of `frames` frames at 30 Hz.
+  // [3] Query against `clips` clips of `frames` frames at 30 Hz.
+  std::vector<mi::PairMotion> recs;
+  if (!root.empty()) recs = real_recordings(root + "/interaction/butepage_hh");
+  const bool from_real = !recs.empty();
   mi::ClipOptions co;
   mi::ClipIndex index;
+  std::mt19937 rng(42);
+  auto make = [&](int c) {
+    return from_real ? window_of(recs[c % recs.size()], frames, rng)
+                     : synthetic_pair(frames, 30.0, 7 + c);
+  };
   const double tb = now_s();
-  for (int c = 0; c < clips; ++c)
-    index.add(mi::make_clip(synthetic_pair(frames, 30.0, 7 + c), "syn" + std::to_string(c),
-                            "k" + std::to_string((7 + c) % 4), -1, co, threads));
+  for (int c = 0; c < clips; ++c) {
+    const size_t r = c % std::max<size_t>(recs.size(), 1);
+    index.add(mi::make_clip(make(c), "clip" + std::to_string(c),
+                            from_real ? recs[r].source : "k" + std::to_string((7 + c) % 4), -1, co,
+                            threads));
+  }
   const double build_s = now_s() - tb;
-  const mi::Clip q =
-      mi::make_clip(synthetic_pair(frames, 30.0, 5000), "query", "", -1, co, threads);
+  // The query: another window (own time stretch, offset, placement) of recording 5.
+  const double tqm = now_s();
+  const mi::PairMotion qm = from_real ? window_of(recs[5 % recs.size()], frames, rng)
+                                      : synthetic_pair(frames, 30.0, 5000);
+  const mi::Clip q = mi::make_clip(qm, "query", "", -1, co, threads);
+  const double query_mesh_s = now_s() - tqm;
   mi::ClipIndex::Query qo;
   qo.k = 5;
   qo.threads = threads;
   // Warm the per-options signature cache (part of index building), then time queries.
+  const double tw = now_s();
   index.query(q, qo);
-  mi::ClipIndex::Stats st;
+  const double warm_s = now_s() - tw;
+  mi::ClipIndex::Stats st, sb;
   double best_q = 1e9;
+  std::vector<mi::ClipIndex::Hit> hl;
   for (int r = 0; r < 3; ++r) {
+    mi::ClipIndex::Stats s1;
     const double t0 = now_s();
-    index.query(q, qo, &st);
-    best_q = std::min(best_q, now_s() - t0);
+    hl = index.query(q, qo, &s1);
+    const double t = now_s() - t0;
+    if (t < best_q) best_q = t, st = s1;
   }
   mi::ClipIndex::Query brute = qo;
   brute.use_lower_bounds = false;
   const double t2 = now_s();
-  auto hb = index.query(q, brute);
+  const auto hb = index.query(q, brute, &sb);
   const double brute_s = now_s() - t2;
-  auto hl = index.query(q, qo);
-  const bool same = hb.size() == hl.size() && (hb.empty() || hb[0].index == hl[0].index);
-  out["query"] = {{"synthetic", true},
+  bool same = hb.size() == hl.size();
+  for (size_t i = 0; same && i < hb.size(); ++i)
+    same = hb[i].index == hl[i].index && hb[i].distance == hl[i].distance;
+  const std::string what =
+      from_real ? "windows of the 32 real Butepage recordings (time-stretched 0.8-1.25x, "
+                  "ping-pong looped to length, random offset and placement)"
+                : "SYNTHETIC generated pairs (no real data found)";
+  out["query"] = {{"clips_from", what},
+                  {"synthetic", !from_real},
                   {"clips", clips},
                   {"frames_per_clip", frames},
                   {"clip_fps", 30},
                   {"processing_fps", co.fps},
                   {"threads", threads},
                   {"index_build_s", build_s},
+                  {"signature_cache_s", warm_s},
+                  {"query_mesh_s", query_mesh_s},
                   {"query_s", best_q},
-                  {"brute_force_s", brute_s},
+                  {"total_s", query_mesh_s + best_q},
+                  {"prepare_s", st.prepare_s},
+                  {"lower_bound_s", st.lower_bound_s},
+                  {"exact_s", st.exact_s},
                   {"evaluated", st.evaluated},
                   {"pruned", st.pruned},
-                  {"same_top1_as_brute_force", same},
+                  {"frame_emds", st.frame_emds},
+                  {"frame_emds_unpruned", st.frame_emds_unpruned},
+                  {"brute_force_s", brute_s},
+                  {"same_results_as_brute_force", same},
                   {"goal_s", 2.0}};
   if (!json) {
     std::printf(
-        "query (SYNTHETIC clips): %d clips x %d frames @30 Hz, processed at %.0f Hz, %d "
-        "threads: %.3f s per top-5 query (goal < 2 s); %d evaluated exactly, %d pruned "
-        "by lower bounds; brute force %.3f s; same top-1: %s; index build %.2f s\n",
-        clips, frames, co.fps, threads, best_q, st.evaluated, st.pruned, brute_s,
-        same ? "yes" : "NO", build_s);
+        "query: %d clips x %d frames @30 Hz (%s), processed at %.0f Hz, %d threads, top-5:\n"
+        "  total %.3f s (goal < 2 s) = query meshes %.3f s + search %.3f s [signatures %.3f s, "
+        "lower bounds %.3f s, exact DTW+EMD %.3f s]\n"
+        "  %d of %d clips evaluated exactly, %d pruned (lower bound or abandoned DTW); frame "
+        "EMDs solved %lld of %lld without pruning (%.1f%% pruned)\n"
+        "  brute force (no pruning) %.3f s; same top-5 as brute force: %s; index build "
+        "(meshes) %.2f s, signature cache %.2f s\n",
+        clips, frames, what.c_str(), co.fps, threads, query_mesh_s + best_q, query_mesh_s, best_q,
+        st.prepare_s, st.lower_bound_s, st.exact_s, st.evaluated, st.candidates, st.pruned,
+        static_cast<long long>(st.frame_emds), static_cast<long long>(st.frame_emds_unpruned),
+        100.0 * (1.0 -
+                 static_cast<double>(st.frame_emds) / std::max<int64_t>(st.frame_emds_unpruned, 1)),
+        brute_s, same ? "yes" : "NO", build_s, warm_s);
   } else {
     std::cout << out.dump(2) << "\n";
   }
@@ -199,13 +325,14 @@ void register_bench_interaction(CLI::App& bench) {
   static bool json = false;
   static int problems = 20, clips = 100, frames = 300, threads = 0;
   CLI::App* c = bench.add_subcommand(
-      "interaction", "EMD vs POT (200x200), real frame EMD cost, query vs 100 synthetic clips");
+      "interaction",
+      "EMD vs POT/LEMON (200x200, 40x40), real frame EMD cost, query vs 100 clips of 300 frames");
   c->add_flag("--json", json, "print JSON");
   c->add_option("--problems", problems, "random 200x200 EMD problems [1, 1000]")
       ->check(CLI::Range(1, 1000));
-  c->add_option("--clips", clips, "synthetic clips in the index [1, 10000]")
+  c->add_option("--clips", clips, "clips in the index (windows of real recordings) [1, 10000]")
       ->check(CLI::Range(1, 10000));
-  c->add_option("--frames", frames, "frames per synthetic clip at 30 Hz [2, 100000]")
+  c->add_option("--frames", frames, "frames per clip at 30 Hz [2, 100000]")
       ->check(CLI::Range(2, 100000));
   c->add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
   c->callback([] {

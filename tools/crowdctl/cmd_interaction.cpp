@@ -127,6 +127,29 @@ int find_segment(const std::vector<mi::ButepageSegment>& segs, const std::string
   return -1;
 }
 
+// A clip from a BVH pair (`files` = {person A, person B}); warnings on stderr.
+bool bvh_clip(const std::vector<std::string>& files, const mi::ClipOptions& co, int threads,
+              mi::Clip& out) {
+  if (files.size() != 2) {
+    std::cerr << "crowdctl interaction: a BVH pair needs two files (person A, person B)\n";
+    return false;
+  }
+  mi::PairMotion m;
+  std::vector<std::string> warnings;
+  mocap::Status s = mi::load_bvh_pair(files[0], files[1], m, warnings);
+  for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
+  if (!s) {
+    std::cerr << "crowdctl interaction: " << s.message() << "\n";
+    return false;
+  }
+  if (m.frames() < 1) {
+    std::cerr << "crowdctl interaction: " << m.source << ": no frames\n";
+    return false;
+  }
+  out = mi::make_clip(m, files[0] + "+" + files[1], "", -1, co, threads);
+  return true;
+}
+
 int run_eval(const Common& c, const std::string& queries, bool json, const Figures& fig) {
   mi::EvalOptions eo;
   if (!to_options(c, eo.clip, eo.distance, eo.threads)) return 2;
@@ -197,24 +220,47 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
 }
 
 int run_explain(const Common& c, const std::string& qid, const std::string& tid,
+                const std::vector<std::string>& qbvh, const std::vector<std::string>& tbvh,
                 const std::string& png, bool json) {
   mi::ClipOptions co;
   mi::ClipDistanceOptions cd;
   int threads = 1;
   if (!to_options(c, co, cd, threads)) return 2;
+  if (qid.empty() == qbvh.empty() || tid.empty() == tbvh.empty()) {
+    std::cerr << "crowdctl interaction explain: give --query or --query-bvh, and --target or "
+                 "--target-bvh\n";
+    return 2;
+  }
   std::vector<mi::ButepageSegment> segs;
-  if (!load(data_dir(c), segs, false)) return 1;
-  const int qi = find_segment(segs, qid), ti = find_segment(segs, tid);
-  if (qi < 0 || ti < 0) return 2;
-  const mi::Clip q = mi::segment_clip(segs[qi], co, threads),
-                 t = mi::segment_clip(segs[ti], co, threads);
+  if ((!qid.empty() || !tid.empty()) && !load(data_dir(c), segs, false)) return 1;
+  mi::Clip q, t;
+  if (!qid.empty()) {
+    const int qi = find_segment(segs, qid);
+    if (qi < 0) return 2;
+    q = mi::segment_clip(segs[qi], co, threads);
+    q.id = segs[qi].id;
+  } else if (!bvh_clip(qbvh, co, threads, q)) {
+    return 1;
+  }
+  if (!tid.empty()) {
+    const int ti = find_segment(segs, tid);
+    if (ti < 0) return 2;
+    t = mi::segment_clip(segs[ti], co, threads);
+    t.id = segs[ti].id;
+  } else if (!bvh_clip(tbvh, co, threads, t)) {
+    return 1;
+  }
+  if (q.meshes.empty() || t.meshes.empty()) {
+    std::cerr << "crowdctl interaction explain: a clip has no frames\n";
+    return 1;
+  }
   mi::ClipMatch match;
   const mi::PartBreakdown b = mi::explain_clip_distance(q, t, cd, &match);
   const double total = std::max(b.total(), 1e-300);
   if (json) {
     nlohmann::json j;
-    j["query"] = segs[qi].id;
-    j["target"] = segs[ti].id;
+    j["query"] = q.id;
+    j["target"] = t.id;
     j["distance"] = match.distance;
     j["swapped"] = match.swapped;
     for (int p = 0; p < mi::kBodyPartCount; ++p) {
@@ -223,8 +269,8 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
     }
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("distance %s -> %s: %.4f (people %s)\n", segs[qi].id.c_str(), segs[ti].id.c_str(),
-                match.distance, match.swapped ? "swapped" : "as recorded");
+    std::printf("distance %s -> %s: %.4f (people %s)\n", q.id.c_str(), t.id.c_str(), match.distance,
+                match.swapped ? "swapped" : "as recorded");
     for (int who = 0; who < 2; ++who)
       for (int p = 0; p < 6; ++p) {
         const double v = who == 0 ? b.a[p] : b.b[p];
@@ -234,9 +280,8 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
   }
   if (!png.empty()) {
     const int f = q.motion.frames() / 2;
-    mocap::Status s =
-        mi::write_breakdown_png(png, q.motion, f, q.meshes[f], b,
-                                "distance breakdown: " + segs[qi].id + " vs " + segs[ti].id);
+    mocap::Status s = mi::write_breakdown_png(png, q.motion, f, q.meshes[f], b,
+                                              "distance breakdown: " + q.id + " vs " + t.id);
     if (!s) {
       std::cerr << s.message() << "\n";
       return 1;
@@ -245,21 +290,32 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
   return 0;
 }
 
-int run_query(const Common& c, const std::string& qid, int k, const std::string& cls, bool json) {
+int run_query(const Common& c, const std::string& qid, const std::vector<std::string>& qbvh, int k,
+              const std::string& cls, bool json) {
   mi::ClipOptions co;
   mi::ClipIndex::Query qo;
   if (!to_options(c, co, qo.distance, qo.threads)) return 2;
   std::vector<mi::ButepageSegment> segs;
   if (!load(data_dir(c), segs, false)) return 1;
-  const int qi = find_segment(segs, qid);
-  if (qi < 0) return 2;
+  if (qid.empty() == qbvh.empty()) {
+    std::cerr << "crowdctl interaction query: give --query or --query-bvh\n";
+    return 2;
+  }
+  int qi = -1;
+  mi::Clip qclip;
+  if (!qid.empty()) {
+    qi = find_segment(segs, qid);
+    if (qi < 0) return 2;
+  } else if (!bvh_clip(qbvh, co, qo.threads, qclip)) {
+    return 1;
+  }
   mi::ClipIndex index;
   for (const auto& s : segs) index.add(mi::segment_clip(s, co, qo.threads));
   qo.k = k;
   qo.class_filter = cls;
   qo.exclude = qi;
   mi::ClipIndex::Stats st;
-  const auto hits = index.query(index.clip(qi), qo, &st);
+  const auto hits = index.query(qi >= 0 ? index.clip(qi) : qclip, qo, &st);
   nlohmann::json j = nlohmann::json::array();
   for (const auto& h : hits) {
     if (json) {
@@ -273,36 +329,64 @@ int run_query(const Common& c, const std::string& qid, int k, const std::string&
     }
   }
   if (json) std::cout << j.dump(2) << "\n";
-  std::fprintf(stderr, "%d candidates, %d evaluated exactly, %d pruned by lower bounds\n",
-               st.candidates, st.evaluated, st.pruned);
+  std::fprintf(stderr,
+               "%d candidates, %d evaluated exactly, %d pruned (lower bound or abandoned DTW); "
+               "%lld of %lld frame EMDs solved\n",
+               st.candidates, st.evaluated, st.pruned, static_cast<long long>(st.frame_emds),
+               static_cast<long long>(st.frame_emds_unpruned));
   return 0;
 }
 
-int run_find(const Common& c, const std::string& qid, const std::string& rec, int k) {
+int run_find(const Common& c, const std::string& qid, const std::vector<std::string>& qbvh,
+             const std::string& rec, const std::vector<std::string>& rbvh, int k) {
   mi::ClipOptions co;
   mi::ClipDistanceOptions cd;
   int threads = 1;
   if (!to_options(c, co, cd, threads)) return 2;
+  if (qid.empty() == qbvh.empty() || rec.empty() == rbvh.empty()) {
+    std::cerr << "crowdctl interaction find: give --query or --query-bvh, and --recording or "
+                 "--recording-bvh\n";
+    return 2;
+  }
   std::vector<mi::ButepageSegment> segs;
   const std::string dir = data_dir(c);
-  if (!load(dir, segs, false)) return 1;
-  const int qi = find_segment(segs, qid);
-  if (qi < 0) return 2;
-  mi::PairMotion m;
-  std::vector<std::string> w;
-  mocap::Status s = mi::load_butepage_recording(dir + "/" + rec + "_user_1.txt",
-                                                dir + "/" + rec + "_user_2.txt", m, w);
-  if (!s) {
-    std::cerr << "crowdctl interaction find: " << s.message() << "\n";
+  if ((!qid.empty() || !rec.empty()) && !load(dir, segs, false)) return 1;
+  mi::Clip q;
+  if (!qid.empty()) {
+    const int qi = find_segment(segs, qid);
+    if (qi < 0) return 2;
+    q = mi::segment_clip(segs[qi], co, threads);
+    q.id = segs[qi].id;
+  } else if (!bvh_clip(qbvh, co, threads, q)) {
     return 1;
   }
-  const mi::Clip q = mi::segment_clip(segs[qi], co, threads);
-  const mi::Clip r = mi::make_clip(m, rec, "", -1, co, threads);
+  mi::Clip r;
+  double file_fps = 30;
+  if (!rec.empty()) {
+    mi::PairMotion m;
+    std::vector<std::string> w;
+    mocap::Status s = mi::load_butepage_recording(dir + "/" + rec + "_user_1.txt",
+                                                  dir + "/" + rec + "_user_2.txt", m, w);
+    if (!s) {
+      std::cerr << "crowdctl interaction find: " << s.message() << "\n";
+      return 1;
+    }
+    file_fps = m.fps;
+    r = mi::make_clip(m, rec, "", -1, co, threads);
+  } else {
+    if (!bvh_clip(rbvh, co, threads, r)) return 1;
+    mocap::Motion first;
+    if (mocap::load_bvh(rbvh[0], &first)) file_fps = first.fps();
+  }
+  if (q.meshes.empty() || r.meshes.empty()) {
+    std::cerr << "crowdctl interaction find: a clip has no frames\n";
+    return 1;
+  }
   const auto found = mi::find_in_recording(q, r, cd, k, threads);
-  const double scale = m.fps / co.fps;  // processed frames -> file frames
+  const double scale = file_fps / co.fps;  // processed frames -> file frames
   for (const auto& f : found)
-    std::printf("%s: frames %d..%d of %s (cost %.4f)\n", segs[qi].id.c_str(),
-                static_cast<int>(f.begin * scale), static_cast<int>(f.end * scale), rec.c_str(),
+    std::printf("%s: frames %d..%d of %s (cost %.4f)\n", q.id.c_str(),
+                static_cast<int>(f.begin * scale), static_cast<int>(f.end * scale), r.id.c_str(),
                 f.cost);
   return 0;
 }
@@ -332,43 +416,55 @@ void register_interaction(CLI::App& app) {
 
   static Common ex_c;
   static std::string ex_q, ex_t, ex_png;
+  static std::vector<std::string> ex_qb, ex_tb;
   static bool ex_json = false;
   CLI::App* ex = ia->add_subcommand("explain",
                                     "Per-body-part breakdown of the distance between "
                                     "two segments, heat-map PNG");
   add_common(ex, ex_c);
-  ex->add_option("--query", ex_q, "segment id (e.g. shaking/pair_1_rec_0) or index")->required();
-  ex->add_option("--target", ex_t, "segment id or index")->required();
+  ex->add_option("--query", ex_q, "segment id (e.g. shaking/pair_1_rec_0) or index");
+  ex->add_option("--target", ex_t, "segment id or index");
+  ex->add_option("--query-bvh", ex_qb, "query from a BVH pair: PERSON_A.bvh PERSON_B.bvh")
+      ->expected(2);
+  ex->add_option("--target-bvh", ex_tb, "target from a BVH pair: PERSON_A.bvh PERSON_B.bvh")
+      ->expected(2);
   ex->add_option("--png", ex_png, "write the heat map on the query's skeletons (PNG)");
   ex->add_flag("--json", ex_json, "print JSON");
-  ex->callback([] { std::exit(run_explain(ex_c, ex_q, ex_t, ex_png, ex_json)); });
+  ex->callback([] { std::exit(run_explain(ex_c, ex_q, ex_t, ex_qb, ex_tb, ex_png, ex_json)); });
 
   static Common qu_c;
   static std::string qu_q, qu_class;
+  static std::vector<std::string> qu_qb;
   static int qu_k = 5;
   static bool qu_json = false;
   CLI::App* qu = ia->add_subcommand("query",
                                     "Top-k segments nearest to one segment (constraints: "
                                     "--parts, --order leader, --class)");
   add_common(qu, qu_c);
-  qu->add_option("--query", qu_q, "segment id or index")->required();
+  qu->add_option("--query", qu_q, "segment id or index (left out of the results)");
+  qu->add_option("--query-bvh", qu_qb,
+                 "query from a BVH pair: PERSON_A.bvh PERSON_B.bvh (searched against --data)")
+      ->expected(2);
   qu->add_option("-k", qu_k, "results [1, 1000]")->check(CLI::Range(1, 1000));
   qu->add_option("--class", qu_class, "only segments of this class (waving, shaking, ...)");
   qu->add_flag("--json", qu_json, "print JSON");
-  qu->callback([] { std::exit(run_query(qu_c, qu_q, qu_k, qu_class, qu_json)); });
+  qu->callback([] { std::exit(run_query(qu_c, qu_q, qu_qb, qu_k, qu_class, qu_json)); });
 
   static Common fi_c;
   static std::string fi_q, fi_rec;
+  static std::vector<std::string> fi_qb, fi_rb;
   static int fi_k = 1;
   CLI::App* fi = ia->add_subcommand("find",
                                     "Find a segment inside a whole recording "
                                     "(subsequence DTW)");
   add_common(fi, fi_c);
-  fi->add_option("--query", fi_q, "segment id or index")->required();
-  fi->add_option("--recording", fi_rec, "recording under --data, e.g. waving/pair_0_rec_0")
-      ->required();
+  fi->add_option("--query", fi_q, "segment id or index");
+  fi->add_option("--recording", fi_rec, "recording under --data, e.g. waving/pair_0_rec_0");
+  fi->add_option("--query-bvh", fi_qb, "query from a BVH pair: PERSON_A.bvh PERSON_B.bvh")
+      ->expected(2);
+  fi->add_option("--recording-bvh", fi_rb, "recording from a BVH pair: A.bvh B.bvh")->expected(2);
   fi->add_option("-k", fi_k, "matches [1, 100]")->check(CLI::Range(1, 100));
-  fi->callback([] { std::exit(run_find(fi_c, fi_q, fi_rec, fi_k)); });
+  fi->callback([] { std::exit(run_find(fi_c, fi_q, fi_qb, fi_rec, fi_rb, fi_k)); });
 }
 
 }  // namespace crowdctl

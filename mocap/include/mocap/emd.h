@@ -1,10 +1,12 @@
 // emd.h - exact Earth Mover's Distance, and the EMD between two interaction-mesh frames.
 //
-// emd() solves the balanced transportation problem exactly with LEMON's network simplex on
-// integers: masses are scaled to 2^40 units and rounded by largest remainder so that both sides
-// balance exactly; costs are scaled so the largest is 2^40. The returned cost is recomputed in
-// double from the optimal flow and the unscaled costs, so it agrees with a double-precision
-// solver (POT's ot.emd2) to about 1e-11 relative (tests/mocap/test_emd.cpp checks 1e-9).
+// emd() solves the balanced transportation problem exactly with a network simplex specialised to
+// the dense bipartite problem (emd_transport, mocap/src/emd_simplex.cpp: row-minimum initial
+// basis, block-search pricing by rows, implicit arcs). Masses are scaled to 2^40 integer units
+// and rounded by largest remainder so both sides balance exactly (flows are exact integers);
+// costs and dual potentials are double. emd_lemon() is the reference: LEMON's NetworkSimplex on
+// integer-scaled costs. Both recompute the returned cost in double from the optimal flow, and
+// agree with POT's ot.emd2 to about 1e-11 relative (tests/mocap/test_emd.cpp checks 1e-9).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -27,6 +29,22 @@ struct Flow {
 /// or non-finite values).
 double emd(const std::vector<double>& a, const std::vector<double>& b,
            const std::vector<double>& cost, std::vector<Flow>* flow = nullptr);
+
+/// Solver statistics of one emd_transport call.
+struct EmdStats {
+  int64_t pivots = 0;     ///< simplex pivots after the initial basis
+  bool fallback = false;  ///< the pivot budget ran out and LEMON solved it (guards cycling)
+};
+
+/// The dedicated transportation simplex behind emd() (same contract), with statistics.
+double emd_transport(const std::vector<double>& a, const std::vector<double>& b,
+                     const std::vector<double>& cost, std::vector<Flow>* flow = nullptr,
+                     EmdStats* stats = nullptr);
+
+/// Reference solver (same contract): LEMON's NetworkSimplex on a SmartDigraph with costs
+/// scaled to int64 (largest cost = 2^40). Slower; kept for cross-checks and the benchmark.
+double emd_lemon(const std::vector<double>& a, const std::vector<double>& b,
+                 const std::vector<double>& cost, std::vector<Flow>* flow = nullptr);
 
 /// How two frames' edge sets are compared.
 struct FrameDistanceOptions {

@@ -8,6 +8,7 @@
 // [SECTION] Status
 // [SECTION] Skeletons and body parts
 // [SECTION] Pair motions
+// [SECTION] BVH pairs
 #pragma once
 #include <Eigen/Core>
 #include <array>
@@ -97,5 +98,28 @@ PairMotion slice(const PairMotion& m, int begin, int end);
 
 /// The same motion with A and B swapped.
 PairMotion swapped(const PairMotion& m);
+
+// [SECTION] BVH pairs
+
+/// Skeleton definition for a BVH pair: up to 16 joints found by name in both files (matched
+/// with mocap::Skeleton::find_loose; CMU, Bandai-Namco, assimp/Boxing_Toes and Mixamo names):
+/// pelvis, chest, neck, head (torso/head parts), right/left shoulder and elbow (arm parts),
+/// right/left hand (hand parts), right/left hip, knee, foot (leg parts). The pelvis, head and
+/// both hands are required (error naming the file and the names tried); others are kept if
+/// both files have them. Bones join each joint to its nearest kept ancestor. joints_a/_b give
+/// the BVH joint index of each kept joint in a and in b.
+Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
+                         const std::string& name_a, const std::string& name_b, Skeleton& out,
+                         std::vector<int>& joints_a, std::vector<int>& joints_b);
+
+/// A pair motion from two BVH motions (A = a, B = b) by forward kinematics (metres, the files'
+/// axes: +Y up as usual for BVH). If the frame rates differ, b is resampled (linear) to a's
+/// rate with a warning; different frame counts are truncated to the shorter with a warning.
+Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion& out,
+                     std::vector<std::string>& warnings);
+
+/// Loads two BVH files (mocap::load_bvh: errors name the file and line) into a pair motion.
+Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion& out,
+                     std::vector<std::string>& warnings);
 
 }  // namespace mocap::interaction

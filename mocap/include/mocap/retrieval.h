@@ -97,7 +97,14 @@ class ClipIndex {
     bool swapped;
   };
   struct Stats {
-    int candidates = 0, evaluated = 0, pruned = 0;
+    int candidates = 0;      ///< clips passing the class filter
+    int evaluated = 0;       ///< clips whose DTW over frame EMDs was run (possibly abandoned)
+    int pruned = 0;          ///< skipped by the lower bound, or DTW abandoned early
+    int64_t frame_emds = 0;  ///< frame EMDs solved
+    int64_t frame_emds_unpruned = 0;  ///< frame EMDs a query without pruning would solve
+    double prepare_s = 0;             ///< signatures (query; index cache if cold)
+    double lower_bound_s = 0;         ///< lower bounds + sorting
+    double exact_s = 0;               ///< DTW over frame EMDs
   };
 
   void add(Clip c);
