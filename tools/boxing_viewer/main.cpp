@@ -1,0 +1,702 @@
+// main.cpp - crowdctl-boxing-viewer: the interactive boxing skill-graph viewer (issue #5).
+// A thin SDL2 + OpenGL 3.3 + Dear ImGui shell over mocap/ (viewer.h holds the model):
+// the Fat Graph (nodes at the figures' 2-D PCA layout, edges as curves of width ~ members)
+// and the action graph; click or list-select a node -> its edges highlight and its counts
+// show; select an edge -> its member actions play one after another on a 3-D skeleton (FK of
+// the BVH frames) with play/pause/speed and the frame numbers. Headless mode for tests.
+//
+// [SECTION] Window, GL, ImGui
+// [SECTION] Drawing helpers
+// [SECTION] Fat Graph / action graph canvases
+// [SECTION] Skeleton canvas
+// [SECTION] Panels
+// [SECTION] main
+#include <GL/glcorearb.h>
+#include <SDL.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <backends/imgui_impl_sdl.h>
+#include <imgui.h>
+#include <stb_image_write.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "viewer.h"
+
+namespace bv = boxing_viewer;
+
+namespace {
+
+// [SECTION] Window, GL, ImGui
+
+struct Options {
+  std::vector<std::string> files;
+  bool headless = false;
+  int frames = 0;
+  std::string screenshot, report;
+  int take = 0, node = -1, edge = -1;
+  double speed = 1.0;
+  bool paused = false;
+  std::string tab = "fat";
+  int width = 1280, height = 720;
+};
+
+SDL_Window* g_window = nullptr;
+SDL_GLContext g_gl = nullptr;
+
+bool try_window(const Options& o, std::string* err) {
+  if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_EVENTS | SDL_INIT_TIMER) != 0) {
+    *err = std::string("SDL_Init: ") + SDL_GetError();
+    return false;
+  }
+  SDL_GL_SetAttribute(SDL_GL_CONTEXT_PROFILE_MASK, SDL_GL_CONTEXT_PROFILE_CORE);
+  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MAJOR_VERSION, 3);
+  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MINOR_VERSION, 3);
+  SDL_GL_SetAttribute(SDL_GL_DOUBLEBUFFER, 1);
+  Uint32 flags = SDL_WINDOW_OPENGL | SDL_WINDOW_ALLOW_HIGHDPI;
+  if (!o.headless) flags |= SDL_WINDOW_RESIZABLE;
+  g_window = SDL_CreateWindow("crowdctl boxing viewer", SDL_WINDOWPOS_CENTERED,
+                              SDL_WINDOWPOS_CENTERED, o.width, o.height, flags);
+  if (!g_window) {
+    *err = std::string("SDL_CreateWindow: ") + SDL_GetError();
+    SDL_Quit();
+    return false;
+  }
+  g_gl = SDL_GL_CreateContext(g_window);
+  if (!g_gl) {
+    *err = std::string("SDL_GL_CreateContext (OpenGL 3.3 core): ") + SDL_GetError();
+    SDL_DestroyWindow(g_window);
+    g_window = nullptr;
+    SDL_Quit();
+    return false;
+  }
+  SDL_GL_MakeCurrent(g_window, g_gl);
+  SDL_GL_SetSwapInterval(o.headless ? 0 : 1);
+  return true;
+}
+
+/// Headless: SDL's offscreen driver (EGL, no X server) first, then SDL's default (Xvfb).
+bool create_window(const Options& o) {
+  std::string err;
+  if (o.headless && !std::getenv("SDL_VIDEODRIVER")) {
+    setenv("SDL_VIDEODRIVER", "offscreen", 1);
+    if (try_window(o, &err)) return true;
+    unsetenv("SDL_VIDEODRIVER");
+  }
+  if (try_window(o, &err)) return true;
+  std::fprintf(stderr,
+               "crowdctl-boxing-viewer: cannot open an OpenGL 3.3 window: %s\n"
+               "  (no display? use --headless, or run under `xvfb-run -a -s \"-screen 0 "
+               "1280x720x24\"`)\n",
+               err.c_str());
+  return false;
+}
+
+bool write_screenshot(const std::string& path, int w, int h) {
+  std::vector<unsigned char> px(static_cast<size_t>(w) * h * 3), flip(px.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, px.data());
+  const size_t row = static_cast<size_t>(w) * 3;
+  for (int y = 0; y < h; ++y)
+    std::copy(px.begin() + static_cast<long>(y * row),
+              px.begin() + static_cast<long>((y + 1) * row),
+              flip.begin() + static_cast<long>((h - 1 - y) * row));
+  return stbi_write_png(path.c_str(), w, h, 3, flip.data(), static_cast<int>(row)) != 0;
+}
+
+// [SECTION] Drawing helpers
+
+const float kPalette[8][3] = {{0.12f, 0.47f, 0.71f}, {0.84f, 0.15f, 0.16f}, {0.17f, 0.63f, 0.17f},
+                              {0.58f, 0.40f, 0.74f}, {1.00f, 0.50f, 0.05f}, {0.55f, 0.34f, 0.29f},
+                              {0.89f, 0.47f, 0.76f}, {0.50f, 0.50f, 0.50f}};
+ImU32 pal(int i, float alpha, float shade = 1.0f) {
+  const float* c = kPalette[((i % 8) + 8) % 8];
+  return ImGui::ColorConvertFloat4ToU32(ImVec4(c[0] * shade, c[1] * shade, c[2] * shade, alpha));
+}
+
+/// Figure space -> canvas pixels (uniform scale, centred).
+struct Xform {
+  ImVec2 origin;
+  float k = 1;
+  ImVec2 operator()(bv::P2 p) const {
+    return ImVec2(origin.x + k * static_cast<float>(p.x), origin.y + k * static_cast<float>(p.y));
+  }
+  bv::P2 inverse(ImVec2 q) const { return {(q.x - origin.x) / k, (q.y - origin.y) / k}; }
+};
+Xform fit(ImVec2 pos, ImVec2 size, double fw, double fh) {
+  Xform x;
+  x.k = std::min(size.x / static_cast<float>(fw), size.y / static_cast<float>(fh));
+  x.origin = ImVec2(pos.x + 0.5f * (size.x - x.k * static_cast<float>(fw)),
+                    pos.y + 0.5f * (size.y - x.k * static_cast<float>(fh)));
+  return x;
+}
+
+void arrow(ImDrawList* dl, ImVec2 tip, ImVec2 from, float size, ImU32 col) {
+  float dx = tip.x - from.x, dy = tip.y - from.y, n = std::hypot(dx, dy);
+  if (n < 1e-4f) return;
+  dx /= n, dy /= n;
+  dl->AddTriangleFilled(
+      tip, ImVec2(tip.x - size * dx + 0.5f * size * dy, tip.y - size * dy - 0.5f * size * dx),
+      ImVec2(tip.x - size * dx - 0.5f * size * dy, tip.y - size * dy + 0.5f * size * dx), col);
+}
+
+/// A posture as a stick figure (front view of the heading frame), as mocap's figures draw it.
+void stick_figure(ImDrawList* dl, const bv::Take& t, const mocap::Posture& p, ImVec2 c,
+                  float height_px, float width, ImU32 col) {
+  const mocap::Skeleton& sk = t.motion.skeleton;
+  const mocap::PostureModel& pm = t.analysis.posture_model;
+  if (pm.joints.empty()) return;
+  const std::vector<Eigen::Vector3d> pos =
+      mocap::posture_positions(sk, pm, p, t.motion.unit_to_metre, 1);
+  std::vector<uint8_t> in(sk.size(), 0);
+  in[pm.joints[0]] = 1;
+  double ymin = 1e9, ymax = -1e9;
+  for (int j = pm.joints[0]; j < sk.size(); ++j) {
+    if (j != pm.joints[0]) {
+      const int par = sk.joints[j].parent;
+      if (par < 0 || !in[par]) continue;
+      in[j] = 1;
+    }
+    ymin = std::min(ymin, pos[j].y());
+    ymax = std::max(ymax, pos[j].y());
+  }
+  const double k = height_px / std::max(1e-6, t.analysis.options.span_m);
+  const double ym = 0.5 * (ymin + ymax);
+  for (int j = pm.joints[0] + 1; j < sk.size(); ++j) {
+    if (!in[j]) continue;
+    const int par = sk.joints[j].parent;
+    dl->AddLine(ImVec2(c.x + static_cast<float>(k * pos[par].x()),
+                       c.y - static_cast<float>(k * (pos[par].y() - ym))),
+                ImVec2(c.x + static_cast<float>(k * pos[j].x()),
+                       c.y - static_cast<float>(k * (pos[j].y() - ym))),
+                col, width);
+  }
+}
+
+std::string joints_label(const mocap::Skeleton& sk, const std::vector<int>& js) {
+  std::string s;
+  for (size_t i = 0; i < js.size(); ++i) {
+    if (i) s += "+";
+    s += js[i] >= 0 && js[i] < sk.size() ? sk.joints[js[i]].name : "?";
+  }
+  return s;
+}
+
+// [SECTION] Fat Graph / action graph canvases
+
+void fat_graph_canvas(bv::Viewer& v) {
+  const bv::Take& t = v.take();
+  const mocap::BoxingAnalysis& a = t.analysis;
+  const bv::FatGraphGeometry& g = v.fat_geometry();
+  ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
+  size.x = std::max(size.x, 50.f);
+  size.y = std::max(size.y, 50.f);
+  ImGui::InvisibleButton("fat_canvas", size);
+  // Fit the drawing's bounding box (nodes, curves, labels) rather than the whole figure page.
+  double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
+  auto grow = [&](bv::P2 p, double r) {
+    x0 = std::min(x0, p.x - r), y0 = std::min(y0, p.y - r);
+    x1 = std::max(x1, p.x + r), y1 = std::max(y1, p.y + r);
+  };
+  for (size_t i = 0; i < g.node_px.size(); ++i) grow(g.node_px[i], 0.62 * g.node_size[i] + 22);
+  for (const auto& c : g.edges)
+    for (const bv::P2& p : c.pts) grow(p, c.thickness / 2 + 8);
+  if (x0 > x1) x0 = 0, y0 = 0, x1 = bv::kFigW, y1 = bv::kFigH;
+  const float top = 26;  // room for the caption
+  Xform X = fit(ImVec2(pos.x + 6, pos.y + top), ImVec2(size.x - 12, size.y - top - 6), x1 - x0 + 60,
+                y1 - y0);
+  X.origin.x -= X.k * static_cast<float>(x0 - 30);
+  X.origin.y -= X.k * static_cast<float>(y0);
+  if (ImGui::IsItemClicked(ImGuiMouseButton_Left)) {
+    const bv::P2 q = X.inverse(ImGui::GetIO().MousePos);
+    const int n = bv::hit_node(g, q);
+    if (n >= 0) {
+      v.select_node(n == v.selected_node() ? -1 : n);
+    } else {
+      const int e = bv::hit_edge(g, q);
+      if (e >= 0)
+        v.select_edge(e);
+      else
+        v.select_node(-1);
+    }
+  }
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->PushClipRect(pos, ImVec2(pos.x + size.x, pos.y + size.y), true);
+  dl->AddRectFilled(pos, ImVec2(pos.x + size.x, pos.y + size.y), IM_COL32(255, 255, 255, 255));
+  const int sel_n = v.selected_node(), sel_e = v.selected_edge();
+  std::vector<int> hl = sel_n >= 0 ? bv::node_edges(a, sel_n) : std::vector<int>();
+  if (sel_e >= 0 && std::find(hl.begin(), hl.end(), sel_e) == hl.end()) hl.push_back(sel_e);
+  v.highlighted_edges = hl;
+  const bool any_sel = sel_n >= 0 || sel_e >= 0;
+  auto draw_edge = [&](int e, bool strong) {
+    const bv::EdgeCurve& c = g.edges[e];
+    std::vector<ImVec2> pts;
+    for (const bv::P2& p : c.pts) pts.push_back(X(p));
+    const float th = std::max(1.0f, X.k * static_cast<float>(c.thickness));
+    const ImU32 col = !any_sel ? pal(e, 0.75f)
+                      : strong ? pal(e, 0.95f)
+                               : IM_COL32(170, 170, 170, 70);
+    if (e == sel_e)
+      dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(240, 150, 0, 255), 0,
+                      th + 6);
+    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), col, 0, th);
+    arrow(dl, pts[34], pts[31], X.k * (10 + static_cast<float>(c.thickness)),
+          !any_sel || strong ? pal(e, 1.0f, 0.7f) : IM_COL32(150, 150, 150, 90));
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "E%d x%zu %s", e, a.edges[e].actions.size(),
+                  joints_label(t.motion.skeleton, a.edges[e].effective_joints).c_str());
+    dl->AddText(ImVec2(pts[20].x + 10, pts[20].y - 18),
+                !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120), buf);
+  };
+  for (size_t e = 0; e < g.edges.size(); ++e)
+    if (std::find(hl.begin(), hl.end(), static_cast<int>(e)) == hl.end())
+      draw_edge(static_cast<int>(e), false);
+  for (int e : hl) draw_edge(e, true);
+  for (size_t i = 0; i < g.node_px.size(); ++i) {
+    const ImVec2 c = X(g.node_px[i]);
+    const float r = X.k * 0.62f * static_cast<float>(g.node_size[i]);
+    const bool on = static_cast<int>(i) == sel_n;
+    const bool touched = sel_e >= 0 && (a.edges[sel_e].from == static_cast<int>(i) ||
+                                        a.edges[sel_e].to == static_cast<int>(i));
+    dl->AddCircleFilled(
+        c, r, a.nodes[i].intentional ? IM_COL32(237, 242, 255, 245) : IM_COL32(247, 242, 247, 245),
+        40);
+    dl->AddCircle(c, r,
+                  on        ? IM_COL32(230, 150, 0, 255)
+                  : touched ? IM_COL32(40, 40, 40, 255)
+                            : IM_COL32(77, 77, 102, 255),
+                  40,
+                  on        ? 4.f
+                  : touched ? 2.5f
+                            : 1.2f);
+    stick_figure(dl, t, a.nodes[i].mean, c, X.k * static_cast<float>(g.node_size[i]), 2.0f,
+                 IM_COL32(25, 25, 38, 255));
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(),
+                  a.nodes[i].intentional ? "" : " *");
+    const ImVec2 ts = ImGui::CalcTextSize(buf);
+    dl->AddText(ImVec2(c.x - ts.x / 2, c.y + r + 2), IM_COL32(0, 0, 0, 255), buf);
+  }
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "Fat Graph: %zu nodes, %zu edges, CI = %d/%d = %.2f  (click a node or an edge; * = "
+                "unintentional)",
+                a.nodes.size(), a.edges.size(), a.ci.counted_edges, a.ci.counted_nodes, a.ci.value);
+  dl->AddText(ImVec2(pos.x + 8, pos.y + 6), IM_COL32(0, 0, 0, 255), buf);
+  dl->PopClipRect();
+}
+
+void action_graph_canvas(const bv::Viewer& v) {
+  const bv::Take& t = v.take();
+  const mocap::BoxingAnalysis& a = t.analysis;
+  const bv::ActionGraphGeometry& g = v.action_geometry();
+  ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
+  size.x = std::max(size.x, 50.f);
+  size.y = std::max(size.y, 50.f);
+  ImGui::InvisibleButton("act_canvas", size);
+  const Xform X = fit(pos, size, bv::kActW, bv::kActH);
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->PushClipRect(pos, ImVec2(pos.x + size.x, pos.y + size.y), true);
+  dl->AddRectFilled(pos, ImVec2(pos.x + size.x, pos.y + size.y), IM_COL32(255, 255, 255, 255));
+  // The group of the action playing now, if any.
+  const int act = v.current_action();
+  const int cur_group = act >= 0 ? a.actions[act].group : -1;
+  for (const auto& arc : g.arcs) {
+    std::vector<ImVec2> pts;
+    for (const bv::P2& p : arc.pts) pts.push_back(X(p));
+    const float w = X.k * static_cast<float>(1 + 30 * arc.p);
+    dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), IM_COL32(51, 77, 153, 150), 0, w);
+    int k = 40;
+    while (k > 20 && std::hypot(arc.pts[k].x - g.node_px[arc.to].x,
+                                arc.pts[k].y - g.node_px[arc.to].y) < g.radius[arc.to] + 2)
+      --k;
+    arrow(dl, pts[k], pts[k - 2], X.k * static_cast<float>(9 + (1 + 30 * arc.p) * 0.6),
+          IM_COL32(38, 51, 115, 255));
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", arc.p);
+    dl->AddText(ImVec2(pts[20].x + 4, pts[20].y - 14), IM_COL32(0, 0, 0, 255), buf);
+  }
+  for (size_t i = 0; i < g.node_px.size(); ++i) {
+    const ImVec2 c = X(g.node_px[i]);
+    const float r = X.k * static_cast<float>(g.radius[i]);
+    dl->AddCircleFilled(c, r, pal(static_cast<int>(i), 1.0f), 40);
+    if (static_cast<int>(i) == cur_group)
+      dl->AddCircle(c, r + 3, IM_COL32(230, 150, 0, 255), 40, 4.f);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "G%zu x%zu", i, a.groups[i].actions.size());
+    ImVec2 ts = ImGui::CalcTextSize(buf);
+    dl->AddText(ImVec2(c.x - ts.x / 2, c.y - ts.y / 2), IM_COL32(0, 0, 0, 255), buf);
+    std::snprintf(buf, sizeof buf, "%s out %d H %.2f b",
+                  joints_label(t.motion.skeleton, a.groups[i].effective_joints).c_str(),
+                  a.strategy.out_degree[i], a.strategy.entropy[i]);
+    ts = ImGui::CalcTextSize(buf);
+    dl->AddText(ImVec2(c.x - ts.x / 2, c.y + r + 2), IM_COL32(40, 40, 40, 255), buf);
+  }
+  char buf[200];
+  if (a.strategy.asi_infinite)
+    std::snprintf(buf, sizeof buf,
+                  "Action graph: %zu groups; width ~ T_ij; ASI = inf (equal out-degrees)",
+                  a.groups.size());
+  else
+    std::snprintf(buf, sizeof buf, "Action graph: %zu groups; width ~ T_ij; ASI = %.3f",
+                  a.groups.size(), a.strategy.asi);
+  dl->AddText(ImVec2(pos.x + 8, pos.y + 6), IM_COL32(0, 0, 0, 255), buf);
+  dl->PopClipRect();
+}
+
+// [SECTION] Skeleton canvas
+
+struct SkeletonView {
+  float yaw = 0.6f, pitch = 0.25f;  ///< rad
+};
+
+void skeleton_canvas(bv::Viewer& v, SkeletonView& sv) {
+  const bv::Take& t = v.take();
+  const mocap::BoxingAnalysis& a = t.analysis;
+  ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
+  size.x = std::max(size.x, 50.f);
+  size.y = std::max(size.y, 50.f);
+  ImGui::InvisibleButton("skel_canvas", size);
+  if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
+    sv.yaw += ImGui::GetIO().MouseDelta.x * 0.01f;
+    sv.pitch = std::clamp(sv.pitch + ImGui::GetIO().MouseDelta.y * 0.01f, -1.2f, 1.2f);
+  }
+  ImDrawList* dl = ImGui::GetWindowDrawList();
+  dl->PushClipRect(pos, ImVec2(pos.x + size.x, pos.y + size.y), true);
+  dl->AddRectFilled(pos, ImVec2(pos.x + size.x, pos.y + size.y), IM_COL32(30, 32, 38, 255));
+  const int act = v.current_action();
+  const int f = act >= 0 ? v.playback().frame : 0;
+  const mocap::Positions& P = t.positions;
+  if (P.num_frames == 0) {
+    dl->PopClipRect();
+    return;
+  }
+  // Centre: the pelvis at the member's first frame (the action's own displacement shows).
+  const int f0 = act >= 0 ? a.actions[act].start : f;
+  const Eigen::Vector3d c0 = P.at(f0, a.roles.pelvis);
+  double floor_y = 1e18;
+  for (int j = 0; j < P.num_joints; ++j) floor_y = std::min(floor_y, P.at(f0, j).y());
+  const double span = std::max(0.5, a.options.span_m);
+  const float k = std::min(size.x, size.y) / static_cast<float>(1.7 * span);
+  const ImVec2 mid(pos.x + size.x * 0.5f, pos.y + size.y * 0.82f);
+  const float cy = std::cos(sv.yaw), sy = std::sin(sv.yaw), cp = std::cos(sv.pitch),
+              sp = std::sin(sv.pitch);
+  auto proj = [&](const Eigen::Vector3d& p) {
+    const float dx = static_cast<float>(p.x() - c0.x()), dy = static_cast<float>(p.y() - floor_y),
+                dz = static_cast<float>(p.z() - c0.z());
+    const float x1 = cy * dx - sy * dz, z1 = sy * dx + cy * dz;
+    const float y2 = cp * dy - sp * z1;
+    return ImVec2(mid.x + k * x1, mid.y - k * y2);
+  };
+  // Floor grid (0.5 m).
+  for (int i = -4; i <= 4; ++i) {
+    const double s = 0.5 * i;
+    dl->AddLine(proj({c0.x() + s, floor_y, c0.z() - 2}), proj({c0.x() + s, floor_y, c0.z() + 2}),
+                IM_COL32(255, 255, 255, 30));
+    dl->AddLine(proj({c0.x() - 2, floor_y, c0.z() + s}), proj({c0.x() + 2, floor_y, c0.z() + s}),
+                IM_COL32(255, 255, 255, 30));
+  }
+  const mocap::Skeleton& sk = t.motion.skeleton;
+  std::vector<int> eff = act >= 0 ? a.actions[act].effective_joints : std::vector<int>();
+  // Effective joints' paths over the whole member action.
+  if (act >= 0)
+    for (int j : eff) {
+      std::vector<ImVec2> path;
+      for (int q = a.actions[act].start; q <= a.actions[act].end; ++q)
+        path.push_back(proj(P.at(q, j)));
+      dl->AddPolyline(path.data(), static_cast<int>(path.size()), IM_COL32(255, 120, 80, 110), 0,
+                      1.5f);
+    }
+  for (int j = 0; j < sk.size(); ++j) {
+    const int par = sk.joints[j].parent;
+    if (par < 0) continue;
+    dl->AddLine(proj(P.at(f, par)), proj(P.at(f, j)), IM_COL32(230, 230, 235, 255), 3.0f);
+  }
+  for (int j = 0; j < sk.size(); ++j)
+    if (!sk.joints[j].end_site)
+      dl->AddCircleFilled(proj(P.at(f, j)), 2.5f, IM_COL32(160, 200, 255, 255));
+  for (int j : eff) dl->AddCircleFilled(proj(P.at(f, j)), 6.f, IM_COL32(255, 90, 60, 255));
+  char buf[240];
+  if (act >= 0) {
+    const auto& e = a.edges[v.selected_edge()];
+    std::snprintf(buf, sizeof buf, "E%d member %d/%zu: action %d, frames %d-%d   frame %d   (%s)",
+                  v.selected_edge(), v.playback().member + 1, e.actions.size(), act,
+                  a.actions[act].start, a.actions[act].end, f, joints_label(sk, eff).c_str());
+    v.shown.push_back({f, act});
+  } else {
+    std::snprintf(buf, sizeof buf, "select a Fat Edge to play its member actions (frame 0 shown)");
+  }
+  dl->AddText(ImVec2(pos.x + 8, pos.y + 6), IM_COL32(255, 255, 255, 255), buf);
+  dl->AddText(ImVec2(pos.x + 8, pos.y + size.y - 20), IM_COL32(180, 180, 180, 255),
+              "drag to turn; red = effective joints and their path over the action");
+  dl->PopClipRect();
+}
+
+// [SECTION] Panels
+
+void panels(bv::Viewer& v, SkeletonView& sv, const std::string& tab_first) {
+  const ImVec2 ds = ImGui::GetIO().DisplaySize;
+  const float lw = std::floor(ds.x * 0.58f);
+  const ImGuiWindowFlags fixed =
+      ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse;
+  ImGui::SetNextWindowPos(ImVec2(0, 0));
+  ImGui::SetNextWindowSize(ImVec2(lw, ds.y));
+  ImGui::Begin("Graphs", nullptr, fixed);
+  static bool first = true;
+  if (ImGui::BeginTabBar("graphs")) {
+    ImGuiTabItemFlags ff = first && tab_first == "fat" ? ImGuiTabItemFlags_SetSelected : 0;
+    ImGuiTabItemFlags fa = first && tab_first == "action" ? ImGuiTabItemFlags_SetSelected : 0;
+    if (ImGui::BeginTabItem("Fat Graph", nullptr, ff)) {
+      fat_graph_canvas(v);
+      ImGui::EndTabItem();
+    }
+    if (ImGui::BeginTabItem("Action graph", nullptr, fa)) {
+      action_graph_canvas(v);
+      ImGui::EndTabItem();
+    }
+    ImGui::EndTabBar();
+  }
+  first = false;
+  ImGui::End();
+
+  const float sh = std::floor(ds.y * 0.56f);
+  ImGui::SetNextWindowPos(ImVec2(lw, 0));
+  ImGui::SetNextWindowSize(ImVec2(ds.x - lw, sh));
+  ImGui::Begin("Skeleton (FK of the BVH frames)", nullptr, fixed);
+  bv::Playback& pb = v.playback();
+  if (ImGui::Button(pb.playing ? "Pause" : "Play")) pb.playing = !pb.playing;
+  ImGui::SameLine();
+  if (ImGui::Button("<")) v.step_member(-1);
+  ImGui::SameLine();
+  if (ImGui::Button(">")) v.step_member(+1);
+  ImGui::SameLine();
+  float sp = static_cast<float>(pb.speed);
+  ImGui::SetNextItemWidth(140);
+  if (ImGui::SliderFloat("speed", &sp, 0.05f, 4.0f, "x%.2f", ImGuiSliderFlags_Logarithmic))
+    pb.speed = sp;
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(120);
+  ImGui::SliderAngle("yaw", &sv.yaw, -180, 180);
+  skeleton_canvas(v, sv);
+  ImGui::End();
+
+  ImGui::SetNextWindowPos(ImVec2(lw, sh));
+  ImGui::SetNextWindowSize(ImVec2(ds.x - lw, ds.y - sh));
+  ImGui::Begin("Selection", nullptr, fixed);
+  const bv::Take& t = v.take();
+  const mocap::BoxingAnalysis& a = t.analysis;
+  if (v.takes().size() > 1) {
+    std::string cur = v.take().file.substr(v.take().file.find_last_of('/') + 1);
+    if (ImGui::BeginCombo("take", cur.c_str())) {
+      for (size_t i = 0; i < v.takes().size(); ++i) {
+        std::string nm = v.takes()[i].file.substr(v.takes()[i].file.find_last_of('/') + 1);
+        if (ImGui::Selectable(nm.c_str(), static_cast<int>(i) == v.take_index()))
+          v.select_take(static_cast<int>(i));
+      }
+      ImGui::EndCombo();
+    }
+  }
+  ImGui::Text("%d frames @ %.0f fps, %zu actions; nodes %zu, edges %zu, CI %.2f, groups %zu",
+              t.motion.num_frames, t.motion.fps(), a.actions.size(), a.nodes.size(), a.edges.size(),
+              a.ci.value, a.groups.size());
+  const float half = (ImGui::GetContentRegionAvail().x - 8) * 0.5f;
+  const float lh = ImGui::GetContentRegionAvail().y;
+  ImGui::BeginChild("lists", ImVec2(half, lh), true);
+  ImGui::TextDisabled("Fat Nodes");
+  for (size_t i = 0; i < a.nodes.size(); ++i) {
+    char b[64];
+    std::snprintf(b, sizeof b, "N%zu  postures %zu%s", i, a.nodes[i].postures.size(),
+                  a.nodes[i].intentional ? "" : " *");
+    if (ImGui::Selectable(b, v.selected_node() == static_cast<int>(i)))
+      v.select_node(v.selected_node() == static_cast<int>(i) ? -1 : static_cast<int>(i));
+  }
+  ImGui::TextDisabled("Fat Edges");
+  for (size_t e = 0; e < a.edges.size(); ++e) {
+    char b[96];
+    std::snprintf(b, sizeof b, "E%zu  N%d->N%d  x%zu", e, a.edges[e].from, a.edges[e].to,
+                  a.edges[e].actions.size());
+    if (ImGui::Selectable(b, v.selected_edge() == static_cast<int>(e)))
+      v.select_edge(static_cast<int>(e));
+  }
+  ImGui::EndChild();
+  ImGui::SameLine();
+  ImGui::BeginChild("details", ImVec2(0, lh), true);
+  auto ids = [](const std::vector<int>& v) {
+    std::string s;
+    for (int x : v) s += (s.empty() ? "E" : ", E") + std::to_string(x);
+    return s.empty() ? std::string("none") : s;
+  };
+  if (v.selected_node() >= 0) {
+    const int n = v.selected_node();
+    ImGui::Text("Node N%d%s", n, a.nodes[n].intentional ? "" : " (unintentional)");
+    ImGui::Text("members: %zu postures, %d actions", a.nodes[n].postures.size(),
+                a.nodes[n].actions);
+    const auto out = bv::out_edges(a, n), in = bv::in_edges(a, n);
+    ImGui::TextWrapped("out edges (%zu): %s", out.size(), ids(out).c_str());
+    ImGui::TextWrapped("in edges (%zu): %s", in.size(), ids(in).c_str());
+    ImGui::Separator();
+  }
+  if (v.selected_edge() >= 0) {
+    const mocap::FatEdge& e = a.edges[v.selected_edge()];
+    ImGui::Text("Edge E%d: N%d -> N%d, %zu members", v.selected_edge(), e.from, e.to,
+                e.actions.size());
+    ImGui::TextWrapped("effective joints: %s",
+                       joints_label(t.motion.skeleton, e.effective_joints).c_str());
+    for (size_t m = 0; m < e.actions.size(); ++m) {
+      const mocap::Action& ac = a.actions[e.actions[m]];
+      char b[96];
+      std::snprintf(b, sizeof b, "%s action %d: frames %d-%d (case %d)",
+                    static_cast<int>(m) == pb.member ? ">" : " ", e.actions[m], ac.start, ac.end,
+                    ac.kind);
+      if (ImGui::Selectable(b, static_cast<int>(m) == pb.member)) {
+        pb.member = static_cast<int>(m);
+        v.step_member(0);
+      }
+    }
+  }
+  if (v.selected_node() < 0 && v.selected_edge() < 0)
+    ImGui::TextWrapped(
+        "Click a node (its edges highlight, its counts show here) or an edge (its member actions "
+        "play on the skeleton). Keys: Space play/pause, Left/Right member, Esc clear.");
+  ImGui::EndChild();
+  ImGui::End();
+}
+
+}  // namespace
+
+// [SECTION] main
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{
+      "crowdctl-boxing-viewer: interactive boxing skill graphs of BVH takes (mocap's analysis with "
+      "the defaults of `crowdctl boxing analyze`). Click a Fat Node: its edges highlight and its "
+      "counts show; click a Fat Edge: its member actions play on the skeleton. See "
+      "docs/boxing.md."};
+  app.add_option("files", o.files, "BVH takes (several share one PCA layout per skeleton)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_flag("--headless", o.headless,
+               "no visible window (SDL offscreen driver, else Xvfb); fixed 1/60 s step");
+  app.add_option("--frames", o.frames,
+                 "stop after N frames (0 = until closed; headless default 120)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--screenshot", o.screenshot, "write a PNG of the last frame");
+  app.add_option("--report", o.report, "write a JSON report of the selection and the frames shown");
+  app.add_option("--take", o.take, "take shown first (index into the files)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--select-node", o.node, "select Fat Node I at start");
+  app.add_option("--select-edge", o.edge, "select Fat Edge J at start (its members play)");
+  app.add_option("--speed", o.speed, "playback speed (x the take's frame rate)")
+      ->check(CLI::Range(0.05, 4.0));
+  app.add_flag("--paused", o.paused, "start with the playback paused");
+  app.add_option("--tab", o.tab, "graph shown first: fat or action")
+      ->check(CLI::IsMember({"fat", "action"}));
+  app.add_option("--width", o.width, "window width")->check(CLI::Range(640, 7680));
+  app.add_option("--height", o.height, "window height")->check(CLI::Range(400, 4320));
+  CLI11_PARSE(app, argc, argv);
+
+  std::vector<bv::Take> takes;
+  if (mocap::Status s = bv::load_takes(o.files, mocap::BoxingOptions(), &takes); !s) {
+    std::fprintf(stderr, "crowdctl-boxing-viewer: %s\n", s.message().c_str());
+    return 1;
+  }
+  if (o.take >= static_cast<int>(takes.size())) {
+    std::fprintf(stderr, "crowdctl-boxing-viewer: --take %d: only %zu take(s) given\n", o.take,
+                 takes.size());
+    return 1;
+  }
+  bv::Viewer v(std::move(takes));
+  v.select_take(o.take);
+  if (!v.select_node(o.node)) {
+    std::fprintf(stderr, "crowdctl-boxing-viewer: --select-node %d: the take has Fat Nodes 0..%d\n",
+                 o.node, static_cast<int>(v.take().analysis.nodes.size()) - 1);
+    return 1;
+  }
+  if (!v.select_edge(o.edge)) {
+    std::fprintf(stderr, "crowdctl-boxing-viewer: --select-edge %d: the take has Fat Edges 0..%d\n",
+                 o.edge, static_cast<int>(v.take().analysis.edges.size()) - 1);
+    return 1;
+  }
+  v.playback().speed = o.speed;
+  v.playback().playing = !o.paused;
+
+  if (!create_window(o)) return 2;
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;
+  ImGui::StyleColorsDark();
+  ImGui_ImplSDL2_InitForOpenGL(g_window, g_gl);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+
+  SkeletonView sv;
+  int frames = o.frames;
+  if (o.headless && frames == 0) frames = 120;
+  int frame = 0;
+  bool quit = false;
+  Uint64 prev = SDL_GetPerformanceCounter();
+  while (!quit) {
+    SDL_Event e;
+    while (SDL_PollEvent(&e)) {
+      ImGui_ImplSDL2_ProcessEvent(&e);
+      if (e.type == SDL_QUIT) quit = true;
+      if (e.type == SDL_KEYDOWN && !ImGui::GetIO().WantCaptureKeyboard) {
+        if (e.key.keysym.sym == SDLK_SPACE) v.playback().playing = !v.playback().playing;
+        if (e.key.keysym.sym == SDLK_LEFT) v.step_member(-1);
+        if (e.key.keysym.sym == SDLK_RIGHT) v.step_member(+1);
+        if (e.key.keysym.sym == SDLK_ESCAPE) {
+          v.select_node(-1);
+          v.select_edge(-1);
+        }
+      }
+    }
+    const Uint64 now = SDL_GetPerformanceCounter();
+    const double dt =
+        o.headless ? 1.0 / 60.0
+                   : std::clamp(static_cast<double>(now - prev) / SDL_GetPerformanceFrequency(),
+                                1e-4, 0.1);
+    prev = now;
+    if (frame > 0) v.advance(dt);  // frame 0 shows the first frame of the first member
+    int w = 0, h = 0;
+    SDL_GL_GetDrawableSize(g_window, &w, &h);
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplSDL2_NewFrame();
+    ImGui::NewFrame();
+    panels(v, sv, o.tab);
+    ImGui::Render();
+    glViewport(0, 0, w, h);
+    glClearColor(0.1f, 0.1f, 0.12f, 1);
+    glClear(GL_COLOR_BUFFER_BIT);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    ++frame;
+    const bool last = frames > 0 && frame >= frames;
+    if (last && !o.screenshot.empty() && !write_screenshot(o.screenshot, w, h)) {
+      std::fprintf(stderr, "crowdctl-boxing-viewer: cannot write PNG '%s'\n", o.screenshot.c_str());
+      quit = true;
+      frames = -1;
+    }
+    SDL_GL_SwapWindow(g_window);
+    if (last) quit = true;
+  }
+  int code = frames < 0 ? 1 : 0;
+  if (!o.report.empty()) {
+    std::ofstream f(o.report);
+    f << bv::report_json(v) << "\n";
+    if (!f) {
+      std::fprintf(stderr, "crowdctl-boxing-viewer: cannot write report '%s'\n", o.report.c_str());
+      code = 1;
+    }
+  }
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplSDL2_Shutdown();
+  ImGui::DestroyContext();
+  SDL_GL_DeleteContext(g_gl);
+  SDL_DestroyWindow(g_window);
+  SDL_Quit();
+  return code;
+}
