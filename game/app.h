@@ -3,6 +3,7 @@
 #pragma once
 #include <SDL.h>
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,15 +16,18 @@
 #include "play_tool.h"
 #include "renderer.h"
 #include "replay.h"
+#include "sim_worker.h"
 #include "world.h"
 
 namespace game {
 
 enum class Mode { Play, Designer };
 
-/// Milliseconds spent per frame in each phase.
+/// Milliseconds spent per frame in each phase (main thread). With the threaded sim, `sim` is
+/// the main thread's part (waiting for the previous step, the command, the hand-off) and
+/// `sim_step` the step itself on the worker, overlapped with `render`.
 struct FrameTimes {
-  double input = 0, control = 0, sim = 0, render = 0, total = 0;
+  double input = 0, control = 0, sim = 0, render = 0, total = 0, sim_step = 0;
 };
 
 struct App {
@@ -54,6 +58,11 @@ struct App {
   control::Recording session;
 
   FrameTimes last, avg;  ///< last frame, and an exponential moving average
+  /// Render phase of the last frame, ms: world draw calls (CPU), ImGui (build + draw calls),
+  /// GPU wait (glFinish, bench only: llvmpipe rasterises here), swap.
+  struct RenderTimes {
+    double world = 0, ui = 0, gpu = 0, swap = 0;
+  } last_render;
   std::vector<PixelRect> ui_rects;  ///< panels of the last frame
   sim::Vec2 centroid_start;
   int agents_setting = 200;         ///< the crowd-size panel's value
@@ -62,6 +71,20 @@ struct App {
   std::string screenshot_now;       ///< if set, written after this frame's drawing
   bool benchmarking = false;        ///< bench: glFinish in the render phase, no panels moved
 
+  // Frame pipeline: the crowd's step of frame N runs on `sim_worker` while frame N renders
+  // the state of step N-1 (a copy, `shown_positions`); frame N+1 waits for it first.
+  bool threaded_sim = true;         ///< false: step, then render, on the main thread
+  bool step_in_flight = false;
+  double step_dt = 0;
+  std::atomic<double> step_ms{0};   ///< duration of the last step, ms (written by the worker)
+  int last_step_frame = -1;         ///< frame whose step produced world positions
+  int shown_step_frame = -1;        ///< frame whose step produced the positions drawn
+  std::vector<sim::Vec2> shown_positions;
+  SimWorker sim_worker;             ///< declared after `world`: joined before it is destroyed
+
+  /// Waits for a step in flight and finishes it (objectives). Call before touching the world
+  /// outside run_frame (scene load, mode switch, reports).
+  void sync_sim();
   /// Mode switch: releases fingers, ends gestures in progress, moves the camera.
   void set_mode(Mode m);
   /// Loads a scene (by name) with n agents and fits the camera to it.

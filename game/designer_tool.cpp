@@ -9,6 +9,7 @@
 #include <ctime>
 
 #include "content/library.h"
+#include "sim/crowd.h"
 #include "sim/motion.h"
 #include "ui_util.h"
 
@@ -34,13 +35,43 @@ bool DesignerTool::select_clip(const std::string& name) {
     status_ = "unknown clip '" + name + "'";
     return false;
   }
-  clip_ = std::move(c);
-  clip_frame_ = sim::start_frame(clip_);
-  play_t_ = 0;
-  pending_.reset();
+  scene_ = nullptr;
   const auto& lib = content::clip_library();
   for (size_t i = 0; i < lib.size(); ++i)
     if (lib[i].name == name) selected_ = static_cast<int>(i);
+  show(std::move(c));
+  status_ = "watch the clip, then draw the gesture you would use for it";
+  return true;
+}
+
+bool DesignerTool::select_scene_crowd(const content::Scene& scene, const std::string& name,
+                                      int agents) {
+  sim::CrowdClip c;
+  std::string err;
+  scene_agents_ = std::clamp(agents, 10, 5000);
+  if (!make_scene_crowd_clip(scene, name, scene_agents_, 1, &c, &err)) {
+    status_ = err;
+    return false;
+  }
+  scene_ = &scene;
+  const auto& lib = content::clip_library();
+  for (size_t i = 0; i < lib.size(); ++i)
+    if (lib[i].name == name) selected_ = static_cast<int>(i);
+  show(std::move(c));
+  status_ = "the " + scene.name + " crowd performs '" + name +
+            "': watch it, then draw the gesture you would use for it";
+  return true;
+}
+
+void DesignerTool::show(sim::CrowdClip c) {
+  clip_ = std::move(c);
+  clip_frame_ = sim::start_frame(clip_);
+  pending_.reset();
+  refit();
+}
+
+void DesignerTool::refit() {
+  play_t_ = 0;
   // Fit the camera to everything the clip covers.
   sim::Vec2 lo{1e18, 1e18}, hi{-1e18, -1e18};
   for (const auto& tr : clip_.tracks)
@@ -52,7 +83,52 @@ bool DesignerTool::select_clip(const std::string& name) {
     cam_->fit(lo - sim::Vec2(3, 3), hi + sim::Vec2(3, 3), 0.2);
     cam_->pan_pixels(-0.16 * cam_->width, 0);  // keep the clip clear of the designer panel
   }
-  status_ = "watch the clip, then draw the gesture you would use for it";
+}
+
+bool make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_name, int agents,
+                           unsigned seed, sim::CrowdClip* out, std::string* error) {
+  sim::CrowdClip src;
+  if (!content::make_clip(clip_name, 80, 1, &src)) {
+    *error = "unknown clip '" + clip_name + "'";
+    return false;
+  }
+  sim::CrowdMotion motion;
+  if (sim::Status s = sim::fit_crowd_motion(src, sim::MotionFitParams(), &motion); !s) {
+    *error = "clip '" + clip_name + "': " + s.message();
+    return false;
+  }
+  sim::CrowdSimDef def;
+  def.seed = seed;
+  sim::CrowdSim cs(def);
+  cs.set_obstacles(scene.obstacles);
+  for (const sim::Vec2& p : content::spawn_positions(scene, agents, seed)) cs.add_agent(p);
+  std::vector<int> all(cs.num_agents());
+  for (int i = 0; i < cs.num_agents(); ++i) all[i] = i;
+  if (sim::Status s = cs.command(all, motion, sim::CommandParams()); !s) {
+    *error = "scene " + scene.name + ": " + s.message();
+    return false;
+  }
+  sim::CrowdClip c;
+  c.name = scene.name + "_crowd_" + clip_name;
+  c.label = src.label;
+  c.motion_type = src.motion_type;
+  c.provenance = "crowdctl-game designer: the " + scene.name + " scene's crowd (" +
+                 std::to_string(cs.num_agents()) + " agents, its obstacles) following library clip " +
+                 clip_name + " in sim::CrowdSim";
+  c.obstacles = scene.obstacles;
+  c.tracks.resize(cs.num_agents());
+  const double dt = 1.0 / 30.0;
+  const int steps = static_cast<int>(std::ceil((src.duration + 1.0) / dt));
+  for (int i = 0; i < cs.num_agents(); ++i) c.tracks[i].id = i;
+  for (int k = 0; k <= steps; ++k) {
+    if (k > 0) cs.step(dt);
+    for (int i = 0; i < cs.num_agents(); ++i) {
+      c.tracks[i].t.push_back(k * dt);
+      c.tracks[i].p.push_back(cs.positions()[i]);
+    }
+  }
+  c.duration = steps * dt;
+  *out = std::move(c);
   return true;
 }
 
@@ -148,6 +224,10 @@ bool DesignerTool::undo(std::string* message) {
 }
 
 void DesignerTool::draw(Renderer& r, double t) const {
+  for (const sim::Obstacle& o : clip_.obstacles) {
+    r.polygon(o.vertices, Rgba{95, 90, 85, 255});
+    r.polyline(o.vertices, 1.5f, Rgba{150, 140, 130, 255}, true);
+  }
   // Faint full trajectories, then the characters now (drawn by the caller as agents).
   for (const auto& tr : clip_.tracks) r.polyline(tr.p, 1.0f, Rgba{120, 140, 170, 70});
   double fade = capture_.active() ? 1.0 : std::max(0.0, 1.0 - (t - capture_.last_end_time()) / 4.0);
@@ -165,6 +245,18 @@ void DesignerTool::panel(std::vector<PixelRect>* rects) {
   std::snprintf(name, sizeof name, "%s", designer.c_str());
   if (ImGui::InputText("designer", name, sizeof name)) designer = name;
   const auto& lib = content::clip_library();
+  // Source: a library clip as it is, or a scene's crowd performing the clip's motion.
+  const auto& scenes = content::scenes();
+  std::string src_name = scene_ ? scene_->title + " crowd" : std::string("library clip");
+  if (ImGui::BeginCombo("crowd", src_name.c_str())) {
+    if (ImGui::Selectable("library clip", scene_ == nullptr) && !lib.empty())
+      select_clip(lib[std::clamp(selected_, 0, static_cast<int>(lib.size()) - 1)].name);
+    for (const auto& sc : scenes)
+      if (ImGui::Selectable((sc.title + " crowd").c_str(), scene_ == &sc) && !lib.empty())
+        select_scene_crowd(sc, lib[std::clamp(selected_, 0, static_cast<int>(lib.size()) - 1)].name,
+                           sc.default_agents);
+    ImGui::EndCombo();
+  }
   if (!lib.empty()) {
     selected_ = std::clamp(selected_, 0, static_cast<int>(lib.size()) - 1);
     if (ImGui::BeginCombo("clip", lib[selected_].name.c_str())) {
@@ -173,14 +265,25 @@ void DesignerTool::panel(std::vector<PixelRect>* rects) {
         int n = it == store_->counts_per_clip().end() ? 0 : it->second;
         char item[160];
         std::snprintf(item, sizeof item, "%s  (%d)", lib[i].name.c_str(), n);
-        if (ImGui::Selectable(item, static_cast<int>(i) == selected_)) select_clip(lib[i].name);
+        if (ImGui::Selectable(item, static_cast<int>(i) == selected_)) {
+          if (scene_)
+            select_scene_crowd(*scene_, lib[i].name, scene_agents_);
+          else
+            select_clip(lib[i].name);
+        }
       }
       ImGui::EndCombo();
     }
     ImGui::TextWrapped("%s", lib[selected_].description.c_str());
   }
-  ImGui::SliderInt("characters", &clip_agents, 10, 500);
-  if (ImGui::IsItemDeactivatedAfterEdit()) select_clip(clip_.name);
+  if (scene_) {
+    ImGui::SliderInt("characters", &scene_agents_, 10, 2000, "%d", ImGuiSliderFlags_Logarithmic);
+    if (ImGui::IsItemDeactivatedAfterEdit())
+      select_scene_crowd(*scene_, lib[selected_].name, scene_agents_);
+  } else {
+    ImGui::SliderInt("characters", &clip_agents, 10, 500);
+    if (ImGui::IsItemDeactivatedAfterEdit()) select_clip(clip_.name);
+  }
   ImGui::ProgressBar(clip_.duration > 0 ? static_cast<float>(std::min(1.0, play_t_ / clip_.duration)) : 0.f,
                      ImVec2(-1, 0), "clip playing");
   ImGui::Separator();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "capture.h"
+#include "content/scenes.h"
 #include "examples.h"
 #include "input.h"
 #include "renderer.h"
@@ -21,8 +22,17 @@ class DesignerTool {
   DesignerTool(ExampleStore* store, Camera* cam);
   GestureCapture& capture() { return capture_; }
 
-  /// Shows library clip `name` with `agents` characters; fits the camera to it.
+  /// Shows library clip `name` with `clip_agents` characters; fits the camera to it.
   bool select_clip(const std::string& name);
+  /// Shows a scene's crowd performing library clip `name`'s motion: the scene's spawn with
+  /// `agents` characters [10, 5000] and its obstacles, driven by sim::CrowdSim following the
+  /// clip's fitted motion (make_scene_crowd_clip). Saved recordings refer to this clip
+  /// (named "<scene>_crowd_<clip>", added to the database on the first save).
+  bool select_scene_crowd(const content::Scene& scene, const std::string& name, int agents);
+  /// Restarts the playback and fits the camera to the current clip (mode switch).
+  void refit();
+  /// The scene whose crowd is shown, or nullptr for a library clip.
+  const content::Scene* scene_crowd() const { return scene_; }
   const sim::CrowdClip& clip() const { return clip_; }
   /// After input: takes finished gestures (saved at once with autosave).
   void update(double t, double dt);
@@ -46,7 +56,10 @@ class DesignerTool {
 
  private:
   std::vector<sim::Vec2> positions_at(double t) const;
+  void show(sim::CrowdClip c);
   ExampleStore* store_;
+  const content::Scene* scene_ = nullptr;  // scene-crowd source, nullptr = library clip
+  int scene_agents_ = 200;
   Camera* cam_;
   GestureCapture capture_;
   sim::CrowdClip clip_;
@@ -58,5 +71,11 @@ class DesignerTool {
   std::string status_;
   int selected_ = 0;
 };
+
+/// A clip of `scene`'s crowd (spawn positions for `agents`, the scene's obstacles) following
+/// the fitted motion of library clip `clip_name` in sim::CrowdSim, sampled at 30 Hz for the
+/// clip's duration plus 1 s. Label and motion type are the library clip's. false + message.
+bool make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_name, int agents,
+                           unsigned seed, sim::CrowdClip* out, std::string* error);
 
 }  // namespace game

@@ -73,9 +73,19 @@ void start_replay(App& app, double delay) {
 int run_session(App& app) {
   const Options& o = app.opt;
   if (!app.load_scene(o.scene, o.agents)) return 1;
-  if (!o.designer.empty() || !o.clip.empty()) {
+  if (!o.designer.empty() || !o.clip.empty() || o.scene_crowd) {
     app.set_mode(Mode::Designer);
-    if (!o.clip.empty() && !app.designer->select_clip(o.clip)) {
+    bool ok = true;
+    if (o.scene_crowd) {
+      const std::string clip =
+          !o.clip.empty() ? o.clip
+                          : (content::clip_library().empty() ? "" : content::clip_library().front().name);
+      ok = app.designer->select_scene_crowd(app.world.scene(), clip,
+                                            o.agents > 0 ? o.agents : app.world.scene().default_agents);
+    } else if (!o.clip.empty()) {
+      ok = app.designer->select_clip(o.clip);
+    }
+    if (!ok) {
       std::fprintf(stderr, "crowdctl-game: %s\n", app.designer->status().c_str());
       return 1;
     }
@@ -117,6 +127,7 @@ int run_session(App& app) {
       code = 1;
     }
   }
+  app.sync_sim();
   if (!o.report.empty()) {
     sim::Status s = write_report(app, o.report);
     if (!s) {
@@ -154,7 +165,10 @@ sim::Status write_report(const App& app, const std::string& path) {
   for (int s : w.squad_ids()) {
     std::vector<int> a = w.agents_of({s});
     sim::Vec2 sc = w.centroid_of(a);
-    squads.push_back({{"squad", s}, {"agents", a.size()}, {"centroid", {sc.x, sc.y}}});
+    squads.push_back({{"squad", s},
+                      {"agents", a.size()},
+                      {"centroid", {sc.x, sc.y}},
+                      {"spread", w.frame_of(a).spread}});
   }
   j["squads_end"] = squads;
   bool any_nan = false;
@@ -163,6 +177,7 @@ sim::Status write_report(const App& app, const std::string& path) {
   json gestures = json::array();
   for (const GestureLogEntry& e : app.play->log()) {
     json g = {{"frame_end", e.frame_end},     {"frame_command", e.frame_command},
+              {"frame_shown", e.frame_shown},
               {"t_start", e.t_start},         {"t_end", e.t_end},
               {"fingers", e.fingers},         {"squads", e.squads},
               {"agents", e.agents},           {"status", e.status},
@@ -180,6 +195,10 @@ sim::Status write_report(const App& app, const std::string& path) {
   j["gestures"] = gestures;
   j["designer"] = {{"name", app.designer->designer},
                    {"clip", app.designer->clip().name},
+                   {"clip_label", app.designer->clip().label},
+                   {"clip_characters", app.designer->clip().tracks.size()},
+                   {"clip_obstacles", app.designer->clip().obstacles.size()},
+                   {"scene_crowd", app.designer->scene_crowd() ? app.designer->scene_crowd()->name : ""},
                    {"saved_recordings", app.designer->saved_ids()},
                    {"status", app.designer->status()}};
   j["objective"] = {{"index", w.objective()}, {"of", w.scene().objectives.size()},
@@ -234,6 +253,7 @@ int run_demo(App& app) {
                 st.scene.c_str(), st.kind.c_str(), log.empty() ? "none" : log.back().status.c_str(),
                 log.empty() ? "" : log.back().label.c_str(), log.empty() ? 0.0 : log.back().confidence,
                 base.c_str());
+    app.sync_sim();
     write_report(app, base + ".json");
     app.replay.set(control::Recording());
   }
@@ -263,11 +283,14 @@ int run_demo(App& app) {
 int run_bench(App& app) {
   using nlohmann::json;
   app.benchmarking = true;
+  const bool threaded_setting = app.threaded_sim;
   json out = json::array();
-  std::printf("crowdctl-game --bench: %dx%d, video driver %s, GL renderer %s\n", app.cam.width,
-              app.cam.height, app.video_driver.c_str(), app.gl_renderer.c_str());
-  std::printf("%8s %8s %9s %9s %9s %9s %9s %7s %9s\n", "agents", "frames", "input_ms",
-              "control_ms", "sim_ms", "render_ms", "frame_ms", "FPS", "cpu_ms");
+  std::printf("crowdctl-game --bench: %dx%d, video driver %s, GL renderer %s, load average %.2f\n",
+              app.cam.width, app.cam.height, app.video_driver.c_str(), app.gl_renderer.c_str(),
+              load_average());
+  std::printf("%7s %-8s %6s %8s %8s %8s %8s %8s %6s %7s | render: %6s %6s %6s %6s\n", "agents",
+              "pipeline", "frames", "input", "control", "sim", "step", "render", "frame", "FPS",
+              "world", "ui", "gpu", "swap");
   // A command that keeps every agent moving: the first 'move' clip of the library, fitted.
   sim::CrowdMotion motion;
   bool have_motion = false;
@@ -285,52 +308,76 @@ int run_bench(App& app) {
   const content::Scene* base = content::find_scene(app.opt.scene);
   if (!base) base = &content::scenes().front();
   for (int n : {5000, 20000}) {
-    bench_scene = *base;
-    bench_scene.name = base->name + "_bench";
-    const double need = std::sqrt(n * 0.8 * 0.8 * 2.5);  // m of side for n agents, with room
-    sim::Vec2 c = bench_scene.spawn_center;
-    bench_scene.world_min = {std::min(base->world_min.x, c.x - need), std::min(base->world_min.y, c.y - need)};
-    bench_scene.world_max = {std::max(base->world_max.x, c.x + need), std::max(base->world_max.y, c.y + need)};
-    app.world.load(bench_scene, n, app.opt.seed);
-    {
-      sim::Vec2 lo{1e18, 1e18}, hi{-1e18, -1e18};
-      for (const sim::Vec2& p : app.world.sim().positions()) {
-        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
-        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+    // Both frame pipelines on the same scene, one after the other: the step on the main
+    // thread before rendering ("serial"), and on the worker overlapped with rendering.
+    for (bool threaded : {false, true}) {
+      app.sync_sim();
+      app.threaded_sim = threaded;
+      bench_scene = *base;
+      bench_scene.name = base->name + "_bench";
+      const double need = std::sqrt(n * 0.8 * 0.8 * 2.5);  // m of side for n agents, with room
+      sim::Vec2 c = bench_scene.spawn_center;
+      bench_scene.world_min = {std::min(base->world_min.x, c.x - need),
+                               std::min(base->world_min.y, c.y - need)};
+      bench_scene.world_max = {std::max(base->world_max.x, c.x + need),
+                               std::max(base->world_max.y, c.y + need)};
+      app.world.load(bench_scene, n, app.opt.seed);
+      {
+        sim::Vec2 lo{1e18, 1e18}, hi{-1e18, -1e18};
+        for (const sim::Vec2& p : app.world.sim().positions()) {
+          lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+          hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+        }
+        app.cam.fit(lo - sim::Vec2(20, 5), hi + sim::Vec2(40, 5), 0.02);
       }
-      app.cam.fit(lo - sim::Vec2(20, 5), hi + sim::Vec2(40, 5), 0.02);
+      app.frame = 0;
+      app.last_step_frame = -1;
+      if (have_motion)
+        app.world.sim().command(app.world.agents_of({}), motion, sim::CommandParams());
+      for (int i = 0; i < 20; ++i) run_frame(app, kFixedDt);  // warm-up
+      FrameTimes sum;
+      App::RenderTimes rs;
+      auto w0 = std::chrono::steady_clock::now();
+      const double c0 = process_cpu_s();
+      const int frames = app.opt.bench_frames;
+      for (int i = 0; i < frames; ++i) {
+        run_frame(app, kFixedDt);
+        sum.input += app.last.input;
+        sum.control += app.last.control;
+        sum.sim += app.last.sim;
+        sum.sim_step += app.last.sim_step;
+        sum.render += app.last.render;
+        sum.total += app.last.total;
+        rs.world += app.last_render.world;
+        rs.ui += app.last_render.ui;
+        rs.gpu += app.last_render.gpu;
+        rs.swap += app.last_render.swap;
+      }
+      app.sync_sim();
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      const double fps = frames / wall;
+      const double cpu_ms = (process_cpu_s() - c0) * 1000 / frames;  // all threads (llvmpipe's too)
+      const double f = frames;
+      std::printf("%7d %-8s %6d %8.3f %8.3f %8.3f %8.3f %8.3f %6.2f %7.1f | render: %6.2f %6.2f %6.2f %6.2f\n",
+                  app.world.num_agents(), threaded ? "threaded" : "serial", frames, sum.input / f,
+                  sum.control / f, sum.sim / f, sum.sim_step / f, sum.render / f, sum.total / f,
+                  fps, rs.world / f, rs.ui / f, rs.gpu / f, rs.swap / f);
+      out.push_back({{"agents", app.world.num_agents()}, {"pipeline", threaded ? "threaded" : "serial"},
+                     {"frames", frames}, {"input_ms", sum.input / f}, {"control_ms", sum.control / f},
+                     {"sim_ms", sum.sim / f}, {"sim_step_ms", sum.sim_step / f},
+                     {"render_ms", sum.render / f}, {"render_world_ms", rs.world / f},
+                     {"render_ui_ms", rs.ui / f}, {"render_gpu_ms", rs.gpu / f},
+                     {"render_swap_ms", rs.swap / f}, {"frame_ms", sum.total / f}, {"fps", fps},
+                     {"cpu_ms_per_frame", cpu_ms}, {"load_average_1min", load_average()},
+                     {"moving", have_motion}, {"width", app.cam.width}, {"height", app.cam.height},
+                     {"video_driver", app.video_driver}, {"gl_renderer", app.gl_renderer}});
     }
-    app.frame = 0;
-    if (have_motion) app.world.sim().command(app.world.agents_of({}), motion, sim::CommandParams());
-    for (int i = 0; i < 20; ++i) run_frame(app, kFixedDt);  // warm-up
-    FrameTimes sum;
-    auto w0 = std::chrono::steady_clock::now();
-    const double c0 = process_cpu_s();
-    const int frames = app.opt.bench_frames;
-    for (int i = 0; i < frames; ++i) {
-      run_frame(app, kFixedDt);
-      sum.input += app.last.input;
-      sum.control += app.last.control;
-      sum.sim += app.last.sim;
-      sum.render += app.last.render;
-      sum.total += app.last.total;
-    }
-    double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    double fps = frames / wall;
-    double cpu_ms = (process_cpu_s() - c0) * 1000 / frames;  // all threads (llvmpipe's too)
-    std::printf("%8d %8d %9.3f %9.3f %9.3f %9.3f %9.3f %7.1f %9.3f\n", app.world.num_agents(),
-                frames, sum.input / frames, sum.control / frames, sum.sim / frames,
-                sum.render / frames, sum.total / frames, fps, cpu_ms);
-    out.push_back({{"agents", app.world.num_agents()}, {"frames", frames},
-                   {"input_ms", sum.input / frames}, {"control_ms", sum.control / frames},
-                   {"sim_ms", sum.sim / frames}, {"render_ms", sum.render / frames},
-                   {"frame_ms", sum.total / frames}, {"fps", fps}, {"cpu_ms_per_frame", cpu_ms},
-                   {"load_average_1min", load_average()},
-                   {"moving", have_motion}, {"width", app.cam.width}, {"height", app.cam.height},
-                   {"video_driver", app.video_driver}, {"gl_renderer", app.gl_renderer}});
   }
-  std::printf("(render_ms includes glFinish + swap: the GPU work of llvmpipe is in it; cpu_ms is\n"
-              " the process CPU time per frame over all threads; load average now %.1f on %u cores)\n",
+  app.threaded_sim = threaded_setting;
+  std::printf("(ms per frame, main thread; sim = main thread's sim phase incl. waiting for the worker;\n"
+              " step = the crowd step itself (on the worker when threaded, overlapped with render);\n"
+              " render = world + ui + gpu (glFinish: llvmpipe rasterises here) + swap;\n"
+              " load average now %.2f on %u cores)\n",
               load_average(), std::thread::hardware_concurrency());
   if (!app.opt.bench_json.empty()) {
     std::ofstream f(app.opt.bench_json);

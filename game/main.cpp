@@ -102,7 +102,15 @@ double ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::ti
 }  // namespace
 
 // [SECTION] App methods
+void App::sync_sim() {
+  if (!step_in_flight) return;
+  sim_worker.wait();
+  step_in_flight = false;
+  world.update_objectives(step_dt);
+}
+
 bool App::load_scene(const std::string& name, int n) {
+  sync_sim();
   const content::Scene* s = content::find_scene(name);
   if (!s) {
     std::fprintf(stderr, "crowdctl-game: unknown scene '%s'; scenes:", name.c_str());
@@ -125,6 +133,7 @@ bool App::load_scene(const std::string& name, int n) {
 
 void App::set_mode(Mode m) {
   if (m == mode) return;
+  sync_sim();
   std::vector<control::TouchEvent> ups;
   input.release_all(clock, &ups);
   GestureCapture& cap = mode == Mode::Play ? play->capture() : designer->capture();
@@ -135,7 +144,7 @@ void App::set_mode(Mode m) {
     if (designer->clip().tracks.empty() && !content::clip_library().empty())
       designer->select_clip(opt.clip.empty() ? content::clip_library().front().name : opt.clip);
     else if (!designer->clip().tracks.empty())
-      designer->select_clip(designer->clip().name);
+      designer->refit();
   } else {
     cam.fit(world.scene().world_min, world.scene().world_max, 0.03);
   }
@@ -145,6 +154,9 @@ void App::set_mode(Mode m) {
 /// Runs one frame of `dt` seconds of game time.
 void run_frame(App& app, double dt) {
   auto t0 = std::chrono::steady_clock::now();
+  // The previous frame's step (on the worker) must be done before input reads the world.
+  app.sync_sim();
+  auto ts = std::chrono::steady_clock::now();
   // --- input ---
   if (app.replay.loaded()) app.replay.push_due(app.clock, app.cam.width, app.cam.height);
   ImGuiIO& io = ImGui::GetIO();
@@ -184,15 +196,36 @@ void run_frame(App& app, double dt) {
     app.designer->update(app.clock, dt);
   auto t2 = std::chrono::steady_clock::now();
 
-  // --- sim: a gesture that ended in an earlier frame is executed now, then the crowd steps ---
+  // --- sim: a gesture that ended in this frame's input phase is executed now (so the crowd
+  // moves in this frame's step), then the crowd steps: on the worker, overlapped with the
+  // rendering of the previous step's positions, or here ---
+  app.shown_step_frame = app.last_step_frame;
   if (app.mode == Mode::Play && !app.paused) {
     app.play->apply_pending(app.frame);
-    app.world.step(dt);
+    if (app.threaded_sim) {
+      app.shown_positions = app.world.sim().positions();  // what this frame draws
+      app.step_dt = dt;
+      app.step_in_flight = true;
+      App* a = &app;
+      app.sim_worker.start([a, dt] {
+        auto s0 = std::chrono::steady_clock::now();
+        a->world.step_crowd(dt);
+        a->step_ms = ms(s0, std::chrono::steady_clock::now());
+      });
+    } else {
+      auto s0 = std::chrono::steady_clock::now();
+      app.world.step(dt);
+      app.step_ms = ms(s0, std::chrono::steady_clock::now());
+      app.shown_step_frame = app.frame;
+    }
+    app.last_step_frame = app.frame;
   }
+  if (!app.step_in_flight) app.shown_positions = app.world.sim().positions();
   auto t3 = std::chrono::steady_clock::now();
 
   // --- render ---
   draw_world(app);
+  auto t3w = std::chrono::steady_clock::now();
   ImGui_ImplOpenGL3_NewFrame();
   ImGui_ImplSDL2_NewFrame();
   ImGui::NewFrame();
@@ -200,22 +233,26 @@ void run_frame(App& app, double dt) {
   draw_panels(app);
   ImGui::Render();
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  auto t3u = std::chrono::steady_clock::now();
   if (!app.screenshot_now.empty()) {
     sim::Status s = write_screenshot(app.screenshot_now, app.cam.width, app.cam.height);
     if (!s) std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
     app.screenshot_now.clear();
   }
   if (app.benchmarking) glFinish();
+  auto t3g = std::chrono::steady_clock::now();
   SDL_GL_SwapWindow(app.window);
   auto t4 = std::chrono::steady_clock::now();
 
-  app.last = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t0, t4)};
+  app.last = {ms(ts, t1), ms(t1, t2), ms(t0, ts) + ms(t2, t3), ms(t3, t4), ms(t0, t4), app.step_ms};
+  app.last_render = {ms(t3, t3w), ms(t3w, t3u), ms(t3u, t3g), ms(t3g, t4)};
   const double a = app.frame == 0 ? 1.0 : 0.05;
   app.avg.input += a * (app.last.input - app.avg.input);
   app.avg.control += a * (app.last.control - app.avg.control);
   app.avg.sim += a * (app.last.sim - app.avg.sim);
   app.avg.render += a * (app.last.render - app.avg.render);
   app.avg.total += a * (app.last.total - app.avg.total);
+  app.avg.sim_step += a * (app.last.sim_step - app.avg.sim_step);
   app.clock += dt;
   ++app.frame;
 }
@@ -237,26 +274,37 @@ void draw_world(App& app) {
     return;
   }
   const content::Scene& s = app.world.scene();
-  r.quad(s.world_min, {s.world_max.x, s.world_min.y}, s.world_max, {s.world_min.x, s.world_max.y},
-         Rgba{38, 44, 40, 255});
-  r.grid(s.world_min, s.world_max, 10.0, Rgba{255, 255, 255, 14});
-  for (size_t z = 0; z < s.zones.size(); ++z) {
-    static const Rgba kZone[] = {{80, 200, 120, 60}, {90, 160, 255, 60}, {230, 200, 60, 60},
-                                 {200, 110, 230, 60}};
-    Rgba zc = kZone[z % 4];
-    r.polygon(s.zones[z].polygon, zc);
-    r.polyline(s.zones[z].polygon, 2.0f, with_alpha(zc, 200), true);
-  }
-  for (const sim::Obstacle& o : s.obstacles) {
-    r.polygon(o.vertices, Rgba{95, 90, 85, 255});
-    r.polyline(o.vertices, 1.5f, Rgba{150, 140, 130, 255}, true);
-  }
-  r.flush();
+  // The scene's ground, grid, zones and obstacles change only with the scene or the zoom:
+  // one static buffer, rebuilt then (ear clipping and line quads are not redone per frame).
+  char key[160];
+  std::snprintf(key, sizeof key, "%s|%p|%.9g|%g,%g,%g,%g|%zu", s.name.c_str(),
+                static_cast<const void*>(&s), app.cam.world_per_px(), s.world_min.x, s.world_min.y,
+                s.world_max.x, s.world_max.y, s.obstacles.size());
+  if (r.static_key() != key)
+    r.build_static(key, [&] {
+      r.quad(s.world_min, {s.world_max.x, s.world_min.y}, s.world_max,
+             {s.world_min.x, s.world_max.y}, Rgba{38, 44, 40, 255});
+      r.grid(s.world_min, s.world_max, 10.0, Rgba{255, 255, 255, 14});
+      for (size_t z = 0; z < s.zones.size(); ++z) {
+        static const Rgba kZone[] = {{80, 200, 120, 60}, {90, 160, 255, 60}, {230, 200, 60, 60},
+                                     {200, 110, 230, 60}};
+        Rgba zc = kZone[z % 4];
+        r.polygon(s.zones[z].polygon, zc);
+        r.polyline(s.zones[z].polygon, 2.0f, with_alpha(zc, 200), true);
+      }
+      for (const sim::Obstacle& o : s.obstacles) {
+        r.polygon(o.vertices, Rgba{95, 90, 85, 255});
+        r.polyline(o.vertices, 1.5f, Rgba{150, 140, 130, 255}, true);
+      }
+    });
+  r.draw_static();
   const sim::CrowdSim& sim = app.world.sim();
-  const std::vector<int>& squads = sim.squads();
+  const std::vector<int>& squads = sim.squads();  // never written by a step
   colors.resize(squads.size());
   for (size_t i = 0; i < squads.size(); ++i) colors[i] = squad_color(squads[i]);
-  r.agents(sim.positions(), colors, radius);  // one instanced draw call for the whole crowd
+  // One instanced draw call for the whole crowd, from the copy of the last finished step.
+  if (app.shown_positions.size() == colors.size()) r.agents(app.shown_positions, colors, radius);
+  app.play->mark_shown(app.shown_step_frame, app.frame);
   app.play->draw(r, app.clock);
   r.flush();
 }
@@ -269,6 +317,7 @@ int main(int argc, char** argv) {
   App app;
   int code = 0;
   if (!parse_options(argc, argv, &app.opt, &code)) return code;
+  app.threaded_sim = app.opt.sim_thread;
   if (!create_window(app)) return 2;
   SDL_GL_GetDrawableSize(app.window, &app.cam.width, &app.cam.height);
   std::string err;

@@ -36,13 +36,24 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
   app.add_option("--bench-json", o->bench_json, "also write the benchmark figures as JSON");
   app.add_option("--designer", o->designer, "start in designer mode under this designer name");
   app.add_option("--clip", o->clip, "designer mode: the library clip to show");
+  app.add_flag("--scene-crowd", o->scene_crowd,
+               "designer mode: show the --scene's crowd (its spawn, obstacles, --agents) "
+               "performing the --clip's motion instead of the library clip itself");
   app.add_flag("--autosave", o->autosave, "designer mode: save every finished gesture");
-  app.add_option("--k", o->k, "neighbours interpolated")->check(CLI::Range(1, 64));
-  app.add_option("--threshold-factor", o->threshold_factor, "unknown-gesture threshold factor")
+  app.add_option("--k", o->k, "neighbours interpolated")->capture_default_str()->check(CLI::Range(1, 64));
+  app.add_option("--threshold-factor", o->threshold_factor,
+                 "unknown-gesture threshold factor (default: control's QueryParams)")
+      ->capture_default_str()
       ->check(CLI::Range(0.01, 100.0));
   app.add_option("--seed", o->seed, "crowd spawn seed");
   app.add_option("--width", o->width, "window width")->check(CLI::Range(320, 7680));
   app.add_option("--height", o->height, "window height")->check(CLI::Range(240, 4320));
+  std::string sim_thread = "on";
+  app.add_option("--sim-thread", sim_thread,
+                 "on: the crowd step runs on a worker thread while the previous state renders; "
+                 "off: step then render on the main thread")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"on", "off"}));
   bool no_vsync = false;
   app.add_flag("--no-vsync", no_vsync, "do not wait for the display refresh");
   try {
@@ -52,6 +63,7 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
     return false;
   }
   o->vsync = !no_vsync;
+  o->sim_thread = sim_thread == "on";
   if (!o->demo.empty()) o->headless = true;
   if (o->bench) o->vsync = false;
   return true;

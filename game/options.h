@@ -2,6 +2,8 @@
 #pragma once
 #include <string>
 
+#include "control/query.h"
+
 namespace game {
 
 struct Options {
@@ -22,12 +24,16 @@ struct Options {
   std::string bench_json;            ///< also write the benchmark figures as JSON here
   std::string designer;              ///< start in designer mode under this designer name
   std::string clip;                  ///< designer mode: library clip to show
+  bool scene_crowd = false;          ///< designer mode: --scene's crowd performs --clip
   bool autosave = false;             ///< designer mode: save every finished gesture (tests)
-  int k = 5;                         ///< neighbours interpolated [1, 64]
-  double threshold_factor = 1.5;     ///< unknown-gesture threshold factor [> 0]
+  int k = control::QueryParams().k;  ///< neighbours interpolated [1, 64] (control's default)
+  /// Unknown-gesture threshold factor [> 0]: control's default (one source of truth,
+  /// calibrated by `crowdctl db calibrate`); the panel's slider changes it live.
+  double threshold_factor = control::QueryParams().threshold_factor;
   unsigned seed = 1;
   int width = 1280, height = 720;    ///< window size, pixels
   bool vsync = true;
+  bool sim_thread = true;            ///< crowd step on a worker, overlapped with rendering
 };
 
 /// Parses argv; returns false (after printing help or the error) if the program should exit

@@ -128,6 +128,8 @@ void stats_panel(App& app) {
   ImGui::Text("frame %.2f ms (%.0f FPS)  agents %d", t.total, t.total > 0 ? 1000 / t.total : 0,
               app.mode == Mode::Play ? app.world.num_agents() : 0);
   ImGui::Text("input %.2f  control %.2f  sim %.2f  render %.2f ms", t.input, t.control, t.sim, t.render);
+  ImGui::Text("crowd step %.2f ms (%s)", t.sim_step,
+              app.threaded_sim ? "worker thread, overlapped with render" : "main thread");
   float parts[4] = {float(t.input), float(t.control), float(t.sim), float(t.render)};
   ImGui::PlotHistogram("##ft", parts, 4, 0, "input control sim render", 0, std::max(1.0f, float(t.total)),
                        ImVec2(-1, 24));

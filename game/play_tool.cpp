@@ -122,6 +122,12 @@ void PlayTool::apply_pending(int frame) {
   if (p.motion.num_groups() > 1) world_->sim().squads_from_groups(p.agents);
 }
 
+void PlayTool::mark_shown(int step_frame, int frame) {
+  for (GestureLogEntry& e : log_)
+    if (e.frame_command >= 0 && e.frame_shown < 0 && step_frame >= e.frame_command)
+      e.frame_shown = frame;
+}
+
 void draw_motion_preview(Renderer& r, const sim::CrowdMotion& m, const sim::CrowdFrame& frame,
                          std::uint8_t alpha) {
   if (m.steps < 1) return;

@@ -21,6 +21,7 @@ namespace game {
 struct GestureLogEntry {
   int frame_end = 0;              ///< frame in which the gesture ended
   int frame_command = -1;         ///< frame in which the crowd was commanded (-1 = never)
+  int frame_shown = -1;           ///< first frame that drew positions stepped under the command
   double t_start = 0, t_end = 0;  ///< game time, s
   int fingers = 0;                ///< tracks in the gesture
   std::vector<int> squads;        ///< squads commanded (empty = whole crowd)
@@ -46,6 +47,9 @@ class PlayTool {
   /// Before the sim step: executes the command of a gesture that ended in an earlier frame.
   void apply_pending(int frame);
   void draw(Renderer& r, double t) const;
+  /// Render phase: frame `frame` draws positions produced by the step of frame `step_frame`;
+  /// commands executed at or before that step get `frame_shown = frame` (first time only).
+  void mark_shown(int step_frame, int frame);
   /// Banner text of the last answer ("" when none is to be shown at time t), and its colour.
   std::string banner(double t, bool* bad) const;
 

@@ -1,7 +1,7 @@
 // renderer.cpp - see renderer.h.
 // [SECTION] Colours
 // [SECTION] Shaders
-// [SECTION] Renderer: shapes batch
+// [SECTION] Renderer: shapes batch (+ static geometry)
 // [SECTION] Renderer: instanced agents
 #include "renderer.h"
 
@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 
 namespace game {
 
@@ -129,6 +130,16 @@ bool Renderer::init(std::string* error) {
   glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
                         reinterpret_cast<void*>(offsetof(Vertex, c)));
 
+  glGenVertexArrays(1, &static_vao_);
+  glGenBuffers(1, &static_vbo_);
+  glBindVertexArray(static_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, static_vbo_);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
+                        reinterpret_cast<void*>(offsetof(Vertex, c)));
+
   const float corners[] = {-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1};
   glGenVertexArrays(1, &agent_vao_);
   glGenBuffers(1, &quad_vbo_);
@@ -154,10 +165,10 @@ bool Renderer::init(std::string* error) {
 void Renderer::shutdown() {
   if (shape_prog_) glDeleteProgram(shape_prog_);
   if (agent_prog_) glDeleteProgram(agent_prog_);
-  GLuint bufs[] = {shape_vbo_, quad_vbo_, inst_pos_vbo_, inst_col_vbo_};
-  glDeleteBuffers(4, bufs);
-  GLuint vaos[] = {shape_vao_, agent_vao_};
-  glDeleteVertexArrays(2, vaos);
+  GLuint bufs[] = {shape_vbo_, quad_vbo_, inst_pos_vbo_, inst_col_vbo_, static_vbo_};
+  glDeleteBuffers(5, bufs);
+  GLuint vaos[] = {shape_vao_, agent_vao_, static_vao_};
+  glDeleteVertexArrays(3, vaos);
   shape_prog_ = agent_prog_ = 0;
 }
 
@@ -288,13 +299,36 @@ void Renderer::flush() {
   tris_.clear();
 }
 
+void Renderer::build_static(const std::string& key, const std::function<void()>& fill) {
+  std::vector<Vertex> saved;
+  saved.swap(tris_);
+  fill();
+  glBindBuffer(GL_ARRAY_BUFFER, static_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(tris_.size() * sizeof(Vertex)),
+               tris_.data(), GL_STATIC_DRAW);
+  static_count_ = static_cast<int>(tris_.size());
+  tris_.swap(saved);
+  static_key_ = key;
+}
+
+void Renderer::draw_static() {
+  if (static_count_ == 0) return;
+  glUseProgram(shape_prog_);
+  glUniformMatrix4fv(shape_mvp_loc_, 1, GL_FALSE, mvp_);
+  glBindVertexArray(static_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, static_count_);
+  ++draw_calls_;
+  glBindVertexArray(0);
+}
+
 // [SECTION] Renderer: instanced agents
 void Renderer::agents(const std::vector<sim::Vec2>& positions, const std::vector<Rgba>& colors,
                       double radius_m) {
   // Programmer error: one colour per agent. Fix the caller to fill `colors` in step.
   if (positions.empty() || colors.size() != positions.size()) return;
-  inst_pos_.resize(positions.size() * 2);
-  for (size_t i = 0; i < positions.size(); ++i) {
+  const size_t n = positions.size();
+  inst_pos_.resize(n * 2);
+  for (size_t i = 0; i < n; ++i) {
     inst_pos_[2 * i] = static_cast<float>(positions[i].x);
     inst_pos_[2 * i + 1] = static_cast<float>(positions[i].y);
   }
@@ -303,13 +337,29 @@ void Renderer::agents(const std::vector<sim::Vec2>& positions, const std::vector
   glUniform1f(agent_radius_loc_, static_cast<float>(radius_m));
   glUniform1f(agent_px_loc_, static_cast<float>(radius_m / m_per_px_));
   glBindVertexArray(agent_vao_);
+  bool colours_changed = true;
+  if (n > inst_capacity_) {
+    // Grow the instance buffers (with room, so a slowly growing crowd does not reallocate).
+    inst_capacity_ = std::max<size_t>(n, inst_capacity_ + inst_capacity_ / 2);
+    glBindBuffer(GL_ARRAY_BUFFER, inst_pos_vbo_);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst_capacity_ * 2 * sizeof(float)),
+                 nullptr, GL_DYNAMIC_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, inst_col_vbo_);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst_capacity_ * sizeof(Rgba)), nullptr,
+                 GL_DYNAMIC_DRAW);
+  } else {
+    colours_changed = inst_col_.size() != n ||
+                      std::memcmp(inst_col_.data(), colors.data(), n * sizeof(Rgba)) != 0;
+  }
   glBindBuffer(GL_ARRAY_BUFFER, inst_pos_vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst_pos_.size() * sizeof(float)),
-               inst_pos_.data(), GL_STREAM_DRAW);
-  glBindBuffer(GL_ARRAY_BUFFER, inst_col_vbo_);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(colors.size() * sizeof(Rgba)),
-               colors.data(), GL_STREAM_DRAW);
-  glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(positions.size()));
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(n * 2 * sizeof(float)),
+                  inst_pos_.data());
+  if (colours_changed) {
+    glBindBuffer(GL_ARRAY_BUFFER, inst_col_vbo_);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(n * sizeof(Rgba)), colors.data());
+    inst_col_ = colors;
+  }
+  glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(n));
   ++draw_calls_;
   glBindVertexArray(0);
 }

@@ -3,6 +3,7 @@
 // paths and Gaussian ellipses. Needs a current GL 3.3 core context.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,16 @@ class Renderer {
   /// Draws the batched shapes (call before agents so agents are on top, or after for overlays).
   void flush();
 
-  /// The crowd: one instanced draw call. colors.size() == positions.size().
+  /// Static geometry (scene ground, grid, zones, obstacles): `fill` issues shape calls, which
+  /// are uploaded once to a static buffer instead of the per-frame batch. Rebuild when the
+  /// scene or the zoom (line widths are in pixels) changes; `key` says when.
+  void build_static(const std::string& key, const std::function<void()>& fill);
+  const std::string& static_key() const { return static_key_; }
+  /// Draws the static geometry (one draw call).
+  void draw_static();
+
+  /// The crowd: one instanced draw call. colors.size() == positions.size(). Buffers keep
+  /// their size between frames (no reallocation); colours are uploaded only when changed.
   void agents(const std::vector<sim::Vec2>& positions, const std::vector<Rgba>& colors,
               double radius_m);
 
@@ -52,6 +62,11 @@ class Renderer {
   struct Vertex { float x, y; Rgba c; };
   std::vector<Vertex> tris_;
   std::vector<float> inst_pos_;
+  std::vector<Rgba> inst_col_;       // colours last uploaded
+  size_t inst_capacity_ = 0;         // agents the instance buffers hold
+  unsigned static_vao_ = 0, static_vbo_ = 0;
+  int static_count_ = 0;
+  std::string static_key_;
   unsigned shape_prog_ = 0, agent_prog_ = 0;
   unsigned shape_vao_ = 0, shape_vbo_ = 0;
   unsigned agent_vao_ = 0, quad_vbo_ = 0, inst_pos_vbo_ = 0, inst_col_vbo_ = 0;

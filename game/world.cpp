@@ -24,8 +24,7 @@ void World::load(const content::Scene& scene, int agents, unsigned seed) {
   failed_ = false;
 }
 
-void World::step(double dt) {
-  sim_.step(dt);
+void World::update_objectives(double dt) {
   elapsed_ += dt;
   if (won() || failed_) return;
   const content::Objective& o = scene_->objectives[objective_];

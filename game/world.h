@@ -15,8 +15,17 @@ class World {
   void load(const content::Scene& scene, int agents, unsigned seed);
   void reset() { load(*scene_, num_agents(), seed_); }
 
-  /// Advances the crowd and the objectives by dt seconds.
-  void step(double dt);
+  /// Advances the crowd and the objectives by dt seconds (step_crowd + update_objectives).
+  void step(double dt) {
+    step_crowd(dt);
+    update_objectives(dt);
+  }
+  /// The crowd's part of a step (sim::CrowdSim::step): may run on a worker thread while the
+  /// main thread reads only squads, the scene and the objective state.
+  void step_crowd(double dt) { sim_.step(dt); }
+  /// The objectives' part of a step (timer, zone fractions, score): main thread, after
+  /// step_crowd has finished.
+  void update_objectives(double dt);
 
   const content::Scene& scene() const { return *scene_; }
   sim::CrowdSim& sim() { return sim_; }

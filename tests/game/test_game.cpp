@@ -19,6 +19,7 @@
 #include <string>
 
 #include "content/library.h"
+#include "content/scenes.h"
 #include "control/database.h"
 #include "control/query.h"
 #include "control/synth.h"
@@ -160,6 +161,10 @@ TEST_CASE("replaying a recorded one-finger drag east moves the crowd east", "[ga
   // the next frame presented already shows the crowd moving (never later than that).
   CHECK(g["frame_command"].get<int>() >= g["frame_end"].get<int>());
   CHECK(g["frame_command"].get<int>() <= g["frame_end"].get<int>() + 1);
+  // The first frame drawing positions stepped under the command: the frame after the gesture
+  // ended at the latest (the step runs on a worker while the previous state renders).
+  CHECK(g["frame_shown"].get<int>() >= g["frame_command"].get<int>());
+  CHECK(g["frame_shown"].get<int>() <= g["frame_end"].get<int>() + 1);
   double dx = r["centroid_end"][0].get<double>() - r["centroid_start"][0].get<double>();
   double dy = r["centroid_end"][1].get<double>() - r["centroid_start"][1].get<double>();
   CHECK(dx > 3.0);
@@ -432,4 +437,197 @@ TEST_CASE("mouse emulation: left drag is one finger, right drag two mirrored fin
     CHECK((label.rfind("split", 0) == 0 || label == "expand"));
     CHECK(r["gestures"][0]["frame_command"].get<int>() >= 0);
   }
+}
+
+TEST_CASE("designer mode: a scene's crowd performs a clip and the gesture is saved for it", "[game]") {
+  std::string db = (tmp_dir() / "scene_crowd.db").string();
+  fs::copy_file(default_db(), db, fs::copy_options::overwrite_existing);
+  std::string rec = synthetic_recording("move_e_10m", "one_finger", "scene_crowd.touch.jsonl");
+  std::string report = (tmp_dir() / "scene_crowd.json").string();
+  int rc = run_game("--headless --frames 300 --designer scene_designer --scene canyon --agents 120 "
+                    "--scene-crowd --clip move_e_10m --autosave --db " +
+                        q(db) + " --replay " + q(rec) + " --report " + q(report),
+                    (tmp_dir() / "scene_crowd.log").string());
+  INFO(slurp((tmp_dir() / "scene_crowd.log").string()));
+  REQUIRE(rc == 0);
+  json r = read_report(report);
+  INFO(r["designer"].dump(2));
+  const content::Scene* canyon = content::find_scene("canyon");
+  REQUIRE(canyon != nullptr);
+  CHECK(r["designer"]["scene_crowd"] == "canyon");
+  CHECK(r["designer"]["clip"] == "canyon_crowd_move_e_10m");
+  CHECK(r["designer"]["clip_characters"] == 120);
+  CHECK(r["designer"]["clip_obstacles"] == canyon->obstacles.size());
+  REQUIRE(r["designer"]["saved_recordings"].size() == 1);
+  const std::int64_t id = r["designer"]["saved_recordings"][0].get<std::int64_t>();
+  control::Database d;
+  REQUIRE(control::Database::open(db, control::OpenMode::ReadOnly, &d));
+  REQUIRE(d.integrity_check());
+  control::Recording saved;
+  REQUIRE(d.get_recording(id, &saved));
+  CHECK(saved.meta.designer == "scene_designer");
+  CHECK(saved.meta.clip == "canyon_crowd_move_e_10m");
+  // The clip stored is the scene's crowd: its characters, the scene's walls, the library label.
+  std::int64_t cid = 0;
+  REQUIRE(d.find_clip("canyon_crowd_move_e_10m", &cid));
+  REQUIRE(cid > 0);
+  sim::CrowdClip clip;
+  REQUIRE(d.get_clip(cid, &clip));
+  CHECK(clip.tracks.size() == 120);
+  CHECK(clip.obstacles.size() == canyon->obstacles.size());
+  sim::CrowdClip lib;
+  REQUIRE(content::make_clip("move_e_10m", 60, 1, &lib));
+  CHECK(clip.label == lib.label);
+  // The crowd really moved east in the clip (it follows the library clip's motion).
+  double dx = 0;
+  for (const auto& tr : clip.tracks) dx += tr.p.back().x - tr.p.front().x;
+  CHECK(dx / clip.tracks.size() > 3.0);
+  // ... and the query engine over the database uses the new example.
+  control::QueryEngine engine;
+  REQUIRE(engine.load(d));
+  bool in_index = false;
+  for (const auto& e : engine.examples().examples) in_index |= e.recording_id == id;
+  CHECK(in_index);
+}
+
+namespace {
+/// Appends `src`'s events (drawn on its meta.crowd) to `dst`, re-drawn on the crowd frame
+/// (centroid c, spread s) in dst's pixels, starting at time t0 with finger ids + 100.
+void append_on_frame(const control::Recording& src, sim::Vec2 c, double s, double t0,
+                     control::Recording* dst) {
+  for (control::TouchEvent e : src.events) {
+    sim::Vec2 w = control::screen_to_world(src.meta, e.x, e.y);
+    sim::Vec2 local = (w - src.meta.crowd.centroid) / src.meta.crowd.spread;
+    sim::Vec2 p = control::world_to_screen(dst->meta, c + local * s);
+    e.x = p.x;
+    e.y = p.y;
+    e.t = t0 + (e.t - src.events.front().t);
+    e.finger += 100;
+    dst->events.push_back(e);
+  }
+}
+sim::Vec2 centroid_of(const json& squad) {
+  return {squad["centroid"][0].get<double>(), squad["centroid"][1].get<double>()};
+}
+}  // namespace
+
+TEST_CASE("after two splits, a gesture enclosing two squads commands those two together", "[game]") {
+  // Run 1: a spread splits the crowd in two squads (session recorded: the game's own mapping).
+  std::string syn = synthetic_recording("split2_x", "two_fingers", "enc_spread.touch.jsonl");
+  std::string session = (tmp_dir() / "enc_session.touch.jsonl").string();
+  std::string r1 = (tmp_dir() / "enc1.json").string(), r2 = (tmp_dir() / "enc2.json").string(),
+              r3 = (tmp_dir() / "enc3.json").string();
+  const int f1 = 700, f2 = 1400, f3 = 2100;
+  REQUIRE(run_game("--headless --frames " + std::to_string(f1) + " --db " + q(default_db()) +
+                       " --replay " + q(syn) + " --record " + q(session) + " --report " + q(r1),
+                   (tmp_dir() / "enc1.log").string()) == 0);
+  json a = read_report(r1);
+  REQUIRE(a["groups_end"] == 2);
+  control::Recording rec, spread;
+  REQUIRE(control::load_recording(session, &rec));
+  REQUIRE(control::load_recording(syn, &spread));
+  // Run 2: + the same spread drawn on squad A (the one farther east): A splits again.
+  const json& s0 = a["squads_end"][0];
+  const json& s1 = a["squads_end"][1];
+  const json& sa = centroid_of(s0).x > centroid_of(s1).x ? s0 : s1;
+  append_on_frame(spread, centroid_of(sa), sa["spread"].get<double>(), f1 / 60.0, &rec);
+  std::string two = (tmp_dir() / "enc_two.touch.jsonl").string();
+  REQUIRE(control::save_recording(two, rec));
+  REQUIRE(run_game("--headless --frames " + std::to_string(f2) + " --replay-delay 0 --db " +
+                       q(default_db()) + " --replay " + q(two) + " --report " + q(r2),
+                   (tmp_dir() / "enc2.log").string()) == 0);
+  json b = read_report(r2);
+  INFO(b["gestures"].dump(2));
+  REQUIRE(b["gestures"].size() == 2);
+  REQUIRE(b["gestures"][1]["squads"].size() == 1);
+  REQUIRE(b["groups_end"] == 3);
+  // Sort the three squads west to east: W (the untouched half), M, E (A's two halves).
+  std::vector<json> sq(b["squads_end"].begin(), b["squads_end"].end());
+  std::sort(sq.begin(), sq.end(),
+            [](const json& x, const json& y) { return centroid_of(x).x < centroid_of(y).x; });
+  const sim::Vec2 cw = centroid_of(sq[0]), cm = centroid_of(sq[1]), ce = centroid_of(sq[2]);
+  REQUIRE(ce.x - cm.x > 3.0);  // E stands clear of the box drawn around W and M
+  // Run 3: two fingers side by side, starting south of W and M (on no squad), dragged north
+  // past them: the drag's convex hull holds W's and M's centroids, not E's.
+  double h = 1.5;
+  for (const json& s : sq) h = std::max(h, 2.5 * s["spread"].get<double>() + 1.0);
+  const double ymid = 0.5 * (cw.y + cm.y);
+  const sim::Vec2 fa{cw.x - 1.0, ymid - h}, fb{cm.x + std::min(1.0, 0.3 * (ce.x - cm.x)), ymid - h};
+  const double t0 = f2 / 60.0;
+  auto add = [&](control::TouchType type, int finger, double t, sim::Vec2 w) {
+    control::TouchEvent e;
+    e.type = type;
+    e.finger = finger;
+    e.t = t;
+    sim::Vec2 p = control::world_to_screen(rec.meta, w);
+    e.x = p.x;
+    e.y = p.y;
+    rec.events.push_back(e);
+  };
+  add(control::TouchType::Down, 201, t0, fa);
+  add(control::TouchType::Down, 202, t0 + 0.02, fb);
+  for (int i = 1; i <= 60; ++i) {
+    const double u = i / 60.0, s = u * u * (3 - 2 * u);
+    add(control::TouchType::Move, 201, t0 + 0.02 + u, fa + sim::Vec2(0, 2 * h * s));
+    add(control::TouchType::Move, 202, t0 + 0.02 + u, fb + sim::Vec2(0, 2 * h * s));
+  }
+  add(control::TouchType::Up, 201, t0 + 1.04, fa + sim::Vec2(0, 2 * h));
+  add(control::TouchType::Up, 202, t0 + 1.04, fb + sim::Vec2(0, 2 * h));
+  std::string three = (tmp_dir() / "enc_three.touch.jsonl").string();
+  REQUIRE(control::save_recording(three, rec));
+  REQUIRE(run_game("--headless --frames " + std::to_string(f3) + " --replay-delay 0 --db " +
+                       q(default_db()) + " --replay " + q(three) + " --report " + q(r3),
+                   (tmp_dir() / "enc3.log").string()) == 0);
+  json c = read_report(r3);
+  REQUIRE(c["gestures"].size() == 3);
+  const json& g = c["gestures"][2];
+  INFO(g.dump(2));
+  REQUIRE(g["status"] == "accepted");
+  std::vector<int> got = g["squads"].get<std::vector<int>>();
+  std::sort(got.begin(), got.end());
+  std::vector<int> want = {sq[0]["squad"].get<int>(), sq[1]["squad"].get<int>()};
+  std::sort(want.begin(), want.end());
+  CHECK(got == want);
+  CHECK(g["agents"] == sq[0]["agents"].get<int>() + sq[1]["agents"].get<int>());
+  // W and M moved (together, north); E stayed where it was.
+  json end_w, end_m, end_e;
+  for (const json& s : c["squads_end"]) {
+    if (s["squad"] == sq[0]["squad"]) end_w = s;
+    if (s["squad"] == sq[1]["squad"]) end_m = s;
+    if (s["squad"] == sq[2]["squad"]) end_e = s;
+  }
+  REQUIRE(!end_w.is_null());
+  REQUIRE(!end_m.is_null());
+  REQUIRE(!end_e.is_null());
+  CHECK(sim::length(centroid_of(end_w) - cw) > 2.0);
+  CHECK(sim::length(centroid_of(end_m) - cm) > 2.0);
+  CHECK(sim::length(centroid_of(end_e) - ce) < 0.5);
+}
+
+TEST_CASE("the threaded frame pipeline gives the same outcome as the serial one", "[game]") {
+  // The crowd step on the worker thread (overlapped with rendering) and on the main thread
+  // run the same operations in the same order: identical reports, except that the serial
+  // pipeline shows the command's first step in the same frame and the threaded one a frame
+  // later (still the frame after the gesture ended).
+  std::string rec = synthetic_recording("move_e_10m", "one_finger", "pipeline.touch.jsonl");
+  json r[2];
+  for (int threaded = 0; threaded < 2; ++threaded) {
+    std::string report = (tmp_dir() / ("pipeline" + std::to_string(threaded) + ".json")).string();
+    REQUIRE(run_game("--headless --frames 400 --scene forest --db " + q(default_db()) +
+                         " --replay " + q(rec) + " --sim-thread " + (threaded ? "on" : "off") +
+                         " --report " + q(report),
+                     (tmp_dir() / "pipeline.log").string()) == 0);
+    r[threaded] = read_report(report);
+    REQUIRE(r[threaded]["gestures"].size() == 1);
+  }
+  const json &gs = r[0]["gestures"][0], &gt = r[1]["gestures"][0];
+  INFO(gs.dump(2) << "\n" << gt.dump(2));
+  CHECK(gs["status"] == "accepted");
+  CHECK(gs["label"] == gt["label"]);
+  CHECK(gs["frame_end"] == gt["frame_end"]);
+  CHECK(gs["frame_command"] == gt["frame_command"]);
+  CHECK(gs["frame_shown"] == gs["frame_command"]);
+  CHECK(gt["frame_shown"].get<int>() == gt["frame_command"].get<int>() + 1);
+  CHECK(r[0]["centroid_end"] == r[1]["centroid_end"]);  // bit for bit: same steps
+  CHECK(r[0]["objective"] == r[1]["objective"]);
 }
