@@ -280,10 +280,10 @@ void draw_world(App& app) {
   std::snprintf(key, sizeof key, "%s|%p|%.9g|%g,%g,%g,%g|%zu", s.name.c_str(),
                 static_cast<const void*>(&s), app.cam.world_per_px(), s.world_min.x, s.world_min.y,
                 s.world_max.x, s.world_max.y, s.obstacles.size());
+  // The ground (opaque, axis-aligned) is a scissored clear: no blended full-screen pass.
+  r.clear_rect(app.cam.to_screen(s.world_min), app.cam.to_screen(s.world_max), Rgba{38, 44, 40, 255});
   if (r.static_key() != key)
     r.build_static(key, [&] {
-      r.quad(s.world_min, {s.world_max.x, s.world_min.y}, s.world_max,
-             {s.world_min.x, s.world_max.y}, Rgba{38, 44, 40, 255});
       r.grid(s.world_min, s.world_max, 10.0, Rgba{255, 255, 255, 14});
       for (size_t z = 0; z < s.zones.size(); ++z) {
         static const Rgba kZone[] = {{80, 200, 120, 60}, {90, 160, 255, 60}, {230, 200, 60, 60},

@@ -177,6 +177,8 @@ void Renderer::begin(const Camera& cam) {
   m_per_px_ = cam.world_per_px();
   draw_calls_ = 0;
   glViewport(0, 0, cam.width, cam.height);
+  vp_w_ = cam.width;
+  vp_h_ = cam.height;
   glClearColor(0.11f, 0.12f, 0.14f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT);
   glEnable(GL_BLEND);
@@ -297,6 +299,22 @@ void Renderer::flush() {
   ++draw_calls_;
   glBindVertexArray(0);
   tris_.clear();
+}
+
+void Renderer::clear_rect(sim::Vec2 a, sim::Vec2 b, Rgba col) {
+  const double x0 = std::clamp(std::min(a.x, b.x), 0.0, double(vp_w_));
+  const double x1 = std::clamp(std::max(a.x, b.x), 0.0, double(vp_w_));
+  const double y0 = std::clamp(std::min(a.y, b.y), 0.0, double(vp_h_));  // window y (down)
+  const double y1 = std::clamp(std::max(a.y, b.y), 0.0, double(vp_h_));
+  const int ix = static_cast<int>(std::lround(x0)), iw = static_cast<int>(std::lround(x1)) - ix;
+  const int iy = static_cast<int>(std::lround(vp_h_ - y1));  // GL y (up)
+  const int ih = static_cast<int>(std::lround(vp_h_ - y0)) - iy;
+  if (iw <= 0 || ih <= 0) return;
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(ix, iy, iw, ih);
+  glClearColor(col.r / 255.f, col.g / 255.f, col.b / 255.f, col.a / 255.f);
+  glClear(GL_COLOR_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
 }
 
 void Renderer::build_static(const std::string& key, const std::function<void()>& fill) {

@@ -43,6 +43,9 @@ class Renderer {
   /// Draws the batched shapes (call before agents so agents are on top, or after for overlays).
   void flush();
 
+  /// Fills the window-pixel rectangle spanned by corners a and b (any order; clipped to the
+  /// window) with an opaque colour: a scissored glClear, far cheaper than a blended quad.
+  void clear_rect(sim::Vec2 a, sim::Vec2 b, Rgba col);
   /// Static geometry (scene ground, grid, zones, obstacles): `fill` issues shape calls, which
   /// are uploaded once to a static buffer instead of the per-frame batch. Rebuild when the
   /// scene or the zoom (line widths are in pixels) changes; `key` says when.
@@ -73,6 +76,7 @@ class Renderer {
   int shape_mvp_loc_ = -1, agent_mvp_loc_ = -1, agent_radius_loc_ = -1, agent_px_loc_ = -1;
   float mvp_[16] = {};
   double m_per_px_ = 0.1;
+  int vp_w_ = 0, vp_h_ = 0;
   int draw_calls_ = 0;
 };
 
