@@ -111,8 +111,8 @@ void gesture_panel(App& app) {
 }
 
 void stats_panel(App& app) {
-  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, app.cam.height - 150.f), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(360, 140), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, app.cam.height - 168.f), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(360, 158), ImGuiCond_FirstUseEver);
   ImGui::Begin("Database and frame time");
   remember_window_rect(&app.ui_rects);
   if (app.store.ready()) {
