@@ -79,6 +79,69 @@ double dtw(int n, int m, const CostFn& cost, const DtwOptions& o,
   return total / norm;
 }
 
+double dtw_bounded(int n, int m, const BoundedCostFn& cost, const CostFn& lower, double threshold,
+                   const DtwOptions& o) {
+  if (!(threshold < kInf))
+    return dtw(
+        n, m, [&](int i, int j) { return cost(i, j, kInf); }, o);
+  if (n <= 0 || m <= 0) return kInf;
+  const double W = std::max(std::clamp(o.band, 0.0, 1.0) * (n - 1) * (m - 1),
+                            static_cast<double>(std::max(n - 1, m - 1)));
+  const double norm = n + m;
+  // Slack so that rounding in the bound sums never prunes a cell of a path within threshold
+  // (pruning is only an optimisation: a kept cell costs time, not exactness).
+  const double limit = threshold * norm * (1 + 1e-9) + 1e-300;
+  const size_t nm = static_cast<size_t>(n) * m;
+  std::vector<double> L(nm, kInf), B(nm, kInf), D(nm, kInf);
+  std::vector<int> lo(n), hi(n);
+  for (int i = 0; i < n; ++i) {
+    band_range(i, n, m, W, lo[i], hi[i]);
+    for (int j = lo[i]; j <= hi[i]; ++j) L[static_cast<size_t>(i) * m + j] = lower(i, j);
+  }
+  auto id = [m](int i, int j) { return static_cast<size_t>(i) * m + j; };
+  // B(i, j): lower-bound cost of the cheapest way from (i, j) to (n-1, m-1), excluding (i, j).
+  for (int i = n - 1; i >= 0; --i)
+    for (int j = hi[i]; j >= lo[i]; --j) {
+      if (i == n - 1 && j == m - 1) {
+        B[id(i, j)] = 0;
+        continue;
+      }
+      double b = kInf;
+      if (i + 1 < n) b = std::min(b, B[id(i + 1, j)] + L[id(i + 1, j)]);
+      if (j + 1 < m) b = std::min(b, B[id(i, j + 1)] + L[id(i, j + 1)]);
+      if (i + 1 < n && j + 1 < m) b = std::min(b, B[id(i + 1, j + 1)] + 2 * L[id(i + 1, j + 1)]);
+      B[id(i, j)] = b;
+    }
+  if (2 * L[0] + B[0] > limit) return kInf;  // the whole lower bound is above the threshold
+  for (int i = 0; i < n; ++i) {
+    double row_min = kInf;
+    for (int j = lo[i]; j <= hi[i]; ++j) {
+      // The cell can lie on a path within the limit only if its cost c satisfies
+      // min(up + c, left + c, diag + 2 c) + B <= limit, i.e. c <= budget.
+      const double R = limit - B[id(i, j)];
+      double up = kInf, left = kInf, diag = kInf, budget;
+      if (i == 0 && j == 0) {
+        budget = R / 2;
+      } else {
+        up = i > 0 ? D[id(i - 1, j)] : kInf;
+        left = j > 0 ? D[id(i, j - 1)] : kInf;
+        diag = (i > 0 && j > 0) ? D[id(i - 1, j - 1)] : kInf;
+        if (up == kInf && left == kInf && diag == kInf) continue;
+        budget = std::max(R - std::min(up, left), (R - diag) / 2);
+      }
+      if (L[id(i, j)] > budget) continue;
+      const double c = cost(i, j, budget);
+      if (c > budget) continue;
+      const double best = i == 0 && j == 0 ? 2 * c : std::min({up + c, left + c, diag + 2 * c});
+      D[id(i, j)] = best;
+      row_min = std::min(row_min, best);
+    }
+    if (row_min == kInf || row_min / norm > o.abandon_above) return kInf;
+  }
+  const double total = D[id(n - 1, m - 1)];
+  return total < kInf ? total / norm : kInf;
+}
+
 double dtw_matrix(int n, int m, const std::vector<double>& cost, const DtwOptions& o,
                   std::vector<std::pair<int, int>>* path) {
   return dtw(

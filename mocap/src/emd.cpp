@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace mocap::interaction {
@@ -137,6 +138,7 @@ FrameSignature make_signature(const FrameMesh& mesh, const FrameDistanceOptions&
     s.w[i] /= total;
     s.mean.head<3>() += s.w[i] * s.pa[i];
     s.mean.tail<3>() += s.w[i] * s.pb[i];
+    s.mean_dir += s.w[i] * s.dir[i];
   }
   return s;
 }
@@ -183,10 +185,42 @@ double frame_distance(const FrameSignature& x, const FrameSignature& y,
   return d;
 }
 
+double frame_distance_bounded(const FrameSignature& x, const FrameSignature& y,
+                              const FrameDistanceOptions& o, double budget, bool* solved) {
+  if (solved) *solved = false;
+  const int n = x.size(), m = y.size();
+  if (n == 0 && m == 0) return 0;
+  if (n == 0 || m == 0) return -1;
+  std::vector<double> cost(static_cast<size_t>(n) * m);
+  std::vector<double> col_min(m, std::numeric_limits<double>::infinity());
+  double rows = 0;
+  for (int i = 0; i < n; ++i) {
+    double row_min = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < m; ++j) {
+      const double c = edge_ground_distance(x, i, y, j, o);
+      cost[static_cast<size_t>(i) * m + j] = c;
+      row_min = std::min(row_min, c);
+      col_min[j] = std::min(col_min[j], c);
+    }
+    rows += x.w[i] * row_min;
+  }
+  double cols = 0;
+  for (int j = 0; j < m; ++j) cols += y.w[j] * col_min[j];
+  // The relaxed bound (each side ships to its nearest items) is <= the EMD; with a small slack
+  // for the rounding of the masses (2^-40 units) and of the sums.
+  const double relaxed = std::max(rows, cols) * (1 - 1e-9);
+  if (relaxed > budget) return relaxed;
+  if (solved) *solved = true;
+  return emd(x.w, y.w, cost);
+}
+
 double frame_distance_lower_bound(const FrameSignature& x, const FrameSignature& y,
                                   const FrameDistanceOptions& o) {
   if (x.size() == 0 || y.size() == 0) return 0;
-  return o.position_weight * (x.mean - y.mean).norm();
+  const double pos =
+      (x.mean.head<3>() - y.mean.head<3>()).norm() + (x.mean.tail<3>() - y.mean.tail<3>()).norm();
+  return o.position_weight * pos +
+         0.25 * o.direction_weight * (x.mean_dir - y.mean_dir).squaredNorm();
 }
 
 }  // namespace mocap::interaction

@@ -64,9 +64,12 @@ class Transport {
   // Returns false if the pivot budget ran out (the caller falls back to LEMON).
   bool solve(int64_t max_pivots, int64_t& pivots) {
     const int N = n_ + m_;
-    adj_.assign(N, {});
     parent_.assign(N, -1);
+    first_.assign(N, -1);
+    next_.assign(N, -1);
+    prev_.assign(N, -1);
     pcell_.assign(N, -1);
+    pcost_.assign(N, 0.0);
     depth_.assign(N, 0);
     pot_.assign(N, 0.0);
     cells_.clear();
@@ -76,7 +79,7 @@ class Transport {
     double cmax = 0;
     for (size_t k = 0; k < static_cast<size_t>(n_) * m_; ++k) cmax = std::max(cmax, c_[k]);
     tol_ = 1e-13 * std::max(cmax, 1e-300);
-    block_ = std::max(static_cast<int>(std::sqrt(static_cast<double>(n_) * m_)), 10);
+    block_ = std::max(static_cast<int>(2.0 * std::sqrt(static_cast<double>(n_) * m_)), 10);
     pivots = 0;
     int next_row = 0;
     while (true) {
@@ -102,52 +105,97 @@ class Transport {
   }
 
  private:
-  struct Adj {
-    int node, slot;  // neighbour, index into cells_/flow_
-  };
-
   int add_cell(int i, int j, int64_t f) {
     const int slot = static_cast<int>(cells_.size());
     cells_.push_back(i * m_ + j);
     flow_.push_back(f);
-    adj_[i].push_back({n_ + j, slot});
-    adj_[n_ + j].push_back({i, slot});
     return slot;
   }
 
-  // Row-minimum rule: rows in order; each row ships to its cheapest open column until its
-  // supply is exhausted. Each allocation closes exactly one line (the row if its supply is
-  // used up and it is not the last row, else the column), the last one closes both.
+  // Initial basis, in two phases that both close exactly one line (row or column) per
+  // allocation, the last allocation closing both, so the n + m - 1 cells form a spanning tree:
+  //  1. least-cost greedy over candidate cells (each row's and each column's cheapest cell,
+  //     sorted by cost): allocate min(supply, demand) where row and column are still open;
+  //  2. row-minimum rule for what is left: each open row in turn ships to its cheapest open
+  //     columns.
+  // A row is closed when its supply is used up unless it is the last open row; otherwise the
+  // column is closed (its demand is then used up).
   void initial_basis() {
     std::vector<int64_t> s(sa_, sa_ + n_), d(sb_, sb_ + m_);
-    std::vector<int> open(m_);
-    for (int j = 0; j < m_; ++j) open[j] = j;
-    int open_n = m_;
+    std::vector<char> row_open(n_, 1), col_open(m_, 1);
+    int open_rows = n_, open_cols = m_;
+    auto allocate = [&](int i, int j) {  // returns false once every line is closed
+      const int64_t x = std::min(s[i], d[j]);
+      add_cell(i, j, x);
+      s[i] -= x;
+      d[j] -= x;
+      if (s[i] == 0 && open_rows > 1) {
+        row_open[i] = 0, --open_rows;
+      } else {
+        col_open[j] = 0;
+        if (--open_cols == 0) return false;
+      }
+      return true;
+    };
+    // Phase 1.
+    std::vector<std::pair<double, int>> cand;
+    cand.reserve(n_ + m_);
+    std::vector<double> cmin(m_, std::numeric_limits<double>::infinity());
+    std::vector<int> cbest(m_, 0);
     for (int i = 0; i < n_; ++i) {
-      const double* row = c_ + static_cast<size_t>(i) * m_;
-      const bool last_row = i == n_ - 1;
-      while (true) {
-        int best = 0;
-        if (!last_row) {
-          double bc = row[open[0]];
-          for (int k = 1; k < open_n; ++k)
-            if (row[open[k]] < bc) bc = row[open[k]], best = k;
+      const double* r = c_ + static_cast<size_t>(i) * m_;
+      int jb = 0;
+      for (int j = 0; j < m_; ++j) {
+        if (r[j] < r[jb]) jb = j;
+        if (r[j] < cmin[j]) cmin[j] = r[j], cbest[j] = i;
+      }
+      cand.push_back({r[jb], i * m_ + jb});
+    }
+    for (int j = 0; j < m_; ++j) cand.push_back({cmin[j], cbest[j] * m_ + j});
+    std::sort(cand.begin(), cand.end());
+    for (const auto& [c, cell] : cand) {
+      const int i = cell / m_, j = cell % m_;
+      if (!row_open[i] || !col_open[j]) continue;
+      if (!allocate(i, j)) return;
+    }
+    // Phase 2.
+    std::vector<int> open;
+    for (int j = 0; j < m_; ++j)
+      if (col_open[j]) open.push_back(j);
+    for (int i = 0; i < n_; ++i) {
+      if (!row_open[i]) continue;
+      const double* r = c_ + static_cast<size_t>(i) * m_;
+      while (row_open[i]) {
+        // Drop closed columns from the open list, find the cheapest open one.
+        int best = -1;
+        double bc = 0;
+        for (size_t k = 0; k < open.size();) {
+          if (!col_open[open[k]]) {
+            open[k] = open.back();
+            open.pop_back();
+            continue;
+          }
+          if (best < 0 || r[open[k]] < bc) bc = r[open[k]], best = static_cast<int>(k);
+          ++k;
         }
-        const int j = open[best];
-        const int64_t x = std::min(s[i], d[j]);
-        add_cell(i, j, x);
-        s[i] -= x;
-        d[j] -= x;
-        if (s[i] == 0 && !last_row) break;  // close the row
-        // Close the column.
-        open[best] = open[--open_n];
-        if (open_n == 0) break;
+        if (!allocate(i, open[best])) return;
       }
     }
   }
 
-  // Parent, parent cell, depth and potentials from the basic cells (root: source 0, u = 0).
+  // Parent, parent cell, child lists, depth and potentials from the initial basic cells
+  // (root: source 0 with u = 0).
   void build_tree() {
+    const int N = n_ + m_;
+    std::vector<int> deg(N + 1, 0), adj(2 * cells_.size()), adj_slot(2 * cells_.size());
+    for (int c : cells_) ++deg[c / m_ + 1], ++deg[n_ + c % m_ + 1];
+    for (int v = 0; v < N; ++v) deg[v + 1] += deg[v];
+    std::vector<int> fill(deg.begin(), deg.end() - 1);
+    for (size_t k = 0; k < cells_.size(); ++k) {
+      const int i = cells_[k] / m_, j = n_ + cells_[k] % m_;
+      adj[fill[i]] = j, adj_slot[fill[i]++] = static_cast<int>(k);
+      adj[fill[j]] = i, adj_slot[fill[j]++] = static_cast<int>(k);
+    }
     std::vector<int> stack = {0};
     parent_[0] = -1;
     pcell_[0] = -1;
@@ -156,20 +204,34 @@ class Transport {
     while (!stack.empty()) {
       const int v = stack.back();
       stack.pop_back();
-      for (const Adj& e : adj_[v]) {
-        if (e.node == parent_[v]) continue;
-        set_child(e.node, v, e.slot);
-        stack.push_back(e.node);
+      for (int e = deg[v]; e < deg[v + 1]; ++e) {
+        const int w = adj[e];
+        if (w == parent_[v]) continue;
+        parent_[w] = v;
+        pcell_[w] = adj_slot[e];
+        pcost_[w] = c_[cells_[adj_slot[e]]];
+        attach(w, v);
+        depth_[w] = depth_[v] + 1;
+        pot_[w] = pcost_[w] - pot_[v];
+        stack.push_back(w);
       }
     }
   }
 
-  // Makes `w` a child of `p` through basic cell `slot`; its potential from the cell.
-  void set_child(int w, int p, int slot) {
-    parent_[w] = p;
-    pcell_[w] = slot;
-    depth_[w] = depth_[p] + 1;
-    pot_[w] = c_[cells_[slot]] - pot_[p];
+  // Child lists (first child, doubly linked siblings).
+  void attach(int v, int p) {
+    prev_[v] = -1;
+    next_[v] = first_[p];
+    if (first_[p] >= 0) prev_[first_[p]] = v;
+    first_[p] = v;
+  }
+  void detach(int v) {
+    const int p = parent_[v];
+    if (prev_[v] >= 0)
+      next_[prev_[v]] = next_[v];
+    else
+      first_[p] = next_[v];
+    if (next_[v] >= 0) prev_[next_[v]] = prev_[v];
   }
 
   // Block search over rows from `next_row`: the most negative reduced cost of the first block
@@ -181,14 +243,30 @@ class Transport {
     int i = next_row;
     while (scanned < n_) {
       const double* row = c_ + static_cast<size_t>(i) * m_;
-      double rmin = std::numeric_limits<double>::infinity();
-      int jmin = 0;
-      for (int j = 0; j < m_; ++j) {
-        const double r = row[j] - v[j];
-        if (r < rmin) rmin = r, jmin = j;
+      // Minimum first (a branch-free loop the compiler vectorises), its column only when the
+      // row improves on the block's best.
+      constexpr double kInf = std::numeric_limits<double>::infinity();
+      double m0 = kInf, m1 = kInf, m2 = kInf, m3 = kInf;  // independent chains
+      int j = 0;
+      for (; j + 4 <= m_; j += 4) {
+        const double r0 = row[j] - v[j], r1 = row[j + 1] - v[j + 1];
+        const double r2 = row[j + 2] - v[j + 2], r3 = row[j + 3] - v[j + 3];
+        m0 = r0 < m0 ? r0 : m0;
+        m1 = r1 < m1 ? r1 : m1;
+        m2 = r2 < m2 ? r2 : m2;
+        m3 = r3 < m3 ? r3 : m3;
       }
+      for (; j < m_; ++j) {
+        const double r = row[j] - v[j];
+        m0 = r < m0 ? r : m0;
+      }
+      const double rmin = std::min(std::min(m0, m1), std::min(m2, m3));
       const double rc = rmin - pot_[i];
-      if (rc < best) best = rc, ei = i, ej = jmin;
+      if (rc < best) {
+        int jmin = 0;
+        while (row[jmin] - v[jmin] != rmin) ++jmin;
+        best = rc, ei = i, ej = jmin;
+      }
       ++scanned;
       i = i + 1 == n_ ? 0 : i + 1;
       count += m_;
@@ -226,38 +304,39 @@ class Transport {
       for (int u = second; u != join; u = parent_[u]) flow_[pcell_[u]] += u >= n_ ? -delta : delta;
     }
     // Replace the leaving cell (u_out - parent) by the entering one, reusing its slot.
-    const int slot = pcell_[u_out], up = parent_[u_out];
-    remove_adj(u_out, slot);
-    remove_adj(up, slot);
+    const int slot = pcell_[u_out];
     cells_[slot] = ei * m_ + ej;
     flow_[slot] = delta;
-    adj_[first].push_back({second, slot});
-    adj_[second].push_back({first, slot});
     // Re-hang the detached subtree (it holds `first` if side 1, else `second`) below the other
-    // endpoint; set_child recomputes its potentials from the basic cells (no drift).
+    // endpoint: the path w .. u_out reverses its parent links.
     const int w = side == 1 ? first : second, z = side == 1 ? second : first;
-    stack_.clear();
-    set_child(w, z, slot);
-    stack_.push_back(w);
-    while (!stack_.empty()) {
-      const int v = stack_.back();
-      stack_.pop_back();
-      for (const Adj& e : adj_[v]) {
-        if (e.node == parent_[v]) continue;
-        set_child(e.node, v, e.slot);
-        stack_.push_back(e.node);
-      }
+    const double c_in = c_[static_cast<size_t>(ei) * m_ + ej];
+    double nc = c_in;
+    for (int v = w, np = z, ns = slot;;) {
+      const int op = parent_[v], os = pcell_[v];
+      const double oc = pcost_[v];
+      detach(v);
+      parent_[v] = np;
+      pcell_[v] = ns;
+      pcost_[v] = nc;
+      attach(v, np);
+      if (v == u_out) break;
+      np = v, ns = os, nc = oc, v = op;
     }
-  }
-
-  void remove_adj(int v, int slot) {
-    auto& l = adj_[v];
-    for (size_t k = 0; k < l.size(); ++k)
-      if (l[k].slot == slot) {
-        l[k] = l.back();
-        l.pop_back();
-        return;
+    // Depths and potentials of the subtree (preorder walk), recomputed from the basic cells so
+    // they do not drift.
+    for (int v = w;;) {
+      const int p = parent_[v];
+      depth_[v] = depth_[p] + 1;
+      pot_[v] = pcost_[v] - pot_[p];
+      if (first_[v] >= 0) {
+        v = first_[v];
+        continue;
       }
+      while (v != w && next_[v] < 0) v = parent_[v];
+      if (v == w) break;
+      v = next_[v];
+    }
   }
 
   int n_, m_;
@@ -265,10 +344,9 @@ class Transport {
   const int64_t *sa_, *sb_;
   double tol_ = 0;
   int block_ = 10;
-  std::vector<std::vector<Adj>> adj_;
-  std::vector<int> parent_, pcell_, depth_, cells_, stack_;
+  std::vector<int> parent_, pcell_, depth_, cells_, first_, next_, prev_;
   std::vector<int64_t> flow_;
-  std::vector<double> pot_;
+  std::vector<double> pot_, pcost_;  // dual potentials; cost of the cell to the parent
 };
 
 }  // namespace

@@ -59,24 +59,42 @@ PreparedClip prepare_clip(const Clip& c, const FrameDistanceOptions& o) {
 }
 
 namespace {
-// clip_distance that also counts the frame EMDs it solves.
+// clip_distance that also counts the frame EMDs it solves. With `bounded`, DTW skips cells that
+// cannot lie on a path within `abandon_above` (dtw_bounded; no path is returned).
 double clip_distance_counted(const Clip& q, const PreparedClip& pq, const Clip& c,
                              const PreparedClip& pc, const ClipDistanceOptions& o, ClipMatch* match,
-                             double abandon_above, int64_t* emds) {
+                             double abandon_above, int64_t* emds, bool bounded = false,
+                             int64_t* matrices = nullptr) {
   const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pc.sig[0].size());
   double best = kInf;
   DtwOptions d = o.dtw;
-  int64_t count = 0;
+  int64_t count = 0, cells = 0;
   for (int s : orders_for(q, c, o.order)) {
     d.abandon_above = std::min(abandon_above, best);
     std::vector<std::pair<int, int>> path;
-    const double v = dtw(
-        n, m,
-        [&](int i, int j) {
-          ++count;
-          return frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame);
-        },
-        d, match ? &path : nullptr);
+    auto cost = [&](int i, int j) {
+      ++count;
+      return frame_distance(pq.sig[0][i], pc.sig[s][j], o.frame);
+    };
+    double v;
+    if (bounded) {
+      v = dtw_bounded(
+          n, m,
+          [&](int i, int j, double budget) {
+            bool solved = false;
+            ++cells;
+            const double v =
+                frame_distance_bounded(pq.sig[0][i], pc.sig[s][j], o.frame, budget, &solved);
+            count += solved;
+            return v;
+          },
+          [&](int i, int j) {
+            return frame_distance_lower_bound(pq.sig[0][i], pc.sig[s][j], o.frame);
+          },
+          d.abandon_above, d);
+    } else {
+      v = dtw(n, m, cost, d, match ? &path : nullptr);
+    }
     if (v < best) {
       best = v;
       if (match) {
@@ -87,6 +105,7 @@ double clip_distance_counted(const Clip& q, const PreparedClip& pq, const Clip& 
     }
   }
   if (emds) *emds += count;
+  if (matrices) *matrices += bounded ? cells : count;
   return best;
 }
 
@@ -221,7 +240,7 @@ std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, St
   std::vector<Hit> hits;  // kept sorted, at most k
   double threshold = kInf;
   std::atomic<int> evaluated{0}, pruned{0};
-  std::atomic<int64_t> emds{0};
+  std::atomic<int64_t> emds{0}, matrices{0};
   parallel_for(static_cast<int>(cand.size()), opt.threads, [&](int idx) {
     const int i = cand[idx];
     double thr;
@@ -234,10 +253,12 @@ std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, St
       return;
     }
     ClipMatch match;
-    int64_t count = 0;
+    int64_t count = 0, cells = 0;
     const double d = clip_distance_counted(q, pq, clips_[i], prep[i], opt.distance, &match,
-                                           opt.use_lower_bounds ? thr : kInf, &count);
+                                           opt.use_lower_bounds ? thr : kInf, &count,
+                                           opt.use_lower_bounds, &cells);
     emds += count;
+    matrices += cells;
     ++evaluated;
     if (!(d < kInf)) {
       ++pruned;
@@ -255,6 +276,7 @@ std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, St
   st.evaluated = evaluated;
   st.pruned = pruned;
   st.frame_emds = emds;
+  st.frame_cost_matrices = matrices;
   if (stats) {
     for (int i : cand)
       st.frame_emds_unpruned += unpruned_emds(q, pq, clips_[i], prep[i], opt.distance);

@@ -119,9 +119,13 @@ mi::PairMotion window_of(const mi::PairMotion& r, int frames, std::mt19937& rng)
 }
 
 // EMD timing of one problem set: ours (transport simplex), LEMON, POT; best of 5 each.
-nlohmann::json emd_section(bool json, int problems, int n, int m, unsigned seed0) {
-  std::vector<mi::EmdProblem> probs;
-  for (int k = 0; k < problems; ++k) probs.push_back(mi::random_emd_problem(n, m, seed0 + k));
+nlohmann::json emd_section(bool json, const std::vector<mi::EmdProblem>& probs,
+                           const std::string& label) {
+  const int problems = static_cast<int>(probs.size());
+  double n = 0, m = 0;
+  for (const auto& p : probs) n += p.a.size(), m += p.b.size();
+  n /= problems;
+  m /= problems;
   std::vector<double> ours(probs.size()), ours_t(probs.size(), 1e9), lem(probs.size()),
       lem_t(probs.size(), 1e9);
   double pivots = 0;
@@ -161,12 +165,13 @@ nlohmann::json emd_section(bool json, int problems, int n, int m, unsigned seed0
   const double pot_ms = s ? 1e3 * pot_sum / probs.size() : NAN;
   if (!json)
     std::printf(
-        "EMD %dx%d (random, %d problems, best of 5 each): ours %.3f ms, POT ot.emd2 %.3f ms, "
-        "LEMON %.3f ms; ratio ours/POT %.2f, ours/LEMON %.2f; max rel diff vs POT %.1e, vs "
+        "EMD %s (mean %.0fx%.0f, %d problems, best of 5 each): ours %.4f ms, POT ot.emd2 %.4f "
+        "ms, LEMON %.4f ms; ratio ours/POT %.2f, ours/LEMON %.2f; max rel diff vs POT %.1e, vs "
         "LEMON %.1e; %.0f pivots/problem, %d fallbacks\n",
-        n, m, problems, ours_ms, pot_ms, lem_ms, ours_ms / pot_ms, ours_ms / lem_ms, worst,
-        worst_lemon, pivots / problems, fallbacks);
-  return {{"n", n},
+        label.c_str(), n, m, problems, ours_ms, pot_ms, lem_ms, ours_ms / pot_ms, ours_ms / lem_ms,
+        worst, worst_lemon, pivots / problems, fallbacks);
+  return {{"problems_from", label},
+          {"n", n},
           {"m", m},
           {"problems", problems},
           {"ours_ms", ours_ms},
@@ -184,8 +189,13 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
   nlohmann::json out;
   // [1] EMD of ~200-edge frames vs POT (and LEMON) on the same problems; 40x40 is the size of
   // the real frames' meshes.
-  out["emd_200x200"] = emd_section(json, problems, 200, 200, 1000);
-  out["emd_40x40"] = emd_section(json, problems * 5, 40, 40, 5000);
+  auto random_set = [](int count, int n, int m, unsigned seed) {
+    std::vector<mi::EmdProblem> v;
+    for (int k = 0; k < count; ++k) v.push_back(mi::random_emd_problem(n, m, seed + k));
+    return v;
+  };
+  out["emd_200x200"] = emd_section(json, random_set(problems, 200, 200, 1000), "200x200 random");
+  out["emd_40x40"] = emd_section(json, random_set(problems * 5, 40, 40, 5000), "40x40 random");
 
   // [2] Real-data frame distance (mesh sizes as used by the evaluation), if available.
   const std::string root = default_real_data_dir();
@@ -213,6 +223,18 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
         mi::build_frame_mesh(a.motion.a[i % a.motion.frames()], a.motion.b[i % a.motion.frames()],
                              a.motion.skeleton, co.mesh);
       const double mesh_us = 1e6 * (now_s() - t1) / mesh_n;
+      // The same frame pairs' transport problems, solved by ours, LEMON and POT.
+      std::vector<mi::EmdProblem> real;
+      for (int i = 0; i < n && static_cast<int>(real.size()) < problems * 5; i += 3)
+        for (int j = 0; j < n && static_cast<int>(real.size()) < problems * 5; j += 11) {
+          const mi::FrameSignature &x = pa.sig[0][i], &y = pb.sig[0][j];
+          mi::EmdProblem p{x.w, y.w, {}};
+          for (int u = 0; u < x.size(); ++u)
+            for (int v = 0; v < y.size(); ++v)
+              p.cost.push_back(mi::edge_ground_distance(x, u, y, v, cd.frame));
+          real.push_back(std::move(p));
+        }
+      out["emd_real_frames"] = emd_section(json, real, "real Butepage frame pairs");
       out["real_frames"] = {
           {"edges_per_frame", edges}, {"frame_distance_us", us}, {"mesh_us", mesh_us}};
       if (!json)
@@ -285,7 +307,7 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
                   {"processing_fps", co.fps},
                   {"threads", threads},
                   {"index_build_s", build_s},
-                  {"signature_cache_s", warm_s},
+                  {"first_query_with_signature_cache_s", warm_s},
                   {"query_mesh_s", query_mesh_s},
                   {"query_s", best_q},
                   {"total_s", query_mesh_s + best_q},
@@ -295,6 +317,7 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
                   {"evaluated", st.evaluated},
                   {"pruned", st.pruned},
                   {"frame_emds", st.frame_emds},
+                  {"frame_cost_matrices", st.frame_cost_matrices},
                   {"frame_emds_unpruned", st.frame_emds_unpruned},
                   {"brute_force_s", brute_s},
                   {"same_results_as_brute_force", same},
@@ -304,16 +327,19 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
         "query: %d clips x %d frames @30 Hz (%s), processed at %.0f Hz, %d threads, top-5:\n"
         "  total %.3f s (goal < 2 s) = query meshes %.3f s + search %.3f s [signatures %.3f s, "
         "lower bounds %.3f s, exact DTW+EMD %.3f s]\n"
-        "  %d of %d clips evaluated exactly, %d pruned (lower bound or abandoned DTW); frame "
-        "EMDs solved %lld of %lld without pruning (%.1f%% pruned)\n"
-        "  brute force (no pruning) %.3f s; same top-5 as brute force: %s; index build "
-        "(meshes) %.2f s, signature cache %.2f s\n",
+        "  %d clips: %d pruned whole (clip lower bound or abandoned DTW); frame EMDs solved "
+        "%lld of %lld without pruning (%.1f%% pruned; %lld cost matrices, the relaxed bound "
+        "rejected %lld of them)\n"
+        "  brute force (no pruning) %.3f s; same top-5 (ids and distances) as brute force: %s; "
+        "index build (meshes) %.2f s, first query (builds the signature cache) %.2f s\n",
         clips, frames, what.c_str(), co.fps, threads, query_mesh_s + best_q, query_mesh_s, best_q,
-        st.prepare_s, st.lower_bound_s, st.exact_s, st.evaluated, st.candidates, st.pruned,
+        st.prepare_s, st.lower_bound_s, st.exact_s, st.candidates, st.pruned,
         static_cast<long long>(st.frame_emds), static_cast<long long>(st.frame_emds_unpruned),
         100.0 * (1.0 -
                  static_cast<double>(st.frame_emds) / std::max<int64_t>(st.frame_emds_unpruned, 1)),
-        brute_s, same ? "yes" : "NO", build_s, warm_s);
+        static_cast<long long>(st.frame_cost_matrices),
+        static_cast<long long>(st.frame_cost_matrices - st.frame_emds), brute_s,
+        same ? "yes" : "NO", build_s, warm_s);
   } else {
     std::cout << out.dump(2) << "\n";
   }

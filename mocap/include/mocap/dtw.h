@@ -23,6 +23,19 @@ struct DtwOptions {
 double dtw(int n, int m, const CostFn& cost, const DtwOptions& o = {},
            std::vector<std::pair<int, int>>* path = nullptr);
 
+/// A cell cost for a search: cost(i, j) exactly when it is <= `budget`, otherwise any value
+/// above `budget` not exceeding cost(i, j) (so a cheap bound can stand in for it).
+using BoundedCostFn = std::function<double(int i, int j, double budget)>;
+
+/// dtw() for a search with a threshold: exactly dtw() of the exact costs when that is
+/// <= `threshold` (normalised, like the result); otherwise +inf or a value above `threshold`.
+/// `lower(i, j)` must never exceed the cost: a cell is evaluated only if its best predecessor
+/// plus its lower bound plus the lower-bound cost of the cheapest way to the end could still
+/// stay within the threshold, and then with the budget that keeps it so. The cheap lower
+/// bounds are computed for every band cell first. With threshold = +inf this is dtw().
+double dtw_bounded(int n, int m, const BoundedCostFn& cost, const CostFn& lower, double threshold,
+                   const DtwOptions& o = {});
+
 /// Same as dtw() on a precomputed row-major n x m cost matrix.
 double dtw_matrix(int n, int m, const std::vector<double>& cost, const DtwOptions& o = {},
                   std::vector<std::pair<int, int>>* path = nullptr);

@@ -64,6 +64,7 @@ struct FrameSignature {
   std::vector<Vec3> pa, pb, dir;
   std::vector<BodyPart> part_a, part_b;
   Eigen::Matrix<double, 6, 1> mean = Eigen::Matrix<double, 6, 1>::Zero();  ///< weighted (pa, pb)
+  Vec3 mean_dir = Vec3::Zero();  ///< weighted mean of the unit directions
   int size() const { return static_cast<int>(w.size()); }
 };
 
@@ -87,8 +88,18 @@ struct PartBreakdown {
 double frame_distance(const FrameSignature& x, const FrameSignature& y,
                       const FrameDistanceOptions& o, PartBreakdown* breakdown = nullptr);
 
-/// Cheap lower bound of frame_distance: position_weight * |mean_x - mean_y| (centroid bound,
-/// valid because the ground distance is >= position_weight * the 6-D Euclidean distance).
+/// frame_distance for a search: the exact distance when it is <= `budget`, otherwise a value
+/// above `budget` that does not exceed it (the relaxed bound max(sum_i w_i min_j c_ij,
+/// sum_j w_j min_i c_ij), tried before the transport problem is solved).
+/// `solved` (optional) tells whether the transport problem was solved.
+double frame_distance_bounded(const FrameSignature& x, const FrameSignature& y,
+                              const FrameDistanceOptions& o, double budget, bool* solved = nullptr);
+
+/// Cheap lower bound of frame_distance (centroid bound): position_weight * (|mean_a(x) -
+/// mean_a(y)| + |mean_b(x) - mean_b(y)|) + direction_weight / 4 * |mean_dir(x) - mean_dir(y)|^2.
+/// Valid because an EMD with a sum of ground costs is >= the sum of the EMDs of the terms, the
+/// EMD of |p - q| is >= the distance of the means, and (1 - cos)/2 = |d - e|^2 / 4 for unit
+/// vectors, convex, so its EMD is >= |mean d - mean e|^2 / 4 (Jensen).
 double frame_distance_lower_bound(const FrameSignature& x, const FrameSignature& y,
                                   const FrameDistanceOptions& o);
 

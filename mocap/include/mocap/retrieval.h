@@ -100,7 +100,9 @@ class ClipIndex {
     int candidates = 0;      ///< clips passing the class filter
     int evaluated = 0;       ///< clips whose DTW over frame EMDs was run (possibly abandoned)
     int pruned = 0;          ///< skipped by the lower bound, or DTW abandoned early
-    int64_t frame_emds = 0;  ///< frame EMDs solved
+    int64_t frame_emds = 0;  ///< frame EMDs solved (transport problems)
+    int64_t frame_cost_matrices = 0;  ///< frame pairs whose ground costs were computed (the
+                                      ///< relaxed bound rejected the rest of them unsolved)
     int64_t frame_emds_unpruned = 0;  ///< frame EMDs a query without pruning would solve
     double prepare_s = 0;             ///< signatures (query; index cache if cold)
     double lower_bound_s = 0;         ///< lower bounds + sorting
