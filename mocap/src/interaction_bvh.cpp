@@ -133,11 +133,14 @@ std::vector<Pose> role_poses(const mocap::Motion& m, const std::vector<int>& joi
   return out;
 }
 
-// Linear resampling of a pose sequence from `from` Hz to `to` Hz.
-std::vector<Pose> resample_poses(const std::vector<Pose>& in, double from, double to) {
+// Linear resampling of a pose sequence from `from` Hz to `to` Hz, at most `max_n` frames (the
+// other person's length: the pair is truncated to it anyway, and absurd rates cannot blow up).
+std::vector<Pose> resample_poses(const std::vector<Pose>& in, double from, double to,
+                                 size_t max_n) {
   if (in.size() < 2 || std::abs(from - to) < 1e-9) return in;
   const double duration = (in.size() - 1) / from;
-  const int n = static_cast<int>(std::floor(duration * to + 1e-9)) + 1;
+  const double count = std::floor(duration * to + 1e-9) + 1;
+  const int n = static_cast<int>(std::min(count, static_cast<double>(std::max<size_t>(max_n, 1))));
   std::vector<Pose> out(n);
   for (int f = 0; f < n; ++f) {
     const double t = f / to * from;
@@ -205,7 +208,7 @@ Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion&
     std::snprintf(buf, sizeof buf, "%.4g Hz resampled to %.4g Hz (the first person's rate)",
                   b.fps(), a.fps());
     warnings.push_back(b.source + ": " + buf);
-    pb = resample_poses(pb, b.fps(), a.fps());
+    pb = resample_poses(pb, b.fps(), a.fps(), out.a.size());
   }
   out.b = std::move(pb);
   if (out.a.size() != out.b.size()) {

@@ -3,10 +3,13 @@
 //   eval     leave-one-out (or query-set) retrieval scores, ours vs two baselines
 //   query    top-k clips of a data set nearest to one annotated segment, with constraints
 //   explain  per-body-part breakdown of a distance + heat-map PNG
-//   map      distance matrix + 2-D MDS map PNG of a data set
+//   (eval --map-png / --matrix-png: distance matrix + 2-D MDS map PNG of a data set)
 //   find     find a segment inside a (long) recording
+// A clip can also come from a pair of BVH files (one per person): --query-bvh A.bvh B.bvh,
+// --target-bvh, --recording-bvh (mocap/interaction.h: load_bvh_pair).
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -146,7 +149,8 @@ bool bvh_clip(const std::vector<std::string>& files, const mi::ClipOptions& co, 
     std::cerr << "crowdctl interaction: " << m.source << ": no frames\n";
     return false;
   }
-  out = mi::make_clip(m, files[0] + "+" + files[1], "", -1, co, threads);
+  auto base = [](const std::string& f) { return std::filesystem::path(f).filename().string(); };
+  out = mi::make_clip(m, base(files[0]) + "+" + base(files[1]), "", -1, co, threads);
   return true;
 }
 
@@ -272,8 +276,11 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
     std::printf("distance %s -> %s: %.4f (people %s)\n", q.id.c_str(), t.id.c_str(), match.distance,
                 match.swapped ? "swapped" : "as recorded");
     for (int who = 0; who < 2; ++who)
-      for (int p = 0; p < 6; ++p) {
+      for (int p = 0; p < mi::kBodyPartCount; ++p) {
         const double v = who == 0 ? b.a[p] : b.b[p];
+        const bool leg = p == static_cast<int>(mi::BodyPart::RightLeg) ||
+                         p == static_cast<int>(mi::BodyPart::LeftLeg);
+        if (leg && v == 0) continue;  // skeletons without legs (Butepage)
         std::printf("  %s %-11s %8.4f  %5.1f%%\n", who == 0 ? "A" : "B",
                     mi::body_part_name(static_cast<mi::BodyPart>(p)), v, 100 * v / total);
       }
