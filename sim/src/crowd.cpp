@@ -92,14 +92,16 @@ inline std::uint64_t mix64(std::uint64_t x) {
   return x;
 }
 
-inline std::uint32_t cell_hash(std::int32_t cx, std::int32_t cy, std::uint32_t mask) {
-  return ((static_cast<std::uint32_t>(cx) * 73856093u) ^
-          (static_cast<std::uint32_t>(cy) * 19349663u)) &
-         mask;
+// Sort key of a grid cell: row-major (y, then x), signed coordinates mapped to unsigned order.
+inline std::uint64_t cell_key(std::int32_t cx, std::int32_t cy) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cy) ^ 0x80000000u) << 32) |
+         (static_cast<std::uint32_t>(cx) ^ 0x80000000u);
 }
 inline std::int32_t cell_coord(double v, double inv_cell) {
-  const double c = std::floor(v * inv_cell);
-  return static_cast<std::int32_t>(std::clamp(c, -1.0e9, 1.0e9));
+  // floor() without the library call (x86-64's baseline has no rounding instruction).
+  const double c = std::clamp(v * inv_cell, -1.0e9, 1.0e9);  // NaN cannot occur (finite pos)
+  const auto t = static_cast<std::int32_t>(c);
+  return t - (static_cast<double>(t) > c ? 1 : 0);
 }
 }  // namespace
 
@@ -137,16 +139,25 @@ struct CrowdSim::Impl {
 
   // Per-step scratch (sized once per agent count; no allocation in step()).
   std::vector<Vec2> pref, new_vel, prev_pos;
-  std::vector<int> nb_list;  // per agent id: up to max_neighbors agent ids (-1 = none)
+  // Pairs of agents (ids) close enough to touch during this sub-step (found by the neighbour
+  // search, independent of max_neighbors); the separation pass works on these.
+  struct Contact {
+    int a, b;
+  };
+  std::vector<Contact> contacts;
   std::uint64_t step_count = 0;
-  std::vector<std::uint32_t> bucket_start, agent_bucket;
+  // Agents sorted by grid cell (row-major), kept from step to step: agents rarely change cell,
+  // so the order is repaired by insertion sort. sid[k] = agent at sorted position k.
+  struct SortRec {
+    std::uint64_t key;
+    int id;
+  };
+  std::vector<SortRec> sort_recs;
+  std::vector<std::uint64_t> skey;
   std::vector<int> sid;
   std::vector<Vec2> spos, svel;
   std::vector<std::int32_t> scx, scy;
-  std::uint32_t mask = 0;
   double cell = 1, inv_cell = 1;
-  std::vector<int> cell_order_dx, cell_order_dy;
-  std::vector<double> cell_order_lb;
 
   // Obstacles.
   std::vector<Obstacle> obstacles;
@@ -164,35 +175,16 @@ struct CrowdSim::Impl {
     assert(def.time_horizon > 0 && def.time_horizon_obst > 0 && "horizons must be > 0");
     assert(def.max_step > 0 && def.max_frame > 0 && "max_step/max_frame must be > 0");
     def.max_neighbors = std::clamp(def.max_neighbors, 0, kMaxNeighborsCap);
-    def.separation_iters = std::clamp(def.separation_iters, 0, 8);
+    def.separation_iters = std::clamp(def.separation_iters, 0, 64);
     if (!(def.jitter >= 0)) def.jitter = 0;
     if (!(def.min_spread > 0)) def.min_spread = 1.0;
     if (!(def.arrive_time > 0)) def.arrive_time = 0.5;
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
-    cell = def.neighbor_dist / kCellsPerRange;
+    // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
+    // distance of the separation pass (see compute_velocities).
+    cell = std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) /
+           kCellsPerRange;
     inv_cell = 1 / cell;
-    // Cells around an agent's cell that can hold a neighbour within neighbor_dist, sorted by a
-    // lower bound of their distance to any point of the agent's cell (the search stops at the
-    // first offset beyond the current range).
-    struct Off {
-      int dx, dy;
-      double lb;
-    };
-    std::vector<Off> offs;
-    for (int dy = -kCellsPerRange; dy <= kCellsPerRange; ++dy) {
-      for (int dx = -kCellsPerRange; dx <= kCellsPerRange; ++dx) {
-        const double gx = std::max(std::abs(dx) - 1, 0) * cell;
-        const double gy = std::max(std::abs(dy) - 1, 0) * cell;
-        offs.push_back({dx, dy, gx * gx + gy * gy});
-      }
-    }
-    std::stable_sort(offs.begin(), offs.end(),
-                     [](const Off& a, const Off& b) { return a.lb < b.lb; });
-    for (const Off& o : offs) {
-      cell_order_dx.push_back(o.dx);
-      cell_order_dy.push_back(o.dy);
-      cell_order_lb.push_back(o.lb);
-    }
   }
 
   int n() const { return static_cast<int>(pos.size()); }
@@ -330,43 +322,54 @@ void CrowdSim::Impl::compute_pref(double dt) {
 void CrowdSim::Impl::resize_scratch() {
   const size_t count = pos.size();
   pref.resize(count);
-  nb_list.resize(count * static_cast<size_t>(std::max(1, def.max_neighbors)));
+  contacts.reserve(4 * count);
   new_vel.resize(count);
   prev_pos.resize(count);
-  agent_bucket.resize(count);
+  if (sort_recs.size() != count) {
+    sort_recs.resize(count);
+    for (size_t k = 0; k < count; ++k) sort_recs[k] = {0, static_cast<int>(k)};
+  }
+  skey.resize(count);
   sid.resize(count);
   spos.resize(count);
   svel.resize(count);
   scx.resize(count);
   scy.resize(count);
-  std::uint32_t m = 16;
-  while (m < 2 * count) m <<= 1;
-  mask = m - 1;
-  bucket_start.resize(m + 1);
 }
 
 void CrowdSim::Impl::build_grid() {
   const int count = n();
-  std::fill(bucket_start.begin(), bucket_start.end(), 0u);
-  for (int i = 0; i < count; ++i) {
-    const std::uint32_t b =
-        cell_hash(cell_coord(pos[i].x, inv_cell), cell_coord(pos[i].y, inv_cell), mask);
-    agent_bucket[i] = b;
-    ++bucket_start[b + 1];
+  // Keys in the previous order, then repair the order: insertion sort while few agents changed
+  // cell (the usual case), a full sort if that would cost more than a few passes.
+  for (int k = 0; k < count; ++k) {
+    const Vec2 p = pos[sort_recs[k].id];
+    sort_recs[k].key = cell_key(cell_coord(p.x, inv_cell), cell_coord(p.y, inv_cell));
   }
-  for (std::uint32_t b = 0; b <= mask; ++b) bucket_start[b + 1] += bucket_start[b];
-  // Scatter (stable: agents keep index order inside a bucket). bucket_start[b] is used as the
-  // write cursor and restored afterwards.
-  for (int i = 0; i < count; ++i) {
-    const std::uint32_t k = bucket_start[agent_bucket[i]]++;
+  auto before = [](const SortRec& a, const SortRec& b) {
+    return a.key < b.key || (a.key == b.key && a.id < b.id);
+  };
+  std::int64_t budget = 8 * static_cast<std::int64_t>(count) + 64;
+  for (int k = 1; k < count && budget >= 0; ++k) {
+    if (!before(sort_recs[k], sort_recs[k - 1])) continue;
+    const SortRec r = sort_recs[k];
+    int q = k;
+    while (q > 0 && before(r, sort_recs[q - 1])) {
+      sort_recs[q] = sort_recs[q - 1];
+      --q;
+    }
+    sort_recs[q] = r;
+    budget -= k - q;
+  }
+  if (budget < 0) std::sort(sort_recs.begin(), sort_recs.end(), before);
+  for (int k = 0; k < count; ++k) {
+    const int i = sort_recs[k].id;
     sid[k] = i;
+    skey[k] = sort_recs[k].key;
     spos[k] = pos[i];
     svel[k] = vel[i];
     scx[k] = cell_coord(pos[i].x, inv_cell);
     scy[k] = cell_coord(pos[i].y, inv_cell);
   }
-  for (std::uint32_t b = mask + 1; b > 0; --b) bucket_start[b] = bucket_start[b - 1];
-  bucket_start[0] = 0;
 }
 
 // [SECTION] Obstacles --------------------------------------------------------------------------
@@ -540,11 +543,28 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   const double inv_dt = 1 / dt;
   const double comb_r = 2 * def.radius;
   const int max_nb = def.max_neighbors;
-  const int num_offsets = static_cast<int>(cell_order_dx.size());
+  constexpr int kRows = 2 * kCellsPerRange + 1;
+  int kRowOrder[kRows];
+  kRowOrder[0] = 0;
+  for (int r = 1; r <= kCellsPerRange; ++r) {
+    kRowOrder[2 * r - 1] = -r;
+    kRowOrder[2 * r] = r;
+  }
+  std::uint32_t row_cursor[kRows] = {};
+  // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
+  // at max_speed) and the separation pushes (up to one more radius).
+  const double contact_d = 3 * def.radius + 2 * def.max_speed * dt;
+  const double contact_sq = def.separation_iters > 0 ? contact_d * contact_d : 0;
+  contacts.clear();
+  const std::uint32_t ucount = static_cast<std::uint32_t>(count);
+  const std::uint64_t* const SK = skey.data();
+  const Vec2* const SP = spos.data();
   OrcaLine lines[kMaxLines];
   OrcaLine scratch[kMaxLines];
   double nb_d[kMaxNeighborsCap + 1];
   int nb_j[kMaxNeighborsCap + 1];
+  double rpx[kMaxNeighborsCap], rpy[kMaxNeighborsCap], rvx[kMaxNeighborsCap],
+      rvy[kMaxNeighborsCap];
   double ob_d[kMaxObstNeighbors + 1];
   int ob_e[kMaxObstNeighbors + 1];
 
@@ -585,26 +605,44 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     }
     const int num_obst_lines = num_lines;
 
-    // Agent neighbours: the max_nb nearest within neighbor_dist (range shrinks once full).
+    // Agent neighbours: the max_nb nearest within neighbor_dist (range shrinks once full). The
+    // candidate cells form 2R+1 rows of 2R+1 consecutive cells; in the sorted order each such
+    // row is one contiguous run, found from a per-row cursor that only moves forward (the
+    // agents are visited in key order, so every row's first key grows too). The own row comes
+    // first so the range shrinks early and far rows are skipped by their y gap.
     int nnb = 0;
-    if (max_nb > 0) {
+    {
       double range_sq = range0;
       const std::int32_t cx = scx[si], cy = scy[si];
-      for (int o = 0; o < num_offsets; ++o) {
-        if (cell_order_lb[o] >= range_sq) break;
-        const std::int32_t qx = cx + cell_order_dx[o], qy = cy + cell_order_dy[o];
-        // Distance from p to the cell's box.
-        const double bx0 = qx * cell, by0 = qy * cell;
-        const double ddx = p.x < bx0 ? bx0 - p.x : (p.x > bx0 + cell ? p.x - bx0 - cell : 0);
-        const double ddy = p.y < by0 ? by0 - p.y : (p.y > by0 + cell ? p.y - by0 - cell : 0);
-        if (ddx * ddx + ddy * ddy >= range_sq) continue;
-        const std::uint32_t b = cell_hash(qx, qy, mask);
-        const std::uint32_t end = bucket_start[b + 1];
-        for (std::uint32_t j = bucket_start[b]; j < end; ++j) {
-          if (scx[j] != qx || scy[j] != qy || static_cast<int>(j) == si) continue;
-          const double ex = spos[j].x - p.x, ey = spos[j].y - p.y;
+      const double fx = p.x - cx * cell;  // position inside the own cell, [0, cell)
+      for (int r = 0; r < kRows; ++r) {
+        const int dy = kRowOrder[r];
+        const std::int32_t qy = cy + dy;
+        std::uint32_t k = row_cursor[r];
+        {
+          const std::uint64_t first = cell_key(cx - kCellsPerRange, qy);
+          while (k < ucount && SK[k] < first) ++k;
+          row_cursor[r] = k;
+        }
+        const double y0 = qy * cell;
+        const double gy = p.y < y0 ? y0 - p.y : (p.y > y0 + cell ? p.y - y0 - cell : 0);
+        const double chord_sq = std::max(range_sq, contact_sq) - gy * gy;
+        if (chord_sq <= 0) continue;
+        // Only the cells this row's chord of the (current) search disc overlaps: cell cx - d
+        // is at x distance fx + (d - 1) cell, cell cx + d at (cell - fx) + (d - 1) cell.
+        std::int32_t x_lo = cx, x_hi = cx;
+        for (int d = 1; d <= kCellsPerRange; ++d) {
+          const double gl = fx + (d - 1) * cell, gr = (cell - fx) + (d - 1) * cell;
+          x_lo -= gl * gl < chord_sq ? 1 : 0;
+          x_hi += gr * gr < chord_sq ? 1 : 0;
+        }
+        const std::uint64_t lo = cell_key(x_lo, qy), hi = cell_key(x_hi, qy);
+        while (k < ucount && SK[k] < lo) ++k;
+        for (std::uint32_t j = k; j < ucount && SK[j] <= hi; ++j) {
+          const double ex = SP[j].x - p.x, ey = SP[j].y - p.y;
           const double d = ex * ex + ey * ey;
-          if (d >= range_sq) continue;
+          if (d < contact_sq && static_cast<int>(j) > si) contacts.push_back({id, sid[j]});
+          if (d >= range_sq || static_cast<int>(j) == si || max_nb == 0) continue;
           int q = nnb < max_nb ? nnb++ : max_nb - 1;
           while (q > 0 && nb_d[q - 1] > d) {
             nb_d[q] = nb_d[q - 1];
@@ -617,19 +655,21 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         }
       }
     }
-    {
-      int* out = &nb_list[static_cast<size_t>(id) * std::max(1, max_nb)];
-      for (int k = 0; k < std::max(1, max_nb); ++k) out[k] = k < nnb ? sid[nb_j[k]] : -1;
-    }
     for (int k = 0; k < nnb; ++k) {
       const int j = nb_j[k];
-      Vec2 rel_pos = spos[j] - p;
+      Vec2 rel_pos = SP[j] - p;
       if (nb_d[k] < 1e-18) {
         // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
         rel_pos = pair_direction(id, sid[j]) * 1e-6;
       }
-      lines[num_lines++] = detail::agent_orca_line(v, rel_pos, v - svel[j], comb_r, inv_th, inv_dt);
+      rpx[k] = rel_pos.x;
+      rpy[k] = rel_pos.y;
+      rvx[k] = v.x - svel[j].x;
+      rvy[k] = v.y - svel[j].y;
     }
+    detail::agent_orca_lines(rpx, rpy, rvx, rvy, nnb, v, comb_r, inv_th, inv_dt,
+                             lines + num_lines);
+    num_lines += nnb;
 
     Vec2 result;
     const Vec2 pv = pref[id];
@@ -694,32 +734,26 @@ void CrowdSim::Impl::substep(double dt) {
 // Positional pass: pushes overlapping neighbours (from this step's neighbour lists) apart,
 // half each, Gauss-Seidel in the grid order; obstacles stay hard (constrain_move).
 double CrowdSim::Impl::separate() {
-  const int count = n();
-  const int stride = std::max(1, def.max_neighbors);
   const double d_min = 2 * def.radius;
   const double d_min_sq = d_min * d_min;
   const bool have_obst = eg_nx > 0;
   double worst = 0;
-  for (int si = 0; si < count; ++si) {
-    const int i = sid[si];
-    const int* nb = &nb_list[static_cast<size_t>(i) * stride];
-    for (int k = 0; k < stride && nb[k] >= 0; ++k) {
-      const int j = nb[k];
-      const Vec2 d = pos[j] - pos[i];
-      const double l2 = length_sq(d);
-      if (l2 >= d_min_sq) continue;
-      const double l = std::sqrt(l2);
-      worst = std::max(worst, d_min - l);
-      const Vec2 dir = l > 1e-9 ? d / l : pair_direction(i, j);
-      const Vec2 push = dir * (0.5 * (d_min - l) * 1.0001);
-      Vec2 pi = pos[i] - push, pj = pos[j] + push;
-      if (have_obst) {
-        pi = constrain_move(pos[i], pi);
-        pj = constrain_move(pos[j], pj);
-      }
-      pos[i] = pi;
-      pos[j] = pj;
+  for (const Contact& c : contacts) {
+    const int i = c.a, j = c.b;
+    const Vec2 d = pos[j] - pos[i];
+    const double l2 = length_sq(d);
+    if (l2 >= d_min_sq) continue;
+    const double l = std::sqrt(l2);
+    worst = std::max(worst, d_min - l);
+    const Vec2 dir = l > 1e-9 ? d / l : pair_direction(i, j);
+    const Vec2 push = dir * (0.5 * (d_min - l) * 1.0001);
+    Vec2 pi = pos[i] - push, pj = pos[j] + push;
+    if (have_obst) {
+      pi = constrain_move(pos[i], pi);
+      pj = constrain_move(pos[j], pj);
     }
+    pos[i] = pi;
+    pos[j] = pj;
   }
   return worst;
 }

@@ -35,6 +35,13 @@ void linear_program3(const OrcaLine* lines, int n, int num_obst, int begin, doub
 OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_radius,
                          double inv_time_horizon, double inv_dt);
 
+/// The same half-planes for n neighbours at once, branch-free over structure-of-arrays input
+/// so the compiler vectorises it (the scalar agent_orca_line is the reference; tests compare
+/// them). rp* / rv*: neighbour position / velocity relative to the agent. Writes n lines.
+void agent_orca_lines(const double* rpx, const double* rpy, const double* rvx, const double* rvy,
+                      int n, Vec2 vel, double combined_radius, double inv_time_horizon,
+                      double inv_dt, OrcaLine* out);
+
 // [SECTION] Static obstacle edges -------------------------------------------------------------
 
 /// Obstacle vertices as in RVO2: each vertex knows its successor along the polygon (CCW), the

@@ -159,6 +159,60 @@ OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_r
   return line;
 }
 
+void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy,
+                      const double* __restrict rvx, const double* __restrict rvy, int n,
+                      Vec2 vel, double combined_radius, double inv_th, double inv_dt,
+                      OrcaLine* out) {
+  // The three cases of agent_orca_line: (A) projection on the cut-off circle and (C) overlap
+  // share one form (w / |w|, scale s); (B) the legs. Both forms are computed and selected, so
+  // the loop has no branches.
+  constexpr int kBatch = 16;
+  const double R = combined_radius, r_sq = R * R;
+  for (int base = 0; base < n; base += kBatch) {
+    const int m = std::min(kBatch, n - base);
+    double dx[kBatch], dy[kBatch], px[kBatch], py[kBatch];
+    for (int k = 0; k < m; ++k) {
+      const double ax = rpx[base + k], ay = rpy[base + k];
+      const double vx = rvx[base + k], vy = rvy[base + k];
+      const double dist_sq = ax * ax + ay * ay;
+      const bool overlap = !(dist_sq > r_sq);
+      const double wx = vx - ax * inv_th, wy = vy - ay * inv_th;
+      const double wl2 = wx * wx + wy * wy;
+      const double dot1 = wx * ax + wy * ay;
+      const bool cutoff = (dot1 < 0) & (dot1 * dot1 > r_sq * wl2);
+      // (A)/(C): the circle form.
+      const double s = overlap ? inv_dt : inv_th;
+      const double cx = overlap ? vx - ax * inv_dt : wx;
+      const double cy = overlap ? vy - ay * inv_dt : wy;
+      const double cl = std::sqrt(cx * cx + cy * cy);
+      const bool cl_pos = cl > 0;
+      const double inv_cl = 1 / (cl_pos ? cl : 1);
+      const double ux = cl_pos ? cx * inv_cl : 1, uy = cl_pos ? cy * inv_cl : 0;
+      const double a_dx = uy, a_dy = -ux;
+      const double a_sc = R * s - (cl_pos ? cl : 0);
+      const double a_ux = ux * a_sc, a_uy = uy * a_sc;
+      // (B): the legs.
+      const double leg_sq = dist_sq - r_sq;
+      const double leg = std::sqrt(leg_sq > 0 ? leg_sq : 0.0);
+      const double sg = (ax * wy - ay * wx) > 0 ? 1.0 : -1.0;
+      const double f = sg / (overlap ? 1.0 : dist_sq);
+      const double b_dx = (ax * leg - sg * ay * R) * f;
+      const double b_dy = (sg * ax * R + ay * leg) * f;
+      const double proj = vx * b_dx + vy * b_dy;
+      const double b_ux = b_dx * proj - vx, b_uy = b_dy * proj - vy;
+      const bool circle = overlap | cutoff;
+      dx[k] = circle ? a_dx : b_dx;
+      dy[k] = circle ? a_dy : b_dy;
+      px[k] = vel.x + 0.5 * (circle ? a_ux : b_ux);
+      py[k] = vel.y + 0.5 * (circle ? a_uy : b_uy);
+    }
+    for (int k = 0; k < m; ++k) {
+      out[base + k].direction = {dx[k], dy[k]};
+      out[base + k].point = {px[k], py[k]};
+    }
+  }
+}
+
 // [SECTION] Obstacle half-planes -------------------------------------------------------------
 
 double dist_sq_point_segment(Vec2 a, Vec2 b, Vec2 p) {
