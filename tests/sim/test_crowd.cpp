@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sim/crowd.h"
+#include "../../sim/src/crowd_internal.h"  // white-box: batched vs reference half-planes
 
 using sim::CommandParams;
 using sim::CrowdMotion;
@@ -154,6 +155,85 @@ TEST_CASE("CrowdSim collision avoidance", "[crowd]") {
     for (int i = 0; i < n; ++i) home += sim::length(sim.positions()[i] - goals[i]) < 0.5;
     CHECK(home == n);
   }
+}
+
+TEST_CASE("CrowdSim jam: RVO2 circle settings", "[crowd]") {
+  // The standard benchmark scenario (radius 1.5, max speed 2, cruise 1, neighbour distance 15,
+  // 10 neighbours, horizon 10, dt 0.25; neighbours ~5 apart) at 200 agents: they all meet in
+  // the centre. The jam must never overlap by more than 1 % of the radius and must dissolve.
+  CrowdSimDef def;
+  def.radius = 1.5;
+  def.max_speed = 2;
+  def.max_accel = std::numeric_limits<double>::infinity();
+  def.neighbor_dist = 15;
+  def.max_neighbors = 10;
+  def.time_horizon = 10;
+  def.time_horizon_obst = 10;
+  def.goal_speed = 1;
+  def.arrive_time = 1;
+  CrowdSim sim(def);
+  const int n = 200;
+  const double rc = 200.0 * n / 250.0;
+  std::vector<Vec2> goals;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    sim.add_agent({rc * std::cos(a), rc * std::sin(a)});
+    goals.push_back({-rc * std::cos(a), -rc * std::sin(a)});
+    sim.set_goal(i, goals.back());
+  }
+  double min_d = 1e9;
+  int steps = 0;
+  bool all_home = false;
+  for (; steps < 6000 && !all_home; ++steps) {
+    sim.step(0.25);
+    min_d = std::min(min_d, sim::min_pair_distance(sim.positions(), 6.0));
+    all_home = true;
+    for (int i = 0; i < n && all_home; ++i)
+      all_home = sim::length(sim.positions()[i] - goals[i]) <= def.radius;
+  }
+  INFO("steps " << steps << ", min distance " << min_d);
+  CHECK(all_home);
+  CHECK(min_d >= 2 * def.radius - 0.01 * def.radius);
+}
+
+TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-6, 6), vel(-2.5, 2.5);
+  const double R = 1.2, inv_th = 1 / 2.0, inv_dt = 1 / 0.25;
+  int cases[3] = {0, 0, 0};  // overlap, cut-off circle, legs
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = 1 + trial % 40;  // crosses the internal batch size
+    std::vector<double> rpx(n), rpy(n), rvx(n), rvy(n);
+    const Vec2 v{vel(rng), vel(rng)};
+    for (int k = 0; k < n; ++k) {
+      rpx[k] = pos(rng);
+      rpy[k] = pos(rng);
+      if (k % 7 == 3) rpx[k] = rpy[k] = 0.0;  // coincident (overlap with |w| possibly 0)
+      rvx[k] = vel(rng);
+      rvy[k] = vel(rng);
+      if (k % 11 == 5) rvx[k] = rpx[k] * inv_dt, rvy[k] = rpy[k] * inv_dt;  // w == 0 exactly
+    }
+    std::vector<sim::detail::OrcaLine> got(n);
+    sim::detail::agent_orca_lines(rpx.data(), rpy.data(), rvx.data(), rvy.data(), n, v, R,
+                                  inv_th, inv_dt, got.data());
+    for (int k = 0; k < n; ++k) {
+      const Vec2 rp{rpx[k], rpy[k]}, rv{rvx[k], rvy[k]};
+      const auto ref = sim::detail::agent_orca_line(v, rp, rv, R, inv_th, inv_dt);
+      const double d2 = sim::length_sq(rp);
+      const Vec2 w = rv - rp * inv_th;
+      const double dot1 = sim::dot(w, rp);
+      ++cases[d2 <= R * R ? 0 : (dot1 < 0 && dot1 * dot1 > R * R * sim::length_sq(w) ? 1 : 2)];
+      INFO("trial " << trial << " k " << k);
+      CHECK(got[k].direction.x == Approx(ref.direction.x).margin(1e-12));
+      CHECK(got[k].direction.y == Approx(ref.direction.y).margin(1e-12));
+      CHECK(got[k].point.x == Approx(ref.point.x).margin(1e-12));
+      CHECK(got[k].point.y == Approx(ref.point.y).margin(1e-12));
+    }
+  }
+  // Every branch of the reference was exercised.
+  CHECK(cases[0] > 50);
+  CHECK(cases[1] > 50);
+  CHECK(cases[2] > 50);
 }
 
 TEST_CASE("CrowdSim obstacles", "[crowd]") {

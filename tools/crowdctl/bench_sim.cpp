@@ -154,7 +154,7 @@ RunStats run_ours(int n, int max_steps, double dt, bool progress) {
   fill_timing(ms, &r);
   fill_cpu(cpu, &r);
   r.min_distance = min_d;
-  r.overlap_failure = min_d < 2 * r.radius * (1 - 0.01);
+  r.overlap_failure = min_d < 2 * r.radius - 0.01 * r.radius;  // overlap > 1 % of the radius
   r.vmhwm_mb = proc_status_mb("VmHWM");
   r.rss_delta_mb = proc_status_mb("VmRSS") - rss0;
   return r;
@@ -282,7 +282,7 @@ RunStats run_detour(int n, int max_steps, double dt) {
   fill_timing(ms, &r);
   fill_cpu(cpu, &r);
   r.min_distance = min_d;
-  r.overlap_failure = min_d < 2 * r.radius * (1 - 0.01);
+  r.overlap_failure = min_d < 2 * r.radius - 0.01 * r.radius;  // overlap > 1 % of the radius
   r.vmhwm_mb = proc_status_mb("VmHWM");
   if (r.note.empty())
     r.note = "DetourCrowd: sampled velocity-obstacle avoidance (adaptive, type 3), at most " +

@@ -33,7 +33,7 @@ struct CrowdSimDef {
   double jitter = 0.05;           ///< seeded per-step perturbation of preferred velocities, as a
                                  ///< fraction of the preferred speed [0, 0.5]; breaks perfectly
                                  ///< symmetric standoffs (RVO2's examples perturb likewise)
-  int separation_iters = 32;     ///< at most this many positional passes pushing overlapping
+  int separation_iters = 64;     ///< at most this many positional passes pushing overlapping
                                  ///< agents apart after each sub-step (stops early once overlaps
                                  ///< are < 0.2 % of 2 radius) [0, 64]; 0 = pure ORCA
   double assign_end_weight = 0.25;///< assignment cost = |x - group start| + this * |x - group
