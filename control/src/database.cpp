@@ -7,15 +7,19 @@
 // [SECTION] Derived data
 #include "control/database.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 #include "schema.h"
 
@@ -41,12 +45,66 @@ std::string now_iso8601() {
   return buf;
 }
 
+/// Prepared statements kept for the connection's lifetime, keyed by their SQL text (the hot
+/// paths: add_recording and what it calls, run once per recording in `db build`).
+class StmtCache {
+ public:
+  ~StmtCache() { clear(); }
+  void clear() {
+    for (auto& [sql, e] : map_) sqlite3_finalize(e.st);
+    map_.clear();
+  }
+  /// The cached statement for `sql` (prepared on first use), or nullptr if it is already in
+  /// use (a nested use of the same SQL then prepares its own).
+  sqlite3_stmt* acquire(sqlite3* db, const char* sql, int* rc) {
+    Entry& e = map_[sql];
+    if (e.in_use) return nullptr;
+    if (!e.st) {
+      *rc = sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, &e.st, nullptr);
+      if (*rc != SQLITE_OK) {
+        sqlite3_finalize(e.st);
+        e.st = nullptr;
+        return nullptr;
+      }
+    }
+    *rc = SQLITE_OK;
+    e.in_use = true;
+    return e.st;
+  }
+  void release(const char* sql) { map_[sql].in_use = false; }
+
+ private:
+  struct Entry {
+    sqlite3_stmt* st = nullptr;
+    bool in_use = false;
+  };
+  std::unordered_map<std::string, Entry> map_;
+};
+
 class Stmt {
  public:
   Stmt(sqlite3* db, const char* sql) : db_(db) {
     rc_ = sqlite3_prepare_v2(db, sql, -1, &st_, nullptr);
   }
-  ~Stmt() { sqlite3_finalize(st_); }
+  /// Borrows the cache's statement for `sql` (reset and unbound when this Stmt ends).
+  Stmt(StmtCache& cache, sqlite3* db, const char* sql) : db_(db) {
+    st_ = cache.acquire(db, sql, &rc_);
+    if (st_) {
+      cache_ = &cache;
+      sql_ = sql;
+    } else if (rc_ == SQLITE_OK) {
+      rc_ = sqlite3_prepare_v2(db, sql, -1, &st_, nullptr);
+    }
+  }
+  ~Stmt() {
+    if (cache_) {
+      sqlite3_reset(st_);
+      sqlite3_clear_bindings(st_);
+      cache_->release(sql_);
+    } else {
+      sqlite3_finalize(st_);
+    }
+  }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
   bool ok() const { return rc_ == SQLITE_OK && st_; }
@@ -59,6 +117,11 @@ class Stmt {
   Stmt& bind(int i, double v) { sqlite3_bind_double(st_, i, v); return *this; }
   Stmt& bind(int i, const std::string& v) {
     sqlite3_bind_text(st_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  /// Binds without copying: `v` must outlive the statement's step (and this Stmt).
+  Stmt& bind_static(int i, const std::string& v) {
+    sqlite3_bind_text(st_, i, v.data(), static_cast<int>(v.size()), SQLITE_STATIC);
     return *this;
   }
   Stmt& bind_blob(int i, const void* p, int n) {
@@ -84,7 +147,9 @@ class Stmt {
  private:
   sqlite3* db_;
   sqlite3_stmt* st_ = nullptr;
-  int rc_;
+  int rc_ = SQLITE_OK;
+  StmtCache* cache_ = nullptr;
+  const char* sql_ = nullptr;
 };
 
 Status exec(sqlite3* db, const std::string& sql, const char* what) {
@@ -94,6 +159,16 @@ Status exec(sqlite3* db, const std::string& sql, const char* what) {
   std::string msg = std::string(what) + ": " + (err ? err : sqlite3_errstr(rc));
   sqlite3_free(err);
   return Status::Error(msg);
+}
+
+/// sim::motion_from_json, but never throws: sim's parser lets nlohmann's out_of_range (a number
+/// like 3e871, found by fuzz_motion_json) escape, and a damaged database must not crash us.
+Status motion_from_json_safe(const std::string& text, sim::CrowdMotion* m) {
+  try {
+    return sim::motion_from_json(text, m);
+  } catch (const std::exception& e) {
+    return Status::Error(std::string("crowdmotion JSON: ") + e.what());
+  }
 }
 
 Status step_done(Stmt& s, sqlite3* db, const char* what) {
@@ -109,8 +184,10 @@ struct Database::Impl {
   std::string path;
   bool read_only = false;
   int txn_depth = 0;
+  mutable StmtCache cache;
 
   ~Impl() {
+    cache.clear();
     if (db) sqlite3_close_v2(db);
   }
 
@@ -146,7 +223,7 @@ struct Database::Impl {
   }
 
   Status get_meta(const std::string& key, std::string* value, bool* found) const {
-    Stmt s(db, "SELECT value FROM meta WHERE key = ?1");
+    Stmt s(cache, db, "SELECT value FROM meta WHERE key = ?1");
     if (Status p = s.prepared("read meta"); !p) return p;
     s.bind(1, key);
     int rc = s.step();
@@ -166,7 +243,7 @@ struct Database::Impl {
   Status designer_id(const std::string& name, bool create, bool synthetic, double priority,
                      std::int64_t* id) {
     {
-      Stmt s(db, "SELECT id FROM designers WHERE name = ?1");
+      Stmt s(cache, db, "SELECT id FROM designers WHERE name = ?1");
       if (Status p = s.prepared("find designer"); !p) return p;
       s.bind(1, name);
       if (s.step() == SQLITE_ROW) {
@@ -411,6 +488,30 @@ Status Database::transaction(const std::function<Status()>& fn) {
   return impl_->txn(fn);
 }
 
+Status Database::set_bulk_load(bool on) {
+  if (!is_open()) return Status::Error("database not open");
+  if (impl_->read_only) return Status::Error(impl_->path + ": database opened read-only");
+  if (impl_->txn_depth > 0) return Status::Error("set_bulk_load: not inside a transaction");
+  sqlite3* db = impl_->db;
+  if (on) {
+    Status s = exec(db, "PRAGMA journal_mode = MEMORY", "bulk journal mode");
+    if (s) s = exec(db, "PRAGMA synchronous = OFF", "bulk synchronous");
+    if (s) s = exec(db, "PRAGMA cache_size = -65536", "bulk cache size");
+    return s;
+  }
+  Status s = exec(db, "PRAGMA cache_size = -2000", "cache size");
+  if (s) s = exec(db, "PRAGMA synchronous = FULL", "synchronous");
+  if (s) s = exec(db, "PRAGMA journal_mode = WAL", "journal mode");
+  if (!s) return s;
+  // Nothing was synced during the bulk load: flush the file before anyone relies on it.
+  int fd = ::open(impl_->path.c_str(), O_RDONLY);
+  if (fd < 0) return Status::Error(impl_->path + ": cannot reopen to sync: " + std::strerror(errno));
+  int rc = ::fsync(fd);
+  ::close(fd);
+  if (rc != 0) return Status::Error(impl_->path + ": fsync failed: " + std::strerror(errno));
+  return Status::Ok();
+}
+
 Status Database::integrity_check() const {
   if (!is_open()) return Status::Error("database not open");
   Stmt s(impl_->db, "PRAGMA integrity_check");
@@ -457,8 +558,9 @@ Status Database::add_clip(const sim::CrowdClip& clip, std::int64_t* id) {
 }
 
 namespace {
-Status insert_features(sqlite3* db, std::int64_t rec_id, int version, const std::vector<float>& f) {
-  Stmt st(db, "INSERT OR REPLACE INTO features(recording_id, feature_version, dim, data) "
+Status insert_features(StmtCache& cache, sqlite3* db, std::int64_t rec_id, int version,
+                       const std::vector<float>& f) {
+  Stmt st(cache, db, "INSERT OR REPLACE INTO features(recording_id, feature_version, dim, data) "
               "VALUES(?1, ?2, ?3, ?4)");
   if (Status p = st.prepared("store features"); !p) return p;
   st.bind(1, rec_id).bind(2, version).bind(3, static_cast<int>(f.size()));
@@ -487,7 +589,7 @@ Status Database::add_recording(const Recording& rec, std::int64_t* id, const Fea
     std::int64_t did = 0;
     bool synthetic = rec.meta.designer.rfind("synthetic:", 0) == 0;
     if (Status d = impl_->designer_id(rec.meta.designer, true, synthetic, -1, &did); !d) return d;
-    Stmt st(impl_->db, "INSERT INTO recordings(designer_id, clip_id, created, screen_w, screen_h, "
+    Stmt st(impl_->cache, impl_->db, "INSERT INTO recordings(designer_id, clip_id, created, screen_w, screen_h, "
                        "screen_dpi, jsonl) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7)");
     if (Status p = st.prepared("add recording"); !p) return p;
     st.bind(1, did);
@@ -502,10 +604,10 @@ Status Database::add_recording(const Recording& rec, std::int64_t* id, const Fea
     }
     st.bind(3, rec.meta.created.empty() ? now_iso8601() : rec.meta.created);
     st.bind(4, rec.meta.screen_w).bind(5, rec.meta.screen_h).bind(6, rec.meta.screen_dpi);
-    st.bind(7, jsonl);
+    st.bind_static(7, jsonl);  // jsonl outlives this statement
     if (Status r = step_done(st, impl_->db, "add recording"); !r) return r;
     tmp = sqlite3_last_insert_rowid(impl_->db);
-    if (fversion > 0 && !feat.empty()) return insert_features(impl_->db, tmp, fversion, feat);
+    if (fversion > 0 && !feat.empty()) return insert_features(impl_->cache, impl_->db, tmp, fversion, feat);
     return Status::Ok();
   });
   if (s && id) *id = tmp;
@@ -664,7 +766,7 @@ Status Database::get_clip(std::int64_t id, sim::CrowdClip* out) const {
 
 Status Database::find_clip(const std::string& name, std::int64_t* id) const {
   if (!is_open()) return Status::Error("database not open");
-  Stmt st(impl_->db, "SELECT id FROM clips WHERE name = ?1");
+  Stmt st(impl_->cache, impl_->db, "SELECT id FROM clips WHERE name = ?1");
   if (Status p = st.prepared("find clip"); !p) return p;
   st.bind(1, name);
   if (st.step() != SQLITE_ROW) return Status::Error("no clip named '" + name + "'");
@@ -744,7 +846,7 @@ Status Database::rebuild_features(const Featurizer& featurizer, int feature_vers
     }
     if (rc != SQLITE_DONE) return Status::Error(std::string("read recordings: ") + sqlite3_errmsg(db));
     for (const auto& [id, f] : batch)
-      if (Status w = insert_features(db, id, feature_version, f); !w) return w;
+      if (Status w = insert_features(impl_->cache, db, id, feature_version, f); !w) return w;
     if (progress) progress(done, total);
     return impl_->set_meta("feature_version", std::to_string(feature_version));
   });
@@ -834,7 +936,7 @@ Status Database::load_examples(int feature_version, int fit_version, ExampleSet*
   while ((rc = ms.step()) == SQLITE_ROW) {
     sim::CrowdMotion m;
     std::int64_t cid = ms.i64(0);
-    if (Status p = sim::motion_from_json(ms.text(1), &m); !p)
+    if (Status p = motion_from_json_safe(ms.text(1), &m); !p)
       return Status::Error(impl_->path + ": motion of clip " + std::to_string(cid) + ": " + p.message());
     out->motions.emplace_back(cid, std::move(m));
   }

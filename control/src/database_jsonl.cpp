@@ -130,8 +130,13 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       m.fit_version = fv->get<int>();
       auto mo = j.find("motion");
       if (mo == j.end() || !mo->is_object()) return field_error(where, "motion", "must be a crowdmotion JSON object");
-      if (Status s = sim::motion_from_json(mo->dump(), &m.m); !s)
-        return Status::Error(where + ": motion: " + s.message());
+      Status ms = Status::Ok();
+      try {  // sim's parser may throw (nlohmann out_of_range); never let it escape an import
+        ms = sim::motion_from_json(mo->dump(), &m.m);
+      } catch (const std::exception& e) {
+        ms = Status::Error(e.what());
+      }
+      if (!ms) return Status::Error(where + ": motion: " + ms.message());
       if (!m.m.valid()) return Status::Error(where + ": motion is not valid (NaN, weights, covariances)");
       if (!clip_names.count(m.clip))
         return field_error(where, "clip", "'" + m.clip + "' is not defined on an earlier line");

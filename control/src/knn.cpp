@@ -122,6 +122,12 @@ KnnIndex::~KnnIndex() = default;
 KnnIndex::KnnIndex(KnnIndex&&) noexcept = default;
 KnnIndex& KnnIndex::operator=(KnnIndex&&) noexcept = default;
 
+void KnnIndex::set_search_params(int checks, int rerank_factor) {
+  impl_->params.checks = std::max(1, checks);
+  impl_->params.rerank_factor = std::max(1, rerank_factor);
+}
+const KnnIndexParams& KnnIndex::params() const { return impl_->params; }
+
 int KnnIndex::size() const { return impl_->n; }
 int KnnIndex::dim() const { return impl_->dim; }
 KnnMethod KnnIndex::method() const { return impl_->method; }

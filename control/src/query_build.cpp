@@ -51,6 +51,9 @@ Status build_default_database(Database& db, const DefaultBuildParams& params,
   Featurizer featurize = standard_featurizer(params.features);
   MotionFitter fit = standard_motion_fitter();
   double t_clips = 0;
+  if (params.bulk_load) {
+    if (Status x = db.set_bulk_load(true); !x) return x;
+  }
   Status s = db.transaction([&]() -> Status {
     if (Status x = db.set_provenance(true, prov.str()); !x) return x;
     // Sets meta.feature_version on the empty database, so add_recording computes features.
@@ -92,6 +95,10 @@ Status build_default_database(Database& db, const DefaultBuildParams& params,
     if (progress) progress(done, total);
     return Status::Ok();
   });
+  if (params.bulk_load) {
+    Status x = db.set_bulk_load(false);
+    if (s && !x) s = x;
+  }
   st.styles = static_cast<std::int64_t>(styles.size());
   st.seconds_total = std::chrono::duration<double>(clock::now() - t0).count();
   st.seconds_clips = t_clips;

@@ -9,6 +9,7 @@
 //   {"type":"up","f":0,"t":0.300,"x":700,"y":360}
 //
 // x/y may be null (a sample the hardware sent as NaN/inf; the touch stream drops it).
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -228,13 +229,36 @@ std::string recording_to_jsonl(const Recording& rec) {
             {"crowd", {{"centroid", {m.crowd.centroid.x, m.crowd.centroid.y}}, {"spread", m.crowd.spread}}}};
   std::string out = s.dump();
   out += '\n';
-  static const char* kTypes[] = {"down", "move", "up"};
+  // Events are written by hand (this is the hot path of `db build`): shortest round-trip
+  // numbers (std::to_chars), keys in the order nlohmann would sort them.
+  static const char* kTypes[] = {",\"type\":\"down\"", ",\"type\":\"move\"",
+                                 ",\"type\":\"up\""};
+  out.reserve(out.size() + rec.events.size() * 64);
+  char buf[64];
+  auto num = [&](double v) {
+    if (!std::isfinite(v)) {
+      out += "null";
+      return;
+    }
+    if (v == 0 && std::signbit(v)) {
+      out += "-0.0";  // "-0" would read back as the integer 0
+      return;
+    }
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, r.ptr);
+  };
   for (const TouchEvent& e : rec.events) {
-    json o = {{"type", kTypes[static_cast<int>(e.type)]}, {"f", e.finger}, {"t", e.t}};
-    o["x"] = std::isfinite(e.x) ? json(e.x) : json(nullptr);
-    o["y"] = std::isfinite(e.y) ? json(e.y) : json(nullptr);
-    out += o.dump();
-    out += '\n';
+    out += "{\"f\":";
+    auto r = std::to_chars(buf, buf + sizeof buf, e.finger);
+    out.append(buf, r.ptr);
+    out += ",\"t\":";
+    num(e.t);
+    out += kTypes[static_cast<int>(e.type)];
+    out += ",\"x\":";
+    num(e.x);
+    out += ",\"y\":";
+    num(e.y);
+    out += "}\n";
   }
   return out;
 }

@@ -2,6 +2,7 @@
 // damaged / newer files, transactions, export -> import, feature rebuild on version change.
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
@@ -402,4 +403,47 @@ TEST_CASE("Features are rebuilt when the feature version changes", "[database][f
   CHECK(set.motion_of(42) == nullptr);
   REQUIRE(db.load_examples(1, kMotionFitVersion, &set));
   CHECK(set.examples.empty());
+}
+
+// Regression (fuzz_motion_json found it): sim::motion_from_json let nlohmann's out_of_range
+// escape on a number like 3e871. A database holding such a motion must be refused with a
+// message naming the clip, and an import line with one must be refused naming the line.
+TEST_CASE("An out-of-range number in a stored or imported motion is an error, not a crash",
+          "[database][fuzz]") {
+  std::string p = temp_path("overflow.db");
+  {
+    Database db;
+    REQUIRE(Database::open(p, OpenMode::Create, &db));
+    std::int64_t cid = 0;
+    REQUIRE(db.add_clip(small_clip("c", "move_e", 2), &cid));
+  }
+  raw_exec(p, "INSERT INTO motions(clip_id, fit_version, motion_json) VALUES(1, 1, '3e871')");
+  Database db;
+  REQUIRE(Database::open(p, OpenMode::ReadWrite, &db));
+  ExampleSet ex;
+  Status s = db.load_examples(1, 1, &ex);
+  REQUIRE_FALSE(s);
+  CHECK(s.message().find("motion of clip 1") != std::string::npos);
+  std::string out;
+  Status e = db.export_jsonl(&out);  // the export reads the stored motion too
+  CHECK_FALSE(e);
+  CHECK_FALSE(e.message().empty());
+  db.close();
+  // Import: a clean export of the clip, then a motion line with the overflowing number.
+  std::string clean = temp_path("overflow_clean.db");
+  {
+    Database c;
+    REQUIRE(Database::open(clean, OpenMode::Create, &c));
+    std::int64_t cid = 0;
+    REQUIRE(c.add_clip(small_clip("c", "move_e", 2), &cid));
+    REQUIRE(c.export_jsonl(&out));
+  }
+  const int lines = static_cast<int>(std::count(out.begin(), out.end(), '\n'));
+  const std::string line = "{\"type\":\"motion\",\"clip\":\"c\",\"fit_version\":1,\"motion\":{\"duration\":3e871}}";
+  Database fresh;
+  REQUIRE(Database::open(temp_path("overflow_import.db"), OpenMode::Create, &fresh));
+  std::int64_t n = 0;
+  Status i = fresh.import_jsonl(out + line + "\n", "bad.jsonl", &n);
+  REQUIRE_FALSE(i);
+  CHECK(i.message().find("bad.jsonl:" + std::to_string(lines + 1)) != std::string::npos);
 }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <sqlite3.h>
 
 #include "content/library.h"
 #include "control/mmg.h"
@@ -273,4 +274,56 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
   // None of these symbols is a crowd command; with the rule tuned on synthetic data most are
   // rejected (measured: all 480 at factor 0.625; see docs/control-database.md).
   CHECK(unknown > files / 2);
+}
+
+TEST_CASE("A bulk-loaded default build equals a normal one and ends in WAL mode", "[query][database]") {
+  fs::path dir = fs::temp_directory_path() / ("crowdctl_test_bulk_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  DefaultBuildParams p;
+  p.styles = {"one_finger", "whole_hand"};
+  p.clips = {some_clips()[0], some_clips()[1]};
+  p.gestures_per_style = 2;
+  p.agents = 12;
+  std::vector<std::vector<RecordingRow>> rows(2);
+  for (int bulk = 0; bulk < 2; ++bulk) {
+    std::string path = (dir / (bulk ? "bulk.db" : "normal.db")).string();
+    for (const char* x : {"", "-wal", "-shm"}) fs::remove(path + x);
+    {
+      Database db;
+      REQUIRE(Database::open(path, OpenMode::Create, &db));
+      p.bulk_load = bulk == 1;
+      Status s = build_default_database(db, p);
+      INFO(s.message());
+      REQUIRE(s);
+      // Back to the durable settings: a designer's save after the build is a WAL transaction.
+      Recording r = scribble();
+      r.meta.designer = "ana";
+      std::int64_t rid = 0;
+      REQUIRE(db.add_recording(r, &rid));
+      REQUIRE(db.integrity_check());
+      REQUIRE(db.list_recordings(&rows[static_cast<std::size_t>(bulk)], true));
+    }
+    sqlite3* raw = nullptr;
+    REQUIRE(sqlite3_open(path.c_str(), &raw) == SQLITE_OK);
+    sqlite3_stmt* st = nullptr;
+    REQUIRE(sqlite3_prepare_v2(raw, "PRAGMA journal_mode", -1, &st, nullptr) == SQLITE_OK);
+    REQUIRE(sqlite3_step(st) == SQLITE_ROW);
+    CHECK(std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, 0))) == "wal");
+    sqlite3_finalize(st);
+    sqlite3_close(raw);
+  }
+  REQUIRE(rows[0].size() == 2 * 2 * 2 + 1);
+  REQUIRE(rows[1].size() == rows[0].size());
+  for (std::size_t i = 0; i < rows[0].size(); ++i) CHECK(rows[1][i].jsonl == rows[0][i].jsonl);
+  // Bulk mode is refused inside a transaction and on a read-only database.
+  Database db;
+  REQUIRE(Database::open((dir / "bulk.db").string(), OpenMode::ReadWrite, &db));
+  Status inside = db.transaction([&] { return db.set_bulk_load(true); });
+  REQUIRE_FALSE(inside);
+  CHECK(inside.message().find("transaction") != std::string::npos);
+  db.close();
+  REQUIRE(Database::open((dir / "bulk.db").string(), OpenMode::ReadOnly, &db));
+  CHECK_FALSE(db.set_bulk_load(true));
+  db.close();
+  fs::remove_all(dir);
 }

@@ -126,3 +126,39 @@ TEST_CASE("recording: events going back in time are accepted with a warning", "[
   REQUIRE(w.size() == 1);
   CHECK(w[0].find("back in time") != std::string::npos);
 }
+
+TEST_CASE("recording: the event writer is valid JSON and exact for awkward numbers", "[recording]") {
+  Recording r = sample();
+  r.events.clear();
+  const double xs[] = {0.0, -0.0, 1e-300, 5e-324, 1.7976931348623157e308, 0.1 + 0.2, 1.0 / 3, 640, -12.5};
+  const std::int64_t fingers[] = {0, -1, 9007199254740993LL, INT64_MIN, INT64_MAX};
+  int i = 0;
+  for (double x : xs)
+    for (std::int64_t f : fingers) {
+      TouchEvent e;
+      e.type = static_cast<TouchType>(i % 3);
+      e.finger = f;
+      e.t = 0.001 * i++ + 1e-9;
+      e.x = x;
+      e.y = -x;
+      r.events.push_back(e);
+    }
+  const std::string text = recording_to_jsonl(r);
+  Recording q;
+  Status s = parse_recording(text, "x", &q);
+  INFO(s.message());
+  REQUIRE(s);
+  REQUIRE(q.events.size() == r.events.size());
+  for (std::size_t k = 0; k < r.events.size(); ++k) {
+    CHECK(q.events[k].type == r.events[k].type);
+    CHECK(q.events[k].finger == r.events[k].finger);
+    CHECK(q.events[k].t == r.events[k].t);
+    CHECK(q.events[k].x == r.events[k].x);
+    CHECK(q.events[k].y == r.events[k].y);
+    CHECK(std::signbit(q.events[k].x) == std::signbit(r.events[k].x));
+  }
+  CHECK(recording_to_jsonl(q) == text);
+  // One event per line, with the keys f, t, type, x, y.
+  CHECK(text.find("{\"f\":-1,\"t\":") != std::string::npos);
+  CHECK(text.find(",\"type\":\"move\",\"x\":") != std::string::npos);
+}

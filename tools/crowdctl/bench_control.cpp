@@ -62,6 +62,9 @@ struct Opts {
   bool quiet = false;
   int large = 1000000;
   int queries = 200;
+  int large_queries = 200;  ///< queries against the large set (each also brute-forced)
+  bool sweep = false;       ///< also measure a grid of approximate-index settings
+  int builds = 1;           ///< independent builds of the chosen approximate setting
   int build_recordings = 10000;
   control::KnnIndexParams approx;  ///< approximate index settings (method forced)
 };
@@ -124,6 +127,7 @@ void run(const Opts& o) {
   const int per_clip = static_cast<int>(content::clip_library().size() * control::designer_styles().size());
   bp.gestures_per_style = std::max(1, (o.build_recordings + per_clip - 1) / per_clip);
   bp.max_recordings = o.build_recordings;
+  bp.bulk_load = true;  // as `crowdctl db build` does
   control::DefaultBuildStats bst;
   note(o, "bench control: db build ...\n");
   auto tb = clock_type::now();
@@ -275,37 +279,88 @@ void run(const Opts& o) {
       float* dst = big.data() + static_cast<std::size_t>(i) * dim;
       for (int j = 0; j < dim; ++j) dst[j] = pa[j] + t * (pb[j] - pa[j]) + 0.05f * g(rng);
     }
-    note(o, "bench control: building the approximate index ...\n");
-    control::KnnIndexParams kp = o.approx;
-    kp.method = control::KnnMethod::Approximate;
-    control::KnnIndex approx;
-    auto t0 = clock_type::now();
-    approx.build(big.data(), o.large, dim, kp);
-    double build_ms = ms_since(t0);
-    note(o, "bench control: queries (approximate and brute force) ...\n");
-    std::vector<double> ta, tbf;
-    double recall = 0;
-    std::vector<control::KnnHit> a, b;
-    int nq = std::min<int>(static_cast<int>(qfeat.size()), 100);
+    // Brute-force reference once per query (the same queries for every index setting).
+    int nq = std::min<int>(static_cast<int>(qfeat.size()), o.large_queries);
+    note(o, "bench control: brute-force reference, %s queries ...\n", std::to_string(nq));
+    std::vector<std::vector<control::KnnHit>> truth(static_cast<std::size_t>(nq));
+    std::vector<double> tbf;
     for (int i = 0; i < nq; ++i) {
-      t0 = clock_type::now();
-      approx.search(qfeat[static_cast<std::size_t>(i)].data(), 5, &a);
-      ta.push_back(ms_since(t0));
-      t0 = clock_type::now();
-      control::brute_force_knn(big.data(), o.large, dim, qfeat[static_cast<std::size_t>(i)].data(), 5, &b);
+      auto t0 = clock_type::now();
+      control::brute_force_knn(big.data(), o.large, dim, qfeat[static_cast<std::size_t>(i)].data(), 5,
+                               &truth[static_cast<std::size_t>(i)]);
       tbf.push_back(ms_since(t0));
-      recall += control::recall_at_k(b, a);
     }
-    Timing at = summarize(ta), bt = summarize(tbf);
-    out["knn_approximate"] = {
-        {"examples", o.large}, {"generated", true}, {"dim", dim}, {"k", 5},
-        {"method", "PCA + FLANN randomised kd-trees + exact re-rank"},
-        {"pca_dims", kp.pca_dims}, {"trees", kp.trees}, {"checks", kp.checks},
-        {"rerank_factor", kp.rerank_factor}, {"build_seconds", build_ms / 1000},
-        {"memory_bytes", approx.memory_bytes()}, {"queries", nq}, {"time", to_json(at)},
-        {"brute_force", to_json(bt)}, {"recall_at_5", recall / nq},
-        {"speedup_vs_brute_force", bt.median_ms / std::max(1e-9, at.median_ms)},
-        {"target_ms", 1.0}, {"target_recall", 0.95}};
+    Timing bt = summarize(tbf);
+    // One index setting: build, then every (checks, rerank) search setting on it.
+    auto measure = [&](const control::KnnIndexParams& bparams,
+                       const std::vector<std::pair<int, int>>& searches) {
+      control::KnnIndexParams kp = bparams;
+      kp.method = control::KnnMethod::Approximate;
+      note(o, "bench control: building the approximate index (%s) ...\n",
+           "PCA " + std::to_string(kp.pca_dims) + ", " + std::to_string(kp.trees) + " trees");
+      control::KnnIndex approx;
+      auto t0 = clock_type::now();
+      approx.build(big.data(), o.large, dim, kp);
+      double build_ms = ms_since(t0);
+      json rows = json::array();
+      for (auto [checks, rerank] : searches) {
+        approx.set_search_params(checks, rerank);
+        std::vector<double> ta;
+        double recall = 0;
+        std::vector<control::KnnHit> a;
+        for (int rep = 0; rep < 2; ++rep)
+          for (int i = 0; i < nq; ++i) {
+            auto t1 = clock_type::now();
+            approx.search(qfeat[static_cast<std::size_t>(i)].data(), 5, &a);
+            ta.push_back(ms_since(t1));
+            if (rep == 0) recall += control::recall_at_k(truth[static_cast<std::size_t>(i)], a);
+          }
+        Timing at = summarize(ta);
+        rows.push_back({{"examples", o.large}, {"generated", true}, {"dim", dim}, {"k", 5},
+                        {"method", "PCA + FLANN randomised kd-trees + exact re-rank"},
+                        {"pca_dims", kp.pca_dims}, {"trees", kp.trees}, {"checks", checks},
+                        {"rerank_factor", rerank}, {"build_seconds", build_ms / 1000},
+                        {"memory_bytes", approx.memory_bytes()}, {"queries", nq},
+                        {"time", to_json(at)}, {"brute_force", to_json(bt)},
+                        {"recall_at_5", recall / nq},
+                        {"speedup_vs_brute_force", bt.median_ms / std::max(1e-9, at.median_ms)},
+                        {"target_ms", 1.0}, {"target_recall", 0.95}});
+        note(o, "%s\n", "  PCA " + std::to_string(kp.pca_dims) + " trees " + std::to_string(kp.trees) +
+                           " checks " + std::to_string(checks) + " rerank " + std::to_string(rerank) +
+                           ": median " + std::to_string(at.median_ms) + " ms, recall@5 " +
+                           std::to_string(recall / nq));
+      }
+      return rows;
+    };
+    // FLANN's randomised trees differ from build to build (std::random_device inside Debian's
+    // FLANN): measure the chosen setting on `builds` independent builds, report the worst.
+    json builds = json::array();
+    for (int b = 0; b < o.builds; ++b)
+      builds.push_back(measure(o.approx, {{o.approx.checks, o.approx.rerank_factor}})[0]);
+    out["knn_approximate"] = builds[0];
+    if (o.builds > 1) {
+      double rmin = 1, rmax = 0, tmax = 0;
+      for (const auto& r : builds) {
+        rmin = std::min(rmin, r["recall_at_5"].get<double>());
+        rmax = std::max(rmax, r["recall_at_5"].get<double>());
+        tmax = std::max(tmax, r["time"]["median_ms"].get<double>());
+      }
+      out["knn_approximate_builds"] = {{"builds", o.builds}, {"recall_at_5_min", rmin},
+                                       {"recall_at_5_max", rmax}, {"median_ms_max", tmax},
+                                       {"rows", builds}};
+    }
+    if (o.sweep) {
+      json sweep = json::array();
+      const std::vector<std::pair<int, int>> searches = {{256, 8},  {512, 8},  {768, 8},  {256, 16},
+                                                         {384, 16}, {512, 16}, {1024, 16}, {512, 24}};
+      for (auto [pca, trees] : std::vector<std::pair<int, int>>{{32, 4}, {48, 4}, {64, 4}, {64, 8}, {80, 4}}) {
+        control::KnnIndexParams kp = o.approx;
+        kp.pca_dims = pca;
+        kp.trees = trees;
+        for (auto& r : measure(kp, searches)) sweep.push_back(r);
+      }
+      out["knn_approximate_sweep"] = sweep;
+    }
   }
   db.close();
   std::error_code ec;
@@ -346,6 +401,26 @@ void run(const Opts& o) {
               ka["time"]["p95_ms"].get<double>(), ka["recall_at_5"].get<double>(),
               ka["brute_force"]["median_ms"].get<double>(), ka["speedup_vs_brute_force"].get<double>(),
               ka["build_seconds"].get<double>(), ka["memory_bytes"].get<double>() / 1e6);
+  std::printf("    settings: PCA %d, %d trees, %d checks, rerank %d; %d queries\n", ka["pca_dims"].get<int>(),
+              ka["trees"].get<int>(), ka["checks"].get<int>(), ka["rerank_factor"].get<int>(),
+              ka["queries"].get<int>());
+  if (out.contains("knn_approximate_builds")) {
+    const auto& b = out["knn_approximate_builds"];
+    std::printf("    over %d independent builds: recall@5 %.3f .. %.3f, worst median %.4f ms\n",
+                b["builds"].get<int>(), b["recall_at_5_min"].get<double>(),
+                b["recall_at_5_max"].get<double>(), b["median_ms_max"].get<double>());
+  }
+  if (out.contains("knn_approximate_sweep")) {
+    std::printf("  sweep (same %d examples, same queries):\n   pca trees checks rerank  median_ms  p95_ms  "
+                "recall@5  build_s  memory_MB\n",
+                ka["examples"].get<int>());
+    for (const auto& r : out["knn_approximate_sweep"])
+      std::printf("   %3d %5d %6d %6d  %9.4f %7.3f  %8.3f  %7.1f  %9.0f\n", r["pca_dims"].get<int>(),
+                  r["trees"].get<int>(), r["checks"].get<int>(), r["rerank_factor"].get<int>(),
+                  r["time"]["median_ms"].get<double>(), r["time"]["p95_ms"].get<double>(),
+                  r["recall_at_5"].get<double>(), r["build_seconds"].get<double>(),
+                  r["memory_bytes"].get<double>() / 1e6);
+  }
 }
 
 }  // namespace
@@ -365,6 +440,15 @@ void register_bench_control(CLI::App& bench) {
   cmd->add_option("--build-recordings", o->build_recordings,
                   "Recordings in the benchmark database build [100, 100000]")
       ->check(CLI::Range(100, 100000));
+  cmd->add_option("--large-queries", o->large_queries,
+                  "Queries against the large set, each also brute-forced [10, 10000] (capped by --queries)")
+      ->check(CLI::Range(10, 10000));
+  cmd->add_flag("--sweep", o->sweep,
+                "Also measure a grid of approximate-index settings (PCA dims, trees, checks, rerank) "
+                "on the same large set");
+  cmd->add_option("--builds", o->builds,
+                  "Independent builds of the chosen approximate index (FLANN's trees vary) [1, 10]")
+      ->check(CLI::Range(1, 10));
   cmd->add_option("--pca-dims", o->approx.pca_dims, "Approximate index: PCA dimensions [1, dim]")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--trees", o->approx.trees, "Approximate index: randomised kd-trees [1, 16]")

@@ -89,6 +89,7 @@ void run_build(const BuildOpts& o) {
   p.seed = o.seed;
   p.styles = o.styles;
   p.max_recordings = o.max_recordings;
+  p.bulk_load = true;  // a new .building file, renamed into place only when complete
   control::DefaultBuildStats st;
   {
     control::Database db = open_db(tmp, control::OpenMode::Create);

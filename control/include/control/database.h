@@ -137,6 +137,13 @@ class Database {
   /// use the open transaction (used by bulk builds and imports).
   Status transaction(const std::function<Status()>& fn);
 
+  /// Bulk-load mode, ONLY for a new file that nobody else has open and that the caller throws
+  /// away if the process dies (`db build` writes FILE.building and renames it into place):
+  /// on = rollback journal in memory, no fsync, a 64 MB page cache (transactions still roll
+  /// back on error); off = back to WAL + synchronous=FULL, then fsync of the file. Not inside
+  /// a transaction.
+  Status set_bulk_load(bool on);
+
   // --- reads ---
   Status list_designers(std::vector<DesignerRow>* out) const;
   Status list_clips(std::vector<ClipRow>* out) const;

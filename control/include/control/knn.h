@@ -21,12 +21,18 @@ const char* knn_method_name(KnnMethod m);
 struct KnnIndexParams {
   KnnMethod method = KnnMethod::Auto;
   int approx_threshold = 50000;  ///< point count above which Auto goes approximate [>= 1]
-  int pca_dims = 40;             ///< PCA dimensions for the approximate index [1, dim]; 0 = no PCA
+  // Approximate defaults: chosen with `crowdctl bench control --sweep` on 1,000,000 generated
+  // examples (dim 214), with a margin for the build-to-build spread of recall (see `seed`):
+  // docs/control-database.md has the table.
+  int pca_dims = 64;             ///< PCA dimensions for the approximate index [1, dim]; 0 = no PCA
   int trees = 4;                 ///< randomised kd-trees [1, 16]
-  int checks = 768;              ///< leaves checked per query (approximate) [>= 1]
-  int rerank_factor = 8;         ///< candidates fetched per wanted neighbour, re-ranked exactly [>= 1]
+  int checks = 640;              ///< leaves checked per query (approximate) [>= 1]
+  int rerank_factor = 16;        ///< candidates fetched per wanted neighbour, re-ranked exactly [>= 1]
   int leaf_size = 16;            ///< exact kd-tree leaf size [>= 1]
-  std::uint64_t seed = 1;        ///< FLANN's random seed (deterministic build)
+  /// Seed of the PCA sample and of FLANN's split choice. Debian's FLANN 1.9.2 shuffles the
+  /// points of each randomised tree with std::random_device, so approximate builds are NOT
+  /// reproducible (recall@5 varies by about +-0.01 between builds); exact ones are.
+  std::uint64_t seed = 1;
 };
 
 struct KnnHit {
@@ -49,6 +55,11 @@ class KnnIndex {
   /// The k nearest rows to `q` (dim floats), closest first; fewer if the set is smaller.
   /// `exclude` (>= 0) skips that row (leave-one-out).
   void search(const float* q, int k, std::vector<KnnHit>* out, int exclude = -1) const;
+
+  /// Changes the approximate index's search-time settings (no rebuild): leaves checked and
+  /// candidates per wanted neighbour (both clamped to >= 1). No effect on exact methods.
+  void set_search_params(int checks, int rerank_factor);
+  const KnnIndexParams& params() const;
 
   int size() const;
   int dim() const;

@@ -77,6 +77,9 @@ struct DefaultBuildParams {
   std::vector<std::string> clips;   ///< library clip names (empty = all of clip_library())
   std::int64_t max_recordings = 0;  ///< stop after this many (0 = no limit)
   FeatureParams features;
+  /// Database::set_bulk_load during the build (only for a new file the caller renames into
+  /// place and deletes if the build dies: `crowdctl db build` does that).
+  bool bulk_load = false;
 };
 struct DefaultBuildStats {
   std::int64_t clips = 0, recordings = 0, styles = 0;
