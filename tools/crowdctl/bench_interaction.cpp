@@ -78,7 +78,7 @@ std::vector<mi::PairMotion> real_recordings(const std::string& dir) {
         mi::PairMotion m;
         std::vector<std::string> w;
         if (!mi::load_butepage_recording(base + "1.txt", base + "2.txt", m, w)) continue;
-        if (m.frames() < 30) continue;  // e.g. the 44-frame shaking/pair_0_rec_1
+        if (m.frames() < 30) continue;  // too short to make windows from (none in butepage_hh)
         m.source = cls;
         out.push_back(std::move(m));
       }
@@ -295,10 +295,11 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
   bool same = hb.size() == hl.size();
   for (size_t i = 0; same && i < hb.size(); ++i)
     same = hb[i].index == hl[i].index && hb[i].distance == hl[i].distance;
-  const std::string what =
-      from_real ? "windows of the 32 real Butepage recordings (time-stretched 0.8-1.25x, "
-                  "ping-pong looped to length, random offset and placement)"
-                : "SYNTHETIC generated pairs (no real data found)";
+  const std::string what = from_real
+                               ? "windows of the " + std::to_string(recs.size()) +
+                                     " real Butepage recordings (time-stretched 0.8-1.25x, "
+                                     "ping-pong looped to length, random offset and placement)"
+                               : "SYNTHETIC generated pairs (no real data found)";
   out["query"] = {{"clips_from", what},
                   {"synthetic", !from_real},
                   {"clips", clips},
