@@ -691,7 +691,7 @@ Status motion_from_json(const std::string& text, CrowdMotion* out) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const std::exception& e) {  // parse_error, and out_of_range for numbers like 1e871
     return Status::Error(std::string("crowdmotion JSON: ") + e.what());
   }
   auto err = [](const std::string& field, const std::string& what) {

@@ -370,6 +370,15 @@ TEST_CASE("Crowd-motion resampling and serialisation", "[motion]") {
     CHECK_THAT(s.message(), Catch::Contains("groups[0].steps[2]"));
     CHECK_FALSE(sim::motion_from_json("{not json", &out));
     CHECK_FALSE(sim::motion_from_json("[]", &out));
+    // Numbers out of double range (fuzz_motion_json found 3e871): an error, not a crash.
+    s = sim::motion_from_json("3e871", &out);
+    REQUIRE_FALSE(s);
+    CHECK_THAT(s.message(), Catch::Contains("crowdmotion JSON"));
+    std::string huge = sim::motion_to_json(m);
+    const size_t at = huge.find("\"duration\":");
+    REQUIRE(at != std::string::npos);
+    huge.insert(at + 11, "1e999,\"x\":");
+    CHECK_FALSE(sim::motion_from_json(huge, &out));
     bad = m;
     bad.groups[0].weight = 0.9;  // weights no longer sum to 1
     CHECK_FALSE(sim::motion_from_json(sim::motion_to_json(bad), &out));
