@@ -116,7 +116,10 @@ std::vector<int> find_roles(const mocap::Skeleton& s) {
 
 std::string names_tried(const RoleDef& r) {
   std::string s;
-  for (const char* n : r.names) s += (s.empty() ? "" : ", ") + std::string(n);
+  for (const char* n : r.names) {
+    if (!s.empty()) s += ", ";
+    s += n;
+  }
   return s;
 }
 

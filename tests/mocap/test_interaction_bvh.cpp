@@ -29,7 +29,7 @@ std::string small_bvh(int frames, double fps, double x0, double dx, double rot, 
          "Yrotation\n    End Site\n    {\n     OFFSET 0 15 0\n    }\n   }\n  }\n";
   for (const char* side : {"Right", "Left"}) {
     const double sx = side[0] == 'R' ? -1 : 1;
-    s += "  JOINT " + std::string(side) + "Arm\n  {\n   OFFSET " + std::to_string(18 * sx) +
+    s += std::string("  JOINT ") + side + "Arm\n  {\n   OFFSET " + std::to_string(18 * sx) +
          " 22 3\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   JOINT " + side +
          "ForeArm\n   {\n    OFFSET " + std::to_string(28 * sx) +
          " 0 5\n    CHANNELS 3 Zrotation Xrotation Yrotation\n    JOINT " + side +
@@ -41,14 +41,14 @@ std::string small_bvh(int frames, double fps, double x0, double dx, double rot, 
   s += " }\n";
   for (const char* side : {"Right", "Left"}) {
     const double sx = side[0] == 'R' ? -1 : 1;
-    s += " JOINT " + std::string(side) + "UpLeg\n {\n  OFFSET " + std::to_string(10 * sx) +
+    s += std::string(" JOINT ") + side + "UpLeg\n {\n  OFFSET " + std::to_string(10 * sx) +
          " -5 1\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  JOINT " + side +
          "Leg\n  {\n   OFFSET 0 -45 3\n   CHANNELS 3 Zrotation Xrotation Yrotation\n   JOINT " +
          side +
          "Foot\n   {\n    OFFSET 0 -45 -4\n    CHANNELS 3 Zrotation Xrotation Yrotation\n"
          "    End Site\n    {\n     OFFSET 0 -5 10\n    }\n   }\n  }\n }\n";
   }
-  s += "}\nMOTION\nFrames: " + std::to_string(frames) +
+  s += std::string("}\nMOTION\nFrames: ") + std::to_string(frames) +
        "\nFrame Time: " + std::to_string(1.0 / fps) + "\n";
   const int rot_joints = head ? 15 : 13;  // joints with 3 rotation channels, after the root
   for (int f = 0; f < frames; ++f) {
@@ -56,7 +56,7 @@ std::string small_bvh(int frames, double fps, double x0, double dx, double rot, 
     for (int j = 0; j < rot_joints; ++j) {
       // Joint order: Spine, [Neck, Head], RightArm, RightForeArm, RightHand, Left..., legs.
       const bool rotated = j == (head ? 3 : 1) + (rotate_left ? 3 : 0);
-      s += rotated ? " " + std::to_string(rot * f) + " 0 0" : " 0 0 0";
+      s += rotated ? std::string(" ") + std::to_string(rot * f) + " 0 0" : std::string(" 0 0 0");
     }
     s += "\n";
   }

@@ -115,7 +115,7 @@ TEST_CASE("Clip index: same top-k with and without pruning", "[interaction][prun
   co.fps = 5;
   mi::ClipIndex index;
   for (int c = 0; c < 30; ++c)
-    index.add(mi::make_clip(random_pair(20 + c % 7, 100 + c), "c" + std::to_string(c),
+    index.add(mi::make_clip(random_pair(20 + c % 7, 100 + c), std::string("c") + std::to_string(c),
                             c % 3 == 0 ? "three" : "other", c % 2, co));
   for (unsigned qs : {7u, 8u}) {
     const mi::Clip q = mi::make_clip(random_pair(24, qs), "q", "", 0, co);
