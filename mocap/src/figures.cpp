@@ -1,8 +1,7 @@
 // figures.cpp - cairo figures of the boxing skill graphs (see figures.h).
 //
 // [SECTION] Drawing helpers
-// [SECTION] Layout (shared PCA)
-// [SECTION] Fat Graph
+// [SECTION] Fat Graph (layout, curves: mocap/graph_layout.h)
 // [SECTION] Action-based graph
 // [SECTION] Signals
 // [SECTION] Entry point
@@ -16,7 +15,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <map>
+
+#include "mocap/graph_layout.h"
 
 namespace mocap {
 
@@ -74,32 +74,15 @@ void background(cairo_t* cr) {
 void stick_figure(cairo_t* cr, const Skeleton& sk, const PostureModel& pm, const Posture& p,
                   double scale_to_m, double cx, double cy, double height_px, double height_m,
                   double line_w, double r, double g, double b) {
-  const std::vector<Eigen::Vector3d> pos = posture_positions(sk, pm, p, scale_to_m);
-  if (pm.joints.empty()) return;
-  std::vector<uint8_t> in(sk.size(), 0);
-  in[pm.joints[0]] = 1;
-  double ymin = 1e9, ymax = -1e9;
-  for (int j = pm.joints[0]; j < sk.size(); ++j) {
-    if (j != pm.joints[0]) {
-      const int par = sk.joints[j].parent;
-      if (par < 0 || !in[par]) continue;
-      in[j] = 1;
-    }
-    ymin = std::min(ymin, pos[j].y());
-    ymax = std::max(ymax, pos[j].y());
-  }
-  const double k = height_px / std::max(1e-6, height_m);
-  const double ymid = 0.5 * (ymin + ymax);
-  auto X = [&](int j) { return cx + k * pos[j].x(); };
-  auto Y = [&](int j) { return cy - k * (pos[j].y() - ymid); };
+  const std::vector<Segment2> segs =
+      stick_figure_segments(sk, pm, p, scale_to_m, {cx, cy}, height_px, height_m);
+  if (segs.empty()) return;
   cairo_set_source_rgb(cr, r, g, b);
   cairo_set_line_width(cr, line_w);
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
-  for (int j = pm.joints[0] + 1; j < sk.size(); ++j) {
-    if (!in[j]) continue;
-    const int par = sk.joints[j].parent;
-    cairo_move_to(cr, X(par), Y(par));
-    cairo_line_to(cr, X(j), Y(j));
+  for (const Segment2& s : segs) {
+    cairo_move_to(cr, s.a.x, s.a.y);
+    cairo_line_to(cr, s.b.x, s.b.y);
   }
   cairo_stroke(cr);
 }
@@ -116,154 +99,36 @@ void arrow_head(cairo_t* cr, double x, double y, double dx, double dy, double si
   cairo_fill(cr);
 }
 
-struct P2 {
-  double x = 0, y = 0;
-};
-P2 bezier2(P2 a, P2 c, P2 b, double t) {
-  const double u = 1 - t;
-  return {u * u * a.x + 2 * u * t * c.x + t * t * b.x, u * u * a.y + 2 * u * t * c.y + t * t * b.y};
-}
-P2 bezier3(P2 a, P2 c1, P2 c2, P2 b, double t) {
-  const double u = 1 - t;
-  return {u * u * u * a.x + 3 * u * u * t * c1.x + 3 * u * t * t * c2.x + t * t * t * b.x,
-          u * u * u * a.y + 3 * u * u * t * c1.y + 3 * u * t * t * c2.y + t * t * t * b.y};
-}
+using P2 = Point2;
 
 const double kPalette[8][3] = {{0.12, 0.47, 0.71}, {0.84, 0.15, 0.16}, {0.17, 0.63, 0.17},
                                {0.58, 0.40, 0.74}, {1.00, 0.50, 0.05}, {0.55, 0.34, 0.29},
                                {0.89, 0.47, 0.76}, {0.50, 0.50, 0.50}};
 
-std::string joints_label(const Skeleton& sk, const std::vector<int>& js) {
-  std::string s;
-  for (size_t i = 0; i < js.size(); ++i) {
-    if (i) s += "+";
-    s += js[i] >= 0 && js[i] < sk.size() ? sk.joints[js[i]].name : "?";
-  }
-  return s;
-}
-
-// [SECTION] Layout (shared PCA)
-
-/// 2-D PCA of posture vectors; returns coordinates normalised to [-1, 1] (shared scale).
-std::vector<P2> pca2(const std::vector<Eigen::VectorXd>& v) {
-  std::vector<P2> out(v.size());
-  if (v.empty()) return out;
-  const int d = static_cast<int>(v[0].size());
-  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
-  for (const auto& x : v) mean += x;
-  mean /= static_cast<double>(v.size());
-  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
-  for (const auto& x : v) cov += (x - mean) * (x - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
-  const Eigen::VectorXd e1 = es.eigenvectors().col(d - 1);
-  const Eigen::VectorXd e2 =
-      d >= 2 ? Eigen::VectorXd(es.eigenvectors().col(d - 2)) : Eigen::VectorXd::Zero(d);
-  double m = 1e-9;
-  for (size_t i = 0; i < v.size(); ++i) {
-    out[i] = {(v[i] - mean).dot(e1), (v[i] - mean).dot(e2)};
-    m = std::max({m, std::abs(out[i].x), std::abs(out[i].y)});
-  }
-  for (auto& p : out) p = {p.x / m, p.y / m};
-  return out;
-}
-
-/// Spreads points apart so no two are closer than `min_d` (a few relaxation sweeps).
-void spread(std::vector<P2>* pts, double min_d) {
-  for (int it = 0; it < 60; ++it) {
-    bool moved = false;
-    for (size_t i = 0; i < pts->size(); ++i)
-      for (size_t j = i + 1; j < pts->size(); ++j) {
-        P2& a = (*pts)[i];
-        P2& b = (*pts)[j];
-        double dx = b.x - a.x, dy = b.y - a.y, d = std::hypot(dx, dy);
-        if (d >= min_d) continue;
-        if (d < 1e-9) dx = std::cos(i + j), dy = std::sin(i + j), d = 1;
-        const double push = 0.5 * (min_d - d) / d;
-        a.x -= dx * push, a.y -= dy * push, b.x += dx * push, b.y += dy * push;
-        moved = true;
-      }
-    if (!moved) break;
-  }
-}
-
-// [SECTION] Fat Graph
+// [SECTION] Fat Graph (layout, curves: mocap/graph_layout.h)
 
 void draw_fat_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalysis& a,
                     const std::vector<P2>& layout, const std::string& title) {
   background(cr);
   const Skeleton& sk = m.skeleton;
   const PostureModel& pm = a.posture_model;
-  const double margin = 175;
-  // Node pixel positions.
-  std::vector<P2> px(a.nodes.size());
-  for (size_t i = 0; i < a.nodes.size(); ++i)
-    px[i] = {W / 2.0 + layout[i].x * (W / 2.0 - margin),
-             H / 2.0 + 20 - layout[i].y * (H / 2.0 - margin)};
-  int max_members = 1;
-  for (const auto& nd : a.nodes)
-    max_members = std::max(max_members, static_cast<int>(nd.postures.size()));
-  auto node_size = [&](size_t i) {
-    return 40 + 50 * std::sqrt(static_cast<double>(a.nodes[i].postures.size()) / max_members);
-  };
-  // Density for the greedy bending choice: nodes and already placed curve midpoints.
-  std::vector<P2> occupied(px.begin(), px.end());
-  auto density = [&](P2 q) {
-    double d = 0;
-    for (const P2& o : occupied)
-      d += 1.0 / (std::pow(q.x - o.x, 2) + std::pow(q.y - o.y, 2) + 400.0);
-    // Penalise leaving the canvas.
-    if (q.x < 20 || q.x > W - 20 || q.y < 60 || q.y > H - 20) d += 1.0;
-    return d;
-  };
-  // Edges, heaviest first.
-  std::vector<int> order(a.edges.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(),
-            [&](int x, int y) { return a.edges[x].actions.size() > a.edges[y].actions.size(); });
-  std::map<std::pair<int, int>, int> pair_count;
-  for (int ei : order) {
+  const FatGraphLayout g = fat_graph_layout(a, layout, W, H);
+  const std::vector<P2>& px = g.node_px;
+  auto node_size = [&](size_t i) { return g.node_size[i]; };
+  // Edges in the order fat_graph_layout bent them (heaviest first).
+  for (int ei : g.order) {
     const FatEdge& e = a.edges[ei];
-    const double thick = 1.0 + 1.6 * static_cast<double>(e.actions.size());
+    const double thick = g.edges[ei].thickness;  // capped at 24 px
     const double* col = kPalette[ei % 8];
     cairo_set_source_rgba(cr, col[0], col[1], col[2], 0.75);
-    cairo_set_line_width(cr, std::min(thick, 24.0));
-    std::vector<P2> curve;
-    if (e.from != e.to) {
-      const P2 A = px[e.from], B = px[e.to];
-      const double dx = B.x - A.x, dy = B.y - A.y, L = std::max(1e-6, std::hypot(dx, dy));
-      const P2 nrm{-dy / L, dx / L};
-      const int k = pair_count[{std::min(e.from, e.to), std::max(e.from, e.to)}]++;
-      const double bend = (0.18 + 0.12 * k) * L;
-      const P2 mid{(A.x + B.x) / 2, (A.y + B.y) / 2};
-      const P2 c1{mid.x + nrm.x * bend, mid.y + nrm.y * bend},
-          c2{mid.x - nrm.x * bend, mid.y - nrm.y * bend};
-      const P2 c = density(bezier2(A, c1, B, 0.5)) <= density(bezier2(A, c2, B, 0.5)) ? c1 : c2;
-      for (int s = 0; s <= 40; ++s) curve.push_back(bezier2(A, c, B, s / 40.0));
-    } else {
-      const P2 A = px[e.from];
-      const double R = node_size(e.from) * 1.6 + 18 * pair_count[{e.from, e.from}]++;
-      double best_ang = 0, best_d = 1e18;
-      for (int s = 0; s < 16; ++s) {
-        const double ang = s * 2 * kPi / 16;
-        const P2 q{A.x + R * std::cos(ang), A.y + R * std::sin(ang)};
-        const double d = density(q);
-        if (d < best_d) best_d = d, best_ang = ang;
-      }
-      const P2 c1{A.x + 1.3 * R * std::cos(best_ang - 0.45),
-                  A.y + 1.3 * R * std::sin(best_ang - 0.45)};
-      const P2 c2{A.x + 1.3 * R * std::cos(best_ang + 0.45),
-                  A.y + 1.3 * R * std::sin(best_ang + 0.45)};
-      for (int s = 0; s <= 40; ++s) curve.push_back(bezier3(A, c1, c2, A, s / 40.0));
-    }
+    cairo_set_line_width(cr, thick);
+    const std::vector<P2>& curve = g.edges[ei].pts;
     cairo_move_to(cr, curve[0].x, curve[0].y);
     for (const P2& q : curve) cairo_line_to(cr, q.x, q.y);
     cairo_stroke(cr);
     const P2 tip = curve[34], pre = curve[31];
     cairo_set_source_rgb(cr, col[0] * 0.7, col[1] * 0.7, col[2] * 0.7);
-    arrow_head(cr, tip.x, tip.y, tip.x - pre.x, tip.y - pre.y, 10 + std::min(thick, 24.0));
-    occupied.push_back(curve[20]);
-    occupied.push_back(curve[10]);
-    occupied.push_back(curve[30]);
+    arrow_head(cr, tip.x, tip.y, tip.x - pre.x, tip.y - pre.y, 10 + thick);
     // Landmark patterns: 1-D PCA of the members' highest-energy postures.
     std::vector<Eigen::VectorXd> peaks;
     for (int k : e.actions) peaks.push_back(posture_vector(a.postures[a.actions[k].peak_frame]));
@@ -342,53 +207,27 @@ void draw_action_graph(cairo_t* cr, int W, int H, const Motion& m, const BoxingA
   background(cr);
   const Skeleton& sk = m.skeleton;
   const int n = static_cast<int>(a.groups.size());
-  std::vector<P2> px(n);
-  const double R = std::min(W, H) * 0.32;
-  for (int i = 0; i < n; ++i) {
-    const double ang = -kPi / 2 + 2 * kPi * i / std::max(1, n);
-    px[i] = {W / 2.0 + (n > 1 ? R * std::cos(ang) : 0),
-             H / 2.0 + 25 + (n > 1 ? R * std::sin(ang) : 0)};
+  const ActionGraphLayout g = action_graph_layout(a, W, H);
+  const std::vector<P2>& px = g.node_px;
+  auto rad = [&](int i) { return g.radius[i]; };
+  for (const ActionGraphLayout::Arc& arc : g.arcs) {
+    const int j = arc.to;
+    const std::vector<P2>& c = arc.pts;
+    const double w = 1 + 30 * arc.p;
+    cairo_set_source_rgba(cr, 0.2, 0.3, 0.6, 0.6);
+    cairo_set_line_width(cr, w);
+    cairo_move_to(cr, c[0].x, c[0].y);
+    for (const P2& q : c) cairo_line_to(cr, q.x, q.y);
+    cairo_stroke(cr);
+    // Arrow head just outside the target circle.
+    int k = 40;
+    while (k > 20 && std::hypot(c[k].x - px[j].x, c[k].y - px[j].y) < rad(j) + 2) --k;
+    cairo_set_source_rgb(cr, 0.15, 0.2, 0.45);
+    arrow_head(cr, c[k].x, c[k].y, c[k].x - c[k - 2].x, c[k].y - c[k - 2].y, 9 + w * 0.6);
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.2f", arc.p);
+    text(cr, c[20].x + 4, c[20].y - 4, buf, 11);
   }
-  int maxm = 1;
-  for (const auto& g : a.groups) maxm = std::max(maxm, static_cast<int>(g.actions.size()));
-  auto rad = [&](int i) {
-    return 18 + 22 * std::sqrt(static_cast<double>(a.groups[i].actions.size()) / maxm);
-  };
-  const Eigen::MatrixXd& T = a.strategy.transitions;
-  const P2 centre{W / 2.0, H / 2.0 + 25};
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      if (T(i, j) <= 0) continue;
-      const double w = 1 + 30 * T(i, j);
-      cairo_set_source_rgba(cr, 0.2, 0.3, 0.6, 0.6);
-      cairo_set_line_width(cr, w);
-      std::vector<P2> c;
-      if (i != j) {
-        const P2 A = px[i], B = px[j];
-        const double dx = B.x - A.x, dy = B.y - A.y, L = std::hypot(dx, dy);
-        const P2 ctl{(A.x + B.x) / 2 - dy / L * 0.15 * L, (A.y + B.y) / 2 + dx / L * 0.15 * L};
-        for (int s = 0; s <= 40; ++s) c.push_back(bezier2(A, ctl, B, s / 40.0));
-      } else {
-        const P2 A = px[i];
-        double ang = std::atan2(A.y - centre.y, A.x - centre.x);
-        if (n == 1) ang = -kPi / 2;
-        const double r = rad(i) * 2.6;
-        const P2 c1{A.x + r * std::cos(ang - 0.5), A.y + r * std::sin(ang - 0.5)};
-        const P2 c2{A.x + r * std::cos(ang + 0.5), A.y + r * std::sin(ang + 0.5)};
-        for (int s = 0; s <= 40; ++s) c.push_back(bezier3(A, c1, c2, A, s / 40.0));
-      }
-      cairo_move_to(cr, c[0].x, c[0].y);
-      for (const P2& q : c) cairo_line_to(cr, q.x, q.y);
-      cairo_stroke(cr);
-      // Arrow head just outside the target circle.
-      int k = 40;
-      while (k > 20 && std::hypot(c[k].x - px[j].x, c[k].y - px[j].y) < rad(j) + 2) --k;
-      cairo_set_source_rgb(cr, 0.15, 0.2, 0.45);
-      arrow_head(cr, c[k].x, c[k].y, c[k].x - c[k - 2].x, c[k].y - c[k - 2].y, 9 + w * 0.6);
-      char buf[32];
-      std::snprintf(buf, sizeof buf, "%.2f", T(i, j));
-      text(cr, c[20].x + 4, c[20].y - 4, buf, 11);
-    }
   for (int i = 0; i < n; ++i) {
     const double* col = kPalette[i % 8];
     cairo_set_source_rgb(cr, col[0], col[1], col[2]);
@@ -538,33 +377,8 @@ Status write_boxing_figures(const std::vector<const Motion*>& motions,
                             const std::vector<const BoxingAnalysis*>& analyses,
                             const std::vector<std::string>& stems, std::vector<FigurePaths>* out) {
   out->assign(stems.size(), FigurePaths());
-  // Group takes by skeleton (same joint names in the same order) for a shared PCA layout.
-  std::map<std::string, std::vector<size_t>> groups;
-  for (size_t i = 0; i < motions.size(); ++i) {
-    std::string key;
-    for (const Joint& j : motions[i]->skeleton.joints) key += j.name + "|";
-    groups[key].push_back(i);
-  }
-  std::vector<std::vector<P2>> layouts(motions.size());
-  for (const auto& [key, takes] : groups) {
-    std::vector<Eigen::VectorXd> vecs;
-    std::vector<std::pair<size_t, size_t>> owner;
-    for (size_t t : takes)
-      for (size_t k = 0; k < analyses[t]->nodes.size(); ++k) {
-        vecs.push_back(posture_vector(analyses[t]->nodes[k].mean));
-        owner.push_back({t, k});
-      }
-    std::vector<P2> xy = pca2(vecs);
-    for (size_t t : takes) layouts[t].resize(analyses[t]->nodes.size());
-    // Spread per take so node figures do not overlap.
-    for (size_t i = 0; i < xy.size(); ++i) layouts[owner[i].first][owner[i].second] = xy[i];
-    for (size_t t : takes) spread(&layouts[t], 0.32);
-    for (size_t t : takes)
-      for (auto& p : layouts[t]) {  // keep inside after spreading
-        p.x = std::clamp(p.x, -1.0, 1.0);
-        p.y = std::clamp(p.y, -1.0, 1.0);
-      }
-  }
+  // Takes with the same skeleton share one PCA layout.
+  const std::vector<std::vector<P2>> layouts = fat_node_layouts(motions, analyses);
   for (size_t i = 0; i < motions.size(); ++i) {
     FigurePaths& f = (*out)[i];
     const Motion& m = *motions[i];

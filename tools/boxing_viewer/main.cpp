@@ -149,44 +149,14 @@ void arrow(ImDrawList* dl, ImVec2 tip, ImVec2 from, float size, ImU32 col) {
 /// A posture as a stick figure (front view of the heading frame), as mocap's figures draw it.
 void stick_figure(ImDrawList* dl, const bv::Take& t, const mocap::Posture& p, ImVec2 c,
                   float height_px, float width, ImU32 col) {
-  const mocap::Skeleton& sk = t.motion.skeleton;
-  const mocap::PostureModel& pm = t.analysis.posture_model;
-  if (pm.joints.empty()) return;
-  const std::vector<Eigen::Vector3d> pos =
-      mocap::posture_positions(sk, pm, p, t.motion.unit_to_metre, 1);
-  std::vector<uint8_t> in(sk.size(), 0);
-  in[pm.joints[0]] = 1;
-  double ymin = 1e9, ymax = -1e9;
-  for (int j = pm.joints[0]; j < sk.size(); ++j) {
-    if (j != pm.joints[0]) {
-      const int par = sk.joints[j].parent;
-      if (par < 0 || !in[par]) continue;
-      in[j] = 1;
-    }
-    ymin = std::min(ymin, pos[j].y());
-    ymax = std::max(ymax, pos[j].y());
-  }
-  const double k = height_px / std::max(1e-6, t.analysis.options.span_m);
-  const double ym = 0.5 * (ymin + ymax);
-  for (int j = pm.joints[0] + 1; j < sk.size(); ++j) {
-    if (!in[j]) continue;
-    const int par = sk.joints[j].parent;
-    dl->AddLine(ImVec2(c.x + static_cast<float>(k * pos[par].x()),
-                       c.y - static_cast<float>(k * (pos[par].y() - ym))),
-                ImVec2(c.x + static_cast<float>(k * pos[j].x()),
-                       c.y - static_cast<float>(k * (pos[j].y() - ym))),
-                col, width);
-  }
+  for (const mocap::Segment2& s : mocap::stick_figure_segments(
+           t.motion.skeleton, t.analysis.posture_model, p, t.motion.unit_to_metre, {c.x, c.y},
+           height_px, t.analysis.options.span_m))
+    dl->AddLine(ImVec2(static_cast<float>(s.a.x), static_cast<float>(s.a.y)),
+                ImVec2(static_cast<float>(s.b.x), static_cast<float>(s.b.y)), col, width);
 }
 
-std::string joints_label(const mocap::Skeleton& sk, const std::vector<int>& js) {
-  std::string s;
-  for (size_t i = 0; i < js.size(); ++i) {
-    if (i) s += "+";
-    s += js[i] >= 0 && js[i] < sk.size() ? sk.joints[js[i]].name : "?";
-  }
-  return s;
-}
+using mocap::joints_label;
 
 // [SECTION] Fat Graph / action graph canvases
 

@@ -1,85 +1,20 @@
 // viewer.cpp - see viewer.h.
 //
-// The layout, relaxation and greedy bending copy mocap/src/figures.cpp (whose helpers are
-// private to that file), so the viewer shows the same picture as the cairo Fat Graph figure.
+// The layout, relaxation and greedy bending are mocap/graph_layout.h's, which the cairo figures
+// (mocap/src/figures.cpp) use too, so the viewer shows the same picture as the Fat Graph figure.
 // [SECTION] Takes
 // [SECTION] Graph geometry
 // [SECTION] Selection and playback
 // [SECTION] Report
 #include "viewer.h"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 
 namespace boxing_viewer {
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-
-P2 bezier2(P2 a, P2 c, P2 b, double t) {
-  const double u = 1 - t;
-  return {u * u * a.x + 2 * u * t * c.x + t * t * b.x, u * u * a.y + 2 * u * t * c.y + t * t * b.y};
-}
-P2 bezier3(P2 a, P2 c1, P2 c2, P2 b, double t) {
-  const double u = 1 - t;
-  return {u * u * u * a.x + 3 * u * u * t * c1.x + 3 * u * t * t * c2.x + t * t * t * b.x,
-          u * u * u * a.y + 3 * u * u * t * c1.y + 3 * u * t * t * c2.y + t * t * t * b.y};
-}
-
-/// 2-D PCA of posture vectors, normalised to [-1, 1] (figures.cpp's pca2).
-std::vector<P2> pca2(const std::vector<Eigen::VectorXd>& v) {
-  std::vector<P2> out(v.size());
-  if (v.empty()) return out;
-  const int d = static_cast<int>(v[0].size());
-  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
-  for (const auto& x : v) mean += x;
-  mean /= static_cast<double>(v.size());
-  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
-  for (const auto& x : v) cov += (x - mean) * (x - mean).transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
-  const Eigen::VectorXd e1 = es.eigenvectors().col(d - 1);
-  const Eigen::VectorXd e2 =
-      d >= 2 ? Eigen::VectorXd(es.eigenvectors().col(d - 2)) : Eigen::VectorXd::Zero(d);
-  double m = 1e-9;
-  for (size_t i = 0; i < v.size(); ++i) {
-    out[i] = {(v[i] - mean).dot(e1), (v[i] - mean).dot(e2)};
-    m = std::max({m, std::abs(out[i].x), std::abs(out[i].y)});
-  }
-  for (auto& p : out) p = {p.x / m, p.y / m};
-  return out;
-}
-
-/// Pushes points apart to at least min_d (figures.cpp's spread).
-void spread(std::vector<P2>* pts, double min_d) {
-  for (int it = 0; it < 60; ++it) {
-    bool moved = false;
-    for (size_t i = 0; i < pts->size(); ++i)
-      for (size_t j = i + 1; j < pts->size(); ++j) {
-        P2& a = (*pts)[i];
-        P2& b = (*pts)[j];
-        double dx = b.x - a.x, dy = b.y - a.y, d = std::hypot(dx, dy);
-        if (d >= min_d) continue;
-        if (d < 1e-9) dx = std::cos(i + j), dy = std::sin(i + j), d = 1;
-        const double push = 0.5 * (min_d - d) / d;
-        a.x -= dx * push, a.y -= dy * push, b.x += dx * push, b.y += dy * push;
-        moved = true;
-      }
-    if (!moved) break;
-  }
-}
-
-double seg_dist(P2 p, P2 a, P2 b) {
-  const double vx = b.x - a.x, vy = b.y - a.y, L2 = vx * vx + vy * vy;
-  double t = L2 > 0 ? ((p.x - a.x) * vx + (p.y - a.y) * vy) / L2 : 0;
-  t = std::clamp(t, 0.0, 1.0);
-  return std::hypot(p.x - (a.x + t * vx), p.y - (a.y + t * vy));
-}
-}  // namespace
-
 // [SECTION] Takes
 
 mocap::Status load_takes(const std::vector<std::string>& files, const mocap::BoxingOptions& options,
@@ -99,139 +34,25 @@ mocap::Status load_takes(const std::vector<std::string>& files, const mocap::Box
     t.positions = mocap::compute_positions(t.motion);
   }
   // One shared PCA layout per skeleton (identical joint names), as write_boxing_figures.
-  std::map<std::string, std::vector<size_t>> groups;
-  for (size_t i = 0; i < out->size(); ++i) {
-    std::string key;
-    for (const mocap::Joint& j : (*out)[i].motion.skeleton.joints) key += j.name + "|";
-    groups[key].push_back(i);
+  std::vector<const mocap::Motion*> motions;
+  std::vector<const mocap::BoxingAnalysis*> analyses;
+  for (const Take& t : *out) {
+    motions.push_back(&t.motion);
+    analyses.push_back(&t.analysis);
   }
-  for (const auto& [key, takes] : groups) {
-    std::vector<Eigen::VectorXd> vecs;
-    std::vector<std::pair<size_t, size_t>> owner;
-    for (size_t t : takes)
-      for (size_t k = 0; k < (*out)[t].analysis.nodes.size(); ++k) {
-        vecs.push_back(mocap::posture_vector((*out)[t].analysis.nodes[k].mean));
-        owner.push_back({t, k});
-      }
-    std::vector<P2> xy = pca2(vecs);
-    for (size_t t : takes) (*out)[t].layout.resize((*out)[t].analysis.nodes.size());
-    for (size_t i = 0; i < xy.size(); ++i) (*out)[owner[i].first].layout[owner[i].second] = xy[i];
-    for (size_t t : takes) {
-      spread(&(*out)[t].layout, 0.32);
-      for (auto& p : (*out)[t].layout) p = {std::clamp(p.x, -1.0, 1.0), std::clamp(p.y, -1.0, 1.0)};
-    }
-  }
+  std::vector<std::vector<P2>> layouts = mocap::fat_node_layouts(motions, analyses);
+  for (size_t i = 0; i < out->size(); ++i) (*out)[i].layout = std::move(layouts[i]);
   return mocap::Status::Ok();
 }
 
 // [SECTION] Graph geometry
 
 FatGraphGeometry fat_graph_geometry(const Take& t) {
-  const mocap::BoxingAnalysis& a = t.analysis;
-  FatGraphGeometry g;
-  const double W = kFigW, H = kFigH, margin = 175;
-  g.node_px.resize(a.nodes.size());
-  g.node_size.resize(a.nodes.size());
-  int max_members = 1;
-  for (const auto& nd : a.nodes)
-    max_members = std::max(max_members, static_cast<int>(nd.postures.size()));
-  for (size_t i = 0; i < a.nodes.size(); ++i) {
-    g.node_px[i] = {W / 2.0 + t.layout[i].x * (W / 2.0 - margin),
-                    H / 2.0 + 20 - t.layout[i].y * (H / 2.0 - margin)};
-    g.node_size[i] =
-        40 + 50 * std::sqrt(static_cast<double>(a.nodes[i].postures.size()) / max_members);
-  }
-  std::vector<P2> occupied(g.node_px.begin(), g.node_px.end());
-  auto density = [&](P2 q) {
-    double d = 0;
-    for (const P2& o : occupied)
-      d += 1.0 / (std::pow(q.x - o.x, 2) + std::pow(q.y - o.y, 2) + 400.0);
-    if (q.x < 20 || q.x > W - 20 || q.y < 60 || q.y > H - 20) d += 1.0;
-    return d;
-  };
-  std::vector<int> order(a.edges.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  std::sort(order.begin(), order.end(),
-            [&](int x, int y) { return a.edges[x].actions.size() > a.edges[y].actions.size(); });
-  std::map<std::pair<int, int>, int> pair_count;
-  g.edges.resize(a.edges.size());
-  for (int ei : order) {
-    const mocap::FatEdge& e = a.edges[ei];
-    EdgeCurve& c = g.edges[ei];
-    c.thickness = std::min(1.0 + 1.6 * static_cast<double>(e.actions.size()), 24.0);
-    if (e.from != e.to) {
-      const P2 A = g.node_px[e.from], B = g.node_px[e.to];
-      const double dx = B.x - A.x, dy = B.y - A.y, L = std::max(1e-6, std::hypot(dx, dy));
-      const P2 nrm{-dy / L, dx / L};
-      const int k = pair_count[{std::min(e.from, e.to), std::max(e.from, e.to)}]++;
-      const double bend = (0.18 + 0.12 * k) * L;
-      const P2 mid{(A.x + B.x) / 2, (A.y + B.y) / 2};
-      const P2 c1{mid.x + nrm.x * bend, mid.y + nrm.y * bend},
-          c2{mid.x - nrm.x * bend, mid.y - nrm.y * bend};
-      const P2 ctl = density(bezier2(A, c1, B, 0.5)) <= density(bezier2(A, c2, B, 0.5)) ? c1 : c2;
-      for (int s = 0; s <= 40; ++s) c.pts.push_back(bezier2(A, ctl, B, s / 40.0));
-    } else {
-      const P2 A = g.node_px[e.from];
-      const double R = g.node_size[e.from] * 1.6 + 18 * pair_count[{e.from, e.from}]++;
-      double best_ang = 0, best_d = 1e18;
-      for (int s = 0; s < 16; ++s) {
-        const double ang = s * 2 * kPi / 16;
-        const double d = density({A.x + R * std::cos(ang), A.y + R * std::sin(ang)});
-        if (d < best_d) best_d = d, best_ang = ang;
-      }
-      const P2 c1{A.x + 1.3 * R * std::cos(best_ang - 0.45),
-                  A.y + 1.3 * R * std::sin(best_ang - 0.45)};
-      const P2 c2{A.x + 1.3 * R * std::cos(best_ang + 0.45),
-                  A.y + 1.3 * R * std::sin(best_ang + 0.45)};
-      for (int s = 0; s <= 40; ++s) c.pts.push_back(bezier3(A, c1, c2, A, s / 40.0));
-    }
-    occupied.push_back(c.pts[20]);
-    occupied.push_back(c.pts[10]);
-    occupied.push_back(c.pts[30]);
-  }
-  return g;
+  return mocap::fat_graph_layout(t.analysis, t.layout, kFigW, kFigH);
 }
 
 ActionGraphGeometry action_graph_geometry(const Take& t) {
-  const mocap::BoxingAnalysis& a = t.analysis;
-  ActionGraphGeometry g;
-  const double W = kActW, H = kActH;
-  const int n = static_cast<int>(a.groups.size());
-  const double R = std::min(W, H) * 0.32;
-  int maxm = 1;
-  for (const auto& gr : a.groups) maxm = std::max(maxm, static_cast<int>(gr.actions.size()));
-  for (int i = 0; i < n; ++i) {
-    const double ang = -kPi / 2 + 2 * kPi * i / std::max(1, n);
-    g.node_px.push_back({W / 2.0 + (n > 1 ? R * std::cos(ang) : 0),
-                         H / 2.0 + 25 + (n > 1 ? R * std::sin(ang) : 0)});
-    g.radius.push_back(18 + 22 * std::sqrt(static_cast<double>(a.groups[i].actions.size()) / maxm));
-  }
-  const Eigen::MatrixXd& T = a.strategy.transitions;
-  const P2 centre{W / 2.0, H / 2.0 + 25};
-  for (int i = 0; i < n && i < T.rows(); ++i)
-    for (int j = 0; j < n && j < T.cols(); ++j) {
-      if (T(i, j) <= 0) continue;
-      ActionGraphGeometry::Arc arc;
-      arc.from = i;
-      arc.to = j;
-      arc.p = T(i, j);
-      if (i != j) {
-        const P2 A = g.node_px[i], B = g.node_px[j];
-        const double dx = B.x - A.x, dy = B.y - A.y, L = std::max(1e-6, std::hypot(dx, dy));
-        const P2 ctl{(A.x + B.x) / 2 - dy / L * 0.15 * L, (A.y + B.y) / 2 + dx / L * 0.15 * L};
-        for (int s = 0; s <= 40; ++s) arc.pts.push_back(bezier2(A, ctl, B, s / 40.0));
-      } else {
-        const P2 A = g.node_px[i];
-        double ang = std::atan2(A.y - centre.y, A.x - centre.x);
-        if (n == 1) ang = -kPi / 2;
-        const double r = g.radius[i] * 2.6;
-        const P2 c1{A.x + r * std::cos(ang - 0.5), A.y + r * std::sin(ang - 0.5)};
-        const P2 c2{A.x + r * std::cos(ang + 0.5), A.y + r * std::sin(ang + 0.5)};
-        for (int s = 0; s <= 40; ++s) arc.pts.push_back(bezier3(A, c1, c2, A, s / 40.0));
-      }
-      g.arcs.push_back(std::move(arc));
-    }
-  return g;
+  return mocap::action_graph_layout(t.analysis, kActW, kActH);
 }
 
 int hit_node(const FatGraphGeometry& g, P2 q) {
@@ -250,7 +71,7 @@ int hit_edge(const FatGraphGeometry& g, P2 q) {
   for (size_t e = 0; e < g.edges.size(); ++e) {
     const auto& pts = g.edges[e].pts;
     double d = 1e18;
-    for (size_t i = 1; i < pts.size(); ++i) d = std::min(d, seg_dist(q, pts[i - 1], pts[i]));
+    for (size_t i = 1; i < pts.size(); ++i) d = std::min(d, mocap::seg_dist(q, pts[i - 1], pts[i]));
     if (d <= std::max(6.0, g.edges[e].thickness / 2 + 3) && d < bd)
       bd = d, best = static_cast<int>(e);
   }

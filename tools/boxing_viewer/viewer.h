@@ -1,7 +1,8 @@
 // viewer.h - the boxing viewer's model, free of SDL/OpenGL/ImGui: takes (BVH + mocap's boxing
 // analysis with the defaults of `crowdctl boxing analyze`), the Fat Graph layout and edge
-// curves (the same 2-D PCA layout, relaxation and greedy bending as mocap's cairo figures),
-// the action-graph layout, hit tests, the selection and the playback of an edge's members.
+// curves (the same 2-D PCA layout, relaxation and greedy bending as mocap's cairo figures: both
+// call mocap/graph_layout.h), the action-graph layout, hit tests, the selection and the playback
+// of an edge's members.
 //
 // [SECTION] Takes
 // [SECTION] Graph geometry (figure space: the cairo figure's 1100 x 900 canvas)
@@ -14,12 +15,11 @@
 
 #include "mocap/boxing.h"
 #include "mocap/bvh.h"
+#include "mocap/graph_layout.h"
 
 namespace boxing_viewer {
 
-struct P2 {
-  double x = 0, y = 0;
-};
+using P2 = mocap::Point2;
 
 // [SECTION] Takes
 
@@ -41,29 +41,12 @@ mocap::Status load_takes(const std::vector<std::string>& files, const mocap::Box
 
 constexpr double kFigW = 1100, kFigH = 900;  ///< figure canvas (px), as mocap/figures.cpp
 
-struct EdgeCurve {
-  std::vector<P2> pts;   ///< 41 points along the curve (figure space)
-  double thickness = 1;  ///< px in figure space: 1 + 1.6 * members, capped at 24
-};
-
-struct FatGraphGeometry {
-  std::vector<P2> node_px;        ///< node centres (figure space)
-  std::vector<double> node_size;  ///< stick-figure height; circle radius = 0.62 * size
-  std::vector<EdgeCurve> edges;   ///< per Fat Edge (index = edge id)
-};
+using EdgeCurve = mocap::FatEdgeCurve;
+using FatGraphGeometry = mocap::FatGraphLayout;
 /// Node positions, sizes and edge curves of take `t` in the figure's 1100 x 900 space.
 FatGraphGeometry fat_graph_geometry(const Take& t);
 
-struct ActionGraphGeometry {
-  std::vector<P2> node_px;  ///< groups on a circle (figure space 900 x 800)
-  std::vector<double> radius;
-  struct Arc {
-    int from = -1, to = -1;
-    double p = 0;  ///< T_ij
-    std::vector<P2> pts;
-  };
-  std::vector<Arc> arcs;
-};
+using ActionGraphGeometry = mocap::ActionGraphLayout;
 constexpr double kActW = 900, kActH = 800;
 ActionGraphGeometry action_graph_geometry(const Take& t);
 

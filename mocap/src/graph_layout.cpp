@@ -1,0 +1,270 @@
+// graph_layout.cpp - see graph_layout.h.
+//
+// [SECTION] Curve helpers
+// [SECTION] Fat Graph
+// [SECTION] Action-based graph
+#include "mocap/graph_layout.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace mocap {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+// [SECTION] Curve helpers
+
+Point2 bezier2(Point2 a, Point2 c, Point2 b, double t) {
+  const double u = 1 - t;
+  return {u * u * a.x + 2 * u * t * c.x + t * t * b.x, u * u * a.y + 2 * u * t * c.y + t * t * b.y};
+}
+
+Point2 bezier3(Point2 a, Point2 c1, Point2 c2, Point2 b, double t) {
+  const double u = 1 - t;
+  return {u * u * u * a.x + 3 * u * u * t * c1.x + 3 * u * t * t * c2.x + t * t * t * b.x,
+          u * u * u * a.y + 3 * u * u * t * c1.y + 3 * u * t * t * c2.y + t * t * t * b.y};
+}
+
+double seg_dist(Point2 p, Point2 a, Point2 b) {
+  const double vx = b.x - a.x, vy = b.y - a.y, L2 = vx * vx + vy * vy;
+  double t = L2 > 0 ? ((p.x - a.x) * vx + (p.y - a.y) * vy) / L2 : 0;
+  t = std::clamp(t, 0.0, 1.0);
+  return std::hypot(p.x - (a.x + t * vx), p.y - (a.y + t * vy));
+}
+
+std::vector<Point2> pca2(const std::vector<Eigen::VectorXd>& v) {
+  std::vector<Point2> out(v.size());
+  if (v.empty()) return out;
+  const int d = static_cast<int>(v[0].size());
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(d);
+  for (const auto& x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(d, d);
+  for (const auto& x : v) cov += (x - mean) * (x - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
+  const Eigen::VectorXd e1 = es.eigenvectors().col(d - 1);
+  const Eigen::VectorXd e2 =
+      d >= 2 ? Eigen::VectorXd(es.eigenvectors().col(d - 2)) : Eigen::VectorXd::Zero(d);
+  double m = 1e-9;
+  for (size_t i = 0; i < v.size(); ++i) {
+    out[i] = {(v[i] - mean).dot(e1), (v[i] - mean).dot(e2)};
+    m = std::max({m, std::abs(out[i].x), std::abs(out[i].y)});
+  }
+  for (auto& p : out) p = {p.x / m, p.y / m};
+  return out;
+}
+
+void spread(std::vector<Point2>* pts, double min_d) {
+  for (int it = 0; it < 60; ++it) {
+    bool moved = false;
+    for (size_t i = 0; i < pts->size(); ++i)
+      for (size_t j = i + 1; j < pts->size(); ++j) {
+        Point2& a = (*pts)[i];
+        Point2& b = (*pts)[j];
+        double dx = b.x - a.x, dy = b.y - a.y, d = std::hypot(dx, dy);
+        if (d >= min_d) continue;
+        if (d < 1e-9) dx = std::cos(i + j), dy = std::sin(i + j), d = 1;
+        const double push = 0.5 * (min_d - d) / d;
+        a.x -= dx * push, a.y -= dy * push, b.x += dx * push, b.y += dy * push;
+        moved = true;
+      }
+    if (!moved) break;
+  }
+}
+
+std::string joints_label(const Skeleton& sk, const std::vector<int>& js) {
+  std::string s;
+  for (size_t i = 0; i < js.size(); ++i) {
+    if (i) s += "+";
+    s += js[i] >= 0 && js[i] < sk.size() ? sk.joints[js[i]].name : "?";
+  }
+  return s;
+}
+
+std::vector<Segment2> stick_figure_segments(const Skeleton& sk, const PostureModel& pm,
+                                            const Posture& p, double scale_to_m, Point2 centre,
+                                            double height_px, double height_m) {
+  std::vector<Segment2> out;
+  if (pm.joints.empty()) return out;
+  const std::vector<Eigen::Vector3d> pos = posture_positions(sk, pm, p, scale_to_m);
+  std::vector<uint8_t> in(sk.size(), 0);  // joints under the model's root
+  in[pm.joints[0]] = 1;
+  double ymin = 1e9, ymax = -1e9;
+  for (int j = pm.joints[0]; j < sk.size(); ++j) {
+    if (j != pm.joints[0]) {
+      const int par = sk.joints[j].parent;
+      if (par < 0 || !in[par]) continue;
+      in[j] = 1;
+    }
+    ymin = std::min(ymin, pos[j].y());
+    ymax = std::max(ymax, pos[j].y());
+  }
+  const double k = height_px / std::max(1e-6, height_m);
+  const double ymid = 0.5 * (ymin + ymax);
+  auto at = [&](int j) -> Point2 {
+    return {centre.x + k * pos[j].x(), centre.y - k * (pos[j].y() - ymid)};
+  };
+  for (int j = pm.joints[0] + 1; j < sk.size(); ++j) {
+    if (!in[j]) continue;
+    out.push_back({at(sk.joints[j].parent), at(j)});
+  }
+  return out;
+}
+
+// [SECTION] Fat Graph
+
+std::vector<std::vector<Point2>> fat_node_layouts(
+    const std::vector<const Motion*>& motions, const std::vector<const BoxingAnalysis*>& analyses) {
+  // Programmer error: pass one analysis per motion.
+  assert(motions.size() == analyses.size());
+  std::map<std::string, std::vector<size_t>> groups;  // skeleton (joint names) -> takes
+  for (size_t i = 0; i < motions.size(); ++i) {
+    std::string key;
+    for (const Joint& j : motions[i]->skeleton.joints) key += j.name + "|";
+    groups[key].push_back(i);
+  }
+  std::vector<std::vector<Point2>> layouts(motions.size());
+  for (const auto& [key, takes] : groups) {
+    std::vector<Eigen::VectorXd> vecs;
+    std::vector<std::pair<size_t, size_t>> owner;
+    for (size_t t : takes)
+      for (size_t k = 0; k < analyses[t]->nodes.size(); ++k) {
+        vecs.push_back(posture_vector(analyses[t]->nodes[k].mean));
+        owner.push_back({t, k});
+      }
+    const std::vector<Point2> xy = pca2(vecs);
+    for (size_t t : takes) layouts[t].resize(analyses[t]->nodes.size());
+    for (size_t i = 0; i < xy.size(); ++i) layouts[owner[i].first][owner[i].second] = xy[i];
+    // Spread per take so node figures do not overlap, then keep inside.
+    for (size_t t : takes) {
+      spread(&layouts[t], 0.32);
+      for (auto& p : layouts[t]) p = {std::clamp(p.x, -1.0, 1.0), std::clamp(p.y, -1.0, 1.0)};
+    }
+  }
+  return layouts;
+}
+
+FatGraphLayout fat_graph_layout(const BoxingAnalysis& a, const std::vector<Point2>& layout,
+                                double W, double H) {
+  // Programmer error: `layout` must be this analysis's entry of fat_node_layouts.
+  assert(layout.size() == a.nodes.size());
+  FatGraphLayout g;
+  const double margin = 175;
+  g.node_px.resize(a.nodes.size());
+  g.node_size.resize(a.nodes.size());
+  int max_members = 1;
+  for (const auto& nd : a.nodes)
+    max_members = std::max(max_members, static_cast<int>(nd.postures.size()));
+  for (size_t i = 0; i < a.nodes.size(); ++i) {
+    g.node_px[i] = {W / 2.0 + layout[i].x * (W / 2.0 - margin),
+                    H / 2.0 + 20 - layout[i].y * (H / 2.0 - margin)};
+    g.node_size[i] =
+        40 + 50 * std::sqrt(static_cast<double>(a.nodes[i].postures.size()) / max_members);
+  }
+  // Density for the greedy bending choice: nodes and already placed curve points.
+  std::vector<Point2> occupied(g.node_px.begin(), g.node_px.end());
+  auto density = [&](Point2 q) {
+    double d = 0;
+    for (const Point2& o : occupied)
+      d += 1.0 / (std::pow(q.x - o.x, 2) + std::pow(q.y - o.y, 2) + 400.0);
+    if (q.x < 20 || q.x > W - 20 || q.y < 60 || q.y > H - 20) d += 1.0;  // leaving the canvas
+    return d;
+  };
+  // Edges, heaviest first.
+  std::vector<int>& order = g.order;
+  order.resize(a.edges.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(),
+            [&](int x, int y) { return a.edges[x].actions.size() > a.edges[y].actions.size(); });
+  std::map<std::pair<int, int>, int> pair_count;
+  g.edges.resize(a.edges.size());
+  const int last = kCurvePoints - 1;
+  for (int ei : order) {
+    const FatEdge& e = a.edges[ei];
+    FatEdgeCurve& c = g.edges[ei];
+    c.thickness = std::min(1.0 + 1.6 * static_cast<double>(e.actions.size()), 24.0);
+    if (e.from != e.to) {
+      const Point2 A = g.node_px[e.from], B = g.node_px[e.to];
+      const double dx = B.x - A.x, dy = B.y - A.y, L = std::max(1e-6, std::hypot(dx, dy));
+      const Point2 nrm{-dy / L, dx / L};
+      const int k = pair_count[{std::min(e.from, e.to), std::max(e.from, e.to)}]++;
+      const double bend = (0.18 + 0.12 * k) * L;
+      const Point2 mid{(A.x + B.x) / 2, (A.y + B.y) / 2};
+      const Point2 c1{mid.x + nrm.x * bend, mid.y + nrm.y * bend},
+          c2{mid.x - nrm.x * bend, mid.y - nrm.y * bend};
+      const Point2 ctl =
+          density(bezier2(A, c1, B, 0.5)) <= density(bezier2(A, c2, B, 0.5)) ? c1 : c2;
+      for (int s = 0; s <= last; ++s) c.pts.push_back(bezier2(A, ctl, B, s / double(last)));
+    } else {
+      const Point2 A = g.node_px[e.from];
+      const double R = g.node_size[e.from] * 1.6 + 18 * pair_count[{e.from, e.from}]++;
+      double best_ang = 0, best_d = 1e18;
+      for (int s = 0; s < 16; ++s) {
+        const double ang = s * 2 * kPi / 16;
+        const double d = density({A.x + R * std::cos(ang), A.y + R * std::sin(ang)});
+        if (d < best_d) best_d = d, best_ang = ang;
+      }
+      const Point2 c1{A.x + 1.3 * R * std::cos(best_ang - 0.45),
+                      A.y + 1.3 * R * std::sin(best_ang - 0.45)};
+      const Point2 c2{A.x + 1.3 * R * std::cos(best_ang + 0.45),
+                      A.y + 1.3 * R * std::sin(best_ang + 0.45)};
+      for (int s = 0; s <= last; ++s) c.pts.push_back(bezier3(A, c1, c2, A, s / double(last)));
+    }
+    occupied.push_back(c.pts[20]);
+    occupied.push_back(c.pts[10]);
+    occupied.push_back(c.pts[30]);
+  }
+  return g;
+}
+
+// [SECTION] Action-based graph
+
+ActionGraphLayout action_graph_layout(const BoxingAnalysis& a, double W, double H) {
+  ActionGraphLayout g;
+  const int n = static_cast<int>(a.groups.size());
+  const double R = std::min(W, H) * 0.32;
+  int maxm = 1;
+  for (const auto& gr : a.groups) maxm = std::max(maxm, static_cast<int>(gr.actions.size()));
+  for (int i = 0; i < n; ++i) {
+    const double ang = -kPi / 2 + 2 * kPi * i / std::max(1, n);
+    g.node_px.push_back({W / 2.0 + (n > 1 ? R * std::cos(ang) : 0),
+                         H / 2.0 + 25 + (n > 1 ? R * std::sin(ang) : 0)});
+    g.radius.push_back(18 + 22 * std::sqrt(static_cast<double>(a.groups[i].actions.size()) / maxm));
+  }
+  const Eigen::MatrixXd& T = a.strategy.transitions;
+  const Point2 centre{W / 2.0, H / 2.0 + 25};
+  const int last = kCurvePoints - 1;
+  for (int i = 0; i < n && i < T.rows(); ++i)
+    for (int j = 0; j < n && j < T.cols(); ++j) {
+      if (T(i, j) <= 0) continue;
+      ActionGraphLayout::Arc arc;
+      arc.from = i;
+      arc.to = j;
+      arc.p = T(i, j);
+      if (i != j) {
+        const Point2 A = g.node_px[i], B = g.node_px[j];
+        const double dx = B.x - A.x, dy = B.y - A.y, L = std::max(1e-6, std::hypot(dx, dy));
+        const Point2 ctl{(A.x + B.x) / 2 - dy / L * 0.15 * L, (A.y + B.y) / 2 + dx / L * 0.15 * L};
+        for (int s = 0; s <= last; ++s) arc.pts.push_back(bezier2(A, ctl, B, s / double(last)));
+      } else {
+        const Point2 A = g.node_px[i];
+        double ang = std::atan2(A.y - centre.y, A.x - centre.x);
+        if (n == 1) ang = -kPi / 2;
+        const double r = g.radius[i] * 2.6;
+        const Point2 c1{A.x + r * std::cos(ang - 0.5), A.y + r * std::sin(ang - 0.5)};
+        const Point2 c2{A.x + r * std::cos(ang + 0.5), A.y + r * std::sin(ang + 0.5)};
+        for (int s = 0; s <= last; ++s) arc.pts.push_back(bezier3(A, c1, c2, A, s / double(last)));
+      }
+      g.arcs.push_back(std::move(arc));
+    }
+  return g;
+}
+
+}  // namespace mocap
