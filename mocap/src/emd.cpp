@@ -9,38 +9,14 @@
 #include <limits>
 #include <numeric>
 
+#include "emd_internal.h"
+
 namespace mocap::interaction {
 namespace {
 
-constexpr double kMassUnits = 1099511627776.0;  // 2^40
+using detail::integer_masses;
+using detail::kMassUnits;
 constexpr double kCostUnits = 1099511627776.0;  // 2^40
-
-// Integer masses in units of 1/kMassUnits summing exactly to kMassUnits (largest remainder).
-bool integer_masses(const std::vector<double>& a, std::vector<int64_t>& out) {
-  double total = 0;
-  for (double v : a) {
-    if (!(v >= 0) || !std::isfinite(v)) return false;
-    total += v;
-  }
-  if (!(total > 0)) return false;
-  const int64_t units = static_cast<int64_t>(kMassUnits);
-  out.resize(a.size());
-  std::vector<std::pair<double, int>> rem(a.size());
-  int64_t sum = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    const double x = a[i] / total * kMassUnits;
-    const double f = std::floor(x);
-    out[i] = static_cast<int64_t>(f);
-    sum += out[i];
-    rem[i] = {x - f, static_cast<int>(i)};
-  }
-  int64_t left = units - sum;
-  if (left < 0 || left > static_cast<int64_t>(a.size())) return false;
-  std::partial_sort(rem.begin(), rem.begin() + left, rem.end(),
-                    [](const auto& p, const auto& q) { return p.first > q.first; });
-  for (int64_t k = 0; k < left; ++k) ++out[rem[k].second];
-  return true;
-}
 
 }  // namespace
 

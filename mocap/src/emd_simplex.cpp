@@ -21,14 +21,12 @@
 #include <cstdint>
 #include <limits>
 
+#include "emd_internal.h"
 #include "mocap/emd.h"
 
 namespace mocap::interaction {
-namespace {
 
-constexpr double kMassUnits = 1099511627776.0;  // 2^40
-
-// Integer masses in units of 1/kMassUnits summing exactly to kMassUnits (largest remainder).
+namespace detail {
 bool integer_masses(const std::vector<double>& a, std::vector<int64_t>& out) {
   double total = 0;
   for (double v : a) {
@@ -54,6 +52,12 @@ bool integer_masses(const std::vector<double>& a, std::vector<int64_t>& out) {
   for (int64_t k = 0; k < left; ++k) ++out[rem[k].second];
   return true;
 }
+}  // namespace detail
+
+namespace {
+
+using detail::integer_masses;
+using detail::kMassUnits;
 
 // The transportation simplex on a reduced problem (all masses > 0).
 class Transport {
