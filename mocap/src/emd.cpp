@@ -14,7 +14,6 @@
 namespace mocap::interaction {
 namespace {
 
-using detail::integer_masses;
 using detail::kMassUnits;
 constexpr double kCostUnits = 1099511627776.0;  // 2^40
 
@@ -27,32 +26,15 @@ double emd(const std::vector<double>& a, const std::vector<double>& b,
 
 double emd_lemon(const std::vector<double>& a, const std::vector<double>& b,
                  const std::vector<double>& cost, std::vector<Flow>* flow) {
-  if (flow) flow->clear();
-  const int n = static_cast<int>(a.size()), m = static_cast<int>(b.size());
-  if (n == 0 || m == 0 || cost.size() != static_cast<size_t>(n) * m) return -1;
-  std::vector<int64_t> ia, ib;
-  if (!integer_masses(a, ia) || !integer_masses(b, ib)) return -1;
+  detail::ReducedProblem rp;
+  double forced = -1;
+  if (!detail::reduce_problem(a, b, cost, flow, &rp, &forced)) return -1;
+  if (forced >= 0) return forced;
+  const int m = static_cast<int>(b.size());
+  const std::vector<int64_t>&ia = rp.ia, &ib = rp.ib;
+  const std::vector<int>&ra = rp.ra, &rb = rp.rb;
   double cmax = 0;
-  for (double c : cost) {
-    if (!(c >= 0) || !std::isfinite(c)) return -1;
-    cmax = std::max(cmax, c);
-  }
-  // Items with zero mass carry no flow: leave them out of the network.
-  std::vector<int> ra, rb;
-  for (int i = 0; i < n; ++i)
-    if (ia[i] > 0) ra.push_back(i);
-  for (int j = 0; j < m; ++j)
-    if (ib[j] > 0) rb.push_back(j);
-  if (ra.size() == 1 || rb.size() == 1) {  // a single source or sink: the flow is forced
-    double total = 0;
-    for (int i : ra)
-      for (int j : rb) {
-        const double amt = (ra.size() == 1 ? ib[j] : ia[i]) / kMassUnits;
-        total += amt * cost[static_cast<size_t>(i) * m + j];
-        if (flow) flow->push_back({i, j, amt});
-      }
-    return total;
-  }
+  for (double c : cost) cmax = std::max(cmax, c);
   const double scale = cmax > 0 ? kCostUnits / cmax : 0.0;
   using Graph = lemon::SmartDigraph;
   Graph g;

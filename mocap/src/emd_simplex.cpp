@@ -52,12 +52,42 @@ bool integer_masses(const std::vector<double>& a, std::vector<int64_t>& out) {
   for (int64_t k = 0; k < left; ++k) ++out[rem[k].second];
   return true;
 }
+bool reduce_problem(const std::vector<double>& a, const std::vector<double>& b,
+                    const std::vector<double>& cost, std::vector<Flow>* flow, ReducedProblem* r,
+                    double* forced) {
+  if (flow) flow->clear();
+  *forced = -1;
+  const int n = static_cast<int>(a.size()), m = static_cast<int>(b.size());
+  if (n == 0 || m == 0 || cost.size() != static_cast<size_t>(n) * m) return false;
+  if (!integer_masses(a, r->ia) || !integer_masses(b, r->ib)) return false;
+  for (double c : cost)
+    if (!(c >= 0) || !std::isfinite(c)) return false;
+  r->ra.clear();
+  r->rb.clear();
+  for (int i = 0; i < n; ++i)
+    if (r->ia[i] > 0) r->ra.push_back(i);
+  for (int j = 0; j < m; ++j)
+    if (r->ib[j] > 0) r->rb.push_back(j);
+  if (r->ra.size() == 1 || r->rb.size() == 1) {  // a single source or sink: the flow is forced
+    double total = 0;
+    for (int i : r->ra)
+      for (int j : r->rb) {
+        const double amt = (r->ra.size() == 1 ? r->ib[j] : r->ia[i]) / kMassUnits;
+        total += amt * cost[static_cast<size_t>(i) * m + j];
+        if (flow) flow->push_back({i, j, amt});
+      }
+    *forced = total;
+  }
+  return true;
+}
 }  // namespace detail
 
 namespace {
 
 using detail::integer_masses;
 using detail::kMassUnits;
+using detail::reduce_problem;
+using detail::ReducedProblem;
 
 // The transportation simplex on a reduced problem (all masses > 0).
 class Transport {
@@ -357,30 +387,14 @@ class Transport {
 
 double emd_transport(const std::vector<double>& a, const std::vector<double>& b,
                      const std::vector<double>& cost, std::vector<Flow>* flow, EmdStats* stats) {
-  if (flow) flow->clear();
   if (stats) *stats = {};
+  ReducedProblem rp;
+  double forced = -1;
+  if (!reduce_problem(a, b, cost, flow, &rp, &forced)) return -1;
+  if (forced >= 0) return forced;
   const int n = static_cast<int>(a.size()), m = static_cast<int>(b.size());
-  if (n == 0 || m == 0 || cost.size() != static_cast<size_t>(n) * m) return -1;
-  std::vector<int64_t> ia, ib;
-  if (!integer_masses(a, ia) || !integer_masses(b, ib)) return -1;
-  for (double c : cost)
-    if (!(c >= 0) || !std::isfinite(c)) return -1;
-  // Items with zero mass carry no flow: leave them out.
-  std::vector<int> ra, rb;
-  for (int i = 0; i < n; ++i)
-    if (ia[i] > 0) ra.push_back(i);
-  for (int j = 0; j < m; ++j)
-    if (ib[j] > 0) rb.push_back(j);
-  if (ra.size() == 1 || rb.size() == 1) {  // a single source or sink: the flow is forced
-    double total = 0;
-    for (int i : ra)
-      for (int j : rb) {
-        const double amt = (ra.size() == 1 ? ib[j] : ia[i]) / kMassUnits;
-        total += amt * cost[static_cast<size_t>(i) * m + j];
-        if (flow) flow->push_back({i, j, amt});
-      }
-    return total;
-  }
+  const std::vector<int64_t>&ia = rp.ia, &ib = rp.ib;
+  const std::vector<int>&ra = rp.ra, &rb = rp.rb;
   const int rn = static_cast<int>(ra.size()), rm = static_cast<int>(rb.size());
   const bool full = rn == n && rm == m;
   std::vector<double> rcost;
