@@ -323,13 +323,12 @@ void CrowdSim::Impl::compute_pref(double dt) {
 void CrowdSim::Impl::resize_scratch() {
   const size_t count = pos.size();
   pref.resize(count);
-  contacts.reserve(4 * count);
   new_vel.resize(count);
   prev_pos.resize(count);
-  if (sort_recs.size() != count) {
-    sort_recs.resize(count);
-    for (size_t k = 0; k < count; ++k) sort_recs[k] = {0, static_cast<int>(k)};
-  }
+  // Agents are only appended or all cleared: keep the sorted order and append new ids (the
+  // next build_grid sorts them in), so adding n agents one by one stays O(n).
+  if (sort_recs.size() > count) sort_recs.clear();
+  for (size_t k = sort_recs.size(); k < count; ++k) sort_recs.push_back({0, static_cast<int>(k)});
   skey.resize(count);
   sid.resize(count);
   spos.resize(count);
@@ -368,8 +367,9 @@ void CrowdSim::Impl::build_grid() {
     skey[k] = sort_recs[k].key;
     spos[k] = pos[i];
     svel[k] = vel[i];
-    scx[k] = cell_coord(pos[i].x, inv_cell);
-    scy[k] = cell_coord(pos[i].y, inv_cell);
+    // The cell back from the key (no second floor per agent).
+    scx[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k]) ^ 0x80000000u);
+    scy[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k] >> 32) ^ 0x80000000u);
   }
 }
 
