@@ -237,23 +237,18 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
   }
   std::vector<mi::ButepageSegment> segs;
   if ((!qid.empty() || !tid.empty()) && !load(data_dir(c), segs, false)) return 1;
+  // A clip from an annotated segment id, or else from a BVH pair; 0 or the exit code.
+  auto get_clip = [&](const std::string& id, const std::vector<std::string>& bvh, mi::Clip& out) {
+    if (id.empty()) return bvh_clip(bvh, co, threads, out) ? 0 : 1;
+    const int i = find_segment(segs, id);
+    if (i < 0) return 2;
+    out = mi::segment_clip(segs[i], co, threads);
+    out.id = segs[i].id;
+    return 0;
+  };
   mi::Clip q, t;
-  if (!qid.empty()) {
-    const int qi = find_segment(segs, qid);
-    if (qi < 0) return 2;
-    q = mi::segment_clip(segs[qi], co, threads);
-    q.id = segs[qi].id;
-  } else if (!bvh_clip(qbvh, co, threads, q)) {
-    return 1;
-  }
-  if (!tid.empty()) {
-    const int ti = find_segment(segs, tid);
-    if (ti < 0) return 2;
-    t = mi::segment_clip(segs[ti], co, threads);
-    t.id = segs[ti].id;
-  } else if (!bvh_clip(tbvh, co, threads, t)) {
-    return 1;
-  }
+  if (int rc = get_clip(qid, qbvh, q)) return rc;
+  if (int rc = get_clip(tid, tbvh, t)) return rc;
   if (q.meshes.empty() || t.meshes.empty()) {
     std::cerr << "crowdctl interaction explain: a clip has no frames\n";
     return 1;
