@@ -4,7 +4,7 @@
 // [SECTION] State
 // [SECTION] Motion validation and command records
 // [SECTION] Targets and preferred velocities
-// [SECTION] Neighbour grid (spatial hash, counting sort, rebuilt every step)
+// [SECTION] Neighbour grid (agents sorted by cell, order repaired every step)
 // [SECTION] Obstacles (edge grid, hard position constraint)
 // [SECTION] Step
 // [SECTION] Public API
@@ -27,10 +27,8 @@ namespace {
 constexpr int kMaxObstNeighbors = 32;
 constexpr int kMaxNeighborsCap = 64;
 constexpr int kMaxLines = kMaxObstNeighbors + kMaxNeighborsCap;
-#ifndef CROWD_CELLS_PER_RANGE
-#define CROWD_CELLS_PER_RANGE 2
-#endif
-constexpr int kCellsPerRange = CROWD_CELLS_PER_RANGE;  // grid cell = neighbor_dist / this
+constexpr int kCellsPerRange = 2;  // grid cell = neighbor_dist / this (candidate block 5 x 5)
+constexpr std::uint32_t kRankSortMax = 24;  // neighbour candidates sorted by rank up to this many
 constexpr double kMinCovEig = 1e-4;    // local units^2: floor of a group's covariance eigenvalues
 constexpr double kMaxAffineNorm = 50;  // cap of |A(u)| (Frobenius) against degenerate groups
 
@@ -156,8 +154,20 @@ struct CrowdSim::Impl {
   std::vector<SortRec> sort_recs;
   std::vector<std::uint64_t> skey;
   std::vector<int> sid;
+  std::vector<std::uint32_t> srun;  // srun[k]: first sorted position after k's cell
+  // Candidate block of the current cell (structure of arrays): agents of the 3 x 3 cells
+  // around it first, then the rest of the 5 x 5 cells. Per-agent filter output beside it.
+  std::vector<double> bx, by;
+  std::vector<std::uint32_t> bj;
+  std::vector<std::uint32_t> f_ct, f_cj;
+  std::vector<double> f_cd;
   std::vector<Vec2> spos, svel;
   std::vector<std::int32_t> scx, scy;
+  // Each agent's neighbours (ids) found in the previous sub-step: their current distances bound
+  // this sub-step's search range from the start (exact: the bound only drops candidates farther
+  // than max_neighbors agents already known).
+  std::vector<int> prev_nb;
+  std::vector<std::uint8_t> prev_nnb;
   double cell = 1, inv_cell = 1;
 
   // Obstacles.
@@ -329,12 +339,16 @@ void CrowdSim::Impl::resize_scratch() {
   // next build_grid sorts them in), so adding n agents one by one stays O(n).
   if (sort_recs.size() > count) sort_recs.clear();
   for (size_t k = sort_recs.size(); k < count; ++k) sort_recs.push_back({0, static_cast<int>(k)});
-  skey.resize(count);
   sid.resize(count);
+  srun.resize(count + 1);
+  skey.resize(count + 1);
   spos.resize(count);
   svel.resize(count);
   scx.resize(count);
   scy.resize(count);
+  prev_nb.resize(count * static_cast<size_t>(def.max_neighbors));
+  prev_nnb.resize(count);
+  if (count == 0) prev_nnb.clear();
 }
 
 void CrowdSim::Impl::build_grid() {
@@ -370,6 +384,12 @@ void CrowdSim::Impl::build_grid() {
     // The cell back from the key (no second floor per agent).
     scx[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k]) ^ 0x80000000u);
     scy[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k] >> 32) ^ 0x80000000u);
+  }
+  // Sentinel: a key above every cell's, so the scans below need no bounds checks.
+  skey[count] = ~std::uint64_t{0};
+  srun[count] = static_cast<std::uint32_t>(count);
+  for (int k = count - 1; k >= 0; --k) {
+    srun[k] = skey[k + 1] == skey[k] ? srun[k + 1] : static_cast<std::uint32_t>(k + 1);
   }
 }
 
@@ -544,28 +564,35 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   const double inv_dt = 1 / dt;
   const double comb_r = 2 * def.radius;
   const int max_nb = def.max_neighbors;
-  constexpr int kRows = 2 * kCellsPerRange + 1;
-  int kRowOrder[kRows];
-  kRowOrder[0] = 0;
-  for (int r = 1; r <= kCellsPerRange; ++r) {
-    kRowOrder[2 * r - 1] = -r;
-    kRowOrder[2 * r] = r;
+  static_assert(kCellsPerRange == 2, "the candidate block is 5 x 5 cells");
+  std::uint32_t row_cursor[5] = {};
+  const std::uint32_t* const RUN = srun.data();
+  std::int32_t block_cx = 0, block_cy = 0;
+  bool have_block = false;
+  std::uint32_t n_inner = 0, n_all = 0;
+  // The 3 x 3 block holds the disc of radius `cell` around any point of the centre cell
+  // (less a hair for the rounding of the cell coordinate).
+  const double inner_sq = cell * cell * (1 - 1e-9);
+  if (bx.size() < 64) {
+    for (auto* v : {&bx, &by}) v->resize(64);
+    for (auto* v : {&bj, &f_ct, &f_cj}) v->resize(64);
+    f_cd.resize(64);
   }
-  std::uint32_t row_cursor[kRows] = {};
   // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
   // at max_speed) and the separation pushes (up to one more radius).
   const double contact_d = 3 * def.radius + 2 * def.max_speed * dt;
   const double contact_sq = def.separation_iters > 0 ? contact_d * contact_d : 0;
   contacts.clear();
-  const std::uint32_t ucount = static_cast<std::uint32_t>(count);
   const std::uint64_t* const SK = skey.data();
   const Vec2* const SP = spos.data();
-  OrcaLine lines[kMaxLines];
-  OrcaLine scratch[kMaxLines];
-  double nb_d[kMaxNeighborsCap + 1];
+  alignas(64) OrcaLine lines[kMaxLines];
+  alignas(64) OrcaLine scratch[kMaxLines];
+  alignas(64) double nb_d[kMaxNeighborsCap + 1];
   int nb_j[kMaxNeighborsCap + 1];
-  double rpx[kMaxNeighborsCap], rpy[kMaxNeighborsCap], rvx[kMaxNeighborsCap],
-      rvy[kMaxNeighborsCap];
+  alignas(64) double rpx[kMaxNeighborsCap];
+  alignas(64) double rpy[kMaxNeighborsCap];
+  alignas(64) double rvx[kMaxNeighborsCap];
+  alignas(64) double rvy[kMaxNeighborsCap];
   double ob_d[kMaxObstNeighbors + 1];
   int ob_e[kMaxObstNeighbors + 1];
 
@@ -614,50 +641,126 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     int nnb = 0;
     {
       double range_sq = range0;
+      if (max_nb > 0 && prev_nnb[id] == max_nb) {
+        // The previous neighbours' current distances bound this search (exact: only agents
+        // farther than max_nb known ones are dropped).
+        const int* pn = prev_nb.data() + static_cast<size_t>(id) * max_nb;
+        const Vec2* const P = pos.data();
+        double bound = 0;
+        for (int k = 0; k < max_nb; ++k) {
+          const double ex = P[pn[k]].x - p.x, ey = P[pn[k]].y - p.y;
+          bound = std::max(bound, ex * ex + ey * ey);
+        }
+        // Strictly above the bound: the farthest known agent itself must still be accepted.
+        range_sq = std::min(range_sq, bound * (1 + 1e-12) + 1e-300);
+      }
       const std::int32_t cx = scx[si], cy = scy[si];
-      const double fx = p.x - cx * cell;  // position inside the own cell, [0, cell)
-      for (int r = 0; r < kRows; ++r) {
-        const int dy = kRowOrder[r];
-        const std::int32_t qy = cy + dy;
-        std::uint32_t k = row_cursor[r];
-        {
-          const std::uint64_t first = cell_key(cx - kCellsPerRange, qy);
-          while (k < ucount && SK[k] < first) ++k;
+      if (!have_block || cx != block_cx || cy != block_cy) {
+        // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
+        // row of them is one run of the sorted order; its start comes from a per-row cursor
+        // that only moves forward; the cell boundaries inside it from the run ends.
+        have_block = true;
+        block_cx = cx;
+        block_cy = cy;
+        std::uint32_t a[5], b1[5], b2[5], e[5];
+        for (int r = 0; r < 5; ++r) {
+          const std::int32_t qy = cy + r - 2;
+          const std::uint64_t k0 = cell_key(cx - 2, qy);
+          std::uint32_t k = row_cursor[r];
+          while (SK[k] < k0) k = RUN[k];
           row_cursor[r] = k;
+          a[r] = k;
+          // Past one cell if k is in it (branch-free: these tests are unpredictable).
+          auto skip = [&](std::uint32_t at, std::uint64_t key) {
+            return at + ((RUN[at] - at) & (0u - static_cast<std::uint32_t>(SK[at] == key)));
+          };
+          k = skip(k, k0);
+          b1[r] = k;
+          for (int c = -1; c <= 1; ++c) k = skip(k, cell_key(cx + c, qy));
+          b2[r] = k;
+          e[r] = skip(k, cell_key(cx + 2, qy));
         }
-        const double y0 = qy * cell;
-        const double gy = p.y < y0 ? y0 - p.y : (p.y > y0 + cell ? p.y - y0 - cell : 0);
-        const double chord_sq = std::max(range_sq, contact_sq) - gy * gy;
-        if (chord_sq <= 0) continue;
-        // Only the cells this row's chord of the (current) search disc overlaps: cell cx - d
-        // is at x distance fx + (d - 1) cell, cell cx + d at (cell - fx) + (d - 1) cell.
-        std::int32_t x_lo = cx, x_hi = cx;
-        for (int d = 1; d <= kCellsPerRange; ++d) {
-          const double gl = fx + (d - 1) * cell, gr = (cell - fx) + (d - 1) * cell;
-          x_lo -= gl * gl < chord_sq ? 1 : 0;
-          x_hi += gr * gr < chord_sq ? 1 : 0;
+        std::uint32_t total = 0;
+        for (int r = 0; r < 5; ++r) total += e[r] - a[r];
+        if (bx.size() < total) {
+          const size_t cap = std::max<size_t>(total, 2 * bx.size());
+          for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
+          for (auto* v : {&bj, &f_ct, &f_cj}) v->resize(cap);
         }
-        const std::uint64_t lo = cell_key(x_lo, qy), hi = cell_key(x_hi, qy);
-        while (k < ucount && SK[k] < lo) ++k;
-        for (std::uint32_t j = k; j < ucount && SK[j] <= hi; ++j) {
-          const double ex = SP[j].x - p.x, ey = SP[j].y - p.y;
-          const double d = ex * ex + ey * ey;
-          if (d < contact_sq && static_cast<int>(j) > si) contacts.push_back({id, sid[j]});
-          if (d >= range_sq || static_cast<int>(j) == si || max_nb == 0) continue;
-          int q = nnb < max_nb ? nnb++ : max_nb - 1;
-          while (q > 0 && nb_d[q - 1] > d) {
-            nb_d[q] = nb_d[q - 1];
-            nb_j[q] = nb_j[q - 1];
-            --q;
+        std::uint32_t m = 0;
+        auto put = [&](std::uint32_t from, std::uint32_t to) {
+          for (std::uint32_t j = from; j < to; ++j, ++m) {
+            bx[m] = SP[j].x;
+            by[m] = SP[j].y;
+            bj[m] = j;
           }
-          nb_d[q] = d;
-          nb_j[q] = static_cast<int>(j);
-          if (nnb == max_nb) range_sq = nb_d[max_nb - 1];
+        };
+        for (int r = 1; r <= 3; ++r) put(b1[r], b2[r]);
+        n_inner = m;
+        for (int r = 1; r <= 3; ++r) {
+          put(a[r], b1[r]);
+          put(b2[r], e[r]);
         }
+        put(a[0], e[0]);
+        put(a[4], e[4]);
+        n_all = m;
+      }
+      // Branch-free filter over the block (its comparisons are unpredictable): contact pairs
+      // (each once: the later agent in the sorted order) and agents within the range.
+      const std::uint32_t n_scan = std::max(range_sq, contact_sq) <= inner_sq ? n_inner : n_all;
+      const std::uint32_t self = static_cast<std::uint32_t>(si);
+      const double keep_sq = max_nb > 0 ? range_sq : 0;
+      const double* const BX = bx.data();
+      const double* const BY = by.data();
+      const std::uint32_t* const BJ = bj.data();
+      std::uint32_t* const CT = f_ct.data();
+      std::uint32_t* const CJ = f_cj.data();
+      double* const CD = f_cd.data();
+      std::uint32_t nc = 0, nr = 0;
+      for (std::uint32_t t = 0; t < n_scan; ++t) {
+        const double ex = BX[t] - p.x, ey = BY[t] - p.y;
+        const double d = ex * ex + ey * ey;
+        const std::uint32_t j = BJ[t];
+        CT[nc] = j;
+        nc += (d < contact_sq) & (j > self);
+        CJ[nr] = j;
+        CD[nr] = d;
+        nr += (d < keep_sq) & (j != self);
+      }
+      for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, sid[CT[t]]});
+      // The max_nb nearest, sorted by distance (ties: filter order). Small lists by rank
+      // (branch-free, O(nr^2)); long ones (no bound yet in a dense crowd) by partial sort.
+      if (nr <= kRankSortMax) {
+        for (std::uint32_t t = 0; t < nr; ++t) {
+          const double d = CD[t];
+          std::int64_t rank = 0;  // earlier equal distances rank first
+          for (std::uint32_t u = 0; u < t; ++u) rank += CD[u] <= d;
+          for (std::uint32_t u = t + 1; u < nr; ++u) rank += CD[u] < d;
+          if (rank < max_nb) {
+            nb_d[rank] = d;
+            nb_j[rank] = static_cast<int>(CJ[t]);
+          }
+        }
+        nnb = std::min(static_cast<int>(nr), max_nb);
+      } else {
+        std::uint32_t* const ord = CT;  // contacts are already stored
+        for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
+        const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(max_nb));
+        std::partial_sort(ord, ord + k, ord + nr, [CD](std::uint32_t u, std::uint32_t w) {
+          return CD[u] < CD[w] || (CD[u] == CD[w] && u < w);
+        });
+        for (std::uint32_t t = 0; t < k; ++t) {
+          nb_d[t] = CD[ord[t]];
+          nb_j[t] = static_cast<int>(CJ[ord[t]]);
+        }
+        nnb = static_cast<int>(k);
       }
     }
+    prev_nnb[id] = static_cast<std::uint8_t>(nnb);
+    int* const pn_out = prev_nb.data() + static_cast<size_t>(id) * max_nb;
     for (int k = 0; k < nnb; ++k) {
       const int j = nb_j[k];
+      pn_out[k] = sid[j];
       Vec2 rel_pos = SP[j] - p;
       if (nb_d[k] < 1e-18) {
         // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
@@ -668,8 +771,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       rvx[k] = v.x - svel[j].x;
       rvy[k] = v.y - svel[j].y;
     }
-    detail::agent_orca_lines(rpx, rpy, rvx, rvy, nnb, v, comb_r, inv_th, inv_dt,
-                             lines + num_lines);
+    detail::agent_orca_lines(rpx, rpy, rvx, rvy, nnb, v, comb_r, inv_th, inv_dt, lines + num_lines);
     num_lines += nnb;
 
     Vec2 result;
