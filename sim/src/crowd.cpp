@@ -733,9 +733,10 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       if (nr <= kRankSortMax) {
         for (std::uint32_t t = 0; t < nr; ++t) {
           const double d = CD[t];
-          std::int64_t rank = 0;  // earlier equal distances rank first
-          for (std::uint32_t u = 0; u < t; ++u) rank += CD[u] <= d;
-          for (std::uint32_t u = t + 1; u < nr; ++u) rank += CD[u] < d;
+          // Nearer candidates plus earlier equal ones; the same trip count for every t, so
+          // the loop exit is predicted.
+          std::int64_t rank = 0;
+          for (std::uint32_t u = 0; u < nr; ++u) rank += (CD[u] < d) | ((CD[u] == d) & (u < t));
           if (rank < max_nb) {
             nb_d[rank] = d;
             nb_j[rank] = static_cast<int>(CJ[t]);
@@ -1140,6 +1141,13 @@ int CrowdSim::squads_from_groups(const std::vector<int>& agents) {
     s.squad[a] = group_squad[s.group[a]];
   }
   return made;
+}
+
+std::vector<int> CrowdSim::last_neighbors(int agent) const {
+  const Impl& s = *impl_;
+  if (agent < 0 || agent >= s.n() || s.prev_nnb.empty()) return {};
+  const int* p = s.prev_nb.data() + static_cast<size_t>(agent) * s.def.max_neighbors;
+  return std::vector<int>(p, p + s.prev_nnb[agent]);
 }
 
 bool CrowdSim::busy() const {

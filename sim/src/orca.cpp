@@ -40,21 +40,21 @@ static bool linear_program1(const OrcaLine* lines, int line_no, double radius, V
   const double sqrt_disc = std::sqrt(discriminant);
   double t_left = -dot_pd - sqrt_disc;
   double t_right = -dot_pd + sqrt_disc;
+  // Branch-free over the earlier lines (in a jam most tests are unpredictable): the interval
+  // only shrinks and the parallel-line failure is sticky, so testing once after the loop gives
+  // the same answer as RVO2's early returns.
+  bool parallel_fail = false;
   for (int i = 0; i < line_no; ++i) {
     const double denominator = det(ln.direction, lines[i].direction);
     const double numerator = det(lines[i].direction, ln.point - lines[i].point);
-    if (std::fabs(denominator) <= kEps) {
-      if (numerator < 0) return false;  // (almost) parallel and on the wrong side
-      continue;
-    }
-    const double t = numerator / denominator;
-    if (denominator >= 0) {
-      t_right = std::min(t_right, t);
-    } else {
-      t_left = std::max(t_left, t);
-    }
-    if (t_left > t_right) return false;
+    const bool parallel = std::fabs(denominator) <= kEps;
+    parallel_fail |= parallel & (numerator < 0);  // (almost) parallel and on the wrong side
+    const double t = numerator / (parallel ? 1.0 : denominator);
+    const double t_r = std::min(t_right, t), t_l = std::max(t_left, t);
+    t_right = !parallel & (denominator >= 0) ? t_r : t_right;
+    t_left = !parallel & (denominator < 0) ? t_l : t_left;
   }
+  if (parallel_fail || t_left > t_right) return false;
   if (direction_opt) {
     *result = ln.point + ln.direction * (dot(opt, ln.direction) > 0 ? t_right : t_left);
   } else {
@@ -159,10 +159,17 @@ OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_r
   return line;
 }
 
+// AVX2 copy chosen at load time where the CPU has it (4 lanes instead of SSE2's 2; no FMA, so
+// the results are the same bits on every machine).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define SIM_VECTOR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SIM_VECTOR_CLONES
+#endif
+SIM_VECTOR_CLONES
 void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy,
-                      const double* __restrict rvx, const double* __restrict rvy, int n,
-                      Vec2 vel, double combined_radius, double inv_th, double inv_dt,
-                      OrcaLine* out) {
+                      const double* __restrict rvx, const double* __restrict rvy, int n, Vec2 vel,
+                      double combined_radius, double inv_th, double inv_dt, OrcaLine* out) {
   // The three cases of agent_orca_line: (A) projection on the cut-off circle and (C) overlap
   // share one form (w / |w|, scale s); (B) the legs. Both forms are computed and selected, so
   // the loop has no branches.

@@ -14,8 +14,8 @@
 #include <random>
 #include <vector>
 
-#include "sim/crowd.h"
 #include "../../sim/src/crowd_internal.h"  // white-box: batched vs reference half-planes
+#include "sim/crowd.h"
 
 using sim::CommandParams;
 using sim::CrowdMotion;
@@ -196,6 +196,69 @@ TEST_CASE("CrowdSim jam: RVO2 circle settings", "[crowd]") {
   CHECK(min_d >= 2 * def.radius - 0.01 * def.radius);
 }
 
+TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") {
+  // The search (candidate blocks of the sorted grid, the previous neighbours' distances as a
+  // bound, rank or partial sort) must give exactly the max_neighbors nearest within
+  // neighbor_dist, nearest first: checked against all pairs at every step, on a crowd with a
+  // dense pack (many candidates, overlaps, coincident agents), a sparse ring and stragglers.
+  for (const int max_nb : {10, 3, 40}) {
+    CrowdSimDef def;
+    def.radius = 0.5;
+    def.max_speed = 1.5;
+    def.neighbor_dist = 6;
+    def.max_neighbors = max_nb;
+    def.max_step = 0.1;
+    def.seed = 11;
+    CrowdSim sim(def);
+    std::mt19937 rng(static_cast<unsigned>(max_nb));
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int i = 0; i < 300; ++i) sim.add_agent({4 * u(rng), 4 * u(rng)});  // dense pack
+    sim.add_agent({1, 1});
+    sim.add_agent({1, 1});  // coincident pair
+    for (int i = 0; i < 60; ++i) {
+      const double a = 2 * M_PI * i / 60;
+      sim.add_agent({30 * std::cos(a), 30 * std::sin(a)});  // ring, ~3.1 apart
+    }
+    for (int i = 0; i < 20; ++i) sim.add_agent({60 * u(rng), 60 * u(rng)});
+    const int n = sim.num_agents();
+    for (int i = 0; i < n; ++i) sim.set_goal(i, {-sim.positions()[i].y, sim.positions()[i].x});
+    const double range_sq = def.neighbor_dist * def.neighbor_dist;
+    int mismatches = 0, checked = 0, full = 0;
+    for (int step = 0; step < 40; ++step) {
+      const std::vector<Vec2> p = sim.positions();  // the sub-step starts here
+      sim.step(def.max_step);
+      for (int i = 0; i < n; ++i) {
+        std::vector<std::pair<double, int>> all;
+        for (int j = 0; j < n; ++j) {
+          const double d = sim::length_sq(p[j] - p[i]);
+          if (j != i && d < range_sq) all.push_back({d, j});
+        }
+        std::sort(all.begin(), all.end());
+        const size_t k = std::min<size_t>(all.size(), static_cast<size_t>(max_nb));
+        const std::vector<int> got = sim.last_neighbors(i);
+        ++checked;
+        full += k == static_cast<size_t>(max_nb);
+        bool ok = got.size() == k;
+        for (size_t q = 0; ok && q < k; ++q) {
+          // Same distances in the same order (ids may differ only between equal distances).
+          ok = sim::length_sq(p[got[q]] - p[i]) == all[q].first;
+        }
+        if (ok && k < all.size()) ok = all[k].first >= all[k - 1].first;
+        if (!ok) {
+          ++mismatches;
+          UNSCOPED_INFO("max_nb " << max_nb << " step " << step << " agent " << i << ": got "
+                                  << got.size() << " neighbours, expected " << k);
+        }
+      }
+    }
+    INFO("max_nb " << max_nb << ": " << checked << " lists checked, " << full << " full");
+    CHECK(mismatches == 0);
+    CHECK(full > checked / 2);  // the bound path (full previous lists) is exercised
+  }
+  CrowdSim empty(CrowdSimDef{});
+  CHECK(empty.last_neighbors(0).empty());
+}
+
 TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]") {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> pos(-6, 6), vel(-2.5, 2.5);
@@ -214,8 +277,8 @@ TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]"
       if (k % 11 == 5) rvx[k] = rpx[k] * inv_dt, rvy[k] = rpy[k] * inv_dt;  // w == 0 exactly
     }
     std::vector<sim::detail::OrcaLine> got(n);
-    sim::detail::agent_orca_lines(rpx.data(), rpy.data(), rvx.data(), rvy.data(), n, v, R,
-                                  inv_th, inv_dt, got.data());
+    sim::detail::agent_orca_lines(rpx.data(), rpy.data(), rvx.data(), rvy.data(), n, v, R, inv_th,
+                                  inv_dt, got.data());
     for (int k = 0; k < n; ++k) {
       const Vec2 rp{rpx[k], rpy[k]}, rv{rvx[k], rvy[k]};
       const auto ref = sim::detail::agent_orca_line(v, rp, rv, R, inv_th, inv_dt);

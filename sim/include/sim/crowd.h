@@ -86,6 +86,11 @@ class CrowdSim {
   /// Turns the latest command's groups into squads (new ids); returns the number of squads.
   int squads_from_groups(const std::vector<int>& agents);
 
+  /// Diagnostics: the agents `agent` avoided in the latest sub-step (its at most max_neighbors
+  /// nearest within neighbor_dist at the sub-step's start, nearest first). Empty before any step
+  /// or for an index out of range.
+  std::vector<int> last_neighbors(int agent) const;
+
   /// true while any agent still has command time left or is far from its target.
   bool busy() const;
   double time() const;
