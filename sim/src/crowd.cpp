@@ -589,201 +589,232 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   alignas(64) OrcaLine scratch[kMaxLines];
   alignas(64) double nb_d[kMaxNeighborsCap + 1];
   int nb_j[kMaxNeighborsCap + 1];
-  alignas(64) double rpx[kMaxNeighborsCap];
-  alignas(64) double rpy[kMaxNeighborsCap];
-  alignas(64) double rvx[kMaxNeighborsCap];
-  alignas(64) double rvy[kMaxNeighborsCap];
+  // Agents go in batches: neighbour search for each, then the half-planes of all their
+  // neighbours in one call (a few lines per agent leave the vector units waiting on sqrt and
+  // division latency; a batch keeps them busy), then each agent's linear program.
+  constexpr int kAgentBatch = 8;
+  constexpr int kBatchLines = kAgentBatch * kMaxNeighborsCap;
+  alignas(64) double rpx[kBatchLines];
+  alignas(64) double rpy[kBatchLines];
+  alignas(64) double rvx[kBatchLines];
+  alignas(64) double rvy[kBatchLines];
+  alignas(64) OrcaLine alines[kBatchLines];
+  OrcaLine olines[kAgentBatch][kMaxObstNeighbors];
+  int b_nob[kAgentBatch], b_nnb[kAgentBatch], b_off[kAgentBatch];
   double ob_d[kMaxObstNeighbors + 1];
   int ob_e[kMaxObstNeighbors + 1];
 
-  for (int si = 0; si < count; ++si) {
-    const int id = sid[si];
-    const Vec2 p = spos[si];
-    const Vec2 v = svel[si];
-    int num_lines = 0;
+  for (int b0 = 0; b0 < count; b0 += kAgentBatch) {
+    const int b1 = std::min(count, b0 + kAgentBatch);
+    int b_lines = 0;
+    for (int si = b0; si < b1; ++si) {
+      const int id = sid[si];
+      const Vec2 p = spos[si];
+      const Vec2 v = svel[si];
+      int num_lines = 0;
 
-    // Obstacle neighbours: visible edges (agent on the outer side) within range, by distance.
-    if (eg_nx > 0) {
-      int ne = 0;
-      const int* edges = edge_candidates(p, &ne);
-      int nob = 0;
-      for (int k = 0; k < ne; ++k) {
-        const ObstacleVertex& o1 = verts[edges[k]];
-        const Vec2 a = o1.point, b = verts[o1.next].point;
-        if (cross(a - p, b - a) >= 0) continue;  // RVO2 leftOf(a, b, p) >= 0: not visible
-        const double d = detail::dist_sq_point_segment(a, b, p);
-        if (d >= range_obst_sq) continue;
-        int q;
-        if (nob < kMaxObstNeighbors) {
-          q = nob++;
-        } else {
-          if (d >= ob_d[kMaxObstNeighbors - 1]) continue;
-          q = kMaxObstNeighbors - 1;
+      // Obstacle neighbours: visible edges (agent on the outer side) within range, by distance.
+      if (eg_nx > 0) {
+        int ne = 0;
+        const int* edges = edge_candidates(p, &ne);
+        int nob = 0;
+        for (int k = 0; k < ne; ++k) {
+          const ObstacleVertex& o1 = verts[edges[k]];
+          const Vec2 a = o1.point, b = verts[o1.next].point;
+          if (cross(a - p, b - a) >= 0) continue;  // RVO2 leftOf(a, b, p) >= 0: not visible
+          const double d = detail::dist_sq_point_segment(a, b, p);
+          if (d >= range_obst_sq) continue;
+          int q;
+          if (nob < kMaxObstNeighbors) {
+            q = nob++;
+          } else {
+            if (d >= ob_d[kMaxObstNeighbors - 1]) continue;
+            q = kMaxObstNeighbors - 1;
+          }
+          while (q > 0 && ob_d[q - 1] > d) {
+            ob_d[q] = ob_d[q - 1];
+            ob_e[q] = ob_e[q - 1];
+            --q;
+          }
+          ob_d[q] = d;
+          ob_e[q] = edges[k];
         }
-        while (q > 0 && ob_d[q - 1] > d) {
-          ob_d[q] = ob_d[q - 1];
-          ob_e[q] = ob_e[q - 1];
-          --q;
-        }
-        ob_d[q] = d;
-        ob_e[q] = edges[k];
+        num_lines = detail::obstacle_orca_lines(verts, ob_e, nob, p, v, def.radius, inv_th_obst,
+                                                olines[si - b0], 0);
       }
-      num_lines =
-          detail::obstacle_orca_lines(verts, ob_e, nob, p, v, def.radius, inv_th_obst, lines, 0);
-    }
-    const int num_obst_lines = num_lines;
+      b_nob[si - b0] = num_lines;
 
-    // Agent neighbours: the max_nb nearest within neighbor_dist (range shrinks once full). The
-    // candidate cells form 2R+1 rows of 2R+1 consecutive cells; in the sorted order each such
-    // row is one contiguous run, found from a per-row cursor that only moves forward (the
-    // agents are visited in key order, so every row's first key grows too). The own row comes
-    // first so the range shrinks early and far rows are skipped by their y gap.
-    int nnb = 0;
-    {
-      double range_sq = range0;
-      if (max_nb > 0 && prev_nnb[id] == max_nb) {
-        // The previous neighbours' current distances bound this search (exact: only agents
-        // farther than max_nb known ones are dropped).
-        const int* pn = prev_nb.data() + static_cast<size_t>(id) * max_nb;
-        const Vec2* const P = pos.data();
-        double bound = 0;
-        for (int k = 0; k < max_nb; ++k) {
-          const double ex = P[pn[k]].x - p.x, ey = P[pn[k]].y - p.y;
-          bound = std::max(bound, ex * ex + ey * ey);
+      // Agent neighbours: the max_nb nearest within neighbor_dist (range shrinks once full). The
+      // candidate cells form 2R+1 rows of 2R+1 consecutive cells; in the sorted order each such
+      // row is one contiguous run, found from a per-row cursor that only moves forward (the
+      // agents are visited in key order, so every row's first key grows too). The own row comes
+      // first so the range shrinks early and far rows are skipped by their y gap.
+      int nnb = 0;
+      {
+        double range_sq = range0;
+        if (max_nb > 0 && prev_nnb[id] == max_nb) {
+          // The previous neighbours' current distances bound this search (exact: only agents
+          // farther than max_nb known ones are dropped).
+          const int* pn = prev_nb.data() + static_cast<size_t>(id) * max_nb;
+          const Vec2* const P = pos.data();
+          double bound = 0;
+          for (int k = 0; k < max_nb; ++k) {
+            const double ex = P[pn[k]].x - p.x, ey = P[pn[k]].y - p.y;
+            bound = std::max(bound, ex * ex + ey * ey);
+          }
+          // Strictly above the bound: the farthest known agent itself must still be accepted.
+          range_sq = std::min(range_sq, bound * (1 + 1e-12) + 1e-300);
         }
-        // Strictly above the bound: the farthest known agent itself must still be accepted.
-        range_sq = std::min(range_sq, bound * (1 + 1e-12) + 1e-300);
-      }
-      const std::int32_t cx = scx[si], cy = scy[si];
-      if (!have_block || cx != block_cx || cy != block_cy) {
-        // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
-        // row of them is one run of the sorted order; its start comes from a per-row cursor
-        // that only moves forward; the cell boundaries inside it from the run ends.
-        have_block = true;
-        block_cx = cx;
-        block_cy = cy;
-        std::uint32_t a[5], b1[5], b2[5], e[5];
-        for (int r = 0; r < 5; ++r) {
-          const std::int32_t qy = cy + r - 2;
-          const std::uint64_t k0 = cell_key(cx - 2, qy);
-          std::uint32_t k = row_cursor[r];
-          while (SK[k] < k0) k = RUN[k];
-          row_cursor[r] = k;
-          a[r] = k;
-          // Past one cell if k is in it (branch-free: these tests are unpredictable).
-          auto skip = [&](std::uint32_t at, std::uint64_t key) {
-            return at + ((RUN[at] - at) & (0u - static_cast<std::uint32_t>(SK[at] == key)));
+        const std::int32_t cx = scx[si], cy = scy[si];
+        if (!have_block || cx != block_cx || cy != block_cy) {
+          // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
+          // row of them is one run of the sorted order; its start comes from a per-row cursor
+          // that only moves forward; the cell boundaries inside it from the run ends.
+          have_block = true;
+          block_cx = cx;
+          block_cy = cy;
+          std::uint32_t a[5], b1[5], b2[5], e[5];
+          for (int r = 0; r < 5; ++r) {
+            const std::int32_t qy = cy + r - 2;
+            const std::uint64_t k0 = cell_key(cx - 2, qy);
+            std::uint32_t k = row_cursor[r];
+            while (SK[k] < k0) k = RUN[k];
+            row_cursor[r] = k;
+            a[r] = k;
+            // Past one cell if k is in it (branch-free: these tests are unpredictable).
+            auto skip = [&](std::uint32_t at, std::uint64_t key) {
+              return at + ((RUN[at] - at) & (0u - static_cast<std::uint32_t>(SK[at] == key)));
+            };
+            k = skip(k, k0);
+            b1[r] = k;
+            for (int c = -1; c <= 1; ++c) k = skip(k, cell_key(cx + c, qy));
+            b2[r] = k;
+            e[r] = skip(k, cell_key(cx + 2, qy));
+          }
+          std::uint32_t total = 0;
+          for (int r = 0; r < 5; ++r) total += e[r] - a[r];
+          if (bx.size() < total) {
+            const size_t cap = std::max<size_t>(total, 2 * bx.size());
+            for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
+            for (auto* v : {&bj, &f_ct, &f_cj}) v->resize(cap);
+          }
+          std::uint32_t m = 0;
+          auto put = [&](std::uint32_t from, std::uint32_t to) {
+            for (std::uint32_t j = from; j < to; ++j, ++m) {
+              bx[m] = SP[j].x;
+              by[m] = SP[j].y;
+              bj[m] = j;
+            }
           };
-          k = skip(k, k0);
-          b1[r] = k;
-          for (int c = -1; c <= 1; ++c) k = skip(k, cell_key(cx + c, qy));
-          b2[r] = k;
-          e[r] = skip(k, cell_key(cx + 2, qy));
-        }
-        std::uint32_t total = 0;
-        for (int r = 0; r < 5; ++r) total += e[r] - a[r];
-        if (bx.size() < total) {
-          const size_t cap = std::max<size_t>(total, 2 * bx.size());
-          for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
-          for (auto* v : {&bj, &f_ct, &f_cj}) v->resize(cap);
-        }
-        std::uint32_t m = 0;
-        auto put = [&](std::uint32_t from, std::uint32_t to) {
-          for (std::uint32_t j = from; j < to; ++j, ++m) {
-            bx[m] = SP[j].x;
-            by[m] = SP[j].y;
-            bj[m] = j;
+          for (int r = 1; r <= 3; ++r) put(b1[r], b2[r]);
+          n_inner = m;
+          for (int r = 1; r <= 3; ++r) {
+            put(a[r], b1[r]);
+            put(b2[r], e[r]);
           }
-        };
-        for (int r = 1; r <= 3; ++r) put(b1[r], b2[r]);
-        n_inner = m;
-        for (int r = 1; r <= 3; ++r) {
-          put(a[r], b1[r]);
-          put(b2[r], e[r]);
+          put(a[0], e[0]);
+          put(a[4], e[4]);
+          n_all = m;
         }
-        put(a[0], e[0]);
-        put(a[4], e[4]);
-        n_all = m;
-      }
-      // Branch-free filter over the block (its comparisons are unpredictable): contact pairs
-      // (each once: the later agent in the sorted order) and agents within the range.
-      const std::uint32_t n_scan = std::max(range_sq, contact_sq) <= inner_sq ? n_inner : n_all;
-      const std::uint32_t self = static_cast<std::uint32_t>(si);
-      const double keep_sq = max_nb > 0 ? range_sq : 0;
-      const double* const BX = bx.data();
-      const double* const BY = by.data();
-      const std::uint32_t* const BJ = bj.data();
-      std::uint32_t* const CT = f_ct.data();
-      std::uint32_t* const CJ = f_cj.data();
-      double* const CD = f_cd.data();
-      std::uint32_t nc = 0, nr = 0;
-      for (std::uint32_t t = 0; t < n_scan; ++t) {
-        const double ex = BX[t] - p.x, ey = BY[t] - p.y;
-        const double d = ex * ex + ey * ey;
-        const std::uint32_t j = BJ[t];
-        CT[nc] = j;
-        nc += (d < contact_sq) & (j > self);
-        CJ[nr] = j;
-        CD[nr] = d;
-        nr += (d < keep_sq) & (j != self);
-      }
-      for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, sid[CT[t]]});
-      // The max_nb nearest, sorted by distance (ties: filter order). Small lists by rank
-      // (branch-free, O(nr^2)); long ones (no bound yet in a dense crowd) by partial sort.
-      if (nr <= kRankSortMax) {
-        for (std::uint32_t t = 0; t < nr; ++t) {
-          const double d = CD[t];
-          // Nearer candidates plus earlier equal ones; the same trip count for every t, so
-          // the loop exit is predicted.
-          std::int64_t rank = 0;
-          for (std::uint32_t u = 0; u < nr; ++u) rank += (CD[u] < d) | ((CD[u] == d) & (u < t));
-          if (rank < max_nb) {
-            nb_d[rank] = d;
-            nb_j[rank] = static_cast<int>(CJ[t]);
+        // Branch-free filter over the block (its comparisons are unpredictable): contact pairs
+        // (each once: the later agent in the sorted order) and agents within the range.
+        const std::uint32_t n_scan = std::max(range_sq, contact_sq) <= inner_sq ? n_inner : n_all;
+        const std::uint32_t self = static_cast<std::uint32_t>(si);
+        const double keep_sq = max_nb > 0 ? range_sq : 0;
+        const double* const BX = bx.data();
+        const double* const BY = by.data();
+        const std::uint32_t* const BJ = bj.data();
+        std::uint32_t* const CT = f_ct.data();
+        std::uint32_t* const CJ = f_cj.data();
+        double* const CD = f_cd.data();
+        std::uint32_t nc = 0, nr = 0;
+        for (std::uint32_t t = 0; t < n_scan; ++t) {
+          const double ex = BX[t] - p.x, ey = BY[t] - p.y;
+          const double d = ex * ex + ey * ey;
+          const std::uint32_t j = BJ[t];
+          CT[nc] = j;
+          nc += (d < contact_sq) & (j > self);
+          CJ[nr] = j;
+          CD[nr] = d;
+          nr += (d < keep_sq) & (j != self);
+        }
+        for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, sid[CT[t]]});
+        // The max_nb nearest, sorted by distance (ties: filter order). Small lists by rank
+        // (branch-free, O(nr^2)); long ones (no bound yet in a dense crowd) by partial sort.
+        if (nr <= kRankSortMax) {
+          for (std::uint32_t t = 0; t < nr; ++t) {
+            const double d = CD[t];
+            // Nearer candidates plus earlier equal ones; the same trip count for every t, so
+            // the loop exit is predicted.
+            std::int64_t rank = 0;
+            for (std::uint32_t u = 0; u < nr; ++u) rank += (CD[u] < d) | ((CD[u] == d) & (u < t));
+            if (rank < max_nb) {
+              nb_d[rank] = d;
+              nb_j[rank] = static_cast<int>(CJ[t]);
+            }
           }
+          nnb = std::min(static_cast<int>(nr), max_nb);
+        } else {
+          std::uint32_t* const ord = CT;  // contacts are already stored
+          for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
+          const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(max_nb));
+          std::partial_sort(ord, ord + k, ord + nr, [CD](std::uint32_t u, std::uint32_t w) {
+            return CD[u] < CD[w] || (CD[u] == CD[w] && u < w);
+          });
+          for (std::uint32_t t = 0; t < k; ++t) {
+            nb_d[t] = CD[ord[t]];
+            nb_j[t] = static_cast<int>(CJ[ord[t]]);
+          }
+          nnb = static_cast<int>(k);
         }
-        nnb = std::min(static_cast<int>(nr), max_nb);
-      } else {
-        std::uint32_t* const ord = CT;  // contacts are already stored
-        for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
-        const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(max_nb));
-        std::partial_sort(ord, ord + k, ord + nr, [CD](std::uint32_t u, std::uint32_t w) {
-          return CD[u] < CD[w] || (CD[u] == CD[w] && u < w);
-        });
-        for (std::uint32_t t = 0; t < k; ++t) {
-          nb_d[t] = CD[ord[t]];
-          nb_j[t] = static_cast<int>(CJ[ord[t]]);
+      }
+      prev_nnb[id] = static_cast<std::uint8_t>(nnb);
+      int* const pn_out = prev_nb.data() + static_cast<size_t>(id) * max_nb;
+      b_nnb[si - b0] = nnb;
+      b_off[si - b0] = b_lines;
+      for (int k = 0; k < nnb; ++k) {
+        const int j = nb_j[k];
+        pn_out[k] = sid[j];
+        Vec2 rel_pos = SP[j] - p;
+        if (nb_d[k] < 1e-18) {
+          // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
+          rel_pos = pair_direction(id, sid[j]) * 1e-6;
         }
-        nnb = static_cast<int>(k);
+        rpx[b_lines + k] = rel_pos.x;
+        rpy[b_lines + k] = rel_pos.y;
+        rvx[b_lines + k] = v.x - svel[j].x;
+        rvy[b_lines + k] = v.y - svel[j].y;
       }
+      b_lines += nnb;
     }
-    prev_nnb[id] = static_cast<std::uint8_t>(nnb);
-    int* const pn_out = prev_nb.data() + static_cast<size_t>(id) * max_nb;
-    for (int k = 0; k < nnb; ++k) {
-      const int j = nb_j[k];
-      pn_out[k] = sid[j];
-      Vec2 rel_pos = SP[j] - p;
-      if (nb_d[k] < 1e-18) {
-        // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
-        rel_pos = pair_direction(id, sid[j]) * 1e-6;
+    // Half-planes relative to each agent's own velocity (added below: the same sums as with it
+    // passed in, since 0 + x == x).
+    detail::agent_orca_lines(rpx, rpy, rvx, rvy, b_lines, Vec2(0, 0), comb_r, inv_th, inv_dt,
+                             alines);
+    for (int si = b0; si < b1; ++si) {
+      const int a = si - b0;
+      const int id = sid[si];
+      const Vec2 v = svel[si];
+      const int num_obst_lines = b_nob[a];
+      for (int k = 0; k < num_obst_lines; ++k) lines[k] = olines[a][k];
+      int num_lines = num_obst_lines;
+      const OrcaLine* al = alines + b_off[a];
+      for (int k = 0; k < b_nnb[a]; ++k) {
+        lines[num_lines + k].direction = al[k].direction;
+        lines[num_lines + k].point = {v.x + al[k].point.x, v.y + al[k].point.y};
       }
-      rpx[k] = rel_pos.x;
-      rpy[k] = rel_pos.y;
-      rvx[k] = v.x - svel[j].x;
-      rvy[k] = v.y - svel[j].y;
-    }
-    detail::agent_orca_lines(rpx, rpy, rvx, rvy, nnb, v, comb_r, inv_th, inv_dt, lines + num_lines);
-    num_lines += nnb;
+      num_lines += b_nnb[a];
 
-    Vec2 result;
-    const Vec2 pv = pref[id];
-    const int fail = detail::linear_program2(lines, num_lines, def.max_speed, pv, false, &result);
-    if (fail < num_lines) {
-      detail::linear_program3(lines, num_lines, num_obst_lines, fail, def.max_speed, &result,
-                              scratch);
+      Vec2 result;
+      const Vec2 pv = pref[id];
+      const int fail = detail::linear_program2(lines, num_lines, def.max_speed, pv, false, &result);
+      if (fail < num_lines) {
+        detail::linear_program3(lines, num_lines, num_obst_lines, fail, def.max_speed, &result,
+                                scratch);
+      }
+      if (!is_finite(result)) result = {0, 0};
+      new_vel[id] = result;
     }
-    if (!is_finite(result)) result = {0, 0};
-    new_vel[id] = result;
   }
 }
 
