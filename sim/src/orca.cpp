@@ -192,8 +192,13 @@ void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy
       const double cx = overlap ? vx - ax * inv_dt : wx;
       const double cy = overlap ? vy - ay * inv_dt : wy;
       const double cl = std::sqrt(cx * cx + cy * cy);
-      const bool cl_pos = cl > 0;
-      const double inv_cl = 1 / (cl_pos ? cl : 1);
+      const bool cl_pos = cl > 1e-150;  // below: as 0 (the product below must not underflow)
+      // One division for both reciprocals, 1 / cl and 1 / dist_sq (divisions are the slowest
+      // part of this loop).
+      const double cl1 = cl_pos ? cl : 1;
+      const double dd1 = overlap ? 1.0 : dist_sq;
+      const double r1 = 1 / (cl1 * dd1);
+      const double inv_cl = r1 * dd1;
       const double ux = cl_pos ? cx * inv_cl : 1, uy = cl_pos ? cy * inv_cl : 0;
       const double a_dx = uy, a_dy = -ux;
       const double a_sc = R * s - (cl_pos ? cl : 0);
@@ -202,7 +207,7 @@ void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy
       const double leg_sq = dist_sq - r_sq;
       const double leg = std::sqrt(leg_sq > 0 ? leg_sq : 0.0);
       const double sg = (ax * wy - ay * wx) > 0 ? 1.0 : -1.0;
-      const double f = sg / (overlap ? 1.0 : dist_sq);
+      const double f = sg * (r1 * cl1);
       const double b_dx = (ax * leg - sg * ay * R) * f;
       const double b_dy = (sg * ax * R + ay * leg) * f;
       const double proj = vx * b_dx + vy * b_dy;
