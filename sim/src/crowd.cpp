@@ -95,6 +95,16 @@ inline std::uint64_t cell_key(std::int32_t cx, std::int32_t cy) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cy) ^ 0x80000000u) << 32) |
          (static_cast<std::uint32_t>(cx) ^ 0x80000000u);
 }
+// c ? a : b without a branch (GCC turns the plain forms into jumps, which mispredict here).
+inline std::uint32_t select_u32(bool c, std::uint32_t a, std::uint32_t b) {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  std::uint32_t r = b;
+  asm("test %b1, %b1\n\tcmovnz %2, %0" : "+r"(r) : "q"(c), "r"(a) : "cc");
+  return r;
+#else
+  return c ? a : b;
+#endif
+}
 inline std::int32_t cell_coord(double v, double inv_cell) {
   // floor() without the library call (x86-64's baseline has no rounding instruction).
   const double c = std::clamp(v * inv_cell, -1.0e9, 1.0e9);  // NaN cannot occur (finite pos)
@@ -683,7 +693,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             a[r] = k;
             // Past one cell if k is in it (branch-free: these tests are unpredictable).
             auto skip = [&](std::uint32_t at, std::uint64_t key) {
-              return at + ((RUN[at] - at) & (0u - static_cast<std::uint32_t>(SK[at] == key)));
+              return select_u32(SK[at] == key, RUN[at], at);
             };
             k = skip(k, k0);
             b1[r] = k;
