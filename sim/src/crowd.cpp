@@ -171,6 +171,17 @@ struct CrowdSim::Impl {
   std::vector<std::uint32_t> bj;
   std::vector<std::uint32_t> f_ct, f_cj;
   std::vector<double> f_cd;
+  std::vector<std::uint32_t> bid;  // block: agent ids
+  // Candidate lists kept over several sub-steps (Verlet lists): at the last rebuild, each
+  // agent listed every agent within vl_r of it (ids); valid while no agent has moved more
+  // than (vl_r - needed radius) / 2 since (see compute_velocities).
+  std::vector<std::uint32_t> vl_ids;
+  std::vector<std::uint32_t> vl_off, vl_len;
+  std::vector<double> vl_r;
+  std::vector<Vec2> vl_pos0;
+  bool vl_have = false;
+  int vl_misses = 0;
+  double skin = 1;
   std::vector<Vec2> spos, svel;
   std::vector<std::int32_t> scx, scy;
   // Each agent's neighbours (ids) found in the previous sub-step: their current distances bound
@@ -203,7 +214,8 @@ struct CrowdSim::Impl {
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
     // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
     // distance of the separation pass (see compute_velocities).
-    cell = std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) /
+    skin = 0.3 * def.neighbor_dist;
+    cell = (std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) + skin) /
            kCellsPerRange;
     inv_cell = 1 / cell;
   }
@@ -358,6 +370,11 @@ void CrowdSim::Impl::resize_scratch() {
   scy.resize(count);
   prev_nb.resize(count * static_cast<size_t>(def.max_neighbors));
   prev_nnb.resize(count);
+  vl_off.resize(count);
+  vl_len.resize(count);
+  vl_r.resize(count);
+  vl_pos0.resize(count);
+  vl_have = false;
   if (count == 0) prev_nnb.clear();
 }
 
@@ -583,11 +600,30 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   // The 3 x 3 block holds the disc of radius `cell` around any point of the centre cell
   // (less a hair for the rounding of the cell coordinate).
   const double inner_sq = cell * cell * (1 - 1e-9);
-  if (bx.size() < 64) {
-    for (auto* v : {&bx, &by}) v->resize(64);
-    for (auto* v : {&bj, &f_ct, &f_cj}) v->resize(64);
-    f_cd.resize(64);
+  if (bx.size() < 256) {  // >= kMaxList + 4 (a candidate list is filtered without a check)
+    for (auto* v : {&bx, &by}) v->resize(256);
+    for (auto* v : {&bj, &bid, &f_ct, &f_cj}) v->resize(256);
+    f_cd.resize(256);
   }
+  // Verlet lists: D = largest move of any agent since the lists were built. An agent j not in
+  // i's list was farther than vl_r[i] then, so it is farther than vl_r[i] - 2 D now: the list
+  // holds everything within that. Rebuilt when D exceeds a third of the skin or many agents
+  // fell back to the block search.
+  double disp = 0;
+  if (vl_have) {
+    double d2 = 0;
+    for (int i = 0; i < count; ++i) d2 = std::max(d2, length_sq(pos[i] - vl_pos0[i]));
+    disp = std::sqrt(d2);
+  }
+  const bool rebuild = !vl_have || 3 * disp > skin || vl_misses * 4 > count;
+  if (rebuild) {
+    vl_ids.clear();
+    vl_pos0 = pos;
+    disp = 0;
+    vl_have = true;
+  }
+  vl_misses = 0;
+  constexpr std::uint32_t kMaxList = 128;
   // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
   // at max_speed) and the separation pushes (up to one more radius).
   const double contact_d = 3 * def.radius + 2 * def.max_speed * dt;
@@ -675,80 +711,124 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           // Strictly above the bound: the farthest known agent itself must still be accepted.
           range_sq = std::min(range_sq, bound * (1 + 1e-12) + 1e-300);
         }
-        const std::int32_t cx = scx[si], cy = scy[si];
-        if (!have_block || cx != block_cx || cy != block_cy) {
-          // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
-          // row of them is one run of the sorted order; its start comes from a per-row cursor
-          // that only moves forward; the cell boundaries inside it from the run ends.
-          have_block = true;
-          block_cx = cx;
-          block_cy = cy;
-          std::uint32_t a[5], b1[5], b2[5], e[5];
-          for (int r = 0; r < 5; ++r) {
-            const std::int32_t qy = cy + r - 2;
-            const std::uint64_t k0 = cell_key(cx - 2, qy);
-            std::uint32_t k = row_cursor[r];
-            while (SK[k] < k0) k = RUN[k];
-            row_cursor[r] = k;
-            a[r] = k;
-            // Past one cell if k is in it (branch-free: these tests are unpredictable).
-            auto skip = [&](std::uint32_t at, std::uint64_t key) {
-              return select_u32(SK[at] == key, RUN[at], at);
-            };
-            k = skip(k, k0);
-            b1[r] = k;
-            for (int c = -1; c <= 1; ++c) k = skip(k, cell_key(cx + c, qy));
-            b2[r] = k;
-            e[r] = skip(k, cell_key(cx + 2, qy));
-          }
-          std::uint32_t total = 0;
-          for (int r = 0; r < 5; ++r) total += e[r] - a[r];
-          if (bx.size() < total) {
-            const size_t cap = std::max<size_t>(total, 2 * bx.size());
-            for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
-            for (auto* v : {&bj, &f_ct, &f_cj}) v->resize(cap);
-          }
-          std::uint32_t m = 0;
-          auto put = [&](std::uint32_t from, std::uint32_t to) {
-            for (std::uint32_t j = from; j < to; ++j, ++m) {
-              bx[m] = SP[j].x;
-              by[m] = SP[j].y;
-              bj[m] = j;
-            }
-          };
-          for (int r = 1; r <= 3; ++r) put(b1[r], b2[r]);
-          n_inner = m;
-          for (int r = 1; r <= 3; ++r) {
-            put(a[r], b1[r]);
-            put(b2[r], e[r]);
-          }
-          put(a[0], e[0]);
-          put(a[4], e[4]);
-          n_all = m;
-        }
-        // Branch-free filter over the block (its comparisons are unpredictable): contact pairs
-        // (each once: the later agent in the sorted order) and agents within the range.
-        const std::uint32_t n_scan = std::max(range_sq, contact_sq) <= inner_sq ? n_inner : n_all;
-        const std::uint32_t self = static_cast<std::uint32_t>(si);
+        const double need_sq = std::max(range_sq, contact_sq);
+        const std::uint32_t self = static_cast<std::uint32_t>(id);
         const double keep_sq = max_nb > 0 ? range_sq : 0;
-        const double* const BX = bx.data();
-        const double* const BY = by.data();
-        const std::uint32_t* const BJ = bj.data();
-        std::uint32_t* const CT = f_ct.data();
-        std::uint32_t* const CJ = f_cj.data();
-        double* const CD = f_cd.data();
+        std::uint32_t* CT = f_ct.data();
+        std::uint32_t* CJ = f_cj.data();
+        double* CD = f_cd.data();
         std::uint32_t nc = 0, nr = 0;
-        for (std::uint32_t t = 0; t < n_scan; ++t) {
-          const double ex = BX[t] - p.x, ey = BY[t] - p.y;
-          const double d = ex * ex + ey * ey;
-          const std::uint32_t j = BJ[t];
-          CT[nc] = j;
-          nc += (d < contact_sq) & (j > self);
-          CJ[nr] = j;
-          CD[nr] = d;
-          nr += (d < keep_sq) & (j != self);
+        const double have_r = vl_r[id] - 2 * disp;
+        if (!rebuild && have_r > 0 && have_r * have_r >= need_sq) {
+          // The list holds every candidate: filter it (ids, positions by id).
+          const std::uint32_t* const L = vl_ids.data() + vl_off[id];
+          const std::uint32_t len = vl_len[id];  // <= kMaxList: the buffers are larger
+          const Vec2* const P = pos.data();
+          for (std::uint32_t t = 0; t < len; ++t) {
+            const std::uint32_t j = L[t];
+            const double ex = P[j].x - p.x, ey = P[j].y - p.y;
+            const double d = ex * ex + ey * ey;
+            CT[nc] = j;
+            nc += (d < contact_sq) & (j > self);
+            CJ[nr] = j;
+            CD[nr] = d;
+            nr += (d < keep_sq) & (j != self);
+          }
+        } else {
+          vl_misses += rebuild ? 0 : 1;
+          const std::int32_t cx = scx[si], cy = scy[si];
+          if (!have_block || cx != block_cx || cy != block_cy) {
+            // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
+            // row of them is one run of the sorted order; its start comes from a per-row cursor
+            // that only moves forward; the cell boundaries inside it from the run ends.
+            have_block = true;
+            block_cx = cx;
+            block_cy = cy;
+            std::uint32_t a[5], b1[5], b2[5], e[5];
+            for (int r = 0; r < 5; ++r) {
+              const std::int32_t qy = cy + r - 2;
+              const std::uint64_t k0 = cell_key(cx - 2, qy);
+              std::uint32_t k = row_cursor[r];
+              while (SK[k] < k0) k = RUN[k];
+              row_cursor[r] = k;
+              a[r] = k;
+              // Past one cell if k is in it (branch-free: these tests are unpredictable).
+              auto skip = [&](std::uint32_t at, std::uint64_t key) {
+                return select_u32(SK[at] == key, RUN[at], at);
+              };
+              k = skip(k, k0);
+              b1[r] = k;
+              for (int c = -1; c <= 1; ++c) k = skip(k, cell_key(cx + c, qy));
+              b2[r] = k;
+              e[r] = skip(k, cell_key(cx + 2, qy));
+            }
+            std::uint32_t total = 0;
+            for (int r = 0; r < 5; ++r) total += e[r] - a[r];
+            if (bx.size() < total) {
+              const size_t cap = std::max<size_t>(total, 2 * bx.size());
+              for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
+              for (auto* v : {&bj, &bid, &f_ct, &f_cj}) v->resize(cap);
+            }
+            std::uint32_t m = 0;
+            auto put = [&](std::uint32_t from, std::uint32_t to) {
+              for (std::uint32_t j = from; j < to; ++j, ++m) {
+                bx[m] = SP[j].x;
+                by[m] = SP[j].y;
+                bj[m] = j;
+                bid[m] = static_cast<std::uint32_t>(sid[j]);
+              }
+            };
+            for (int r = 1; r <= 3; ++r) put(b1[r], b2[r]);
+            n_inner = m;
+            for (int r = 1; r <= 3; ++r) {
+              put(a[r], b1[r]);
+              put(b2[r], e[r]);
+            }
+            put(a[0], e[0]);
+            put(a[4], e[4]);
+            n_all = m;
+          }
+
+          // Branch-free filter over the block (its comparisons are unpredictable): contact
+          // pairs (each once: the larger id) and agents within the range; on a rebuild also
+          // the agent's list (everything within the needed radius + skin).
+          const double list_r = std::sqrt(need_sq) + skin;
+          const double list_sq = rebuild ? list_r * list_r : 0;
+          const double scan_sq = std::max(need_sq, list_sq);
+          const std::uint32_t n_scan = scan_sq <= inner_sq ? n_inner : n_all;
+          const double* const BX = bx.data();
+          const double* const BY = by.data();
+          const std::uint32_t* const BI = bid.data();
+          CT = f_ct.data();  // the block build may have grown the buffers
+          CJ = f_cj.data();
+          CD = f_cd.data();
+          const std::uint32_t base = static_cast<std::uint32_t>(vl_ids.size());
+          if (rebuild) vl_ids.resize(base + n_scan + 4);
+          std::uint32_t* const VL = vl_ids.data() + base;
+          std::uint32_t nl = 0;
+          for (std::uint32_t t = 0; t < n_scan; ++t) {
+            const double ex = BX[t] - p.x, ey = BY[t] - p.y;
+            const double d = ex * ex + ey * ey;
+            const std::uint32_t j = BI[t];
+            CT[nc] = j;
+            nc += (d < contact_sq) & (j > self);
+            CJ[nr] = j;
+            CD[nr] = d;
+            nr += (d < keep_sq) & (j != self);
+            VL[nl] = j;
+            nl += (d < list_sq) & (j != self);
+          }
+          if (rebuild) {
+            // A list covers at most the scanned block (radius cell or 2 cell).
+            const double covered = n_scan == n_inner ? cell : 2 * cell;
+            const bool keep = nl <= kMaxList;
+            vl_ids.resize(base + (keep ? nl : 0));
+            vl_off[id] = base;
+            vl_len[id] = keep ? nl : 0;
+            vl_r[id] = keep ? std::min(list_r, covered * (1 - 1e-9)) : 0;
+          }
         }
-        for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, sid[CT[t]]});
+        for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, static_cast<int>(CT[t])});
         // The max_nb nearest, sorted by distance (ties: filter order). Small lists by rank
         // (branch-free, O(nr^2)); long ones (no bound yet in a dense crowd) by partial sort.
         if (nr <= kRankSortMax) {
@@ -784,16 +864,16 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       b_off[si - b0] = b_lines;
       for (int k = 0; k < nnb; ++k) {
         const int j = nb_j[k];
-        pn_out[k] = sid[j];
-        Vec2 rel_pos = SP[j] - p;
+        pn_out[k] = j;
+        Vec2 rel_pos = pos[j] - p;
         if (nb_d[k] < 1e-18) {
           // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
-          rel_pos = pair_direction(id, sid[j]) * 1e-6;
+          rel_pos = pair_direction(id, j) * 1e-6;
         }
         rpx[b_lines + k] = rel_pos.x;
         rpy[b_lines + k] = rel_pos.y;
-        rvx[b_lines + k] = v.x - svel[j].x;
-        rvy[b_lines + k] = v.y - svel[j].y;
+        rvx[b_lines + k] = v.x - vel[j].x;
+        rvy[b_lines + k] = v.y - vel[j].y;
       }
       b_lines += nnb;
     }

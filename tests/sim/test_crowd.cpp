@@ -201,10 +201,12 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
   // bound, rank or partial sort) must give exactly the max_neighbors nearest within
   // neighbor_dist, nearest first: checked against all pairs at every step, on a crowd with a
   // dense pack (many candidates, overlaps, coincident agents), a sparse ring and stragglers.
-  for (const int max_nb : {10, 3, 40}) {
+  // Agents also keep candidate lists over several sub-steps: the fast setting (6 m/s, the
+  // pack crossing itself) moves agents close to the lists' validity limit between rebuilds.
+  for (const auto& [max_nb, speed] : {std::pair{10, 1.5}, {3, 1.5}, {40, 1.5}, {10, 6.0}}) {
     CrowdSimDef def;
     def.radius = 0.5;
-    def.max_speed = 1.5;
+    def.max_speed = speed;
     def.neighbor_dist = 6;
     def.max_neighbors = max_nb;
     def.max_step = 0.1;
@@ -221,7 +223,10 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
     }
     for (int i = 0; i < 20; ++i) sim.add_agent({60 * u(rng), 60 * u(rng)});
     const int n = sim.num_agents();
-    for (int i = 0; i < n; ++i) sim.set_goal(i, {-sim.positions()[i].y, sim.positions()[i].x});
+    for (int i = 0; i < n; ++i) {
+      const Vec2 q = sim.positions()[i];
+      sim.set_goal(i, speed > 2 ? q * -1.0 : Vec2(-q.y, q.x));
+    }
     const double range_sq = def.neighbor_dist * def.neighbor_dist;
     int mismatches = 0, checked = 0, full = 0;
     for (int step = 0; step < 40; ++step) {
@@ -251,7 +256,8 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
         }
       }
     }
-    INFO("max_nb " << max_nb << ": " << checked << " lists checked, " << full << " full");
+    INFO("max_nb " << max_nb << ", speed " << speed << ": " << checked << " lists checked, " << full
+                   << " full");
     CHECK(mismatches == 0);
     CHECK(full > checked / 2);  // the bound path (full previous lists) is exercised
   }
