@@ -624,6 +624,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   }
   vl_misses = 0;
   constexpr std::uint32_t kMaxList = 128;
+  std::uint32_t out_j[kMaxList + 4];
   // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
   // at max_speed) and the separation pushes (up to one more radius).
   const double contact_d = 3 * def.radius + 2 * def.max_speed * dt;
@@ -718,22 +719,46 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         std::uint32_t* CJ = f_cj.data();
         double* CD = f_cd.data();
         std::uint32_t nc = 0, nr = 0;
+        bool sorted = false;
         const double have_r = vl_r[id] - 2 * disp;
         if (!rebuild && have_r > 0 && have_r * have_r >= need_sq) {
-          // The list holds every candidate: filter it (ids, positions by id).
-          const std::uint32_t* const L = vl_ids.data() + vl_off[id];
+          // The list holds every candidate: filter it (ids, positions by id). The list is kept
+          // in the order of the last sub-step's distances (in range first, nearest first), so
+          // the candidates arrive nearly sorted and an insertion sort rarely moves anything
+          // (its branches are then predicted); the new order is written back.
+          std::uint32_t* const L = vl_ids.data() + vl_off[id];
           const std::uint32_t len = vl_len[id];  // <= kMaxList: the buffers are larger
           const Vec2* const P = pos.data();
+          std::uint32_t* const OJ = out_j;
+          std::uint32_t no = 0;
           for (std::uint32_t t = 0; t < len; ++t) {
             const std::uint32_t j = L[t];
             const double ex = P[j].x - p.x, ey = P[j].y - p.y;
             const double d = ex * ex + ey * ey;
             CT[nc] = j;
             nc += (d < contact_sq) & (j > self);
+            const bool in = d < keep_sq;
             CJ[nr] = j;
             CD[nr] = d;
-            nr += (d < keep_sq) & (j != self);
+            nr += in;
+            OJ[no] = j;
+            no += !in;
           }
+          for (std::uint32_t t = 1; t < nr; ++t) {
+            const double d = CD[t];
+            const std::uint32_t j = CJ[t];
+            std::uint32_t q = t;
+            while (q > 0 && CD[q - 1] > d) {  // strict: equal distances keep the earlier first
+              CD[q] = CD[q - 1];
+              CJ[q] = CJ[q - 1];
+              --q;
+            }
+            CD[q] = d;
+            CJ[q] = j;
+          }
+          for (std::uint32_t t = 0; t < nr; ++t) L[t] = CJ[t];
+          for (std::uint32_t t = 0; t < no; ++t) L[nr + t] = OJ[t];
+          sorted = true;
         } else {
           vl_misses += rebuild ? 0 : 1;
           const std::int32_t cx = scx[si], cy = scy[si];
@@ -831,7 +856,13 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, static_cast<int>(CT[t])});
         // The max_nb nearest, sorted by distance (ties: filter order). Small lists by rank
         // (branch-free, O(nr^2)); long ones (no bound yet in a dense crowd) by partial sort.
-        if (nr <= kRankSortMax) {
+        if (sorted) {
+          nnb = std::min(static_cast<int>(nr), max_nb);
+          for (int t = 0; t < nnb; ++t) {
+            nb_d[t] = CD[t];
+            nb_j[t] = static_cast<int>(CJ[t]);
+          }
+        } else if (nr <= kRankSortMax) {
           for (std::uint32_t t = 0; t < nr; ++t) {
             const double d = CD[t];
             // Nearer candidates plus earlier equal ones; the same trip count for every t, so
