@@ -50,9 +50,11 @@ static bool linear_program1(const OrcaLine* lines, int line_no, double radius, V
     const bool parallel = std::fabs(denominator) <= kEps;
     parallel_fail |= parallel & (numerator < 0);  // (almost) parallel and on the wrong side
     const double t = numerator / (parallel ? 1.0 : denominator);
-    const double t_r = std::min(t_right, t), t_l = std::max(t_left, t);
-    t_right = !parallel & (denominator >= 0) ? t_r : t_right;
-    t_left = !parallel & (denominator < 0) ? t_l : t_left;
+    // t bounds the right end (denominator >= 0) or the left end; the other end gets +-inf,
+    // taken from a table (GCC turns a select of doubles into a branch, mispredicted here).
+    static constexpr double kOff[2] = {std::numeric_limits<double>::infinity(), 0.0};
+    t_right = std::min(t_right, t + kOff[!parallel & (denominator >= 0)]);
+    t_left = std::max(t_left, t - kOff[!parallel & (denominator < 0)]);
   }
   if (parallel_fail || t_left > t_right) return false;
   if (direction_opt) {
