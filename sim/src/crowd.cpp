@@ -27,8 +27,9 @@ namespace {
 constexpr int kMaxObstNeighbors = 32;
 constexpr int kMaxNeighborsCap = 64;
 constexpr int kMaxLines = kMaxObstNeighbors + kMaxNeighborsCap;
-constexpr int kCellsPerRange = 2;  // grid cell = neighbor_dist / this (candidate block 5 x 5)
+constexpr int kCellsPerRange = 2;  // grid cell = (range + skin) / this (candidate block 5 x 5)
 constexpr std::uint32_t kRankSortMax = 24;  // neighbour candidates sorted by rank up to this many
+constexpr std::uint32_t kMaxList = 128;     // longest kept candidate list (longer: block search)
 constexpr double kMinCovEig = 1e-4;    // local units^2: floor of a group's covariance eigenvalues
 constexpr double kMaxAffineNorm = 50;  // cap of |A(u)| (Frobenius) against degenerate groups
 
@@ -165,13 +166,13 @@ struct CrowdSim::Impl {
   std::vector<std::uint64_t> skey;
   std::vector<int> sid;
   std::vector<std::uint32_t> srun;  // srun[k]: first sorted position after k's cell
-  // Candidate block of the current cell (structure of arrays): agents of the 3 x 3 cells
-  // around it first, then the rest of the 5 x 5 cells. Per-agent filter output beside it.
+  // Candidate block of the current cell (structure of arrays: positions, agent ids): agents of
+  // the 3 x 3 cells around it first, then the rest of the 5 x 5 cells. Per-agent filter output
+  // (contacts, candidate ids and distances) beside it.
   std::vector<double> bx, by;
-  std::vector<std::uint32_t> bj;
+  std::vector<std::uint32_t> bid;
   std::vector<std::uint32_t> f_ct, f_cj;
   std::vector<double> f_cd;
-  std::vector<std::uint32_t> bid;  // block: agent ids
   // Candidate lists kept over several sub-steps (Verlet lists): at the last rebuild, each
   // agent listed every agent within vl_r of it (ids); valid while no agent has moved more
   // than (vl_r - needed radius) / 2 since (see compute_velocities).
@@ -182,7 +183,7 @@ struct CrowdSim::Impl {
   bool vl_have = false;
   int vl_misses = 0;
   double skin = 1;
-  std::vector<Vec2> spos, svel;
+  std::vector<Vec2> spos;
   std::vector<std::int32_t> scx, scy;
   // Each agent's neighbours (ids) found in the previous sub-step: their current distances bound
   // this sub-step's search range from the start (exact: the bound only drops candidates farther
@@ -213,7 +214,8 @@ struct CrowdSim::Impl {
     if (!(def.arrive_time > 0)) def.arrive_time = 0.5;
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
     // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
-    // distance of the separation pass (see compute_velocities).
+    // distance of the separation pass, plus the skin of the kept candidate lists (see
+    // compute_velocities).
     skin = 0.3 * def.neighbor_dist;
     cell = (std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) + skin) /
            kCellsPerRange;
@@ -365,7 +367,6 @@ void CrowdSim::Impl::resize_scratch() {
   srun.resize(count + 1);
   skey.resize(count + 1);
   spos.resize(count);
-  svel.resize(count);
   scx.resize(count);
   scy.resize(count);
   prev_nb.resize(count * static_cast<size_t>(def.max_neighbors));
@@ -375,7 +376,6 @@ void CrowdSim::Impl::resize_scratch() {
   vl_r.resize(count);
   vl_pos0.resize(count);
   vl_have = false;
-  if (count == 0) prev_nnb.clear();
 }
 
 void CrowdSim::Impl::build_grid() {
@@ -407,7 +407,6 @@ void CrowdSim::Impl::build_grid() {
     sid[k] = i;
     skey[k] = sort_recs[k].key;
     spos[k] = pos[i];
-    svel[k] = vel[i];
     // The cell back from the key (no second floor per agent).
     scx[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k]) ^ 0x80000000u);
     scy[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k] >> 32) ^ 0x80000000u);
@@ -600,10 +599,9 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   // The 3 x 3 block holds the disc of radius `cell` around any point of the centre cell
   // (less a hair for the rounding of the cell coordinate).
   const double inner_sq = cell * cell * (1 - 1e-9);
-  if (bx.size() < 256) {  // >= kMaxList + 4 (a candidate list is filtered without a check)
-    for (auto* v : {&bx, &by}) v->resize(256);
-    for (auto* v : {&bj, &bid, &f_ct, &f_cj}) v->resize(256);
-    f_cd.resize(256);
+  if (f_cd.size() < kMaxList) {  // a kept list is filtered into these without a size check
+    for (auto* v : {&bx, &by, &f_cd}) v->resize(kMaxList);
+    for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList);
   }
   // Verlet lists: D = largest move of any agent since the lists were built. An agent j not in
   // i's list was farther than vl_r[i] then, so it is farther than vl_r[i] - 2 D now: the list
@@ -623,8 +621,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     vl_have = true;
   }
   vl_misses = 0;
-  constexpr std::uint32_t kMaxList = 128;
-  std::uint32_t out_j[kMaxList + 4];
+  std::uint32_t out_j[kMaxList];
   // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
   // at max_speed) and the separation pushes (up to one more radius).
   const double contact_d = 3 * def.radius + 2 * def.max_speed * dt;
@@ -657,7 +654,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     for (int si = b0; si < b1; ++si) {
       const int id = sid[si];
       const Vec2 p = spos[si];
-      const Vec2 v = svel[si];
+      const Vec2 v = vel[id];
       int num_lines = 0;
 
       // Obstacle neighbours: visible edges (agent on the outer side) within range, by distance.
@@ -691,11 +688,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       }
       b_nob[si - b0] = num_lines;
 
-      // Agent neighbours: the max_nb nearest within neighbor_dist (range shrinks once full). The
-      // candidate cells form 2R+1 rows of 2R+1 consecutive cells; in the sorted order each such
-      // row is one contiguous run, found from a per-row cursor that only moves forward (the
-      // agents are visited in key order, so every row's first key grows too). The own row comes
-      // first so the range shrinks early and far rows are skipped by their y gap.
+      // Agent neighbours: the max_nb nearest within neighbor_dist, from the agent's kept
+      // candidate list when it provably holds them all, else from its cell's candidate block.
       int nnb = 0;
       {
         double range_sq = range0;
@@ -792,14 +786,13 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             if (bx.size() < total) {
               const size_t cap = std::max<size_t>(total, 2 * bx.size());
               for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
-              for (auto* v : {&bj, &bid, &f_ct, &f_cj}) v->resize(cap);
+              for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(cap);
             }
             std::uint32_t m = 0;
             auto put = [&](std::uint32_t from, std::uint32_t to) {
               for (std::uint32_t j = from; j < to; ++j, ++m) {
                 bx[m] = SP[j].x;
                 by[m] = SP[j].y;
-                bj[m] = j;
                 bid[m] = static_cast<std::uint32_t>(sid[j]);
               }
             };
@@ -854,8 +847,9 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           }
         }
         for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, static_cast<int>(CT[t])});
-        // The max_nb nearest, sorted by distance (ties: filter order). Small lists by rank
-        // (branch-free, O(nr^2)); long ones (no bound yet in a dense crowd) by partial sort.
+        // The max_nb nearest, sorted by distance (ties: filter order): a kept list is sorted
+        // already; else small candidate sets by rank (branch-free, O(nr^2)), long ones (no
+        // bound yet in a dense crowd) by partial sort.
         if (sorted) {
           nnb = std::min(static_cast<int>(nr), max_nb);
           for (int t = 0; t < nnb; ++t) {
@@ -915,7 +909,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     for (int si = b0; si < b1; ++si) {
       const int a = si - b0;
       const int id = sid[si];
-      const Vec2 v = svel[si];
+      const Vec2 v = vel[id];
       const int num_obst_lines = b_nob[a];
       for (int k = 0; k < num_obst_lines; ++k) lines[k] = olines[a][k];
       int num_lines = num_obst_lines;
