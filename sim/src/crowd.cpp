@@ -29,9 +29,10 @@ constexpr int kMaxNeighborsCap = 64;
 constexpr int kMaxLines = kMaxObstNeighbors + kMaxNeighborsCap;
 constexpr int kCellsPerRange = 2;  // grid cell = (range + skin) / this (candidate block 5 x 5)
 constexpr std::uint32_t kRankSortMax = 24;  // neighbour candidates sorted by rank up to this many
-constexpr std::uint32_t kMaxList = 128;     // longest kept candidate list (longer: block search)
-constexpr double kMinCovEig = 1e-4;    // local units^2: floor of a group's covariance eigenvalues
-constexpr double kMaxAffineNorm = 50;  // cap of |A(u)| (Frobenius) against degenerate groups
+constexpr std::uint32_t kVectorFilterMin = 16;  // shorter candidate sets: the inline scalar filter
+constexpr std::uint32_t kMaxList = 128;  // longest kept candidate list (longer: block search)
+constexpr double kMinCovEig = 1e-4;      // local units^2: floor of a group's covariance eigenvalues
+constexpr double kMaxAffineNorm = 50;    // cap of |A(u)| (Frobenius) against degenerate groups
 
 // General 2x2 matrix (row-major).
 struct M22 {
@@ -599,10 +600,17 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   // The 3 x 3 block holds the disc of radius `cell` around any point of the centre cell
   // (less a hair for the rounding of the cell coordinate).
   const double inner_sq = cell * cell * (1 - 1e-9);
-  if (f_cd.size() < kMaxList) {  // a kept list is filtered into these without a size check
-    for (auto* v : {&bx, &by, &f_cd}) v->resize(kMaxList);
-    for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList);
+  // The filters may write kFilterSlack entries past their counts.
+  constexpr std::uint32_t kFilterSlack = 4;
+  if (f_cd.size() < kMaxList + kFilterSlack) {  // a kept list is filtered into these unchecked
+    for (auto* v : {&bx, &by, &f_cd}) v->resize(kMaxList + kFilterSlack);
+    for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList + kFilterSlack);
   }
+  // The vector filters need ids below 2^30 (gather offsets); beyond that the scalar ones.
+  const detail::FilterKernels scalar_filters{detail::filter_list_scalar,
+                                             detail::filter_block_scalar};
+  const detail::FilterKernels& filter =
+      count < (1 << 30) ? detail::filter_kernels() : scalar_filters;
   // Verlet lists: D = largest move of any agent since the lists were built. An agent j not in
   // i's list was farther than vl_r[i] then, so it is farther than vl_r[i] - 2 D now: the list
   // holds everything within that. Rebuilt when D exceeds a third of the skin or many agents
@@ -621,7 +629,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     vl_have = true;
   }
   vl_misses = 0;
-  std::uint32_t out_j[kMaxList];
+  std::uint32_t out_j[kMaxList + kFilterSlack];
   // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
   // at max_speed) and the separation pushes (up to one more radius).
   const double contact_d = 3 * def.radius + 2 * def.max_speed * dt;
@@ -642,6 +650,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   alignas(64) double rpy[kBatchLines];
   alignas(64) double rvx[kBatchLines];
   alignas(64) double rvy[kBatchLines];
+  alignas(64) double ovx[kBatchLines];
+  alignas(64) double ovy[kBatchLines];
   alignas(64) OrcaLine alines[kBatchLines];
   OrcaLine olines[kAgentBatch][kMaxObstNeighbors];
   int b_nob[kAgentBatch], b_nnb[kAgentBatch], b_off[kAgentBatch];
@@ -722,22 +732,16 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           // (its branches are then predicted); the new order is written back.
           std::uint32_t* const L = vl_ids.data() + vl_off[id];
           const std::uint32_t len = vl_len[id];  // <= kMaxList: the buffers are larger
-          const Vec2* const P = pos.data();
           std::uint32_t* const OJ = out_j;
-          std::uint32_t no = 0;
-          for (std::uint32_t t = 0; t < len; ++t) {
-            const std::uint32_t j = L[t];
-            const double ex = P[j].x - p.x, ey = P[j].y - p.y;
-            const double d = ex * ex + ey * ey;
-            CT[nc] = j;
-            nc += (d < contact_sq) & (j > self);
-            const bool in = d < keep_sq;
-            CJ[nr] = j;
-            CD[nr] = d;
-            nr += in;
-            OJ[no] = j;
-            no += !in;
-          }
+          // Short lists (sparse crowds) are not worth a call and the vector set-up.
+          const detail::FilterCounts fc =
+              len < kVectorFilterMin
+                  ? detail::filter_list_scalar(L, len, pos.data(), p, contact_sq, keep_sq, self, CT,
+                                               CJ, CD, OJ)
+                  : filter.list(L, len, pos.data(), p, contact_sq, keep_sq, self, CT, CJ, CD, OJ);
+          nc = fc.a;
+          nr = fc.b;
+          const std::uint32_t no = fc.c;
           for (std::uint32_t t = 1; t < nr; ++t) {
             const double d = CD[t];
             const std::uint32_t j = CJ[t];
@@ -750,8 +754,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             CD[q] = d;
             CJ[q] = j;
           }
-          for (std::uint32_t t = 0; t < nr; ++t) L[t] = CJ[t];
-          for (std::uint32_t t = 0; t < no; ++t) L[nr + t] = OJ[t];
+          std::memcpy(L, CJ, nr * sizeof(std::uint32_t));
+          std::memcpy(L + nr, OJ, no * sizeof(std::uint32_t));
           sorted = true;
         } else {
           vl_misses += rebuild ? 0 : 1;
@@ -783,8 +787,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             }
             std::uint32_t total = 0;
             for (int r = 0; r < 5; ++r) total += e[r] - a[r];
-            if (bx.size() < total) {
-              const size_t cap = std::max<size_t>(total, 2 * bx.size());
+            if (bx.size() < total + kFilterSlack) {
+              const size_t cap = std::max<size_t>(total + kFilterSlack, 2 * bx.size());
               for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
               for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(cap);
             }
@@ -821,21 +825,18 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           CJ = f_cj.data();
           CD = f_cd.data();
           const std::uint32_t base = static_cast<std::uint32_t>(vl_ids.size());
-          if (rebuild) vl_ids.resize(base + n_scan + 4);
-          std::uint32_t* const VL = vl_ids.data() + base;
-          std::uint32_t nl = 0;
-          for (std::uint32_t t = 0; t < n_scan; ++t) {
-            const double ex = BX[t] - p.x, ey = BY[t] - p.y;
-            const double d = ex * ex + ey * ey;
-            const std::uint32_t j = BI[t];
-            CT[nc] = j;
-            nc += (d < contact_sq) & (j > self);
-            CJ[nr] = j;
-            CD[nr] = d;
-            nr += (d < keep_sq) & (j != self);
-            VL[nl] = j;
-            nl += (d < list_sq) & (j != self);
-          }
+          if (rebuild) vl_ids.resize(base + n_scan + kFilterSlack);
+          // Not a rebuild: list_sq is 0, so nothing is written to the list buffer.
+          std::uint32_t* const VL = rebuild ? vl_ids.data() + base : out_j;
+          const detail::FilterCounts fc =
+              n_scan < kVectorFilterMin
+                  ? detail::filter_block_scalar(BX, BY, BI, n_scan, p, contact_sq, keep_sq, list_sq,
+                                                self, CT, CJ, CD, VL)
+                  : filter.block(BX, BY, BI, n_scan, p, contact_sq, keep_sq, list_sq, self, CT, CJ,
+                                 CD, VL);
+          nc = fc.a;
+          nr = fc.b;
+          const std::uint32_t nl = fc.c;
           if (rebuild) {
             // A list covers at most the scanned block (radius cell or 2 cell).
             const double covered = n_scan == n_inner ? cell : 2 * cell;
@@ -846,7 +847,12 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             vl_r[id] = keep ? std::min(list_r, covered * (1 - 1e-9)) : 0;
           }
         }
-        for (std::uint32_t t = 0; t < nc; ++t) contacts.push_back({id, static_cast<int>(CT[t])});
+        if (nc > 0) {
+          const size_t c0 = contacts.size();
+          contacts.resize(c0 + nc);
+          Contact* const C = contacts.data() + c0;
+          for (std::uint32_t t = 0; t < nc; ++t) C[t] = {id, static_cast<int>(CT[t])};
+        }
         // The max_nb nearest, sorted by distance (ties: filter order): a kept list is sorted
         // already; else small candidate sets by rank (branch-free, O(nr^2)), long ones (no
         // bound yet in a dense crowd) by partial sort.
@@ -899,32 +905,30 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         rpy[b_lines + k] = rel_pos.y;
         rvx[b_lines + k] = v.x - vel[j].x;
         rvy[b_lines + k] = v.y - vel[j].y;
+        ovx[b_lines + k] = v.x;
+        ovy[b_lines + k] = v.y;
       }
       b_lines += nnb;
     }
-    // Half-planes relative to each agent's own velocity (added below: the same sums as with it
-    // passed in, since 0 + x == x).
-    detail::agent_orca_lines(rpx, rpy, rvx, rvy, b_lines, Vec2(0, 0), comb_r, inv_th, inv_dt,
-                             alines);
+    detail::agent_orca_lines(rpx, rpy, rvx, rvy, ovx, ovy, b_lines, comb_r, inv_th, inv_dt, alines);
     for (int si = b0; si < b1; ++si) {
       const int a = si - b0;
       const int id = sid[si];
-      const Vec2 v = vel[id];
       const int num_obst_lines = b_nob[a];
-      for (int k = 0; k < num_obst_lines; ++k) lines[k] = olines[a][k];
-      int num_lines = num_obst_lines;
-      const OrcaLine* al = alines + b_off[a];
-      for (int k = 0; k < b_nnb[a]; ++k) {
-        lines[num_lines + k].direction = al[k].direction;
-        lines[num_lines + k].point = {v.x + al[k].point.x, v.y + al[k].point.y};
+      const int num_lines = num_obst_lines + b_nnb[a];
+      // Obstacle lines first (LP3 keeps them hard); without any, the batch's lines in place.
+      const OrcaLine* ln = alines + b_off[a];
+      if (num_obst_lines > 0) {
+        for (int k = 0; k < num_obst_lines; ++k) lines[k] = olines[a][k];
+        for (int k = 0; k < b_nnb[a]; ++k) lines[num_obst_lines + k] = ln[k];
+        ln = lines;
       }
-      num_lines += b_nnb[a];
 
       Vec2 result;
       const Vec2 pv = pref[id];
-      const int fail = detail::linear_program2(lines, num_lines, def.max_speed, pv, false, &result);
+      const int fail = detail::linear_program2(ln, num_lines, def.max_speed, pv, false, &result);
       if (fail < num_lines) {
-        detail::linear_program3(lines, num_lines, num_obst_lines, fail, def.max_speed, &result,
+        detail::linear_program3(ln, num_lines, num_obst_lines, fail, def.max_speed, &result,
                                 scratch);
       }
       if (!is_finite(result)) result = {0, 0};

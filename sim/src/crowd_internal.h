@@ -3,6 +3,7 @@
 //
 // [SECTION] ORCA half-planes and the 2-D / 3-D linear programs (orca.cpp)
 // [SECTION] Static obstacle edges (orca.cpp)
+// [SECTION] Neighbour-search filters (header; vector copies in filter.cpp)
 // [SECTION] Exact few-sink transport (assign.cpp)
 #pragma once
 #include <cstdint>
@@ -37,10 +38,11 @@ OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_r
 
 /// The same half-planes for n neighbours at once, branch-free over structure-of-arrays input
 /// so the compiler vectorises it (the scalar agent_orca_line is the reference; tests compare
-/// them). rp* / rv*: neighbour position / velocity relative to the agent. Writes n lines.
+/// them). rp* / rv*: neighbour position / velocity relative to the agent; ov*: the agent's own
+/// velocity (per line, so lines of several agents go in one call). Writes n lines.
 void agent_orca_lines(const double* rpx, const double* rpy, const double* rvx, const double* rvy,
-                      int n, Vec2 vel, double combined_radius, double inv_time_horizon,
-                      double inv_dt, OrcaLine* out);
+                      const double* ovx, const double* ovy, int n, double combined_radius,
+                      double inv_time_horizon, double inv_dt, OrcaLine* out);
 
 // [SECTION] Static obstacle edges -------------------------------------------------------------
 
@@ -62,6 +64,67 @@ int obstacle_orca_lines(const std::vector<ObstacleVertex>& verts, const int* edg
 
 /// Squared distance from p to segment ab.
 double dist_sq_point_segment(Vec2 a, Vec2 b, Vec2 p);
+
+// [SECTION] Neighbour-search filters ----------------------------------------------
+
+/// Counts of a filter's three outputs (in the order of its output arguments).
+struct FilterCounts {
+  std::uint32_t a, b, c;
+};
+/// Splits a kept candidate list by squared distance d to p (positions by id): ct gets the ids
+/// with d < contact_sq and id > self, cj / cd the (id, d) with d < keep_sq, out the other ids;
+/// each output in list order. Each output may be written up to 3 entries past its count.
+inline FilterCounts filter_list_scalar(const std::uint32_t* list, std::uint32_t len,
+                                       const Vec2* pos, Vec2 p, double contact_sq, double keep_sq,
+                                       std::uint32_t self, std::uint32_t* ct, std::uint32_t* cj,
+                                       double* cd, std::uint32_t* out) {
+  std::uint32_t nc = 0, nr = 0, no = 0;
+  for (std::uint32_t t = 0; t < len; ++t) {
+    const std::uint32_t j = list[t];
+    const double ex = pos[j].x - p.x, ey = pos[j].y - p.y;
+    const double d = ex * ex + ey * ey;
+    ct[nc] = j;
+    nc += (d < contact_sq) & (j > self);
+    const bool in = d < keep_sq;
+    cj[nr] = j;
+    cd[nr] = d;
+    nr += in;
+    out[no] = j;
+    no += !in;
+  }
+  return {nc, nr, no};
+}
+/// The same over a candidate block (structure of arrays): ct as above, cj / cd the (id, d)
+/// with d < keep_sq and id != self, vl the ids with d < list_sq and id != self.
+inline FilterCounts filter_block_scalar(const double* bx, const double* by,
+                                        const std::uint32_t* bid, std::uint32_t n, Vec2 p,
+                                        double contact_sq, double keep_sq, double list_sq,
+                                        std::uint32_t self, std::uint32_t* ct, std::uint32_t* cj,
+                                        double* cd, std::uint32_t* vl) {
+  std::uint32_t nc = 0, nr = 0, nl = 0;
+  for (std::uint32_t t = 0; t < n; ++t) {
+    const double ex = bx[t] - p.x, ey = by[t] - p.y;
+    const double d = ex * ex + ey * ey;
+    const std::uint32_t j = bid[t];
+    ct[nc] = j;
+    nc += (d < contact_sq) & (j > self);
+    cj[nr] = j;
+    cd[nr] = d;
+    nr += (d < keep_sq) & (j != self);
+    vl[nl] = j;
+    nl += (d < list_sq) & (j != self);
+  }
+  return {nc, nr, nl};
+}
+struct FilterKernels {
+  decltype(&filter_list_scalar) list;
+  decltype(&filter_block_scalar) block;
+};
+/// The fastest kernels this CPU runs (AVX2 where present, else the scalar ones); chosen once.
+/// Every kernel writes the same values as the scalar reference. Ids must be below 2^30.
+const FilterKernels& filter_kernels();
+/// Whether filter_kernels() are the vector copies (for tests and benchmark output).
+bool filter_kernels_vectorised();
 
 // [SECTION] Exact few-sink transport ---------------------------------------------------------
 

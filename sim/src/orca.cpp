@@ -170,7 +170,8 @@ OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_r
 #endif
 SIM_VECTOR_CLONES
 void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy,
-                      const double* __restrict rvx, const double* __restrict rvy, int n, Vec2 vel,
+                      const double* __restrict rvx, const double* __restrict rvy,
+                      const double* __restrict ovx, const double* __restrict ovy, int n,
                       double combined_radius, double inv_th, double inv_dt, OrcaLine* out) {
   // The three cases of agent_orca_line: (A) projection on the cut-off circle and (C) overlap
   // share one form (w / |w|, scale s); (B) the legs. Both forms are computed and selected, so
@@ -217,8 +218,8 @@ void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy
       const bool circle = overlap | cutoff;
       dx[k] = circle ? a_dx : b_dx;
       dy[k] = circle ? a_dy : b_dy;
-      px[k] = vel.x + 0.5 * (circle ? a_ux : b_ux);
-      py[k] = vel.y + 0.5 * (circle ? a_uy : b_uy);
+      px[k] = ovx[base + k] + 0.5 * (circle ? a_ux : b_ux);
+      py[k] = ovy[base + k] + 0.5 * (circle ? a_uy : b_uy);
     }
     for (int k = 0; k < m; ++k) {
       out[base + k].direction = {dx[k], dy[k]};

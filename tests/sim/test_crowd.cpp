@@ -274,6 +274,7 @@ TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]"
     const int n = 1 + trial % 40;  // crosses the internal batch size
     std::vector<double> rpx(n), rpy(n), rvx(n), rvy(n);
     const Vec2 v{vel(rng), vel(rng)};
+    const std::vector<double> ovx(n, v.x), ovy(n, v.y);
     for (int k = 0; k < n; ++k) {
       rpx[k] = pos(rng);
       rpy[k] = pos(rng);
@@ -283,8 +284,8 @@ TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]"
       if (k % 11 == 5) rvx[k] = rpx[k] * inv_dt, rvy[k] = rpy[k] * inv_dt;  // w == 0 exactly
     }
     std::vector<sim::detail::OrcaLine> got(n);
-    sim::detail::agent_orca_lines(rpx.data(), rpy.data(), rvx.data(), rvy.data(), n, v, R, inv_th,
-                                  inv_dt, got.data());
+    sim::detail::agent_orca_lines(rpx.data(), rpy.data(), rvx.data(), rvy.data(), ovx.data(),
+                                  ovy.data(), n, R, inv_th, inv_dt, got.data());
     for (int k = 0; k < n; ++k) {
       const Vec2 rp{rpx[k], rpy[k]}, rv{rvx[k], rvy[k]};
       const auto ref = sim::detail::agent_orca_line(v, rp, rv, R, inv_th, inv_dt);
@@ -303,6 +304,95 @@ TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]"
   CHECK(cases[0] > 50);
   CHECK(cases[1] > 50);
   CHECK(cases[2] > 50);
+}
+
+TEST_CASE("Vector neighbour filters equal the scalar reference", "[crowd][neighbors]") {
+  using sim::detail::FilterCounts;
+  const auto& k = sim::detail::filter_kernels();
+  if (!sim::detail::filter_kernels_vectorised())
+    WARN("this CPU has no AVX2: the scalar filters are compared with themselves");
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> coord(-8, 8);
+  constexpr std::uint32_t kAgents = 200, kSlack = 4;
+  std::vector<Vec2> pos(kAgents);
+  int in_counts[3] = {0, 0, 0};  // candidates in contact range, in keep range, outside both
+  for (int trial = 0; trial < 300; ++trial) {
+    for (auto& q : pos) q = {coord(rng), coord(rng)};
+    // Ties and boundary values: some agents exactly on the contact or keep distance, some
+    // coincident with the agent itself.
+    const Vec2 p = pos[trial % kAgents];
+    const double contact_sq = 9, keep_sq = trial % 5 == 0 ? 0.0 : 25.0, list_sq = 49;
+    pos[(trial + 1) % kAgents] = p + Vec2(3, 0);
+    pos[(trial + 2) % kAgents] = p + Vec2(0, -5);
+    pos[(trial + 3) % kAgents] = p;
+    const std::uint32_t self = static_cast<std::uint32_t>(trial % kAgents);
+    const std::uint32_t len = static_cast<std::uint32_t>(trial % 70);  // crosses the 4-lane steps
+    std::vector<std::uint32_t> list(len);
+    for (auto& j : list) j = static_cast<std::uint32_t>(rng() % kAgents);
+    if (len > 0) list[trial % len] = self;
+    // Kept list.
+    std::vector<std::uint32_t> ct0(len + kSlack), cj0(len + kSlack), out0(len + kSlack);
+    std::vector<std::uint32_t> ct1 = ct0, cj1 = cj0, out1 = out0;
+    std::vector<double> cd0(len + kSlack), cd1(len + kSlack);
+    const FilterCounts r0 =
+        sim::detail::filter_list_scalar(list.data(), len, pos.data(), p, contact_sq, keep_sq, self,
+                                        ct0.data(), cj0.data(), cd0.data(), out0.data());
+    const FilterCounts r1 = k.list(list.data(), len, pos.data(), p, contact_sq, keep_sq, self,
+                                   ct1.data(), cj1.data(), cd1.data(), out1.data());
+    INFO("trial " << trial << " len " << len);
+    REQUIRE(r1.a == r0.a);
+    REQUIRE(r1.b == r0.b);
+    REQUIRE(r1.c == r0.c);
+    CHECK(r0.b + r0.c == len);
+    for (std::uint32_t t = 0; t < r0.a; ++t) CHECK(ct1[t] == ct0[t]);
+    for (std::uint32_t t = 0; t < r0.b; ++t) {
+      CHECK(cj1[t] == cj0[t]);
+      CHECK(std::memcmp(&cd1[t], &cd0[t], sizeof(double)) == 0);  // the same bits
+    }
+    for (std::uint32_t t = 0; t < r0.c; ++t) CHECK(out1[t] == out0[t]);
+    // The reference itself: every id lands where its exact distance says.
+    for (std::uint32_t t = 0; t < r0.b; ++t) CHECK(cd0[t] < keep_sq);
+    for (std::uint32_t t = 0; t < r0.c; ++t) CHECK(sim::length_sq(pos[out0[t]] - p) >= keep_sq);
+    for (std::uint32_t t = 0; t < r0.a; ++t) {
+      CHECK(ct0[t] > self);
+      CHECK(sim::length_sq(pos[ct0[t]] - p) < contact_sq);
+    }
+    in_counts[0] += static_cast<int>(r0.a);
+    in_counts[1] += static_cast<int>(r0.b);
+    in_counts[2] += static_cast<int>(r0.c);
+    // Candidate block (structure of arrays, ids in any order).
+    std::vector<double> bx(len), by(len);
+    for (std::uint32_t t = 0; t < len; ++t) {
+      bx[t] = pos[list[t]].x;
+      by[t] = pos[list[t]].y;
+    }
+    std::vector<std::uint32_t> vl0(len + kSlack), vl1(len + kSlack);
+    std::fill(ct0.begin(), ct0.end(), 0u);
+    std::fill(ct1.begin(), ct1.end(), 0u);
+    const FilterCounts b0 = sim::detail::filter_block_scalar(
+        bx.data(), by.data(), list.data(), len, p, contact_sq, keep_sq, list_sq, self, ct0.data(),
+        cj0.data(), cd0.data(), vl0.data());
+    const FilterCounts b1 = k.block(bx.data(), by.data(), list.data(), len, p, contact_sq, keep_sq,
+                                    list_sq, self, ct1.data(), cj1.data(), cd1.data(), vl1.data());
+    REQUIRE(b1.a == b0.a);
+    REQUIRE(b1.b == b0.b);
+    REQUIRE(b1.c == b0.c);
+    CHECK(b0.a == r0.a);
+    for (std::uint32_t t = 0; t < b0.a; ++t) CHECK(ct1[t] == ct0[t]);
+    for (std::uint32_t t = 0; t < b0.b; ++t) {
+      CHECK(cj1[t] == cj0[t]);
+      CHECK(cj0[t] != self);
+      CHECK(std::memcmp(&cd1[t], &cd0[t], sizeof(double)) == 0);
+    }
+    for (std::uint32_t t = 0; t < b0.c; ++t) {
+      CHECK(vl1[t] == vl0[t]);
+      CHECK(vl0[t] != self);
+      CHECK(sim::length_sq(pos[vl0[t]] - p) < list_sq);
+    }
+  }
+  CHECK(in_counts[0] > 100);
+  CHECK(in_counts[1] > 100);
+  CHECK(in_counts[2] > 100);
 }
 
 TEST_CASE("CrowdSim obstacles", "[crowd]") {

@@ -16,7 +16,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -54,6 +56,11 @@ struct RunStats {
   double vmhwm_mb = 0;
   double rss_delta_mb = 0;
   std::string note;
+  // Repeats of the same (deterministic) run: each one's wall / cpu mean; the figures above are
+  // those of the repeat with the median wall mean.
+  std::vector<double> repeat_mean_ms, repeat_cpu_mean_ms;
+  bool repeats_identical = true;  // same steps and final positions in every repeat
+  std::uint64_t position_hash = 0;
 };
 
 double proc_status_mb(const char* key) {
@@ -157,6 +164,14 @@ RunStats run_ours(int n, int max_steps, double dt, bool progress) {
   r.overlap_failure = min_d < 2 * r.radius - 0.01 * r.radius;  // overlap > 1 % of the radius
   r.vmhwm_mb = proc_status_mb("VmHWM");
   r.rss_delta_mb = proc_status_mb("VmRSS") - rss0;
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the final positions' bits
+  for (const sim::Vec2& q : sim.positions()) {
+    std::uint64_t b[2];
+    std::memcpy(b, &q, sizeof b);
+    h = (h ^ b[0]) * 1099511628211ULL;
+    h = (h ^ b[1]) * 1099511628211ULL;
+  }
+  r.position_hash = h;
   return r;
 }
 
@@ -311,6 +326,12 @@ nlohmann::json to_json(const RunStats& r) {
                       {"overlap_failure", r.overlap_failure},
                       {"vmhwm_mb", r.vmhwm_mb},
                       {"rss_delta_mb", r.rss_delta_mb}};
+  if (!r.repeat_mean_ms.empty()) {
+    j["repeats"] = r.repeat_mean_ms.size();
+    j["repeat_mean_ms"] = r.repeat_mean_ms;
+    j["repeat_cpu_mean_ms"] = r.repeat_cpu_mean_ms;
+    j["repeats_identical"] = r.repeats_identical;
+  }
   if (r.steps_until_arrived >= 0) {
     j["steps_until_arrived"] = r.steps_until_arrived;
   } else {
@@ -330,7 +351,39 @@ void print_run(const RunStats& r) {
       r.mean_ms, r.median_ms, r.p95_ms, r.worst_window_ms, r.cpu_mean_ms, r.cpu_median_ms,
       r.cpu_p95_ms, r.cpu_worst_window_ms, r.min_distance, 2 * r.radius,
       r.overlap_failure ? " OVERLAP-FAIL" : "", r.vmhwm_mb);
+  if (r.repeat_mean_ms.size() > 1) {
+    std::printf("            %zu repeats (identical runs: %s), wall means:",
+                r.repeat_mean_ms.size(), r.repeats_identical ? "yes" : "NO");
+    for (double m : r.repeat_mean_ms) std::printf(" %.4f", m);
+    std::printf(" ms (the median one is shown)\n");
+  }
   if (!r.note.empty()) std::printf("            note: %s\n", r.note.c_str());
+}
+
+// The same run `repeats` times (the simulation is deterministic, so each repeat does exactly the
+// same work; only the machine's speed varies). Reports the repeat with the median wall mean and
+// keeps every repeat's means.
+RunStats run_ours_repeated(int n, int max_steps, double dt, int repeats, bool progress) {
+  std::vector<RunStats> rs;
+  for (int k = 0; k < repeats; ++k) {
+    if (progress && repeats > 1)
+      std::fprintf(stderr, "  crowdsim %d agents: repeat %d of %d\n", n, k + 1, repeats);
+    rs.push_back(run_ours(n, max_steps, dt, progress && k == 0));
+  }
+  std::vector<int> order(rs.size());
+  for (size_t k = 0; k < rs.size(); ++k) order[k] = static_cast<int>(k);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return rs[a].mean_ms < rs[b].mean_ms; });
+  RunStats r = rs[order[order.size() / 2]];
+  r.vmhwm_mb = rs.back().vmhwm_mb;
+  for (const RunStats& x : rs) {
+    r.repeat_mean_ms.push_back(x.mean_ms);
+    r.repeat_cpu_mean_ms.push_back(x.cpu_mean_ms);
+    r.repeats_identical = r.repeats_identical && x.steps == rs[0].steps &&
+                          x.position_hash == rs[0].position_hash &&
+                          x.min_distance == rs[0].min_distance;
+  }
+  return r;
 }
 
 struct Target {
@@ -351,6 +404,7 @@ void register_bench_sim(CLI::App& bench) {
     std::vector<int> agents{1000, 10000, 100000};
     int max_steps = -1;
     int detour_agents = 500;
+    int repeats = 3;
     double dt = 0.25;
     bool json = false;
     bool quiet = false;
@@ -365,6 +419,10 @@ void register_bench_sim(CLI::App& bench) {
   cmd->add_option("--detour-agents", o->detour_agents,
                   "agents for the DetourCrowd side-by-side run (0 = skip; default 500)")
       ->check(CLI::Range(0, 100000));
+  cmd->add_option("--repeats", o->repeats,
+                  "runs of each count up to 20000 agents; the run with the median mean is "
+                  "reported, with every run's mean (default 3; larger counts run once)")
+      ->check(CLI::Range(1, 25));
   cmd->add_option("--dt", o->dt, "time step, s (default 0.25 as RVO2)")
       ->check(CLI::Range(1e-4, 1.0));
   cmd->add_flag("--json", o->json, "print one JSON object");
@@ -379,7 +437,8 @@ void register_bench_sim(CLI::App& bench) {
     std::sort(ns.begin(), ns.end());  // ascending, so VmHWM after a run is that run's peak
     for (int n : ns) {
       if (!o->quiet) std::fprintf(stderr, "crowdsim: %d agents...\n", n);
-      runs.push_back(run_ours(n, steps_for(n), o->dt, !o->quiet));
+      const int reps = n <= 20000 ? o->repeats : 1;
+      runs.push_back(run_ours_repeated(n, steps_for(n), o->dt, reps, !o->quiet));
       if (!o->json) print_run(runs.back());
     }
     nlohmann::json side = nullptr;
@@ -424,13 +483,15 @@ void register_bench_sim(CLI::App& bench) {
                       {"met", ok},
                       {"met_cpu", ok_cpu},
                       {"ratio_to_rvo2", r.mean_ms / t.rvo2_ms},
-                      {"cpu_ratio_to_rvo2", r.cpu_mean_ms / t.rvo2_ms}});
+                      {"cpu_ratio_to_rvo2", r.cpu_mean_ms / t.rvo2_ms},
+                      {"repeat_mean_ms", r.repeat_mean_ms},
+                      {"measure", "the median of the repeats' means"}});
         if (!o->json)
           std::printf(
-              "target %d agents %s: wall %.4f ms, cpu %.4f ms (target <= %.2f, RVO2 "
-              "%.2f ms) -> wall %s, cpu %s\n",
-              t.agents, t.what, r.mean_ms, r.cpu_mean_ms, t.ms, t.rvo2_ms, ok ? "met" : "MISSED",
-              ok_cpu ? "met" : "MISSED");
+              "target %d agents %s (median of %zu runs): wall %.4f ms, cpu %.4f ms (target "
+              "<= %.2f, RVO2 %.2f ms) -> wall %s, cpu %s\n",
+              t.agents, t.what, r.repeat_mean_ms.size(), r.mean_ms, r.cpu_mean_ms, t.ms, t.rvo2_ms,
+              ok ? "met" : "MISSED", ok_cpu ? "met" : "MISSED");
       }
     }
     for (const auto& r : runs) {

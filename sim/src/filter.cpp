@@ -1,0 +1,156 @@
+// filter.cpp - vector copies of the neighbour-search filters of compute_velocities (crowd.cpp;
+// the scalar references are inline in crowd_internal.h): one pass over a candidate list or
+// block that splits it by squared distance. The AVX2 copy takes 4 candidates per iteration
+// (gathered positions, compress-stores through permutation tables) and is chosen once, where
+// the CPU has AVX2. Both write the same values in the same order (no FMA; tests compare them).
+// In a dense crowd they take ~40 % of the instructions off the jam's velocity pass.
+#include <cstdint>
+
+#include "crowd_internal.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define SIM_HAVE_AVX2_FILTER 1
+#endif
+
+namespace sim::detail {
+
+#ifdef SIM_HAVE_AVX2_FILTER
+namespace {
+// For a 4-bit lane mask: the set lanes first, in order. kShuf: bytes for _mm_shuffle_epi8 on
+// four 32-bit lanes; kPerm: 32-bit indices for _mm256_permutevar8x32_epi32 on four doubles.
+struct Tables {
+  alignas(16) std::uint8_t shuf[16][16];
+  alignas(32) std::uint32_t perm[16][8];
+  std::uint8_t pop[16];
+};
+constexpr Tables make_tables() {
+  Tables t{};
+  for (int m = 0; m < 16; ++m) {
+    int k = 0;
+    for (int lane = 0; lane < 4; ++lane) {
+      if (!(m & (1 << lane))) continue;
+      for (int b = 0; b < 4; ++b) t.shuf[m][4 * k + b] = static_cast<std::uint8_t>(4 * lane + b);
+      t.perm[m][2 * k] = static_cast<std::uint32_t>(2 * lane);
+      t.perm[m][2 * k + 1] = static_cast<std::uint32_t>(2 * lane + 1);
+      ++k;
+    }
+    t.pop[m] = static_cast<std::uint8_t>(k);
+    for (int r = k; r < 4; ++r) {  // unused lanes: anything (they are overwritten or past the end)
+      for (int b = 0; b < 4; ++b) t.shuf[m][4 * r + b] = static_cast<std::uint8_t>(b);
+      t.perm[m][2 * r] = 0;
+      t.perm[m][2 * r + 1] = 1;
+    }
+  }
+  return t;
+}
+constexpr Tables kT = make_tables();
+
+__attribute__((target("avx2"))) inline void put_ids(std::uint32_t* dst, __m128i ids, int m) {
+  const __m128i s = _mm_load_si128(reinterpret_cast<const __m128i*>(kT.shuf[m]));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(dst), _mm_shuffle_epi8(ids, s));
+}
+__attribute__((target("avx2"))) inline void put_d(double* dst, __m256d d, int m) {
+  const __m256i s = _mm256_load_si256(reinterpret_cast<const __m256i*>(kT.perm[m]));
+  _mm256_storeu_pd(dst,
+                   _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(d), s)));
+}
+
+__attribute__((target("avx2"))) FilterCounts filter_list_avx2(const std::uint32_t* list,
+                                                              std::uint32_t len, const Vec2* pos,
+                                                              Vec2 p, double contact_sq,
+                                                              double keep_sq, std::uint32_t self,
+                                                              std::uint32_t* ct, std::uint32_t* cj,
+                                                              double* cd, std::uint32_t* out) {
+  std::uint32_t nc = 0, nr = 0, no = 0;
+  const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
+  const __m256d csq = _mm256_set1_pd(contact_sq), ksq = _mm256_set1_pd(keep_sq);
+  const __m128i vs = _mm_set1_epi32(static_cast<int>(self));
+  const double* const base = &pos[0].x;
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  std::uint32_t t = 0;
+  for (; t + 4 <= len; t += 4) {
+    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(list + t));
+    const __m128i j2 = _mm_slli_epi32(j, 1);  // index in doubles (ids < 2^30)
+    // The masked form (all lanes) with a zero source: the plain one trips GCC 12's
+    // -Wmaybe-uninitialized on its undefined source.
+    const __m256d ex = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, base, j2, all, 8), px);
+    const __m256d ey = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, base + 1, j2, all, 8), py);
+    const __m256d d = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+    const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ));
+    const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) &
+                   _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(j, vs)));
+    put_ids(ct + nc, j, mc);
+    nc += kT.pop[mc];
+    put_ids(cj + nr, j, mi);
+    put_d(cd + nr, d, mi);
+    nr += kT.pop[mi];
+    put_ids(out + no, j, mi ^ 15);
+    no += kT.pop[mi ^ 15];
+  }
+  const FilterCounts r = filter_list_scalar(list + t, len - t, pos, p, contact_sq, keep_sq, self,
+                                            ct + nc, cj + nr, cd + nr, out + no);
+  return {nc + r.a, nr + r.b, no + r.c};
+}
+
+__attribute__((target("avx2"))) FilterCounts filter_block_avx2(
+    const double* bx, const double* by, const std::uint32_t* bid, std::uint32_t n, Vec2 p,
+    double contact_sq, double keep_sq, double list_sq, std::uint32_t self, std::uint32_t* ct,
+    std::uint32_t* cj, double* cd, std::uint32_t* vl) {
+  std::uint32_t nc = 0, nr = 0, nl = 0;
+  const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
+  const __m256d csq = _mm256_set1_pd(contact_sq), ksq = _mm256_set1_pd(keep_sq);
+  const __m256d lsq = _mm256_set1_pd(list_sq);
+  const __m128i vs = _mm_set1_epi32(static_cast<int>(self));
+  std::uint32_t t = 0;
+  for (; t + 4 <= n; t += 4) {
+    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(bid + t));
+    const __m256d ex = _mm256_sub_pd(_mm256_loadu_pd(bx + t), px);
+    const __m256d ey = _mm256_sub_pd(_mm256_loadu_pd(by + t), py);
+    const __m256d d = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+    const int gt = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(j, vs)));
+    const int ne = 15 ^ _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j, vs)));
+    const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) & gt;
+    const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ)) & ne;
+    const int ml = _mm256_movemask_pd(_mm256_cmp_pd(d, lsq, _CMP_LT_OQ)) & ne;
+    put_ids(ct + nc, j, mc);
+    nc += kT.pop[mc];
+    put_ids(cj + nr, j, mi);
+    put_d(cd + nr, d, mi);
+    nr += kT.pop[mi];
+    put_ids(vl + nl, j, ml);
+    nl += kT.pop[ml];
+  }
+  const FilterCounts r = filter_block_scalar(bx + t, by + t, bid + t, n - t, p, contact_sq, keep_sq,
+                                             list_sq, self, ct + nc, cj + nr, cd + nr, vl + nl);
+  return {nc + r.a, nr + r.b, nl + r.c};
+}
+
+bool use_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+}  // namespace
+
+bool filter_kernels_vectorised() {
+  static const bool v = use_avx2();
+  return v;
+}
+const FilterKernels& filter_kernels() {
+  static const FilterKernels k = filter_kernels_vectorised()
+                                     ? FilterKernels{filter_list_avx2, filter_block_avx2}
+                                     : FilterKernels{filter_list_scalar, filter_block_scalar};
+  return k;
+}
+#else
+bool filter_kernels_vectorised() {
+  return false;
+}
+const FilterKernels& filter_kernels() {
+  static const FilterKernels k{filter_list_scalar, filter_block_scalar};
+  return k;
+}
+#endif
+
+}  // namespace sim::detail
