@@ -607,8 +607,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList + kFilterSlack);
   }
   // The vector filters need ids below 2^30 (gather offsets); beyond that the scalar ones.
-  const detail::FilterKernels scalar_filters{detail::filter_list_scalar,
-                                             detail::filter_block_scalar};
+  const detail::FilterKernels scalar_filters{
+      detail::filter_list_scalar, detail::filter_block_scalar, detail::neighbor_rel_scalar};
   const detail::FilterKernels& filter =
       count < (1 << 30) ? detail::filter_kernels() : scalar_filters;
   // Verlet lists: D = largest move of any agent since the lists were built. An agent j not in
@@ -639,13 +639,14 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   const Vec2* const SP = spos.data();
   alignas(64) OrcaLine lines[kMaxLines];
   alignas(64) OrcaLine scratch[kMaxLines];
-  alignas(64) double nb_d[kMaxNeighborsCap + 1];
-  int nb_j[kMaxNeighborsCap + 1];
+  // (+ 4: the vector neighbour kernel reads up to 3 padding entries past the count)
+  alignas(64) double nb_d[kMaxNeighborsCap + 4];
+  int nb_j[kMaxNeighborsCap + 4];
   // Agents go in batches: neighbour search for each, then the half-planes of all their
   // neighbours in one call (a few lines per agent leave the vector units waiting on sqrt and
   // division latency; a batch keeps them busy), then each agent's linear program.
   constexpr int kAgentBatch = 8;
-  constexpr int kBatchLines = kAgentBatch * kMaxNeighborsCap;
+  constexpr int kBatchLines = kAgentBatch * kMaxNeighborsCap + 4;  // + 4: vector kernel writes
   alignas(64) double rpx[kBatchLines];
   alignas(64) double rpy[kBatchLines];
   alignas(64) double rvx[kBatchLines];
@@ -893,20 +894,21 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       int* const pn_out = prev_nb.data() + static_cast<size_t>(id) * max_nb;
       b_nnb[si - b0] = nnb;
       b_off[si - b0] = b_lines;
-      for (int k = 0; k < nnb; ++k) {
-        const int j = nb_j[k];
-        pn_out[k] = j;
-        Vec2 rel_pos = pos[j] - p;
-        if (nb_d[k] < 1e-18) {
-          // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
-          rel_pos = pair_direction(id, j) * 1e-6;
-        }
+      std::memcpy(pn_out, nb_j, static_cast<size_t>(nnb) * sizeof(int));
+      for (int k = nnb; k < nnb + 4; ++k) {  // padding read by the vector kernel
+        nb_j[k] = id;
+        nb_d[k] = 1;
+      }
+      std::uint64_t coincident =
+          filter.rel(nb_j, nb_d, nnb, pos.data(), vel.data(), p, v, rpx + b_lines, rpy + b_lines,
+                     rvx + b_lines, rvy + b_lines, ovx + b_lines, ovy + b_lines);
+      while (coincident != 0) {
+        // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
+        const int k = __builtin_ctzll(coincident);
+        coincident &= coincident - 1;
+        const Vec2 rel_pos = pair_direction(id, nb_j[k]) * 1e-6;
         rpx[b_lines + k] = rel_pos.x;
         rpy[b_lines + k] = rel_pos.y;
-        rvx[b_lines + k] = v.x - vel[j].x;
-        rvy[b_lines + k] = v.y - vel[j].y;
-        ovx[b_lines + k] = v.x;
-        ovy[b_lines + k] = v.y;
       }
       b_lines += nnb;
     }

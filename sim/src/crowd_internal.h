@@ -116,9 +116,29 @@ inline FilterCounts filter_block_scalar(const double* bx, const double* by,
   }
   return {nc, nr, nl};
 }
+/// Inputs of the half-plane batch for n <= 64 neighbours (ids j, squared distances d): their
+/// position and velocity relative to the agent's (p, v), and v itself. Returns the mask of the
+/// neighbours with d < 1e-18 (coincident: the caller replaces their relative position). Vector
+/// copies write and read up to n rounded up to 4 entries (j there must be valid ids).
+inline std::uint64_t neighbor_rel_scalar(const int* j, const double* d, int n, const Vec2* pos,
+                                         const Vec2* vel, Vec2 p, Vec2 v, double* rpx, double* rpy,
+                                         double* rvx, double* rvy, double* ovx, double* ovy) {
+  std::uint64_t coincident = 0;
+  for (int k = 0; k < n; ++k) {
+    rpx[k] = pos[j[k]].x - p.x;
+    rpy[k] = pos[j[k]].y - p.y;
+    rvx[k] = v.x - vel[j[k]].x;
+    rvy[k] = v.y - vel[j[k]].y;
+    ovx[k] = v.x;
+    ovy[k] = v.y;
+    coincident |= static_cast<std::uint64_t>(d[k] < 1e-18) << k;
+  }
+  return coincident;
+}
 struct FilterKernels {
   decltype(&filter_list_scalar) list;
   decltype(&filter_block_scalar) block;
+  decltype(&neighbor_rel_scalar) rel;
 };
 /// The fastest kernels this CPU runs (AVX2 where present, else the scalar ones); chosen once.
 /// Every kernel writes the same values as the scalar reference. Ids must be below 2^30.

@@ -127,6 +127,33 @@ __attribute__((target("avx2"))) FilterCounts filter_block_avx2(
   return {nc + r.a, nr + r.b, nl + r.c};
 }
 
+__attribute__((target("avx2"))) std::uint64_t neighbor_rel_avx2(
+    const int* j, const double* d, int n, const Vec2* pos, const Vec2* vel, Vec2 p, Vec2 v,
+    double* rpx, double* rpy, double* rvx, double* rvy, double* ovx, double* ovy) {
+  const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
+  const __m256d vx = _mm256_set1_pd(v.x), vy = _mm256_set1_pd(v.y);
+  const __m256d tiny = _mm256_set1_pd(1e-18);
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const double* const pb = &pos[0].x;
+  const double* const vb = &vel[0].x;
+  std::uint64_t coincident = 0;
+  for (int k = 0; k < n; k += 4) {
+    const __m128i j2 = _mm_slli_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(j + k)), 1);
+    _mm256_storeu_pd(rpx + k, _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb, j2, all, 8), px));
+    _mm256_storeu_pd(rpy + k,
+                     _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb + 1, j2, all, 8), py));
+    _mm256_storeu_pd(rvx + k, _mm256_sub_pd(vx, _mm256_mask_i32gather_pd(zero, vb, j2, all, 8)));
+    _mm256_storeu_pd(rvy + k,
+                     _mm256_sub_pd(vy, _mm256_mask_i32gather_pd(zero, vb + 1, j2, all, 8)));
+    _mm256_storeu_pd(ovx + k, vx);
+    _mm256_storeu_pd(ovy + k, vy);
+    const int m = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(d + k), tiny, _CMP_LT_OQ));
+    coincident |= static_cast<std::uint64_t>(m) << k;
+  }
+  return n >= 64 ? coincident : coincident & ((std::uint64_t{1} << n) - 1);
+}
+
 bool use_avx2() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2");
@@ -138,9 +165,10 @@ bool filter_kernels_vectorised() {
   return v;
 }
 const FilterKernels& filter_kernels() {
-  static const FilterKernels k = filter_kernels_vectorised()
-                                     ? FilterKernels{filter_list_avx2, filter_block_avx2}
-                                     : FilterKernels{filter_list_scalar, filter_block_scalar};
+  static const FilterKernels k =
+      filter_kernels_vectorised()
+          ? FilterKernels{filter_list_avx2, filter_block_avx2, neighbor_rel_avx2}
+          : FilterKernels{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar};
   return k;
 }
 #else
@@ -148,7 +176,7 @@ bool filter_kernels_vectorised() {
   return false;
 }
 const FilterKernels& filter_kernels() {
-  static const FilterKernels k{filter_list_scalar, filter_block_scalar};
+  static const FilterKernels k{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar};
   return k;
 }
 #endif

@@ -395,6 +395,47 @@ TEST_CASE("Vector neighbour filters equal the scalar reference", "[crowd][neighb
   CHECK(in_counts[2] > 100);
 }
 
+TEST_CASE("Vector half-plane inputs equal the scalar reference", "[crowd][neighbors]") {
+  const auto& k = sim::detail::filter_kernels();
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> coord(-50, 50), speed(-2, 2);
+  constexpr int kAgents = 300, kPad = 4;
+  std::vector<Vec2> pos(kAgents), vel(kAgents);
+  int coincident_seen = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    for (int i = 0; i < kAgents; ++i) {
+      pos[i] = {coord(rng), coord(rng)};
+      vel[i] = {speed(rng), speed(rng)};
+    }
+    const int n = trial % 65;  // 0..64 neighbours
+    const Vec2 p = pos[trial % kAgents], v = vel[trial % kAgents];
+    std::vector<int> j(n + kPad, trial % kAgents);  // padding: a valid id
+    std::vector<double> d(n + kPad, 1.0);
+    for (int q = 0; q < n; ++q) {
+      j[q] = static_cast<int>(rng() % kAgents);
+      d[q] = q % 9 == 4 ? 0.0 : (q % 13 == 7 ? 1e-18 : sim::length_sq(pos[j[q]] - p));
+    }
+    std::vector<double> a0(6 * (n + kPad), -1.0), a1(6 * (n + kPad), -1.0);
+    auto out = [n](std::vector<double>& a, int c) { return a.data() + c * (n + kPad); };
+    const std::uint64_t m0 = sim::detail::neighbor_rel_scalar(
+        j.data(), d.data(), n, pos.data(), vel.data(), p, v, out(a0, 0), out(a0, 1), out(a0, 2),
+        out(a0, 3), out(a0, 4), out(a0, 5));
+    const std::uint64_t m1 = k.rel(j.data(), d.data(), n, pos.data(), vel.data(), p, v, out(a1, 0),
+                                   out(a1, 1), out(a1, 2), out(a1, 3), out(a1, 4), out(a1, 5));
+    INFO("trial " << trial << " n " << n);
+    REQUIRE(m1 == m0);
+    for (int q = 0; q < n; ++q) {
+      CHECK(((m0 >> q) & 1) == (d[q] < 1e-18 ? 1u : 0u));
+      coincident_seen += static_cast<int>((m0 >> q) & 1);
+      for (int c = 0; c < 6; ++c) CHECK(std::memcmp(out(a1, c) + q, out(a0, c) + q, 8) == 0);
+      CHECK(out(a0, 0)[q] == pos[j[q]].x - p.x);
+      CHECK(out(a0, 3)[q] == v.y - vel[j[q]].y);
+      CHECK(out(a0, 4)[q] == v.x);
+    }
+  }
+  CHECK(coincident_seen > 50);
+}
+
 TEST_CASE("CrowdSim obstacles", "[crowd]") {
   SECTION("Should never let an agent enter an obstacle (random configurations)") {
     std::mt19937 rng(7);
