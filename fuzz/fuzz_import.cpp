@@ -20,8 +20,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   // Valid input: it must also import (or fail with a message) into a fresh database.
-  static const std::string path =
-      (std::filesystem::temp_directory_path() / ("fuzz_import_" + std::to_string(::getpid()) + ".db")).string();
+  static const std::string path = (std::filesystem::temp_directory_path() /
+                                   ("fuzz_import_" + std::to_string(::getpid()) + ".db"))
+                                      .string();
   std::error_code ec;
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(path + s, ec);
   control::Database db;

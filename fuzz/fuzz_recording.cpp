@@ -35,7 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (control::parse_recording(text, "fuzz", &rec, &warnings)) {
     check_downstream(rec);
     control::Recording back;
-    if (!control::parse_recording(control::recording_to_jsonl(rec), "fuzz-roundtrip", &back)) std::abort();
+    if (!control::parse_recording(control::recording_to_jsonl(rec), "fuzz-roundtrip", &back))
+      std::abort();
     if (back.events.size() != rec.events.size()) std::abort();
   }
   control::Recording m;

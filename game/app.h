@@ -47,7 +47,7 @@ struct App {
   std::unique_ptr<DesignerTool> designer;
   Mode mode = Mode::Play;
 
-  double clock = 0;      ///< game time, s (fixed 1/60 steps when headless)
+  double clock = 0;  ///< game time, s (fixed 1/60 steps when headless)
   int frame = 0;
   bool quit = false;
   bool paused = false;
@@ -65,22 +65,22 @@ struct App {
   } last_render;
   std::vector<PixelRect> ui_rects;  ///< panels of the last frame
   sim::Vec2 centroid_start;
-  int agents_setting = 200;         ///< the crowd-size panel's value
+  int agents_setting = 200;  ///< the crowd-size panel's value
   std::string scene_setting;
-  std::string message;              ///< transient status line
-  std::string screenshot_now;       ///< if set, written after this frame's drawing
-  bool benchmarking = false;        ///< bench: glFinish in the render phase, no panels moved
+  std::string message;         ///< transient status line
+  std::string screenshot_now;  ///< if set, written after this frame's drawing
+  bool benchmarking = false;   ///< bench: glFinish in the render phase, no panels moved
 
   // Frame pipeline: the crowd's step of frame N runs on `sim_worker` while frame N renders
   // the state of step N-1 (a copy, `shown_positions`); frame N+1 waits for it first.
-  bool threaded_sim = true;         ///< false: step, then render, on the main thread
+  bool threaded_sim = true;  ///< false: step, then render, on the main thread
   bool step_in_flight = false;
   double step_dt = 0;
-  std::atomic<double> step_ms{0};   ///< duration of the last step, ms (written by the worker)
-  int last_step_frame = -1;         ///< frame whose step produced world positions
-  int shown_step_frame = -1;        ///< frame whose step produced the positions drawn
+  std::atomic<double> step_ms{0};  ///< duration of the last step, ms (written by the worker)
+  int last_step_frame = -1;        ///< frame whose step produced world positions
+  int shown_step_frame = -1;       ///< frame whose step produced the positions drawn
   std::vector<sim::Vec2> shown_positions;
-  SimWorker sim_worker;             ///< declared after `world`: joined before it is destroyed
+  SimWorker sim_worker;  ///< declared after `world`: joined before it is destroyed
 
   /// Waits for a step in flight and finishes it (objectives). Call before touching the world
   /// outside run_frame (scene load, mode switch, reports).

@@ -10,8 +10,8 @@
 namespace game {
 
 struct Camera {
-  sim::Vec2 center{0, 0};   ///< world point at the middle of the window, m
-  double px_per_m = 12;     ///< zoom, pixels per metre [kMinZoom, kMaxZoom]
+  sim::Vec2 center{0, 0};          ///< world point at the middle of the window, m
+  double px_per_m = 12;            ///< zoom, pixels per metre [kMinZoom, kMaxZoom]
   int width = 1280, height = 720;  ///< window size, pixels
 
   static constexpr double kMinZoom = 1.0;

@@ -14,13 +14,13 @@ namespace game {
 
 /// A finished gesture with what the game needs besides control's Gesture.
 struct CapturedGesture {
-  control::Gesture gesture;                    ///< in the crowd frame given at its start
-  sim::CrowdFrame frame;                       ///< that frame (world)
-  std::vector<control::TouchEvent> raw;        ///< its raw events (window pixels, game time)
-  std::vector<sim::Vec2> world_points;         ///< every sample, world metres
-  sim::Vec2 start_world;                       ///< first finger down, world metres
-  double t_start = 0, t_end = 0;               ///< game time, s
-  sim::Vec2 world_origin;                      ///< camera mapping at its start
+  control::Gesture gesture;              ///< in the crowd frame given at its start
+  sim::CrowdFrame frame;                 ///< that frame (world)
+  std::vector<control::TouchEvent> raw;  ///< its raw events (window pixels, game time)
+  std::vector<sim::Vec2> world_points;   ///< every sample, world metres
+  sim::Vec2 start_world;                 ///< first finger down, world metres
+  double t_start = 0, t_end = 0;         ///< game time, s
+  sim::Vec2 world_origin;                ///< camera mapping at its start
   double world_per_px = 0.1;
 };
 

@@ -47,7 +47,8 @@ void strokes(control::Recording* rec, const std::vector<sim::Vec2>& a,
     for (size_t f = 0; f < a.size(); ++f)
       add(rec, control::TouchType::Move, int(f) + 1, t0 + dur * u, a[f] + (b[f] - a[f]) * s);
   }
-  for (size_t f = 0; f < a.size(); ++f) add(rec, control::TouchType::Up, int(f) + 1, t0 + dur, b[f]);
+  for (size_t f = 0; f < a.size(); ++f)
+    add(rec, control::TouchType::Up, int(f) + 1, t0 + dur, b[f]);
 }
 
 /// A synthetic designer's recording (style index `style`) for library clip `name`.
@@ -114,7 +115,8 @@ control::Recording make_gesture(const std::string& kind, const sim::CrowdFrame& 
 void retarget_recording(control::Recording* rec, const sim::CrowdFrame& crowd, const Camera& cam) {
   control::RecordingMeta& m = rec->meta;
   // 1. Into this window's pixels: uniform scale, centred (no distortion of another aspect).
-  const double sw = m.screen_w > 0 ? m.screen_w : cam.width, sh = m.screen_h > 0 ? m.screen_h : cam.height;
+  const double sw = m.screen_w > 0 ? m.screen_w : cam.width,
+               sh = m.screen_h > 0 ? m.screen_h : cam.height;
   const double s = std::min(cam.width / sw, cam.height / sh);
   const double offx = (cam.width - sw * s) / 2, offy = (cam.height - sh * s) / 2;
   for (control::TouchEvent& e : rec->events) {

@@ -113,8 +113,9 @@ bool make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_
   c.label = src.label;
   c.motion_type = src.motion_type;
   c.provenance = "crowdctl-game designer: the " + scene.name + " scene's crowd (" +
-                 std::to_string(cs.num_agents()) + " agents, its obstacles) following library clip " +
-                 clip_name + " in sim::CrowdSim";
+                 std::to_string(cs.num_agents()) +
+                 " agents, its obstacles) following library clip " + clip_name +
+                 " in sim::CrowdSim";
   c.obstacles = scene.obstacles;
   c.tracks.resize(cs.num_agents());
   const double dt = 1.0 / 30.0;
@@ -171,8 +172,10 @@ void DesignerTool::update(double t, double dt) {
       rec.events.push_back(e);
     }
     control::QueryAnswer a;
-    if (store_->answer(cg.gesture, &a)) pending_answer_ = a;
-    else pending_answer_.reset();
+    if (store_->answer(cg.gesture, &a))
+      pending_answer_ = a;
+    else
+      pending_answer_.reset();
     pending_ = std::move(rec);
     status_ = "gesture drawn: Save it, or draw again to replace it";
     if (autosave) {
@@ -284,8 +287,9 @@ void DesignerTool::panel(std::vector<PixelRect>* rects) {
     ImGui::SliderInt("characters", &clip_agents, 10, 500);
     if (ImGui::IsItemDeactivatedAfterEdit()) select_clip(clip_.name);
   }
-  ImGui::ProgressBar(clip_.duration > 0 ? static_cast<float>(std::min(1.0, play_t_ / clip_.duration)) : 0.f,
-                     ImVec2(-1, 0), "clip playing");
+  ImGui::ProgressBar(
+      clip_.duration > 0 ? static_cast<float>(std::min(1.0, play_t_ / clip_.duration)) : 0.f,
+      ImVec2(-1, 0), "clip playing");
   ImGui::Separator();
   std::string msg;
   ImGui::BeginDisabled(!pending_);
@@ -316,7 +320,8 @@ void DesignerTool::panel(std::vector<PixelRect>* rects) {
   std::sort(need.begin(), need.end());
   int median = need.empty() ? 0 : need[need.size() / 2].first;
   ImGui::Text("examples per clip (median %d); fewest first:", median);
-  if (ImGui::BeginTable("counts", 2, ImGuiTableFlags_ScrollY | ImGuiTableFlags_RowBg, ImVec2(0, 170))) {
+  if (ImGui::BeginTable("counts", 2, ImGuiTableFlags_ScrollY | ImGuiTableFlags_RowBg,
+                        ImVec2(0, 170))) {
     for (const auto& [n, c] : need) {
       ImGui::TableNextRow();
       ImGui::TableSetColumnIndex(0);

@@ -48,7 +48,7 @@ class DesignerTool {
 
   std::string designer = "designer";
   bool autosave = false;
-  int clip_agents = 60;          ///< characters in the shown clip [10, 500]
+  int clip_agents = 60;  ///< characters in the shown clip [10, 500]
   const std::vector<std::int64_t>& saved_ids() const { return saved_; }
   const std::string& status() const { return status_; }
   /// The clip's characters at the current playback time (world metres).

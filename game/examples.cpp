@@ -31,7 +31,8 @@ sim::Status ExampleStore::reload() {
     s = db_.rebuild_features(control::standard_featurizer(params_.features),
                              control::kFeatureVersion, false);
   }
-  if (s) s = db_.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion, false);
+  if (s)
+    s = db_.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion, false);
   if (s) s = engine_.load(db_, params_);
   if (!s) {
     error_ = s.message();
@@ -81,7 +82,8 @@ sim::Status ExampleStore::save(const control::Recording& rec, const sim::CrowdCl
   control::Featurizer f = control::standard_featurizer(params_.features);
   sim::Status s = db_.add_recording(rec, id, &f);
   if (!s) return s;
-  if (clip) db_.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion, false);
+  if (clip)
+    db_.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion, false);
   return reload();
 }
 

@@ -7,18 +7,18 @@
 
 #include <GL/glcorearb.h>
 #include <SDL.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <thread>
-#include <cstdlib>
-#include <time.h>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "content/library.h"
 #include "sim/motion.h"
@@ -78,10 +78,11 @@ int run_session(App& app) {
     bool ok = true;
     if (o.scene_crowd) {
       const std::string clip =
-          !o.clip.empty() ? o.clip
-                          : (content::clip_library().empty() ? "" : content::clip_library().front().name);
-      ok = app.designer->select_scene_crowd(app.world.scene(), clip,
-                                            o.agents > 0 ? o.agents : app.world.scene().default_agents);
+          !o.clip.empty()
+              ? o.clip
+              : (content::clip_library().empty() ? "" : content::clip_library().front().name);
+      ok = app.designer->select_scene_crowd(
+          app.world.scene(), clip, o.agents > 0 ? o.agents : app.world.scene().default_agents);
     } else if (!o.clip.empty()) {
       ok = app.designer->select_clip(o.clip);
     }
@@ -108,10 +109,12 @@ int run_session(App& app) {
   auto prev = std::chrono::steady_clock::now();
   while (!app.quit) {
     auto now = std::chrono::steady_clock::now();
-    double dt = o.headless ? kFixedDt
-                           : std::clamp(std::chrono::duration<double>(now - prev).count(), 1e-4, 0.1);
+    double dt = o.headless
+                    ? kFixedDt
+                    : std::clamp(std::chrono::duration<double>(now - prev).count(), 1e-4, 0.1);
     prev = now;
-    if (frames > 0 && app.frame == frames - 1 && !o.screenshot.empty()) app.screenshot_now = o.screenshot;
+    if (frames > 0 && app.frame == frames - 1 && !o.screenshot.empty())
+      app.screenshot_now = o.screenshot;
     run_frame(app, dt);
     if (frames > 0 && app.frame >= frames) break;
     if (app.recording && app.play->log().size() != logged) {
@@ -176,36 +179,50 @@ sim::Status write_report(const App& app, const std::string& path) {
   j["positions_finite"] = !any_nan;
   json gestures = json::array();
   for (const GestureLogEntry& e : app.play->log()) {
-    json g = {{"frame_end", e.frame_end},     {"frame_command", e.frame_command},
+    json g = {{"frame_end", e.frame_end},
+              {"frame_command", e.frame_command},
               {"frame_shown", e.frame_shown},
-              {"t_start", e.t_start},         {"t_end", e.t_end},
-              {"fingers", e.fingers},         {"squads", e.squads},
-              {"agents", e.agents},           {"status", e.status},
-              {"label", e.label},             {"confidence", e.confidence},
-              {"nearest_distance", e.nearest_distance}, {"threshold", e.threshold},
-              {"groups", e.groups},           {"message", e.message}};
+              {"t_start", e.t_start},
+              {"t_end", e.t_end},
+              {"fingers", e.fingers},
+              {"squads", e.squads},
+              {"agents", e.agents},
+              {"status", e.status},
+              {"label", e.label},
+              {"confidence", e.confidence},
+              {"nearest_distance", e.nearest_distance},
+              {"threshold", e.threshold},
+              {"groups", e.groups},
+              {"message", e.message}};
     json nb = json::array();
     for (const auto& n : e.neighbours)
-      nb.push_back({{"recording_id", n.recording_id}, {"clip", app.store.clip_name(n.clip_id)},
-                    {"label", n.label}, {"distance", n.distance}, {"weight", n.weight},
+      nb.push_back({{"recording_id", n.recording_id},
+                    {"clip", app.store.clip_name(n.clip_id)},
+                    {"label", n.label},
+                    {"distance", n.distance},
+                    {"weight", n.weight},
                     {"synthetic", n.synthetic}});
     g["neighbours"] = nb;
     gestures.push_back(g);
   }
   j["gestures"] = gestures;
-  j["designer"] = {{"name", app.designer->designer},
-                   {"clip", app.designer->clip().name},
-                   {"clip_label", app.designer->clip().label},
-                   {"clip_characters", app.designer->clip().tracks.size()},
-                   {"clip_obstacles", app.designer->clip().obstacles.size()},
-                   {"scene_crowd", app.designer->scene_crowd() ? app.designer->scene_crowd()->name : ""},
-                   {"saved_recordings", app.designer->saved_ids()},
-                   {"status", app.designer->status()}};
-  j["objective"] = {{"index", w.objective()}, {"of", w.scene().objectives.size()},
+  j["designer"] = {
+      {"name", app.designer->designer},
+      {"clip", app.designer->clip().name},
+      {"clip_label", app.designer->clip().label},
+      {"clip_characters", app.designer->clip().tracks.size()},
+      {"clip_obstacles", app.designer->clip().obstacles.size()},
+      {"scene_crowd", app.designer->scene_crowd() ? app.designer->scene_crowd()->name : ""},
+      {"saved_recordings", app.designer->saved_ids()},
+      {"status", app.designer->status()}};
+  j["objective"] = {{"index", w.objective()},   {"of", w.scene().objectives.size()},
                     {"progress", w.progress()}, {"score", w.score()},
-                    {"won", w.won()}, {"failed", w.failed()}};
-  j["frame_ms_avg"] = {{"input", app.avg.input}, {"control", app.avg.control},
-                       {"sim", app.avg.sim}, {"render", app.avg.render}, {"total", app.avg.total}};
+                    {"won", w.won()},           {"failed", w.failed()}};
+  j["frame_ms_avg"] = {{"input", app.avg.input},
+                       {"control", app.avg.control},
+                       {"sim", app.avg.sim},
+                       {"render", app.avg.render},
+                       {"total", app.avg.total}};
   std::ofstream f(path);
   if (!f) return sim::Status::Error("report: cannot write '" + path + "'");
   f << j.dump(2) << "\n";
@@ -223,9 +240,13 @@ int run_demo(App& app) {
     return 1;
   }
   // One replayed gesture per scene: a drag towards the goal (the split scene gets a spread).
-  struct Step { std::string scene, kind; };
-  const std::vector<Step> steps = {{"open_field", "drag_e"}, {"canyon", "drag_e"},
-                                   {"forest", "drag_e"}, {"two_gates", "spread"}};
+  struct Step {
+    std::string scene, kind;
+  };
+  const std::vector<Step> steps = {{"open_field", "drag_e"},
+                                   {"canyon", "drag_e"},
+                                   {"forest", "drag_e"},
+                                   {"two_gates", "spread"}};
   int written = 0;
   for (const Step& st : steps) {
     if (!content::find_scene(st.scene)) continue;
@@ -249,10 +270,11 @@ int run_demo(App& app) {
     }
     written += 2;
     const auto& log = app.play->log();
-    std::printf("demo: %-10s gesture %-7s -> %s %s (confidence %.2f); screenshots %s_{drawing,after}.png\n",
-                st.scene.c_str(), st.kind.c_str(), log.empty() ? "none" : log.back().status.c_str(),
-                log.empty() ? "" : log.back().label.c_str(), log.empty() ? 0.0 : log.back().confidence,
-                base.c_str());
+    std::printf(
+        "demo: %-10s gesture %-7s -> %s %s (confidence %.2f); screenshots %s_{drawing,after}.png\n",
+        st.scene.c_str(), st.kind.c_str(), log.empty() ? "none" : log.back().status.c_str(),
+        log.empty() ? "" : log.back().label.c_str(), log.empty() ? 0.0 : log.back().confidence,
+        base.c_str());
     app.sync_sim();
     write_report(app, base + ".json");
     app.replay.set(control::Recording());
@@ -267,7 +289,8 @@ int run_demo(App& app) {
     if (!clip.empty()) app.designer->select_clip(clip);
     app.replay.set(make_gesture("drag_e", sim::start_frame(app.designer->clip()), app.cam, 0.0));
     start_replay(app, 0.3);
-    const int f_shot = app.frame + static_cast<int>((app.replay.end_time() - app.clock + 0.5) / kFixedDt);
+    const int f_shot =
+        app.frame + static_cast<int>((app.replay.end_time() - app.clock + 0.5) / kFixedDt);
     while (app.frame <= f_shot) {
       if (app.frame == f_shot) app.screenshot_now = app.opt.demo + "/demo_designer.png";
       run_frame(app, kFixedDt);
@@ -354,31 +377,47 @@ int run_bench(App& app) {
         rs.swap += app.last_render.swap;
       }
       app.sync_sim();
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       const double fps = frames / wall;
       const double cpu_ms = (process_cpu_s() - c0) * 1000 / frames;  // all threads (llvmpipe's too)
       const double f = frames;
-      std::printf("%7d %-8s %6d %8.3f %8.3f %8.3f %8.3f %8.3f %6.2f %7.1f | render: %6.2f %6.2f %6.2f %6.2f\n",
-                  app.world.num_agents(), threaded ? "threaded" : "serial", frames, sum.input / f,
-                  sum.control / f, sum.sim / f, sum.sim_step / f, sum.render / f, sum.total / f,
-                  fps, rs.world / f, rs.ui / f, rs.gpu / f, rs.swap / f);
-      out.push_back({{"agents", app.world.num_agents()}, {"pipeline", threaded ? "threaded" : "serial"},
-                     {"frames", frames}, {"input_ms", sum.input / f}, {"control_ms", sum.control / f},
-                     {"sim_ms", sum.sim / f}, {"sim_step_ms", sum.sim_step / f},
-                     {"render_ms", sum.render / f}, {"render_world_ms", rs.world / f},
-                     {"render_ui_ms", rs.ui / f}, {"render_gpu_ms", rs.gpu / f},
-                     {"render_swap_ms", rs.swap / f}, {"frame_ms", sum.total / f}, {"fps", fps},
-                     {"cpu_ms_per_frame", cpu_ms}, {"load_average_1min", load_average()},
-                     {"moving", have_motion}, {"width", app.cam.width}, {"height", app.cam.height},
-                     {"video_driver", app.video_driver}, {"gl_renderer", app.gl_renderer}});
+      std::printf(
+          "%7d %-8s %6d %8.3f %8.3f %8.3f %8.3f %8.3f %6.2f %7.1f | render: %6.2f %6.2f %6.2f "
+          "%6.2f\n",
+          app.world.num_agents(), threaded ? "threaded" : "serial", frames, sum.input / f,
+          sum.control / f, sum.sim / f, sum.sim_step / f, sum.render / f, sum.total / f, fps,
+          rs.world / f, rs.ui / f, rs.gpu / f, rs.swap / f);
+      out.push_back({{"agents", app.world.num_agents()},
+                     {"pipeline", threaded ? "threaded" : "serial"},
+                     {"frames", frames},
+                     {"input_ms", sum.input / f},
+                     {"control_ms", sum.control / f},
+                     {"sim_ms", sum.sim / f},
+                     {"sim_step_ms", sum.sim_step / f},
+                     {"render_ms", sum.render / f},
+                     {"render_world_ms", rs.world / f},
+                     {"render_ui_ms", rs.ui / f},
+                     {"render_gpu_ms", rs.gpu / f},
+                     {"render_swap_ms", rs.swap / f},
+                     {"frame_ms", sum.total / f},
+                     {"fps", fps},
+                     {"cpu_ms_per_frame", cpu_ms},
+                     {"load_average_1min", load_average()},
+                     {"moving", have_motion},
+                     {"width", app.cam.width},
+                     {"height", app.cam.height},
+                     {"video_driver", app.video_driver},
+                     {"gl_renderer", app.gl_renderer}});
     }
   }
   app.threaded_sim = threaded_setting;
-  std::printf("(ms per frame, main thread; sim = main thread's sim phase incl. waiting for the worker;\n"
-              " step = the crowd step itself (on the worker when threaded, overlapped with render);\n"
-              " render = world + ui + gpu (glFinish: llvmpipe rasterises here) + swap;\n"
-              " load average now %.2f on %u cores)\n",
-              load_average(), std::thread::hardware_concurrency());
+  std::printf(
+      "(ms per frame, main thread; sim = main thread's sim phase incl. waiting for the worker;\n"
+      " step = the crowd step itself (on the worker when threaded, overlapped with render);\n"
+      " render = world + ui + gpu (glFinish: llvmpipe rasterises here) + swap;\n"
+      " load average now %.2f on %u cores)\n",
+      load_average(), std::thread::hardware_concurrency());
   if (!app.opt.bench_json.empty()) {
     std::ofstream f(app.opt.bench_json);
     f << out.dump(2) << "\n";

@@ -5,9 +5,9 @@
 
 namespace game {
 namespace {
-constexpr std::int64_t kMouseDev = -1;      // emulated fingers' device id
+constexpr std::int64_t kMouseDev = -1;  // emulated fingers' device id
 constexpr std::int64_t kLeft = 1, kRightA = 2, kRightB = 3, kPinBase = 100;
-constexpr double kMirrorHalfGap = 24;       // px: half distance between the mirrored fingers
+constexpr double kMirrorHalfGap = 24;  // px: half distance between the mirrored fingers
 
 bool over_ui(float x, float y, bool ui_wants_mouse, const std::vector<PixelRect>& rects) {
   if (ui_wants_mouse) return true;

@@ -56,7 +56,7 @@ class InputMapper {
             std::vector<control::TouchEvent>* out);
   void release_mouse_fingers(double t, std::vector<control::TouchEvent>* out);
 
-  std::map<Key, std::int64_t> down_;   // finger down -> id given to control
+  std::map<Key, std::int64_t> down_;  // finger down -> id given to control
   std::int64_t next_id_ = 1;
   bool left_ = false, right_ = false, right_ctrl_ = false, middle_ = false;
   double press_x_ = 0, press_y_ = 0, last_mx_ = 0, last_my_ = 0;

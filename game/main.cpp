@@ -163,7 +163,8 @@ void run_frame(App& app, double dt) {
   std::vector<control::TouchEvent> touches;
   SDL_Event e;
   while (SDL_PollEvent(&e)) {
-    const bool finger = e.type == SDL_FINGERDOWN || e.type == SDL_FINGERMOTION || e.type == SDL_FINGERUP;
+    const bool finger =
+        e.type == SDL_FINGERDOWN || e.type == SDL_FINGERMOTION || e.type == SDL_FINGERUP;
     if (!finger) ImGui_ImplSDL2_ProcessEvent(&e);  // ImGui 1.86 reads the mouse, not fingers
     if (e.type == SDL_QUIT) app.quit = true;
     if (e.type == SDL_WINDOWEVENT && e.window.event == SDL_WINDOWEVENT_SIZE_CHANGED) {
@@ -171,11 +172,20 @@ void run_frame(App& app, double dt) {
     }
     if (e.type == SDL_KEYDOWN && !io.WantCaptureKeyboard) {
       switch (e.key.keysym.sym) {
-        case SDLK_F1: app.show_help = !app.show_help; break;
-        case SDLK_TAB: app.set_mode(app.mode == Mode::Play ? Mode::Designer : Mode::Play); break;
-        case SDLK_SPACE: app.paused = !app.paused; break;
-        case SDLK_r: if (app.mode == Mode::Play) app.load_scene(app.scene_setting, app.agents_setting); break;
-        default: break;
+        case SDLK_F1:
+          app.show_help = !app.show_help;
+          break;
+        case SDLK_TAB:
+          app.set_mode(app.mode == Mode::Play ? Mode::Designer : Mode::Play);
+          break;
+        case SDLK_SPACE:
+          app.paused = !app.paused;
+          break;
+        case SDLK_r:
+          if (app.mode == Mode::Play) app.load_scene(app.scene_setting, app.agents_setting);
+          break;
+        default:
+          break;
       }
     }
     app.input.handle(e, app.clock, io.WantCaptureMouse, app.ui_rects, &app.cam, &touches);
@@ -186,7 +196,8 @@ void run_frame(App& app, double dt) {
     if (app.recording) app.session.events.push_back(t);
     cap.feed(t);
   }
-  if (app.replay.finished() && app.clock > app.replay.end_time() + 0.5 && cap.active()) cap.finish();
+  if (app.replay.finished() && app.clock > app.replay.end_time() + 0.5 && cap.active())
+    cap.finish();
   auto t1 = std::chrono::steady_clock::now();
 
   // --- control: finished gestures are answered, the live preview refreshed ---
@@ -264,8 +275,8 @@ void draw_world(App& app) {
   static std::vector<Rgba> colors;
   const double radius = std::max(app.world.sim().def().radius, 1.6 * app.cam.world_per_px());
   if (app.mode == Mode::Designer) {
-    r.grid(app.cam.to_world({0, double(app.cam.height)}), app.cam.to_world({double(app.cam.width), 0}),
-           5.0, Rgba{255, 255, 255, 18});
+    r.grid(app.cam.to_world({0, double(app.cam.height)}),
+           app.cam.to_world({double(app.cam.width), 0}), 5.0, Rgba{255, 255, 255, 18});
     app.designer->draw(r, app.clock);
     r.flush();
     std::vector<sim::Vec2> pos = app.designer->positions_now();
@@ -281,13 +292,14 @@ void draw_world(App& app) {
                 static_cast<const void*>(&s), app.cam.world_per_px(), s.world_min.x, s.world_min.y,
                 s.world_max.x, s.world_max.y, s.obstacles.size());
   // The ground (opaque, axis-aligned) is a scissored clear: no blended full-screen pass.
-  r.clear_rect(app.cam.to_screen(s.world_min), app.cam.to_screen(s.world_max), Rgba{38, 44, 40, 255});
+  r.clear_rect(app.cam.to_screen(s.world_min), app.cam.to_screen(s.world_max),
+               Rgba{38, 44, 40, 255});
   if (r.static_key() != key)
     r.build_static(key, [&] {
       r.grid(s.world_min, s.world_max, 10.0, Rgba{255, 255, 255, 14});
       for (size_t z = 0; z < s.zones.size(); ++z) {
-        static const Rgba kZone[] = {{80, 200, 120, 60}, {90, 160, 255, 60}, {230, 200, 60, 60},
-                                     {200, 110, 230, 60}};
+        static const Rgba kZone[] = {
+            {80, 200, 120, 60}, {90, 160, 255, 60}, {230, 200, 60, 60}, {200, 110, 230, 60}};
         Rgba zc = kZone[z % 4];
         r.polygon(s.zones[z].polygon, zc);
         r.polyline(s.zones[z].polygon, 2.0f, with_alpha(zc, 200), true);
@@ -331,15 +343,20 @@ int main(int argc, char** argv) {
   qp.k = app.opt.k;
   qp.threshold_factor = app.opt.threshold_factor;
   sim::Status db = app.store.open(app.opt.db, qp);
-  if (!db) std::fprintf(stderr, "crowdctl-game: %s (gestures will be answered 'unknown')\n", db.message().c_str());
+  if (!db)
+    std::fprintf(stderr, "crowdctl-game: %s (gestures will be answered 'unknown')\n",
+                 db.message().c_str());
   app.play = std::make_unique<PlayTool>(&app.world, &app.store, &app.cam);
   app.designer = std::make_unique<DesignerTool>(&app.store, &app.cam);
   app.designer->autosave = app.opt.autosave;
   if (!app.opt.designer.empty()) app.designer->designer = app.opt.designer;
 
-  if (app.opt.bench) code = run_bench(app);
-  else if (!app.opt.demo.empty()) code = run_demo(app);
-  else code = run_session(app);
+  if (app.opt.bench)
+    code = run_bench(app);
+  else if (!app.opt.demo.empty())
+    code = run_demo(app);
+  else
+    code = run_session(app);
 
   ImGui_ImplOpenGL3_Shutdown();
   ImGui_ImplSDL2_Shutdown();

@@ -30,7 +30,8 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
                  "write a JSON report (centroids, groups, answers to each gesture)");
   app.add_option("--demo", o->demo,
                  "headless demo: replay the shipped sessions and write screenshots to DIR");
-  app.add_flag("--bench", o->bench, "print FPS and the frame-time breakdown at 5,000 and 20,000 agents");
+  app.add_flag("--bench", o->bench,
+               "print FPS and the frame-time breakdown at 5,000 and 20,000 agents");
   app.add_option("--bench-frames", o->bench_frames, "frames per benchmark size")
       ->check(CLI::Range(10, 100000));
   app.add_option("--bench-json", o->bench_json, "also write the benchmark figures as JSON");
@@ -40,7 +41,9 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
                "designer mode: show the --scene's crowd (its spawn, obstacles, --agents) "
                "performing the --clip's motion instead of the library clip itself");
   app.add_flag("--autosave", o->autosave, "designer mode: save every finished gesture");
-  app.add_option("--k", o->k, "neighbours interpolated")->capture_default_str()->check(CLI::Range(1, 64));
+  app.add_option("--k", o->k, "neighbours interpolated")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_option("--threshold-factor", o->threshold_factor,
                  "unknown-gesture threshold factor (default: control's QueryParams)")
       ->capture_default_str()

@@ -12,7 +12,7 @@ struct Options {
   std::string db;                    ///< example database (SQLite); empty = none (all unknown)
   std::string record;                ///< write this session's touches here (.touch.jsonl)
   std::string replay;                ///< push this recording's events through SDL
-  std::string replay_mouse;           ///< "", "left" or "right": replay finger 1 as that button
+  std::string replay_mouse;          ///< "", "left" or "right": replay finger 1 as that button
   double replay_delay = 0.5;         ///< s of game time before the recording's t = 0 [>= 0]
   bool headless = false;             ///< no visible window; fixed 1/60 s time step
   int frames = 0;                    ///< stop after this many frames (0 = run until closed)
@@ -31,9 +31,9 @@ struct Options {
   /// calibrated by `crowdctl db calibrate`); the panel's slider changes it live.
   double threshold_factor = control::QueryParams().threshold_factor;
   unsigned seed = 1;
-  int width = 1280, height = 720;    ///< window size, pixels
+  int width = 1280, height = 720;  ///< window size, pixels
   bool vsync = true;
-  bool sim_thread = true;            ///< crowd step on a worker, overlapped with rendering
+  bool sim_thread = true;  ///< crowd step on a worker, overlapped with rendering
 };
 
 /// Parses argv; returns false (after printing help or the error) if the program should exit

@@ -32,8 +32,10 @@ void game_panel(App& app) {
           app.load_scene(s.name, app.agents_setting);
       ImGui::EndCombo();
     }
-    ImGui::SliderInt("crowd size", &app.agents_setting, 20, 5000, "%d", ImGuiSliderFlags_Logarithmic);
-    if (ImGui::IsItemDeactivatedAfterEdit()) app.load_scene(app.world.scene().name, app.agents_setting);
+    ImGui::SliderInt("crowd size", &app.agents_setting, 20, 5000, "%d",
+                     ImGuiSliderFlags_Logarithmic);
+    if (ImGui::IsItemDeactivatedAfterEdit())
+      app.load_scene(app.world.scene().name, app.agents_setting);
     if (ImGui::Button("Restart (R)")) app.load_scene(app.world.scene().name, app.agents_setting);
     ImGui::SameLine();
     ImGui::Checkbox("pause (Space)", &app.paused);
@@ -55,7 +57,8 @@ void game_panel(App& app) {
     }
     if (!w.scene().tutorial.empty()) ImGui::TextWrapped("%s", w.scene().tutorial.c_str());
   }
-  if (app.recording) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "REC %zu touches", app.session.events.size());
+  if (app.recording)
+    ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "REC %zu touches", app.session.events.size());
   if (app.replay.active()) ImGui::TextColored(ImVec4(0.5f, 0.8f, 1, 1), "replaying...");
   ImGui::End();
 }
@@ -72,7 +75,8 @@ void gesture_panel(App& app) {
   if (ImGui::SliderFloat("threshold factor", &f, 0.2f, 5.0f, "%.2f")) p.threshold_factor = f;
   bool t_done = ImGui::IsItemDeactivatedAfterEdit();
   if (k_done || t_done) app.store.reload();
-  ImGui::Text("unknown if nearest > T = %.3f", app.store.ready() ? app.store.engine().threshold() : 0.0);
+  ImGui::Text("unknown if nearest > T = %.3f",
+              app.store.ready() ? app.store.engine().threshold() : 0.0);
   ImGui::Separator();
   const auto& log = app.play->log();
   if (log.empty()) {
@@ -83,9 +87,10 @@ void gesture_panel(App& app) {
       ImGui::Text("last: %s  confidence %.2f", e.label.c_str(), e.confidence);
     else
       ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "last: %s gesture", e.status.c_str());
-    ImGui::Text("nearest %.3f / T %.3f, %d finger(s), %d agents%s", e.nearest_distance,
-                e.threshold, e.fingers, e.agents, e.squads.empty() ? " (all)" : "");
-    ImGui::Text("answer %.2f ms, live preview %.2f ms", app.play->answer_ms(), app.play->preview_ms());
+    ImGui::Text("nearest %.3f / T %.3f, %d finger(s), %d agents%s", e.nearest_distance, e.threshold,
+                e.fingers, e.agents, e.squads.empty() ? " (all)" : "");
+    ImGui::Text("answer %.2f ms, live preview %.2f ms", app.play->answer_ms(),
+                app.play->preview_ms());
     if (ImGui::BeginTable("nb", 4, ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders)) {
       ImGui::TableSetupColumn("example");
       ImGui::TableSetupColumn("clip / label");
@@ -97,8 +102,9 @@ void gesture_panel(App& app) {
         ImGui::TableSetColumnIndex(0);
         ImGui::Text("#%lld%s", static_cast<long long>(n.recording_id), n.synthetic ? " syn" : "");
         ImGui::TableSetColumnIndex(1);
-        ImGui::Text("%s", app.store.clip_name(n.clip_id).empty() ? n.label.c_str()
-                                                                 : app.store.clip_name(n.clip_id).c_str());
+        ImGui::Text("%s", app.store.clip_name(n.clip_id).empty()
+                              ? n.label.c_str()
+                              : app.store.clip_name(n.clip_id).c_str());
         ImGui::TableSetColumnIndex(2);
         ImGui::Text("%.3f", n.distance);
         ImGui::TableSetColumnIndex(3);
@@ -111,7 +117,8 @@ void gesture_panel(App& app) {
 }
 
 void stats_panel(App& app) {
-  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, app.cam.height - 168.f), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, app.cam.height - 168.f),
+                          ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(360, 158), ImGuiCond_FirstUseEver);
   ImGui::Begin("Database and frame time");
   remember_window_rect(&app.ui_rects);
@@ -127,12 +134,13 @@ void stats_panel(App& app) {
   const FrameTimes& t = app.avg;
   ImGui::Text("frame %.2f ms (%.0f FPS)  agents %d", t.total, t.total > 0 ? 1000 / t.total : 0,
               app.mode == Mode::Play ? app.world.num_agents() : 0);
-  ImGui::Text("input %.2f  control %.2f  sim %.2f  render %.2f ms", t.input, t.control, t.sim, t.render);
+  ImGui::Text("input %.2f  control %.2f  sim %.2f  render %.2f ms", t.input, t.control, t.sim,
+              t.render);
   ImGui::Text("crowd step %.2f ms (%s)", t.sim_step,
               app.threaded_sim ? "worker thread, overlapped with render" : "main thread");
   float parts[4] = {float(t.input), float(t.control), float(t.sim), float(t.render)};
-  ImGui::PlotHistogram("##ft", parts, 4, 0, "input control sim render", 0, std::max(1.0f, float(t.total)),
-                       ImVec2(-1, 24));
+  ImGui::PlotHistogram("##ft", parts, 4, 0, "input control sim render", 0,
+                       std::max(1.0f, float(t.total)), ImVec2(-1, 24));
   ImGui::Text("%s / %s", app.video_driver.c_str(), app.gl_renderer.c_str());
   ImGui::End();
 }
@@ -167,7 +175,8 @@ void banner(App& app) {
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs |
                    ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
-  ImGui::TextColored(bad ? ImVec4(1, 0.45f, 0.35f, 1) : ImVec4(0.6f, 1, 0.6f, 1), "%s", text.c_str());
+  ImGui::TextColored(bad ? ImVec4(1, 0.45f, 0.35f, 1) : ImVec4(0.6f, 1, 0.6f, 1), "%s",
+                     text.c_str());
   ImGui::End();  // NoInputs: not remembered as a panel, touches pass through
 }
 

@@ -167,7 +167,8 @@ void PlayTool::draw(Renderer& r, double t) const {
     for (const auto& [finger, pts] : capture_.ink()) {
       r.polyline(pts, 5.0f, Rgba{255, 255, 255, static_cast<std::uint8_t>(220 * fade)});
       if (!pts.empty())
-        r.disc(pts.back(), 9 * cam_->world_per_px(), Rgba{255, 230, 120, static_cast<std::uint8_t>(230 * fade)});
+        r.disc(pts.back(), 9 * cam_->world_per_px(),
+               Rgba{255, 230, 120, static_cast<std::uint8_t>(230 * fade)});
     }
   }
 }

@@ -26,12 +26,12 @@ struct GestureLogEntry {
   int fingers = 0;                ///< tracks in the gesture
   std::vector<int> squads;        ///< squads commanded (empty = whole crowd)
   int agents = 0;
-  std::string status;             ///< "accepted", "unknown", or "error"
+  std::string status;  ///< "accepted", "unknown", or "error"
   std::string label;
   double confidence = 0, nearest_distance = 0, threshold = 0;
   std::vector<control::QueryNeighbour> neighbours;
-  std::string message;            ///< error text or note
-  int groups = 0;                 ///< groups of the executed motion
+  std::string message;  ///< error text or note
+  int groups = 0;       ///< groups of the executed motion
 };
 
 class PlayTool {
@@ -67,7 +67,7 @@ class PlayTool {
   GestureCapture capture_;
   sim::CommandParams params_;
   // live state of the gesture in progress
-  std::vector<int> start_squads_;     // decided at its start ({} = whole crowd)
+  std::vector<int> start_squads_;  // decided at its start ({} = whole crowd)
   std::optional<control::QueryAnswer> preview_;
   sim::CrowdFrame preview_frame_;
   double last_preview_t_ = -1e9;

@@ -264,7 +264,8 @@ void Renderer::gaussian_ellipse(sim::Vec2 mean, double cxx, double cxy, double c
   double disc_ = std::sqrt(std::max(0.0, tr * tr / 4 - det));
   double l1 = std::max(tr / 2 + disc_, 1e-9), l2 = std::max(tr / 2 - disc_, 1e-9);
   double ang = (std::abs(cxy) > 1e-12 || std::abs(cxx - cyy) > 1e-12)
-                   ? 0.5 * std::atan2(2 * cxy, cxx - cyy) : 0.0;
+                   ? 0.5 * std::atan2(2 * cxy, cxx - cyy)
+                   : 0.0;
   if (!std::isfinite(l1) || !std::isfinite(ang) || !sim::is_finite(mean)) return;
   sim::Vec2 u(std::cos(ang), std::sin(ang)), v(-u.y, u.x);
   double a = sigmas * std::sqrt(l1), b = sigmas * std::sqrt(l2);

@@ -16,7 +16,7 @@ namespace game {
 struct Rgba {
   std::uint8_t r = 255, g = 255, b = 255, a = 255;
 };
-Rgba squad_color(int squad);   ///< distinct colour per squad / group id (-1 = grey)
+Rgba squad_color(int squad);  ///< distinct colour per squad / group id (-1 = grey)
 Rgba with_alpha(Rgba c, std::uint8_t a);
 
 class Renderer {
@@ -62,11 +62,14 @@ class Renderer {
   int draw_calls() const { return draw_calls_; }
 
  private:
-  struct Vertex { float x, y; Rgba c; };
+  struct Vertex {
+    float x, y;
+    Rgba c;
+  };
   std::vector<Vertex> tris_;
   std::vector<float> inst_pos_;
-  std::vector<Rgba> inst_col_;       // colours last uploaded
-  size_t inst_capacity_ = 0;         // agents the instance buffers hold
+  std::vector<Rgba> inst_col_;  // colours last uploaded
+  size_t inst_capacity_ = 0;    // agents the instance buffers hold
   unsigned static_vao_ = 0, static_vbo_ = 0;
   int static_count_ = 0;
   std::string static_key_;

@@ -15,8 +15,7 @@ sim::Status Replayer::load(const std::string& path) {
   sim::Status s = control::load_recording(path, &rec, &warnings);
   if (!s) return s;
   for (const std::string& w : warnings) SDL_Log("replay: %s", w.c_str());
-  if (rec.events.empty())
-    return sim::Status::Error("replay: '" + path + "' holds no touch events");
+  if (rec.events.empty()) return sim::Status::Error("replay: '" + path + "' holds no touch events");
   set(std::move(rec));
   return sim::Status::Ok();
 }
@@ -52,7 +51,8 @@ int Replayer::push_due(double t, int w, int h) {
     if (mouse_button_ != 0) {
       if (mouse_finger_ < 0 && ev.type == control::TouchType::Down) mouse_finger_ = ev.finger;
       if (ev.finger != mouse_finger_) continue;
-      const int x = static_cast<int>(std::lround(ev.x / sw * w)), y = static_cast<int>(std::lround(ev.y / sh * h));
+      const int x = static_cast<int>(std::lround(ev.x / sw * w)),
+                y = static_cast<int>(std::lround(ev.y / sh * h));
       if (ev.type == control::TouchType::Move) {
         e.type = SDL_MOUSEMOTION;
         e.motion.which = 0;

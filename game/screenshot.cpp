@@ -17,7 +17,8 @@ sim::Status write_screenshot(const std::string& path, int width, int height) {
   std::vector<unsigned char> flipped(px.size());
   const size_t row = static_cast<size_t>(width) * 3;
   for (int y = 0; y < height; ++y)
-    std::copy(px.begin() + static_cast<long>(y * row), px.begin() + static_cast<long>((y + 1) * row),
+    std::copy(px.begin() + static_cast<long>(y * row),
+              px.begin() + static_cast<long>((y + 1) * row),
               flipped.begin() + static_cast<long>((height - 1 - y) * row));
   if (!stbi_write_png(path.c_str(), width, height, 3, flipped.data(), static_cast<int>(row)))
     return sim::Status::Error("screenshot: cannot write PNG '" + path +

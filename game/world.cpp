@@ -85,7 +85,8 @@ int World::squad_at(sim::Vec2 p, double radius_m) const {
 
 namespace {
 std::vector<sim::Vec2> convex_hull(std::vector<sim::Vec2> p) {
-  std::sort(p.begin(), p.end(), [](sim::Vec2 a, sim::Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  std::sort(p.begin(), p.end(),
+            [](sim::Vec2 a, sim::Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   if (p.size() < 3) return p;
   std::vector<sim::Vec2> h(2 * p.size());
   size_t k = 0;
@@ -144,7 +145,8 @@ int World::spatial_clusters(double link_m, double min_fraction) const {
     return a;
   };
   auto cell = [&](sim::Vec2 p) {
-    return std::pair<long, long>(std::lround(std::floor(p.x / link_m)), std::lround(std::floor(p.y / link_m)));
+    return std::pair<long, long>(std::lround(std::floor(p.x / link_m)),
+                                 std::lround(std::floor(p.y / link_m)));
   };
   auto key = [](long x, long y) { return (static_cast<long long>(x) << 32) ^ (y & 0xffffffffLL); };
   std::unordered_map<long long, std::vector<int>> grid;
@@ -159,7 +161,8 @@ int World::spatial_clusters(double link_m, double min_fraction) const {
         auto it = grid.find(key(cx + dx, cy + dy));
         if (it == grid.end()) continue;
         for (int j : it->second)
-          if (j > i && sim::length_sq(pos[i] - pos[j]) <= link_m * link_m) parent[find(i)] = find(j);
+          if (j > i && sim::length_sq(pos[i] - pos[j]) <= link_m * link_m)
+            parent[find(i)] = find(j);
       }
   }
   std::unordered_map<int, int> sizes;

@@ -49,7 +49,7 @@ class World {
   int spatial_clusters(double link_m = 1.5, double min_fraction = 0.05) const;
 
   // --- objectives ---
-  int objective() const { return objective_; }        ///< current index (== size when all done)
+  int objective() const { return objective_; }         ///< current index (== size when all done)
   double objective_time() const { return obj_time_; }  ///< s spent on the current one
   double score() const { return score_; }
   bool won() const { return objective_ >= static_cast<int>(scene_->objectives.size()); }

@@ -15,10 +15,10 @@ inline std::string real_data_dir() {
   return env;
 }
 /// Skips the current test case with a message when the real data is absent.
-#define REQUIRE_REAL_DATA(dir_var)                                                  \
-  const std::string dir_var = testing_support::real_data_dir();                     \
-  if (dir_var.empty()) {                                                            \
+#define REQUIRE_REAL_DATA(dir_var)                                                            \
+  const std::string dir_var = testing_support::real_data_dir();                               \
+  if (dir_var.empty()) {                                                                      \
     WARN("SKIPPED: CROWDCTL_REAL_DATA is not set to ../shared/data; real-data test skipped"); \
-    return;                                                                          \
+    return;                                                                                   \
   }
 }  // namespace testing_support

@@ -27,11 +27,11 @@ namespace {
 
 using sim::Vec2;
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kWalkSpeed = 1.3;   // m/s, typical human walking speed
-constexpr double kRampTime = 0.8;    // s to reach walking speed
-constexpr double kSpacing = 0.8;     // m between neighbours in a blob
-constexpr double kSampleDt = 0.1;    // s between clip samples
-constexpr double kHoldTime = 0.6;    // s standing still at the end
+constexpr double kWalkSpeed = 1.3;  // m/s, typical human walking speed
+constexpr double kRampTime = 0.8;   // s to reach walking speed
+constexpr double kSpacing = 0.8;    // m between neighbours in a blob
+constexpr double kSampleDt = 0.1;   // s between clip samples
+constexpr double kHoldTime = 0.6;   // s standing still at the end
 
 // [SECTION] Deterministic random numbers
 /// SplitMix64: the same numbers on every platform (std distributions are not portable).
@@ -52,7 +52,9 @@ Vec2 rot(Vec2 v, double a) {
   const double c = std::cos(a), s = std::sin(a);
   return {c * v.x - s * v.y, s * v.x + c * v.y};
 }
-Vec2 dir_of(double angle_deg) { return rot({1, 0}, angle_deg * kPi / 180); }
+Vec2 dir_of(double angle_deg) {
+  return rot({1, 0}, angle_deg * kPi / 180);
+}
 
 // [SECTION] Blobs, slots and assignment
 
@@ -75,7 +77,9 @@ std::vector<Vec2> blob(int n, Vec2 c, double spacing, Rng& rng, double aspect = 
   return p;
 }
 
-double blob_radius(int n, double spacing) { return std::sqrt(n * 0.866 * spacing * spacing / kPi); }
+double blob_radius(int n, double spacing) {
+  return std::sqrt(n * 0.866 * spacing * spacing / kPi);
+}
 
 Vec2 centroid(const std::vector<Vec2>& p) {
   Vec2 c;
@@ -115,8 +119,10 @@ std::vector<int> assign_slots(const std::vector<Vec2>& start, const std::vector<
       bool improved = false;
       for (int i = 0; i < n; ++i)
         for (int j = i + 1; j < n; ++j) {
-          const double now = length_sq(start[i] - slots[out[i]]) + length_sq(start[j] - slots[out[j]]);
-          const double sw = length_sq(start[i] - slots[out[j]]) + length_sq(start[j] - slots[out[i]]);
+          const double now =
+              length_sq(start[i] - slots[out[i]]) + length_sq(start[j] - slots[out[j]]);
+          const double sw =
+              length_sq(start[i] - slots[out[j]]) + length_sq(start[j] - slots[out[i]]);
           if (sw < now - 1e-9) {
             std::swap(out[i], out[j]);
             improved = true;
@@ -479,8 +485,7 @@ sim::CrowdClip gen_gap(Ctx& x, double width) {
   // Queue order: closest to the gap first.
   std::vector<int> order(s.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return s[a].x > s[b].x; });
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return s[a].x > s[b].x; });
   const auto slots = blob(x.n, {gap_x + thick + R + 3, 0}, kSpacing, x.rng);
   // Far-side slots: the first through take the farthest slots, so nobody blocks the exit.
   std::vector<int> slot_order(slots.size());
@@ -541,7 +546,8 @@ std::vector<Entry> build_table() {
   std::vector<Entry> t;
   auto add = [&](std::string name, std::string label, std::string type, std::string desc,
                  std::function<sim::CrowdClip(Ctx&)> f) {
-    t.push_back({{std::move(name), std::move(label), std::move(type), std::move(desc)}, std::move(f)});
+    t.push_back(
+        {{std::move(name), std::move(label), std::move(type), std::move(desc)}, std::move(f)});
   };
   const char* dirs[8] = {"e", "ne", "n", "nw", "w", "sw", "s", "se"};
   const char* dir_words[8] = {"east", "north-east", "north", "north-west",
@@ -592,11 +598,12 @@ std::vector<Entry> build_table() {
   for (int k = 0; k < 2; ++k) {
     const double deg = axes[k].deg;
     add(std::string("split3_") + axes[k].tag, std::string("split3_") + axes[k].tag, "split3",
-        std::string("splits in three along the axis: the outer thirds walk 6 m ") +
-            axes[k].words + ", the middle stays",
+        std::string("splits in three along the axis: the outer thirds walk 6 m ") + axes[k].words +
+            ", the middle stays",
         [deg](Ctx& x) { return gen_split(x, 3, deg, 6, false); });
   }
-  add("split3_fan", "split3_fan", "split3", "splits in three sectors walking 6 m out at 120 degrees",
+  add("split3_fan", "split3_fan", "split3",
+      "splits in three sectors walking 6 m out at 120 degrees",
       [](Ctx& x) { return gen_split(x, 3, 0, 6, true); });
   add("merge_x", "merge_x", "merge", "two groups 12 m apart (east-west) merge into one",
       [](Ctx& x) { return gen_merge(x, 0, 12); });
@@ -665,8 +672,8 @@ bool make_clip(const std::string& name, int agents, std::uint64_t seed, sim::Cro
     c.label = e.spec.label;
     c.motion_type = e.spec.motion_type;
     char buf[160];
-    std::snprintf(buf, sizeof buf, "content::make_clip(\"%s\", agents=%d, seed=%llu)",
-                  name.c_str(), agents, static_cast<unsigned long long>(seed));
+    std::snprintf(buf, sizeof buf, "content::make_clip(\"%s\", agents=%d, seed=%llu)", name.c_str(),
+                  agents, static_cast<unsigned long long>(seed));
     c.provenance = buf;
     *out = std::move(c);
     return true;

@@ -48,8 +48,7 @@ bool point_in_polygon(Vec2 p, const std::vector<Vec2>& poly) {
   bool in = false;
   for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
     const Vec2 a = poly[i], b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
-      in = !in;
+    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
   }
   return in;
 }
@@ -110,7 +109,8 @@ Scene canyon() {
   // Canyon walls: two long rock masses leave a corridor that narrows to a 4 m pass at x = 0.
   s.obstacles = {
       Obstacle{{{-30, 6}, {-10, 6}, {-4, 2}, {4, 2}, {10, 6}, {30, 6}, {30, 25}, {-30, 25}}},
-      Obstacle{{{-30, -25}, {30, -25}, {30, -6}, {10, -6}, {4, -2}, {-4, -2}, {-10, -6}, {-30, -6}}},
+      Obstacle{
+          {{-30, -25}, {30, -25}, {30, -6}, {10, -6}, {4, -2}, {-4, -2}, {-10, -6}, {-30, -6}}},
       ngon({18, 0}, 1.0, 6),  // a boulder past the pass
   };
   s.zones = {{"far side", rect_poly(36, -10, 48, 10)}};
@@ -141,7 +141,8 @@ Scene forest() {
       s.obstacles.push_back(ngon({x, y}, r, 8, noise(k, 5)));
     }
   s.zones = {{"clearing", rect_poly(34, -8, 46, 8)}};
-  s.objectives = {{"Lead 80 % of the crowd through the forest to the clearing", {0}, 0.8, false, 150}};
+  s.objectives = {
+      {"Lead 80 % of the crowd through the forest to the clearing", {0}, 0.8, false, 150}};
   s.spawn_center = {-40, 0};
   s.spawn_radius = 6;
   s.default_agents = 200;
@@ -160,8 +161,7 @@ Scene two_gates() {
   // A wall at x in [0, 2] with gates of 5 m at y = +-15.
   s.obstacles = {rect(0, 17.5, 2, 30), rect(0, -12.5, 2, 12.5), rect(0, -30, 2, -17.5)};
   s.zones = {{"flag A", rect_poly(22, 9, 32, 21)}, {"flag B", rect_poly(22, -21, 32, -9)}};
-  s.objectives = {
-      {"Hold both flags at once: 40 % of the crowd at each", {0, 1}, 0.8, true, 180}};
+  s.objectives = {{"Hold both flags at once: 40 % of the crowd at each", {0, 1}, 0.8, true, 180}};
   s.spawn_center = {-25, 0};
   s.spawn_radius = 6;
   s.default_agents = 200;
@@ -188,8 +188,8 @@ std::vector<Vec2> spawn_positions(const Scene& scene, int agents, unsigned seed)
   std::vector<Vec2> out;
   if (agents <= 0) return out;
   out.reserve(agents);
-  const double spacing = 0.8;    // m between neighbours
-  const double clearance = 0.45; // m from obstacles (agent radius 0.3 + margin)
+  const double spacing = 0.8;     // m between neighbours
+  const double clearance = 0.45;  // m from obstacles (agent radius 0.3 + margin)
   const double golden = kPi * (3 - std::sqrt(5.0));
   // Sunflower spiral from the spawn centre outwards: point i sits at radius
   // spacing*sqrt(0.866 i / pi); points that hit an obstacle or leave the world are skipped

@@ -100,7 +100,9 @@ class TemplateKnn : public Recognizer {
       ms.push_back(train_[j]->motion);
       votes[train_[j]->label] += wi;
     }
-    out->label = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) { return a.second < b.second; })->first;
+    out->label = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) {
+                   return a.second < b.second;
+                 })->first;
     const EvalExample* nearest = train_[best.front().second];
     // The nearest template's motion. (Interpolating the K motions with sim::interpolate_motions
     // was the plan for the KNN baselines; sim's transport loop did not return on some inputs
@@ -116,7 +118,8 @@ class TemplateKnn : public Recognizer {
   virtual bool represent(const Recording& rec, std::vector<float>* out) const = 0;
   virtual double distance(const std::vector<float>& a, const std::vector<float>& b) const = 0;
   /// Distance, or any value >= bound once it is known to exceed bound (early abandoning).
-  virtual double distance_bounded(const std::vector<float>& a, const std::vector<float>& b, double bound) const {
+  virtual double distance_bounded(const std::vector<float>& a, const std::vector<float>& b,
+                                  double bound) const {
     (void)bound;
     return distance(a, b);
   }
@@ -155,7 +158,9 @@ class FeatureKnn : public TemplateKnn {
     if (!recording_to_gesture(rec, &g)) return false;
     return static_cast<bool>(extract_features(g, fp_, out));
   }
-  double distance(const std::vector<float>& a, const std::vector<float>& b) const override { return l2(a, b); }
+  double distance(const std::vector<float>& a, const std::vector<float>& b) const override {
+    return l2(a, b);
+  }
   void post_fit(std::vector<std::vector<float>>* reps) override {
     norm_.fit(*reps, fp_);
     for (auto& r : *reps) norm_.apply(&r);
@@ -271,7 +276,8 @@ static double cloud_distance(const std::vector<Vec2>& a, const std::vector<Vec2>
   return sum;
 }
 
-static double dollar_p_bounded(const std::vector<Vec2>& a, const std::vector<Vec2>& b, double bound) {
+static double dollar_p_bounded(const std::vector<Vec2>& a, const std::vector<Vec2>& b,
+                               double bound) {
   if (a.empty() || a.size() != b.size()) return HUGE_VAL;
   const size_t n = a.size();
   const size_t step = std::max<size_t>(1, static_cast<size_t>(std::floor(std::pow(n, 0.5))));
@@ -317,7 +323,8 @@ class DollarP : public TemplateKnn {
   double distance(const std::vector<float>& a, const std::vector<float>& b) const override {
     return dollar_p_distance(unflatten(a), unflatten(b));
   }
-  double distance_bounded(const std::vector<float>& a, const std::vector<float>& b, double bound) const override {
+  double distance_bounded(const std::vector<float>& a, const std::vector<float>& b,
+                          double bound) const override {
     return dollar_p_bounded(unflatten(a), unflatten(b), bound);
   }
 
@@ -348,8 +355,10 @@ std::vector<Vec2> centroid_trajectory(const Gesture& g, int points) {
       auto it = std::upper_bound(tr.t.begin(), tr.t.end(), t);
       size_t j = static_cast<size_t>(it - tr.t.begin());
       Vec2 p;
-      if (j == 0) p = tr.p.front();
-      else if (j >= tr.t.size()) p = tr.p.back();
+      if (j == 0)
+        p = tr.p.front();
+      else if (j >= tr.t.size())
+        p = tr.p.back();
       else {
         const double t0 = tr.t[j - 1], t1 = tr.t[j];
         const double a = t1 > t0 ? (t - t0) / (t1 - t0) : 1;

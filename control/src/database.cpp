@@ -112,9 +112,18 @@ class Stmt {
     if (ok()) return Status::Ok();
     return Status::Error(std::string(what) + ": " + sqlite3_errmsg(db_));
   }
-  Stmt& bind(int i, std::int64_t v) { sqlite3_bind_int64(st_, i, v); return *this; }
-  Stmt& bind(int i, int v) { sqlite3_bind_int64(st_, i, v); return *this; }
-  Stmt& bind(int i, double v) { sqlite3_bind_double(st_, i, v); return *this; }
+  Stmt& bind(int i, std::int64_t v) {
+    sqlite3_bind_int64(st_, i, v);
+    return *this;
+  }
+  Stmt& bind(int i, int v) {
+    sqlite3_bind_int64(st_, i, v);
+    return *this;
+  }
+  Stmt& bind(int i, double v) {
+    sqlite3_bind_double(st_, i, v);
+    return *this;
+  }
   Stmt& bind(int i, const std::string& v) {
     sqlite3_bind_text(st_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
     return *this;
@@ -128,10 +137,16 @@ class Stmt {
     sqlite3_bind_blob(st_, i, p, n, SQLITE_TRANSIENT);
     return *this;
   }
-  Stmt& bind_null(int i) { sqlite3_bind_null(st_, i); return *this; }
+  Stmt& bind_null(int i) {
+    sqlite3_bind_null(st_, i);
+    return *this;
+  }
   /// SQLITE_ROW, SQLITE_DONE or an error code.
   int step() { return sqlite3_step(st_); }
-  void reset() { sqlite3_reset(st_); sqlite3_clear_bindings(st_); }
+  void reset() {
+    sqlite3_reset(st_);
+    sqlite3_clear_bindings(st_);
+  }
   std::int64_t i64(int c) const { return sqlite3_column_int64(st_, c); }
   double f64(int c) const { return sqlite3_column_double(st_, c); }
   std::string text(int c) const {
@@ -228,13 +243,16 @@ struct Database::Impl {
     s.bind(1, key);
     int rc = s.step();
     *found = rc == SQLITE_ROW;
-    if (*found) *value = s.text(0);
-    else if (rc != SQLITE_DONE) return Status::Error(std::string("read meta: ") + sqlite3_errmsg(db));
+    if (*found)
+      *value = s.text(0);
+    else if (rc != SQLITE_DONE)
+      return Status::Error(std::string("read meta: ") + sqlite3_errmsg(db));
     return Status::Ok();
   }
   Status set_meta(const std::string& key, const std::string& value) {
-    Stmt s(db, "INSERT INTO meta(key, value) VALUES(?1, ?2) "
-               "ON CONFLICT(key) DO UPDATE SET value = excluded.value");
+    Stmt s(db,
+           "INSERT INTO meta(key, value) VALUES(?1, ?2) "
+           "ON CONFLICT(key) DO UPDATE SET value = excluded.value");
     if (Status p = s.prepared("write meta"); !p) return p;
     s.bind(1, key).bind(2, value);
     return step_done(s, db, "write meta");
@@ -271,8 +289,12 @@ Database::~Database() = default;
 Database::Database(Database&&) noexcept = default;
 Database& Database::operator=(Database&&) noexcept = default;
 
-bool Database::is_open() const { return impl_ && impl_->db; }
-void Database::close() { impl_.reset(); }
+bool Database::is_open() const {
+  return impl_ && impl_->db;
+}
+void Database::close() {
+  impl_.reset();
+}
 const std::string& Database::path() const {
   static const std::string empty;
   return impl_ ? impl_->path : empty;
@@ -311,7 +333,8 @@ Status create_fresh(sqlite3* db, int version) {
                       std::string(kSchemaApplication) + "'), ('schema_version', '" +
                       std::to_string(version) +
                       "'), ('feature_version', '0'), ('synthetic', '0'), ('provenance', ''), "
-                      "('created', '" + now_iso8601() + "')";
+                      "('created', '" +
+                      now_iso8601() + "')";
     s = exec(db, sql, "write meta");
   }
   if (s) s = exec(db, "PRAGMA application_id = " + std::to_string(kSchemaApplicationId), "app id");
@@ -351,7 +374,8 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
   if (exists && std::filesystem::is_directory(path, ec))
     return Status::Error(path + ": is a directory, not a database file");
   if (!exists && mode != OpenMode::Create)
-    return Status::Error(path + ": no such database file (use `crowdctl db build --out` to create one)");
+    return Status::Error(path +
+                         ": no such database file (use `crowdctl db build --out` to create one)");
   bool empty = !exists;
   if (exists) {
     Status h = check_header(path, &empty);
@@ -366,8 +390,8 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
   impl->read_only = mode == OpenMode::ReadOnly;
   int rc = sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr);
   if (rc != SQLITE_OK) {
-    return Status::Error(path + ": cannot open: " +
-                         (impl->db ? sqlite3_errmsg(impl->db) : sqlite3_errstr(rc)));
+    return Status::Error(
+        path + ": cannot open: " + (impl->db ? sqlite3_errmsg(impl->db) : sqlite3_errstr(rc)));
   }
   sqlite3_extended_result_codes(impl->db, 1);
   sqlite3_busy_timeout(impl->db, 5000);
@@ -380,7 +404,8 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
     Stmt s(db, "SELECT count(*) FROM sqlite_schema");
     if (s.ok() && s.step() == SQLITE_ROW && s.i64(0) == 0) {
       if (mode == OpenMode::ReadOnly)
-        return Status::Error(path + ": an empty SQLite file (no tables), not a crowdctl gesture database yet");
+        return Status::Error(
+            path + ": an empty SQLite file (no tables), not a crowdctl gesture database yet");
       empty = true;
     }
   }
@@ -406,12 +431,14 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
         return Status::Error(path + ": damaged database, cannot read its schema (" +
                              sqlite3_errmsg(db) + "); left unchanged");
       if (s.i64(0) == 0 || app_id != kSchemaApplicationId)
-        return Status::Error(path + ": an SQLite file but not a crowdctl gesture database "
+        return Status::Error(path +
+                             ": an SQLite file but not a crowdctl gesture database "
                              "(no crowdctl meta table / application id); left unchanged");
     }
     std::string app, ver;
     bool found = false;
-    if (Status s = impl->get_meta("application", &app, &found); !s || !found || app != kSchemaApplication)
+    if (Status s = impl->get_meta("application", &app, &found);
+        !s || !found || app != kSchemaApplication)
       return Status::Error(path + ": meta table is not crowdctl's; left unchanged");
     if (Status s = impl->get_meta("schema_version", &ver, &found); !s || !found)
       return Status::Error(path + ": meta has no schema_version; left unchanged");
@@ -434,7 +461,8 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
       Status s = exec(db, "BEGIN IMMEDIATE", "begin migration");
       if (s) s = apply_migrations(db, version, kSchemaVersion);
       if (s) s = impl->set_meta("schema_version", std::to_string(kSchemaVersion));
-      if (s) s = exec(db, "PRAGMA user_version = " + std::to_string(kSchemaVersion), "user version");
+      if (s)
+        s = exec(db, "PRAGMA user_version = " + std::to_string(kSchemaVersion), "user version");
       if (!s) {
         exec(db, "ROLLBACK", "rollback");
         return Status::Error(path + ": migration failed, file left at version " +
@@ -505,7 +533,8 @@ Status Database::set_bulk_load(bool on) {
   if (!s) return s;
   // Nothing was synced during the bulk load: flush the file before anyone relies on it.
   int fd = ::open(impl_->path.c_str(), O_RDONLY);
-  if (fd < 0) return Status::Error(impl_->path + ": cannot reopen to sync: " + std::strerror(errno));
+  if (fd < 0)
+    return Status::Error(impl_->path + ": cannot reopen to sync: " + std::strerror(errno));
   int rc = ::fsync(fd);
   ::close(fd);
   if (rc != 0) return Status::Error(impl_->path + ": fsync failed: " + std::strerror(errno));
@@ -549,7 +578,8 @@ Status Database::add_clip(const sim::CrowdClip& clip, std::int64_t* id) {
     int rc = st.step();
     if (rc == SQLITE_CONSTRAINT_UNIQUE)
       return Status::Error("clip '" + clip.name + "' already exists");
-    if (rc != SQLITE_DONE) return Status::Error(std::string("add clip: ") + sqlite3_errmsg(impl_->db));
+    if (rc != SQLITE_DONE)
+      return Status::Error(std::string("add clip: ") + sqlite3_errmsg(impl_->db));
     tmp = sqlite3_last_insert_rowid(impl_->db);
     return Status::Ok();
   });
@@ -560,8 +590,9 @@ Status Database::add_clip(const sim::CrowdClip& clip, std::int64_t* id) {
 namespace {
 Status insert_features(StmtCache& cache, sqlite3* db, std::int64_t rec_id, int version,
                        const std::vector<float>& f) {
-  Stmt st(cache, db, "INSERT OR REPLACE INTO features(recording_id, feature_version, dim, data) "
-              "VALUES(?1, ?2, ?3, ?4)");
+  Stmt st(cache, db,
+          "INSERT OR REPLACE INTO features(recording_id, feature_version, dim, data) "
+          "VALUES(?1, ?2, ?3, ?4)");
   if (Status p = st.prepared("store features"); !p) return p;
   st.bind(1, rec_id).bind(2, version).bind(3, static_cast<int>(f.size()));
   st.bind_blob(4, f.data(), static_cast<int>(f.size() * sizeof(float)));
@@ -569,7 +600,8 @@ Status insert_features(StmtCache& cache, sqlite3* db, std::int64_t rec_id, int v
 }
 }  // namespace
 
-Status Database::add_recording(const Recording& rec, std::int64_t* id, const Featurizer* featurizer) {
+Status Database::add_recording(const Recording& rec, std::int64_t* id,
+                               const Featurizer* featurizer) {
   if (!is_open()) return Status::Error("database not open");
   if (rec.meta.designer.empty()) return Status::Error("recording has no designer");
   std::vector<float> feat;
@@ -589,8 +621,9 @@ Status Database::add_recording(const Recording& rec, std::int64_t* id, const Fea
     std::int64_t did = 0;
     bool synthetic = rec.meta.designer.rfind("synthetic:", 0) == 0;
     if (Status d = impl_->designer_id(rec.meta.designer, true, synthetic, -1, &did); !d) return d;
-    Stmt st(impl_->cache, impl_->db, "INSERT INTO recordings(designer_id, clip_id, created, screen_w, screen_h, "
-                       "screen_dpi, jsonl) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7)");
+    Stmt st(impl_->cache, impl_->db,
+            "INSERT INTO recordings(designer_id, clip_id, created, screen_w, screen_h, "
+            "screen_dpi, jsonl) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7)");
     if (Status p = st.prepared("add recording"); !p) return p;
     st.bind(1, did);
     if (rec.meta.clip.empty()) {
@@ -607,7 +640,8 @@ Status Database::add_recording(const Recording& rec, std::int64_t* id, const Fea
     st.bind_static(7, jsonl);  // jsonl outlives this statement
     if (Status r = step_done(st, impl_->db, "add recording"); !r) return r;
     tmp = sqlite3_last_insert_rowid(impl_->db);
-    if (fversion > 0 && !feat.empty()) return insert_features(impl_->cache, impl_->db, tmp, fversion, feat);
+    if (fversion > 0 && !feat.empty())
+      return insert_features(impl_->cache, impl_->db, tmp, fversion, feat);
     return Status::Ok();
   });
   if (s && id) *id = tmp;
@@ -631,8 +665,9 @@ Status Database::delete_recording(std::int64_t id) {
     bool any = false;
     Status s = delete_where(impl_->db, "DELETE FROM features WHERE recording_id = ?1", id,
                             "delete features", nullptr);
-    if (s) s = delete_where(impl_->db, "DELETE FROM recordings WHERE id = ?1", id,
-                            "delete recording", &any);
+    if (s)
+      s = delete_where(impl_->db, "DELETE FROM recordings WHERE id = ?1", id, "delete recording",
+                       &any);
     if (s && !any) return Status::Error("no recording with id " + std::to_string(id));
     return s;
   });
@@ -643,10 +678,15 @@ Status Database::delete_clip(std::int64_t id) {
   return impl_->txn([&] {
     bool any = false;
     sqlite3* db = impl_->db;
-    Status s = delete_where(db, "DELETE FROM features WHERE recording_id IN "
-                                "(SELECT id FROM recordings WHERE clip_id = ?1)", id, "delete features", nullptr);
-    if (s) s = delete_where(db, "DELETE FROM recordings WHERE clip_id = ?1", id, "delete recordings", nullptr);
-    if (s) s = delete_where(db, "DELETE FROM motions WHERE clip_id = ?1", id, "delete motions", nullptr);
+    Status s = delete_where(db,
+                            "DELETE FROM features WHERE recording_id IN "
+                            "(SELECT id FROM recordings WHERE clip_id = ?1)",
+                            id, "delete features", nullptr);
+    if (s)
+      s = delete_where(db, "DELETE FROM recordings WHERE clip_id = ?1", id, "delete recordings",
+                       nullptr);
+    if (s)
+      s = delete_where(db, "DELETE FROM motions WHERE clip_id = ?1", id, "delete motions", nullptr);
     if (s) s = delete_where(db, "DELETE FROM clips WHERE id = ?1", id, "delete clip", &any);
     if (s && !any) return Status::Error("no clip with id " + std::to_string(id));
     return s;
@@ -658,9 +698,13 @@ Status Database::delete_designer(std::int64_t id) {
   return impl_->txn([&] {
     bool any = false;
     sqlite3* db = impl_->db;
-    Status s = delete_where(db, "DELETE FROM features WHERE recording_id IN "
-                                "(SELECT id FROM recordings WHERE designer_id = ?1)", id, "delete features", nullptr);
-    if (s) s = delete_where(db, "DELETE FROM recordings WHERE designer_id = ?1", id, "delete recordings", nullptr);
+    Status s = delete_where(db,
+                            "DELETE FROM features WHERE recording_id IN "
+                            "(SELECT id FROM recordings WHERE designer_id = ?1)",
+                            id, "delete features", nullptr);
+    if (s)
+      s = delete_where(db, "DELETE FROM recordings WHERE designer_id = ?1", id, "delete recordings",
+                       nullptr);
     if (s) s = delete_where(db, "DELETE FROM designers WHERE id = ?1", id, "delete designer", &any);
     if (s && !any) return Status::Error("no designer with id " + std::to_string(id));
     return s;
@@ -669,11 +713,13 @@ Status Database::delete_designer(std::int64_t id) {
 
 Status Database::set_motion(std::int64_t clip_id, const sim::CrowdMotion& m, int fit_version) {
   if (!is_open()) return Status::Error("database not open");
-  if (!m.valid()) return Status::Error("set_motion: crowd motion is not valid (NaN or bad weights)");
+  if (!m.valid())
+    return Status::Error("set_motion: crowd motion is not valid (NaN or bad weights)");
   std::string json = sim::motion_to_json(m);
   return impl_->txn([&] {
-    Stmt st(impl_->db, "INSERT OR REPLACE INTO motions(clip_id, fit_version, motion_json) "
-                       "VALUES(?1, ?2, ?3)");
+    Stmt st(impl_->db,
+            "INSERT OR REPLACE INTO motions(clip_id, fit_version, motion_json) "
+            "VALUES(?1, ?2, ?3)");
     if (Status p = st.prepared("store motion"); !p) return p;
     st.bind(1, clip_id).bind(2, fit_version).bind(3, json);
     return step_done(st, impl_->db, "store motion");
@@ -696,7 +742,8 @@ Status Database::list_designers(std::vector<DesignerRow>* out) const {
     r.priority = st.f64(3);
     out->push_back(std::move(r));
   }
-  if (rc != SQLITE_DONE) return Status::Error(std::string("list designers: ") + sqlite3_errmsg(impl_->db));
+  if (rc != SQLITE_DONE)
+    return Status::Error(std::string("list designers: ") + sqlite3_errmsg(impl_->db));
   return Status::Ok();
 }
 
@@ -715,18 +762,18 @@ Status Database::list_clips(std::vector<ClipRow>* out) const {
     r.clip_json = st.text(4);
     out->push_back(std::move(r));
   }
-  if (rc != SQLITE_DONE) return Status::Error(std::string("list clips: ") + sqlite3_errmsg(impl_->db));
+  if (rc != SQLITE_DONE)
+    return Status::Error(std::string("list clips: ") + sqlite3_errmsg(impl_->db));
   return Status::Ok();
 }
 
 Status Database::list_recordings(std::vector<RecordingRow>* out, bool with_events) const {
   if (!is_open()) return Status::Error("database not open");
   out->clear();
-  Stmt st(impl_->db, with_events
-                         ? "SELECT id, designer_id, clip_id, created, screen_w, screen_h, "
-                           "screen_dpi, jsonl FROM recordings ORDER BY id"
-                         : "SELECT id, designer_id, clip_id, created, screen_w, screen_h, "
-                           "screen_dpi FROM recordings ORDER BY id");
+  Stmt st(impl_->db, with_events ? "SELECT id, designer_id, clip_id, created, screen_w, screen_h, "
+                                   "screen_dpi, jsonl FROM recordings ORDER BY id"
+                                 : "SELECT id, designer_id, clip_id, created, screen_w, screen_h, "
+                                   "screen_dpi FROM recordings ORDER BY id");
   if (Status p = st.prepared("list recordings"); !p) return p;
   int rc;
   while ((rc = st.step()) == SQLITE_ROW) {
@@ -778,12 +825,14 @@ Status Database::list_motions(int fit_version,
                               std::vector<std::pair<std::int64_t, std::string>>* out) const {
   if (!is_open()) return Status::Error("database not open");
   out->clear();
-  Stmt st(impl_->db, "SELECT clip_id, motion_json FROM motions WHERE fit_version = ?1 ORDER BY clip_id");
+  Stmt st(impl_->db,
+          "SELECT clip_id, motion_json FROM motions WHERE fit_version = ?1 ORDER BY clip_id");
   if (Status p = st.prepared("list motions"); !p) return p;
   st.bind(1, fit_version);
   int rc;
   while ((rc = st.step()) == SQLITE_ROW) out->emplace_back(st.i64(0), st.text(1));
-  if (rc != SQLITE_DONE) return Status::Error(std::string("list motions: ") + sqlite3_errmsg(impl_->db));
+  if (rc != SQLITE_DONE)
+    return Status::Error(std::string("list motions: ") + sqlite3_errmsg(impl_->db));
   return Status::Ok();
 }
 
@@ -794,7 +843,8 @@ Status Database::counts(std::int64_t* designers, std::int64_t* clips, std::int64
     if (!out) return Status::Ok();
     Stmt st(impl_->db, sql);
     if (Status p = st.prepared("count"); !p) return p;
-    if (st.step() != SQLITE_ROW) return Status::Error(std::string("count: ") + sqlite3_errmsg(impl_->db));
+    if (st.step() != SQLITE_ROW)
+      return Status::Error(std::string("count: ") + sqlite3_errmsg(impl_->db));
     *out = st.i64(0);
     return Status::Ok();
   };
@@ -824,11 +874,13 @@ Status Database::rebuild_features(const Featurizer& featurizer, int feature_vers
     }
     std::int64_t total = 0;
     {
-      Stmt c(db, "SELECT count(*) FROM recordings WHERE id NOT IN (SELECT recording_id FROM features)");
+      Stmt c(db,
+             "SELECT count(*) FROM recordings WHERE id NOT IN (SELECT recording_id FROM features)");
       if (c.ok() && c.step() == SQLITE_ROW) total = c.i64(0);
     }
-    Stmt sel(db, "SELECT id, jsonl FROM recordings WHERE id NOT IN "
-                 "(SELECT recording_id FROM features) ORDER BY id");
+    Stmt sel(db,
+             "SELECT id, jsonl FROM recordings WHERE id NOT IN "
+             "(SELECT recording_id FROM features) ORDER BY id");
     if (Status p = sel.prepared("read recordings"); !p) return p;
     std::vector<std::pair<std::int64_t, std::vector<float>>> batch;
     int rc;
@@ -844,7 +896,8 @@ Status Database::rebuild_features(const Featurizer& featurizer, int feature_vers
       ++done;
       if (progress && done % step == 0) progress(done, total);
     }
-    if (rc != SQLITE_DONE) return Status::Error(std::string("read recordings: ") + sqlite3_errmsg(db));
+    if (rc != SQLITE_DONE)
+      return Status::Error(std::string("read recordings: ") + sqlite3_errmsg(db));
     for (const auto& [id, f] : batch)
       if (Status w = insert_features(impl_->cache, db, id, feature_version, f); !w) return w;
     if (progress) progress(done, total);
@@ -867,8 +920,9 @@ Status Database::rebuild_motions(const MotionFitter& fitter, int fit_version, bo
     }
     std::vector<std::pair<std::int64_t, std::string>> todo;
     {
-      Stmt sel(db, "SELECT id, clip_json FROM clips WHERE id NOT IN "
-                   "(SELECT clip_id FROM motions WHERE fit_version = ?1) ORDER BY id");
+      Stmt sel(db,
+               "SELECT id, clip_json FROM clips WHERE id NOT IN "
+               "(SELECT clip_id FROM motions WHERE fit_version = ?1) ORDER BY id");
       if (Status p = sel.prepared("read clips"); !p) return p;
       sel.bind(1, fit_version);
       while (sel.step() == SQLITE_ROW) todo.emplace_back(sel.i64(0), sel.text(1));
@@ -895,10 +949,11 @@ Status Database::load_examples(int feature_version, int fit_version, ExampleSet*
   out->motions.clear();
   out->feature_version = feature_version;
   sqlite3* db = impl_->db;
-  Stmt st(db, "SELECT r.id, r.clip_id, r.designer_id, c.label, d.synthetic, d.priority, f.dim, f.data "
-              "FROM features f JOIN recordings r ON r.id = f.recording_id "
-              "JOIN designers d ON d.id = r.designer_id JOIN clips c ON c.id = r.clip_id "
-              "WHERE f.feature_version = ?1 ORDER BY r.id");
+  Stmt st(db,
+          "SELECT r.id, r.clip_id, r.designer_id, c.label, d.synthetic, d.priority, f.dim, f.data "
+          "FROM features f JOIN recordings r ON r.id = f.recording_id "
+          "JOIN designers d ON d.id = r.designer_id JOIN clips c ON c.id = r.clip_id "
+          "WHERE f.feature_version = ?1 ORDER BY r.id");
   if (Status p = st.prepared("load examples"); !p) return p;
   st.bind(1, feature_version);
   int rc;
@@ -916,13 +971,14 @@ Status Database::load_examples(int feature_version, int fit_version, ExampleSet*
       return Status::Error(impl_->path + ": recording " + std::to_string(e.recording_id) +
                            ": feature blob size does not match its dimension");
     if (dim >= 0 && d != dim)
-      return Status::Error(impl_->path + ": feature dimensions differ between recordings "
+      return Status::Error(impl_->path +
+                           ": feature dimensions differ between recordings "
                            "(run `crowdctl db rebuild --force`)");
     dim = static_cast<int>(d);
     e.features.resize(static_cast<std::size_t>(d));
     std::memcpy(e.features.data(), st.blob(7), static_cast<std::size_t>(d) * sizeof(float));
-    bool finite = std::all_of(e.features.begin(), e.features.end(),
-                              [](float v) { return std::isfinite(v); });
+    bool finite =
+        std::all_of(e.features.begin(), e.features.end(), [](float v) { return std::isfinite(v); });
     if (!finite)
       return Status::Error(impl_->path + ": recording " + std::to_string(e.recording_id) +
                            ": stored features contain NaN/inf");
@@ -937,7 +993,8 @@ Status Database::load_examples(int feature_version, int fit_version, ExampleSet*
     sim::CrowdMotion m;
     std::int64_t cid = ms.i64(0);
     if (Status p = motion_from_json_safe(ms.text(1), &m); !p)
-      return Status::Error(impl_->path + ": motion of clip " + std::to_string(cid) + ": " + p.message());
+      return Status::Error(impl_->path + ": motion of clip " + std::to_string(cid) + ": " +
+                           p.message());
     out->motions.emplace_back(cid, std::move(m));
   }
   if (rc != SQLITE_DONE) return Status::Error(std::string("load motions: ") + sqlite3_errmsg(db));

@@ -30,9 +30,17 @@ struct ImportData {
   DbMeta meta;
   std::vector<DesignerRow> designers;
   std::vector<std::pair<sim::CrowdClip, int>> clips;  // clip, line
-  struct Motion { std::string clip; int fit_version; sim::CrowdMotion m; int line; };
+  struct Motion {
+    std::string clip;
+    int fit_version;
+    sim::CrowdMotion m;
+    int line;
+  };
   std::vector<Motion> motions;
-  struct Rec { Recording rec; int line; };
+  struct Rec {
+    Recording rec;
+    int line;
+  };
   std::vector<Rec> recordings;
 };
 
@@ -84,7 +92,8 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       if (v->get<std::int64_t>() > kExportVersion || v->get<std::int64_t>() < 1)
         return field_error(where, "version", "is " + v->dump() + "; this program reads version 1");
       auto syn = j.find("synthetic");
-      if (syn != j.end() && !syn->is_boolean()) return field_error(where, "synthetic", "must be true/false");
+      if (syn != j.end() && !syn->is_boolean())
+        return field_error(where, "synthetic", "must be true/false");
       out->meta.synthetic = syn != j.end() && syn->get<bool>();
       if (Status s = get_string(j, where, "provenance", &out->meta.provenance, false); !s) return s;
       if (Status s = get_string(j, where, "created", &out->meta.created, false); !s) return s;
@@ -93,7 +102,8 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       if (Status s = get_string(j, where, "name", &d.name); !s) return s;
       if (d.name.empty()) return field_error(where, "name", "must not be empty");
       auto syn = j.find("synthetic");
-      if (syn != j.end() && !syn->is_boolean()) return field_error(where, "synthetic", "must be true/false");
+      if (syn != j.end() && !syn->is_boolean())
+        return field_error(where, "synthetic", "must be true/false");
       d.synthetic = syn != j.end() && syn->get<bool>();
       d.priority = d.synthetic ? kSyntheticDesignerPriority : kRealDesignerPriority;
       auto pr = j.find("priority");
@@ -110,11 +120,13 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       std::string name;
       if (Status s = get_string(j, where, "name", &name); !s) return s;
       auto c = j.find("clip");
-      if (c == j.end() || !c->is_object()) return field_error(where, "clip", "must be a crowdclip JSON object");
+      if (c == j.end() || !c->is_object())
+        return field_error(where, "clip", "must be a crowdclip JSON object");
       sim::CrowdClip clip;
       if (Status s = sim::parse_clip_json(c->dump(), where + " (clip)", &clip); !s) return s;
       if (clip.name != name)
-        return field_error(where, "name", "'" + name + "' differs from the clip's own name '" + clip.name + "'");
+        return field_error(where, "name",
+                           "'" + name + "' differs from the clip's own name '" + clip.name + "'");
       if (name.empty()) return field_error(where, "name", "must not be empty");
       if (!clip_names.insert(name).second)
         return Status::Error(where + ": clip '" + name + "' listed twice");
@@ -129,7 +141,8 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
         return field_error(where, "fit_version", "must be an integer >= 1");
       m.fit_version = fv->get<int>();
       auto mo = j.find("motion");
-      if (mo == j.end() || !mo->is_object()) return field_error(where, "motion", "must be a crowdmotion JSON object");
+      if (mo == j.end() || !mo->is_object())
+        return field_error(where, "motion", "must be a crowdmotion JSON object");
       Status ms = Status::Ok();
       try {  // sim's parser may throw (nlohmann out_of_range); never let it escape an import
         ms = sim::motion_from_json(mo->dump(), &m.m);
@@ -137,7 +150,8 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
         ms = Status::Error(e.what());
       }
       if (!ms) return Status::Error(where + ": motion: " + ms.message());
-      if (!m.m.valid()) return Status::Error(where + ": motion is not valid (NaN, weights, covariances)");
+      if (!m.m.valid())
+        return Status::Error(where + ": motion is not valid (NaN, weights, covariances)");
       if (!clip_names.count(m.clip))
         return field_error(where, "clip", "'" + m.clip + "' is not defined on an earlier line");
       out->motions.push_back(std::move(m));
@@ -150,14 +164,18 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       if (Status s = get_string(j, where, "events", &events); !s) return s;
       if (Status s = parse_recording(events, where + " (events)", &r.rec); !s) return s;
       if (r.rec.meta.designer != designer)
-        return field_error(where, "designer", "'" + designer + "' differs from the recording's session designer '" +
-                                                  r.rec.meta.designer + "'");
+        return field_error(where, "designer",
+                           "'" + designer + "' differs from the recording's session designer '" +
+                               r.rec.meta.designer + "'");
       if (r.rec.meta.clip != clip)
-        return field_error(where, "clip", "'" + clip + "' differs from the recording's session clip '" +
-                                              r.rec.meta.clip + "'");
+        return field_error(
+            where, "clip",
+            "'" + clip + "' differs from the recording's session clip '" + r.rec.meta.clip + "'");
       out->recordings.push_back(std::move(r));
     } else {
-      return field_error(where, "type", "'" + type + "' is unknown (expected meta, designer, clip, motion, recording)");
+      return field_error(
+          where, "type",
+          "'" + type + "' is unknown (expected meta, designer, clip, motion, recording)");
     }
   }
   if (!have_meta) return Status::Error(source + ": empty: no meta line");
@@ -169,8 +187,9 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
 Status validate_jsonl(const std::string& text, const std::string& source_name, int* lines) {
   ImportData d;
   Status s = parse_all(text, source_name, &d);
-  if (lines) *lines = static_cast<int>(1 + d.designers.size() + d.clips.size() + d.motions.size() +
-                                       d.recordings.size());
+  if (lines)
+    *lines = static_cast<int>(1 + d.designers.size() + d.clips.size() + d.motions.size() +
+                              d.recordings.size());
   return s;
 }
 
@@ -187,33 +206,54 @@ Status Database::export_jsonl(std::string* out) const {
   if (Status s = list_recordings(&recs, true); !s) return s;
   if (Status s = list_motions(kMotionFitVersion, &motions); !s) return s;
   std::ostringstream o;
-  o << json{{"type", "meta"}, {"format", kExportFormat}, {"version", kExportVersion},
-            {"schema_version", m.schema_version}, {"synthetic", m.synthetic},
-            {"provenance", m.provenance}, {"created", m.created}}
+  o << json{{"type", "meta"},
+            {"format", kExportFormat},
+            {"version", kExportVersion},
+            {"schema_version", m.schema_version},
+            {"synthetic", m.synthetic},
+            {"provenance", m.provenance},
+            {"created", m.created}}
            .dump()
     << "\n";
   std::map<std::int64_t, std::string> designer_name, clip_name;
   for (const auto& d : designers) {
     designer_name[d.id] = d.name;
-    o << json{{"type", "designer"}, {"name", d.name}, {"synthetic", d.synthetic}, {"priority", d.priority}}.dump()
+    o << json{{"type", "designer"},
+              {"name", d.name},
+              {"synthetic", d.synthetic},
+              {"priority", d.priority}}
+             .dump()
       << "\n";
   }
   for (const auto& c : clips) {
     clip_name[c.id] = c.name;
     json cj = json::parse(c.clip_json, nullptr, false);
-    if (cj.is_discarded()) return Status::Error(path() + ": clip '" + c.name + "' holds invalid JSON");
-    o << json{{"type", "clip"}, {"name", c.name}, {"label", c.label}, {"provenance", c.provenance}, {"clip", cj}}.dump()
+    if (cj.is_discarded())
+      return Status::Error(path() + ": clip '" + c.name + "' holds invalid JSON");
+    o << json{{"type", "clip"},
+              {"name", c.name},
+              {"label", c.label},
+              {"provenance", c.provenance},
+              {"clip", cj}}
+             .dump()
       << "\n";
   }
   for (const auto& [cid, mj] : motions) {
     json mo = json::parse(mj, nullptr, false);
-    if (mo.is_discarded()) return Status::Error(path() + ": motion of clip " + std::to_string(cid) + " is invalid JSON");
-    o << json{{"type", "motion"}, {"clip", clip_name[cid]}, {"fit_version", kMotionFitVersion}, {"motion", mo}}.dump()
+    if (mo.is_discarded())
+      return Status::Error(path() + ": motion of clip " + std::to_string(cid) + " is invalid JSON");
+    o << json{{"type", "motion"},
+              {"clip", clip_name[cid]},
+              {"fit_version", kMotionFitVersion},
+              {"motion", mo}}
+             .dump()
       << "\n";
   }
   for (const auto& r : recs) {
-    o << json{{"type", "recording"}, {"designer", designer_name[r.designer_id]},
-              {"clip", r.clip_id ? clip_name[r.clip_id] : std::string()}, {"events", r.jsonl}}
+    o << json{{"type", "recording"},
+              {"designer", designer_name[r.designer_id]},
+              {"clip", r.clip_id ? clip_name[r.clip_id] : std::string()},
+              {"events", r.jsonl}}
              .dump()
       << "\n";
   }
@@ -282,7 +322,9 @@ Status Database::import_jsonl(const std::string& text, const std::string& source
       std::string prov = fresh ? d.meta.provenance
                                : cur.provenance + (cur.provenance.empty() ? "" : "; ") +
                                      "imported from " + source_name + ": " + d.meta.provenance;
-      if (Status x = set_provenance(fresh ? d.meta.synthetic : (cur.synthetic && d.meta.synthetic), prov); !x)
+      if (Status x =
+              set_provenance(fresh ? d.meta.synthetic : (cur.synthetic && d.meta.synthetic), prov);
+          !x)
         return x;
     }
     return Status::Ok();

@@ -15,7 +15,8 @@ namespace control {
 double eval_motion_distance(const sim::CrowdMotion& a, const sim::CrowdMotion& b) {
   // sim's exact optimal-transport distance (tests/sim/test_motion.cpp checks it against LEMON's
   // network simplex on random, tie-heavy problems).
-  if (a.groups.empty() || b.groups.empty()) return a.groups.empty() && b.groups.empty() ? 0.0 : HUGE_VAL;
+  if (a.groups.empty() || b.groups.empty())
+    return a.groups.empty() && b.groups.empty() ? 0.0 : HUGE_VAL;
   const double d = sim::motion_distance(a, b);
   return std::isfinite(d) ? d : HUGE_VAL;
 }
@@ -37,10 +38,13 @@ class QueryRecognizer : public Recognizer {
       Example x;
       if (!recording_features(e->recording, qp_.features, &x.features, qp_.stream)) continue;
       x.recording_id = ++rid;
-      auto [it, fresh] = ids.emplace(e->motion, e->clip_id > 0 ? e->clip_id : static_cast<std::int64_t>(ids.size() + 1));
+      auto [it, fresh] = ids.emplace(
+          e->motion, e->clip_id > 0 ? e->clip_id : static_cast<std::int64_t>(ids.size() + 1));
       x.clip_id = it->second;
       if (fresh) set.motions.emplace_back(x.clip_id, *e->motion);
-      x.designer_id = designer_ids.emplace(e->designer, static_cast<std::int64_t>(designer_ids.size() + 1)).first->second;
+      x.designer_id =
+          designer_ids.emplace(e->designer, static_cast<std::int64_t>(designer_ids.size() + 1))
+              .first->second;
       x.label = e->label;
       x.synthetic = e->synthetic;
       x.priority = e->synthetic ? kSyntheticDesignerPriority : kRealDesignerPriority;
@@ -51,7 +55,8 @@ class QueryRecognizer : public Recognizer {
               [](const auto& a, const auto& b) { return a.first < b.first; });
     for (size_t i = 1; i < set.motions.size(); ++i)
       if (set.motions[i].first == set.motions[i - 1].first)
-        return Status::Error(name_ + ": two different motions share clip id " + std::to_string(set.motions[i].first));
+        return Status::Error(name_ + ": two different motions share clip id " +
+                             std::to_string(set.motions[i].first));
     return engine_.build(std::move(set), qp_);
   }
   Status answer(const Recording& query, EvalAnswer* out) const override {

@@ -28,21 +28,22 @@
 //   fingers      log of the mean and the maximum number of fingers down, log of tracks (3)
 // All in crowd-local units, so the same drag means the same command for 20 or 5,000
 // characters, whatever the screen and zoom.
+#include "control/features.h"
+
 #include <algorithm>
 #include <cassert>
 #include <cmath>
-
 #include <nlohmann/json.hpp>
-
-#include "control/features.h"
 
 namespace control {
 
 // [SECTION] geometry: convex hull, minimum-area box
 
 std::vector<Vec2> convex_hull(std::vector<Vec2> pts) {
-  pts.erase(std::remove_if(pts.begin(), pts.end(), [](Vec2 p) { return !is_finite(p); }), pts.end());
-  std::sort(pts.begin(), pts.end(), [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  pts.erase(std::remove_if(pts.begin(), pts.end(), [](Vec2 p) { return !is_finite(p); }),
+            pts.end());
+  std::sort(pts.begin(), pts.end(),
+            [](Vec2 a, Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
   pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
   const size_t n = pts.size();
   if (n <= 2) return pts;
@@ -113,7 +114,9 @@ static OrientedBox box_of_hull(const std::vector<Vec2>& h) {
   return b;
 }
 
-OrientedBox min_area_box(const std::vector<Vec2>& pts) { return box_of_hull(convex_hull(pts)); }
+OrientedBox min_area_box(const std::vector<Vec2>& pts) {
+  return box_of_hull(convex_hull(pts));
+}
 
 // [SECTION] sampling tracks
 
@@ -240,7 +243,8 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
             }
           }
         if (wsum > 0) rot += asum / wsum;
-        if (m >= 2 && r0sum / m > kMinRadius && r1sum / m > kMinRadius) scl += std::log(r1sum / r0sum);
+        if (m >= 2 && r0sum / m > kMinRadius && r1sum / m > kMinRadius)
+          scl += std::log(r1sum / r0sum);
         orbit += 0.5 * cross(c0, c1);
       }
     }
@@ -285,9 +289,12 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
     push_box(box_of_hull(path_hull), out, o_obb + 8 * i);
     for (size_t k = 0; k < n; ++k) {
       const FingerTrack& tr = *tracks[k];
-      if (t < tr.t.front()) fingers[k] = tr.p.front() - (front_shift[k] - transG[j]);
-      else if (t > tr.t.back()) fingers[k] = tr.p.back() + (transG[j] - back_shift[k]);
-      else sample_at(tr, t, &fingers[k]);
+      if (t < tr.t.front())
+        fingers[k] = tr.p.front() - (front_shift[k] - transG[j]);
+      else if (t > tr.t.back())
+        fingers[k] = tr.p.back() + (transG[j] - back_shift[k]);
+      else
+        sample_at(tr, t, &fingers[k]);
     }
     push_box(min_area_box(fingers), out, o_obb + 8 * i + 4);
   }
@@ -295,9 +302,10 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
   // Start: the fingers that land in the first 10% of the gesture (at least the first one).
   Vec2 s;
   int ns = 0;
-  const double t_first = tracks.empty() ? 0 : (*std::min_element(tracks.begin(), tracks.end(), [](auto a, auto b) {
-                                                 return a->t.front() < b->t.front();
-                                               }))->t.front();
+  const double t_first =
+      tracks.empty() ? 0 : (*std::min_element(tracks.begin(), tracks.end(), [](auto a, auto b) {
+                             return a->t.front() < b->t.front();
+                           }))->t.front();
   for (const FingerTrack* tr : tracks)
     if (tr->t.front() <= t_first + 0.1 * D + 1e-9) {
       s += tr->p.front();
@@ -317,7 +325,8 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
 
 // [SECTION] layout, normaliser
 
-void FeatureNormalizer::fit(const std::vector<std::vector<float>>& rows, const FeatureParams& params) {
+void FeatureNormalizer::fit(const std::vector<std::vector<float>>& rows,
+                            const FeatureParams& params) {
   const FeatureLayout L = feature_layout(params);
   const size_t d = static_cast<size_t>(L.dim);
   mean.assign(d, 0.0f);
@@ -351,29 +360,38 @@ void FeatureNormalizer::fit(const std::vector<std::vector<float>>& rows, const F
 }
 
 void FeatureNormalizer::apply(std::vector<float>* v) const {
-  assert(v->size() == mean.size() && "FeatureNormalizer::apply: fit() with the same FeatureParams first");
+  assert(v->size() == mean.size() &&
+         "FeatureNormalizer::apply: fit() with the same FeatureParams first");
   const size_t d = std::min(v->size(), mean.size());
   for (size_t i = 0; i < d; ++i) (*v)[i] = ((*v)[i] - mean[i]) * inv_std[i] * weight[i];
 }
 
 std::string FeatureNormalizer::to_json() const {
-  nlohmann::json j = {{"type", "feature_normalizer"}, {"feature_version", kFeatureVersion},
-                      {"mean", mean}, {"inv_std", inv_std}, {"weight", weight}};
+  nlohmann::json j = {{"type", "feature_normalizer"},
+                      {"feature_version", kFeatureVersion},
+                      {"mean", mean},
+                      {"inv_std", inv_std},
+                      {"weight", weight}};
   return j.dump();
 }
 
 Status FeatureNormalizer::from_json(const std::string& text) {
   nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return Status::Error("feature normaliser: not a JSON object");
+  if (j.is_discarded() || !j.is_object())
+    return Status::Error("feature normaliser: not a JSON object");
   auto arr = [&](const char* key, std::vector<float>* out) -> Status {
     auto it = j.find(key);
-    if (it == j.end() || !it->is_array()) return Status::Error(std::string("feature normaliser: missing array \"") + key + "\"");
+    if (it == j.end() || !it->is_array())
+      return Status::Error(std::string("feature normaliser: missing array \"") + key + "\"");
     std::vector<float> v;
     v.reserve(it->size());
     for (const auto& x : *it) {
-      if (!x.is_number()) return Status::Error(std::string("feature normaliser: \"") + key + "\" holds a non-number");
+      if (!x.is_number())
+        return Status::Error(std::string("feature normaliser: \"") + key + "\" holds a non-number");
       const double d = x.get<double>();
-      if (!std::isfinite(d)) return Status::Error(std::string("feature normaliser: \"") + key + "\" holds a non-finite value");
+      if (!std::isfinite(d))
+        return Status::Error(std::string("feature normaliser: \"") + key +
+                             "\" holds a non-finite value");
       v.push_back(static_cast<float>(d));
     }
     *out = std::move(v);

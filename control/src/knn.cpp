@@ -18,10 +18,14 @@ namespace control {
 
 const char* knn_method_name(KnnMethod m) {
   switch (m) {
-    case KnnMethod::Auto: return "auto";
-    case KnnMethod::BruteForce: return "brute-force";
-    case KnnMethod::Exact: return "exact-kdtree";
-    case KnnMethod::Approximate: return "approximate-pca-kdtrees";
+    case KnnMethod::Auto:
+      return "auto";
+    case KnnMethod::BruteForce:
+      return "brute-force";
+    case KnnMethod::Exact:
+      return "exact-kdtree";
+    case KnnMethod::Approximate:
+      return "approximate-pca-kdtrees";
   }
   return "?";
 }
@@ -32,7 +36,8 @@ inline float dist_sq(const float* a, const float* b, int dim) {
   float s0 = 0, s1 = 0, s2 = 0, s3 = 0;
   int i = 0;
   for (; i + 4 <= dim; i += 4) {
-    float d0 = a[i] - b[i], d1 = a[i + 1] - b[i + 1], d2 = a[i + 2] - b[i + 2], d3 = a[i + 3] - b[i + 3];
+    float d0 = a[i] - b[i], d1 = a[i + 1] - b[i + 1], d2 = a[i + 2] - b[i + 2],
+          d3 = a[i + 3] - b[i + 3];
     s0 += d0 * d0;
     s1 += d1 * d1;
     s2 += d2 * d2;
@@ -99,7 +104,7 @@ struct KnnIndex::Impl {
   KnnIndexParams params;
   KnnMethod method = KnnMethod::BruteForce;
   int n = 0, dim = 0;
-  std::vector<float> data;       // n x dim
+  std::vector<float> data;  // n x dim
   // Approximate: PCA projection.
   int pdim = 0;
   std::vector<float> mean;       // dim
@@ -126,11 +131,19 @@ void KnnIndex::set_search_params(int checks, int rerank_factor) {
   impl_->params.checks = std::max(1, checks);
   impl_->params.rerank_factor = std::max(1, rerank_factor);
 }
-const KnnIndexParams& KnnIndex::params() const { return impl_->params; }
+const KnnIndexParams& KnnIndex::params() const {
+  return impl_->params;
+}
 
-int KnnIndex::size() const { return impl_->n; }
-int KnnIndex::dim() const { return impl_->dim; }
-KnnMethod KnnIndex::method() const { return impl_->method; }
+int KnnIndex::size() const {
+  return impl_->n;
+}
+int KnnIndex::dim() const {
+  return impl_->dim;
+}
+KnnMethod KnnIndex::method() const {
+  return impl_->method;
+}
 const float* KnnIndex::row(int i) const {
   assert(i >= 0 && i < impl_->n && "row index out of range");
   return impl_->data.data() + static_cast<std::size_t>(i) * impl_->dim;
@@ -162,11 +175,13 @@ void KnnIndex::build(const float* data, int n, int dim, const KnnIndexParams& pa
   impl->dim = dim;
   impl->data.assign(data, data + static_cast<std::size_t>(n) * dim);
   KnnMethod m = params.method;
-  if (m == KnnMethod::Auto) m = n > params.approx_threshold ? KnnMethod::Approximate : KnnMethod::Exact;
+  if (m == KnnMethod::Auto)
+    m = n > params.approx_threshold ? KnnMethod::Approximate : KnnMethod::Exact;
   if (n == 0 || dim == 0) m = KnnMethod::BruteForce;
   impl->method = m;
   if (m == KnnMethod::Exact) {
-    flann::Matrix<float> mat(impl->data.data(), static_cast<std::size_t>(n), static_cast<std::size_t>(dim));
+    flann::Matrix<float> mat(impl->data.data(), static_cast<std::size_t>(n),
+                             static_cast<std::size_t>(dim));
     impl->index = std::make_unique<flann::Index<flann::L2<float>>>(
         mat, flann::KDTreeSingleIndexParams(std::max(1, params.leaf_size)));
     impl->index->buildIndex();
@@ -197,15 +212,18 @@ void KnnIndex::build(const float* data, int n, int dim, const KnnIndexParams& pa
     for (int a = 0; a < p; ++a) {
       int col = dim - 1 - a;  // eigenvalues ascending
       for (int j = 0; j < dim; ++j)
-        impl->basis[static_cast<std::size_t>(a) * dim + j] = static_cast<float>(es.eigenvectors()(j, col));
+        impl->basis[static_cast<std::size_t>(a) * dim + j] =
+            static_cast<float>(es.eigenvectors()(j, col));
     }
-    for (int j = 0; j < dim; ++j) impl->mean[static_cast<std::size_t>(j)] = static_cast<float>(mu(j));
+    for (int j = 0; j < dim; ++j)
+      impl->mean[static_cast<std::size_t>(j)] = static_cast<float>(mu(j));
     impl->projected.resize(static_cast<std::size_t>(n) * p);
     for (int i = 0; i < n; ++i)
       impl->project(impl->data.data() + static_cast<std::size_t>(i) * dim,
                     impl->projected.data() + static_cast<std::size_t>(i) * p);
     flann::seed_random(static_cast<unsigned>(params.seed));
-    flann::Matrix<float> mat(impl->projected.data(), static_cast<std::size_t>(n), static_cast<std::size_t>(p));
+    flann::Matrix<float> mat(impl->projected.data(), static_cast<std::size_t>(n),
+                             static_cast<std::size_t>(p));
     impl->index = std::make_unique<flann::Index<flann::L2<float>>>(
         mat, flann::KDTreeIndexParams(std::clamp(params.trees, 1, 16)));
     impl->index->buildIndex();
@@ -233,8 +251,10 @@ void KnnIndex::search(const float* q, int k, std::vector<KnnHit>* out, int exclu
     sp.sorted = true;
     int found = m.index->knnSearch(mq, mi, md, static_cast<std::size_t>(want), sp);
     for (int i = 0; i < found && static_cast<int>(out->size()) < k; ++i) {
-      if (ind[static_cast<std::size_t>(i)] == exclude || ind[static_cast<std::size_t>(i)] < 0) continue;
-      out->push_back({ind[static_cast<std::size_t>(i)], std::sqrt(std::max(0.f, dst[static_cast<std::size_t>(i)]))});
+      if (ind[static_cast<std::size_t>(i)] == exclude || ind[static_cast<std::size_t>(i)] < 0)
+        continue;
+      out->push_back({ind[static_cast<std::size_t>(i)],
+                      std::sqrt(std::max(0.f, dst[static_cast<std::size_t>(i)]))});
     }
     return;
   }

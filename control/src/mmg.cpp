@@ -5,9 +5,8 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace control {
 
@@ -37,8 +36,10 @@ bool collect(const json& strokes, std::vector<Pt>* pts, std::string* err) {
     if (s.is_object()) {  // a point of a flat MMG list
       Pt p{num_or_nan(s, "x"), num_or_nan(s, "y"), num_or_nan(s, "t"), 0};
       auto sid = s.find("stroke_id");
-      if (sid != s.end() && sid->is_number_integer()) p.stroke = sid->get<std::int64_t>();
-      else if (sid != s.end() && sid->is_number()) p.stroke = static_cast<std::int64_t>(sid->get<double>());
+      if (sid != s.end() && sid->is_number_integer())
+        p.stroke = sid->get<std::int64_t>();
+      else if (sid != s.end() && sid->is_number())
+        p.stroke = static_cast<std::int64_t>(sid->get<double>());
       pts->push_back(p);
     } else if (s.is_array()) {  // one stroke
       const std::int64_t id = next_stroke++;
@@ -72,7 +73,8 @@ Status parse_mmg(const std::string& text, const std::string& source_name, Record
   const std::string src = source_name.empty() ? "<mmg>" : source_name;
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded()) return Status::Error(src + ": not valid JSON");
-  if (!j.is_object()) return Status::Error(src + ": expected a JSON object with \"paths\" or \"strokes\"");
+  if (!j.is_object())
+    return Status::Error(src + ": expected a JSON object with \"paths\" or \"strokes\"");
   const json* strokes = nullptr;
   if (auto it = j.find("strokes"); it != j.end()) strokes = &*it;
   if (!strokes) {
@@ -106,7 +108,9 @@ Status parse_mmg(const std::string& text, const std::string& source_name, Record
     }
     good.push_back(p);
   }
-  if (good.empty()) return Status::Error(src + ": no point with numeric x and y (" + std::to_string(pts.size()) + " points)");
+  if (good.empty())
+    return Status::Error(src + ": no point with numeric x and y (" + std::to_string(pts.size()) +
+                         " points)");
   // Times: ms, absolute; missing ones take the previous time; backwards ones are clamped.
   double t0 = HUGE_VAL;
   for (const Pt& p : good)
@@ -114,7 +118,8 @@ Status parse_mmg(const std::string& text, const std::string& source_name, Record
   const bool have_t = std::isfinite(t0);
   double last = 0;
   for (size_t i = 0; i < good.size(); ++i) {
-    double t = have_t && std::isfinite(good[i].t) ? (good[i].t - t0) / 1000.0 : (have_t ? last : i / 60.0);
+    double t =
+        have_t && std::isfinite(good[i].t) ? (good[i].t - t0) / 1000.0 : (have_t ? last : i / 60.0);
     if (t < last) t = last;
     if (t > 1e6) t = last;  // absurd time: keep order
     good[i].t = t;
@@ -130,8 +135,10 @@ Status parse_mmg(const std::string& text, const std::string& source_name, Record
   Recording rec;
   RecordingMeta& m = rec.meta;
   m.source = "mmg";
-  if (auto s = j.find("subject"); s != j.end() && s->is_string()) m.designer = "mmg:" + s->get<std::string>();
-  else m.designer = "mmg";
+  if (auto s = j.find("subject"); s != j.end() && s->is_string())
+    m.designer = "mmg:" + s->get<std::string>();
+  else
+    m.designer = "mmg";
   m.screen_w = std::max(x1 + 1, 1.0);
   m.screen_h = std::max(y1 + 1, 1.0);
   m.screen_dpi = 96;

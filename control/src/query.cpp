@@ -42,9 +42,9 @@ Status QueryEngine::load(const Database& db, const QueryParams& params) {
     if (recs > 0)
       return Status::Error(db.path() + ": " + std::to_string(recs) +
                            " recordings but no features at feature version " +
-                           std::to_string(kFeatureVersion) + " (stored: " +
-                           std::to_string(m.feature_version) + "); run `crowdctl db rebuild --db " +
-                           db.path() + "`");
+                           std::to_string(kFeatureVersion) +
+                           " (stored: " + std::to_string(m.feature_version) +
+                           "); run `crowdctl db rebuild --db " + db.path() + "`");
   }
   return build(std::move(set), params);
 }

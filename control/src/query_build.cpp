@@ -16,7 +16,8 @@ Status build_default_database(Database& db, const DefaultBuildParams& params,
   DefaultBuildStats st;
   std::int64_t existing = 0;
   if (Status s = db.counts(nullptr, nullptr, &existing, nullptr, nullptr); !s) return s;
-  if (existing > 0) return Status::Error(db.path() + ": not empty; the default build needs a new file");
+  if (existing > 0)
+    return Status::Error(db.path() + ": not empty; the default build needs a new file");
   const int per_style = std::clamp(params.gestures_per_style, 1, 1000);
   const int agents = std::clamp(params.agents, 2, 2000);
   std::vector<const DesignerStyle*> styles;
@@ -40,7 +41,8 @@ Status build_default_database(Database& db, const DefaultBuildParams& params,
       if (!found) return Status::Error("unknown library clip '" + n + "'");
     }
   }
-  std::int64_t total = static_cast<std::int64_t>(specs.size()) * static_cast<std::int64_t>(styles.size()) * per_style;
+  std::int64_t total = static_cast<std::int64_t>(specs.size()) *
+                       static_cast<std::int64_t>(styles.size()) * per_style;
   if (params.max_recordings > 0) total = std::min(total, params.max_recordings);
   std::ostringstream prov;
   prov << "synthetic: crowdctl db build (content::clip_library x control::designer_styles); "
@@ -69,19 +71,23 @@ Status build_default_database(Database& db, const DefaultBuildParams& params,
       std::int64_t cid = 0;
       if (Status x = db.add_clip(clip, &cid); !x) return x;
       sim::CrowdMotion m;
-      if (Status x = fit(clip, &m); !x) return Status::Error("clip '" + spec.name + "': " + x.message());
+      if (Status x = fit(clip, &m); !x)
+        return Status::Error("clip '" + spec.name + "': " + x.message());
       m.label = clip.label;
-      if (Status x = db.set_motion(cid, m); !x) return Status::Error("clip '" + spec.name + "': " + x.message());
+      if (Status x = db.set_motion(cid, m); !x)
+        return Status::Error("clip '" + spec.name + "': " + x.message());
       t_clips += std::chrono::duration<double>(clock::now() - tc).count();
       ++st.clips;
       for (std::size_t si = 0; si < styles.size(); ++si) {
         std::uint64_t seed = params.seed * 1000003ull + ci * 7919ull + si * 104729ull;
-        std::vector<Recording> recs = synthesize_gestures(clip, clip.label, *styles[si], per_style, seed);
+        std::vector<Recording> recs =
+            synthesize_gestures(clip, clip.label, *styles[si], per_style, seed);
         for (const Recording& r : recs) {
           if (params.max_recordings > 0 && done >= params.max_recordings) break;
           std::int64_t rid = 0;
           if (Status x = db.add_recording(r, &rid, &featurize); !x)
-            return Status::Error("clip '" + spec.name + "', style " + styles[si]->name + ": " + x.message());
+            return Status::Error("clip '" + spec.name + "', style " + styles[si]->name + ": " +
+                                 x.message());
           ++done;
           if (progress && done >= next_report) {
             progress(done, total);

@@ -52,7 +52,8 @@ std::vector<Recording> synthetic_doodles(int count, std::uint64_t seed) {
         double ang = 2 * kPi * U(rng);
         Vec2 dir{std::cos(ang), std::sin(ang)}, nrm{-dir.y, dir.x};
         for (int i = 0; i < n; ++i)
-          path.push_back(centre + dir * (size * (i / (n - 1.0) - 0.5)) + nrm * (size * 0.2 * (i % 2 ? 1 : -1)));
+          path.push_back(centre + dir * (size * (i / (n - 1.0) - 0.5)) +
+                         nrm * (size * 0.2 * (i % 2 ? 1 : -1)));
       }
       // Sample the path at 60 Hz at the drawing speed.
       auto to_px = [&](Vec2 l) { return Vec2(cx + l.x * spread_px, cy - l.y * spread_px); };
@@ -101,8 +102,10 @@ Status calibrate_unknown_rule(const QueryEngine& engine, const std::vector<Recor
     if (Status s = engine.answer_recording(r, &a); !s) continue;
     neg.push_back(a.nearest_distance / base);
   }
-  if (pos.empty() || neg.empty()) return Status::Error("calibration: no usable positives or negatives");
-  if (std::isfinite(min_accept) == false) return Status::Error("calibration: min_accept must be finite");
+  if (pos.empty() || neg.empty())
+    return Status::Error("calibration: no usable positives or negatives");
+  if (std::isfinite(min_accept) == false)
+    return Status::Error("calibration: min_accept must be finite");
   out->positives = static_cast<int>(pos.size());
   out->negatives = static_cast<int>(neg.size());
   double best = -1;

@@ -14,9 +14,8 @@
 #include <cstdio>
 #include <fstream>
 #include <limits>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "control/touch.h"
 
@@ -92,8 +91,9 @@ bool parse_meta(const json& o, RecordingMeta* m, std::string* err) {
     }
     const auto v = o["version"].get<std::int64_t>();
     if (v < 1 || v > kRecordingFormatVersion) {
-      *err = "recording format version " + std::to_string(v) + " is not supported (this build reads 1.." +
-             std::to_string(kRecordingFormatVersion) + ")";
+      *err = "recording format version " + std::to_string(v) +
+             " is not supported (this build reads 1.." + std::to_string(kRecordingFormatVersion) +
+             ")";
       return false;
     }
   }
@@ -152,7 +152,8 @@ Status parse_recording(const std::string& text, const std::string& source_name, 
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     json o = json::parse(line, nullptr, /*allow_exceptions=*/false);
     if (o.is_discarded())
-      return Status::Error(where(source_name, lineno) + "not valid JSON (expected one object per line)");
+      return Status::Error(where(source_name, lineno) +
+                           "not valid JSON (expected one object per line)");
     if (!o.is_object()) return Status::Error(where(source_name, lineno) + "expected a JSON object");
     auto ty = o.find("type");
     if (ty == o.end() || !ty->is_string())
@@ -161,19 +162,24 @@ Status parse_recording(const std::string& text, const std::string& source_name, 
     std::string err;
     if (!have_meta) {
       if (type != "session")
-        return Status::Error(where(source_name, lineno) +
-                             "the first line must be the session metadata {\"type\":\"session\",...}, got type \"" +
-                             type + "\"");
+        return Status::Error(
+            where(source_name, lineno) +
+            "the first line must be the session metadata {\"type\":\"session\",...}, got type \"" +
+            type + "\"");
       if (!parse_meta(o, &rec.meta, &err)) return Status::Error(where(source_name, lineno) + err);
       have_meta = true;
       continue;
     }
     TouchEvent e;
-    if (type == "down") e.type = TouchType::Down;
-    else if (type == "move") e.type = TouchType::Move;
-    else if (type == "up") e.type = TouchType::Up;
+    if (type == "down")
+      e.type = TouchType::Down;
+    else if (type == "move")
+      e.type = TouchType::Move;
+    else if (type == "up")
+      e.type = TouchType::Up;
     else if (type == "session")
-      return Status::Error(where(source_name, lineno) + "a second session line (one recording per file)");
+      return Status::Error(where(source_name, lineno) +
+                           "a second session line (one recording per file)");
     else
       return Status::Error(where(source_name, lineno) + "unknown event type \"" + type +
                            "\" (expected down, move or up)");
@@ -181,7 +187,8 @@ Status parse_recording(const std::string& text, const std::string& source_name, 
     if (f == o.end() || !f->is_number_integer())
       return Status::Error(where(source_name, lineno) + "missing integer finger id \"f\"");
     e.finger = f->get<std::int64_t>();
-    if (!get_number(o, "t", &e.t, &err, true)) return Status::Error(where(source_name, lineno) + err);
+    if (!get_number(o, "t", &e.t, &err, true))
+      return Status::Error(where(source_name, lineno) + err);
     if (e.t < 0) return Status::Error(where(source_name, lineno) + "\"t\" must be >= 0 seconds");
     if (!get_number(o, "x", &e.x, &err, true, true) || !get_number(o, "y", &e.y, &err, true, true))
       return Status::Error(where(source_name, lineno) + err);
@@ -226,13 +233,13 @@ std::string recording_to_jsonl(const Recording& rec) {
             {"source", m.source},
             {"world_per_px", m.world_per_px},
             {"world_origin", {m.world_origin.x, m.world_origin.y}},
-            {"crowd", {{"centroid", {m.crowd.centroid.x, m.crowd.centroid.y}}, {"spread", m.crowd.spread}}}};
+            {"crowd",
+             {{"centroid", {m.crowd.centroid.x, m.crowd.centroid.y}}, {"spread", m.crowd.spread}}}};
   std::string out = s.dump();
   out += '\n';
   // Events are written by hand (this is the hot path of `db build`): shortest round-trip
   // numbers (std::to_chars), keys in the order nlohmann would sort them.
-  static const char* kTypes[] = {",\"type\":\"down\"", ",\"type\":\"move\"",
-                                 ",\"type\":\"up\""};
+  static const char* kTypes[] = {",\"type\":\"down\"", ",\"type\":\"move\"", ",\"type\":\"up\""};
   out.reserve(out.size() + rec.events.size() * 64);
   char buf[64];
   auto num = [&](double v) {

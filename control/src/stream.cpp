@@ -15,7 +15,8 @@ namespace control {
 // [SECTION] mapping
 
 Vec2 screen_to_world(const RecordingMeta& meta, double px, double py) {
-  return {meta.world_origin.x + px * meta.world_per_px, meta.world_origin.y - py * meta.world_per_px};
+  return {meta.world_origin.x + px * meta.world_per_px,
+          meta.world_origin.y - py * meta.world_per_px};
 }
 
 Vec2 world_to_screen(const RecordingMeta& meta, Vec2 w) {
@@ -36,7 +37,9 @@ TouchStream::TouchStream(ScreenToWorld to_world, const sim::CrowdFrame& crowd,
   if (!(crowd_.spread > 0) || !std::isfinite(crowd_.spread)) crowd_.spread = 1;
 }
 
-int TouchStream::fingers_down() const { return static_cast<int>(live_.size()); }
+int TouchStream::fingers_down() const {
+  return static_cast<int>(live_.size());
+}
 
 void TouchStream::start(double t) {
   active_ = true;
@@ -287,7 +290,8 @@ Status recording_to_gesture(const Recording& rec, Gesture* out, const TouchStrea
     }
   }
   if (g.tracks.empty())
-    return Status::Error("recording" + (rec.meta.designer.empty() ? "" : " by " + rec.meta.designer) +
+    return Status::Error("recording" +
+                         (rec.meta.designer.empty() ? "" : " by " + rec.meta.designer) +
                          " holds no valid touch sample (" + std::to_string(rec.events.size()) +
                          " events, " + std::to_string(g.dropped_samples) + " dropped as NaN/inf)");
   g.finished = true;

@@ -20,14 +20,14 @@
 // wobble, overshoot, minimum-jerk timing at the style's speed, fingers landing and lifting a
 // few tens of ms apart, per-sample pixel noise, 30-240 Hz sampling with jitter and repeated
 // timestamps, positions clamped to the screen.
+#include "control/synth.h"
+
 #include <algorithm>
 #include <array>
 #include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <functional>
-
-#include "control/synth.h"
 
 namespace control {
 
@@ -162,11 +162,14 @@ const DesignerStyle* find_designer_style(const std::string& name) {
 namespace {
 
 bool track_at(const sim::Track& tr, double t, Vec2* p) {
-  if (tr.t.empty() || tr.t.size() != tr.p.size() || t < tr.t.front() || t > tr.t.back()) return false;
+  if (tr.t.empty() || tr.t.size() != tr.p.size() || t < tr.t.front() || t > tr.t.back())
+    return false;
   auto it = std::upper_bound(tr.t.begin(), tr.t.end(), t);
   const size_t i = static_cast<size_t>(it - tr.t.begin());
-  if (i == 0) *p = tr.p.front();
-  else if (i >= tr.t.size()) *p = tr.p.back();
+  if (i == 0)
+    *p = tr.p.front();
+  else if (i >= tr.t.size())
+    *p = tr.p.back();
   else {
     const double t0 = tr.t[i - 1], t1 = tr.t[i];
     const double a = t1 > t0 ? (t - t0) / (t1 - t0) : 1;
@@ -301,10 +304,10 @@ std::vector<Vec2> kmeans(const std::vector<Vec2>& pts, int k, std::vector<int>* 
 
 std::string kind_for(const std::string& type) {
   static const std::vector<std::pair<std::string, std::string>> map = {
-      {"move", "drag"},   {"turn", "drag"},       {"flank", "flank"},  {"rotate", "twist"},
+      {"move", "drag"},     {"turn", "drag"},       {"flank", "flank"},    {"rotate", "twist"},
       {"expand", "spread"}, {"scatter", "scatter"}, {"contract", "pinch"}, {"gather", "pinch"},
-      {"split2", "split"}, {"split3", "split"},   {"gap", "gap"},      {"merge", "merge"},
-      {"line", "line"},   {"column", "column"},   {"circle", "circle"}, {"wedge", "wedge"}};
+      {"split2", "split"},  {"split3", "split"},    {"gap", "gap"},        {"merge", "merge"},
+      {"line", "line"},     {"column", "column"},   {"circle", "circle"},  {"wedge", "wedge"}};
   for (const auto& [k, v] : map)
     if (type == k) return v;
   return "";
@@ -317,12 +320,12 @@ std::string kind_for(const std::string& type) {
 namespace {
 struct Intention {
   IntendedGesture g;
-  std::vector<Vec2> path;         // centroid path (local), 17 samples from 0
-  std::vector<Vec2> end_groups;   // group centroids at the end (local)
-  std::vector<Vec2> start_groups; // group centroids at the start (local)
+  std::vector<Vec2> path;                      // centroid path (local), 17 samples from 0
+  std::vector<Vec2> end_groups;                // group centroids at the end (local)
+  std::vector<Vec2> start_groups;              // group centroids at the start (local)
   std::vector<std::vector<Vec2>> group_paths;  // per group, its centroid path (local), K+1
-  double end_extent = 2;          // extent of the final formation along its axis (local)
-  double end_radius = 1;          // RMS radius of the final formation (local)
+  double end_extent = 2;  // extent of the final formation along its axis (local)
+  double end_radius = 1;  // RMS radius of the final formation (local)
 };
 
 Intention measure(const sim::CrowdClip& clip, const std::string& label) {
@@ -414,8 +417,9 @@ Intention measure(const sim::CrowdClip& clip, const std::string& label) {
           }
         }
         for (int j = 0; j < g.parts; ++j)
-          in.group_paths[j].push_back(cnt[j] ? sum[j] / cnt[j]
-                                             : (in.group_paths[j].empty() ? Vec2() : in.group_paths[j].back()));
+          in.group_paths[j].push_back(
+              cnt[j] ? sum[j] / cnt[j]
+                     : (in.group_paths[j].empty() ? Vec2() : in.group_paths[j].back()));
       }
       in.end_groups.clear();
       in.start_groups.clear();
@@ -435,7 +439,8 @@ Intention measure(const sim::CrowdClip& clip, const std::string& label) {
     for (int j = 0; j < g.parts; ++j) {
       std::vector<Vec2> gp;
       for (int i = 0; i <= K; ++i)
-        gp.push_back(in.start_groups[j] + (in.end_groups[j] - in.start_groups[j]) * (double(i) / K));
+        gp.push_back(in.start_groups[j] +
+                     (in.end_groups[j] - in.start_groups[j]) * (double(i) / K));
       in.group_paths.push_back(gp);
     }
   }
@@ -481,17 +486,19 @@ std::vector<Vec2> hand_offsets(int n, double span, bool mirrored) {
   return o;
 }
 
-std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mirrored, double hand_span,
-                          Rng& rng) {
+std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mirrored,
+                          double hand_span, Rng& rng) {
   const IntendedGesture& g = in.g;
   const int N = hands * per_hand;
   std::vector<Contact> cs;
   std::vector<Vec2> offs;  // per contact, hand layout around the hand centres
   for (int h = 0; h < hands; ++h) {
     const Vec2 hc = hands == 1 ? Vec2() : Vec2((h == 0 ? -1 : 1) * hand_span * 0.9, 0);
-    for (Vec2 o : hand_offsets(per_hand, hand_span, mirrored ? h == 0 : h == 1)) offs.push_back(hc + o);
+    for (Vec2 o : hand_offsets(per_hand, hand_span, mirrored ? h == 0 : h == 1))
+      offs.push_back(hc + o);
   }
-  const Vec2 start_off(rng.normal() * 0.1, rng.normal() * 0.1);  // where the hand lands on the crowd
+  const Vec2 start_off(rng.normal() * 0.1,
+                       rng.normal() * 0.1);  // where the hand lands on the crowd
   auto seq = [&](int strokes, const std::function<Vec2(int, double)>& f) {  // sequential strokes
     for (int k = 0; k < strokes; ++k) {
       Contact c;
@@ -529,7 +536,8 @@ std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mir
       }
       return start_off + path_at(path, s) + o;
     });
-  } else if (g.kind == "flank" || (g.kind == "merge" && N > 1) || (g.kind == "split" && N >= g.parts)) {
+  } else if (g.kind == "flank" || (g.kind == "merge" && N > 1) ||
+             (g.kind == "split" && N >= g.parts)) {
     // Several fingers: each follows one group of the crowd (fingers shared out round robin).
     if (N == 1) {  // flank with one finger: the two halves' paths, one stroke each
       seq(g.parts, [=](int k, double s) { return start_off + path_at(gpaths[k], s); });
@@ -549,14 +557,16 @@ std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mir
       for (const Vec2& e : in.end_groups)
         if (length(e) > 0.5) ends.push_back(e);
       if (ends.empty()) ends = in.end_groups;
-      seq(static_cast<int>(ends.size()), [=](int k, double s) { return start_off + ends[k] * (0.15 + 0.85 * s); });
+      seq(static_cast<int>(ends.size()),
+          [=](int k, double s) { return start_off + ends[k] * (0.15 + 0.85 * s); });
     }
   } else if (g.kind == "merge") {  // one finger: from each group towards the meeting point
     const std::vector<Vec2> groups = in.start_groups;
     const Vec2 end = g.translation;
     seq(2, [=](int k, double s) { return groups[k] + (end - groups[k]) * (0.85 * s); });
   } else if (g.kind == "spread" || g.kind == "pinch" || g.kind == "scatter") {
-    const double sc = g.kind == "pinch" ? std::clamp(g.scale, 0.15, 0.8) : std::clamp(g.scale, 1.3, 4.0);
+    const double sc =
+        g.kind == "pinch" ? std::clamp(g.scale, 0.15, 0.8) : std::clamp(g.scale, 1.3, 4.0);
     const Vec2 tr = g.translation;
     if (N == 1) {
       // One finger: radial strokes (out from the centre, or in towards it), 3 (or 5 for scatter).
@@ -564,7 +574,8 @@ std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mir
       const double phase = rng.uniform(0, 2 * M_PI);
       std::vector<double> ang;
       for (int k = 0; k < strokes; ++k)
-        ang.push_back(phase + 2 * M_PI * k / strokes + (g.kind == "scatter" ? rng.normal() * 0.5 : 0));
+        ang.push_back(phase + 2 * M_PI * k / strokes +
+                      (g.kind == "scatter" ? rng.normal() * 0.5 : 0));
       const double rin = 0.25, rout = std::max(1.0, sc * 0.8);
       seq(strokes, [=](int k, double s) {
         const Vec2 d(std::cos(ang[k]), std::sin(ang[k]));
@@ -575,7 +586,8 @@ std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mir
       std::vector<double> ang;
       const double phase = rng.uniform(0, 2 * M_PI);
       for (int k = 0; k < N; ++k)
-        ang.push_back(phase + 2 * M_PI * k / N + (g.kind == "scatter" ? rng.normal() * 0.6 : rng.normal() * 0.15));
+        ang.push_back(phase + 2 * M_PI * k / N +
+                      (g.kind == "scatter" ? rng.normal() * 0.6 : rng.normal() * 0.15));
       const double r0 = g.kind == "pinch" ? ring * 1.2 : ring * 0.4;
       const double r1 = g.kind == "pinch" ? r0 * sc : r0 * sc * (g.kind == "scatter" ? 1.6 : 1.0);
       each([=](int k, double s) {
@@ -624,13 +636,15 @@ std::vector<Contact> plan(const Intention& in, int hands, int per_hand, bool mir
       each([=](int, double s) {
         const Vec2 back_l = heading * (-L * 0.5) + perp * L * 0.6, tip = heading * (L * 0.7),
                    back_r = heading * (-L * 0.5) - perp * L * 0.6;
-        const Vec2 p = s < 0.5 ? back_l + (tip - back_l) * (2 * s) : tip + (back_r - tip) * (2 * s - 1);
+        const Vec2 p =
+            s < 0.5 ? back_l + (tip - back_l) * (2 * s) : tip + (back_r - tip) * (2 * s - 1);
         return start_off + g.translation * 0.3 + p;
       });
     } else {
       each([=](int k, double s) {
         const double side = N == 1 ? 0 : static_cast<double>(k) / (N - 1) * 2 - 1;  // -1..1
-        const Vec2 p1 = g.translation + heading * (-std::abs(side) * L * 0.8) + perp * (side * L * 0.7);
+        const Vec2 p1 =
+            g.translation + heading * (-std::abs(side) * L * 0.8) + perp * (side * L * 0.7);
         const Vec2 p0 = offs[k] * 0.3;
         return start_off + p0 + (p1 - p0) * s;
       });
@@ -661,7 +675,8 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
   // The view: the crowd's spread shown as ~1 inch (at most 15% of the smaller screen side);
   // zoomed out (per gesture) if the gesture would not fit, and centred on the gesture, as a
   // designer frames the crowd before drawing.
-  const double spread_px0 = std::min(1.0 * st.screen_dpi, 0.15 * std::min(st.screen_w, st.screen_h));
+  const double spread_px0 =
+      std::min(1.0 * st.screen_dpi, 0.15 * std::min(st.screen_w, st.screen_h));
   RecordingMeta meta0;
   meta0.designer = "synthetic:" + st.name;
   meta0.clip = clip.name;
@@ -706,8 +721,10 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
     }
     RecordingMeta meta = meta0;
     meta.world_per_px = frame.spread / spread_px;
-    const double cx = st.screen_w / 2 - view_c.x * spread_px, cy = st.screen_h / 2 + view_c.y * spread_px;
-    meta.world_origin = {frame.centroid.x - cx * meta.world_per_px, frame.centroid.y + cy * meta.world_per_px};
+    const double cx = st.screen_w / 2 - view_c.x * spread_px,
+                 cy = st.screen_h / 2 + view_c.y * spread_px;
+    meta.world_origin = {frame.centroid.x - cx * meta.world_per_px,
+                         frame.centroid.y + cy * meta.world_per_px};
     // Per-gesture variation.
     const double size = std::max(0.5, 1 + st.size_jitter * rng.normal());
     const double ang = st.angle_jitter * rng.normal();
@@ -725,11 +742,13 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
       }
       plen = std::max(plen, L / std::max(c.u1 - c.u0, 0.2));
     }
-    const double dur = std::clamp(0.45 + 0.22 * plen, 0.35, 3.5) / st.speed * (1 + 0.1 * rng.normal());
+    const double dur =
+        std::clamp(0.45 + 0.22 * plen, 0.35, 3.5) / st.speed * (1 + 0.1 * rng.normal());
     const double duration = std::max(dur, 0.08);
     std::vector<double> land(cs.size()), lift(cs.size());
     for (size_t k = 0; k < cs.size(); ++k) {
-      const double order = st.mirrored ? static_cast<double>(cs.size() - 1 - k) : static_cast<double>(k);
+      const double order =
+          st.mirrored ? static_cast<double>(cs.size() - 1 - k) : static_cast<double>(k);
       land[k] = cs[k].u0 * duration + (cs.size() > 1 ? 0.01 * order + 0.01 * rng.uniform() : 0);
       lift[k] = cs[k].u1 * duration + (cs.size() > 1 ? 0.015 * order + 0.02 * rng.uniform() : 0);
       if (lift[k] <= land[k]) lift[k] = land[k] + 0.03;
@@ -737,7 +756,8 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
     // Sequential strokes: the finger is up for 40-100 ms between strokes (within the touch
     // stream's grace period, so it stays one gesture).
     for (size_t k = 0; k + 1 < cs.size(); ++k)
-      if (cs[k].u1 < 1 && cs[k + 1].u0 > 0) lift[k] = std::max(lift[k], land[k + 1] - rng.uniform(0.04, 0.1));
+      if (cs[k].u1 < 1 && cs[k + 1].u0 > 0)
+        lift[k] = std::max(lift[k], land[k + 1] - rng.uniform(0.04, 0.1));
     auto to_px = [&](Vec2 l) {
       Vec2 p(cx + l.x * spread_px, cy - l.y * spread_px);
       p.x = std::clamp(p.x, 0.0, st.screen_w - 1);
@@ -755,7 +775,8 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
       p = rot(p, ang) * size;
       if (wob_a > 0) {
         const double w = wob_a * std::sin(2 * M_PI * wob_f * s_lin + wob_p + k);
-        p += Vec2(w * std::cos(wob_p * 1.7 + k), w * std::sin(wob_p * 1.3 + k)) * std::max(1.0, plen * 0.5);
+        p += Vec2(w * std::cos(wob_p * 1.7 + k), w * std::sin(wob_p * 1.3 + k)) *
+             std::max(1.0, plen * 0.5);
       }
       return p;
     };
@@ -763,7 +784,7 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
     Recording rec;
     rec.meta = meta;
     const double t_start = 0.2 + 0.3 * rng.uniform();  // seconds into the session
-    std::vector<int> state(cs.size(), 0);             // 0 = not down, 1 = down, 2 = lifted
+    std::vector<int> state(cs.size(), 0);              // 0 = not down, 1 = down, 2 = lifted
     const std::int64_t id_base = rng.below(4);
     const bool sequential = cs.size() > 1 && cs[0].u1 < 1;
     const double dt0 = 1.0 / st.sample_hz;
@@ -778,7 +799,8 @@ std::vector<Recording> synthesize_gestures(const sim::CrowdClip& clip, const std
         if (state[k] == 2) continue;
         done = false;
         if (t < land[k]) continue;
-        const double s_lin = std::clamp((t - land[k]) / std::max(lift[k] - land[k], 1e-3), 0.0, 1.0);
+        const double s_lin =
+            std::clamp((t - land[k]) / std::max(lift[k] - land[k], 1e-3), 0.0, 1.0);
         Vec2 px = to_px(shape(k, s_lin));
         px.x = std::clamp(px.x + st.noise_px * rng.normal(), 0.0, st.screen_w - 1);
         px.y = std::clamp(px.y + st.noise_px * rng.normal(), 0.0, st.screen_h - 1);

@@ -193,7 +193,8 @@ Status parse_eth_ucy(const std::string& text, const std::string& source_name,
     Vec2 p = opts.swap_xy ? Vec2(v[3], v[2]) : Vec2(v[2], v[3]);
     rows.push_back({v[0], id, p});
   }
-  if (rows.empty()) return Status::Error(source_name + ": no data rows (expected `frame_id ped_id x y`)");
+  if (rows.empty())
+    return Status::Error(source_name + ": no data rows (expected `frame_id ped_id x y`)");
 
   const double f0 = rows.front().frame;
   CrowdClip clip;
@@ -384,9 +385,9 @@ Status clip_from_json_value(const nlohmann::json& j, const std::string& src, Cro
       if (!tk.is_number()) return err(f + ".t[" + std::to_string(k) + "]", "expected a number");
       const double tv = tk.get<double>();
       if (!std::isfinite(tv) || tv < -1e-9 || tv > c.duration + 1e-6)
-        return err(f + ".t[" + std::to_string(k) + "]",
-                   "expected a time in [0, duration=" + fmt_num(c.duration) + "] s, got " +
-                       fmt_num(tv));
+        return err(
+            f + ".t[" + std::to_string(k) + "]",
+            "expected a time in [0, duration=" + fmt_num(c.duration) + "] s, got " + fmt_num(tv));
       if (!tr.t.empty() && !(tv > tr.t.back()))
         return err(f + ".t[" + std::to_string(k) + "]", "times must be strictly increasing");
       Vec2 p;

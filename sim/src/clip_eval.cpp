@@ -32,7 +32,8 @@ double median(std::vector<double> v) {
 double frame_step(const CrowdClip& clip) {
   std::vector<double> dts;
   for (const auto& tr : clip.tracks)
-    for (size_t i = 1; i < tr.t.size() && dts.size() < 20000; ++i) dts.push_back(tr.t[i] - tr.t[i - 1]);
+    for (size_t i = 1; i < tr.t.size() && dts.size() < 20000; ++i)
+      dts.push_back(tr.t[i] - tr.t[i - 1]);
   const double m = median(dts);
   return m > 0 ? m : 0.4;
 }
@@ -61,7 +62,8 @@ double rms_spread(const std::vector<Vec2>& p) {
 Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
                      const std::function<void(int, int)>& progress) {
   if (!std::isfinite(params.window) || !(params.window > 0))
-    return Status::Error("evaluate_real: window must be > 0 s, got " + std::to_string(params.window));
+    return Status::Error("evaluate_real: window must be > 0 s, got " +
+                         std::to_string(params.window));
   if (!std::isfinite(params.stride) || params.stride < 0)
     return Status::Error("evaluate_real: stride must be >= 0 s");
   if (!std::isfinite(params.cv_fit_time) || !(params.cv_fit_time > 0) ||
@@ -73,7 +75,8 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
     return Status::Error("evaluate_real: max_gap >= 0, min_agents >= 1, max_windows >= 0");
   if (params.window > clip.duration + 1e-9)
     return Status::Error("evaluate_real: the clip (" + std::to_string(clip.duration) +
-                         " s) is shorter than one window (" + std::to_string(params.window) + " s)");
+                         " s) is shorter than one window (" + std::to_string(params.window) +
+                         " s)");
   *out = RealEvalResult{};
   const double stride = params.stride > 0 ? params.stride : params.window;
   const double fdt = frame_step(clip);
@@ -84,7 +87,8 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
   const double dt = edt / sub;
 
   std::vector<double> starts;
-  for (double t0 = 0; t0 + params.window <= clip.duration + 1e-9; t0 += stride) starts.push_back(t0);
+  for (double t0 = 0; t0 + params.window <= clip.duration + 1e-9; t0 += stride)
+    starts.push_back(t0);
   if (params.max_windows > 0 && static_cast<int>(starts.size()) > params.max_windows)
     starts.resize(params.max_windows);
 

@@ -34,7 +34,7 @@ constexpr double kEps = std::numeric_limits<double>::epsilon();
 // ones (EM refines the rest; measured: more rounds cost more than the EM iterations they save).
 constexpr int kLloydRoundsSmall = 30, kLloydRoundsLarge = 3;
 constexpr double kLloydSmallWork = 20000;  // n * k at or below which Lloyd runs to convergence
-constexpr int kMaxAccK = 64;  // stack accumulators up to this k (heap beyond)
+constexpr int kMaxAccK = 64;               // stack accumulators up to this k (heap beyond)
 
 /// splitmix64: small deterministic RNG (identical results on every platform and library).
 struct Rng {
@@ -88,8 +88,7 @@ Status validate(const Eigen::MatrixXd& X, const std::vector<double>& w, const Gm
     for (size_t i = 0; i < w.size(); ++i) {
       if (!std::isfinite(w[i]) || w[i] < 0) {
         std::ostringstream os;
-        os << "fit_gmm: sample weight " << i << " is " << w[i]
-           << "; expected a finite number >= 0";
+        os << "fit_gmm: sample weight " << i << " is " << w[i] << "; expected a finite number >= 0";
         return Status::Error(os.str());
       }
       total += w[i];
@@ -105,11 +104,9 @@ Status validate(const Eigen::MatrixXd& X, const std::vector<double>& w, const Gm
   if (!std::isfinite(p.tol) || p.tol < 0)
     return Status::Error("fit_gmm: tol = " + std::to_string(p.tol) + "; expected >= 0");
   if (!std::isfinite(p.reg_covar) || p.reg_covar < 0)
-    return Status::Error("fit_gmm: reg_covar = " + std::to_string(p.reg_covar) +
-                         "; expected >= 0");
+    return Status::Error("fit_gmm: reg_covar = " + std::to_string(p.reg_covar) + "; expected >= 0");
   if (p.restarts < 1 || p.restarts > 100)
-    return Status::Error("fit_gmm: restarts = " + std::to_string(p.restarts) +
-                         "; expected 1..100");
+    return Status::Error("fit_gmm: restarts = " + std::to_string(p.restarts) + "; expected 1..100");
   return Status::Ok();
 }
 
@@ -211,8 +208,8 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
   Eigen::MatrixXd sums(k, dim);
   Eigen::ArrayXXd D(n, k);
   std::vector<double> cen(dim);
-  const int rounds = static_cast<double>(n) * k <= kLloydSmallWork ? kLloydRoundsSmall
-                                                                    : kLloydRoundsLarge;
+  const int rounds =
+      static_cast<double>(n) * k <= kLloydSmallWork ? kLloydRoundsSmall : kLloydRoundsLarge;
   for (int iter = 0; iter < rounds; ++iter) {
     for (int j = 0; j < k; ++j) {
       for (int q = 0; q < dim; ++q) cen[q] = centres(j, q);
@@ -430,8 +427,8 @@ __attribute__((target("avx2,fma"))) inline __m256d exp4(__m256d x) {
   p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0));
   p = _mm256_fmadd_pd(p, r, _mm256_set1_pd(1.0));
   const __m256d magic = _mm256_set1_pd(0x1.8p52);
-  const __m256i ni = _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(n, magic)),
-                                      _mm256_castpd_si256(magic));
+  const __m256i ni =
+      _mm256_sub_epi64(_mm256_castpd_si256(_mm256_add_pd(n, magic)), _mm256_castpd_si256(magic));
   const __m256i e = _mm256_slli_epi64(_mm256_add_epi64(ni, _mm256_set1_epi64x(1023)), 52);
   return _mm256_mul_pd(p, _mm256_castsi256_pd(e));
 }
@@ -441,16 +438,16 @@ __attribute__((target("avx2,fma"))) inline __m256d exp4(__m256d x) {
 __attribute__((target("avx2,fma"))) inline __m256d log4(__m256d s) {
   const __m256i bits = _mm256_castpd_si256(s);
   __m256i e = _mm256_sub_epi64(_mm256_srli_epi64(bits, 52), _mm256_set1_epi64x(1023));
-  __m256d m = _mm256_castsi256_pd(_mm256_or_si256(
-      _mm256_and_si256(bits, _mm256_set1_epi64x(0x000FFFFFFFFFFFFFll)),
-      _mm256_set1_epi64x(0x3FF0000000000000ll)));  // [1, 2)
+  __m256d m = _mm256_castsi256_pd(
+      _mm256_or_si256(_mm256_and_si256(bits, _mm256_set1_epi64x(0x000FFFFFFFFFFFFFll)),
+                      _mm256_set1_epi64x(0x3FF0000000000000ll)));  // [1, 2)
   const __m256d big = _mm256_cmp_pd(m, _mm256_set1_pd(1.4142135623730951), _CMP_GE_OQ);
   m = _mm256_blendv_pd(m, _mm256_mul_pd(m, _mm256_set1_pd(0.5)), big);
   e = _mm256_add_epi64(e, _mm256_and_si256(_mm256_castpd_si256(big), _mm256_set1_epi64x(1)));
   // int64 -> double for small values through the magic-number trick.
   const __m256d magic = _mm256_set1_pd(0x1.8p52);
-  const __m256d ed = _mm256_sub_pd(
-      _mm256_castsi256_pd(_mm256_add_epi64(e, _mm256_castpd_si256(magic))), magic);
+  const __m256d ed =
+      _mm256_sub_pd(_mm256_castsi256_pd(_mm256_add_epi64(e, _mm256_castpd_si256(magic))), magic);
   const __m256d one = _mm256_set1_pd(1.0);
   const __m256d t = _mm256_div_pd(_mm256_sub_pd(m, one), _mm256_add_pd(m, one));
   const __m256d t2 = _mm256_mul_pd(t, t);
@@ -558,8 +555,9 @@ void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
       jitter *= 10;
     }
     g.covs[j] << a, b, b, cc;
-    c[j] = Comp2{g.means[j](0), g.means[j](1), cc / det, -2 * b / det, a / det,
-                 std::log(g.weights[j]) - kLog2Pi - 0.5 * std::log(det)};
+    c[j] =
+        Comp2{g.means[j](0), g.means[j](1), cc / det,
+              -2 * b / det,  a / det,       std::log(g.weights[j]) - kLog2Pi - 0.5 * std::log(det)};
   };
   auto pass = [&](bool with_acc) {
     for (int j = 0; j < k; ++j) {

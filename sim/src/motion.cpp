@@ -27,7 +27,9 @@ namespace {
 bool finite(const Mat2& m) {
   return std::isfinite(m.xx) && std::isfinite(m.xy) && std::isfinite(m.yy);
 }
-bool is_pd(const Mat2& m) { return finite(m) && m.xx > 0 && m.yy > 0 && m.det() > 0; }
+bool is_pd(const Mat2& m) {
+  return finite(m) && m.xx > 0 && m.yy > 0 && m.det() > 0;
+}
 
 /// Eigen-decomposition of a symmetric 2x2: eigenvalues l1 >= l2, unit eigenvector (c, s) of l1.
 struct Eig2 {
@@ -70,8 +72,12 @@ Mat2 sym_exp(const Mat2& m) {
 Mat2 add(const Mat2& a, const Mat2& b, double wb = 1) {
   return {a.xx + wb * b.xx, a.xy + wb * b.xy, a.yy + wb * b.yy};
 }
-Mat2 scale(const Mat2& a, double s) { return {a.xx * s, a.xy * s, a.yy * s}; }
-Mat2 zero2() { return {0, 0, 0}; }
+Mat2 scale(const Mat2& a, double s) {
+  return {a.xx * s, a.xy * s, a.yy * s};
+}
+Mat2 zero2() {
+  return {0, 0, 0};
+}
 
 // [SECTION] Exact small transport problem
 
@@ -80,7 +86,8 @@ Mat2 zero2() { return {0, 0, 0}; }
 /// exact for real-valued masses (each augmentation saturates a supply, a demand or a reverse
 /// edge). Returns the cost; `plan` (may be null) receives the flows.
 double transport(const std::vector<double>& a, const std::vector<double>& b,
-                 const std::vector<std::vector<double>>& C, std::vector<std::vector<double>>* plan) {
+                 const std::vector<std::vector<double>>& C,
+                 std::vector<std::vector<double>>* plan) {
   const int na = static_cast<int>(a.size()), nb = static_cast<int>(b.size());
   std::vector<std::vector<double>> f(na, std::vector<double>(nb, 0.0));
   std::vector<double> ra = a, rb = b;  // remaining supply / demand
@@ -134,7 +141,8 @@ double transport(const std::vector<double>& a, const std::vector<double>& b,
     }
     int best = -1;
     for (int j = 0; j < nb; ++j)
-      if (rb[j] > eps && std::isfinite(dist[na + j]) && (best < 0 || dist[na + j] < dist[na + best]))
+      if (rb[j] > eps && std::isfinite(dist[na + j]) &&
+          (best < 0 || dist[na + j] < dist[na + best]))
         best = j;
     if (best < 0) break;
     // Bottleneck along the path.
@@ -246,8 +254,8 @@ Status validate_clip(const CrowdClip& clip) {
 /// a character's first sample hold its first position, steps after its last sample continue
 /// at its last velocity (mean of the last <= 2 step intervals), interior gaps are linear.
 struct Completed {
-  std::vector<int> index;                 // character index in r for each core character
-  std::vector<std::vector<Vec2>> pos;     // [core][step], world metres
+  std::vector<int> index;              // character index in r for each core character
+  std::vector<std::vector<Vec2>> pos;  // [core][step], world metres
 };
 
 Completed complete(const ResampledClip& r) {
@@ -559,8 +567,8 @@ double motion_distance(const CrowdMotion& a, const CrowdMotion& b) {
   std::vector<std::vector<double>> C(ra.groups.size(), std::vector<double>(rb.groups.size()));
   for (size_t i = 0; i < ra.groups.size(); ++i)
     for (size_t j = 0; j < rb.groups.size(); ++j) C[i][j] = group_cost(ra.groups[i], rb.groups[j]);
-  return std::sqrt(std::max(0.0, transport(normalised_weights(ra), normalised_weights(rb), C,
-                                           nullptr)));
+  return std::sqrt(
+      std::max(0.0, transport(normalised_weights(ra), normalised_weights(rb), C, nullptr)));
 }
 
 Status interpolate_motions(const std::vector<const CrowdMotion*>& motions,
@@ -571,8 +579,8 @@ Status interpolate_motions(const std::vector<const CrowdMotion*>& motions,
                          " motions but " + std::to_string(weights.size()) + " weights");
   double wsum = 0;
   for (size_t i = 0; i < motions.size(); ++i) {
-    if (!motions[i]) return Status::Error("interpolate_motions: motion " + std::to_string(i) +
-                                          " is null");
+    if (!motions[i])
+      return Status::Error("interpolate_motions: motion " + std::to_string(i) + " is null");
     if (!std::isfinite(weights[i]) || weights[i] < 0)
       return Status::Error("interpolate_motions: weight " + std::to_string(i) +
                            " must be finite and >= 0");
@@ -678,8 +686,7 @@ std::string motion_to_json(const CrowdMotion& m) {
     nlohmann::json gj;
     gj["weight"] = g.weight;
     nlohmann::json st = nlohmann::json::array();
-    for (const auto& s : g.steps)
-      st.push_back({s.mean.x, s.mean.y, s.cov.xx, s.cov.xy, s.cov.yy});
+    for (const auto& s : g.steps) st.push_back({s.mean.x, s.mean.y, s.cov.xx, s.cov.xy, s.cov.yy});
     gj["steps"] = std::move(st);
     gs.push_back(std::move(gj));
   }
@@ -721,7 +728,8 @@ Status motion_from_json(const std::string& text, CrowdMotion* out) {
     const std::string gname = "groups[" + std::to_string(g) + "]";
     if (!gj.is_object()) return err(gname, "an object");
     MotionGroup grp;
-    if (!gj.contains("weight") || !gj["weight"].is_number()) return err(gname + ".weight", "a number");
+    if (!gj.contains("weight") || !gj["weight"].is_number())
+      return err(gname + ".weight", "a number");
     grp.weight = gj["weight"].get<double>();
     if (!gj.contains("steps") || !gj["steps"].is_array() ||
         static_cast<int>(gj["steps"].size()) != m.steps)

@@ -12,8 +12,7 @@ bool inside(sim::Vec2 p, const std::vector<sim::Vec2>& poly) {
   bool in = false;
   for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
     const auto a = poly[i], b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x)
-      in = !in;
+    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
   }
   return in;
 }
@@ -29,9 +28,8 @@ TEST_CASE("The library covers at least 16 motion types with unique names", "[lib
   const auto& lib = content::clip_library();
   const auto types = content::motion_types();
   CHECK(types.size() >= 16);
-  for (const char* t : {"move", "turn", "rotate", "expand", "contract", "split2", "split3",
-                        "merge", "line", "column", "circle", "wedge", "scatter", "gather",
-                        "flank", "gap"}) {
+  for (const char* t : {"move", "turn", "rotate", "expand", "contract", "split2", "split3", "merge",
+                        "line", "column", "circle", "wedge", "scatter", "gather", "flank", "gap"}) {
     INFO(t);
     CHECK(std::find(types.begin(), types.end(), t) != types.end());
   }
@@ -74,7 +72,8 @@ TEST_CASE("Every library clip is a valid clip at several crowd sizes", "[library
         CHECK(tr.t.back() == Approx(c.duration));
         for (size_t k = 1; k < tr.t.size(); ++k) {
           REQUIRE(sim::is_finite(tr.p[k]));
-          max_speed = std::max(max_speed, sim::length(tr.p[k] - tr.p[k - 1]) / (tr.t[k] - tr.t[k - 1]));
+          max_speed =
+              std::max(max_speed, sim::length(tr.p[k] - tr.p[k - 1]) / (tr.t[k] - tr.t[k - 1]));
         }
       }
       // Human walking speed: ~1.3 m/s with small per-person variation.

@@ -76,7 +76,8 @@ TEST_CASE("DTW: identical paths are 0, time warps are cheap, other paths are not
   CHECK(std::isinf(dtw_distance({}, a)));
 }
 
-TEST_CASE("evaluate: needs two designers; rejects nothing when a query equals a template", "[baselines]") {
+TEST_CASE("evaluate: needs two designers; rejects nothing when a query equals a template",
+          "[baselines]") {
   Corpus c = corpus({"move_e_10m", "move_n_10m"}, 1);
   std::vector<EvalExample> one;
   for (const auto& e : c.examples)
@@ -90,10 +91,12 @@ TEST_CASE("evaluate: needs two designers; rejects nothing when a query equals a 
   CHECK(motion_scale(c.examples) > 0);
 }
 
-TEST_CASE("evaluate: ours beats every baseline on a synthetic leave-one-designer-out set", "[baselines][slow]") {
-  Corpus c = corpus({"move_e_10m", "move_w_10m", "move_n_10m", "rotate_ccw_90", "rotate_cw_90", "expand_2x",
-                     "contract_half", "split2_x", "split2_y", "line_x", "circle", "wedge_e"},
-                    1);
+TEST_CASE("evaluate: ours beats every baseline on a synthetic leave-one-designer-out set",
+          "[baselines][slow]") {
+  Corpus c =
+      corpus({"move_e_10m", "move_w_10m", "move_n_10m", "rotate_ccw_90", "rotate_cw_90",
+              "expand_2x", "contract_half", "split2_x", "split2_y", "line_x", "circle", "wedge_e"},
+             1);
   const double scale = motion_scale(c.examples);
   KnnParams kp;
   std::vector<std::unique_ptr<Recognizer>> recs;
@@ -112,7 +115,7 @@ TEST_CASE("evaluate: ours beats every baseline on a synthetic leave-one-designer
     CHECK(m.accuracy <= m.accuracy_accepted + 1e-12);
     res[m.name] = m;
     WARN(m.name << ": accuracy " << m.accuracy << " crowd_error " << m.crowd_error << " rejected "
-                         << m.rejection_rate);
+                << m.rejection_rate);
   }
   const EvalMetrics& ours = res["ours"];
   CHECK(ours.accuracy > 0.7);
@@ -141,7 +144,8 @@ TEST_CASE("evaluate: full synthetic leave-one-designer-out table", "[.eval]") {
   for (auto& r : recs) {
     EvalMetrics m;
     REQUIRE(evaluate(c.examples, *r, scale, &m));
-    WARN(m.name << ": accuracy " << m.accuracy << " acc_accepted " << m.accuracy_accepted << " crowd_error "
-                << m.crowd_error << " rejected " << m.rejection_rate << " latency_ms " << m.latency_ms);
+    WARN(m.name << ": accuracy " << m.accuracy << " acc_accepted " << m.accuracy_accepted
+                << " crowd_error " << m.crowd_error << " rejected " << m.rejection_rate
+                << " latency_ms " << m.latency_ms);
   }
 }

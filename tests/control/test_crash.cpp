@@ -26,7 +26,8 @@ Recording writer_recording(int n) {
   r.meta.source = "crash-test";
   r.meta.created = "2026-12-12T12:00:00Z";
   r.events.push_back({TouchType::Down, 0, 0.0, 100.0 + n, 200});
-  for (int i = 1; i < 60; ++i) r.events.push_back({TouchType::Move, 0, i / 60.0, 100.0 + n + i, 200.0 + i});
+  for (int i = 1; i < 60; ++i)
+    r.events.push_back({TouchType::Move, 0, i / 60.0, 100.0 + n + i, 200.0 + i});
   r.events.push_back({TouchType::Up, 0, 1.0, 160.0 + n, 260});
   return r;
 }
@@ -74,7 +75,8 @@ TEST_CASE("A writer killed at random moments never loses a saved recording", "[c
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
-    INFO("round " << round << " writer exit code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+    INFO("round " << round << " writer exit code "
+                  << (WIFEXITED(status) ? WEXITSTATUS(status) : -1));
     CHECK(WIFSIGNALED(status));  // killed, not failed on its own (exit codes 3-5)
     // Every id the writer wrote before dying (8-byte pipe writes are atomic).
     std::int64_t id;

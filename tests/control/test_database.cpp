@@ -78,7 +78,8 @@ Recording small_recording(const std::string& designer, const std::string& clip, 
 // A featurizer that needs no gesture code: mean and extent of the event positions.
 Status test_featurizer(const Recording& r, std::vector<float>* out) {
   double sx = 0, sy = 0, mn = 1e300, mx = -1e300;
-  for (const auto& e : r.events) sx += e.x, sy += e.y, mn = std::min(mn, e.x), mx = std::max(mx, e.x);
+  for (const auto& e : r.events)
+    sx += e.x, sy += e.y, mn = std::min(mn, e.x), mx = std::max(mx, e.x);
   double n = std::max<std::size_t>(1, r.events.size());
   *out = {static_cast<float>(sx / n), static_cast<float>(sy / n), static_cast<float>(mx - mn)};
   return Status::Ok();
@@ -199,7 +200,10 @@ TEST_CASE("An older schema is migrated forward, keeping its data", "[database][m
 TEST_CASE("Newer, foreign and damaged files are refused and left unchanged", "[database]") {
   SECTION("Should refuse a newer schema") {
     std::string p = temp_path("newer.db");
-    { Database db; REQUIRE(Database::open(p, OpenMode::Create, &db)); }
+    {
+      Database db;
+      REQUIRE(Database::open(p, OpenMode::Create, &db));
+    }
     raw_exec(p, "UPDATE meta SET value = '99' WHERE key = 'schema_version'");
     raw_exec(p, "PRAGMA wal_checkpoint(TRUNCATE)");
     std::string before = read_bytes(p);
@@ -296,7 +300,8 @@ TEST_CASE("Export then import gives back the same content", "[database][jsonl]")
   std::int64_t c1, c2, id;
   REQUIRE(db.add_clip(small_clip("c1", "move", 4), &c1));
   REQUIRE(db.add_clip(small_clip("c2", "rotate", -2), &c2));
-  for (int i = 0; i < 5; ++i) REQUIRE(db.add_recording(small_recording("ana", i % 2 ? "c1" : "c2", i), &id));
+  for (int i = 0; i < 5; ++i)
+    REQUIRE(db.add_recording(small_recording("ana", i % 2 ? "c1" : "c2", i), &id));
   REQUIRE(db.add_designer("bob", false, &id, 2.0));
   std::string text;
   REQUIRE(db.export_jsonl(&text));
@@ -439,7 +444,8 @@ TEST_CASE("An out-of-range number in a stored or imported motion is an error, no
     REQUIRE(c.export_jsonl(&out));
   }
   const int lines = static_cast<int>(std::count(out.begin(), out.end(), '\n'));
-  const std::string line = "{\"type\":\"motion\",\"clip\":\"c\",\"fit_version\":1,\"motion\":{\"duration\":3e871}}";
+  const std::string line =
+      "{\"type\":\"motion\",\"clip\":\"c\",\"fit_version\":1,\"motion\":{\"duration\":3e871}}";
   Database fresh;
   REQUIRE(Database::open(temp_path("overflow_import.db"), OpenMode::Create, &fresh));
   std::int64_t n = 0;

@@ -59,7 +59,8 @@ Vec2 hand(int k, int n, double r = 0.4) {
 TEST_CASE("features: fixed length whatever the number of fingers", "[features]") {
   const FeatureLayout L = feature_layout();
   for (int n : {1, 2, 5, 12}) {
-    Gesture g = make_gesture(n, 1.0, 60, [&](int k, double u) { return hand(k, n) + Vec2(2 * u, 0); });
+    Gesture g =
+        make_gesture(n, 1.0, 60, [&](int k, double u) { return hand(k, n) + Vec2(2 * u, 0); });
     CHECK(feats(g).size() == static_cast<size_t>(L.dim));
   }
   FeatureParams p;
@@ -68,11 +69,13 @@ TEST_CASE("features: fixed length whatever the number of fingers", "[features]")
         static_cast<size_t>(feature_layout(p).dim));
 }
 
-TEST_CASE("features: translation, rotation, scaling measure the finger set's motion", "[features]") {
+TEST_CASE("features: translation, rotation, scaling measure the finger set's motion",
+          "[features]") {
   const FeatureLayout L = feature_layout();
   const int T = FeatureParams().steps;
   SECTION("Should measure a drag as the centroid displacement") {
-    auto f = feats(make_gesture(3, 1, 60, [](int k, double u) { return hand(k, 3) + Vec2(2 * u, -u); }));
+    auto f =
+        feats(make_gesture(3, 1, 60, [](int k, double u) { return hand(k, 3) + Vec2(2 * u, -u); }));
     const auto& g = group(L, "translation");
     CHECK(f[g.begin + 2 * (T - 1)] == Approx(2).margin(1e-3));
     CHECK(f[g.begin + 2 * (T - 1) + 1] == Approx(-1).margin(1e-3));
@@ -92,14 +95,16 @@ TEST_CASE("features: translation, rotation, scaling measure the finger set's mot
     CHECK(f[group(L, "scaling").begin + T - 1] == Approx(std::log(2.0)).epsilon(0.01));
   }
   SECTION("Should give a one-finger gesture zero rotation and scaling") {
-    auto f = feats(make_gesture(1, 1, 60, [](int, double u) { return Vec2(std::cos(u * 6), std::sin(u * 6)); }));
+    auto f = feats(make_gesture(
+        1, 1, 60, [](int, double u) { return Vec2(std::cos(u * 6), std::sin(u * 6)); }));
     CHECK(f[group(L, "rotation").begin + T - 1] == 0);
     CHECK(f[group(L, "scaling").begin + T - 1] == 0);
     CHECK(f[group(L, "orbit").begin + T - 1] > 2.5);  // swept area of a ~full circle: 3
   }
 }
 
-TEST_CASE("features: rotation and scaling are invariant to rotating the whole gesture", "[features]") {
+TEST_CASE("features: rotation and scaling are invariant to rotating the whole gesture",
+          "[features]") {
   const FeatureLayout L = feature_layout();
   auto twist_spread = [](double phi) {
     return make_gesture(3, 1, 60, [phi](int k, double u) {
@@ -122,12 +127,12 @@ TEST_CASE("features: rotation and scaling are invariant to rotating the whole ge
 
 TEST_CASE("features: a finger lifting mid-gesture does not make the features jump", "[features]") {
   const FeatureLayout L = feature_layout();
-  auto drag = [](Vec2 d) {
-    return [d](int k, double u) { return hand(k, 3) + d * u; };
-  };
+  auto drag = [](Vec2 d) { return [d](int k, double u) { return hand(k, 3) + d * u; }; };
   const Gesture all3 = make_gesture(3, 1, 60, drag({2, 0}));
-  const Gesture lift = make_gesture(3, 1, 60, drag({2, 0}), [](int k, double u) { return k != 2 || u < 0.5; });
-  const Gesture land = make_gesture(3, 1, 60, drag({2, 0}), [](int k, double u) { return k != 1 || u > 0.3; });
+  const Gesture lift =
+      make_gesture(3, 1, 60, drag({2, 0}), [](int k, double u) { return k != 2 || u < 0.5; });
+  const Gesture land =
+      make_gesture(3, 1, 60, drag({2, 0}), [](int k, double u) { return k != 1 || u > 0.3; });
   const Gesture north = make_gesture(3, 1, 60, drag({0, 2}));
   const auto fa = feats(all3), fl = feats(lift), fn = feats(land), fno = feats(north);
   const auto& tr = group(L, "translation");
@@ -150,7 +155,8 @@ TEST_CASE("features: a finger lifting mid-gesture does not make the features jum
 TEST_CASE("features: one-finger and five-finger drags of the same motion are close", "[features]") {
   const FeatureLayout L = feature_layout();
   auto one = feats(make_gesture(1, 1, 60, [](int, double u) { return Vec2(2 * u, 0); }));
-  auto five = feats(make_gesture(5, 1, 60, [](int k, double u) { return hand(k, 5, 0.3) + Vec2(2 * u, 0); }));
+  auto five = feats(
+      make_gesture(5, 1, 60, [](int k, double u) { return hand(k, 5, 0.3) + Vec2(2 * u, 0); }));
   auto one_n = feats(make_gesture(1, 1, 60, [](int, double u) { return Vec2(0, 2 * u); }));
   // Normalise with the statistics of the three (as the database would) and compare.
   FeatureNormalizer norm;
@@ -164,8 +170,10 @@ TEST_CASE("features: one-finger and five-finger drags of the same motion are clo
 }
 
 TEST_CASE("features: speed does not matter, only normalised time", "[features]") {
-  auto slow = feats(make_gesture(2, 2.0, 60, [](int k, double u) { return hand(k, 2) + Vec2(u, u); }));
-  auto fast = feats(make_gesture(2, 0.5, 120, [](int k, double u) { return hand(k, 2) + Vec2(u, u); }));
+  auto slow =
+      feats(make_gesture(2, 2.0, 60, [](int k, double u) { return hand(k, 2) + Vec2(u, u); }));
+  auto fast =
+      feats(make_gesture(2, 0.5, 120, [](int k, double u) { return hand(k, 2) + Vec2(u, u); }));
   CHECK(dist(slow, fast) < 0.05);
 }
 
@@ -237,7 +245,8 @@ TEST_CASE("FeatureNormalizer: fit, apply, JSON round trip", "[features]") {
     n.apply(&r);
     for (int i = tr.begin; i < tr.end; ++i) ss += r[i] * r[i];
   }
-  CHECK(ss / (rows.size() * (tr.end - tr.begin)) == Approx(p.w_translation * p.w_translation).epsilon(1e-3));
+  CHECK(ss / (rows.size() * (tr.end - tr.begin)) ==
+        Approx(p.w_translation * p.w_translation).epsilon(1e-3));
   FeatureNormalizer m;
   REQUIRE(m.from_json(n.to_json()));
   CHECK(m.mean == n.mean);

@@ -28,7 +28,8 @@ std::vector<float> manifold_rows(int n, int dim, int latent, std::uint64_t seed)
   std::vector<float> z(static_cast<std::size_t>(latent));
   for (int i = 0; i < n; ++i) {
     int c = pick(rng);
-    for (int a = 0; a < latent; ++a) z[a] = centres[static_cast<std::size_t>(c) * latent + a] + g(rng);
+    for (int a = 0; a < latent; ++a)
+      z[a] = centres[static_cast<std::size_t>(c) * latent + a] + g(rng);
     for (int j = 0; j < dim; ++j) {
       float s = 0.02f * g(rng);
       for (int a = 0; a < latent; ++a) s += z[a] * mix[static_cast<std::size_t>(a) * dim + j];

@@ -61,8 +61,10 @@ TEST_CASE("mmg: bad files fail with a message", "[mmg]") {
   CHECK(msg("{").find("bad.json: not valid JSON") == 0);
   CHECK(msg("[]").find("expected a JSON object") != std::string::npos);
   CHECK(msg("{\"paths\":{}}").find("no device with \"strokes\"") != std::string::npos);
-  CHECK(msg("{\"paths\":{\"Finger\":{\"strokes\":{}}}}").find("must be an array") != std::string::npos);
-  CHECK(msg("{\"strokes\":[{\"x\":null,\"y\":1}]}").find("no point with numeric") != std::string::npos);
+  CHECK(msg("{\"paths\":{\"Finger\":{\"strokes\":{}}}}").find("must be an array") !=
+        std::string::npos);
+  CHECK(msg("{\"strokes\":[{\"x\":null,\"y\":1}]}").find("no point with numeric") !=
+        std::string::npos);
   CHECK(msg("{\"strokes\":[1]}").find("holds a number") != std::string::npos);
 }
 

@@ -1,11 +1,12 @@
 // test_query.cpp - the query answer over a small synthetic database: held-out gestures are
 // recognised, gestures unlike any example are "unknown", weights/confidence are well formed,
 // real designers take precedence; plus the real-data MMG report.
+#include <sqlite3.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <sqlite3.h>
 
 #include "content/library.h"
 #include "control/mmg.h"
@@ -38,7 +39,8 @@ struct Fixture {
   Database db;
   QueryEngine engine;
   Fixture() {
-    fs::path dir = fs::temp_directory_path() / ("crowdctl_test_query_" + std::to_string(::getpid()));
+    fs::path dir =
+        fs::temp_directory_path() / ("crowdctl_test_query_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     path = (dir / "small.db").string();
     fs::remove(path);
@@ -239,7 +241,8 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
   REQUIRE(fs::is_directory(mmg));
   // The default database (as `crowdctl db build` makes it) and the default rule, which was
   // tuned on synthetic data only (`crowdctl db calibrate`).
-  fs::path p = fs::temp_directory_path() / ("crowdctl_test_mmg_" + std::to_string(::getpid()) + ".db");
+  fs::path p =
+      fs::temp_directory_path() / ("crowdctl_test_mmg_" + std::to_string(::getpid()) + ".db");
   for (const char* s : {"", "-wal", "-shm"}) fs::remove(p.string() + s);
   Database db;
   REQUIRE(Database::open(p.string(), OpenMode::Create, &db));
@@ -262,13 +265,15 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
     }
     CHECK(a.confidence >= 0);
     CHECK(a.confidence <= 1);
-    if (a.status == AnswerStatus::Unknown) ++unknown;
-    else taken_as[a.label]++;
+    if (a.status == AnswerStatus::Unknown)
+      ++unknown;
+    else
+      taken_as[a.label]++;
   }
   std::string report;
   for (const auto& [l, n] : taken_as) report += l + " " + std::to_string(n) + ", ";
-  WARN("MMG vs the default synthetic db: " << files << " files, " << unknown << " unknown, " << errors
-                                     << " errors; accepted as: " << report);
+  WARN("MMG vs the default synthetic db: " << files << " files, " << unknown << " unknown, "
+                                           << errors << " errors; accepted as: " << report);
   CHECK(files == 480);
   CHECK(errors == 0);
   // None of these symbols is a crowd command; with the rule tuned on synthetic data most are
@@ -276,7 +281,8 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
   CHECK(unknown > files / 2);
 }
 
-TEST_CASE("A bulk-loaded default build equals a normal one and ends in WAL mode", "[query][database]") {
+TEST_CASE("A bulk-loaded default build equals a normal one and ends in WAL mode",
+          "[query][database]") {
   fs::path dir = fs::temp_directory_path() / ("crowdctl_test_bulk_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   DefaultBuildParams p;

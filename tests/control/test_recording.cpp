@@ -69,7 +69,8 @@ TEST_CASE("recording: round trip through JSON lines", "[recording]") {
 }
 
 TEST_CASE("recording: save and load a file", "[recording]") {
-  const std::string path = (std::filesystem::temp_directory_path() / "crowdctl_test_rec.touch.jsonl").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "crowdctl_test_rec.touch.jsonl").string();
   REQUIRE(save_recording(path, sample()));
   Recording q;
   REQUIRE(load_recording(path, &q));
@@ -98,22 +99,36 @@ TEST_CASE("recording: NaN coordinates are stored as null and read back as NaN", 
 }
 
 TEST_CASE("recording: errors name the line and what was expected", "[recording]") {
-  CHECK(err("") .find("no session metadata") != std::string::npos);
-  CHECK(err("{\"type\":\"down\",\"f\":0,\"t\":0,\"x\":0,\"y\":0}\n").find("rec.jsonl:1: the first line must be the session") == 0);
-  CHECK(err(kSession + "\n{\"type\":\"down\",\"f\":0,\"t\":0,\"x\":0,\"y\":0}\n{oops\n").find("rec.jsonl:4: not valid JSON") == 0);
+  CHECK(err("").find("no session metadata") != std::string::npos);
+  CHECK(err("{\"type\":\"down\",\"f\":0,\"t\":0,\"x\":0,\"y\":0}\n")
+            .find("rec.jsonl:1: the first line must be the session") == 0);
+  CHECK(err(kSession + "\n{\"type\":\"down\",\"f\":0,\"t\":0,\"x\":0,\"y\":0}\n{oops\n")
+            .find("rec.jsonl:4: not valid JSON") == 0);
   CHECK(err(kSession + "[1,2]\n").find("rec.jsonl:2: expected a JSON object") == 0);
-  CHECK(err(kSession + "{\"type\":\"tap\",\"f\":0,\"t\":0,\"x\":0,\"y\":0}\n").find("unknown event type \"tap\"") != std::string::npos);
-  CHECK(err(kSession + "{\"type\":\"move\",\"t\":0,\"x\":0,\"y\":0}\n").find("finger id") != std::string::npos);
-  CHECK(err(kSession + "{\"type\":\"move\",\"f\":0,\"x\":0,\"y\":0}\n").find("missing field \"t\"") != std::string::npos);
-  CHECK(err(kSession + "{\"type\":\"move\",\"f\":0,\"t\":-1,\"x\":0,\"y\":0}\n").find("\"t\" must be >= 0") != std::string::npos);
-  CHECK(err(kSession + "{\"type\":\"move\",\"f\":0,\"t\":0,\"x\":\"a\",\"y\":0}\n").find("\"x\" must be a number") != std::string::npos);
+  CHECK(err(kSession + "{\"type\":\"tap\",\"f\":0,\"t\":0,\"x\":0,\"y\":0}\n")
+            .find("unknown event type \"tap\"") != std::string::npos);
+  CHECK(err(kSession + "{\"type\":\"move\",\"t\":0,\"x\":0,\"y\":0}\n").find("finger id") !=
+        std::string::npos);
+  CHECK(
+      err(kSession + "{\"type\":\"move\",\"f\":0,\"x\":0,\"y\":0}\n").find("missing field \"t\"") !=
+      std::string::npos);
+  CHECK(err(kSession + "{\"type\":\"move\",\"f\":0,\"t\":-1,\"x\":0,\"y\":0}\n")
+            .find("\"t\" must be >= 0") != std::string::npos);
+  CHECK(err(kSession + "{\"type\":\"move\",\"f\":0,\"t\":0,\"x\":\"a\",\"y\":0}\n")
+            .find("\"x\" must be a number") != std::string::npos);
   CHECK(err(kSession + kSession).find("rec.jsonl:2: a second session line") == 0);
-  CHECK(err("{\"type\":\"session\",\"screen_w\":0}\n").find("screen_w and screen_h must be > 0") != std::string::npos);
-  CHECK(err("{\"type\":\"session\",\"world_per_px\":-1}\n").find("world_per_px") != std::string::npos);
-  CHECK(err("{\"type\":\"session\",\"crowd\":{\"spread\":0}}\n").find("crowd.spread") != std::string::npos);
-  CHECK(err("{\"type\":\"session\",\"crowd\":{\"centroid\":[1]}}\n").find("[x, y]") != std::string::npos);
-  CHECK(err("{\"type\":\"session\",\"version\":99}\n").find("version 99 is not supported") != std::string::npos);
-  CHECK(err("{\"type\":\"session\",\"designer\":7}\n").find("\"designer\" must be a string") != std::string::npos);
+  CHECK(err("{\"type\":\"session\",\"screen_w\":0}\n").find("screen_w and screen_h must be > 0") !=
+        std::string::npos);
+  CHECK(err("{\"type\":\"session\",\"world_per_px\":-1}\n").find("world_per_px") !=
+        std::string::npos);
+  CHECK(err("{\"type\":\"session\",\"crowd\":{\"spread\":0}}\n").find("crowd.spread") !=
+        std::string::npos);
+  CHECK(err("{\"type\":\"session\",\"crowd\":{\"centroid\":[1]}}\n").find("[x, y]") !=
+        std::string::npos);
+  CHECK(err("{\"type\":\"session\",\"version\":99}\n").find("version 99 is not supported") !=
+        std::string::npos);
+  CHECK(err("{\"type\":\"session\",\"designer\":7}\n").find("\"designer\" must be a string") !=
+        std::string::npos);
   CHECK(err(kSession + "\r\n   \n") == "OK");  // blank lines and CRLF are fine
 }
 
@@ -127,10 +142,12 @@ TEST_CASE("recording: events going back in time are accepted with a warning", "[
   CHECK(w[0].find("back in time") != std::string::npos);
 }
 
-TEST_CASE("recording: the event writer is valid JSON and exact for awkward numbers", "[recording]") {
+TEST_CASE("recording: the event writer is valid JSON and exact for awkward numbers",
+          "[recording]") {
   Recording r = sample();
   r.events.clear();
-  const double xs[] = {0.0, -0.0, 1e-300, 5e-324, 1.7976931348623157e308, 0.1 + 0.2, 1.0 / 3, 640, -12.5};
+  const double xs[] = {0.0,       -0.0,    1e-300, 5e-324, 1.7976931348623157e308,
+                       0.1 + 0.2, 1.0 / 3, 640,    -12.5};
   const std::int64_t fingers[] = {0, -1, 9007199254740993LL, INT64_MIN, INT64_MAX};
   int i = 0;
   for (double x : xs)

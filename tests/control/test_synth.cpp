@@ -52,7 +52,8 @@ TEST_CASE("synth: deterministic for a seed, different across seeds", "[synth]") 
   CHECK(recording_to_jsonl(a[0]) != recording_to_jsonl(a[1]));
 }
 
-TEST_CASE("synth: every style draws every library clip as a valid, realistic recording", "[synth]") {
+TEST_CASE("synth: every style draws every library clip as a valid, realistic recording",
+          "[synth]") {
   int zero_dt = 0, total_dt = 0;
   for (const auto& spec : content::clip_library()) {
     const sim::CrowdClip c = clip(spec.name);
@@ -92,8 +93,10 @@ TEST_CASE("synth: every style draws every library clip as a valid, realistic rec
         if (last_t >= 0 && e.t != last_t) {
           const double dt = e.t - last_t;
           CHECK(dt >= 0.4 / s.sample_hz);
-          if (down > 0) CHECK(dt <= 8.0 / s.sample_hz);  // a few repeated reports in a row
-          else CHECK(dt < 0.15);
+          if (down > 0)
+            CHECK(dt <= 8.0 / s.sample_hz);  // a few repeated reports in a row
+          else
+            CHECK(dt < 0.15);
         }
         if (e.type == TouchType::Down) ++down;
         if (e.type == TouchType::Up) --down;
@@ -141,8 +144,10 @@ TEST_CASE("synth: the intention comes from the clip's motion", "[synth]") {
     CHECK(c.scale < 0.8);
   }
   SECTION("Should twist with the rotation's sign") {
-    CHECK(intended_gesture(clip("rotate_ccw_90"), "rotate_ccw").rotation == Approx(M_PI / 2).epsilon(0.25));
-    CHECK(intended_gesture(clip("rotate_cw_90"), "rotate_cw").rotation == Approx(-M_PI / 2).epsilon(0.25));
+    CHECK(intended_gesture(clip("rotate_ccw_90"), "rotate_ccw").rotation ==
+          Approx(M_PI / 2).epsilon(0.25));
+    CHECK(intended_gesture(clip("rotate_cw_90"), "rotate_cw").rotation ==
+          Approx(-M_PI / 2).epsilon(0.25));
   }
   SECTION("Should split along the split axis into the right number of parts") {
     auto x = intended_gesture(clip("split2_x"), "split2_x");
@@ -166,7 +171,8 @@ TEST_CASE("synth: different screens give different pixels but the same local ges
   b.screen_w = 1080;
   b.screen_h = 1920;
   b.screen_dpi = 420;
-  auto ra = synthesize_gestures(c, c.label, a, 1, 9)[0], rb = synthesize_gestures(c, c.label, b, 1, 9)[0];
+  auto ra = synthesize_gestures(c, c.label, a, 1, 9)[0],
+       rb = synthesize_gestures(c, c.label, b, 1, 9)[0];
   CHECK(ra.meta.world_per_px != rb.meta.world_per_px);
   Gesture ga, gb;
   REQUIRE(recording_to_gesture(ra, &ga));

@@ -30,7 +30,8 @@ TouchEvent ev(TouchType ty, std::int64_t f, double t, double x, double y) {
 TEST_CASE("TouchStream: a one-finger drag ends after the grace period", "[touch]") {
   TouchStream s = make_stream();
   REQUIRE_FALSE(s.feed(ev(TouchType::Down, 3, 1.0, 0, 0)));
-  for (int i = 1; i <= 10; ++i) REQUIRE_FALSE(s.feed(ev(TouchType::Move, 3, 1.0 + i * 0.016, i * 10, 0)));
+  for (int i = 1; i <= 10; ++i)
+    REQUIRE_FALSE(s.feed(ev(TouchType::Move, 3, 1.0 + i * 0.016, i * 10, 0)));
   REQUIRE_FALSE(s.feed(ev(TouchType::Up, 3, 1.2, 100, 0)));
   SECTION("Should not end within the grace period") {
     REQUIRE_FALSE(s.update(1.3));
@@ -66,8 +67,8 @@ TEST_CASE("TouchStream: positions go into the crowd frame (centroid, spread)", "
 TEST_CASE("TouchStream: a two-hand gesture lifting one finger early stays one gesture", "[touch]") {
   TouchStream s = make_stream();
   s.feed(ev(TouchType::Down, 0, 0.0, 0, 0));
-  s.feed(ev(TouchType::Up, 0, 0.3, 0, 0));          // first hand lifts
-  s.feed(ev(TouchType::Down, 1, 0.4, 50, 0));       // 100 ms later: within grace
+  s.feed(ev(TouchType::Up, 0, 0.3, 0, 0));     // first hand lifts
+  s.feed(ev(TouchType::Down, 1, 0.4, 50, 0));  // 100 ms later: within grace
   REQUIRE_FALSE(s.has_gesture());
   s.feed(ev(TouchType::Move, 1, 0.5, 60, 0));
   s.feed(ev(TouchType::Up, 1, 0.6, 70, 0));
@@ -112,14 +113,15 @@ TEST_CASE("TouchStream: repeated timestamps and duplicate points", "[touch]") {
   for (float v : f) REQUIRE(std::isfinite(v));
 }
 
-TEST_CASE("TouchStream: finger ids reused, fingers appearing mid-gesture, double downs", "[touch]") {
+TEST_CASE("TouchStream: finger ids reused, fingers appearing mid-gesture, double downs",
+          "[touch]") {
   TouchStream s = make_stream();
   s.feed(ev(TouchType::Down, 7, 0.0, 0, 0));
-  s.feed(ev(TouchType::Move, 9, 0.05, 100, 0));   // no Down: appears mid-gesture
+  s.feed(ev(TouchType::Move, 9, 0.05, 100, 0));  // no Down: appears mid-gesture
   s.feed(ev(TouchType::Up, 7, 0.1, 0, 0));
-  s.feed(ev(TouchType::Down, 7, 0.12, 200, 0));   // id 7 reused: a new track
-  s.feed(ev(TouchType::Down, 9, 0.15, 300, 0));   // Down for an active id: missed Up
-  s.feed(ev(TouchType::Up, 99, 0.16, 0, 0));      // Up for an unknown finger: ignored
+  s.feed(ev(TouchType::Down, 7, 0.12, 200, 0));  // id 7 reused: a new track
+  s.feed(ev(TouchType::Down, 9, 0.15, 300, 0));  // Down for an active id: missed Up
+  s.feed(ev(TouchType::Up, 99, 0.16, 0, 0));     // Up for an unknown finger: ignored
   s.feed(ev(TouchType::Up, 7, 0.2, 200, 0));
   s.feed(ev(TouchType::Up, 9, 0.2, 300, 0));
   REQUIRE(s.finish());
@@ -150,12 +152,13 @@ TEST_CASE("TouchStream: more than 10 fingers", "[touch]") {
 }
 
 TEST_CASE("TouchStream: NaN and inf are dropped and counted", "[touch]") {
-  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN(),
+               inf = std::numeric_limits<double>::infinity();
   TouchStream s = make_stream();
-  s.feed(ev(TouchType::Down, 0, 0.0, nan, 0));   // cannot start a track without a position
-  s.feed(ev(TouchType::Move, 0, 0.01, 10, 0));   // starts it
+  s.feed(ev(TouchType::Down, 0, 0.0, nan, 0));  // cannot start a track without a position
+  s.feed(ev(TouchType::Move, 0, 0.01, 10, 0));  // starts it
   s.feed(ev(TouchType::Move, 0, 0.02, inf, 3));
-  s.feed(ev(TouchType::Move, 0, nan, 20, 0));    // NaN time
+  s.feed(ev(TouchType::Move, 0, nan, 20, 0));  // NaN time
   s.feed(ev(TouchType::Move, 0, 0.03, 30, -inf));
   s.feed(ev(TouchType::Up, 0, 0.04, 40, 0));
   REQUIRE(s.finish());
@@ -243,7 +246,8 @@ TEST_CASE("TouchStream: partial gesture for the live preview", "[touch]") {
   REQUIRE(extract_features(p, FeatureParams(), &f));
 }
 
-TEST_CASE("recording_to_gesture: a whole recording is one gesture; empty ones are errors", "[touch]") {
+TEST_CASE("recording_to_gesture: a whole recording is one gesture; empty ones are errors",
+          "[touch]") {
   Recording r;
   r.meta.world_per_px = 0.01;
   r.meta.crowd.spread = 1;

@@ -4,10 +4,9 @@
 //
 // The example database is the default one (control::build_default_database, the same code
 // as `crowdctl db build`), built once per test run into a temporary directory.
-#include <catch2/catch.hpp>
-
 #include <unistd.h>
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -138,7 +137,9 @@ std::string scribble_recording(const std::string& file) {
   return path;
 }
 
-std::string q(const std::string& s) { return "'" + s + "'"; }
+std::string q(const std::string& s) {
+  return "'" + s + "'";
+}
 
 }  // namespace
 
@@ -190,10 +191,12 @@ TEST_CASE("replaying a two-finger spread splits the crowd into two groups", "[ga
   REQUIRE(r["squads_end"].size() == 2);
   const json& a = r["squads_end"][0]["centroid"];
   const json& b = r["squads_end"][1]["centroid"];
-  CHECK(std::hypot(a[0].get<double>() - b[0].get<double>(), a[1].get<double>() - b[1].get<double>()) > 3.0);
+  CHECK(std::hypot(a[0].get<double>() - b[0].get<double>(),
+                   a[1].get<double>() - b[1].get<double>()) > 3.0);
 }
 
-TEST_CASE("a gesture unlike any example is answered unknown and the crowd does not move", "[game]") {
+TEST_CASE("a gesture unlike any example is answered unknown and the crowd does not move",
+          "[game]") {
   std::string rec = scribble_recording("scribble.touch.jsonl");
   std::string report = (tmp_dir() / "unknown.json").string();
   int rc = run_game("--headless --frames 400 --scene open_field --db " + q(default_db()) +
@@ -256,9 +259,10 @@ TEST_CASE("designer mode saves a drawn gesture to the database and the index use
   }
   std::string rec = synthetic_recording("move_n_10m", "whole_hand", "designer.touch.jsonl");
   std::string report = (tmp_dir() / "designer.json").string();
-  int rc = run_game("--headless --frames 300 --designer test_designer --clip move_n_10m --autosave --db " +
-                        q(db) + " --replay " + q(rec) + " --report " + q(report),
-                    (tmp_dir() / "designer.log").string());
+  int rc = run_game(
+      "--headless --frames 300 --designer test_designer --clip move_n_10m --autosave --db " +
+          q(db) + " --replay " + q(rec) + " --report " + q(report),
+      (tmp_dir() / "designer.log").string());
   INFO(slurp((tmp_dir() / "designer.log").string()));
   REQUIRE(rc == 0);
   json r = read_report(report);
@@ -324,7 +328,8 @@ TEST_CASE("a recorded session replays to the same outcome", "[game]") {
   REQUIRE(b["gestures"].size() == 1);
   CHECK(a["gestures"][0]["label"] == b["gestures"][0]["label"]);
   CHECK(a["gestures"][0]["status"] == b["gestures"][0]["status"]);
-  CHECK(b["centroid_end"][0].get<double>() == Approx(a["centroid_end"][0].get<double>()).margin(0.5));
+  CHECK(b["centroid_end"][0].get<double>() ==
+        Approx(a["centroid_end"][0].get<double>()).margin(0.5));
 }
 
 TEST_CASE("after a split, a gesture starting on one squad commands that squad alone", "[game]") {
@@ -363,8 +368,9 @@ TEST_CASE("after a split, a gesture starting on one squad commands that squad al
   add(control::TouchType::Up, t0 + 0.8, start + sim::Vec2(0, -px));
   std::string two = (tmp_dir() / "split_then_drag.touch.jsonl").string();
   REQUIRE(control::save_recording(two, rec));
-  REQUIRE(run_game("--headless --frames " + std::to_string(frames1 + 600) + " --replay-delay 0 --db " +
-                       q(default_db()) + " --replay " + q(two) + " --report " + q(r2),
+  REQUIRE(run_game("--headless --frames " + std::to_string(frames1 + 600) +
+                       " --replay-delay 0 --db " + q(default_db()) + " --replay " + q(two) +
+                       " --report " + q(r2),
                    (tmp_dir() / "squad2.log").string()) == 0);
   json b = read_report(r2);
   REQUIRE(b["gestures"].size() == 2);
@@ -439,15 +445,17 @@ TEST_CASE("mouse emulation: left drag is one finger, right drag two mirrored fin
   }
 }
 
-TEST_CASE("designer mode: a scene's crowd performs a clip and the gesture is saved for it", "[game]") {
+TEST_CASE("designer mode: a scene's crowd performs a clip and the gesture is saved for it",
+          "[game]") {
   std::string db = (tmp_dir() / "scene_crowd.db").string();
   fs::copy_file(default_db(), db, fs::copy_options::overwrite_existing);
   std::string rec = synthetic_recording("move_e_10m", "one_finger", "scene_crowd.touch.jsonl");
   std::string report = (tmp_dir() / "scene_crowd.json").string();
-  int rc = run_game("--headless --frames 300 --designer scene_designer --scene canyon --agents 120 "
-                    "--scene-crowd --clip move_e_10m --autosave --db " +
-                        q(db) + " --replay " + q(rec) + " --report " + q(report),
-                    (tmp_dir() / "scene_crowd.log").string());
+  int rc = run_game(
+      "--headless --frames 300 --designer scene_designer --scene canyon --agents 120 "
+      "--scene-crowd --clip move_e_10m --autosave --db " +
+          q(db) + " --replay " + q(rec) + " --report " + q(report),
+      (tmp_dir() / "scene_crowd.log").string());
   INFO(slurp((tmp_dir() / "scene_crowd.log").string()));
   REQUIRE(rc == 0);
   json r = read_report(report);
@@ -511,7 +519,8 @@ sim::Vec2 centroid_of(const json& squad) {
 }
 }  // namespace
 
-TEST_CASE("after two splits, a gesture enclosing two squads commands those two together", "[game]") {
+TEST_CASE("after two splits, a gesture enclosing two squads commands those two together",
+          "[game]") {
   // Run 1: a spread splits the crowd in two squads (session recorded: the game's own mapping).
   std::string syn = synthetic_recording("split2_x", "two_fingers", "enc_spread.touch.jsonl");
   std::string session = (tmp_dir() / "enc_session.touch.jsonl").string();

@@ -82,8 +82,8 @@ TEST_CASE("ETH/UCY parser rejects malformed files naming file and line", "[clip]
     CHECK_THAT(e, Catch::Contains("bad.txt:2:") && Catch::Contains("x"));
   }
   SECTION("Should reject missing columns") {
-    CHECK_THAT(error_of("0 1 1 2\n\n10 1 2\n"), Catch::Contains("bad.txt:3:") &&
-                                                     Catch::Contains("4 columns"));
+    CHECK_THAT(error_of("0 1 1 2\n\n10 1 2\n"),
+               Catch::Contains("bad.txt:3:") && Catch::Contains("4 columns"));
   }
   SECTION("Should reject NaN and inf") {
     CHECK_THAT(error_of("0 1 nan 2\n"), Catch::Contains("bad.txt:1:") && Catch::Contains("finite"));
@@ -266,9 +266,9 @@ TEST_CASE("Real-data check: feature + simulator vs constant velocity on students
   CHECK(std::isfinite(r.representation_error));
   CHECK(std::isfinite(r.constant_velocity_error));
   // Recorded, not required: whether the representation beats the baseline on these windows.
-  WARN("students001, 3 windows of 8 s: representation " << r.representation_error
-       << ", constant velocity " << r.constant_velocity_error << " (ours better in " << r.wins
-       << "/3)");
+  WARN("students001, 3 windows of 8 s: representation "
+       << r.representation_error << ", constant velocity " << r.constant_velocity_error
+       << " (ours better in " << r.wins << "/3)");
 }
 
 TEST_CASE("Real-data check rejects bad settings and short clips", "[clip]") {
@@ -285,8 +285,7 @@ TEST_CASE("Real-data check rejects bad settings and short clips", "[clip]") {
   CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("no window"));
 }
 
-TEST_CASE("Real-data check on a synthetic turn: the feature beats constant velocity",
-          "[clip]") {
+TEST_CASE("Real-data check on a synthetic turn: the feature beats constant velocity", "[clip]") {
   // Synthetic (content library): a crowd that walks east then turns left. Constant velocity
   // keeps walking east; the fitted motion turns.
   sim::CrowdClip c;

@@ -319,7 +319,8 @@ TEST_CASE("GMM degenerate data gives valid models", "[gmm]") {
   }
   SECTION("Should fit far-apart clusters where densities underflow (log-domain fallback)") {
     Eigen::MatrixXd X(200, 2);
-    for (int i = 0; i < 200; ++i) X.row(i) << (i < 100 ? 0.0 : 1e5) + 0.01 * (i % 10), 0.01 * (i % 7);
+    for (int i = 0; i < 200; ++i)
+      X.row(i) << (i < 100 ? 0.0 : 1e5) + 0.01 * (i % 10), 0.01 * (i % 7);
     gp.k = 1;
     sim::Gmm g;
     REQUIRE(sim::fit_gmm(X, {}, gp, &g));

@@ -1,17 +1,17 @@
 // test_motion.cpp - the crowd-motion feature: grouping (split, line, move, expand, noise),
 // partial presence, degenerate crowds, W2, distance, interpolation, resampling, JSON.
+#include <lemon/network_simplex.h>
+#include <lemon/smart_graph.h>
+
 #include <Eigen/Eigenvalues>
-#include <catch2/catch.hpp>
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <functional>
 #include <random>
 
 #include "real_data.h"
 #include "sim/motion.h"
-
-#include <lemon/network_simplex.h>
-#include <lemon/smart_graph.h>
 
 using sim::CrowdClip;
 using sim::CrowdMotion;
@@ -54,7 +54,8 @@ CrowdClip make_clip(const std::vector<Vec2>& start, double duration,
 }
 
 double ratio(const sim::Mat2& m) {
-  const double h = 0.5 * m.trace(), r = std::sqrt(0.25 * (m.xx - m.yy) * (m.xx - m.yy) + m.xy * m.xy);
+  const double h = 0.5 * m.trace(),
+               r = std::sqrt(0.25 * (m.xx - m.yy) * (m.xx - m.yy) + m.xy * m.xy);
   return (h + r) / (h - r);
 }
 
@@ -69,13 +70,20 @@ CrowdMotion fit(const CrowdClip& clip, std::vector<int>* assignment = nullptr) {
 
 CrowdClip split_clip() {
   auto start = disc(40, 2.0, 10, 5);
-  return make_clip(start, 4.0, [](int, Vec2 p, double s) {
-    return p + Vec2{(p.x < 10 ? -6.0 : 6.0) * s, 0};
-  }, "split2");
+  return make_clip(
+      start, 4.0,
+      [](int, Vec2 p, double s) {
+        return p + Vec2{(p.x < 10 ? -6.0 : 6.0) * s, 0};
+      },
+      "split2");
 }
 CrowdClip move_clip(double dx = 8) {
-  return make_clip(disc(30, 2.0, 0, 0, 9), 5.0,
-                   [dx](int, Vec2 p, double s) { return p + Vec2{dx * s, 0}; }, "move");
+  return make_clip(
+      disc(30, 2.0, 0, 0, 9), 5.0,
+      [dx](int, Vec2 p, double s) {
+        return p + Vec2{dx * s, 0};
+      },
+      "move");
 }
 
 sim::Gaussian2 g2(double mx, double my, double a, double b, double c) {
@@ -103,8 +111,10 @@ TEST_CASE("Crowd-motion fitting groups characters by how they move", "[motion]")
     CrowdMotion m = fit(split_clip(), &asg);
     REQUIRE(m.num_groups() == 2);
     CHECK(m.groups[0].weight + m.groups[1].weight == Approx(1.0));
-    const double start_sep = sim::length(m.groups[0].steps.front().mean - m.groups[1].steps.front().mean);
-    const double end_sep = sim::length(m.groups[0].steps.back().mean - m.groups[1].steps.back().mean);
+    const double start_sep =
+        sim::length(m.groups[0].steps.front().mean - m.groups[1].steps.front().mean);
+    const double end_sep =
+        sim::length(m.groups[0].steps.back().mean - m.groups[1].steps.back().mean);
     CHECK(end_sep > 4 * start_sep);
     CHECK(start_sep < 1.5);  // local units: the halves of one crowd are adjacent
     // Every character on the left went with the left group.
@@ -122,9 +132,8 @@ TEST_CASE("Crowd-motion fitting groups characters by how they move", "[motion]")
     std::sort(order.begin(), order.end(), [&](int a, int b) { return start[a].x < start[b].x; });
     std::vector<Vec2> slot(start.size());
     for (size_t r = 0; r < order.size(); ++r) slot[order[r]] = Vec2{-6.0 + 12.0 * r / 39.0, 0};
-    CrowdMotion m = fit(make_clip(start, 6.0, [&](int c, Vec2 p, double s) {
-      return p * (1 - s) + slot[c] * s;
-    }, "line"));
+    CrowdMotion m = fit(make_clip(
+        start, 6.0, [&](int c, Vec2 p, double s) { return p * (1 - s) + slot[c] * s; }, "line"));
     REQUIRE(m.num_groups() == 1);
     CHECK(ratio(m.groups[0].steps.front().cov) < 2.0);
     CHECK(ratio(m.groups[0].steps.back().cov) > 50.0);
@@ -146,7 +155,8 @@ TEST_CASE("Crowd-motion fitting groups characters by how they move", "[motion]")
   }
   SECTION("Should keep expansion and rotation (continuous motion fields) as one group") {
     auto start = disc(60, 2.0, 0, 0, 4);
-    CrowdMotion e = fit(make_clip(start, 4.0, [](int, Vec2 p, double s) { return p * (1 + 2 * s); }));
+    CrowdMotion e =
+        fit(make_clip(start, 4.0, [](int, Vec2 p, double s) { return p * (1 + 2 * s); }));
     CHECK(e.num_groups() == 1);
     CrowdMotion r = fit(make_clip(start, 4.0, [](int, Vec2 p, double s) {
       const double a = 1.5 * s;
@@ -210,14 +220,17 @@ TEST_CASE("Crowd-motion fitting handles partial presence and degenerate crowds",
       return p + Vec2{0, 4 * s};
     }));
     CHECK(one.num_groups() == 1);
-    CHECK(sim::start_frame(make_clip({Vec2{3, 3}}, 2.0, [](int, Vec2 p, double) { return p; }))
-              .spread == sim::kMinCrowdSpread);
+    CHECK(sim::start_frame(make_clip({Vec2{3, 3}}, 2.0, [](int, Vec2 p, double) {
+            return p;
+          })).spread == sim::kMinCrowdSpread);
     std::vector<Vec2> point(20, Vec2{1, 1});
     CrowdMotion pt = fit(make_clip(point, 2.0, [](int, Vec2 p, double) { return p; }));
     CHECK(pt.num_groups() == 1);
     std::vector<Vec2> line;
     for (int i = 0; i < 20; ++i) line.push_back(Vec2{i * 0.5, 0});
-    CrowdMotion col = fit(make_clip(line, 2.0, [](int, Vec2 p, double s) { return p + Vec2{s, 0}; }));
+    CrowdMotion col = fit(make_clip(line, 2.0, [](int, Vec2 p, double s) {
+      return p + Vec2{s, 0};
+    }));
     for (const auto& g : col.groups)
       for (const auto& st : g.steps) CHECK(st.cov.det() > 0);
     // All agents stacked and moving apart in opposite directions.
@@ -253,7 +266,8 @@ TEST_CASE("Wasserstein-2 between Gaussians", "[motion]") {
   SECTION("Should match the known value for commuting covariances") {
     // |m|^2 = 25, tr I + tr 4I - 2 tr sqrt(4I) = 2 + 8 - 8 = 2.
     CHECK(sim::wasserstein2_sq(g2(0, 0, 1, 0, 1), g2(3, 4, 4, 0, 4)) == Approx(27.0));
-    CHECK(sim::wasserstein2_sq(g2(1, 2, 2, 0.5, 1), g2(1, 2, 2, 0.5, 1)) == Approx(0).margin(1e-12));
+    CHECK(sim::wasserstein2_sq(g2(1, 2, 2, 0.5, 1), g2(1, 2, 2, 0.5, 1)) ==
+          Approx(0).margin(1e-12));
   }
   SECTION("Should match the matrix formula for non-commuting covariances") {
     auto a = g2(0.3, -1, 2.0, 0.7, 0.5), b = g2(-1, 0.5, 0.2, -0.1, 3.0);

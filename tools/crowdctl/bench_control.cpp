@@ -97,8 +97,9 @@ control::Gesture five_finger_gesture() {
 
 void run(const Opts& o) {
   json out = {{"synthetic", true},
-              {"note", "all figures on synthetic data: content library clips x synthetic designer "
-                       "styles; the 1,000,000 set is generated from those examples"}};
+              {"note",
+               "all figures on synthetic data: content library clips x synthetic designer "
+               "styles; the 1,000,000 set is generated from those examples"}};
   // --- 1. features ---
   {
     control::Gesture g = five_finger_gesture();
@@ -112,11 +113,15 @@ void run(const Opts& o) {
       if (!s) throw std::runtime_error(s.message());
     }
     Timing tm = summarize(t);
-    out["features"] = {{"what", "extract_features, 5 fingers x 2 s x 120 Hz"}, {"dim", f.size()},
-                       {"time", to_json(tm)}, {"target_us", 50}, {"median_us", tm.median_ms * 1000}};
+    out["features"] = {{"what", "extract_features, 5 fingers x 2 s x 120 Hz"},
+                       {"dim", f.size()},
+                       {"time", to_json(tm)},
+                       {"target_us", 50},
+                       {"median_us", tm.median_ms * 1000}};
   }
   // --- 2. db build of N recordings (also the 10,000 examples of the next stages) ---
-  fs::path dir = fs::temp_directory_path() / ("crowdctl_bench_control_" + std::to_string(::getpid()));
+  fs::path dir =
+      fs::temp_directory_path() / ("crowdctl_bench_control_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::string dbpath = (dir / "bench.db").string();
   for (const char* s : {"", "-wal", "-shm"}) fs::remove(dbpath + s);
@@ -124,7 +129,8 @@ void run(const Opts& o) {
   if (auto s = control::Database::open(dbpath, control::OpenMode::Create, &db); !s)
     throw std::runtime_error(s.message());
   control::DefaultBuildParams bp;
-  const int per_clip = static_cast<int>(content::clip_library().size() * control::designer_styles().size());
+  const int per_clip =
+      static_cast<int>(content::clip_library().size() * control::designer_styles().size());
   bp.gestures_per_style = std::max(1, (o.build_recordings + per_clip - 1) / per_clip);
   bp.max_recordings = o.build_recordings;
   bp.bulk_load = true;  // as `crowdctl db build` does
@@ -132,12 +138,18 @@ void run(const Opts& o) {
   note(o, "bench control: db build ...\n");
   auto tb = clock_type::now();
   std::clock_t cpu0 = std::clock();
-  if (auto s = control::build_default_database(db, bp, nullptr, &bst); !s) throw std::runtime_error(s.message());
+  if (auto s = control::build_default_database(db, bp, nullptr, &bst); !s)
+    throw std::runtime_error(s.message());
   double build_s = ms_since(tb) / 1000;
   double build_cpu_s = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
-  out["db_build"] = {{"recordings", bst.recordings}, {"clips", bst.clips}, {"styles", bst.styles},
-                     {"seconds", build_s}, {"cpu_seconds", build_cpu_s}, {"seconds_clips_and_fits", bst.seconds_clips},
-                     {"seconds_gestures_and_features", bst.seconds_gestures}, {"target_s", 10}};
+  out["db_build"] = {{"recordings", bst.recordings},
+                     {"clips", bst.clips},
+                     {"styles", bst.styles},
+                     {"seconds", build_s},
+                     {"cpu_seconds", build_cpu_s},
+                     {"seconds_clips_and_fits", bst.seconds_clips},
+                     {"seconds_gestures_and_features", bst.seconds_gestures},
+                     {"target_s", 10}};
   control::QueryEngine engine;
   control::QueryParams qp;
   qp.knn.method = control::KnnMethod::Exact;
@@ -157,7 +169,8 @@ void run(const Opts& o) {
       const auto& spec = lib[rng() % lib.size()];
       sim::CrowdClip clip;
       content::make_clip(spec.name, 40, rng() % 1000, &clip);
-      auto recs = control::synthesize_gestures(clip, clip.label, styles[rng() % styles.size()], 1, rng());
+      auto recs =
+          control::synthesize_gestures(clip, clip.label, styles[rng() % styles.size()], 1, rng());
       for (auto& r : recs) {
         std::vector<float> f;
         if (!control::recording_features(r, control::FeatureParams(), &f)) continue;
@@ -184,11 +197,16 @@ void run(const Opts& o) {
         if (rep == 0) agree += control::recall_at_k(b, a);
       }
     Timing e = summarize(te), f = summarize(tbf);
-    out["knn_exact"] = {{"examples", n}, {"dim", dim}, {"k", k}, {"method", "FLANN KDTreeSingleIndex"},
-                        {"time", to_json(e)}, {"brute_force", to_json(f)},
+    out["knn_exact"] = {{"examples", n},
+                        {"dim", dim},
+                        {"k", k},
+                        {"method", "FLANN KDTreeSingleIndex"},
+                        {"time", to_json(e)},
+                        {"brute_force", to_json(f)},
                         {"recall_vs_brute_force", agree / qfeat.size()},
                         {"speedup_vs_brute_force", f.median_ms / std::max(1e-9, e.median_ms)},
-                        {"memory_bytes", engine.index().memory_bytes()}, {"target_ms", 0.2}};
+                        {"memory_bytes", engine.index().memory_bytes()},
+                        {"target_ms", 0.2}};
   }
   // --- 4. gesture end -> crowd motion ready, 10,000 examples; + sim for 5,000 agents ---
   {
@@ -245,13 +263,17 @@ void run(const Opts& o) {
       (void)asg;
     }
     out["gesture_to_motion"] = {
-        {"examples", n}, {"queries", qrecs.size()}, {"accepted", accepted},
+        {"examples", n},
+        {"queries", qrecs.size()},
+        {"accepted", accepted},
         {"what", "features + exact KNN + weights + sim::interpolate_motions"},
-        {"time", to_json(summarize(tq))}, {"brute_force_pipeline", to_json(summarize(tqbf))},
+        {"time", to_json(summarize(tq))},
+        {"brute_force_pipeline", to_json(summarize(tqbf))},
         {"target_ms", 1.0},
         {"assign_to_groups_5000", to_json(summarize(tassign))},
         {"crowdsim_command_5000", to_json(summarize(tcmd))},
-        {"total_with_command", to_json(summarize(tall))}, {"target_total_ms", 2.0}};
+        {"total_with_command", to_json(summarize(tall))},
+        {"target_total_ms", 2.0}};
   }
   // --- 5. approximate at 1,000,000 generated examples ---
   {
@@ -262,7 +284,8 @@ void run(const Opts& o) {
     std::map<std::int64_t, int> clip_slot;
     const auto& ex = engine.examples().examples;
     for (int i = 0; i < n; ++i) {
-      auto [it, fresh] = clip_slot.emplace(ex[static_cast<std::size_t>(i)].clip_id, static_cast<int>(by_clip_rows.size()));
+      auto [it, fresh] = clip_slot.emplace(ex[static_cast<std::size_t>(i)].clip_id,
+                                           static_cast<int>(by_clip_rows.size()));
       if (fresh) by_clip_rows.emplace_back();
       by_clip_rows[static_cast<std::size_t>(it->second)].push_back(i);
     }
@@ -271,7 +294,8 @@ void run(const Opts& o) {
     std::normal_distribution<float> g(0, 1);
     for (int i = 0; i < o.large; ++i) {
       int a = static_cast<int>(rng() % n);
-      const auto& rows = by_clip_rows[static_cast<std::size_t>(clip_slot[ex[static_cast<std::size_t>(a)].clip_id])];
+      const auto& rows = by_clip_rows[static_cast<std::size_t>(
+          clip_slot[ex[static_cast<std::size_t>(a)].clip_id])];
       int b = rows[rng() % rows.size()];
       float t = std::uniform_real_distribution<float>(0, 1)(rng);
       const float* pa = engine.index().row(a);
@@ -286,8 +310,8 @@ void run(const Opts& o) {
     std::vector<double> tbf;
     for (int i = 0; i < nq; ++i) {
       auto t0 = clock_type::now();
-      control::brute_force_knn(big.data(), o.large, dim, qfeat[static_cast<std::size_t>(i)].data(), 5,
-                               &truth[static_cast<std::size_t>(i)]);
+      control::brute_force_knn(big.data(), o.large, dim, qfeat[static_cast<std::size_t>(i)].data(),
+                               5, &truth[static_cast<std::size_t>(i)]);
       tbf.push_back(ms_since(t0));
     }
     Timing bt = summarize(tbf);
@@ -316,19 +340,29 @@ void run(const Opts& o) {
             if (rep == 0) recall += control::recall_at_k(truth[static_cast<std::size_t>(i)], a);
           }
         Timing at = summarize(ta);
-        rows.push_back({{"examples", o.large}, {"generated", true}, {"dim", dim}, {"k", 5},
+        rows.push_back({{"examples", o.large},
+                        {"generated", true},
+                        {"dim", dim},
+                        {"k", 5},
                         {"method", "PCA + FLANN randomised kd-trees + exact re-rank"},
-                        {"pca_dims", kp.pca_dims}, {"trees", kp.trees}, {"checks", checks},
-                        {"rerank_factor", rerank}, {"build_seconds", build_ms / 1000},
-                        {"memory_bytes", approx.memory_bytes()}, {"queries", nq},
-                        {"time", to_json(at)}, {"brute_force", to_json(bt)},
+                        {"pca_dims", kp.pca_dims},
+                        {"trees", kp.trees},
+                        {"checks", checks},
+                        {"rerank_factor", rerank},
+                        {"build_seconds", build_ms / 1000},
+                        {"memory_bytes", approx.memory_bytes()},
+                        {"queries", nq},
+                        {"time", to_json(at)},
+                        {"brute_force", to_json(bt)},
                         {"recall_at_5", recall / nq},
                         {"speedup_vs_brute_force", bt.median_ms / std::max(1e-9, at.median_ms)},
-                        {"target_ms", 1.0}, {"target_recall", 0.95}});
-        note(o, "%s\n", "  PCA " + std::to_string(kp.pca_dims) + " trees " + std::to_string(kp.trees) +
-                           " checks " + std::to_string(checks) + " rerank " + std::to_string(rerank) +
-                           ": median " + std::to_string(at.median_ms) + " ms, recall@5 " +
-                           std::to_string(recall / nq));
+                        {"target_ms", 1.0},
+                        {"target_recall", 0.95}});
+        note(o, "%s\n",
+             "  PCA " + std::to_string(kp.pca_dims) + " trees " + std::to_string(kp.trees) +
+                 " checks " + std::to_string(checks) + " rerank " + std::to_string(rerank) +
+                 ": median " + std::to_string(at.median_ms) + " ms, recall@5 " +
+                 std::to_string(recall / nq));
       }
       return rows;
     };
@@ -345,15 +379,18 @@ void run(const Opts& o) {
         rmax = std::max(rmax, r["recall_at_5"].get<double>());
         tmax = std::max(tmax, r["time"]["median_ms"].get<double>());
       }
-      out["knn_approximate_builds"] = {{"builds", o.builds}, {"recall_at_5_min", rmin},
-                                       {"recall_at_5_max", rmax}, {"median_ms_max", tmax},
+      out["knn_approximate_builds"] = {{"builds", o.builds},
+                                       {"recall_at_5_min", rmin},
+                                       {"recall_at_5_max", rmax},
+                                       {"median_ms_max", tmax},
                                        {"rows", builds}};
     }
     if (o.sweep) {
       json sweep = json::array();
-      const std::vector<std::pair<int, int>> searches = {{256, 8},  {512, 8},  {768, 8},  {256, 16},
-                                                         {384, 16}, {512, 16}, {1024, 16}, {512, 24}};
-      for (auto [pca, trees] : std::vector<std::pair<int, int>>{{32, 4}, {48, 4}, {64, 4}, {64, 8}, {80, 4}}) {
+      const std::vector<std::pair<int, int>> searches = {
+          {256, 8}, {512, 8}, {768, 8}, {256, 16}, {384, 16}, {512, 16}, {1024, 16}, {512, 24}};
+      for (auto [pca, trees] :
+           std::vector<std::pair<int, int>>{{32, 4}, {48, 4}, {64, 4}, {64, 8}, {80, 4}}) {
         control::KnnIndexParams kp = o.approx;
         kp.pca_dims = pca;
         kp.trees = trees;
@@ -374,36 +411,44 @@ void run(const Opts& o) {
   auto& ke = out["knn_exact"];
   auto& gm = out["gesture_to_motion"];
   auto& ka = out["knn_approximate"];
-  std::printf("crowdctl bench control  (SYNTHETIC data: library clips x synthetic designer styles)\n");
+  std::printf(
+      "crowdctl bench control  (SYNTHETIC data: library clips x synthetic designer styles)\n");
   std::printf("  features (5 fingers, 2 s, 120 Hz, dim %d): median %.1f us  (target < 50 us)\n",
               f["dim"].get<int>(), f["median_us"].get<double>());
-  std::printf("  db build, %lld recordings: %.2f s wall, %.2f s CPU  (clips+fits %.2f s)  (target < 10 s)\n",
-              kb["recordings"].get<long long>(), kb["seconds"].get<double>(), kb["cpu_seconds"].get<double>(),
-              kb["seconds_clips_and_fits"].get<double>());
-  std::printf("  KNN k=5, %d examples, exact kd-tree: median %.4f ms, p95 %.4f | brute force %.4f ms "
-              "(x%.2f), agreement %.3f  (target < 0.2 ms)\n",
-              ke["examples"].get<int>(), ke["time"]["median_ms"].get<double>(),
-              ke["time"]["p95_ms"].get<double>(), ke["brute_force"]["median_ms"].get<double>(),
-              ke["speedup_vs_brute_force"].get<double>(), ke["recall_vs_brute_force"].get<double>());
-  std::printf("  gesture end -> crowd motion, %d examples: median %.4f ms (brute-force pipeline %.4f ms) "
-              "(target < 1 ms); %d/%d accepted\n",
-              gm["examples"].get<int>(), gm["time"]["median_ms"].get<double>(),
-              gm["brute_force_pipeline"]["median_ms"].get<double>(), gm["accepted"].get<int>(),
-              static_cast<int>(gm["queries"].get<std::size_t>()));
-  std::printf("    + sim::assign_to_groups 5,000 agents: median %.4f ms; CrowdSim::command 5,000 agents: "
-              "median %.4f ms; total gesture->command %.4f ms (target < 2 ms)\n",
-              gm["assign_to_groups_5000"]["median_ms"].get<double>(),
-              gm["crowdsim_command_5000"]["median_ms"].get<double>(),
-              gm["total_with_command"]["median_ms"].get<double>());
-  std::printf("  KNN k=5, %d generated examples, approximate: median %.4f ms, p95 %.4f, recall@5 %.3f | "
-              "brute force %.2f ms (x%.0f); build %.2f s, memory %.0f MB  (target < 1 ms at recall >= 0.95)\n",
-              ka["examples"].get<int>(), ka["time"]["median_ms"].get<double>(),
-              ka["time"]["p95_ms"].get<double>(), ka["recall_at_5"].get<double>(),
-              ka["brute_force"]["median_ms"].get<double>(), ka["speedup_vs_brute_force"].get<double>(),
-              ka["build_seconds"].get<double>(), ka["memory_bytes"].get<double>() / 1e6);
-  std::printf("    settings: PCA %d, %d trees, %d checks, rerank %d; %d queries\n", ka["pca_dims"].get<int>(),
-              ka["trees"].get<int>(), ka["checks"].get<int>(), ka["rerank_factor"].get<int>(),
-              ka["queries"].get<int>());
+  std::printf(
+      "  db build, %lld recordings: %.2f s wall, %.2f s CPU  (clips+fits %.2f s)  (target < 10 "
+      "s)\n",
+      kb["recordings"].get<long long>(), kb["seconds"].get<double>(),
+      kb["cpu_seconds"].get<double>(), kb["seconds_clips_and_fits"].get<double>());
+  std::printf(
+      "  KNN k=5, %d examples, exact kd-tree: median %.4f ms, p95 %.4f | brute force %.4f ms "
+      "(x%.2f), agreement %.3f  (target < 0.2 ms)\n",
+      ke["examples"].get<int>(), ke["time"]["median_ms"].get<double>(),
+      ke["time"]["p95_ms"].get<double>(), ke["brute_force"]["median_ms"].get<double>(),
+      ke["speedup_vs_brute_force"].get<double>(), ke["recall_vs_brute_force"].get<double>());
+  std::printf(
+      "  gesture end -> crowd motion, %d examples: median %.4f ms (brute-force pipeline %.4f ms) "
+      "(target < 1 ms); %d/%d accepted\n",
+      gm["examples"].get<int>(), gm["time"]["median_ms"].get<double>(),
+      gm["brute_force_pipeline"]["median_ms"].get<double>(), gm["accepted"].get<int>(),
+      static_cast<int>(gm["queries"].get<std::size_t>()));
+  std::printf(
+      "    + sim::assign_to_groups 5,000 agents: median %.4f ms; CrowdSim::command 5,000 agents: "
+      "median %.4f ms; total gesture->command %.4f ms (target < 2 ms)\n",
+      gm["assign_to_groups_5000"]["median_ms"].get<double>(),
+      gm["crowdsim_command_5000"]["median_ms"].get<double>(),
+      gm["total_with_command"]["median_ms"].get<double>());
+  std::printf(
+      "  KNN k=5, %d generated examples, approximate: median %.4f ms, p95 %.4f, recall@5 %.3f | "
+      "brute force %.2f ms (x%.0f); build %.2f s, memory %.0f MB  (target < 1 ms at recall >= "
+      "0.95)\n",
+      ka["examples"].get<int>(), ka["time"]["median_ms"].get<double>(),
+      ka["time"]["p95_ms"].get<double>(), ka["recall_at_5"].get<double>(),
+      ka["brute_force"]["median_ms"].get<double>(), ka["speedup_vs_brute_force"].get<double>(),
+      ka["build_seconds"].get<double>(), ka["memory_bytes"].get<double>() / 1e6);
+  std::printf("    settings: PCA %d, %d trees, %d checks, rerank %d; %d queries\n",
+              ka["pca_dims"].get<int>(), ka["trees"].get<int>(), ka["checks"].get<int>(),
+              ka["rerank_factor"].get<int>(), ka["queries"].get<int>());
   if (out.contains("knn_approximate_builds")) {
     const auto& b = out["knn_approximate_builds"];
     std::printf("    over %d independent builds: recall@5 %.3f .. %.3f, worst median %.4f ms\n",
@@ -411,15 +456,16 @@ void run(const Opts& o) {
                 b["recall_at_5_max"].get<double>(), b["median_ms_max"].get<double>());
   }
   if (out.contains("knn_approximate_sweep")) {
-    std::printf("  sweep (same %d examples, same queries):\n   pca trees checks rerank  median_ms  p95_ms  "
-                "recall@5  build_s  memory_MB\n",
-                ka["examples"].get<int>());
+    std::printf(
+        "  sweep (same %d examples, same queries):\n   pca trees checks rerank  median_ms  p95_ms  "
+        "recall@5  build_s  memory_MB\n",
+        ka["examples"].get<int>());
     for (const auto& r : out["knn_approximate_sweep"])
-      std::printf("   %3d %5d %6d %6d  %9.4f %7.3f  %8.3f  %7.1f  %9.0f\n", r["pca_dims"].get<int>(),
-                  r["trees"].get<int>(), r["checks"].get<int>(), r["rerank_factor"].get<int>(),
-                  r["time"]["median_ms"].get<double>(), r["time"]["p95_ms"].get<double>(),
-                  r["recall_at_5"].get<double>(), r["build_seconds"].get<double>(),
-                  r["memory_bytes"].get<double>() / 1e6);
+      std::printf("   %3d %5d %6d %6d  %9.4f %7.3f  %8.3f  %7.1f  %9.0f\n",
+                  r["pca_dims"].get<int>(), r["trees"].get<int>(), r["checks"].get<int>(),
+                  r["rerank_factor"].get<int>(), r["time"]["median_ms"].get<double>(),
+                  r["time"]["p95_ms"].get<double>(), r["recall_at_5"].get<double>(),
+                  r["build_seconds"].get<double>(), r["memory_bytes"].get<double>() / 1e6);
   }
 }
 
@@ -430,22 +476,27 @@ void run(const Opts& o) {
 void register_bench_control(CLI::App& bench) {
   auto o = std::make_shared<Opts>();
   CLI::App* cmd = bench.add_subcommand(
-      "control", "Gesture features, KNN (exact 10k, approximate 1M, vs brute force), gesture -> crowd "
-                 "motion, db build (synthetic data)");
+      "control",
+      "Gesture features, KNN (exact 10k, approximate 1M, vs brute force), gesture -> crowd "
+      "motion, db build (synthetic data)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr");
-  cmd->add_option("--large", o->large, "Generated examples for the approximate index [1000, 5000000]")
+  cmd->add_option("--large", o->large,
+                  "Generated examples for the approximate index [1000, 5000000]")
       ->check(CLI::Range(1000, 5000000));
-  cmd->add_option("--queries", o->queries, "Query gestures [10, 10000]")->check(CLI::Range(10, 10000));
+  cmd->add_option("--queries", o->queries, "Query gestures [10, 10000]")
+      ->check(CLI::Range(10, 10000));
   cmd->add_option("--build-recordings", o->build_recordings,
                   "Recordings in the benchmark database build [100, 100000]")
       ->check(CLI::Range(100, 100000));
-  cmd->add_option("--large-queries", o->large_queries,
-                  "Queries against the large set, each also brute-forced [10, 10000] (capped by --queries)")
+  cmd->add_option(
+         "--large-queries", o->large_queries,
+         "Queries against the large set, each also brute-forced [10, 10000] (capped by --queries)")
       ->check(CLI::Range(10, 10000));
-  cmd->add_flag("--sweep", o->sweep,
-                "Also measure a grid of approximate-index settings (PCA dims, trees, checks, rerank) "
-                "on the same large set");
+  cmd->add_flag(
+      "--sweep", o->sweep,
+      "Also measure a grid of approximate-index settings (PCA dims, trees, checks, rerank) "
+      "on the same large set");
   cmd->add_option("--builds", o->builds,
                   "Independent builds of the chosen approximate index (FLANN's trees vary) [1, 10]")
       ->check(CLI::Range(1, 10));
@@ -453,9 +504,11 @@ void register_bench_control(CLI::App& bench) {
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--trees", o->approx.trees, "Approximate index: randomised kd-trees [1, 16]")
       ->check(CLI::Range(1, 16));
-  cmd->add_option("--checks", o->approx.checks, "Approximate index: leaves checked per query [1, 100000]")
+  cmd->add_option("--checks", o->approx.checks,
+                  "Approximate index: leaves checked per query [1, 100000]")
       ->check(CLI::Range(1, 100000));
-  cmd->add_option("--rerank", o->approx.rerank_factor, "Approximate index: candidates per neighbour [1, 100]")
+  cmd->add_option("--rerank", o->approx.rerank_factor,
+                  "Approximate index: candidates per neighbour [1, 100]")
       ->check(CLI::Range(1, 100));
   cmd->callback([o] {
     try {

@@ -7,6 +7,9 @@
 // [SECTION] Running the reference (bench/gmm_sklearn.py under /usr/bin/python3)
 // [SECTION] The benchmark
 // [SECTION] Registration
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,8 +21,6 @@
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include "commands.h"
 #include "sim/gmm.h"
@@ -133,8 +134,8 @@ std::vector<double> time_ms(int repeats, F&& f) {
   for (int r = 0; r < repeats; ++r) {
     auto t0 = std::chrono::steady_clock::now();
     f();
-    t.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
-                    .count());
+    t.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
   }
   return t;
 }
@@ -166,9 +167,8 @@ void run_gmm_bench(const GmmBenchOptions& o) {
   sim::GmmSelection sel;
   if (sim::Status s = sim::select_gmm(X, {}, 1, o.k_max, gp, sim::Criterion::BIC, &sel); !s)
     bench_fail(s.message());
-  auto sweep_t = time_ms(o.repeats, [&] {
-    (void)sim::select_gmm(X, {}, 1, o.k_max, gp, sim::Criterion::BIC, &sel);
-  });
+  auto sweep_t = time_ms(
+      o.repeats, [&] { (void)sim::select_gmm(X, {}, 1, o.k_max, gp, sim::Criterion::BIC, &sel); });
   // Our per-k models of the sweep (same seeds as select_gmm uses) for the per-k table.
   std::vector<sim::Gmm> per_k;
   for (int k = 1; k <= o.k_max; ++k) {
@@ -184,12 +184,13 @@ void run_gmm_bench(const GmmBenchOptions& o) {
   std::string ref_error;
   const std::string script = locate_script(o.script);
   std::error_code ec;
-  const auto dir = std::filesystem::temp_directory_path(ec) /
-                   ("crowdctl-bench-gmm-" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path(ec) / ("crowdctl-bench-gmm-" + std::to_string(getpid()));
   if (script.empty()) {
     ref_error = "reference script bench/gmm_sklearn.py not found (use --reference-script)";
   } else if (!std::filesystem::exists(o.python, ec)) {
-    ref_error = "python interpreter " + o.python + " not found (scikit-learn 1.2.1 needs "
+    ref_error = "python interpreter " + o.python +
+                " not found (scikit-learn 1.2.1 needs "
                 "Debian's python3-sklearn under /usr/bin/python3)";
   } else {
     std::filesystem::create_directories(dir, ec);
@@ -237,14 +238,20 @@ void run_gmm_bench(const GmmBenchOptions& o) {
   j["data"] = "synthetic: " + std::to_string(o.points) +
               " 2-D points from 4 overlapping Gaussian clusters (seed " + std::to_string(o.seed) +
               ")";
-  j["settings"] = {{"k", o.k},           {"covariance", "full"}, {"tol", gp.tol},
-                   {"reg_covar", gp.reg_covar}, {"max_iter", gp.max_iter}, {"n_init", 1},
-                   {"init", "crowdctl k-means++ (+Lloyd) initial model, passed to scikit-learn "
-                            "via weights_init/means_init/precisions_init"}};
+  j["settings"] = {{"k", o.k},
+                   {"covariance", "full"},
+                   {"tol", gp.tol},
+                   {"reg_covar", gp.reg_covar},
+                   {"max_iter", gp.max_iter},
+                   {"n_init", 1},
+                   {"init",
+                    "crowdctl k-means++ (+Lloyd) initial model, passed to scikit-learn "
+                    "via weights_init/means_init/precisions_init"}};
   j["points"] = o.points;
   j["repeats"] = o.repeats;
-  j["timing"] = "median over repeats; ours steady_clock around fit_gmm/select_gmm (including "
-                "initialisation); reference time.perf_counter around GaussianMixture.fit()";
+  j["timing"] =
+      "median over repeats; ours steady_clock around fit_gmm/select_gmm (including "
+      "initialisation); reference time.perf_counter around GaussianMixture.fit()";
   auto section = [&](double ours_ms, double ours_ll, int ours_iter, const char* key) {
     nlohmann::json s;
     s["ours_ms"] = ours_ms;
@@ -254,8 +261,8 @@ void run_gmm_bench(const GmmBenchOptions& o) {
     if (have_ref) {
       const auto& r = ref[key];
       const double rms = r["ms_median"].get<double>();
-      const double rll = r.contains("best_loglik") ? r["best_loglik"].get<double>()
-                                                   : r["loglik"].get<double>();
+      const double rll =
+          r.contains("best_loglik") ? r["best_loglik"].get<double>() : r["loglik"].get<double>();
       s["reference_ms"] = rms;
       s["reference_loglik"] = rll;
       s["ratio"] = ours_ms / rms;
@@ -292,8 +299,8 @@ void run_gmm_bench(const GmmBenchOptions& o) {
   }
   j["reference"] = {{"available", have_ref}, {"script", script}, {"python", o.python}};
   if (have_ref) {
-    j["reference"]["implementation"] = "scikit-learn " + ref["sklearn_version"].get<std::string>() +
-                                       " GaussianMixture";
+    j["reference"]["implementation"] =
+        "scikit-learn " + ref["sklearn_version"].get<std::string>() + " GaussianMixture";
   } else {
     j["reference"]["error"] = ref_error;
   }
@@ -303,18 +310,20 @@ void run_gmm_bench(const GmmBenchOptions& o) {
     return;
   }
   std::printf("crowdctl bench gmm - %s\n", j["data"].get<std::string>().c_str());
-  std::printf("settings: K=%d full, tol %g, reg_covar %g, max_iter %d, n_init 1, same initial "
-              "model for both; median of %d runs\n",
-              o.k, gp.tol, gp.reg_covar, gp.max_iter, o.repeats);
+  std::printf(
+      "settings: K=%d full, tol %g, reg_covar %g, max_iter %d, n_init 1, same initial "
+      "model for both; median of %d runs\n",
+      o.k, gp.tol, gp.reg_covar, gp.max_iter, o.repeats);
   if (!have_ref) std::printf("REFERENCE UNAVAILABLE: %s\n", ref_error.c_str());
   auto row = [&](const char* name, const nlohmann::json& s) {
     if (have_ref)
-      std::printf("%-16s ours %8.3f ms  reference %8.3f ms  ratio %.3f (target <= 0.2)  "
-                  "loglik ours %.6f ref %.6f (|diff| %.2g, target <= 1e-3)  %s\n",
-                  name, s["ours_ms"].get<double>(), s["reference_ms"].get<double>(),
-                  s["ratio"].get<double>(), s["ours_loglik"].get<double>(),
-                  s["reference_loglik"].get<double>(), s["loglik_diff"].get<double>(),
-                  s["pass"].get<bool>() ? "PASS" : "FAIL");
+      std::printf(
+          "%-16s ours %8.3f ms  reference %8.3f ms  ratio %.3f (target <= 0.2)  "
+          "loglik ours %.6f ref %.6f (|diff| %.2g, target <= 1e-3)  %s\n",
+          name, s["ours_ms"].get<double>(), s["reference_ms"].get<double>(),
+          s["ratio"].get<double>(), s["ours_loglik"].get<double>(),
+          s["reference_loglik"].get<double>(), s["loglik_diff"].get<double>(),
+          s["pass"].get<bool>() ? "PASS" : "FAIL");
     else
       std::printf("%-16s ours %8.3f ms  loglik %.6f\n", name, s["ours_ms"].get<double>(),
                   s["ours_loglik"].get<double>());
@@ -327,7 +336,8 @@ void run_gmm_bench(const GmmBenchOptions& o) {
   std::printf("                 best K by BIC: ours %d", sel.best.k());
   if (have_ref) std::printf(", reference %d", ref["sweep"]["best_k"].get<int>());
   std::printf("\n");
-  if (have_ref) std::printf("reference: %s\n", j["reference"]["implementation"].get<std::string>().c_str());
+  if (have_ref)
+    std::printf("reference: %s\n", j["reference"]["implementation"].get<std::string>().c_str());
 }
 
 }  // namespace
@@ -337,14 +347,17 @@ void run_gmm_bench(const GmmBenchOptions& o) {
 void register_bench_gmm(CLI::App& bench) {
   auto o = std::make_shared<GmmBenchOptions>();
   CLI::App* cmd = bench.add_subcommand(
-      "gmm", "EM fit of 2-D points (K=4, full) and BIC sweep K=1..6 vs scikit-learn 1.2 "
-             "GaussianMixture, same data, settings and initial model (synthetic data)");
+      "gmm",
+      "EM fit of 2-D points (K=4, full) and BIC sweep K=1..6 vs scikit-learn 1.2 "
+      "GaussianMixture, same data, settings and initial model (synthetic data)");
   cmd->add_option("--points", o->points, "number of synthetic 2-D points (default 10000)")
       ->check(CLI::Range(10, 10000000));
-  cmd->add_option("--repeats", o->repeats, "timed runs per side; the median is reported (default 15)")
+  cmd->add_option("--repeats", o->repeats,
+                  "timed runs per side; the median is reported (default 15)")
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--seed", o->seed, "seed of the synthetic data and of k-means++ (default 1)");
-  cmd->add_option("--python", o->python, "python interpreter with scikit-learn (default /usr/bin/python3)");
+  cmd->add_option("--python", o->python,
+                  "python interpreter with scikit-learn (default /usr/bin/python3)");
   cmd->add_option("--reference-script", o->script,
                   "path of gmm_sklearn.py (default: <exe>/../../bench/gmm_sklearn.py)");
   cmd->add_flag("--json", o->json, "print one JSON object");

@@ -65,7 +65,9 @@ void run_list(bool json) {
   if (json) {
     nlohmann::json j = nlohmann::json::array();
     for (const auto& s : lib)
-      j.push_back({{"name", s.name}, {"label", s.label}, {"motion_type", s.motion_type},
+      j.push_back({{"name", s.name},
+                   {"label", s.label},
+                   {"motion_type", s.motion_type},
                    {"description", s.description}});
     std::cout << j.dump(1) << "\n";
     return;
@@ -192,9 +194,8 @@ void run_evaluate(const std::string& file, double window_s, double stride, int m
     if (done == total) std::fprintf(stderr, "\n");
   };
   if (sim::Status s = sim::evaluate_real(clip, p, &r, progress); !s) fail(s.message());
-  const double ratio = r.constant_velocity_error > 0
-                           ? r.representation_error / r.constant_velocity_error
-                           : 0;
+  const double ratio =
+      r.constant_velocity_error > 0 ? r.representation_error / r.constant_velocity_error : 0;
   if (json) {
     nlohmann::json j;
     j["file"] = file;
@@ -229,9 +230,10 @@ void run_evaluate(const std::string& file, double window_s, double stride, int m
     std::cout << j.dump(1) << "\n";
     return;
   }
-  std::printf("%s: %zu windows of %.1f s (%d skipped: fewer than %d characters present "
-              "throughout)\n",
-              file.c_str(), r.windows.size(), p.window, r.windows_skipped, p.min_agents);
+  std::printf(
+      "%s: %zu windows of %.1f s (%d skipped: fewer than %d characters present "
+      "throughout)\n",
+      file.c_str(), r.windows.size(), p.window, r.windows_skipped, p.min_agents);
   std::printf("%8s %6s %6s %8s %10s %10s %10s %10s\n", "t0 [s]", "chars", "groups", "spread",
               "ours", "const-vel", "ours[m]", "cv[m]");
   for (const auto& w : r.windows)
@@ -253,8 +255,9 @@ void run_evaluate(const std::string& file, double window_s, double stride, int m
 // [SECTION] Registration
 
 void register_clip(CLI::App& app) {
-  CLI::App* clip = app.add_subcommand("clip", "Crowd clips: the library, fitting, figures, the "
-                                              "real-data check and a headless demo");
+  CLI::App* clip = app.add_subcommand("clip",
+                                      "Crowd clips: the library, fitting, figures, the "
+                                      "real-data check and a headless demo");
   clip->require_subcommand(1);
 
   {
@@ -269,9 +272,11 @@ void register_clip(CLI::App& app) {
     static int agents = 60;
     static std::uint64_t seed = 1;
     c->add_option("name", name, "Library clip name (see `clip list`)")->required();
-    c->add_option("--agents", agents, "Number of characters [1, 100000]")->check(CLI::Range(1, 100000));
+    c->add_option("--agents", agents, "Number of characters [1, 100000]")
+        ->check(CLI::Range(1, 100000));
     c->add_option("--seed", seed, "Random seed (deterministic)");
-    c->add_option("--out", out, "Output file: .json (project format) or .txt (ETH/UCY)")->required();
+    c->add_option("--out", out, "Output file: .json (project format) or .txt (ETH/UCY)")
+        ->required();
     c->callback([] { run_generate(name, agents, seed, out); });
   }
   {
@@ -310,8 +315,9 @@ void register_clip(CLI::App& app) {
         ->check(CLI::NonNegativeNumber);
     c->add_option("--max-groups", max_groups, "Largest group count of the fitted motion [1, 8]")
         ->check(CLI::Range(1, 8));
-    c->add_flag("--json", json, "Print JSON: windows, representation_error, "
-                                "constant_velocity_error, per-window figures");
+    c->add_flag("--json", json,
+                "Print JSON: windows, representation_error, "
+                "constant_velocity_error, per-window figures");
     c->callback([] { run_evaluate(file, window_s, stride, max_windows, max_groups, json); });
   }
   register_clip_figures(*clip);

@@ -39,8 +39,12 @@ struct Rgb {
 const Rgb kPalette[8] = {{0.12, 0.47, 0.71}, {0.90, 0.45, 0.05}, {0.17, 0.60, 0.17},
                          {0.80, 0.15, 0.16}, {0.55, 0.38, 0.74}, {0.55, 0.34, 0.29},
                          {0.85, 0.40, 0.72}, {0.45, 0.45, 0.45}};
-Rgb group_colour(int g) { return g < 0 ? Rgb{0.6, 0.6, 0.6} : kPalette[g % 8]; }
-void set(cairo_t* cr, Rgb c, double a = 1) { cairo_set_source_rgba(cr, c.r, c.g, c.b, a); }
+Rgb group_colour(int g) {
+  return g < 0 ? Rgb{0.6, 0.6, 0.6} : kPalette[g % 8];
+}
+void set(cairo_t* cr, Rgb c, double a = 1) {
+  cairo_set_source_rgba(cr, c.r, c.g, c.b, a);
+}
 
 /// World metres -> pixels (y up in the world, down on the page), aspect preserved.
 struct View {
@@ -270,8 +274,9 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
            std::to_string(m.num_groups()) + " fitted group(s); " +
            (synthetic ? "synthetic clip from the project's library" : "source: " + clip.provenance),
        13, false, 0.35);
-  text(cr, left, 68, "trajectories coloured by group; ellipses: 2-sigma of each group over time "
-                     "(darker = later); thick line: group mean",
+  text(cr, left, 68,
+       "trajectories coloured by group; ellipses: 2-sigma of each group over time "
+       "(darker = later); thick line: group mean",
        11, false, 0.45);
   double lx = W - legend_w, ly = top + 10;
   text(cr, lx, ly, "Groups", 14, true);
@@ -308,7 +313,8 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
     ly += 20;
   }
   ly += 10;
-  text(cr, lx, ly, fmt("crowd frame: centroid (%.1f, %.1f) m,", frame.centroid.x + 0.0, frame.centroid.y + 0.0),
+  text(cr, lx, ly,
+       fmt("crowd frame: centroid (%.1f, %.1f) m,", frame.centroid.x + 0.0, frame.centroid.y + 0.0),
        11, false, 0.4);
   ly += 16;
   text(cr, lx, ly, fmt("spread %.2f m; grid in metres", frame.spread), 11, false, 0.4);
@@ -498,9 +504,10 @@ void run_play(const std::string& name, const std::string& dir, int agents, int f
   for (size_t i = 0; i < pos.size(); ++i) err += sim::length(pos[i] - tg[i]);
   err /= std::max<size_t>(1, pos.size());
   std::printf("wrote %d frames: %s .. %s\n", written, first.c_str(), last.c_str());
-  std::printf("clip %s: %d groups, %.1f s simulated at 1/30 s steps, %zu agents; mean distance to "
-              "target at the end %.2f m",
-              name.c_str(), motion.num_groups(), crowd.time(), pos.size(), err);
+  std::printf(
+      "clip %s: %d groups, %.1f s simulated at 1/30 s steps, %zu agents; mean distance to "
+      "target at the end %.2f m",
+      name.c_str(), motion.num_groups(), crowd.time(), pos.size(), err);
   if (min_dist < 1e300) std::printf(", min distance between agents %.2f m", min_dist);
   std::printf("\n");
 }
@@ -512,8 +519,9 @@ void run_play(const std::string& name, const std::string& dir, int agents, int f
 void register_clip_figures(CLI::App& clip) {
   {
     auto* c = clip.add_subcommand(
-        "draw", "Draw a clip with its fitted groups (trajectories, covariance ellipses over time, "
-                "obstacles) to PREFIX.png and PREFIX.svg");
+        "draw",
+        "Draw a clip with its fitted groups (trajectories, covariance ellipses over time, "
+        "obstacles) to PREFIX.png and PREFIX.svg");
     static std::string what, prefix;
     static int agents = 60, width = 1200, height = 800;
     static std::uint64_t seed = 1;
@@ -524,7 +532,8 @@ void register_clip_figures(CLI::App& clip) {
         ->check(CLI::Range(1, 100000));
     c->add_option("--seed", seed, "Seed for a library clip");
     c->add_option("--width", width, "Figure width, px [400, 4000]")->check(CLI::Range(400, 4000));
-    c->add_option("--height", height, "Figure height, px [300, 4000]")->check(CLI::Range(300, 4000));
+    c->add_option("--height", height, "Figure height, px [300, 4000]")
+        ->check(CLI::Range(300, 4000));
     c->callback([] { run_draw(what, agents, seed, prefix, width, height); });
   }
   {
@@ -537,7 +546,8 @@ void register_clip_figures(CLI::App& clip) {
     c->add_option("--out", dir, "Directory for frame_NNNN.png")->required();
     c->add_option("--agents", agents, "Agents in the simulated crowd [1, 20000]")
         ->check(CLI::Range(1, 20000));
-    c->add_option("--frames", frames, "Number of PNG frames [1, 10000]")->check(CLI::Range(1, 10000));
+    c->add_option("--frames", frames, "Number of PNG frames [1, 10000]")
+        ->check(CLI::Range(1, 10000));
     c->add_option("--fit-agents", fit_agents,
                   "Characters of the library clip the motion is fitted on [1, 5000]")
         ->check(CLI::Range(1, 5000));

@@ -72,7 +72,8 @@ void run_build(const BuildOpts& o) {
     control::Database probe;
     control::Status s = control::Database::open(o.out, control::OpenMode::ReadOnly, &probe);
     if (!s && fs::file_size(o.out, ec) > 0)
-      db_fail(o.out + ": refusing to replace a file that is not a crowdctl database (" + s.message() + ")");
+      db_fail(o.out + ": refusing to replace a file that is not a crowdctl database (" +
+              s.message() + ")");
     probe.close();
     fs::remove(o.out, ec);
     fs::remove(o.out + "-wal", ec);
@@ -106,10 +107,11 @@ void run_build(const BuildOpts& o) {
   if (ec) db_fail(o.out + ": cannot rename the built database into place: " + ec.message());
   fs::remove(tmp + "-wal", ec);
   fs::remove(tmp + "-shm", ec);
-  std::printf("%s: synthetic default database: %lld clips, %lld recordings from %lld designer styles "
-              "in %.2f s (clips+motion fits %.2f s, gestures+features %.2f s)\n",
-              o.out.c_str(), static_cast<long long>(st.clips), static_cast<long long>(st.recordings),
-              static_cast<long long>(st.styles), st.seconds_total, st.seconds_clips, st.seconds_gestures);
+  std::printf(
+      "%s: synthetic default database: %lld clips, %lld recordings from %lld designer styles "
+      "in %.2f s (clips+motion fits %.2f s, gestures+features %.2f s)\n",
+      o.out.c_str(), static_cast<long long>(st.clips), static_cast<long long>(st.recordings),
+      static_cast<long long>(st.styles), st.seconds_total, st.seconds_clips, st.seconds_gestures);
 }
 
 // [SECTION] db info / export / import / rebuild
@@ -136,18 +138,27 @@ void run_info(const std::string& path, bool as_json) {
   }
   bool stale = m.feature_version != control::kFeatureVersion || nf < nr;
   if (as_json) {
-    json j = {{"file", path}, {"schema_version", m.schema_version},
+    json j = {{"file", path},
+              {"schema_version", m.schema_version},
               {"feature_version", m.feature_version},
               {"program_feature_version", control::kFeatureVersion},
-              {"features_stale", stale}, {"synthetic", m.synthetic}, {"provenance", m.provenance},
-              {"created", m.created}, {"designers", nd}, {"clips", nc}, {"recordings", nr},
-              {"features", nf}, {"motions", nm}};
+              {"features_stale", stale},
+              {"synthetic", m.synthetic},
+              {"provenance", m.provenance},
+              {"created", m.created},
+              {"designers", nd},
+              {"clips", nc},
+              {"recordings", nr},
+              {"features", nf},
+              {"motions", nm}};
     json labels = json::object();
     for (const auto& [l, n] : per_label) labels[l] = n;
     j["recordings_per_label"] = labels;
     json des = json::array();
     for (const auto& d : ds)
-      des.push_back({{"name", d.name}, {"synthetic", d.synthetic}, {"priority", d.priority},
+      des.push_back({{"name", d.name},
+                     {"synthetic", d.synthetic},
+                     {"priority", d.priority},
                      {"recordings", per_designer[d.id]}});
     j["designer_list"] = des;
     std::cout << j.dump(1) << "\n";
@@ -156,8 +167,9 @@ void run_info(const std::string& path, bool as_json) {
   std::printf("%s\n  schema version %d, feature version %d (program: %d)%s\n", path.c_str(),
               m.schema_version, m.feature_version, control::kFeatureVersion,
               stale ? "  -> features stale: run `crowdctl db rebuild`" : "");
-  std::printf("  %s, created %s\n  provenance: %s\n", m.synthetic ? "SYNTHETIC content" : "recorded content",
-              m.created.c_str(), m.provenance.c_str());
+  std::printf("  %s, created %s\n  provenance: %s\n",
+              m.synthetic ? "SYNTHETIC content" : "recorded content", m.created.c_str(),
+              m.provenance.c_str());
   std::printf("  %lld designers, %lld clips, %lld recordings, %lld feature rows, %lld motions\n",
               static_cast<long long>(nd), static_cast<long long>(nc), static_cast<long long>(nr),
               static_cast<long long>(nf), static_cast<long long>(nm));
@@ -170,8 +182,8 @@ void run_info(const std::string& path, bool as_json) {
 }
 
 void do_rebuild(control::Database& db, bool force) {
-  if (auto s = db.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion, force,
-                                  stderr_progress("motions"));
+  if (auto s = db.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion,
+                                  force, stderr_progress("motions"));
       !s)
     db_fail(s.message());
   std::int64_t n = 0;
@@ -189,8 +201,8 @@ void collect_files(const std::string& p, std::vector<std::string>* out) {
   std::error_code ec;
   if (fs::is_directory(p, ec)) {
     std::vector<std::string> found;
-    for (auto it = fs::recursive_directory_iterator(p, ec); !ec && it != fs::recursive_directory_iterator();
-         it.increment(ec)) {
+    for (auto it = fs::recursive_directory_iterator(p, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
       if (!it->is_regular_file(ec)) continue;
       std::string ext = it->path().extension().string();
       if (ext == ".json" || ext == ".jsonl") found.push_back(it->path().string());
@@ -216,7 +228,8 @@ bool draw_answer_png(const std::string& path, const control::Gesture& g,
   for (const auto& tr : g.tracks)
     for (auto p : tr.p) ext = std::max({ext, std::fabs(p.x) * 1.1, std::fabs(p.y) * 1.1});
   for (const auto& gr : a.motion.groups)
-    for (const auto& s : gr.steps) ext = std::max({ext, std::fabs(s.mean.x) * 1.2, std::fabs(s.mean.y) * 1.2});
+    for (const auto& s : gr.steps)
+      ext = std::max({ext, std::fabs(s.mean.x) * 1.2, std::fabs(s.mean.y) * 1.2});
   ext = std::min(ext, 50.0);
   double sc = (W / 2 - 30) / ext;
   auto X = [&](double x) { return W / 2 + x * sc; };
@@ -229,7 +242,8 @@ bool draw_answer_png(const std::string& path, const control::Gesture& g,
     cairo_stroke(cr);
   }
   // Crowd motion groups.
-  const double colors[4][3] = {{0.85, 0.3, 0.1}, {0.1, 0.5, 0.85}, {0.2, 0.65, 0.2}, {0.6, 0.2, 0.7}};
+  const double colors[4][3] = {
+      {0.85, 0.3, 0.1}, {0.1, 0.5, 0.85}, {0.2, 0.65, 0.2}, {0.6, 0.2, 0.7}};
   for (std::size_t gi = 0; gi < a.motion.groups.size(); ++gi) {
     const auto& gr = a.motion.groups[gi];
     const double* c = colors[gi % 4];
@@ -237,8 +251,10 @@ bool draw_answer_png(const std::string& path, const control::Gesture& g,
     cairo_set_line_width(cr, 3);
     for (std::size_t i = 0; i < gr.steps.size(); ++i) {
       auto m = gr.steps[i].mean;
-      if (i == 0) cairo_move_to(cr, X(m.x), Y(m.y));
-      else cairo_line_to(cr, X(m.x), Y(m.y));
+      if (i == 0)
+        cairo_move_to(cr, X(m.x), Y(m.y));
+      else
+        cairo_line_to(cr, X(m.x), Y(m.y));
     }
     cairo_stroke(cr);
     for (std::size_t i : {std::size_t(0), gr.steps.size() - 1}) {
@@ -264,8 +280,10 @@ bool draw_answer_png(const std::string& path, const control::Gesture& g,
   cairo_set_line_width(cr, 2);
   for (const auto& tr : g.tracks) {
     for (std::size_t i = 0; i < tr.p.size(); ++i) {
-      if (i == 0) cairo_move_to(cr, X(tr.p[i].x), Y(tr.p[i].y));
-      else cairo_line_to(cr, X(tr.p[i].x), Y(tr.p[i].y));
+      if (i == 0)
+        cairo_move_to(cr, X(tr.p[i].x), Y(tr.p[i].y));
+      else
+        cairo_line_to(cr, X(tr.p[i].x), Y(tr.p[i].y));
     }
     cairo_stroke(cr);
     if (!tr.p.empty()) {
@@ -278,12 +296,14 @@ bool draw_answer_png(const std::string& path, const control::Gesture& g,
   cairo_set_font_size(cr, 14);
   char line[256];
   std::snprintf(line, sizeof line, "%s: %s %s  conf %.2f  d1 %.2f / T %.2f", title.c_str(),
-                control::answer_status_name(a.status), a.status == control::AnswerStatus::Accepted ? a.label.c_str() : a.guess.c_str(),
+                control::answer_status_name(a.status),
+                a.status == control::AnswerStatus::Accepted ? a.label.c_str() : a.guess.c_str(),
                 a.confidence, a.nearest_distance, a.threshold);
   cairo_move_to(cr, 10, 20);
   cairo_show_text(cr, line);
   cairo_move_to(cr, 10, H - 12);
-  cairo_show_text(cr, "black: gesture (crowd frame, circles = spreads); colour: answered crowd motion");
+  cairo_show_text(cr,
+                  "black: gesture (crowd frame, circles = spreads); colour: answered crowd motion");
   cairo_destroy(cr);
   bool ok = cairo_surface_write_to_png(surf, path.c_str()) == CAIRO_STATUS_SUCCESS;
   cairo_surface_destroy(surf);
@@ -317,7 +337,7 @@ void run_query(const QueryOpts& o) {
   }
   json jfiles = json::array(), jerrors = json::array();
   int accepted = 0, unknown = 0, errors = 0;
-  std::map<std::string, int> taken_as;                       // accepted label -> count
+  std::map<std::string, int> taken_as;                          // accepted label -> count
   std::map<std::string, std::map<std::string, int>> by_symbol;  // file's own label -> answer
   double total_ms = 0;
   for (std::size_t fi = 0; fi < files.size(); ++fi) {
@@ -328,7 +348,8 @@ void run_query(const QueryOpts& o) {
     control::QueryAnswer a;
     auto t0 = std::chrono::steady_clock::now();
     if (s) s = engine.answer_recording(rec, &a);
-    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!s) {
       ++errors;
       jerrors.push_back({{"file", f}, {"error", s.message()}});
@@ -339,16 +360,23 @@ void run_query(const QueryOpts& o) {
     (acc ? accepted : unknown)++;
     if (acc) taken_as[a.label]++;
     if (!own_label.empty()) by_symbol[own_label][acc ? a.label : "unknown"]++;
-    json jf = {{"file", f}, {"status", control::answer_status_name(a.status)},
-               {"label", acc ? json(a.label) : json(nullptr)}, {"guess", a.guess},
-               {"confidence", a.confidence}, {"nearest_distance", a.nearest_distance},
+    json jf = {{"file", f},
+               {"status", control::answer_status_name(a.status)},
+               {"label", acc ? json(a.label) : json(nullptr)},
+               {"guess", a.guess},
+               {"confidence", a.confidence},
+               {"nearest_distance", a.nearest_distance},
                {"threshold", a.threshold}};
     if (!own_label.empty()) jf["file_label"] = own_label;
     if (o.verbose || files.size() == 1) {
       json nb = json::array();
       for (const auto& n : a.neighbours)
-        nb.push_back({{"recording_id", n.recording_id}, {"clip_id", n.clip_id}, {"label", n.label},
-                      {"synthetic", n.synthetic}, {"distance", n.distance}, {"weight", n.weight}});
+        nb.push_back({{"recording_id", n.recording_id},
+                      {"clip_id", n.clip_id},
+                      {"label", n.label},
+                      {"synthetic", n.synthetic},
+                      {"distance", n.distance},
+                      {"weight", n.weight}});
       jf["neighbours"] = nb;
       if (acc) jf["motion"] = json::parse(sim::motion_to_json(a.motion), nullptr, false);
     }
@@ -356,8 +384,9 @@ void run_query(const QueryOpts& o) {
       jfiles.push_back(jf);
     } else {
       std::printf("%s: %s %s (confidence %.2f, nearest %.3f, threshold %.3f)\n", f.c_str(),
-                  control::answer_status_name(a.status), acc ? a.label.c_str() : ("(nearest: " + a.guess + ")").c_str(),
-                  a.confidence, a.nearest_distance, a.threshold);
+                  control::answer_status_name(a.status),
+                  acc ? a.label.c_str() : ("(nearest: " + a.guess + ")").c_str(), a.confidence,
+                  a.nearest_distance, a.threshold);
       if (o.verbose || files.size() == 1)
         for (const auto& n : a.neighbours)
           std::printf("    neighbour recording %lld  %-12s %s d=%.3f w=%.3f\n",
@@ -380,9 +409,14 @@ void run_query(const QueryOpts& o) {
   }
   int answered = accepted + unknown;
   double rejected_fraction = answered ? static_cast<double>(unknown) / answered : 0.0;
-  json summary = {{"files", files.size()}, {"answered", answered}, {"accepted", accepted},
-                  {"unknown", unknown}, {"errors", errors}, {"rejected_fraction", rejected_fraction},
-                  {"threshold", engine.threshold()}, {"examples", engine.size()},
+  json summary = {{"files", files.size()},
+                  {"answered", answered},
+                  {"accepted", accepted},
+                  {"unknown", unknown},
+                  {"errors", errors},
+                  {"rejected_fraction", rejected_fraction},
+                  {"threshold", engine.threshold()},
+                  {"examples", engine.size()},
                   {"index", control::knn_method_name(engine.index().method())},
                   {"mean_query_ms", answered ? total_ms / answered : 0.0}};
   json jt = json::object();
@@ -401,10 +435,11 @@ void run_query(const QueryOpts& o) {
     std::cout << json{{"files", jfiles}, {"errors", jerrors}, {"summary", summary}}.dump(1) << "\n";
     return;
   }
-  std::printf("\n%d files: %d accepted, %d unknown (rejected_fraction %.3f), %d errors; "
-              "threshold %.3f over %d examples (%s index)\n",
-              static_cast<int>(files.size()), accepted, unknown, rejected_fraction, errors,
-              engine.threshold(), engine.size(), control::knn_method_name(engine.index().method()));
+  std::printf(
+      "\n%d files: %d accepted, %d unknown (rejected_fraction %.3f), %d errors; "
+      "threshold %.3f over %d examples (%s index)\n",
+      static_cast<int>(files.size()), accepted, unknown, rejected_fraction, errors,
+      engine.threshold(), engine.size(), control::knn_method_name(engine.index().method()));
   if (!taken_as.empty()) {
     std::printf("accepted as:");
     for (const auto& [l, n] : taken_as) std::printf(" %s %d,", l.c_str(), n);
@@ -427,7 +462,8 @@ void run_calibrate(const std::string& path, int negatives, std::uint64_t seed, b
     sim::CrowdClip clip;
     if (!content::make_clip(spec.name, 40, seed + ci++, &clip)) continue;
     for (const auto& st : control::designer_styles()) {
-      auto recs = control::synthesize_gestures(clip, clip.label, st, 1, seed * 31 + ci * 7 + pos.size());
+      auto recs =
+          control::synthesize_gestures(clip, clip.label, st, 1, seed * 31 + ci * 7 + pos.size());
       for (auto& r : recs) {
         pos.push_back(std::move(r));
         labels.push_back(clip.label);
@@ -436,27 +472,38 @@ void run_calibrate(const std::string& path, int negatives, std::uint64_t seed, b
   }
   std::vector<control::Recording> neg = control::synthetic_doodles(negatives, seed);
   control::Calibration cal;
-  if (auto s = control::calibrate_unknown_rule(engine, pos, labels, neg, &cal); !s) db_fail(s.message());
+  if (auto s = control::calibrate_unknown_rule(engine, pos, labels, neg, &cal); !s)
+    db_fail(s.message());
   if (as_json) {
     json rows = json::array();
     for (const auto& r : cal.rows)
-      rows.push_back({{"factor", r.factor}, {"accept_positive", r.accept_positive},
-                      {"correct_positive", r.correct_positive}, {"reject_negative", r.reject_negative}});
-    std::cout << json{{"synthetic", true}, {"positives", cal.positives}, {"negatives", cal.negatives},
-                      {"base_distance", engine.base_distance()}, {"best_factor", cal.best_factor},
-                      {"rows", rows}}.dump(1)
+      rows.push_back({{"factor", r.factor},
+                      {"accept_positive", r.accept_positive},
+                      {"correct_positive", r.correct_positive},
+                      {"reject_negative", r.reject_negative}});
+    std::cout << json{{"synthetic", true},
+                      {"positives", cal.positives},
+                      {"negatives", cal.negatives},
+                      {"base_distance", engine.base_distance()},
+                      {"best_factor", cal.best_factor},
+                      {"rows", rows}}
+                     .dump(1)
               << "\n";
     return;
   }
-  std::printf("unknown-gesture rule on SYNTHETIC data: %d held-out command gestures, %d doodles; "
-              "base distance (p95 leave-one-out NN) %.3f\n",
-              cal.positives, cal.negatives, engine.base_distance());
-  std::printf("chosen: the factor rejecting most doodles while accepting >= %.0f%% of the commands\n",
-              100 * cal.min_accept);
-  std::printf("%8s %16s %17s %16s\n", "factor", "accept_commands", "correct_commands", "reject_doodles");
+  std::printf(
+      "unknown-gesture rule on SYNTHETIC data: %d held-out command gestures, %d doodles; "
+      "base distance (p95 leave-one-out NN) %.3f\n",
+      cal.positives, cal.negatives, engine.base_distance());
+  std::printf(
+      "chosen: the factor rejecting most doodles while accepting >= %.0f%% of the commands\n",
+      100 * cal.min_accept);
+  std::printf("%8s %16s %17s %16s\n", "factor", "accept_commands", "correct_commands",
+              "reject_doodles");
   for (const auto& r : cal.rows)
     std::printf("%8.3f %16.3f %17.3f %16.3f%s\n", r.factor, r.accept_positive, r.correct_positive,
-                r.reject_negative, std::fabs(r.factor - cal.best_factor) < 1e-9 ? "  <- chosen" : "");
+                r.reject_negative,
+                std::fabs(r.factor - cal.best_factor) < 1e-9 ? "  <- chosen" : "");
 }
 
 }  // namespace
@@ -464,19 +511,26 @@ void run_calibrate(const std::string& path, int negatives, std::uint64_t seed, b
 // [SECTION] Registration
 
 void register_db(CLI::App& app) {
-  CLI::App* db = app.add_subcommand("db", "The example database: build, info, export, import, rebuild, query, eval");
+  CLI::App* db = app.add_subcommand(
+      "db", "The example database: build, info, export, import, rebuild, query, eval");
   db->require_subcommand(1);
 
   static BuildOpts bo;
-  CLI::App* build = db->add_subcommand("build", "Build the default (synthetic) database from scratch: "
-                                                "library clips x synthetic designer styles");
+  CLI::App* build = db->add_subcommand("build",
+                                       "Build the default (synthetic) database from scratch: "
+                                       "library clips x synthetic designer styles");
   build->add_option("--out", bo.out, "Database file to create")->required();
-  build->add_option("--gestures-per-style", bo.per_style, "Recordings per clip per designer style [1, 1000]")
+  build
+      ->add_option("--gestures-per-style", bo.per_style,
+                   "Recordings per clip per designer style [1, 1000]")
       ->check(CLI::Range(1, 1000));
-  build->add_option("--agents", bo.agents, "Characters per library clip [2, 2000]")->check(CLI::Range(2, 2000));
+  build->add_option("--agents", bo.agents, "Characters per library clip [2, 2000]")
+      ->check(CLI::Range(2, 2000));
   build->add_option("--seed", bo.seed, "Seed (the build is deterministic for a seed)");
   build->add_option("--styles", bo.styles, "Designer styles to use (default: all)")->delimiter(',');
-  build->add_option("--max-recordings", bo.max_recordings, "Stop after this many recordings (0 = all)")
+  build
+      ->add_option("--max-recordings", bo.max_recordings,
+                   "Stop after this many recordings (0 = all)")
       ->check(CLI::NonNegativeNumber);
   build->add_flag("--force", bo.force, "Replace an existing crowdctl database file");
   build->callback([] { run_build(bo); });
@@ -489,7 +543,8 @@ void register_db(CLI::App& app) {
   info->callback([] { run_info(info_db, info_json); });
 
   static std::string ex_db, ex_out;
-  CLI::App* ex = db->add_subcommand("export", "Export designers, clips, motions and recordings as JSON lines");
+  CLI::App* ex =
+      db->add_subcommand("export", "Export designers, clips, motions and recordings as JSON lines");
   ex->add_option("--db", ex_db, "Database file")->required();
   ex->add_option("--out", ex_out, "Output .jsonl file")->required();
   ex->callback([] {
@@ -500,7 +555,8 @@ void register_db(CLI::App& app) {
 
   static std::string im_db, im_in;
   static bool im_no_rebuild = false;
-  CLI::App* im = db->add_subcommand("import", "Import JSON lines (all or nothing), then rebuild derived data");
+  CLI::App* im =
+      db->add_subcommand("import", "Import JSON lines (all or nothing), then rebuild derived data");
   im->add_option("--db", im_db, "Database file (created if missing)")->required();
   im->add_option("input", im_in, "Input .jsonl file (from `db export`)")->required();
   im->add_flag("--no-rebuild", im_no_rebuild, "Do not recompute features and motions");
@@ -515,8 +571,9 @@ void register_db(CLI::App& app) {
 
   static std::string rb_db;
   static bool rb_force = false;
-  CLI::App* rb = db->add_subcommand("rebuild", "Recompute features (stale feature version, or all with "
-                                               "--force) and missing crowd-motion fits");
+  CLI::App* rb = db->add_subcommand("rebuild",
+                                    "Recompute features (stale feature version, or all with "
+                                    "--force) and missing crowd-motion fits");
   rb->add_option("--db", rb_db, "Database file")->required();
   rb->add_flag("--force", rb_force, "Recompute everything");
   rb->callback([] {
@@ -525,17 +582,20 @@ void register_db(CLI::App& app) {
   });
 
   static QueryOpts qo;
-  CLI::App* q = db->add_subcommand("query", "Answer recorded gestures: a recording (.jsonl), an MMG/Gester "
-                                            "JSON file, or folders of them (recursive)");
+  CLI::App* q = db->add_subcommand("query",
+                                   "Answer recorded gestures: a recording (.jsonl), an MMG/Gester "
+                                   "JSON file, or folders of them (recursive)");
   q->add_option("--db", qo.db, "Database file")->required();
   q->add_option("paths", qo.paths, "Files or folders")->required();
-  q->add_flag("--json", qo.json, "JSON output: files[] {file, status, label, confidence, ...}, summary");
+  q->add_flag("--json", qo.json,
+              "JSON output: files[] {file, status, label, confidence, ...}, summary");
   q->add_flag("--verbose", qo.verbose, "Neighbours, weights and the crowd motion for every file");
   q->add_option("--png", qo.png_dir, "Folder to draw each answer into (<file>.png)");
   q->add_option("--k", qo.k, "Neighbours interpolated [1, 64]")->check(CLI::Range(1, 64));
-  q->add_option("--threshold-factor", qo.factor,
-                "Unknown if nearest distance > factor * 95th percentile of leave-one-out NN distances "
-                "(default from `db calibrate` on synthetic data)")
+  q->add_option(
+       "--threshold-factor", qo.factor,
+       "Unknown if nearest distance > factor * 95th percentile of leave-one-out NN distances "
+       "(default from `db calibrate` on synthetic data)")
       ->check(CLI::PositiveNumber);
   q->callback([] { run_query(qo); });
 
@@ -543,10 +603,12 @@ void register_db(CLI::App& app) {
   static int cal_neg = 500;
   static std::uint64_t cal_seed = 9001;
   static bool cal_json = false;
-  CLI::App* cal = db->add_subcommand("calibrate", "Tune the unknown-gesture threshold factor on synthetic data: "
-                                                  "held-out command gestures vs synthetic doodles");
+  CLI::App* cal = db->add_subcommand("calibrate",
+                                     "Tune the unknown-gesture threshold factor on synthetic data: "
+                                     "held-out command gestures vs synthetic doodles");
   cal->add_option("--db", cal_db, "Database file")->required();
-  cal->add_option("--negatives", cal_neg, "Synthetic doodles [10, 100000]")->check(CLI::Range(10, 100000));
+  cal->add_option("--negatives", cal_neg, "Synthetic doodles [10, 100000]")
+      ->check(CLI::Range(10, 100000));
   cal->add_option("--seed", cal_seed, "Seed of the held-out gestures and doodles");
   cal->add_flag("--json", cal_json, "JSON output");
   cal->callback([] { run_calibrate(cal_db, cal_neg, cal_seed, cal_json); });

@@ -6,7 +6,6 @@
 #include <iostream>
 #include <map>
 #include <memory>
-
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
@@ -68,11 +67,14 @@ sim::Status load_db(const EvalOptions& o, Corpus* c) {
       sim::CrowdClip clip;
       if (auto s = db.get_clip(r.clip_id, &clip); !s) return s;
       auto m = std::make_unique<sim::CrowdMotion>();
-      if (auto s = fit(clip, m.get()); !s) return sim::Status::Error("clip " + clip.name + ": " + s.message());
+      if (auto s = fit(clip, m.get()); !s)
+        return sim::Status::Error("clip " + clip.name + ": " + s.message());
       c->motions[r.clip_id] = std::move(m);
     }
     control::EvalExample e;
-    if (auto s = control::parse_recording(r.jsonl, o.db + ": recording " + std::to_string(r.id), &e.recording); !s)
+    if (auto s = control::parse_recording(r.jsonl, o.db + ": recording " + std::to_string(r.id),
+                                          &e.recording);
+        !s)
       return s;
     e.designer = dmap[r.designer_id]->name;
     e.synthetic = dmap[r.designer_id]->synthetic;
@@ -81,7 +83,8 @@ sim::Status load_db(const EvalOptions& o, Corpus* c) {
     e.motion = c->motions[r.clip_id].get();
     c->examples.push_back(std::move(e));
   }
-  if (skipped && !o.quiet) std::cerr << "db eval: " << skipped << " recordings without a clip skipped\n";
+  if (skipped && !o.quiet)
+    std::cerr << "db eval: " << skipped << " recordings without a clip skipped\n";
   c->source = o.db;
   return sim::Status::Ok();
 }
@@ -95,14 +98,16 @@ sim::Status make_synthetic(const EvalOptions& o, Corpus* c) {
     if (!content::make_clip(lib[ci].name, o.agents, o.seed + ci, &clip))
       return sim::Status::Error("content::make_clip failed for " + lib[ci].name);
     auto m = std::make_unique<sim::CrowdMotion>();
-    if (auto s = fit(clip, m.get()); !s) return sim::Status::Error(lib[ci].name + ": " + s.message());
+    if (auto s = fit(clip, m.get()); !s)
+      return sim::Status::Error(lib[ci].name + ": " + s.message());
     ++cid;
     const sim::CrowdMotion* mp = m.get();
     c->motions[cid] = std::move(m);
     const auto& styles = control::designer_styles();
     for (size_t si = 0; si < styles.size(); ++si) {
       const std::uint64_t seed = o.seed * 1000003ull + ci * 7919ull + si * 104729ull;
-      for (auto& r : control::synthesize_gestures(clip, lib[ci].label, styles[si], o.per_style, seed)) {
+      for (auto& r :
+           control::synthesize_gestures(clip, lib[ci].label, styles[si], o.per_style, seed)) {
         control::EvalExample e;
         e.designer = r.meta.designer;
         e.label = lib[ci].label;
@@ -114,7 +119,8 @@ sim::Status make_synthetic(const EvalOptions& o, Corpus* c) {
     }
   }
   c->source = "synthetic (in memory: " + std::to_string(lib.size()) + " library clips x " +
-              std::to_string(control::designer_styles().size()) + " styles x " + std::to_string(o.per_style) + ")";
+              std::to_string(control::designer_styles().size()) + " styles x " +
+              std::to_string(o.per_style) + ")";
   return sim::Status::Ok();
 }
 
@@ -148,7 +154,8 @@ int run(const EvalOptions& o) {
   for (auto& r : recs) {
     control::EvalMetrics m;
     auto progress = [&](int fold, int folds) {
-      if (!o.quiet) std::fprintf(stderr, "\rdb eval: %-18s fold %d/%d", r->name().c_str(), fold, folds);
+      if (!o.quiet)
+        std::fprintf(stderr, "\rdb eval: %-18s fold %d/%d", r->name().c_str(), fold, folds);
     };
     if (auto st = control::evaluate(corpus.examples, *r, scale, &m, progress); !st) {
       std::cerr << "\ndb eval: " << r->name() << ": " << st.message() << "\n";
@@ -162,9 +169,12 @@ int run(const EvalOptions& o) {
   for (const auto& e : corpus.examples) ++designers[e.designer];
   if (o.json) {
     auto fields = [](const control::EvalMetrics& m) {
-      return nlohmann::json{{"accuracy", m.accuracy},         {"accuracy_accepted", m.accuracy_accepted},
-                            {"crowd_error", m.crowd_error},   {"rejection_rate", m.rejection_rate},
-                            {"latency_ms", m.latency_ms},     {"tested", m.tested},
+      return nlohmann::json{{"accuracy", m.accuracy},
+                            {"accuracy_accepted", m.accuracy_accepted},
+                            {"crowd_error", m.crowd_error},
+                            {"rejection_rate", m.rejection_rate},
+                            {"latency_ms", m.latency_ms},
+                            {"tested", m.tested},
                             {"folds", m.folds}};
     };
     nlohmann::json j = fields(results[0]);
@@ -178,21 +188,27 @@ int run(const EvalOptions& o) {
         "mean over accepted test gestures of sim::motion_distance(predicted, true) / motion_scale, "
         "motion_scale = mean motion_distance between motions of different labels";
     j["baselines"] = nlohmann::json::object();
-    for (size_t i = 1; i < results.size(); ++i) j["baselines"][results[i].name] = fields(results[i]);
+    for (size_t i = 1; i < results.size(); ++i)
+      j["baselines"][results[i].name] = fields(results[i]);
     j["seconds"] = secs;
     std::cout << j.dump(2) << "\n";
     return 0;
   }
   std::printf("leave-one-designer-out evaluation of %s\n", corpus.source.c_str());
-  std::printf("%zu examples, %zu designers, K = %d, motion scale %.4f (crowd error 1 = a typical other command)\n\n",
-              corpus.examples.size(), designers.size(), o.k, scale);
-  std::printf("%-20s %9s %9s %12s %10s %11s\n", "method", "accuracy", "acc(acc.)", "crowd_error", "rejected",
-              "latency_ms");
+  std::printf(
+      "%zu examples, %zu designers, K = %d, motion scale %.4f (crowd error 1 = a typical other "
+      "command)\n\n",
+      corpus.examples.size(), designers.size(), o.k, scale);
+  std::printf("%-20s %9s %9s %12s %10s %11s\n", "method", "accuracy", "acc(acc.)", "crowd_error",
+              "rejected", "latency_ms");
   for (const auto& m : results)
-    std::printf("%-20s %9.3f %9.3f %12.3f %10.3f %11.3f\n", m.name.c_str(), m.accuracy, m.accuracy_accepted,
-                m.crowd_error, m.rejection_rate, m.latency_ms);
-  std::printf("\naccuracy: top-1 label over all test gestures (unknown = wrong); acc(acc.): among accepted;\n"
-              "crowd_error: over accepted gestures; %.1f s\n", secs);
+    std::printf("%-20s %9.3f %9.3f %12.3f %10.3f %11.3f\n", m.name.c_str(), m.accuracy,
+                m.accuracy_accepted, m.crowd_error, m.rejection_rate, m.latency_ms);
+  std::printf(
+      "\naccuracy: top-1 label over all test gestures (unknown = wrong); acc(acc.): among "
+      "accepted;\n"
+      "crowd_error: over accepted gestures; %.1f s\n",
+      secs);
   return 0;
 }
 
@@ -202,21 +218,27 @@ void register_db_eval(CLI::App& db) {
   auto o = std::make_shared<EvalOptions>();
   CLI::App* c = db.add_subcommand(
       "eval",
-      "Leave-one-designer-out cross-validation: top-1 label accuracy, crowd-motion error, rejection "
+      "Leave-one-designer-out cross-validation: top-1 label accuracy, crowd-motion error, "
+      "rejection "
       "rate and latency of ours and of three baselines (Gesture Coder T/R/S, $P, centroid DTW)");
   c->add_option("--db", o->db, "Example database (SQLite) to evaluate")->check(CLI::ExistingFile);
   c->add_flag("--synthetic", o->synthetic,
-              "Evaluate in-memory synthetic examples (library clips x designer styles) instead of a database");
-  c->add_option("--per-style", o->per_style, "With --synthetic: gestures per style per clip [1, 50]")
+              "Evaluate in-memory synthetic examples (library clips x designer styles) instead of "
+              "a database");
+  c->add_option("--per-style", o->per_style,
+                "With --synthetic: gestures per style per clip [1, 50]")
       ->check(CLI::Range(1, 50));
-  c->add_option("--agents", o->agents, "With --synthetic: characters per clip [2, 2000]")->check(CLI::Range(2, 2000));
+  c->add_option("--agents", o->agents, "With --synthetic: characters per clip [2, 2000]")
+      ->check(CLI::Range(2, 2000));
   c->add_option("--seed", o->seed, "With --synthetic: seed of clips and gestures");
   c->add_option("--k", o->k, "Neighbours interpolated [1, 64]")->check(CLI::Range(1, 64));
-  c->add_flag("--json", o->json, "Print JSON: accuracy, crowd_error, rejection_rate, latency_ms, baselines {...}");
+  c->add_flag("--json", o->json,
+              "Print JSON: accuracy, crowd_error, rejection_rate, latency_ms, baselines {...}");
   c->add_flag("--no-baselines", o->no_baselines, "Evaluate ours only");
   c->add_flag("--quiet", o->quiet, "No progress on stderr");
   c->callback([o]() {
-    if (o->db.empty() && !o->synthetic) throw CLI::ValidationError("--db", "give --db FILE.db or --synthetic");
+    if (o->db.empty() && !o->synthetic)
+      throw CLI::ValidationError("--db", "give --db FILE.db or --synthetic");
     const int rc = run(*o);
     if (rc != 0) throw CLI::RuntimeError(rc);
   });

@@ -15,8 +15,9 @@ std::string default_real_data_dir() {
 }  // namespace crowdctl
 
 int main(int argc, char** argv) {
-  CLI::App app{"crowdctl - gesture-driven crowd control: clips, example database, benchmarks, "
-               "boxing and interaction analysis"};
+  CLI::App app{
+      "crowdctl - gesture-driven crowd control: clips, example database, benchmarks, "
+      "boxing and interaction analysis"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "crowdctl 0.1");
   crowdctl::register_clip(app);

@@ -36,34 +36,34 @@ inline constexpr double kSyntheticDesignerPriority = 0.25;
 
 struct DbMeta {
   int schema_version = kSchemaVersion;
-  int feature_version = 0;      ///< feature version of the stored features (0 = none yet)
-  bool synthetic = false;       ///< the content was generated (not recorded by people)
-  std::string provenance;       ///< how the content was made (generator, seeds, styles)
-  std::string created;          ///< ISO-8601 UTC
+  int feature_version = 0;  ///< feature version of the stored features (0 = none yet)
+  bool synthetic = false;   ///< the content was generated (not recorded by people)
+  std::string provenance;   ///< how the content was made (generator, seeds, styles)
+  std::string created;      ///< ISO-8601 UTC
 };
 
 struct DesignerRow {
   std::int64_t id = 0;
-  std::string name;             ///< unique; "synthetic:<style>" for generated designers
+  std::string name;  ///< unique; "synthetic:<style>" for generated designers
   bool synthetic = false;
   double priority = kRealDesignerPriority;  ///< weight multiplier in queries [> 0]
 };
 
 struct ClipRow {
   std::int64_t id = 0;
-  std::string name;             ///< unique
+  std::string name;  ///< unique
   std::string label;
   std::string provenance;
-  std::string clip_json;        ///< sim::clip_to_json of the raw trajectories
+  std::string clip_json;  ///< sim::clip_to_json of the raw trajectories
 };
 
 struct RecordingRow {
   std::int64_t id = 0;
   std::int64_t designer_id = 0;
-  std::int64_t clip_id = 0;     ///< 0 = no clip
-  std::string created;          ///< ISO-8601 UTC
+  std::int64_t clip_id = 0;                           ///< 0 = no clip
+  std::string created;                                ///< ISO-8601 UTC
   double screen_w = 0, screen_h = 0, screen_dpi = 0;  ///< device size (pixels, pixels/inch)
-  std::string jsonl;            ///< control::recording_to_jsonl of the raw events
+  std::string jsonl;  ///< control::recording_to_jsonl of the raw events
 };
 
 /// Everything the KNN index needs, loaded in one go.
@@ -131,7 +131,8 @@ class Database {
   Status delete_clip(std::int64_t id);
   /// Deletes a designer and their recordings.
   Status delete_designer(std::int64_t id);
-  Status set_motion(std::int64_t clip_id, const sim::CrowdMotion& m, int fit_version = kMotionFitVersion);
+  Status set_motion(std::int64_t clip_id, const sim::CrowdMotion& m,
+                    int fit_version = kMotionFitVersion);
 
   /// Runs `fn` inside one transaction (rolled back if it returns an error). Writes inside
   /// use the open transaction (used by bulk builds and imports).
@@ -153,7 +154,8 @@ class Database {
   Status get_clip(std::int64_t id, sim::CrowdClip* out) const;
   Status find_clip(const std::string& name, std::int64_t* id) const;
   /// Stored motions at `fit_version`: (clip id, crowd-motion JSON).
-  Status list_motions(int fit_version, std::vector<std::pair<std::int64_t, std::string>>* out) const;
+  Status list_motions(int fit_version,
+                      std::vector<std::pair<std::int64_t, std::string>>* out) const;
   Status counts(std::int64_t* designers, std::int64_t* clips, std::int64_t* recordings,
                 std::int64_t* features, std::int64_t* motions) const;
 

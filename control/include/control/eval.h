@@ -19,15 +19,15 @@ struct EvalExample {
   std::string label;
   Recording recording;
   const sim::CrowdMotion* motion = nullptr;  ///< the true crowd motion (owned by the caller)
-  std::int64_t clip_id = 0;     ///< clip identity (0: derived from the motion pointer)
-  bool synthetic = true;        ///< designer is synthetic (query precedence)
+  std::int64_t clip_id = 0;                  ///< clip identity (0: derived from the motion pointer)
+  bool synthetic = true;                     ///< designer is synthetic (query precedence)
 };
 
 /// What a recogniser answers for one test gesture.
 struct EvalAnswer {
-  bool rejected = false;        ///< "unknown gesture"
-  std::string label;            ///< top-1 label (if not rejected)
-  sim::CrowdMotion motion;      ///< predicted crowd motion (if not rejected)
+  bool rejected = false;    ///< "unknown gesture"
+  std::string label;        ///< top-1 label (if not rejected)
+  sim::CrowdMotion motion;  ///< predicted crowd motion (if not rejected)
 };
 
 /// A recogniser trained on a set of examples (one fold); answers queries.
@@ -59,15 +59,16 @@ std::unique_ptr<Recognizer> make_feature_knn(const FeatureParams& fp, const KnnP
 /// Ours as shipped: control::QueryEngine (query.h: FLANN index, calibrated unknown rule,
 /// distance-weighted interpolation) built per fold from the training examples.
 struct QueryParams;
-std::unique_ptr<Recognizer> make_query_recognizer(const QueryParams& qp, const std::string& name = "ours");
+std::unique_ptr<Recognizer> make_query_recognizer(const QueryParams& qp,
+                                                  const std::string& name = "ours");
 
 struct EvalMetrics {
   std::string name;
-  double accuracy = 0;          ///< top-1 label accuracy over all test gestures (rejected = wrong)
-  double accuracy_accepted = 0; ///< accuracy among the accepted ones
-  double crowd_error = 0;       ///< mean normalised crowd-motion error over accepted gestures
-  double rejection_rate = 0;    ///< fraction answered "unknown"
-  double latency_ms = 0;        ///< mean query time (features + search + interpolation)
+  double accuracy = 0;           ///< top-1 label accuracy over all test gestures (rejected = wrong)
+  double accuracy_accepted = 0;  ///< accuracy among the accepted ones
+  double crowd_error = 0;        ///< mean normalised crowd-motion error over accepted gestures
+  double rejection_rate = 0;     ///< fraction answered "unknown"
+  double latency_ms = 0;         ///< mean query time (features + search + interpolation)
   int tested = 0;
   int folds = 0;
 };
@@ -76,9 +77,8 @@ struct EvalMetrics {
 /// crowd_error: sim::motion_distance(predicted, true) divided by `motion_scale` (the mean
 /// motion_distance between the motions of distinct labels, see motion_scale()), so 0 is
 /// perfect and 1 is as far as a typical other command. `progress` (may be null): fold, folds.
-Status evaluate(const std::vector<EvalExample>& examples, Recognizer& rec,
-                double motion_scale, EvalMetrics* out,
-                const std::function<void(int, int)>& progress = nullptr);
+Status evaluate(const std::vector<EvalExample>& examples, Recognizer& rec, double motion_scale,
+                EvalMetrics* out, const std::function<void(int, int)>& progress = nullptr);
 
 /// The crowd-motion error of the evaluation: the same definition as sim::motion_distance
 /// (both resampled to a common step count; groups matched by optimal transport on their

@@ -14,13 +14,13 @@ namespace control {
 inline constexpr int kFeatureVersion = 1;
 
 struct FeatureParams {
-  int steps = 16;   ///< normalised time steps [2, 128]
-  int substeps = 4; ///< increments are integrated on steps * substeps intervals [1, 16]
+  int steps = 16;    ///< normalised time steps [2, 128]
+  int substeps = 4;  ///< increments are integrated on steps * substeps intervals [1, 16]
   // Group weights (multiply each group's normalised entries) [>= 0]; documented in features.cpp.
   double w_translation = 1.0;
   double w_rotation = 1.0;
   double w_scaling = 1.0;
-  double w_orbit = 0.5;     ///< swept area of the finger centroid about the crowd centre
+  double w_orbit = 0.5;  ///< swept area of the finger centroid about the crowd centre
   double w_obb = 0.5;
   double w_start = 0.5;
   double w_fingers = 0.25;
@@ -28,7 +28,11 @@ struct FeatureParams {
 
 /// Names of the feature groups, with [begin, end) index ranges in the vector.
 struct FeatureLayout {
-  struct Group { std::string name; int begin, end; double weight; };
+  struct Group {
+    std::string name;
+    int begin, end;
+    double weight;
+  };
   std::vector<Group> groups;
   int dim = 0;
 };
@@ -39,9 +43,9 @@ std::vector<Vec2> convex_hull(std::vector<Vec2> pts);
 /// Minimum-area oriented bounding box (rotating calipers over the hull's edges).
 struct OrientedBox {
   Vec2 center;
-  Vec2 axis{1, 0};       ///< unit direction of the longer side
-  double major = 0;      ///< extent (full length) along axis
-  double minor = 0;      ///< extent across axis
+  Vec2 axis{1, 0};   ///< unit direction of the longer side
+  double major = 0;  ///< extent (full length) along axis
+  double minor = 0;  ///< extent across axis
 };
 OrientedBox min_area_box(const std::vector<Vec2>& pts);
 
@@ -53,8 +57,8 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
 /// is centred on its mean and divided by its group's pooled standard deviation (so the
 /// geometry inside a group - x against y, early against late steps - is kept).
 struct FeatureNormalizer {
-  std::vector<float> mean, inv_std;   ///< per dimension
-  std::vector<float> weight;          ///< per dimension (from the group weights)
+  std::vector<float> mean, inv_std;  ///< per dimension
+  std::vector<float> weight;         ///< per dimension (from the group weights)
   void fit(const std::vector<std::vector<float>>& rows, const FeatureParams& params);
   void apply(std::vector<float>* v) const;  ///< (v - mean) * inv_std * weight
   std::string to_json() const;

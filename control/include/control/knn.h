@@ -24,11 +24,11 @@ struct KnnIndexParams {
   // Approximate defaults: chosen with `crowdctl bench control --sweep` on 1,000,000 generated
   // examples (dim 214), with a margin for the build-to-build spread of recall (see `seed`):
   // docs/control-database.md has the table.
-  int pca_dims = 64;             ///< PCA dimensions for the approximate index [1, dim]; 0 = no PCA
-  int trees = 4;                 ///< randomised kd-trees [1, 16]
-  int checks = 640;              ///< leaves checked per query (approximate) [>= 1]
-  int rerank_factor = 16;        ///< candidates fetched per wanted neighbour, re-ranked exactly [>= 1]
-  int leaf_size = 16;            ///< exact kd-tree leaf size [>= 1]
+  int pca_dims = 64;       ///< PCA dimensions for the approximate index [1, dim]; 0 = no PCA
+  int trees = 4;           ///< randomised kd-trees [1, 16]
+  int checks = 640;        ///< leaves checked per query (approximate) [>= 1]
+  int rerank_factor = 16;  ///< candidates fetched per wanted neighbour, re-ranked exactly [>= 1]
+  int leaf_size = 16;      ///< exact kd-tree leaf size [>= 1]
   /// Seed of the PCA sample and of FLANN's split choice. Debian's FLANN 1.9.2 shuffles the
   /// points of each randomised tree with std::random_device, so approximate builds are NOT
   /// reproducible (recall@5 varies by about +-0.01 between builds); exact ones are.
@@ -36,8 +36,8 @@ struct KnnIndexParams {
 };
 
 struct KnnHit {
-  int index = 0;        ///< row in the data the index was built on
-  float distance = 0;   ///< Euclidean distance
+  int index = 0;       ///< row in the data the index was built on
+  float distance = 0;  ///< Euclidean distance
 };
 
 class KnnIndex {
@@ -50,7 +50,8 @@ class KnnIndex {
   /// Builds over `n` rows of `dim` floats (row-major, copied). n may be 0 (queries return
   /// nothing). Rows must be finite (assert).
   void build(const float* data, int n, int dim, const KnnIndexParams& params = KnnIndexParams());
-  void build(const std::vector<std::vector<float>>& rows, const KnnIndexParams& params = KnnIndexParams());
+  void build(const std::vector<std::vector<float>>& rows,
+             const KnnIndexParams& params = KnnIndexParams());
 
   /// The k nearest rows to `q` (dim floats), closest first; fewer if the set is smaller.
   /// `exclude` (>= 0) skips that row (leave-one-out).

@@ -23,8 +23,8 @@
 namespace control {
 
 struct QueryParams {
-  int k = 5;                       ///< neighbours interpolated [1, 64]
-  double percentile = 0.95;        ///< of leave-one-out NN distances [0.5, 1]
+  int k = 5;                 ///< neighbours interpolated [1, 64]
+  double percentile = 0.95;  ///< of leave-one-out NN distances [0.5, 1]
   /// T = factor * percentile distance [> 0]. 0.625 = `crowdctl db calibrate` on the default
   /// database (synthetic held-out commands vs synthetic doodles, >= 90% commands accepted).
   double threshold_factor = 0.625;
@@ -33,7 +33,7 @@ struct QueryParams {
   int calibration_samples = 2000;  ///< examples used for leave-one-out calibration [>= 10]
   FeatureParams features;
   KnnIndexParams knn;
-  TouchStreamParams stream;        ///< recording -> gesture (grace etc.)
+  TouchStreamParams stream;  ///< recording -> gesture (grace etc.)
 };
 
 enum class AnswerStatus { Accepted, Unknown };
@@ -44,19 +44,19 @@ struct QueryNeighbour {
   std::int64_t clip_id = 0;
   std::string label;
   bool synthetic = false;
-  double distance = 0;   ///< normalised feature space
-  double weight = 0;     ///< interpolation weight (sums to 1 over the neighbours)
+  double distance = 0;  ///< normalised feature space
+  double weight = 0;    ///< interpolation weight (sums to 1 over the neighbours)
 };
 
 struct QueryAnswer {
   AnswerStatus status = AnswerStatus::Unknown;
-  std::string label;             ///< label with the largest weight share; empty when Unknown
-  std::string guess;             ///< that label even when Unknown (empty if no example)
-  double confidence = 0;         ///< [0, 1]
-  double nearest_distance = 0;   ///< d1
-  double threshold = 0;          ///< T
+  std::string label;            ///< label with the largest weight share; empty when Unknown
+  std::string guess;            ///< that label even when Unknown (empty if no example)
+  double confidence = 0;        ///< [0, 1]
+  double nearest_distance = 0;  ///< d1
+  double threshold = 0;         ///< T
   std::vector<QueryNeighbour> neighbours;
-  sim::CrowdMotion motion;       ///< the interpolated crowd motion (only when Accepted)
+  sim::CrowdMotion motion;  ///< the interpolated crowd motion (only when Accepted)
 };
 
 /// Raw features of a recording: touch events -> gesture in the crowd frame -> features.
@@ -70,9 +70,9 @@ MotionFitter standard_motion_fitter();
 
 /// Settings of the default (synthetic) database build.
 struct DefaultBuildParams {
-  int gestures_per_style = 3;     ///< recordings per clip per designer style [1, 1000]
-  int agents = 40;                ///< characters per library clip [2, 2000]
-  std::uint64_t seed = 1;         ///< clips and gestures are deterministic for a seed
+  int gestures_per_style = 3;       ///< recordings per clip per designer style [1, 1000]
+  int agents = 40;                  ///< characters per library clip [2, 2000]
+  std::uint64_t seed = 1;           ///< clips and gestures are deterministic for a seed
   std::vector<std::string> styles;  ///< designer styles (empty = all of designer_styles())
   std::vector<std::string> clips;   ///< library clip names (empty = all of clip_library())
   std::int64_t max_recordings = 0;  ///< stop after this many (0 = no limit)
@@ -101,9 +101,10 @@ std::vector<Recording> synthetic_doodles(int count, std::uint64_t seed);
 /// factor (T = factor * percentile of leave-one-out NN distances).
 struct CalibrationRow {
   double factor = 0;
-  double accept_positive = 0;   ///< fraction of held-out command gestures accepted
-  double correct_positive = 0;  ///< fraction of held-out command gestures accepted with the right label
-  double reject_negative = 0;   ///< fraction of doodles rejected
+  double accept_positive = 0;  ///< fraction of held-out command gestures accepted
+  double correct_positive =
+      0;  ///< fraction of held-out command gestures accepted with the right label
+  double reject_negative = 0;  ///< fraction of doodles rejected
 };
 struct Calibration {
   std::vector<CalibrationRow> rows;

@@ -22,23 +22,23 @@ enum class TouchType : std::uint8_t { Down, Move, Up };
 /// One raw touch event as a device (or SDL) reports it.
 struct TouchEvent {
   TouchType type = TouchType::Move;
-  std::int64_t finger = 0;   ///< finger id from the device; may be reused after Up
-  double t = 0;              ///< seconds since the session start [>= 0, non-decreasing]
-  double x = 0, y = 0;       ///< screen pixels (origin top-left), may be NaN/inf from bad hardware
+  std::int64_t finger = 0;  ///< finger id from the device; may be reused after Up
+  double t = 0;             ///< seconds since the session start [>= 0, non-decreasing]
+  double x = 0, y = 0;      ///< screen pixels (origin top-left), may be NaN/inf from bad hardware
 };
 
 /// Session metadata of a recording (the first JSON line of a .touch.jsonl file).
 struct RecordingMeta {
-  std::string designer;      ///< designer id / name ("synthetic:<style>" for generated ones)
-  std::string clip;          ///< crowd clip this gesture was drawn for (empty in play sessions)
+  std::string designer;  ///< designer id / name ("synthetic:<style>" for generated ones)
+  std::string clip;      ///< crowd clip this gesture was drawn for (empty in play sessions)
   double screen_w = 1280, screen_h = 720;  ///< pixels [> 0]
-  double screen_dpi = 96;    ///< pixels per inch [> 0]; device size = screen_w / dpi inches
-  std::string created;       ///< ISO-8601 UTC time
-  std::string source;        ///< "game", "synthetic", "mmg", ...
+  double screen_dpi = 96;  ///< pixels per inch [> 0]; device size = screen_w / dpi inches
+  std::string created;     ///< ISO-8601 UTC time
+  std::string source;      ///< "game", "synthetic", "mmg", ...
   /// Screen -> world mapping at recording time: world = world_origin + (px, py) * world_per_px
   /// with y flipped (screen y grows down, world y grows up).
   double world_per_px = 0.05;
-  Vec2 world_origin;         ///< world position of screen pixel (0, 0)
+  Vec2 world_origin;  ///< world position of screen pixel (0, 0)
   /// The controlled crowd's frame at gesture start (world metres).
   sim::CrowdFrame crowd;
 };
@@ -60,16 +60,16 @@ Status save_recording(const std::string& path, const Recording& rec);
 
 /// One finger's track within a gesture, in the crowd's local frame.
 struct FingerTrack {
-  int slot = 0;                 ///< dense index within the gesture (ids may be reused)
-  std::vector<double> t;        ///< seconds from gesture start, non-decreasing
-  std::vector<Vec2> p;          ///< crowd-local coordinates
+  int slot = 0;           ///< dense index within the gesture (ids may be reused)
+  std::vector<double> t;  ///< seconds from gesture start, non-decreasing
+  std::vector<Vec2> p;    ///< crowd-local coordinates
 };
 
 /// A finished or in-progress gesture.
 struct Gesture {
   std::vector<FingerTrack> tracks;
-  double duration = 0;          ///< seconds from first down to last up (or to now if partial)
-  int dropped_samples = 0;      ///< NaN/inf samples dropped
+  double duration = 0;      ///< seconds from first down to last up (or to now if partial)
+  int dropped_samples = 0;  ///< NaN/inf samples dropped
   bool finished = false;
 };
 
@@ -80,11 +80,12 @@ Vec2 world_to_screen(const RecordingMeta& meta, Vec2 world);
 
 /// Settings of a TouchStream.
 struct TouchStreamParams {
-  double grace = 0.15;          ///< s after the last finger is up before the gesture ends [>= 0]
+  double grace = 0.15;             ///< s after the last finger is up before the gesture ends [>= 0]
   int max_points_per_track = 512;  ///< bounded memory: older samples merge uniformly in time
                                    ///< once a track grows past this [16, 1e6]
-  int max_active_fingers = 20;  ///< simultaneous fingers tracked; more are ignored (counted) [1, 64]
-  int max_tracks = 64;          ///< tracks per gesture; later fingers are ignored (counted) [1, 1024]
+  int max_active_fingers =
+      20;               ///< simultaneous fingers tracked; more are ignored (counted) [1, 64]
+  int max_tracks = 64;  ///< tracks per gesture; later fingers are ignored (counted) [1, 1024]
 };
 
 /// Turns a raw event stream into gestures. A gesture starts at the first finger down and
@@ -137,8 +138,8 @@ class TouchStream {
   bool active_ = false;
   double t0_ = 0, last_t_ = 0, all_up_t_ = -1;
   Gesture cur_;
-  std::vector<double> min_dt_;       // per track: current merge spacing (s)
-  std::vector<Live> live_;           // fingers currently down
+  std::vector<double> min_dt_;  // per track: current merge spacing (s)
+  std::vector<Live> live_;      // fingers currently down
   std::vector<Gesture> done_;
   int dropped_total_ = 0, ignored_total_ = 0, clamped_total_ = 0;
   bool any_time_ = false;

@@ -71,7 +71,7 @@ struct FatGraphLayout {
   std::vector<Point2> node_px;      ///< node centres (canvas px)
   std::vector<double> node_size;    ///< stick-figure height (px); circle radius = 0.62 * size
   std::vector<FatEdgeCurve> edges;  ///< per Fat Edge (index = edge id)
-  std::vector<int> order;  ///< edge ids, heaviest first (the greedy bending order)
+  std::vector<int> order;           ///< edge ids, heaviest first (the greedy bending order)
 };
 
 /// Node positions, sizes and edge curves on a W x H canvas (px, the figures use 1100 x 900):

@@ -39,9 +39,9 @@ struct CrowdClip {
 struct ResampledClip {
   int steps = 0;
   double duration = 0;
-  std::vector<int> ids;                    ///< track id per character
-  std::vector<std::vector<Vec2>> pos;      ///< [character][step]
-  std::vector<std::vector<bool>> valid;    ///< [character][step]
+  std::vector<int> ids;                  ///< track id per character
+  std::vector<std::vector<Vec2>> pos;    ///< [character][step]
+  std::vector<std::vector<bool>> valid;  ///< [character][step]
 };
 
 /// Linear interpolation of every track at `steps` normalised times [steps >= 2].

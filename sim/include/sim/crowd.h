@@ -15,34 +15,34 @@ namespace sim {
 
 /// Simulator settings. Units: metres, seconds. Defaults suit people (0.3 m, 1.6 m/s) at 60 Hz.
 struct CrowdSimDef {
-  double radius = 0.3;           ///< agent radius, m [> 0]; usually 0.3 for people
-  double max_speed = 1.6;        ///< maximum speed, m/s [>= 0]
-  double max_accel = 4.0;        ///< maximum acceleration, m/s^2 [> 0]; infinity = none (RVO2)
-  double neighbor_dist = 3.0;    ///< neighbours considered within this distance, m [> 0]
-  int max_neighbors = 10;        ///< at most this many neighbours per agent [0, 64]
-  double time_horizon = 2.0;     ///< ORCA horizon for other agents, s [> 0]
-  double time_horizon_obst = 1.0;///< ORCA horizon for obstacles, s [> 0]
-  std::uint64_t seed = 1;        ///< deterministic for a given seed (breaks exact coincidences)
-  double goal_speed = -1;        ///< cruise speed toward set_goal() goals, m/s [0, max_speed];
-                                 ///< < 0 = max_speed. (RVO2's circle example uses 1 with max 2.)
-  double arrive_time = 0.5;      ///< arrive behaviour: preferred velocity = target velocity +
-                                 ///< (target - position) / arrive_time, s [> 0]; RVO2 uses 1
-  double max_step = 0.25;        ///< longest internal sub-step, s [> 0]; step(dt) splits dt
-  double max_frame = 1.0;        ///< step(dt) simulates at most this much, s [> 0]; huge dt clamp
-  double min_spread = 1.0;       ///< floor of a commanded crowd's RMS spread, m [> 0] (1 agent)
-  double jitter = 0.05;           ///< seeded per-step perturbation of preferred velocities, as a
-                                 ///< fraction of the preferred speed [0, 0.5]; breaks perfectly
-                                 ///< symmetric standoffs (RVO2's examples perturb likewise)
-  int separation_iters = 64;     ///< at most this many positional passes pushing overlapping
-                                 ///< agents apart after each sub-step (stops early once overlaps
-                                 ///< are < 0.2 % of 2 radius) [0, 64]; 0 = pure ORCA
-  double assign_end_weight = 0.25;///< assignment cost = |x - group start| + this * |x - group
-                                 ///< end| (breaks ties for splits from one blob) [>= 0]
+  double radius = 0.3;             ///< agent radius, m [> 0]; usually 0.3 for people
+  double max_speed = 1.6;          ///< maximum speed, m/s [>= 0]
+  double max_accel = 4.0;          ///< maximum acceleration, m/s^2 [> 0]; infinity = none (RVO2)
+  double neighbor_dist = 3.0;      ///< neighbours considered within this distance, m [> 0]
+  int max_neighbors = 10;          ///< at most this many neighbours per agent [0, 64]
+  double time_horizon = 2.0;       ///< ORCA horizon for other agents, s [> 0]
+  double time_horizon_obst = 1.0;  ///< ORCA horizon for obstacles, s [> 0]
+  std::uint64_t seed = 1;          ///< deterministic for a given seed (breaks exact coincidences)
+  double goal_speed = -1;          ///< cruise speed toward set_goal() goals, m/s [0, max_speed];
+                                   ///< < 0 = max_speed. (RVO2's circle example uses 1 with max 2.)
+  double arrive_time = 0.5;        ///< arrive behaviour: preferred velocity = target velocity +
+                                   ///< (target - position) / arrive_time, s [> 0]; RVO2 uses 1
+  double max_step = 0.25;          ///< longest internal sub-step, s [> 0]; step(dt) splits dt
+  double max_frame = 1.0;          ///< step(dt) simulates at most this much, s [> 0]; huge dt clamp
+  double min_spread = 1.0;         ///< floor of a commanded crowd's RMS spread, m [> 0] (1 agent)
+  double jitter = 0.05;            ///< seeded per-step perturbation of preferred velocities, as a
+                                   ///< fraction of the preferred speed [0, 0.5]; breaks perfectly
+                                   ///< symmetric standoffs (RVO2's examples perturb likewise)
+  int separation_iters = 64;       ///< at most this many positional passes pushing overlapping
+                                   ///< agents apart after each sub-step (stops early once overlaps
+                                   ///< are < 0.2 % of 2 radius) [0, 64]; 0 = pure ORCA
+  double assign_end_weight = 0.25;  ///< assignment cost = |x - group start| + this * |x - group
+                                    ///< end| (breaks ties for splits from one blob) [>= 0]
 };
 /// How a crowd motion is played on a set of agents.
 struct CommandParams {
-  double playback_speed = 1.0;   ///< 1 = the clip's own timing [0.1, 10]
-  double blend_time = 0.5;       ///< s over which targets blend from the current state [>= 0]
+  double playback_speed = 1.0;  ///< 1 = the clip's own timing [0.1, 10]
+  double blend_time = 0.5;      ///< s over which targets blend from the current state [>= 0]
 };
 
 /// Identifies a command (for querying progress). 0 = none.
@@ -111,7 +111,8 @@ class CrowdSim {
 /// Minimal-travel assignment of `points` to groups with the given start positions and
 /// weights (counts proportional to weights by largest-remainder rounding). Returns the group
 /// index of each point. Exact (transport problem).
-std::vector<int> assign_to_groups(const std::vector<Vec2>& points, const std::vector<Vec2>& group_pos,
+std::vector<int> assign_to_groups(const std::vector<Vec2>& points,
+                                  const std::vector<Vec2>& group_pos,
                                   const std::vector<double>& weights);
 
 /// Smallest distance between two of `points` that are closer than `cutoff` (m), found with a

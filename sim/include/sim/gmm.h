@@ -12,22 +12,22 @@ namespace sim {
 /// Settings for one EM fit. Defaults match scikit-learn 1.2's GaussianMixture where it has
 /// the same parameter (tol, reg_covar, max_iter), so results can be compared side by side.
 struct GmmParams {
-  int k = 1;                 ///< number of components [1, n_samples]; clamped to the sample count
-  int max_iter = 100;        ///< EM iterations per restart [1, 10000]
-  double tol = 1e-3;         ///< stop when the mean log-likelihood gains less than this [>= 0]
-  double reg_covar = 1e-6;   ///< added to covariance diagonals (units^2) [>= 0]; keeps them PD
-  int restarts = 1;          ///< k-means++ initialisations tried; best likelihood kept [1, 100]
-  std::uint64_t seed = 0;    ///< deterministic for a given seed
+  int k = 1;                ///< number of components [1, n_samples]; clamped to the sample count
+  int max_iter = 100;       ///< EM iterations per restart [1, 10000]
+  double tol = 1e-3;        ///< stop when the mean log-likelihood gains less than this [>= 0]
+  double reg_covar = 1e-6;  ///< added to covariance diagonals (units^2) [>= 0]; keeps them PD
+  int restarts = 1;         ///< k-means++ initialisations tried; best likelihood kept [1, 100]
+  std::uint64_t seed = 0;   ///< deterministic for a given seed
 };
 
 /// A fitted mixture. means[j] has `dim` entries, covs[j] is dim x dim.
 struct Gmm {
   int dim = 0;
-  std::vector<double> weights;          ///< mixing weights, sum to 1
+  std::vector<double> weights;  ///< mixing weights, sum to 1
   std::vector<Eigen::VectorXd> means;
   std::vector<Eigen::MatrixXd> covs;
-  double mean_log_likelihood = 0;       ///< per (weighted) sample, nats
-  double total_weight = 0;              ///< sum of sample weights used in the fit (n if unweighted)
+  double mean_log_likelihood = 0;  ///< per (weighted) sample, nats
+  double total_weight = 0;         ///< sum of sample weights used in the fit (n if unweighted)
   int iterations = 0;
   bool converged = false;
 
@@ -64,8 +64,8 @@ enum class Criterion { BIC, AIC };
 /// Result of a model-selection sweep over k.
 struct GmmSelection {
   Gmm best;
-  std::vector<int> ks;            ///< the k values tried
-  std::vector<double> scores;     ///< criterion value for each k (lower is better)
+  std::vector<int> ks;         ///< the k values tried
+  std::vector<double> scores;  ///< criterion value for each k (lower is better)
 };
 
 /// Fits k = k_min..k_max (clamped to the sample count) and keeps the lowest criterion.

@@ -25,17 +25,17 @@ struct CrowdFrame {
 
 /// One group of characters that move together.
 struct MotionGroup {
-  double weight = 1;              ///< fraction of the crowd in this group; groups sum to 1
-  std::vector<Gaussian2> steps;   ///< Gaussian (local frame) at each normalised time step
+  double weight = 1;             ///< fraction of the crowd in this group; groups sum to 1
+  std::vector<Gaussian2> steps;  ///< Gaussian (local frame) at each normalised time step
 };
 
 /// A crowd motion: G groups, each with `steps` Gaussians at normalised times u = i/(steps-1).
 /// duration is the clip's length in seconds (playback speed scales it).
 struct CrowdMotion {
   int steps = 0;
-  double duration = 0;            ///< seconds [> 0]
+  double duration = 0;  ///< seconds [> 0]
   std::vector<MotionGroup> groups;
-  std::string label;              ///< label of the source clip (or of the strongest neighbour)
+  std::string label;  ///< label of the source clip (or of the strongest neighbour)
 
   int num_groups() const { return static_cast<int>(groups.size()); }
   /// true if every number is finite, weights sum to 1 and covariances are positive definite.

@@ -13,16 +13,38 @@ struct Vec2 {
   Vec2 operator-(Vec2 o) const { return {x - o.x, y - o.y}; }
   Vec2 operator*(double s) const { return {x * s, y * s}; }
   Vec2 operator/(double s) const { return {x / s, y / s}; }
-  Vec2& operator+=(Vec2 o) { x += o.x; y += o.y; return *this; }
-  Vec2& operator-=(Vec2 o) { x -= o.x; y -= o.y; return *this; }
-  Vec2& operator*=(double s) { x *= s; y *= s; return *this; }
+  Vec2& operator+=(Vec2 o) {
+    x += o.x;
+    y += o.y;
+    return *this;
+  }
+  Vec2& operator-=(Vec2 o) {
+    x -= o.x;
+    y -= o.y;
+    return *this;
+  }
+  Vec2& operator*=(double s) {
+    x *= s;
+    y *= s;
+    return *this;
+  }
   bool operator==(const Vec2&) const = default;
 };
-inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
-inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double length(Vec2 a) { return std::sqrt(dot(a, a)); }
-inline double length_sq(Vec2 a) { return dot(a, a); }
-inline bool is_finite(Vec2 a) { return std::isfinite(a.x) && std::isfinite(a.y); }
+inline double dot(Vec2 a, Vec2 b) {
+  return a.x * b.x + a.y * b.y;
+}
+inline double cross(Vec2 a, Vec2 b) {
+  return a.x * b.y - a.y * b.x;
+}
+inline double length(Vec2 a) {
+  return std::sqrt(dot(a, a));
+}
+inline double length_sq(Vec2 a) {
+  return dot(a, a);
+}
+inline bool is_finite(Vec2 a) {
+  return std::isfinite(a.x) && std::isfinite(a.y);
+}
 
 /// Symmetric 2x2 matrix [[xx, xy], [xy, yy]] (covariances, in units^2).
 struct Mat2 {
