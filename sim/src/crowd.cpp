@@ -755,8 +755,10 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             CD[q] = d;
             CJ[q] = j;
           }
-          std::memcpy(L, CJ, nr * sizeof(std::uint32_t));
-          std::memcpy(L + nr, OJ, no * sizeof(std::uint32_t));
+          if (len > 0) {  // (memcpy needs valid pointers even for 0 bytes)
+            std::memcpy(L, CJ, nr * sizeof(std::uint32_t));
+            std::memcpy(L + nr, OJ, no * sizeof(std::uint32_t));
+          }
           sorted = true;
         } else {
           vl_misses += rebuild ? 0 : 1;
@@ -894,7 +896,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       int* const pn_out = prev_nb.data() + static_cast<size_t>(id) * max_nb;
       b_nnb[si - b0] = nnb;
       b_off[si - b0] = b_lines;
-      std::memcpy(pn_out, nb_j, static_cast<size_t>(nnb) * sizeof(int));
+      if (nnb > 0) std::memcpy(pn_out, nb_j, static_cast<size_t>(nnb) * sizeof(int));
       for (int k = nnb; k < nnb + 4; ++k) {  // padding read by the vector kernel
         nb_j[k] = id;
         nb_d[k] = 1;

@@ -203,7 +203,9 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
   // dense pack (many candidates, overlaps, coincident agents), a sparse ring and stragglers.
   // Agents also keep candidate lists over several sub-steps: the fast setting (6 m/s, the
   // pack crossing itself) moves agents close to the lists' validity limit between rebuilds.
-  for (const auto& [max_nb, speed] : {std::pair{10, 1.5}, {3, 1.5}, {40, 1.5}, {10, 6.0}}) {
+  // max_neighbors 0: no neighbours at all (contacts and separation still run).
+  for (const auto& [max_nb, speed] :
+       {std::pair{10, 1.5}, {3, 1.5}, {40, 1.5}, {10, 6.0}, {0, 1.5}}) {
     CrowdSimDef def;
     def.radius = 0.5;
     def.max_speed = speed;
@@ -248,7 +250,8 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
           // Same distances in the same order (ids may differ only between equal distances).
           ok = sim::length_sq(p[got[q]] - p[i]) == all[q].first;
         }
-        if (ok && k < all.size()) ok = all[k].first >= all[k - 1].first;
+        if (ok && k > 0 && k < all.size()) ok = all[k].first >= all[k - 1].first;
+        if (!sim::is_finite(sim.positions()[i])) ok = false;
         if (!ok) {
           ++mismatches;
           UNSCOPED_INFO("max_nb " << max_nb << " step " << step << " agent " << i << ": got "
