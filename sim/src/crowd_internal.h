@@ -143,7 +143,7 @@ struct FilterKernels {
 /// The fastest kernels this CPU runs (AVX2 where present, else the scalar ones); chosen once.
 /// Every kernel writes the same values as the scalar reference. Ids must be below 2^30.
 const FilterKernels& filter_kernels();
-/// Whether filter_kernels() are the vector copies (for tests and benchmark output).
+/// Whether filter_kernels() are the vector copies (tests say when they compare scalar only).
 bool filter_kernels_vectorised();
 
 // [SECTION] Exact few-sink transport ---------------------------------------------------------

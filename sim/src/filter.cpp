@@ -1,9 +1,11 @@
-// filter.cpp - vector copies of the neighbour-search filters of compute_velocities (crowd.cpp;
+// filter.cpp - vector copies of the neighbour-search kernels of compute_velocities (crowd.cpp;
 // the scalar references are inline in crowd_internal.h): one pass over a candidate list or
-// block that splits it by squared distance. The AVX2 copy takes 4 candidates per iteration
-// (gathered positions, compress-stores through permutation tables) and is chosen once, where
-// the CPU has AVX2. Both write the same values in the same order (no FMA; tests compare them).
-// In a dense crowd they take ~40 % of the instructions off the jam's velocity pass.
+// block that splits it by squared distance, and the gather of the neighbours' relative
+// positions and velocities for the half-plane batch. The AVX2 copies take 4 entries per
+// iteration (gathered positions, compress-stores through permutation tables) and are chosen
+// once, where the CPU has AVX2. They write the same values in the same order as the scalar
+// ones (no FMA; tests compare them). In the 1,000-agent circle's jam they cut the instructions
+// per step by about a quarter (the time by much less).
 #include <cstdint>
 
 #include "crowd_internal.h"
