@@ -419,9 +419,11 @@ void register_bench_sim(CLI::App& bench) {
   cmd->add_option("--detour-agents", o->detour_agents,
                   "agents for the DetourCrowd side-by-side run (0 = skip; default 500)")
       ->check(CLI::Range(0, 100000));
-  cmd->add_option("--repeats", o->repeats,
-                  "runs of each count up to 20000 agents; the run with the median mean is "
-                  "reported, with every run's mean (default 3; larger counts run once)")
+  cmd->add_option(
+         "--repeats", o->repeats,
+         "runs of each count up to 20000 agents; the run with the median mean (the slower "
+         "middle one for an even count) is reported, with every run's mean (default 3; larger "
+         "counts run once)")
       ->check(CLI::Range(1, 25));
   cmd->add_option("--dt", o->dt, "time step, s (default 0.25 as RVO2)")
       ->check(CLI::Range(1e-4, 1.0));
