@@ -189,8 +189,11 @@ struct CrowdSim::Impl {
   // Each agent's neighbours (ids) found in the previous sub-step: their current distances bound
   // this sub-step's search range from the start (exact: the bound only drops candidates farther
   // than max_neighbors agents already known).
+  // Slots of nb_stride ids per agent: max_neighbors + 1 rounded up to 4, so a slot holds the
+  // padding the half-plane input kernel reads (whole groups of 4) and at least one entry of it.
   std::vector<int> prev_nb;
   std::vector<std::uint8_t> prev_nnb;
+  int nb_stride = 0;
   double cell = 1, inv_cell = 1;
 
   // Obstacles.
@@ -370,7 +373,8 @@ void CrowdSim::Impl::resize_scratch() {
   spos.resize(count);
   scx.resize(count);
   scy.resize(count);
-  prev_nb.resize(count * static_cast<size_t>(def.max_neighbors));
+  nb_stride = (def.max_neighbors + 1 + 3) & ~3;
+  prev_nb.resize(count * static_cast<size_t>(nb_stride));
   prev_nnb.resize(count);
   vl_off.resize(count);
   vl_len.resize(count);
@@ -387,8 +391,10 @@ void CrowdSim::Impl::build_grid() {
     const Vec2 p = pos[sort_recs[k].id];
     sort_recs[k].key = cell_key(cell_coord(p.x, inv_cell), cell_coord(p.y, inv_cell));
   }
+  // Bitwise, not short-circuit: whether two neighbours in the order share a cell is
+  // unpredictable, a branch on it mispredicts.
   auto before = [](const SortRec& a, const SortRec& b) {
-    return a.key < b.key || (a.key == b.key && a.id < b.id);
+    return (a.key < b.key) | ((a.key == b.key) & (a.id < b.id));
   };
   std::int64_t budget = 8 * static_cast<std::int64_t>(count) + 64;
   for (int k = 1; k < count && budget >= 0; ++k) {
@@ -416,7 +422,7 @@ void CrowdSim::Impl::build_grid() {
   skey[count] = ~std::uint64_t{0};
   srun[count] = static_cast<std::uint32_t>(count);
   for (int k = count - 1; k >= 0; --k) {
-    srun[k] = skey[k + 1] == skey[k] ? srun[k + 1] : static_cast<std::uint32_t>(k + 1);
+    srun[k] = select_u32(skey[k + 1] == skey[k], srun[k + 1], static_cast<std::uint32_t>(k + 1));
   }
 }
 
@@ -641,7 +647,6 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   alignas(64) OrcaLine scratch[kMaxLines];
   // (+ 4: the vector neighbour kernel reads up to 3 padding entries past the count)
   alignas(64) double nb_d[kMaxNeighborsCap + 4];
-  int nb_j[kMaxNeighborsCap + 4];
   // Agents go in batches: neighbour search for each, then the half-planes of all their
   // neighbours in one call (a few lines per agent leave the vector units waiting on sqrt and
   // division latency; a batch keeps them busy), then each agent's linear program.
@@ -653,7 +658,15 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   alignas(64) double rvy[kBatchLines];
   alignas(64) double ovx[kBatchLines];
   alignas(64) double ovy[kBatchLines];
+  alignas(64) double stx[kBatchLines];
+  alignas(64) double sty[kBatchLines];
   alignas(64) OrcaLine alines[kBatchLines];
+  // Whether each agent's LP start violates the line, and the running count over the batch: an
+  // agent with no obstacle lines and no violated line keeps its start (linear_program2 would
+  // return it unchanged), which is the usual case outside a jam.
+  alignas(64) double viol[kBatchLines];
+  double viol_before[kBatchLines + 1];  // (small integers: exact)
+  Vec2 b_start[kAgentBatch];
   OrcaLine olines[kAgentBatch][kMaxObstNeighbors];
   int b_nob[kAgentBatch], b_nnb[kAgentBatch], b_off[kAgentBatch];
   double ob_d[kMaxObstNeighbors + 1];
@@ -701,13 +714,16 @@ void CrowdSim::Impl::compute_velocities(double dt) {
 
       // Agent neighbours: the max_nb nearest within neighbor_dist, from the agent's kept
       // candidate list when it provably holds them all, else from its cell's candidate block.
+      // Their ids go straight into the agent's prev_nb slot (NJ), their distances to ND.
       int nnb = 0;
+      int* const NJ = prev_nb.data() + static_cast<size_t>(id) * nb_stride;
+      double* ND = nb_d;
       {
         double range_sq = range0;
         if (max_nb > 0 && prev_nnb[id] == max_nb) {
           // The previous neighbours' current distances bound this search (exact: only agents
           // farther than max_nb known ones are dropped).
-          const int* pn = prev_nb.data() + static_cast<size_t>(id) * max_nb;
+          const int* pn = prev_nb.data() + static_cast<size_t>(id) * nb_stride;
           const Vec2* const P = pos.data();
           double bound = 0;
           for (int k = 0; k < max_nb; ++k) {
@@ -861,10 +877,10 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         // bound yet in a dense crowd) by partial sort.
         if (sorted) {
           nnb = std::min(static_cast<int>(nr), max_nb);
-          for (int t = 0; t < nnb; ++t) {
-            nb_d[t] = CD[t];
-            nb_j[t] = static_cast<int>(CJ[t]);
-          }
+          // The whole slot (a trip count fixed for the run, so no mispredicted exit; the
+          // entries past nnb are ignored; CJ is longer than any slot).
+          for (int t = 0; t < nb_stride; ++t) NJ[t] = static_cast<int>(CJ[t]);
+          ND = CD;
         } else if (nr <= kRankSortMax) {
           for (std::uint32_t t = 0; t < nr; ++t) {
             const double d = CD[t];
@@ -874,7 +890,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             for (std::uint32_t u = 0; u < nr; ++u) rank += (CD[u] < d) | ((CD[u] == d) & (u < t));
             if (rank < max_nb) {
               nb_d[rank] = d;
-              nb_j[rank] = static_cast<int>(CJ[t]);
+              NJ[rank] = static_cast<int>(CJ[t]);
             }
           }
           nnb = std::min(static_cast<int>(nr), max_nb);
@@ -887,34 +903,39 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           });
           for (std::uint32_t t = 0; t < k; ++t) {
             nb_d[t] = CD[ord[t]];
-            nb_j[t] = static_cast<int>(CJ[ord[t]]);
+            NJ[t] = static_cast<int>(CJ[ord[t]]);
           }
           nnb = static_cast<int>(k);
         }
       }
       prev_nnb[id] = static_cast<std::uint8_t>(nnb);
-      int* const pn_out = prev_nb.data() + static_cast<size_t>(id) * max_nb;
       b_nnb[si - b0] = nnb;
       b_off[si - b0] = b_lines;
-      if (nnb > 0) std::memcpy(pn_out, nb_j, static_cast<size_t>(nnb) * sizeof(int));
-      for (int k = nnb; k < nnb + 4; ++k) {  // padding read by the vector kernel
-        nb_j[k] = id;
-        nb_d[k] = 1;
+      // Padding up to the next multiple of 4, read by the vector kernel: 3 fixed stores, the
+      // ones past the slot clamped to its last entry (nnb < nb_stride, so never a neighbour).
+      for (int q = 0; q < 3; ++q) {
+        NJ[std::min(nnb + q, nb_stride - 1)] = id;
+        ND[nnb + q] = 1;  // (ND has at least 4 entries past any nnb)
       }
-      std::uint64_t coincident =
-          filter.rel(nb_j, nb_d, nnb, pos.data(), vel.data(), p, v, rpx + b_lines, rpy + b_lines,
-                     rvx + b_lines, rvy + b_lines, ovx + b_lines, ovy + b_lines);
+      const Vec2 start = detail::lp2_start(pref[id], def.max_speed);
+      b_start[si - b0] = start;
+      std::uint64_t coincident = filter.rel(
+          NJ, ND, nnb, pos.data(), vel.data(), p, v, start, rpx + b_lines, rpy + b_lines,
+          rvx + b_lines, rvy + b_lines, ovx + b_lines, ovy + b_lines, stx + b_lines, sty + b_lines);
       while (coincident != 0) {
         // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
         const int k = __builtin_ctzll(coincident);
         coincident &= coincident - 1;
-        const Vec2 rel_pos = pair_direction(id, nb_j[k]) * 1e-6;
+        const Vec2 rel_pos = pair_direction(id, NJ[k]) * 1e-6;
         rpx[b_lines + k] = rel_pos.x;
         rpy[b_lines + k] = rel_pos.y;
       }
       b_lines += nnb;
     }
-    detail::agent_orca_lines(rpx, rpy, rvx, rvy, ovx, ovy, b_lines, comb_r, inv_th, inv_dt, alines);
+    detail::agent_orca_lines(rpx, rpy, rvx, rvy, ovx, ovy, stx, sty, b_lines, comb_r, inv_th,
+                             inv_dt, alines, viol);
+    viol_before[0] = 0;
+    for (int k = 0; k < b_lines; ++k) viol_before[k + 1] = viol_before[k] + viol[k];
     for (int si = b0; si < b1; ++si) {
       const int a = si - b0;
       const int id = sid[si];
@@ -928,12 +949,16 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         ln = lines;
       }
 
-      Vec2 result;
-      const Vec2 pv = pref[id];
-      const int fail = detail::linear_program2(ln, num_lines, def.max_speed, pv, false, &result);
-      if (fail < num_lines) {
-        detail::linear_program3(ln, num_lines, num_obst_lines, fail, def.max_speed, &result,
-                                scratch);
+      Vec2 result = b_start[a];
+      const bool start_ok =
+          num_obst_lines == 0 && viol_before[b_off[a] + b_nnb[a]] == viol_before[b_off[a]];
+      if (!start_ok) {
+        const Vec2 pv = pref[id];
+        const int fail = detail::linear_program2(ln, num_lines, def.max_speed, pv, false, &result);
+        if (fail < num_lines) {
+          detail::linear_program3(ln, num_lines, num_obst_lines, fail, def.max_speed, &result,
+                                  scratch);
+        }
       }
       if (!is_finite(result)) result = {0, 0};
       new_vel[id] = result;
@@ -1300,7 +1325,7 @@ int CrowdSim::squads_from_groups(const std::vector<int>& agents) {
 std::vector<int> CrowdSim::last_neighbors(int agent) const {
   const Impl& s = *impl_;
   if (agent < 0 || agent >= s.n() || s.prev_nnb.empty()) return {};
-  const int* p = s.prev_nb.data() + static_cast<size_t>(agent) * s.def.max_neighbors;
+  const int* p = s.prev_nb.data() + static_cast<size_t>(agent) * s.nb_stride;
   return std::vector<int>(p, p + s.prev_nnb[agent]);
 }
 

@@ -6,6 +6,7 @@
 // [SECTION] Neighbour-search filters (header; vector copies in filter.cpp)
 // [SECTION] Exact few-sink transport (assign.cpp)
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,15 @@ struct OrcaLine {
   Vec2 direction;  ///< unit length
 };
 
+/// Where linear_program2 starts without direction_opt: pref, clamped to the speed disc. If the
+/// start satisfies every line, it is the result.
+inline Vec2 lp2_start(Vec2 pref, double radius) {
+  if (dot(pref, pref) > radius * radius) {
+    const double l = std::sqrt(dot(pref, pref));
+    return pref / l * radius;  // l > radius > 0 here
+  }
+  return pref;
+}
 /// Smallest change of `pref` (or, with direction_opt, the point furthest along `pref`) inside
 /// the speed disc `radius` satisfying lines[0..n). Returns n on success, else the index of the
 /// first line that made it infeasible (`result` then holds the best point before that line).
@@ -39,10 +49,13 @@ OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_r
 /// The same half-planes for n neighbours at once, branch-free over structure-of-arrays input
 /// so the compiler vectorises it (the scalar agent_orca_line is the reference; tests compare
 /// them). rp* / rv*: neighbour position / velocity relative to the agent; ov*: the agent's own
-/// velocity (per line, so lines of several agents go in one call). Writes n lines.
+/// velocity (per line, so lines of several agents go in one call). Writes n lines, and in
+/// viol[k] 1 if (sx[k], sy[k]) (the agent's lp2_start) violates line k by the test
+/// linear_program2 makes, else 0.
 void agent_orca_lines(const double* rpx, const double* rpy, const double* rvx, const double* rvy,
-                      const double* ovx, const double* ovy, int n, double combined_radius,
-                      double inv_time_horizon, double inv_dt, OrcaLine* out);
+                      const double* ovx, const double* ovy, const double* sx, const double* sy,
+                      int n, double combined_radius, double inv_time_horizon, double inv_dt,
+                      OrcaLine* out, double* viol);
 
 // [SECTION] Static obstacle edges -------------------------------------------------------------
 
@@ -117,12 +130,14 @@ inline FilterCounts filter_block_scalar(const double* bx, const double* by,
   return {nc, nr, nl};
 }
 /// Inputs of the half-plane batch for n <= 64 neighbours (ids j, squared distances d): their
-/// position and velocity relative to the agent's (p, v), and v itself. Returns the mask of the
+/// position and velocity relative to the agent's (p, v), v itself and the agent's LP start s
+/// (once per line). Returns the mask of the
 /// neighbours with d < 1e-18 (coincident: the caller replaces their relative position). Vector
 /// copies write and read up to n rounded up to 4 entries (j there must be valid ids).
 inline std::uint64_t neighbor_rel_scalar(const int* j, const double* d, int n, const Vec2* pos,
-                                         const Vec2* vel, Vec2 p, Vec2 v, double* rpx, double* rpy,
-                                         double* rvx, double* rvy, double* ovx, double* ovy) {
+                                         const Vec2* vel, Vec2 p, Vec2 v, Vec2 s, double* rpx,
+                                         double* rpy, double* rvx, double* rvy, double* ovx,
+                                         double* ovy, double* sx, double* sy) {
   std::uint64_t coincident = 0;
   for (int k = 0; k < n; ++k) {
     rpx[k] = pos[j[k]].x - p.x;
@@ -131,6 +146,8 @@ inline std::uint64_t neighbor_rel_scalar(const int* j, const double* d, int n, c
     rvy[k] = v.y - vel[j[k]].y;
     ovx[k] = v.x;
     ovy[k] = v.y;
+    sx[k] = s.x;
+    sy[k] = s.y;
     coincident |= static_cast<std::uint64_t>(d[k] < 1e-18) << k;
   }
   return coincident;

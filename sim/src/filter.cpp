@@ -130,10 +130,12 @@ __attribute__((target("avx2"))) FilterCounts filter_block_avx2(
 }
 
 __attribute__((target("avx2"))) std::uint64_t neighbor_rel_avx2(
-    const int* j, const double* d, int n, const Vec2* pos, const Vec2* vel, Vec2 p, Vec2 v,
-    double* rpx, double* rpy, double* rvx, double* rvy, double* ovx, double* ovy) {
+    const int* j, const double* d, int n, const Vec2* pos, const Vec2* vel, Vec2 p, Vec2 v, Vec2 s,
+    double* rpx, double* rpy, double* rvx, double* rvy, double* ovx, double* ovy, double* sx,
+    double* sy) {
   const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
   const __m256d vx = _mm256_set1_pd(v.x), vy = _mm256_set1_pd(v.y);
+  const __m256d ssx = _mm256_set1_pd(s.x), ssy = _mm256_set1_pd(s.y);
   const __m256d tiny = _mm256_set1_pd(1e-18);
   const __m256d zero = _mm256_setzero_pd();
   const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
@@ -150,6 +152,8 @@ __attribute__((target("avx2"))) std::uint64_t neighbor_rel_avx2(
                      _mm256_sub_pd(vy, _mm256_mask_i32gather_pd(zero, vb + 1, j2, all, 8)));
     _mm256_storeu_pd(ovx + k, vx);
     _mm256_storeu_pd(ovy + k, vy);
+    _mm256_storeu_pd(sx + k, ssx);
+    _mm256_storeu_pd(sy + k, ssy);
     const int m = _mm256_movemask_pd(_mm256_cmp_pd(_mm256_loadu_pd(d + k), tiny, _CMP_LT_OQ));
     coincident |= static_cast<std::uint64_t>(m) << k;
   }

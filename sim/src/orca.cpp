@@ -70,10 +70,8 @@ int linear_program2(const OrcaLine* lines, int n, double radius, Vec2 pref, bool
                     Vec2* result) {
   if (direction_opt) {
     *result = pref * radius;  // pref is a unit direction here
-  } else if (length_sq(pref) > radius * radius) {
-    *result = normalize(pref) * radius;
   } else {
-    *result = pref;
+    *result = lp2_start(pref, radius);
   }
   for (int i = 0; i < n; ++i) {
     if (det(lines[i].direction, lines[i].point - *result) > 0) {
@@ -171,8 +169,10 @@ OrcaLine agent_orca_line(Vec2 vel, Vec2 rel_pos, Vec2 rel_vel, double combined_r
 SIM_VECTOR_CLONES
 void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy,
                       const double* __restrict rvx, const double* __restrict rvy,
-                      const double* __restrict ovx, const double* __restrict ovy, int n,
-                      double combined_radius, double inv_th, double inv_dt, OrcaLine* out) {
+                      const double* __restrict ovx, const double* __restrict ovy,
+                      const double* __restrict sx, const double* __restrict sy, int n,
+                      double combined_radius, double inv_th, double inv_dt, OrcaLine* out,
+                      double* __restrict viol) {
   // The three cases of agent_orca_line: (A) projection on the cut-off circle and (C) overlap
   // share one form (w / |w|, scale s); (B) the legs. Both forms are computed and selected, so
   // the loop has no branches.
@@ -181,6 +181,7 @@ void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy
   for (int base = 0; base < n; base += kBatch) {
     const int m = std::min(kBatch, n - base);
     double dx[kBatch], dy[kBatch], px[kBatch], py[kBatch];
+    double vf[kBatch];  // (doubles, like the rest: mixed widths stop the vectoriser)
     for (int k = 0; k < m; ++k) {
       const double ax = rpx[base + k], ay = rpy[base + k];
       const double vx = rvx[base + k], vy = rvy[base + k];
@@ -220,10 +221,13 @@ void agent_orca_lines(const double* __restrict rpx, const double* __restrict rpy
       dy[k] = circle ? a_dy : b_dy;
       px[k] = ovx[base + k] + 0.5 * (circle ? a_ux : b_ux);
       py[k] = ovy[base + k] + 0.5 * (circle ? a_uy : b_uy);
+      // linear_program2's test: det(direction, point - start) > 0.
+      vf[k] = dx[k] * (py[k] - sy[base + k]) - dy[k] * (px[k] - sx[base + k]) > 0 ? 1.0 : 0.0;
     }
     for (int k = 0; k < m; ++k) {
       out[base + k].direction = {dx[k], dy[k]};
       out[base + k].point = {px[k], py[k]};
+      viol[base + k] = vf[k];
     }
   }
 }

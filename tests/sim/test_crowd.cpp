@@ -273,6 +273,7 @@ TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]"
   std::uniform_real_distribution<double> pos(-6, 6), vel(-2.5, 2.5);
   const double R = 1.2, inv_th = 1 / 2.0, inv_dt = 1 / 0.25;
   int cases[3] = {0, 0, 0};  // overlap, cut-off circle, legs
+  int flags[2] = {0, 0};     // start satisfies / violates the line
   for (int trial = 0; trial < 400; ++trial) {
     const int n = 1 + trial % 40;  // crosses the internal batch size
     std::vector<double> rpx(n), rpy(n), rvx(n), rvy(n);
@@ -286,9 +287,15 @@ TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]"
       rvy[k] = vel(rng);
       if (k % 11 == 5) rvx[k] = rpx[k] * inv_dt, rvy[k] = rpy[k] * inv_dt;  // w == 0 exactly
     }
+    // An LP start per line: some inside the speed disc, some clamped to it.
+    const Vec2 pref{3 * vel(rng), 3 * vel(rng)};
+    const Vec2 start = sim::detail::lp2_start(pref, 2.0);
+    const std::vector<double> sx(n, start.x), sy(n, start.y);
     std::vector<sim::detail::OrcaLine> got(n);
+    std::vector<double> viol(n, -1.0);
     sim::detail::agent_orca_lines(rpx.data(), rpy.data(), rvx.data(), rvy.data(), ovx.data(),
-                                  ovy.data(), n, R, inv_th, inv_dt, got.data());
+                                  ovy.data(), sx.data(), sy.data(), n, R, inv_th, inv_dt,
+                                  got.data(), viol.data());
     for (int k = 0; k < n; ++k) {
       const Vec2 rp{rpx[k], rpy[k]}, rv{rvx[k], rvy[k]};
       const auto ref = sim::detail::agent_orca_line(v, rp, rv, R, inv_th, inv_dt);
@@ -301,12 +308,29 @@ TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]"
       CHECK(got[k].direction.y == Approx(ref.direction.y).margin(1e-12));
       CHECK(got[k].point.x == Approx(ref.point.x).margin(1e-12));
       CHECK(got[k].point.y == Approx(ref.point.y).margin(1e-12));
+      // The violation flag is linear_program2's own test on the kernel's line, bit for bit.
+      const double det = sim::cross(got[k].direction, got[k].point - start);
+      CHECK(viol[k] == (det > 0 ? 1.0 : 0.0));
+      ++flags[viol[k] == 1.0];
+      // The simulator skips linear_program2 when no line is flagged: on this line alone it must
+      // then return the start unchanged; a flagged line moves it onto the line, or fails (the
+      // line misses the speed disc; the 3-D program takes over).
+      Vec2 res{-9, -9};
+      const int lp = sim::detail::linear_program2(&got[k], 1, 2.0, pref, false, &res);
+      if (viol[k] == 0.0) {
+        CHECK(lp == 1);
+        CHECK(res == start);
+      } else {
+        CHECK((lp == 1) == (res != start));
+      }
     }
   }
   // Every branch of the reference was exercised.
   CHECK(cases[0] > 50);
   CHECK(cases[1] > 50);
   CHECK(cases[2] > 50);
+  CHECK(flags[0] > 200);
+  CHECK(flags[1] > 200);
 }
 
 TEST_CASE("Vector neighbour filters equal the scalar reference", "[crowd][neighbors]") {
@@ -418,22 +442,25 @@ TEST_CASE("Vector half-plane inputs equal the scalar reference", "[crowd][neighb
       j[q] = static_cast<int>(rng() % kAgents);
       d[q] = q % 9 == 4 ? 0.0 : (q % 13 == 7 ? 1e-18 : sim::length_sq(pos[j[q]] - p));
     }
-    std::vector<double> a0(6 * (n + kPad), -1.0), a1(6 * (n + kPad), -1.0);
+    std::vector<double> a0(8 * (n + kPad), -1.0), a1(8 * (n + kPad), -1.0);
     auto out = [n](std::vector<double>& a, int c) { return a.data() + c * (n + kPad); };
+    const Vec2 s{speed(rng), speed(rng)};
     const std::uint64_t m0 = sim::detail::neighbor_rel_scalar(
-        j.data(), d.data(), n, pos.data(), vel.data(), p, v, out(a0, 0), out(a0, 1), out(a0, 2),
-        out(a0, 3), out(a0, 4), out(a0, 5));
-    const std::uint64_t m1 = k.rel(j.data(), d.data(), n, pos.data(), vel.data(), p, v, out(a1, 0),
-                                   out(a1, 1), out(a1, 2), out(a1, 3), out(a1, 4), out(a1, 5));
+        j.data(), d.data(), n, pos.data(), vel.data(), p, v, s, out(a0, 0), out(a0, 1), out(a0, 2),
+        out(a0, 3), out(a0, 4), out(a0, 5), out(a0, 6), out(a0, 7));
+    const std::uint64_t m1 =
+        k.rel(j.data(), d.data(), n, pos.data(), vel.data(), p, v, s, out(a1, 0), out(a1, 1),
+              out(a1, 2), out(a1, 3), out(a1, 4), out(a1, 5), out(a1, 6), out(a1, 7));
     INFO("trial " << trial << " n " << n);
     REQUIRE(m1 == m0);
     for (int q = 0; q < n; ++q) {
       CHECK(((m0 >> q) & 1) == (d[q] < 1e-18 ? 1u : 0u));
       coincident_seen += static_cast<int>((m0 >> q) & 1);
-      for (int c = 0; c < 6; ++c) CHECK(std::memcmp(out(a1, c) + q, out(a0, c) + q, 8) == 0);
+      for (int c = 0; c < 8; ++c) CHECK(std::memcmp(out(a1, c) + q, out(a0, c) + q, 8) == 0);
       CHECK(out(a0, 0)[q] == pos[j[q]].x - p.x);
       CHECK(out(a0, 3)[q] == v.y - vel[j[q]].y);
       CHECK(out(a0, 4)[q] == v.x);
+      CHECK(out(a0, 7)[q] == s.y);
     }
   }
   CHECK(coincident_seen > 50);
