@@ -16,6 +16,9 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "crowd_internal.h"
 
@@ -107,6 +110,19 @@ inline std::uint32_t select_u32(bool c, std::uint32_t a, std::uint32_t b) {
   return c ? a : b;
 #endif
 }
+// dst[0..n) = src[0..n) for n a multiple of 4, in 16-byte moves (a plain loop becomes a
+// memcpy call, whose start-up costs more than the copy of a neighbour slot).
+inline void copy_id_groups(int* dst, const std::uint32_t* src, int n) {
+#if defined(__SSE2__)
+  for (int k = 0; k < n; k += 4) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + k),
+                     _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + k)));
+  }
+#else
+  for (int k = 0; k < n; ++k) dst[k] = static_cast<int>(src[k]);
+#endif
+}
+
 inline std::int32_t cell_coord(double v, double inv_cell) {
   // floor() without the library call (x86-64's baseline has no rounding instruction).
   const double c = std::clamp(v * inv_cell, -1.0e9, 1.0e9);  // NaN cannot occur (finite pos)
@@ -613,8 +629,9 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList + kFilterSlack);
   }
   // The vector filters need ids below 2^30 (gather offsets); beyond that the scalar ones.
-  const detail::FilterKernels scalar_filters{
-      detail::filter_list_scalar, detail::filter_block_scalar, detail::neighbor_rel_scalar};
+  const detail::FilterKernels scalar_filters{detail::filter_list_scalar,
+                                             detail::filter_block_scalar,
+                                             detail::neighbor_rel_scalar, detail::max_dist_sq_scalar};
   const detail::FilterKernels& filter =
       count < (1 << 30) ? detail::filter_kernels() : scalar_filters;
   // Verlet lists: D = largest move of any agent since the lists were built. An agent j not in
@@ -665,7 +682,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   // agent with no obstacle lines and no violated line keeps its start (linear_program2 would
   // return it unchanged), which is the usual case outside a jam.
   alignas(64) double viol[kBatchLines];
-  double viol_before[kBatchLines + 1];  // (small integers: exact)
+  std::uint32_t viol_before[kBatchLines + 1];
   Vec2 b_start[kAgentBatch];
   OrcaLine olines[kAgentBatch][kMaxObstNeighbors];
   int b_nob[kAgentBatch], b_nnb[kAgentBatch], b_off[kAgentBatch];
@@ -723,13 +740,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         if (max_nb > 0 && prev_nnb[id] == max_nb) {
           // The previous neighbours' current distances bound this search (exact: only agents
           // farther than max_nb known ones are dropped).
-          const int* pn = prev_nb.data() + static_cast<size_t>(id) * nb_stride;
-          const Vec2* const P = pos.data();
-          double bound = 0;
-          for (int k = 0; k < max_nb; ++k) {
-            const double ex = P[pn[k]].x - p.x, ey = P[pn[k]].y - p.y;
-            bound = std::max(bound, ex * ex + ey * ey);
-          }
+          // (The slot holds valid ids up to nb_stride, a multiple of 4.)
+          const double bound = filter.bound(NJ, max_nb, pos.data(), p);
           // Strictly above the bound: the farthest known agent itself must still be accepted.
           range_sq = std::min(range_sq, bound * (1 + 1e-12) + 1e-300);
         }
@@ -879,7 +891,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           nnb = std::min(static_cast<int>(nr), max_nb);
           // The whole slot (a trip count fixed for the run, so no mispredicted exit; the
           // entries past nnb are ignored; CJ is longer than any slot).
-          for (int t = 0; t < nb_stride; ++t) NJ[t] = static_cast<int>(CJ[t]);
+          copy_id_groups(NJ, CJ, nb_stride);
           ND = CD;
         } else if (nr <= kRankSortMax) {
           for (std::uint32_t t = 0; t < nr; ++t) {
@@ -934,8 +946,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     }
     detail::agent_orca_lines(rpx, rpy, rvx, rvy, ovx, ovy, stx, sty, b_lines, comb_r, inv_th,
                              inv_dt, alines, viol);
-    viol_before[0] = 0;
-    for (int k = 0; k < b_lines; ++k) viol_before[k + 1] = viol_before[k] + viol[k];
+    viol_before[0] = 0;  // (integers: a chain of double additions would wait on their latency)
+    for (int k = 0; k < b_lines; ++k) viol_before[k + 1] = viol_before[k] + (viol[k] > 0);
     for (int si = b0; si < b1; ++si) {
       const int a = si - b0;
       const int id = sid[si];

@@ -6,6 +6,7 @@
 // [SECTION] Neighbour-search filters (header; vector copies in filter.cpp)
 // [SECTION] Exact few-sink transport (assign.cpp)
 #pragma once
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -152,10 +153,21 @@ inline std::uint64_t neighbor_rel_scalar(const int* j, const double* d, int n, c
   }
   return coincident;
 }
+/// Largest squared distance from p to the agents ids[0..n) (0 for n = 0). Vector copies read
+/// ids up to n rounded up to 4 (valid ids there).
+inline double max_dist_sq_scalar(const int* ids, int n, const Vec2* pos, Vec2 p) {
+  double m = 0;
+  for (int k = 0; k < n; ++k) {
+    const double ex = pos[ids[k]].x - p.x, ey = pos[ids[k]].y - p.y;
+    m = std::max(m, ex * ex + ey * ey);
+  }
+  return m;
+}
 struct FilterKernels {
   decltype(&filter_list_scalar) list;
   decltype(&filter_block_scalar) block;
   decltype(&neighbor_rel_scalar) rel;
+  decltype(&max_dist_sq_scalar) bound;
 };
 /// The fastest kernels this CPU runs (AVX2 where present, else the scalar ones); chosen once.
 /// Every kernel writes the same values as the scalar reference. Ids must be below 2^30.

@@ -160,6 +160,28 @@ __attribute__((target("avx2"))) std::uint64_t neighbor_rel_avx2(
   return n >= 64 ? coincident : coincident & ((std::uint64_t{1} << n) - 1);
 }
 
+__attribute__((target("avx2"))) double max_dist_sq_avx2(const int* ids, int n, const Vec2* pos,
+                                                        Vec2 p) {
+  const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+  const __m128i lane = _mm_setr_epi32(0, 1, 2, 3);
+  const double* const pb = &pos[0].x;
+  __m256d m = zero;
+  for (int k = 0; k < n; k += 4) {
+    const __m128i j2 =
+        _mm_slli_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + k)), 1);
+    const __m256d ex = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb, j2, all, 8), px);
+    const __m256d ey = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb + 1, j2, all, 8), py);
+    const __m256d d = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
+    // Lanes past n count as 0 (the max is order-free, so the same bits as the scalar loop).
+    const __m128i live = _mm_cmpgt_epi32(_mm_set1_epi32(n - k), lane);
+    m = _mm256_max_pd(m, _mm256_and_pd(d, _mm256_castsi256_pd(_mm256_cvtepi32_epi64(live))));
+  }
+  const __m128d h = _mm_max_pd(_mm256_castpd256_pd128(m), _mm256_extractf128_pd(m, 1));
+  return _mm_cvtsd_f64(_mm_max_sd(h, _mm_unpackhi_pd(h, h)));
+}
+
 bool use_avx2() {
   __builtin_cpu_init();
   return __builtin_cpu_supports("avx2");
@@ -173,8 +195,9 @@ bool filter_kernels_vectorised() {
 const FilterKernels& filter_kernels() {
   static const FilterKernels k =
       filter_kernels_vectorised()
-          ? FilterKernels{filter_list_avx2, filter_block_avx2, neighbor_rel_avx2}
-          : FilterKernels{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar};
+          ? FilterKernels{filter_list_avx2, filter_block_avx2, neighbor_rel_avx2, max_dist_sq_avx2}
+          : FilterKernels{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar,
+                          max_dist_sq_scalar};
   return k;
 }
 #else
@@ -182,7 +205,8 @@ bool filter_kernels_vectorised() {
   return false;
 }
 const FilterKernels& filter_kernels() {
-  static const FilterKernels k{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar};
+  static const FilterKernels k{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar,
+                               max_dist_sq_scalar};
   return k;
 }
 #endif
