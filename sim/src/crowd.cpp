@@ -628,12 +628,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     for (auto* v : {&bx, &by, &f_cd}) v->resize(kMaxList + kFilterSlack);
     for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList + kFilterSlack);
   }
-  // The vector filters need ids below 2^30 (gather offsets); beyond that the scalar ones.
-  const detail::FilterKernels scalar_filters{detail::filter_list_scalar,
-                                             detail::filter_block_scalar,
-                                             detail::neighbor_rel_scalar, detail::max_dist_sq_scalar};
-  const detail::FilterKernels& filter =
-      count < (1 << 30) ? detail::filter_kernels() : scalar_filters;
+  const detail::FilterKernels& filter = detail::filter_kernels();
   // Verlet lists: D = largest move of any agent since the lists were built. An agent j not in
   // i's list was farther than vl_r[i] then, so it is farther than vl_r[i] - 2 D now: the list
   // holds everything within that. Rebuilt when D exceeds a third of the skin or many agents

@@ -170,7 +170,7 @@ struct FilterKernels {
   decltype(&max_dist_sq_scalar) bound;
 };
 /// The fastest kernels this CPU runs (AVX2 where present, else the scalar ones); chosen once.
-/// Every kernel writes the same values as the scalar reference. Ids must be below 2^30.
+/// Every kernel writes the same values as the scalar reference.
 const FilterKernels& filter_kernels();
 /// Whether filter_kernels() are the vector copies (tests say when they compare scalar only).
 bool filter_kernels_vectorised();

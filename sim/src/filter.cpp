@@ -1,11 +1,13 @@
 // filter.cpp - vector copies of the neighbour-search kernels of compute_velocities (crowd.cpp;
 // the scalar references are inline in crowd_internal.h): one pass over a candidate list or
-// block that splits it by squared distance, and the gather of the neighbours' relative
-// positions and velocities for the half-plane batch. The AVX2 copies take 4 entries per
-// iteration (gathered positions, compress-stores through permutation tables) and are chosen
-// once, where the CPU has AVX2. They write the same values in the same order as the scalar
-// ones (no FMA; tests compare them). In the 1,000-agent circle's jam they cut the instructions
-// per step by about a quarter (the time by much less).
+// block that splits it by squared distance, the gather of the neighbours' relative positions
+// and velocities for the half-plane batch, and the bound of the search from the previous
+// neighbours. The AVX2 copies take 4 entries per iteration (positions by id in 16-byte loads,
+// compress-stores through permutation tables) and are chosen once, where the CPU has AVX2.
+// They write the same values in the same order as the scalar ones (no FMA; tests compare
+// them). In the 1,000-agent circle's jam they cut the instructions per step by about a
+// quarter. The positions are read with plain loads, not the AVX2 gather instructions: on this
+// project's machine the gathers made the jam's steps about 8 % slower.
 #include <cstdint>
 
 #include "crowd_internal.h"
@@ -58,6 +60,19 @@ __attribute__((target("avx2"))) inline void put_d(double* dst, __m256d d, int m)
                    _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(d), s)));
 }
 
+// x and y of the 4 points v[ix[0..4)]: four 16-byte loads and two unpacks (cheaper here than
+// two 4-lane gathers; the same values).
+template <typename I>
+__attribute__((target("avx2"))) inline void load_xy4(const Vec2* v, const I* ix, __m256d* x,
+                                                     __m256d* y) {
+  const __m256d a = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&v[ix[0]].x)),
+                                         _mm_loadu_pd(&v[ix[2]].x), 1);  // x0 y0 x2 y2
+  const __m256d b = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&v[ix[1]].x)),
+                                         _mm_loadu_pd(&v[ix[3]].x), 1);  // x1 y1 x3 y3
+  *x = _mm256_unpacklo_pd(a, b);
+  *y = _mm256_unpackhi_pd(a, b);
+}
+
 __attribute__((target("avx2"))) FilterCounts filter_list_avx2(const std::uint32_t* list,
                                                               std::uint32_t len, const Vec2* pos,
                                                               Vec2 p, double contact_sq,
@@ -68,17 +83,13 @@ __attribute__((target("avx2"))) FilterCounts filter_list_avx2(const std::uint32_
   const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
   const __m256d csq = _mm256_set1_pd(contact_sq), ksq = _mm256_set1_pd(keep_sq);
   const __m128i vs = _mm_set1_epi32(static_cast<int>(self));
-  const double* const base = &pos[0].x;
-  const __m256d zero = _mm256_setzero_pd();
-  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   std::uint32_t t = 0;
   for (; t + 4 <= len; t += 4) {
     const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(list + t));
-    const __m128i j2 = _mm_slli_epi32(j, 1);  // index in doubles (ids < 2^30)
-    // The masked form (all lanes) with a zero source: the plain one trips GCC 12's
-    // -Wmaybe-uninitialized on its undefined source.
-    const __m256d ex = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, base, j2, all, 8), px);
-    const __m256d ey = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, base + 1, j2, all, 8), py);
+    __m256d qx, qy;
+    load_xy4(pos, list + t, &qx, &qy);
+    const __m256d ex = _mm256_sub_pd(qx, px);
+    const __m256d ey = _mm256_sub_pd(qy, py);
     const __m256d d = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
     const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ));
     const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) &
@@ -137,19 +148,15 @@ __attribute__((target("avx2"))) std::uint64_t neighbor_rel_avx2(
   const __m256d vx = _mm256_set1_pd(v.x), vy = _mm256_set1_pd(v.y);
   const __m256d ssx = _mm256_set1_pd(s.x), ssy = _mm256_set1_pd(s.y);
   const __m256d tiny = _mm256_set1_pd(1e-18);
-  const __m256d zero = _mm256_setzero_pd();
-  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
-  const double* const pb = &pos[0].x;
-  const double* const vb = &vel[0].x;
   std::uint64_t coincident = 0;
   for (int k = 0; k < n; k += 4) {
-    const __m128i j2 = _mm_slli_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(j + k)), 1);
-    _mm256_storeu_pd(rpx + k, _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb, j2, all, 8), px));
-    _mm256_storeu_pd(rpy + k,
-                     _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb + 1, j2, all, 8), py));
-    _mm256_storeu_pd(rvx + k, _mm256_sub_pd(vx, _mm256_mask_i32gather_pd(zero, vb, j2, all, 8)));
-    _mm256_storeu_pd(rvy + k,
-                     _mm256_sub_pd(vy, _mm256_mask_i32gather_pd(zero, vb + 1, j2, all, 8)));
+    __m256d qx, qy, wx, wy;
+    load_xy4(pos, j + k, &qx, &qy);
+    load_xy4(vel, j + k, &wx, &wy);
+    _mm256_storeu_pd(rpx + k, _mm256_sub_pd(qx, px));
+    _mm256_storeu_pd(rpy + k, _mm256_sub_pd(qy, py));
+    _mm256_storeu_pd(rvx + k, _mm256_sub_pd(vx, wx));
+    _mm256_storeu_pd(rvy + k, _mm256_sub_pd(vy, wy));
     _mm256_storeu_pd(ovx + k, vx);
     _mm256_storeu_pd(ovy + k, vy);
     _mm256_storeu_pd(sx + k, ssx);
@@ -163,16 +170,13 @@ __attribute__((target("avx2"))) std::uint64_t neighbor_rel_avx2(
 __attribute__((target("avx2"))) double max_dist_sq_avx2(const int* ids, int n, const Vec2* pos,
                                                         Vec2 p) {
   const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
-  const __m256d zero = _mm256_setzero_pd();
-  const __m256d all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const __m128i lane = _mm_setr_epi32(0, 1, 2, 3);
-  const double* const pb = &pos[0].x;
-  __m256d m = zero;
+  __m256d m = _mm256_setzero_pd();
   for (int k = 0; k < n; k += 4) {
-    const __m128i j2 =
-        _mm_slli_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(ids + k)), 1);
-    const __m256d ex = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb, j2, all, 8), px);
-    const __m256d ey = _mm256_sub_pd(_mm256_mask_i32gather_pd(zero, pb + 1, j2, all, 8), py);
+    __m256d qx, qy;
+    load_xy4(pos, ids + k, &qx, &qy);
+    const __m256d ex = _mm256_sub_pd(qx, px);
+    const __m256d ey = _mm256_sub_pd(qy, py);
     const __m256d d = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
     // Lanes past n count as 0 (the max is order-free, so the same bits as the scalar loop).
     const __m128i live = _mm_cmpgt_epi32(_mm_set1_epi32(n - k), lane);

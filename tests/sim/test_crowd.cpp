@@ -453,6 +453,16 @@ TEST_CASE("Vector half-plane inputs equal the scalar reference", "[crowd][neighb
               out(a1, 2), out(a1, 3), out(a1, 4), out(a1, 5), out(a1, 6), out(a1, 7));
     INFO("trial " << trial << " n " << n);
     REQUIRE(m1 == m0);
+    // The search bound: the farthest of the n agents (padding lanes must not count: the padding
+    // id is an agent too, often the farthest one).
+    double far = 0;
+    for (int q = 0; q < n; ++q) far = std::max(far, sim::length_sq(pos[j[q]] - p));
+    const Vec2 off = p + Vec2{500, 0};  // every padding agent is farther from here than any
+    double far_off = 0;
+    for (int q = 0; q < n; ++q) far_off = std::max(far_off, sim::length_sq(pos[j[q]] - off));
+    CHECK(sim::detail::max_dist_sq_scalar(j.data(), n, pos.data(), p) == far);
+    CHECK(k.bound(j.data(), n, pos.data(), p) == far);
+    CHECK(k.bound(j.data(), n, pos.data(), off) == far_off);
     for (int q = 0; q < n; ++q) {
       CHECK(((m0 >> q) & 1) == (d[q] < 1e-18 ? 1u : 0u));
       coincident_seen += static_cast<int>((m0 >> q) & 1);
