@@ -137,6 +137,22 @@ Xform fit(ImVec2 pos, ImVec2 size, double fw, double fh) {
   return x;
 }
 
+/// Draws a label inside the canvas [lo, hi]. `at` is where its top-left corner goes; one that
+/// would run off the right side goes to the left of `flip_x` instead (edge labels, beside
+/// their curve), and anything still outside is shifted in, so no label is cut off.
+void label(ImDrawList* dl, ImVec2 lo, ImVec2 hi, ImVec2 at, float flip_x, ImU32 col,
+           const char* text, bv::Viewer::LabelStats& st) {
+  const ImVec2 ts = ImGui::CalcTextSize(text);
+  const ImVec2 want = at;
+  if (at.x + ts.x > hi.x - 2) at.x = flip_x - ts.x;
+  at.x = std::max(lo.x + 2, std::min(at.x, hi.x - 2 - ts.x));
+  at.y = std::max(lo.y + 2, std::min(at.y, hi.y - 2 - ts.y));
+  dl->AddText(at, col, text);
+  ++st.drawn;
+  st.moved += at.x != want.x || at.y != want.y;
+  st.outside += at.x < lo.x || at.y < lo.y || at.x + ts.x > hi.x || at.y + ts.y > hi.y;
+}
+
 void arrow(ImDrawList* dl, ImVec2 tip, ImVec2 from, float size, ImU32 col) {
   float dx = tip.x - from.x, dy = tip.y - from.y, n = std::hypot(dx, dy);
   if (n < 1e-4f) return;
@@ -161,6 +177,7 @@ using mocap::joints_label;
 // [SECTION] Fat Graph / action graph canvases
 
 void fat_graph_canvas(bv::Viewer& v) {
+  v.labels = {};
   const bv::Take& t = v.take();
   const mocap::BoxingAnalysis& a = t.analysis;
   const bv::FatGraphGeometry& g = v.fat_geometry();
@@ -221,8 +238,9 @@ void fat_graph_canvas(bv::Viewer& v) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "E%d x%zu %s", e, a.edges[e].actions.size(),
                   joints_label(t.motion.skeleton, a.edges[e].effective_joints).c_str());
-    dl->AddText(ImVec2(pts[20].x + 10, pts[20].y - 18),
-                !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120), buf);
+    label(dl, pos, ImVec2(pos.x + size.x, pos.y + size.y), ImVec2(pts[20].x + 10, pts[20].y - 18),
+          pts[20].x - 10, !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120),
+          buf, v.labels);
   };
   for (size_t e = 0; e < g.edges.size(); ++e)
     if (std::find(hl.begin(), hl.end(), static_cast<int>(e)) == hl.end())
@@ -251,7 +269,8 @@ void fat_graph_canvas(bv::Viewer& v) {
     std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(),
                   a.nodes[i].intentional ? "" : " *");
     const ImVec2 ts = ImGui::CalcTextSize(buf);
-    dl->AddText(ImVec2(c.x - ts.x / 2, c.y + r + 2), IM_COL32(0, 0, 0, 255), buf);
+    label(dl, pos, ImVec2(pos.x + size.x, pos.y + size.y), ImVec2(c.x - ts.x / 2, c.y + r + 2),
+          c.x - ts.x / 2, IM_COL32(0, 0, 0, 255), buf, v.labels);
   }
   char buf[200];
   std::snprintf(buf, sizeof buf,
@@ -263,6 +282,7 @@ void fat_graph_canvas(bv::Viewer& v) {
 }
 
 void action_graph_canvas(const bv::Viewer& v) {
+  v.labels = {};
   const bv::Take& t = v.take();
   const mocap::BoxingAnalysis& a = t.analysis;
   const bv::ActionGraphGeometry& g = v.action_geometry();
@@ -290,7 +310,8 @@ void action_graph_canvas(const bv::Viewer& v) {
           IM_COL32(38, 51, 115, 255));
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2f", arc.p);
-    dl->AddText(ImVec2(pts[20].x + 4, pts[20].y - 14), IM_COL32(0, 0, 0, 255), buf);
+    label(dl, pos, ImVec2(pos.x + size.x, pos.y + size.y), ImVec2(pts[20].x + 4, pts[20].y - 14),
+          pts[20].x - 4, IM_COL32(0, 0, 0, 255), buf, v.labels);
   }
   for (size_t i = 0; i < g.node_px.size(); ++i) {
     const ImVec2 c = X(g.node_px[i]);
@@ -301,12 +322,15 @@ void action_graph_canvas(const bv::Viewer& v) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "G%zu x%zu", i, a.groups[i].actions.size());
     ImVec2 ts = ImGui::CalcTextSize(buf);
-    dl->AddText(ImVec2(c.x - ts.x / 2, c.y - ts.y / 2), IM_COL32(0, 0, 0, 255), buf);
+    const ImVec2 hi(pos.x + size.x, pos.y + size.y);
+    label(dl, pos, hi, ImVec2(c.x - ts.x / 2, c.y - ts.y / 2), c.x - ts.x / 2,
+          IM_COL32(0, 0, 0, 255), buf, v.labels);
     std::snprintf(buf, sizeof buf, "%s out %d H %.2f b",
                   joints_label(t.motion.skeleton, a.groups[i].effective_joints).c_str(),
                   a.strategy.out_degree[i], a.strategy.entropy[i]);
     ts = ImGui::CalcTextSize(buf);
-    dl->AddText(ImVec2(c.x - ts.x / 2, c.y + r + 2), IM_COL32(40, 40, 40, 255), buf);
+    label(dl, pos, hi, ImVec2(c.x - ts.x / 2, c.y + r + 2), c.x - ts.x / 2,
+          IM_COL32(40, 40, 40, 255), buf, v.labels);
   }
   char buf[200];
   if (a.strategy.asi_infinite)

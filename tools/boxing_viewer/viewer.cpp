@@ -217,6 +217,8 @@ std::string report_json(const Viewer& v) {
   std::vector<int> hl = v.highlighted_edges;
   std::sort(hl.begin(), hl.end());
   j["highlighted_edges"] = hl;
+  j["labels"] = {
+      {"drawn", v.labels.drawn}, {"moved_inside", v.labels.moved}, {"outside", v.labels.outside}};
   json shown = json::array();
   std::set<int> actions_shown;
   for (const auto& s : v.shown) {

@@ -108,6 +108,12 @@ class Viewer {
   std::vector<Shown> shown;
   /// Edges drawn highlighted in the last rendered frame (the drawing code fills this).
   std::vector<int> highlighted_edges;
+  /// Labels of the graph drawn in the last rendered frame: how many, how many had to be moved
+  /// to stay inside the canvas, how many are still (partly) outside it (wider than the canvas).
+  struct LabelStats {
+    int drawn = 0, moved = 0, outside = 0;
+  };
+  mutable LabelStats labels;
 
  private:
   void clamp_frame();
