@@ -7,7 +7,7 @@
 // They write the same values in the same order as the scalar ones (no FMA; tests compare
 // them). In the 1,000-agent circle's jam they cut the instructions per step by about a
 // quarter. The positions are read with plain loads, not the AVX2 gather instructions: on this
-// project's machine the gathers made the jam's steps about 8 % slower.
+// project's machine the gathers made the jam's steps about 10 % slower.
 #include <cstdint>
 
 #include "crowd_internal.h"

@@ -214,8 +214,9 @@ void fat_graph_canvas(bv::Viewer& v) {
     }
   }
   ImDrawList* dl = ImGui::GetWindowDrawList();
-  dl->PushClipRect(pos, ImVec2(pos.x + size.x, pos.y + size.y), true);
-  dl->AddRectFilled(pos, ImVec2(pos.x + size.x, pos.y + size.y), IM_COL32(255, 255, 255, 255));
+  const ImVec2 hi(pos.x + size.x, pos.y + size.y);  // the canvas' far corner
+  dl->PushClipRect(pos, hi, true);
+  dl->AddRectFilled(pos, hi, IM_COL32(255, 255, 255, 255));
   const int sel_n = v.selected_node(), sel_e = v.selected_edge();
   std::vector<int> hl = sel_n >= 0 ? bv::node_edges(a, sel_n) : std::vector<int>();
   if (sel_e >= 0 && std::find(hl.begin(), hl.end(), sel_e) == hl.end()) hl.push_back(sel_e);
@@ -238,9 +239,8 @@ void fat_graph_canvas(bv::Viewer& v) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "E%d x%zu %s", e, a.edges[e].actions.size(),
                   joints_label(t.motion.skeleton, a.edges[e].effective_joints).c_str());
-    label(dl, pos, ImVec2(pos.x + size.x, pos.y + size.y), ImVec2(pts[20].x + 10, pts[20].y - 18),
-          pts[20].x - 10, !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120),
-          buf, v.labels);
+    label(dl, pos, hi, ImVec2(pts[20].x + 10, pts[20].y - 18), pts[20].x - 10,
+          !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120), buf, v.labels);
   };
   for (size_t e = 0; e < g.edges.size(); ++e)
     if (std::find(hl.begin(), hl.end(), static_cast<int>(e)) == hl.end())
@@ -269,8 +269,8 @@ void fat_graph_canvas(bv::Viewer& v) {
     std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(),
                   a.nodes[i].intentional ? "" : " *");
     const ImVec2 ts = ImGui::CalcTextSize(buf);
-    label(dl, pos, ImVec2(pos.x + size.x, pos.y + size.y), ImVec2(c.x - ts.x / 2, c.y + r + 2),
-          c.x - ts.x / 2, IM_COL32(0, 0, 0, 255), buf, v.labels);
+    label(dl, pos, hi, ImVec2(c.x - ts.x / 2, c.y + r + 2), c.x - ts.x / 2, IM_COL32(0, 0, 0, 255),
+          buf, v.labels);
   }
   char buf[200];
   std::snprintf(buf, sizeof buf,
@@ -281,7 +281,7 @@ void fat_graph_canvas(bv::Viewer& v) {
   dl->PopClipRect();
 }
 
-void action_graph_canvas(const bv::Viewer& v) {
+void action_graph_canvas(bv::Viewer& v) {
   v.labels = {};
   const bv::Take& t = v.take();
   const mocap::BoxingAnalysis& a = t.analysis;
@@ -292,8 +292,9 @@ void action_graph_canvas(const bv::Viewer& v) {
   ImGui::InvisibleButton("act_canvas", size);
   const Xform X = fit(pos, size, bv::kActW, bv::kActH);
   ImDrawList* dl = ImGui::GetWindowDrawList();
-  dl->PushClipRect(pos, ImVec2(pos.x + size.x, pos.y + size.y), true);
-  dl->AddRectFilled(pos, ImVec2(pos.x + size.x, pos.y + size.y), IM_COL32(255, 255, 255, 255));
+  const ImVec2 hi(pos.x + size.x, pos.y + size.y);  // the canvas' far corner
+  dl->PushClipRect(pos, hi, true);
+  dl->AddRectFilled(pos, hi, IM_COL32(255, 255, 255, 255));
   // The group of the action playing now, if any.
   const int act = v.current_action();
   const int cur_group = act >= 0 ? a.actions[act].group : -1;
@@ -310,8 +311,8 @@ void action_graph_canvas(const bv::Viewer& v) {
           IM_COL32(38, 51, 115, 255));
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.2f", arc.p);
-    label(dl, pos, ImVec2(pos.x + size.x, pos.y + size.y), ImVec2(pts[20].x + 4, pts[20].y - 14),
-          pts[20].x - 4, IM_COL32(0, 0, 0, 255), buf, v.labels);
+    label(dl, pos, hi, ImVec2(pts[20].x + 4, pts[20].y - 14), pts[20].x - 4, IM_COL32(0, 0, 0, 255),
+          buf, v.labels);
   }
   for (size_t i = 0; i < g.node_px.size(); ++i) {
     const ImVec2 c = X(g.node_px[i]);
@@ -322,7 +323,6 @@ void action_graph_canvas(const bv::Viewer& v) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "G%zu x%zu", i, a.groups[i].actions.size());
     ImVec2 ts = ImGui::CalcTextSize(buf);
-    const ImVec2 hi(pos.x + size.x, pos.y + size.y);
     label(dl, pos, hi, ImVec2(c.x - ts.x / 2, c.y - ts.y / 2), c.x - ts.x / 2,
           IM_COL32(0, 0, 0, 255), buf, v.labels);
     std::snprintf(buf, sizeof buf, "%s out %d H %.2f b",

@@ -113,7 +113,7 @@ class Viewer {
   struct LabelStats {
     int drawn = 0, moved = 0, outside = 0;
   };
-  mutable LabelStats labels;
+  LabelStats labels;
 
  private:
   void clamp_frame();
