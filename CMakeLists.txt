@@ -6,6 +6,9 @@ option(CROWDCTL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(CROWDCTL_BUILD_GAME "Build the SDL2/OpenGL/ImGui game (needs a GL dev stack)" ON)
 option(CROWDCTL_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CROWDCTL_BUILD_TESTS "Build Catch2 tests" ON)
+option(CROWDCTL_NATIVE_SIM
+       "Compile the crowd step (sim/src/crowd.cpp, orca.cpp) for the build machine's CPU; OFF for binaries that must run on other x86-64 machines"
+       ON)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
