@@ -197,6 +197,7 @@ struct CrowdSim::Impl {
   std::vector<std::uint32_t> vl_off, vl_len;
   std::vector<double> vl_r;
   std::vector<Vec2> vl_pos0;
+  std::vector<double> vl_d;  // each agent's distance from its vl_pos0 (this sub-step)
   bool vl_have = false;
   int vl_misses = 0;
   double skin = 1;
@@ -236,8 +237,12 @@ struct CrowdSim::Impl {
     // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
     // distance of the separation pass, plus the skin of the kept candidate lists (see
     // compute_velocities).
-    skin = 0.3 * def.neighbor_dist;
-    cell = (std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) + skin) /
+    // The cells follow the largest skin whatever list_skin is: the cell order sets the order of
+    // the agents and so of the separation pass, which must not depend on list_skin.
+    const double max_skin = 0.3 * def.neighbor_dist;
+    skin = def.list_skin >= 0 ? std::min(def.list_skin, max_skin) : max_skin;
+    cell = (std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) +
+            max_skin) /
            kCellsPerRange;
     inv_cell = 1 / cell;
   }
@@ -396,6 +401,7 @@ void CrowdSim::Impl::resize_scratch() {
   vl_len.resize(count);
   vl_r.resize(count);
   vl_pos0.resize(count);
+  vl_d.resize(count);
   vl_have = false;
 }
 
@@ -629,17 +635,31 @@ void CrowdSim::Impl::compute_velocities(double dt) {
     for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList + kFilterSlack);
   }
   const detail::FilterKernels& filter = detail::filter_kernels();
-  // Verlet lists: D = largest move of any agent since the lists were built. An agent j not in
-  // i's list was farther than vl_r[i] then, so it is farther than vl_r[i] - 2 D now: the list
-  // holds everything within that. Rebuilt when D exceeds a third of the skin or many agents
-  // fell back to the block search.
+  // Verlet lists: d_i = agent i's move since the lists were built, D = the largest d_j. An
+  // agent j not in i's list was farther than vl_r[i] then, so it is farther than
+  // vl_r[i] - d_i - D now: the list holds everything within that. An agent is stale once
+  // d_i + D exceeds two thirds of the skin (the rest is room for its search radius to grow);
+  // the lists are rebuilt when a quarter of the agents are stale or fell back to the block
+  // search. (For agents that move with the rest, d_i = D: the usual rule, D > skin / 3. Agents
+  // standing still go stale only at D > 2 skin / 3, twice as late.)
   double disp = 0;
+  int stale = 0;
   if (vl_have) {
-    double d2 = 0;
-    for (int i = 0; i < count; ++i) d2 = std::max(d2, length_sq(pos[i] - vl_pos0[i]));
-    disp = std::sqrt(d2);
+    double d2max = 0;
+    double* const VD = vl_d.data();
+    for (int i = 0; i < count; ++i) {
+      const double d2 = length_sq(pos[i] - vl_pos0[i]);
+      VD[i] = d2;
+      d2max = std::max(d2max, d2);
+    }
+    disp = std::sqrt(d2max);
+    const double stale_at = 2.0 / 3.0 * skin - disp;
+    for (int i = 0; i < count; ++i) {
+      VD[i] = std::sqrt(VD[i]);
+      stale += VD[i] > stale_at;
+    }
   }
-  const bool rebuild = !vl_have || 3 * disp > skin || vl_misses * 4 > count;
+  const bool rebuild = !vl_have || stale * 4 > count || vl_misses * 4 > count;
   if (rebuild) {
     vl_ids.clear();
     vl_pos0 = pos;
@@ -748,7 +768,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         double* CD = f_cd.data();
         std::uint32_t nc = 0, nr = 0;
         bool sorted = false;
-        const double have_r = vl_r[id] - 2 * disp;
+        const double have_r = vl_r[id] - disp - vl_d[id];
         if (!rebuild && have_r > 0 && have_r * have_r >= need_sq) {
           // The list holds every candidate: filter it (ids, positions by id). The list is kept
           // in the order of the last sub-step's distances (in range first, nearest first), so
@@ -770,7 +790,9 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             const double d = CD[t];
             const std::uint32_t j = CJ[t];
             std::uint32_t q = t;
-            while (q > 0 && CD[q - 1] > d) {  // strict: equal distances keep the earlier first
+            // Equal distances: the lower id first (as in the other sorts, so the order does not
+            // depend on which search found the candidates).
+            while (q > 0 && (CD[q - 1] > d || (CD[q - 1] == d && CJ[q - 1] > j))) {
               CD[q] = CD[q - 1];
               CJ[q] = CJ[q - 1];
               --q;
@@ -843,7 +865,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           const double list_r = std::sqrt(need_sq) + skin;
           const double list_sq = rebuild ? list_r * list_r : 0;
           const double scan_sq = std::max(need_sq, list_sq);
-          const std::uint32_t n_scan = scan_sq <= inner_sq ? n_inner : n_all;
+          const bool inner_only = scan_sq <= inner_sq;
+          const std::uint32_t n_scan = inner_only ? n_inner : n_all;
           const double* const BX = bx.data();
           const double* const BY = by.data();
           const std::uint32_t* const BI = bid.data();
@@ -865,7 +888,9 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           const std::uint32_t nl = fc.c;
           if (rebuild) {
             // A list covers at most the scanned block (radius cell or 2 cell).
-            const double covered = n_scan == n_inner ? cell : 2 * cell;
+            // (By the radius scanned, not by the counts: with the outer cells empty, n_all equals
+            // n_inner, and the list still covers 2 cell.)
+            const double covered = inner_only ? cell : 2 * cell;
             const bool keep = nl <= kMaxList;
             vl_ids.resize(base + (keep ? nl : 0));
             vl_off[id] = base;
@@ -874,12 +899,20 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           }
         }
         if (nc > 0) {
+          // By id (the list and the block find them in different orders; the separation pass
+          // must see one order).
+          for (std::uint32_t t = 1; t < nc; ++t) {
+            const std::uint32_t c = CT[t];
+            std::uint32_t q = t;
+            for (; q > 0 && CT[q - 1] > c; --q) CT[q] = CT[q - 1];
+            CT[q] = c;
+          }
           const size_t c0 = contacts.size();
           contacts.resize(c0 + nc);
           Contact* const C = contacts.data() + c0;
           for (std::uint32_t t = 0; t < nc; ++t) C[t] = {id, static_cast<int>(CT[t])};
         }
-        // The max_nb nearest, sorted by distance (ties: filter order): a kept list is sorted
+        // The max_nb nearest, sorted by distance (ties: lower id first): a kept list is sorted
         // already; else small candidate sets by rank (branch-free, O(nr^2)), long ones (no
         // bound yet in a dense crowd) by partial sort.
         if (sorted) {
@@ -891,10 +924,12 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         } else if (nr <= kRankSortMax) {
           for (std::uint32_t t = 0; t < nr; ++t) {
             const double d = CD[t];
-            // Nearer candidates plus earlier equal ones; the same trip count for every t, so
-            // the loop exit is predicted.
+            // Nearer candidates plus equal ones of lower id; the same trip count for every t,
+            // so the loop exit is predicted.
+            const std::uint32_t jt = CJ[t];
             std::int64_t rank = 0;
-            for (std::uint32_t u = 0; u < nr; ++u) rank += (CD[u] < d) | ((CD[u] == d) & (u < t));
+            for (std::uint32_t u = 0; u < nr; ++u)
+              rank += (CD[u] < d) | ((CD[u] == d) & (CJ[u] < jt));
             if (rank < max_nb) {
               nb_d[rank] = d;
               NJ[rank] = static_cast<int>(CJ[t]);
@@ -905,8 +940,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           std::uint32_t* const ord = CT;  // contacts are already stored
           for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
           const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(max_nb));
-          std::partial_sort(ord, ord + k, ord + nr, [CD](std::uint32_t u, std::uint32_t w) {
-            return CD[u] < CD[w] || (CD[u] == CD[w] && u < w);
+          std::partial_sort(ord, ord + k, ord + nr, [CD, CJ](std::uint32_t u, std::uint32_t w) {
+            return CD[u] < CD[w] || (CD[u] == CD[w] && CJ[u] < CJ[w]);
           });
           for (std::uint32_t t = 0; t < k; ++t) {
             nb_d[t] = CD[ord[t]];

@@ -196,6 +196,41 @@ TEST_CASE("CrowdSim jam: RVO2 circle settings", "[crowd]") {
   CHECK(min_d >= 2 * def.radius - 0.01 * def.radius);
 }
 
+// Steps `sim` and, after every sub-step, compares each agent's neighbours with all pairs: the
+// max_neighbors nearest within neighbor_dist, by distance, equal distances by id (the order
+// of the pairs). Returns the agents whose list differs; counts the lists checked and full.
+int neighbour_mismatches(CrowdSim& sim, const CrowdSimDef& def, int steps, int* checked,
+                         int* full) {
+  const int n = sim.num_agents();
+  const double range_sq = def.neighbor_dist * def.neighbor_dist;
+  int mismatches = 0;
+  for (int step = 0; step < steps; ++step) {
+    const std::vector<Vec2> p = sim.positions();  // the sub-step starts here
+    sim.step(def.max_step);
+    for (int i = 0; i < n; ++i) {
+      std::vector<std::pair<double, int>> all;
+      for (int j = 0; j < n; ++j) {
+        const double d = sim::length_sq(p[j] - p[i]);
+        if (j != i && d < range_sq) all.push_back({d, j});
+      }
+      std::sort(all.begin(), all.end());
+      const size_t k = std::min<size_t>(all.size(), static_cast<size_t>(def.max_neighbors));
+      const std::vector<int> got = sim.last_neighbors(i);
+      ++*checked;
+      *full += k == static_cast<size_t>(def.max_neighbors);
+      bool ok = got.size() == k;
+      for (size_t q = 0; ok && q < k; ++q) ok = got[q] == all[q].second;
+      if (!sim::is_finite(sim.positions()[i])) ok = false;
+      if (!ok) {
+        ++mismatches;
+        UNSCOPED_INFO("max_nb " << def.max_neighbors << " step " << step << " agent " << i
+                                << ": got " << got.size() << " neighbours, expected " << k);
+      }
+    }
+  }
+  return mismatches;
+}
+
 TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") {
   // The search (candidate blocks of the sorted grid, the previous neighbours' distances as a
   // bound, rank or partial sort) must give exactly the max_neighbors nearest within
@@ -229,36 +264,8 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
       const Vec2 q = sim.positions()[i];
       sim.set_goal(i, speed > 2 ? q * -1.0 : Vec2(-q.y, q.x));
     }
-    const double range_sq = def.neighbor_dist * def.neighbor_dist;
-    int mismatches = 0, checked = 0, full = 0;
-    for (int step = 0; step < 40; ++step) {
-      const std::vector<Vec2> p = sim.positions();  // the sub-step starts here
-      sim.step(def.max_step);
-      for (int i = 0; i < n; ++i) {
-        std::vector<std::pair<double, int>> all;
-        for (int j = 0; j < n; ++j) {
-          const double d = sim::length_sq(p[j] - p[i]);
-          if (j != i && d < range_sq) all.push_back({d, j});
-        }
-        std::sort(all.begin(), all.end());
-        const size_t k = std::min<size_t>(all.size(), static_cast<size_t>(max_nb));
-        const std::vector<int> got = sim.last_neighbors(i);
-        ++checked;
-        full += k == static_cast<size_t>(max_nb);
-        bool ok = got.size() == k;
-        for (size_t q = 0; ok && q < k; ++q) {
-          // Same distances in the same order (ids may differ only between equal distances).
-          ok = sim::length_sq(p[got[q]] - p[i]) == all[q].first;
-        }
-        if (ok && k > 0 && k < all.size()) ok = all[k].first >= all[k - 1].first;
-        if (!sim::is_finite(sim.positions()[i])) ok = false;
-        if (!ok) {
-          ++mismatches;
-          UNSCOPED_INFO("max_nb " << max_nb << " step " << step << " agent " << i << ": got "
-                                  << got.size() << " neighbours, expected " << k);
-        }
-      }
-    }
+    int checked = 0, full = 0;
+    const int mismatches = neighbour_mismatches(sim, def, 40, &checked, &full);
     INFO("max_nb " << max_nb << ", speed " << speed << ": " << checked << " lists checked, " << full
                    << " full");
     CHECK(mismatches == 0);
@@ -266,6 +273,86 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
   }
   CrowdSim empty(CrowdSimDef{});
   CHECK(empty.last_neighbors(0).empty());
+}
+
+TEST_CASE("CrowdSim: standing agents' kept lists see fast runners", "[crowd][neighbors]") {
+  // A lattice of agents standing still (exact equal distances: ties at every ring of it) while
+  // three runners at 6 m/s cross it. The standing agents keep their lists longest (only their
+  // own move and the largest move since the lists were built count against them), and they
+  // must still see every runner that comes into range, in the order of the ties.
+  CrowdSimDef def;
+  def.radius = 0.5;
+  def.max_speed = 6;
+  def.goal_speed = 6;
+  def.neighbor_dist = 6;
+  def.max_step = 0.1;
+  def.jitter = 0;
+  CrowdSim sim(def);
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 12; ++x) {
+      const Vec2 q{2.0 * x, 2.0 * y};
+      sim.set_goal(sim.add_agent(q), q);
+    }
+  for (int r = 0; r < 3; ++r) {
+    const int a = sim.add_agent({-15, 3.0 + 7 * r});
+    sim.set_goal(a, {45, 3.0 + 7 * r});
+  }
+  int checked = 0, full = 0;
+  CHECK(neighbour_mismatches(sim, def, 60, &checked, &full) == 0);
+  CHECK(full > checked / 2);
+  CHECK(sim.positions()[144].x > 15);  // the runners went through
+}
+
+TEST_CASE("CrowdSim results do not depend on the kept candidate lists", "[crowd][neighbors]") {
+  // list_skin only trades list length against rebuilds: with any skin (0 = a block search at
+  // every sub-step) every position must come out the same bits. This holds only if the
+  // neighbour order (ties by id) and the separation pass's contact order do not depend on
+  // which search found them, and if no list ever misses an agent it should hold.
+  for (const double speed : {1.5, 6.0}) {
+    auto run = [speed](double skin) {
+      CrowdSimDef def;
+      def.radius = 0.5;
+      def.max_speed = speed;
+      def.neighbor_dist = 6;
+      def.max_step = 0.1;
+      def.seed = 5;
+      def.list_skin = skin;
+      CrowdSim sim(def);
+      std::mt19937 rng(3);
+      std::uniform_real_distribution<double> u(-1, 1);
+      for (int i = 0; i < 300; ++i) sim.add_agent({4 * u(rng), 4 * u(rng)});  // dense pack
+      sim.add_agent({1, 1});
+      sim.add_agent({1, 1});  // coincident pair
+      for (int i = 0; i < 60; ++i) {
+        const double a = 2 * M_PI * i / 60;
+        sim.add_agent({30 * std::cos(a), 30 * std::sin(a)});  // ring: equal distances
+      }
+      for (int i = 0; i < 20; ++i) sim.add_agent({60 * u(rng), 60 * u(rng)});
+      sim.set_obstacles({box({10, -3}, {12, 3})});
+      const int n = sim.num_agents();
+      for (int i = 0; i < n; ++i) {
+        const Vec2 q = sim.positions()[i];
+        sim.set_goal(i, speed > 2 ? q * -1.0 : Vec2(-q.y, q.x));
+      }
+      std::vector<std::vector<Vec2>> frames;
+      for (int step = 0; step < 80; ++step) {
+        sim.step(def.max_step);
+        if (step % 10 == 9) frames.push_back(sim.positions());
+      }
+      return frames;
+    };
+    const auto ref = run(-1);  // the default: the largest skin, 0.3 * neighbor_dist
+    for (const double skin : {0.0, 0.4, 1.0}) {
+      const auto got = run(skin);
+      REQUIRE(got.size() == ref.size());
+      int differ = 0;
+      for (size_t f = 0; f < ref.size(); ++f)
+        for (size_t i = 0; i < ref[f].size(); ++i)
+          differ += std::memcmp(&got[f][i], &ref[f][i], sizeof(Vec2)) != 0;
+      INFO("speed " << speed << ", list_skin " << skin);
+      CHECK(differ == 0);
+    }
+  }
 }
 
 TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]") {

@@ -38,6 +38,9 @@ struct CrowdSimDef {
                                    ///< are < 0.2 % of 2 radius) [0, 64]; 0 = pure ORCA
   double assign_end_weight = 0.25;  ///< assignment cost = |x - group start| + this * |x - group
                                     ///< end| (breaks ties for splits from one blob) [>= 0]
+  double list_skin = -1;  ///< extra radius of the candidate lists kept between sub-steps, m
+                          ///< [0, 0.3 * neighbor_dist]; < 0 = that maximum. Speed only: the
+                          ///< results are the same bits for every value (0 = search every step)
 };
 /// How a crowd motion is played on a set of agents.
 struct CommandParams {
