@@ -20,6 +20,8 @@ include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-march=native CROWDCTL_HAVE_MARCH_NATIVE)
 if(CROWDCTL_NATIVE_SIM AND CROWDCTL_HAVE_MARCH_NATIVE)
   list(APPEND SIM_STEP_OPTIONS -march=native)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/crowd.cpp PROPERTIES
+                              COMPILE_DEFINITIONS SIM_STEP_NATIVE)
   message(STATUS "sim: crowd step compiled with -march=native (CROWDCTL_NATIVE_SIM)")
 endif()
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/orca.cpp

@@ -1092,6 +1092,14 @@ double CrowdSim::Impl::separate() {
 
 // [SECTION] Public API -------------------------------------------------------------------------
 
+const char* step_build() {
+#ifdef SIM_STEP_NATIVE
+  return "native";
+#else
+  return "portable";
+#endif
+}
+
 CrowdSim::CrowdSim(const CrowdSimDef& def) : impl_(new Impl(def)) {}
 CrowdSim::~CrowdSim() {
   delete impl_;

@@ -326,6 +326,11 @@ nlohmann::json to_json(const RunStats& r) {
                       {"overlap_failure", r.overlap_failure},
                       {"vmhwm_mb", r.vmhwm_mb},
                       {"rss_delta_mb", r.rss_delta_mb}};
+  if (r.engine == "crowdsim") {
+    char hex[17];
+    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(r.position_hash));
+    j["position_hash"] = hex;  // FNV-1a over the final positions' bits
+  }
   if (!r.repeat_mean_ms.empty()) {
     j["repeats"] = r.repeat_mean_ms.size();
     j["repeat_mean_ms"] = r.repeat_mean_ms;
@@ -437,6 +442,7 @@ void register_bench_sim(CLI::App& bench) {
     std::vector<RunStats> runs;
     std::vector<int> ns = o->agents;
     std::sort(ns.begin(), ns.end());  // ascending, so VmHWM after a run is that run's peak
+    if (!o->json) std::printf("crowd step build: %s\n", sim::step_build());
     for (int n : ns) {
       if (!o->quiet) std::fprintf(stderr, "crowdsim: %d agents...\n", n);
       const int reps = n <= 20000 ? o->repeats : 1;
@@ -504,6 +510,7 @@ void register_bench_sim(CLI::App& bench) {
     if (o->json) {
       nlohmann::json j;
       j["scenario"] = "rvo2_circle";
+      j["sim_step_build"] = sim::step_build();
       j["dt"] = o->dt;
       j["runs"] = nlohmann::json::array();
       for (const auto& r : runs) j["runs"].push_back(to_json(r));

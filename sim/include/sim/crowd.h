@@ -51,6 +51,10 @@ struct CommandParams {
 /// Identifies a command (for querying progress). 0 = none.
 using CommandId = std::uint32_t;
 
+/// How the crowd step was compiled: "native" (CROWDCTL_NATIVE_SIM: this machine's instruction
+/// set) or "portable"; the results are the same bits either way.
+const char* step_build();
+
 class CrowdSim {
  public:
   explicit CrowdSim(const CrowdSimDef& def = CrowdSimDef());
