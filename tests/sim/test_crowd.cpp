@@ -196,6 +196,26 @@ TEST_CASE("CrowdSim jam: RVO2 circle settings", "[crowd]") {
   CHECK(min_d >= 2 * def.radius - 0.01 * def.radius);
 }
 
+// The neighbour tests' crowd: a dense pack (many candidates, overlaps), a coincident pair, a
+// ring ~3.1 apart and stragglers. Goals: everyone circles the origin, or (`cross`) heads for
+// the antipode, so the pack crosses itself.
+void add_mixed_crowd(CrowdSim& sim, unsigned seed, bool cross) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int i = 0; i < 300; ++i) sim.add_agent({4 * u(rng), 4 * u(rng)});
+  sim.add_agent({1, 1});
+  sim.add_agent({1, 1});
+  for (int i = 0; i < 60; ++i) {
+    const double a = 2 * M_PI * i / 60;
+    sim.add_agent({30 * std::cos(a), 30 * std::sin(a)});
+  }
+  for (int i = 0; i < 20; ++i) sim.add_agent({60 * u(rng), 60 * u(rng)});
+  for (int i = 0; i < sim.num_agents(); ++i) {
+    const Vec2 q = sim.positions()[i];
+    sim.set_goal(i, cross ? q * -1.0 : Vec2(-q.y, q.x));
+  }
+}
+
 // Steps `sim` and, after every sub-step, compares each agent's neighbours with all pairs: the
 // max_neighbors nearest within neighbor_dist, by distance, equal distances by id (the order
 // of the pairs). Returns the agents whose list differs; counts the lists checked and full.
@@ -249,21 +269,7 @@ TEST_CASE("CrowdSim neighbour search equals brute force", "[crowd][neighbors]") 
     def.max_step = 0.1;
     def.seed = 11;
     CrowdSim sim(def);
-    std::mt19937 rng(static_cast<unsigned>(max_nb));
-    std::uniform_real_distribution<double> u(-1, 1);
-    for (int i = 0; i < 300; ++i) sim.add_agent({4 * u(rng), 4 * u(rng)});  // dense pack
-    sim.add_agent({1, 1});
-    sim.add_agent({1, 1});  // coincident pair
-    for (int i = 0; i < 60; ++i) {
-      const double a = 2 * M_PI * i / 60;
-      sim.add_agent({30 * std::cos(a), 30 * std::sin(a)});  // ring, ~3.1 apart
-    }
-    for (int i = 0; i < 20; ++i) sim.add_agent({60 * u(rng), 60 * u(rng)});
-    const int n = sim.num_agents();
-    for (int i = 0; i < n; ++i) {
-      const Vec2 q = sim.positions()[i];
-      sim.set_goal(i, speed > 2 ? q * -1.0 : Vec2(-q.y, q.x));
-    }
+    add_mixed_crowd(sim, static_cast<unsigned>(max_nb), speed > 2);
     int checked = 0, full = 0;
     const int mismatches = neighbour_mismatches(sim, def, 40, &checked, &full);
     INFO("max_nb " << max_nb << ", speed " << speed << ": " << checked << " lists checked, " << full
@@ -318,22 +324,8 @@ TEST_CASE("CrowdSim results do not depend on the kept candidate lists", "[crowd]
       def.seed = 5;
       def.list_skin = skin;
       CrowdSim sim(def);
-      std::mt19937 rng(3);
-      std::uniform_real_distribution<double> u(-1, 1);
-      for (int i = 0; i < 300; ++i) sim.add_agent({4 * u(rng), 4 * u(rng)});  // dense pack
-      sim.add_agent({1, 1});
-      sim.add_agent({1, 1});  // coincident pair
-      for (int i = 0; i < 60; ++i) {
-        const double a = 2 * M_PI * i / 60;
-        sim.add_agent({30 * std::cos(a), 30 * std::sin(a)});  // ring: equal distances
-      }
-      for (int i = 0; i < 20; ++i) sim.add_agent({60 * u(rng), 60 * u(rng)});
       sim.set_obstacles({box({10, -3}, {12, 3})});
-      const int n = sim.num_agents();
-      for (int i = 0; i < n; ++i) {
-        const Vec2 q = sim.positions()[i];
-        sim.set_goal(i, speed > 2 ? q * -1.0 : Vec2(-q.y, q.x));
-      }
+      add_mixed_crowd(sim, 3, speed > 2);
       std::vector<std::vector<Vec2>> frames;
       for (int step = 0; step < 80; ++step) {
         sim.step(def.max_step);
