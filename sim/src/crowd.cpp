@@ -188,7 +188,7 @@ struct CrowdSim::Impl {
   // (contacts, candidate ids and distances) beside it.
   std::vector<double> bx, by;
   std::vector<std::uint32_t> bid;
-  std::vector<std::uint32_t> f_ct, f_cj;
+  std::vector<std::uint32_t> f_ct, f_cj, f_cl;
   std::vector<double> f_cd;
   // Candidate lists kept over several sub-steps (Verlet lists): at the last rebuild, each
   // agent listed every agent within vl_r of it (ids); valid while no agent has moved more
@@ -196,6 +196,9 @@ struct CrowdSim::Impl {
   std::vector<std::uint32_t> vl_ids;
   std::vector<std::uint32_t> vl_off, vl_len;
   std::vector<double> vl_r;
+  // vl_head[i]: agent i's list starts with its previous neighbours (prev_nb), in order (the
+  // kept-list path wrote both), so their distances come with the list's.
+  std::vector<std::uint8_t> vl_head;
   std::vector<Vec2> vl_pos0;
   std::vector<double> vl_d;  // each agent's distance from its vl_pos0 (this sub-step)
   bool vl_have = false;
@@ -400,6 +403,7 @@ void CrowdSim::Impl::resize_scratch() {
   vl_off.resize(count);
   vl_len.resize(count);
   vl_r.resize(count);
+  vl_head.assign(count, 0);
   vl_pos0.resize(count);
   vl_d.resize(count);
   vl_have = false;
@@ -632,7 +636,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   constexpr std::uint32_t kFilterSlack = 4;
   if (f_cd.size() < kMaxList + kFilterSlack) {  // a kept list is filtered into these unchecked
     for (auto* v : {&bx, &by, &f_cd}) v->resize(kMaxList + kFilterSlack);
-    for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(kMaxList + kFilterSlack);
+    for (auto* v : {&bid, &f_ct, &f_cj, &f_cl}) v->resize(kMaxList + kFilterSlack);
   }
   const detail::FilterKernels& filter = detail::filter_kernels();
   // Verlet lists: d_i = agent i's move since the lists were built, D = the largest d_j. An
@@ -668,9 +672,12 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   }
   vl_misses = 0;
   std::uint32_t out_j[kMaxList + kFilterSlack];
+  alignas(32) double list_dd[kMaxList + kFilterSlack];
   // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
-  // at max_speed) and the separation pushes (up to one more radius).
-  const double contact_d = 3 * def.radius + 2 * def.max_speed * dt;
+  // at max_speed) and the separation pushes (up to half a radius more; the 1,000-, 10,000- and
+  // 100,000-agent circles give the same bits with no margin at all, so pushes into a pair
+  // farther apart than this never happened there; a full radius cost 2-3 % more time).
+  const double contact_d = 2.5 * def.radius + 2 * def.max_speed * dt;
   const double contact_sq = def.separation_iters > 0 ? contact_d * contact_d : 0;
   contacts.clear();
   const std::uint64_t* const SK = skey.data();
@@ -682,7 +689,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   // Agents go in batches: neighbour search for each, then the half-planes of all their
   // neighbours in one call (a few lines per agent leave the vector units waiting on sqrt and
   // division latency; a batch keeps them busy), then each agent's linear program.
-  constexpr int kAgentBatch = 8;
+  constexpr int kAgentBatch = 16;
   constexpr int kBatchLines = kAgentBatch * kMaxNeighborsCap + 4;  // + 4: vector kernel writes
   alignas(64) double rpx[kBatchLines];
   alignas(64) double rpy[kBatchLines];
@@ -748,15 +755,33 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       // candidate list when it provably holds them all, else from its cell's candidate block.
       // Their ids go straight into the agent's prev_nb slot (NJ), their distances to ND.
       int nnb = 0;
+      bool relist = false;  // a rebuilt list: the sort below writes its candidates in range
       int* const NJ = prev_nb.data() + static_cast<size_t>(id) * nb_stride;
       double* ND = nb_d;
       {
         double range_sq = range0;
+        const double have_r = vl_r[id] - disp - vl_d[id];
+        const bool list_live = !rebuild && have_r > 0;
+        std::uint32_t* const L = list_live ? vl_ids.data() + vl_off[id] : nullptr;
+        const std::uint32_t len = list_live ? vl_len[id] : 0;  // <= kMaxList: buffers are larger
+        bool have_dd = false;
         if (max_nb > 0 && prev_nnb[id] == max_nb) {
           // The previous neighbours' current distances bound this search (exact: only agents
           // farther than max_nb known ones are dropped).
-          // (The slot holds valid ids up to nb_stride, a multiple of 4.)
-          const double bound = filter.bound(NJ, max_nb, pos.data(), p);
+          double bound = 0;
+          if (list_live && vl_head[id]) {
+            // They head the list (len >= max_nb): measure the whole list once.
+            if (len < kVectorFilterMin) {
+              detail::list_dist_scalar(L, len, pos.data(), p, list_dd);
+            } else {
+              filter.list_dist(L, len, pos.data(), p, list_dd);
+            }
+            for (int k = 0; k < max_nb; ++k) bound = std::max(bound, list_dd[k]);
+            have_dd = true;
+          } else {
+            // (The slot holds valid ids up to nb_stride, a multiple of 4.)
+            bound = filter.bound(NJ, max_nb, pos.data(), p);
+          }
           // Strictly above the bound: the farthest known agent itself must still be accepted.
           range_sq = std::min(range_sq, bound * (1 + 1e-12) + 1e-300);
         }
@@ -768,21 +793,26 @@ void CrowdSim::Impl::compute_velocities(double dt) {
         double* CD = f_cd.data();
         std::uint32_t nc = 0, nr = 0;
         bool sorted = false;
-        const double have_r = vl_r[id] - disp - vl_d[id];
-        if (!rebuild && have_r > 0 && have_r * have_r >= need_sq) {
+        if (list_live && have_r * have_r >= need_sq) {
           // The list holds every candidate: filter it (ids, positions by id). The list is kept
           // in the order of the last sub-step's distances (in range first, nearest first), so
           // the candidates arrive nearly sorted and an insertion sort rarely moves anything
           // (its branches are then predicted); the new order is written back.
-          std::uint32_t* const L = vl_ids.data() + vl_off[id];
-          const std::uint32_t len = vl_len[id];  // <= kMaxList: the buffers are larger
           std::uint32_t* const OJ = out_j;
           // Short lists (sparse crowds) are not worth a call and the vector set-up.
-          const detail::FilterCounts fc =
-              len < kVectorFilterMin
-                  ? detail::filter_list_scalar(L, len, pos.data(), p, contact_sq, keep_sq, self, CT,
-                                               CJ, CD, OJ)
-                  : filter.list(L, len, pos.data(), p, contact_sq, keep_sq, self, CT, CJ, CD, OJ);
+          const bool short_list = len < kVectorFilterMin;
+          detail::FilterCounts fc;
+          if (have_dd) {
+            fc = short_list ? detail::split_list_scalar(L, list_dd, len, contact_sq, keep_sq, self,
+                                                        CT, CJ, CD, OJ)
+                            : filter.split_list(L, list_dd, len, contact_sq, keep_sq, self, CT, CJ,
+                                                CD, OJ);
+          } else {
+            fc = short_list ? detail::filter_list_scalar(L, len, pos.data(), p, contact_sq, keep_sq,
+                                                         self, CT, CJ, CD, OJ)
+                            : filter.list(L, len, pos.data(), p, contact_sq, keep_sq, self, CT, CJ,
+                                          CD, OJ);
+          }
           nc = fc.a;
           nr = fc.b;
           const std::uint32_t no = fc.c;
@@ -805,8 +835,10 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             std::memcpy(L + nr, OJ, no * sizeof(std::uint32_t));
           }
           sorted = true;
+          vl_head[id] = 1;
         } else {
           vl_misses += rebuild ? 0 : 1;
+          vl_head[id] = 0;
           const std::int32_t cx = scx[si], cy = scy[si];
           if (!have_block || cx != block_cx || cy != block_cy) {
             // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
@@ -838,7 +870,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             if (bx.size() < total + kFilterSlack) {
               const size_t cap = std::max<size_t>(total + kFilterSlack, 2 * bx.size());
               for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
-              for (auto* v : {&bid, &f_ct, &f_cj}) v->resize(cap);
+              for (auto* v : {&bid, &f_ct, &f_cj, &f_cl}) v->resize(cap);
             }
             std::uint32_t m = 0;
             auto put = [&](std::uint32_t from, std::uint32_t to) {
@@ -873,10 +905,9 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           CT = f_ct.data();  // the block build may have grown the buffers
           CJ = f_cj.data();
           CD = f_cd.data();
-          const std::uint32_t base = static_cast<std::uint32_t>(vl_ids.size());
-          if (rebuild) vl_ids.resize(base + n_scan + kFilterSlack);
-          // Not a rebuild: list_sq is 0, so nothing is written to the list buffer.
-          std::uint32_t* const VL = rebuild ? vl_ids.data() + base : out_j;
+          // The new list's entries beyond the kept range (those in it follow from the sort
+          // below). Not a rebuild: list_sq is 0, so nothing is counted.
+          std::uint32_t* const VL = rebuild ? f_cl.data() : out_j;
           const detail::FilterCounts fc =
               n_scan < kVectorFilterMin
                   ? detail::filter_block_scalar(BX, BY, BI, n_scan, p, contact_sq, keep_sq, list_sq,
@@ -891,11 +922,18 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             // (By the radius scanned, not by the counts: with the outer cells empty, n_all equals
             // n_inner, and the list still covers 2 cell.)
             const double covered = inner_only ? cell : 2 * cell;
-            const bool keep = nl <= kMaxList;
-            vl_ids.resize(base + (keep ? nl : 0));
+            const std::uint32_t len_new = nr + nl;
+            const bool keep = len_new <= kMaxList;
+            // The list in the kept-list order: the candidates in range, nearest first (written
+            // by the sort below), then the rest; the next sub-step finds it nearly sorted.
+            const std::uint32_t base = static_cast<std::uint32_t>(vl_ids.size());
+            vl_ids.resize(base + (keep ? len_new : 0));
+            if (keep && nl > 0)
+              std::memcpy(vl_ids.data() + base + nr, VL, nl * sizeof(std::uint32_t));
             vl_off[id] = base;
-            vl_len[id] = keep ? nl : 0;
+            vl_len[id] = keep ? len_new : 0;
             vl_r[id] = keep ? std::min(list_r, covered * (1 - 1e-9)) : 0;
+            relist = keep;
           }
         }
         if (nc > 0) {
@@ -922,6 +960,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           copy_id_groups(NJ, CJ, nb_stride);
           ND = CD;
         } else if (nr <= kRankSortMax) {
+          std::uint32_t* const LS = relist ? vl_ids.data() + vl_off[id] : nullptr;
           for (std::uint32_t t = 0; t < nr; ++t) {
             const double d = CD[t];
             // Nearer candidates plus equal ones of lower id; the same trip count for every t,
@@ -930,6 +969,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             std::int64_t rank = 0;
             for (std::uint32_t u = 0; u < nr; ++u)
               rank += (CD[u] < d) | ((CD[u] == d) & (CJ[u] < jt));
+            if (relist) LS[rank] = jt;  // (ranks are distinct: ids are)
             if (rank < max_nb) {
               nb_d[rank] = d;
               NJ[rank] = static_cast<int>(CJ[t]);
@@ -940,9 +980,16 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           std::uint32_t* const ord = CT;  // contacts are already stored
           for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
           const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(max_nb));
-          std::partial_sort(ord, ord + k, ord + nr, [CD, CJ](std::uint32_t u, std::uint32_t w) {
+          auto nearer = [CD, CJ](std::uint32_t u, std::uint32_t w) {
             return CD[u] < CD[w] || (CD[u] == CD[w] && CJ[u] < CJ[w]);
-          });
+          };
+          if (relist) {
+            std::sort(ord, ord + nr, nearer);
+            std::uint32_t* const LS = vl_ids.data() + vl_off[id];
+            for (std::uint32_t t = 0; t < nr; ++t) LS[t] = CJ[ord[t]];
+          } else {
+            std::partial_sort(ord, ord + k, ord + nr, nearer);
+          }
           for (std::uint32_t t = 0; t < k; ++t) {
             nb_d[t] = CD[ord[t]];
             NJ[t] = static_cast<int>(CJ[ord[t]]);
@@ -950,6 +997,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           nnb = static_cast<int>(k);
         }
       }
+      if (relist) vl_head[id] = 1;
       prev_nnb[id] = static_cast<std::uint8_t>(nnb);
       b_nnb[si - b0] = nnb;
       b_off[si - b0] = b_lines;
@@ -978,6 +1026,35 @@ void CrowdSim::Impl::compute_velocities(double dt) {
                              inv_dt, alines, viol);
     viol_before[0] = 0;  // (integers: a chain of double additions would wait on their latency)
     for (int k = 0; k < b_lines; ++k) viol_before[k + 1] = viol_before[k] + (viol[k] > 0);
+    // Agents with only agent lines go through the 2-D program four at a time (the same
+    // results as one at a time; see linear_program2_x4).
+    int q_n = 0;
+    int q_a[4];
+    auto flush = [&]() {
+      const OrcaLine* q_lines[4];
+      int q_cnt[4];
+      Vec2 q_pref[4], q_start[4], q_res[4];
+      int q_fail[4];
+      for (int k = 0; k < 4; ++k) {
+        const bool used = k < q_n;
+        const int a = q_a[used ? k : 0];
+        q_lines[k] = alines + b_off[a];
+        q_cnt[k] = used ? b_nnb[a] : 0;
+        q_pref[k] = pref[sid[b0 + a]];
+        q_start[k] = b_start[a];
+      }
+      detail::linear_program2_x4(q_lines, q_cnt, def.max_speed, q_pref, q_start, q_res, q_fail);
+      for (int k = 0; k < q_n; ++k) {
+        Vec2 result = q_res[k];
+        if (q_fail[k] < q_cnt[k]) {
+          detail::linear_program3(q_lines[k], q_cnt[k], 0, q_fail[k], def.max_speed, &result,
+                                  scratch);
+        }
+        if (!is_finite(result)) result = {0, 0};
+        new_vel[sid[b0 + q_a[k]]] = result;
+      }
+      q_n = 0;
+    };
     for (int si = b0; si < b1; ++si) {
       const int a = si - b0;
       const int id = sid[si];
@@ -994,6 +1071,11 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       Vec2 result = b_start[a];
       const bool start_ok =
           num_obst_lines == 0 && viol_before[b_off[a] + b_nnb[a]] == viol_before[b_off[a]];
+      if (!start_ok && num_obst_lines == 0 && num_lines <= detail::kLp2x4MaxLines) {
+        q_a[q_n++] = a;
+        if (q_n == 4) flush();
+        continue;
+      }
       if (!start_ok) {
         const Vec2 pv = pref[id];
         const int fail = detail::linear_program2(ln, num_lines, def.max_speed, pv, false, &result);
@@ -1005,6 +1087,7 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       if (!is_finite(result)) result = {0, 0};
       new_vel[id] = result;
     }
+    if (q_n > 0) flush();
   }
 }
 

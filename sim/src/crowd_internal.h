@@ -37,6 +37,13 @@ inline Vec2 lp2_start(Vec2 pref, double radius) {
 /// first line that made it infeasible (`result` then holds the best point before that line).
 int linear_program2(const OrcaLine* lines, int n, double radius, Vec2 pref, bool direction_opt,
                     Vec2* result);
+/// linear_program2 without direction_opt for four agents at once (one per lane of a vector):
+/// lane k solves lines[k][0..n[k]) from start[k] (lp2_start(pref[k], radius)) and writes what
+/// linear_program2 would, bit for bit: the result to result[k] and the returned index to
+/// fail[k]. Lanes with n[k] = 0 return start[k]. n[k] <= kLp2x4MaxLines.
+constexpr int kLp2x4MaxLines = 32;
+void linear_program2_x4(const OrcaLine* const lines[4], const int n[4], double radius,
+                        const Vec2 pref[4], const Vec2 start[4], Vec2 result[4], int fail[4]);
 /// RVO2's 3-D fallback: minimises the maximum violation of the agent lines [begin, n), keeping
 /// the first `num_obst` (obstacle) lines hard. `scratch` needs room for n lines.
 void linear_program3(const OrcaLine* lines, int n, int num_obst, int begin, double radius,
@@ -108,8 +115,39 @@ inline FilterCounts filter_list_scalar(const std::uint32_t* list, std::uint32_t 
   }
   return {nc, nr, no};
 }
+/// The two halves of filter_list_scalar, for a list whose first entries are the agent's previous
+/// neighbours (their distances bound the search): list_dist_scalar writes the squared distance
+/// of every entry to dd (the same values the filters compute); split_list_scalar then splits
+/// the list by them exactly as filter_list_scalar would. dd needs room for len rounded up to 4.
+inline void list_dist_scalar(const std::uint32_t* list, std::uint32_t len, const Vec2* pos, Vec2 p,
+                             double* dd) {
+  for (std::uint32_t t = 0; t < len; ++t) {
+    const double ex = pos[list[t]].x - p.x, ey = pos[list[t]].y - p.y;
+    dd[t] = ex * ex + ey * ey;
+  }
+}
+inline FilterCounts split_list_scalar(const std::uint32_t* list, const double* dd,
+                                      std::uint32_t len, double contact_sq, double keep_sq,
+                                      std::uint32_t self, std::uint32_t* ct, std::uint32_t* cj,
+                                      double* cd, std::uint32_t* out) {
+  std::uint32_t nc = 0, nr = 0, no = 0;
+  for (std::uint32_t t = 0; t < len; ++t) {
+    const std::uint32_t j = list[t];
+    const double d = dd[t];
+    ct[nc] = j;
+    nc += (d < contact_sq) & (j > self);
+    const bool in = d < keep_sq;
+    cj[nr] = j;
+    cd[nr] = d;
+    nr += in;
+    out[no] = j;
+    no += !in;
+  }
+  return {nc, nr, no};
+}
 /// The same over a candidate block (structure of arrays): ct as above, cj / cd the (id, d)
-/// with d < keep_sq and id != self, vl the ids with d < list_sq and id != self.
+/// with d < keep_sq and id != self, vl the ids with keep_sq <= d < list_sq and id != self (with
+/// cj, everything a rebuilt list holds).
 inline FilterCounts filter_block_scalar(const double* bx, const double* by,
                                         const std::uint32_t* bid, std::uint32_t n, Vec2 p,
                                         double contact_sq, double keep_sq, double list_sq,
@@ -126,7 +164,7 @@ inline FilterCounts filter_block_scalar(const double* bx, const double* by,
     cd[nr] = d;
     nr += (d < keep_sq) & (j != self);
     vl[nl] = j;
-    nl += (d < list_sq) & (j != self);
+    nl += (d < list_sq) & !(d < keep_sq) & (j != self);
   }
   return {nc, nr, nl};
 }
@@ -168,6 +206,8 @@ struct FilterKernels {
   decltype(&filter_block_scalar) block;
   decltype(&neighbor_rel_scalar) rel;
   decltype(&max_dist_sq_scalar) bound;
+  decltype(&list_dist_scalar) list_dist;
+  decltype(&split_list_scalar) split_list;
 };
 /// The fastest kernels this CPU runs (AVX2 where present, else the scalar ones); chosen once.
 /// Every kernel writes the same values as the scalar reference.

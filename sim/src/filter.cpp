@@ -107,6 +107,49 @@ __attribute__((target("avx2"))) FilterCounts filter_list_avx2(const std::uint32_
   return {nc + r.a, nr + r.b, no + r.c};
 }
 
+__attribute__((target("avx2"))) void list_dist_avx2(const std::uint32_t* list, std::uint32_t len,
+                                                    const Vec2* pos, Vec2 p, double* dd) {
+  const __m256d px = _mm256_set1_pd(p.x), py = _mm256_set1_pd(p.y);
+  std::uint32_t t = 0;
+  for (; t + 4 <= len; t += 4) {
+    __m256d qx, qy;
+    load_xy4(pos, list + t, &qx, &qy);
+    const __m256d ex = _mm256_sub_pd(qx, px);
+    const __m256d ey = _mm256_sub_pd(qy, py);
+    _mm256_storeu_pd(dd + t, _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)));
+  }
+  list_dist_scalar(list + t, len - t, pos, p, dd + t);
+}
+
+__attribute__((target("avx2"))) FilterCounts split_list_avx2(const std::uint32_t* list,
+                                                             const double* dd, std::uint32_t len,
+                                                             double contact_sq, double keep_sq,
+                                                             std::uint32_t self, std::uint32_t* ct,
+                                                             std::uint32_t* cj, double* cd,
+                                                             std::uint32_t* out) {
+  std::uint32_t nc = 0, nr = 0, no = 0;
+  const __m256d csq = _mm256_set1_pd(contact_sq), ksq = _mm256_set1_pd(keep_sq);
+  const __m128i vs = _mm_set1_epi32(static_cast<int>(self));
+  std::uint32_t t = 0;
+  for (; t + 4 <= len; t += 4) {
+    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(list + t));
+    const __m256d d = _mm256_loadu_pd(dd + t);
+    const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ));
+    const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) &
+                   _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(j, vs)));
+    put_ids(ct + nc, j, mc);
+    nc += kT.pop[mc];
+    put_ids(cj + nr, j, mi);
+    put_d(cd + nr, d, mi);
+    nr += kT.pop[mi];
+    put_ids(out + no, j, mi ^ 15);
+    no += kT.pop[mi ^ 15];
+  }
+  const FilterCounts r = split_list_scalar(list + t, dd + t, len - t, contact_sq, keep_sq, self,
+                                           ct + nc, cj + nr, cd + nr, out + no);
+  return {nc + r.a, nr + r.b, no + r.c};
+}
+
 __attribute__((target("avx2"))) FilterCounts filter_block_avx2(
     const double* bx, const double* by, const std::uint32_t* bid, std::uint32_t n, Vec2 p,
     double contact_sq, double keep_sq, double list_sq, std::uint32_t self, std::uint32_t* ct,
@@ -126,7 +169,7 @@ __attribute__((target("avx2"))) FilterCounts filter_block_avx2(
     const int ne = 15 ^ _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(j, vs)));
     const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) & gt;
     const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ)) & ne;
-    const int ml = _mm256_movemask_pd(_mm256_cmp_pd(d, lsq, _CMP_LT_OQ)) & ne;
+    const int ml = _mm256_movemask_pd(_mm256_cmp_pd(d, lsq, _CMP_LT_OQ)) & ne & ~mi;
     put_ids(ct + nc, j, mc);
     nc += kT.pop[mc];
     put_ids(cj + nr, j, mi);
@@ -199,9 +242,10 @@ bool filter_kernels_vectorised() {
 const FilterKernels& filter_kernels() {
   static const FilterKernels k =
       filter_kernels_vectorised()
-          ? FilterKernels{filter_list_avx2, filter_block_avx2, neighbor_rel_avx2, max_dist_sq_avx2}
+          ? FilterKernels{filter_list_avx2, filter_block_avx2, neighbor_rel_avx2,
+                          max_dist_sq_avx2, list_dist_avx2,    split_list_avx2}
           : FilterKernels{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar,
-                          max_dist_sq_scalar};
+                          max_dist_sq_scalar, list_dist_scalar,    split_list_scalar};
   return k;
 }
 #else
@@ -210,7 +254,7 @@ bool filter_kernels_vectorised() {
 }
 const FilterKernels& filter_kernels() {
   static const FilterKernels k{filter_list_scalar, filter_block_scalar, neighbor_rel_scalar,
-                               max_dist_sq_scalar};
+                               max_dist_sq_scalar, list_dist_scalar,    split_list_scalar};
   return k;
 }
 #endif

@@ -10,6 +10,11 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define SIM_HAVE_AVX2_LP 1
+#endif
+
 #include "crowd_internal.h"
 
 namespace sim::detail {
@@ -83,6 +88,140 @@ int linear_program2(const OrcaLine* lines, int n, double radius, Vec2 pref, bool
     }
   }
   return n;
+}
+
+// Four linear_program2 calls in the lanes of one AVX2 vector. The scalar one spends most of its
+// time on the mispredicted test of each line and on the sqrt / division latency of the 1-D
+// programs; here a line is tested in all lanes at once (the branch on "any lane violates" is
+// taken at the first lines and skipped at the later ones, so it is predicted), and the 1-D
+// program runs for the lanes that need it in one pass. Every lane does the scalar program's
+// operations in its order (no FMA: orca.cpp is built with -ffp-contract=off; min / max with
+// the operands in the order that gives std::min / std::max), so the results are the same bits.
+#ifdef SIM_HAVE_AVX2_LP
+namespace {
+__attribute__((target("avx2"))) void lp2_x4_avx2(const OrcaLine* const lines[4], const int n[4],
+                                                 double radius, const Vec2 pref[4],
+                                                 const Vec2 start[4], Vec2 result[4], int fail[4]) {
+  const int nmax = std::max(std::max(n[0], n[1]), std::max(n[2], n[3]));
+  alignas(32) double lx[kLp2x4MaxLines][4], ly[kLp2x4MaxLines][4];
+  alignas(32) double ldx[kLp2x4MaxLines][4], ldy[kLp2x4MaxLines][4];
+  // Structure of arrays: line i of the four lanes (one 32-byte line each, point then
+  // direction) transposed in registers. (Stored as whole vectors: a vector load of four scalar
+  // stores would wait for them to retire.) Lanes past their count read a padding line.
+  static const OrcaLine kPad{{0, 0}, {1, 0}};
+  static_assert(sizeof(OrcaLine) == 4 * sizeof(double), "OrcaLine is px py dx dy");
+  for (int i = 0; i < nmax; ++i) {
+    const __m256d a = _mm256_loadu_pd(&(i < n[0] ? lines[0][i] : kPad).point.x);
+    const __m256d b = _mm256_loadu_pd(&(i < n[1] ? lines[1][i] : kPad).point.x);
+    const __m256d c = _mm256_loadu_pd(&(i < n[2] ? lines[2][i] : kPad).point.x);
+    const __m256d d = _mm256_loadu_pd(&(i < n[3] ? lines[3][i] : kPad).point.x);
+    const __m256d t0 = _mm256_unpacklo_pd(a, b);  // px_a px_b dx_a dx_b
+    const __m256d t1 = _mm256_unpackhi_pd(a, b);  // py_a py_b dy_a dy_b
+    const __m256d t2 = _mm256_unpacklo_pd(c, d);
+    const __m256d t3 = _mm256_unpackhi_pd(c, d);
+    _mm256_store_pd(lx[i], _mm256_permute2f128_pd(t0, t2, 0x20));
+    _mm256_store_pd(ldx[i], _mm256_permute2f128_pd(t0, t2, 0x31));
+    _mm256_store_pd(ly[i], _mm256_permute2f128_pd(t1, t3, 0x20));
+    _mm256_store_pd(ldy[i], _mm256_permute2f128_pd(t1, t3, 0x31));
+  }
+  __m256d rx = _mm256_setr_pd(start[0].x, start[1].x, start[2].x, start[3].x);
+  __m256d ry = _mm256_setr_pd(start[0].y, start[1].y, start[2].y, start[3].y);
+  const __m256d ox = _mm256_setr_pd(pref[0].x, pref[1].x, pref[2].x, pref[3].x);
+  const __m256d oy = _mm256_setr_pd(pref[0].y, pref[1].y, pref[2].y, pref[3].y);
+  const __m256d cnt = _mm256_setr_pd(n[0], n[1], n[2], n[3]);
+  const __m256d zero = _mm256_setzero_pd(), one = _mm256_set1_pd(1.0);
+  const __m256d inf = _mm256_set1_pd(std::numeric_limits<double>::infinity());
+  const __m256d eps = _mm256_set1_pd(kEps), r_sq = _mm256_set1_pd(radius * radius);
+  const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+  const __m256d sign =
+      _mm256_castsi256_pd(_mm256_set1_epi64x(std::numeric_limits<long long>::min()));
+  int done = 0;  // lanes that failed (4-bit mask)
+  for (int k = 0; k < 4; ++k) fail[k] = n[k];
+  for (int i = 0; i < nmax; ++i) {
+    const __m256d px = _mm256_load_pd(lx[i]), py = _mm256_load_pd(ly[i]);
+    const __m256d dx = _mm256_load_pd(ldx[i]), dy = _mm256_load_pd(ldy[i]);
+    // det(direction, point - result) > 0, in lanes that still have line i.
+    const __m256d dt = _mm256_sub_pd(_mm256_mul_pd(dx, _mm256_sub_pd(py, ry)),
+                                     _mm256_mul_pd(dy, _mm256_sub_pd(px, rx)));
+    const __m256d live = _mm256_cmp_pd(_mm256_set1_pd(i), cnt, _CMP_LT_OQ);
+    const int viol =
+        _mm256_movemask_pd(_mm256_and_pd(live, _mm256_cmp_pd(dt, zero, _CMP_GT_OQ))) & ~done;
+    if (viol == 0) continue;
+    // linear_program1 on line i.
+    const __m256d dot_pd = _mm256_add_pd(_mm256_mul_pd(px, dx), _mm256_mul_pd(py, dy));
+    const __m256d disc = _mm256_sub_pd(_mm256_add_pd(_mm256_mul_pd(dot_pd, dot_pd), r_sq),
+                                       _mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)));
+    __m256d bad = _mm256_cmp_pd(disc, zero, _CMP_LT_OQ);
+    const __m256d sq = _mm256_sqrt_pd(_mm256_max_pd(disc, zero));  // (bad lanes: any value)
+    const __m256d ndot = _mm256_xor_pd(dot_pd, sign);              // -dot_pd (0 - x would lose -0)
+    __m256d tl = _mm256_sub_pd(ndot, sq), tr = _mm256_add_pd(ndot, sq);
+    for (int k = 0; k < i; ++k) {
+      const __m256d kx = _mm256_load_pd(lx[k]), ky = _mm256_load_pd(ly[k]);
+      const __m256d kdx = _mm256_load_pd(ldx[k]), kdy = _mm256_load_pd(ldy[k]);
+      const __m256d den = _mm256_sub_pd(_mm256_mul_pd(dx, kdy), _mm256_mul_pd(dy, kdx));
+      const __m256d num = _mm256_sub_pd(_mm256_mul_pd(kdx, _mm256_sub_pd(py, ky)),
+                                        _mm256_mul_pd(kdy, _mm256_sub_pd(px, kx)));
+      const __m256d par = _mm256_cmp_pd(_mm256_and_pd(den, abs_mask), eps, _CMP_LE_OQ);
+      bad = _mm256_or_pd(bad, _mm256_and_pd(par, _mm256_cmp_pd(num, zero, _CMP_LT_OQ)));
+      const __m256d t = _mm256_div_pd(num, _mm256_blendv_pd(den, one, par));
+      const __m256d den_pos = _mm256_cmp_pd(den, zero, _CMP_GE_OQ);
+      // The end that t bounds gets + 0, the other + inf (as the scalar table).
+      const __m256d off_r = _mm256_andnot_pd(_mm256_andnot_pd(par, den_pos), inf);
+      const __m256d off_l =
+          _mm256_andnot_pd(_mm256_andnot_pd(par, _mm256_cmp_pd(den, zero, _CMP_LT_OQ)), inf);
+      tr = _mm256_min_pd(_mm256_add_pd(t, off_r), tr);  // std::min(tr, t + off_r)
+      tl = _mm256_max_pd(_mm256_sub_pd(t, off_l), tl);  // std::max(tl, t - off_l)
+    }
+    bad = _mm256_or_pd(bad, _mm256_cmp_pd(tl, tr, _CMP_GT_OQ));
+    const __m256d t = _mm256_add_pd(_mm256_mul_pd(dx, _mm256_sub_pd(ox, px)),
+                                    _mm256_mul_pd(dy, _mm256_sub_pd(oy, py)));
+    const __m256d tc = _mm256_min_pd(tr, _mm256_max_pd(tl, t));  // std::clamp(t, tl, tr)
+    const __m256d nx = _mm256_add_pd(px, _mm256_mul_pd(dx, tc));
+    const __m256d ny = _mm256_add_pd(py, _mm256_mul_pd(dy, tc));
+    const int bad_m = _mm256_movemask_pd(bad);
+    const int moved = viol & ~bad_m;
+    const __m256d mv = _mm256_castsi256_pd(_mm256_setr_epi64x(
+        -(moved & 1), -((moved >> 1) & 1), -((moved >> 2) & 1), -((moved >> 3) & 1)));
+    rx = _mm256_blendv_pd(rx, nx, mv);
+    ry = _mm256_blendv_pd(ry, ny, mv);
+    const int failed = viol & bad_m;
+    if (failed != 0) {
+      for (int k = 0; k < 4; ++k) {
+        if (failed & (1 << k)) fail[k] = i;
+      }
+      done |= failed;
+    }
+  }
+  alignas(32) double out_x[4], out_y[4];
+  _mm256_store_pd(out_x, rx);
+  _mm256_store_pd(out_y, ry);
+  for (int k = 0; k < 4; ++k) result[k] = {out_x[k], out_y[k]};
+}
+
+bool lp_use_avx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
+}
+}  // namespace
+#endif
+
+void linear_program2_x4(const OrcaLine* const lines[4], const int n[4], double radius,
+                        const Vec2 pref[4], const Vec2 start[4], Vec2 result[4], int fail[4]) {
+#ifdef SIM_HAVE_AVX2_LP
+  static const bool avx2 = lp_use_avx2();
+  if (avx2) {
+    lp2_x4_avx2(lines, n, radius, pref, start, result, fail);
+    return;
+  }
+#endif
+  for (int k = 0; k < 4; ++k) {
+    if (n[k] == 0) {
+      result[k] = start[k];
+      fail[k] = 0;
+      continue;
+    }
+    fail[k] = linear_program2(lines[k], n[k], radius, pref[k], false, &result[k]);
+  }
 }
 
 void linear_program3(const OrcaLine* lines, int n, int num_obst, int begin, double radius,

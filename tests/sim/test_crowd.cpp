@@ -347,6 +347,63 @@ TEST_CASE("CrowdSim results do not depend on the kept candidate lists", "[crowd]
   }
 }
 
+TEST_CASE("Four-lane 2-D linear program equals the scalar one bit for bit", "[crowd][orca]") {
+  // Random half-plane sets as ORCA makes them (unit directions, points around the speed disc),
+  // with parallel and anti-parallel pairs, repeated lines and sets that miss the disc, so every
+  // exit of linear_program1 is taken; each lane must give linear_program2's result bits and
+  // returned index.
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> ang(-3.14159, 3.14159), off(-3, 3), u(0, 1);
+  const double radius = 2;
+  int outcomes[3] = {0, 0, 0};  // start kept, moved, infeasible
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::vector<sim::detail::OrcaLine> sets[4];
+    int n[4];
+    Vec2 pref[4], start[4];
+    for (int k = 0; k < 4; ++k) {
+      // Mostly ORCA's few lines; sometimes empty lanes or up to the lane limit.
+      n[k] = trial % 13 == 0
+                 ? 0
+                 : (trial % 17 == 0 ? sim::detail::kLp2x4MaxLines : static_cast<int>(u(rng) * 12));
+      for (int i = 0; i < n[k]; ++i) {
+        sim::detail::OrcaLine ln;
+        const double a = ang(rng);
+        ln.direction = {std::cos(a), std::sin(a)};
+        ln.point = {off(rng), off(rng)};
+        if (i > 0 && u(rng) < 0.1) {  // parallel or anti-parallel to an earlier line
+          const auto& e = sets[k][static_cast<size_t>(u(rng) * i)];
+          ln.direction = u(rng) < 0.5 ? e.direction : e.direction * -1.0;
+          if (u(rng) < 0.5) ln.point = e.point;
+        }
+        if (u(rng) < 0.03) ln.point = ln.point * 4.0;  // likely to miss the disc
+        sets[k].push_back(ln);
+      }
+      sets[k].resize(std::max(n[k], 1));  // (a valid pointer for empty lanes)
+      pref[k] = {off(rng), off(rng)};
+      start[k] = sim::detail::lp2_start(pref[k], radius);
+    }
+    const sim::detail::OrcaLine* lines[4] = {sets[0].data(), sets[1].data(), sets[2].data(),
+                                             sets[3].data()};
+    Vec2 res[4];
+    int fail[4];
+    sim::detail::linear_program2_x4(lines, n, radius, pref, start, res, fail);
+    for (int k = 0; k < 4; ++k) {
+      Vec2 ref{-99, -99};
+      const int ref_fail =
+          n[k] == 0 ? 0
+                    : sim::detail::linear_program2(lines[k], n[k], radius, pref[k], false, &ref);
+      if (n[k] == 0) ref = start[k];
+      INFO("trial " << trial << " lane " << k << " n " << n[k]);
+      REQUIRE(fail[k] == ref_fail);
+      CHECK(std::memcmp(&res[k], &ref, sizeof(Vec2)) == 0);
+      ++outcomes[ref_fail < n[k] ? 2 : (std::memcmp(&ref, &start[k], sizeof(Vec2)) == 0 ? 0 : 1)];
+    }
+  }
+  CHECK(outcomes[0] > 500);
+  CHECK(outcomes[1] > 500);
+  CHECK(outcomes[2] > 500);
+}
+
 TEST_CASE("Batched ORCA half-planes equal the scalar reference", "[crowd][orca]") {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> pos(-6, 6), vel(-2.5, 2.5);
@@ -456,6 +513,36 @@ TEST_CASE("Vector neighbour filters equal the scalar reference", "[crowd][neighb
       CHECK(std::memcmp(&cd1[t], &cd0[t], sizeof(double)) == 0);  // the same bits
     }
     for (std::uint32_t t = 0; t < r0.c; ++t) CHECK(out1[t] == out0[t]);
+    // The same split in two halves (distances first, then the split by them), scalar and
+    // vector: the same outputs, and the distances the same bits as the filter's.
+    for (const bool vec : {false, true}) {
+      std::vector<double> dd(len + kSlack, -1.0);
+      std::vector<std::uint32_t> ct2 = ct0, cj2 = cj0, out2 = out0;
+      std::fill(ct2.begin(), ct2.end(), ~0u);
+      std::fill(cj2.begin(), cj2.end(), ~0u);
+      std::fill(out2.begin(), out2.end(), ~0u);
+      std::vector<double> cd2(len + kSlack, -1.0);
+      (vec ? k.list_dist : sim::detail::list_dist_scalar)(list.data(), len, pos.data(), p,
+                                                          dd.data());
+      const FilterCounts r2 = (vec ? k.split_list : sim::detail::split_list_scalar)(
+          list.data(), dd.data(), len, contact_sq, keep_sq, self, ct2.data(), cj2.data(),
+          cd2.data(), out2.data());
+      INFO("split, vector " << vec);
+      REQUIRE(r2.a == r0.a);
+      REQUIRE(r2.b == r0.b);
+      REQUIRE(r2.c == r0.c);
+      for (std::uint32_t t = 0; t < len; ++t) {
+        const double ex = pos[list[t]].x - p.x, ey = pos[list[t]].y - p.y;
+        const double d = ex * ex + ey * ey;
+        CHECK(std::memcmp(&dd[t], &d, sizeof(double)) == 0);
+      }
+      for (std::uint32_t t = 0; t < r0.a; ++t) CHECK(ct2[t] == ct0[t]);
+      for (std::uint32_t t = 0; t < r0.b; ++t) {
+        CHECK(cj2[t] == cj0[t]);
+        CHECK(std::memcmp(&cd2[t], &cd0[t], sizeof(double)) == 0);
+      }
+      for (std::uint32_t t = 0; t < r0.c; ++t) CHECK(out2[t] == out0[t]);
+    }
     // The reference itself: every id lands where its exact distance says.
     for (std::uint32_t t = 0; t < r0.b; ++t) CHECK(cd0[t] < keep_sq);
     for (std::uint32_t t = 0; t < r0.c; ++t) CHECK(sim::length_sq(pos[out0[t]] - p) >= keep_sq);
@@ -494,6 +581,7 @@ TEST_CASE("Vector neighbour filters equal the scalar reference", "[crowd][neighb
       CHECK(vl1[t] == vl0[t]);
       CHECK(vl0[t] != self);
       CHECK(sim::length_sq(pos[vl0[t]] - p) < list_sq);
+      CHECK(!(sim::length_sq(pos[vl0[t]] - p) < keep_sq));
     }
   }
   CHECK(in_counts[0] > 100);
