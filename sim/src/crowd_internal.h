@@ -92,18 +92,15 @@ double dist_sq_point_segment(Vec2 a, Vec2 b, Vec2 p);
 struct FilterCounts {
   std::uint32_t a, b, c;
 };
-/// Splits a kept candidate list by squared distance d to p (positions by id): ct gets the ids
-/// with d < contact_sq and id > self, cj / cd the (id, d) with d < keep_sq, out the other ids;
-/// each output in list order. Each output may be written up to 3 entries past its count.
-inline FilterCounts filter_list_scalar(const std::uint32_t* list, std::uint32_t len,
-                                       const Vec2* pos, Vec2 p, double contact_sq, double keep_sq,
-                                       std::uint32_t self, std::uint32_t* ct, std::uint32_t* cj,
-                                       double* cd, std::uint32_t* out) {
+/// The outputs of a kept list's filter (below), one candidate j at squared distance d at a time.
+struct ListSplit {
+  double contact_sq, keep_sq;
+  std::uint32_t self;
+  std::uint32_t *ct, *cj;
+  double* cd;
+  std::uint32_t* out;
   std::uint32_t nc = 0, nr = 0, no = 0;
-  for (std::uint32_t t = 0; t < len; ++t) {
-    const std::uint32_t j = list[t];
-    const double ex = pos[j].x - p.x, ey = pos[j].y - p.y;
-    const double d = ex * ex + ey * ey;
+  void put(std::uint32_t j, double d) {
     ct[nc] = j;
     nc += (d < contact_sq) & (j > self);
     const bool in = d < keep_sq;
@@ -113,7 +110,21 @@ inline FilterCounts filter_list_scalar(const std::uint32_t* list, std::uint32_t 
     out[no] = j;
     no += !in;
   }
-  return {nc, nr, no};
+};
+/// Splits a kept candidate list by squared distance d to p (positions by id): ct gets the ids
+/// with d < contact_sq and id > self, cj / cd the (id, d) with d < keep_sq, out the other ids;
+/// each output in list order. Each output may be written up to 3 entries past its count.
+inline FilterCounts filter_list_scalar(const std::uint32_t* list, std::uint32_t len,
+                                       const Vec2* pos, Vec2 p, double contact_sq, double keep_sq,
+                                       std::uint32_t self, std::uint32_t* ct, std::uint32_t* cj,
+                                       double* cd, std::uint32_t* out) {
+  ListSplit s{contact_sq, keep_sq, self, ct, cj, cd, out};
+  for (std::uint32_t t = 0; t < len; ++t) {
+    const std::uint32_t j = list[t];
+    const double ex = pos[j].x - p.x, ey = pos[j].y - p.y;
+    s.put(j, ex * ex + ey * ey);
+  }
+  return {s.nc, s.nr, s.no};
 }
 /// The two halves of filter_list_scalar, for a list whose first entries are the agent's previous
 /// neighbours (their distances bound the search): list_dist_scalar writes the squared distance
@@ -130,20 +141,9 @@ inline FilterCounts split_list_scalar(const std::uint32_t* list, const double* d
                                       std::uint32_t len, double contact_sq, double keep_sq,
                                       std::uint32_t self, std::uint32_t* ct, std::uint32_t* cj,
                                       double* cd, std::uint32_t* out) {
-  std::uint32_t nc = 0, nr = 0, no = 0;
-  for (std::uint32_t t = 0; t < len; ++t) {
-    const std::uint32_t j = list[t];
-    const double d = dd[t];
-    ct[nc] = j;
-    nc += (d < contact_sq) & (j > self);
-    const bool in = d < keep_sq;
-    cj[nr] = j;
-    cd[nr] = d;
-    nr += in;
-    out[no] = j;
-    no += !in;
-  }
-  return {nc, nr, no};
+  ListSplit s{contact_sq, keep_sq, self, ct, cj, cd, out};
+  for (std::uint32_t t = 0; t < len; ++t) s.put(list[t], dd[t]);
+  return {s.nc, s.nr, s.no};
 }
 /// The same over a candidate block (structure of arrays): ct as above, cj / cd the (id, d)
 /// with d < keep_sq and id != self, vl the ids with keep_sq <= d < list_sq and id != self (with

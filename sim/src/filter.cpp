@@ -60,6 +60,24 @@ __attribute__((target("avx2"))) inline void put_d(double* dst, __m256d d, int m)
                    _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(d), s)));
 }
 
+// Four candidates of a kept list (ids j, squared distances d) into the outputs of ListSplit.
+__attribute__((target("avx2"))) inline void split4(__m128i j, __m256d d, __m256d csq, __m256d ksq,
+                                                   __m128i vs, std::uint32_t* ct, std::uint32_t* cj,
+                                                   double* cd, std::uint32_t* out,
+                                                   std::uint32_t* nc, std::uint32_t* nr,
+                                                   std::uint32_t* no) {
+  const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ));
+  const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) &
+                 _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(j, vs)));
+  put_ids(ct + *nc, j, mc);
+  *nc += kT.pop[mc];
+  put_ids(cj + *nr, j, mi);
+  put_d(cd + *nr, d, mi);
+  *nr += kT.pop[mi];
+  put_ids(out + *no, j, mi ^ 15);
+  *no += kT.pop[mi ^ 15];
+}
+
 // x and y of the 4 points v[ix[0..4)]: four 16-byte loads and two unpacks (cheaper here than
 // two 4-lane gathers; the same values).
 template <typename I>
@@ -91,16 +109,7 @@ __attribute__((target("avx2"))) FilterCounts filter_list_avx2(const std::uint32_
     const __m256d ex = _mm256_sub_pd(qx, px);
     const __m256d ey = _mm256_sub_pd(qy, py);
     const __m256d d = _mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey));
-    const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ));
-    const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) &
-                   _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(j, vs)));
-    put_ids(ct + nc, j, mc);
-    nc += kT.pop[mc];
-    put_ids(cj + nr, j, mi);
-    put_d(cd + nr, d, mi);
-    nr += kT.pop[mi];
-    put_ids(out + no, j, mi ^ 15);
-    no += kT.pop[mi ^ 15];
+    split4(j, d, csq, ksq, vs, ct, cj, cd, out, &nc, &nr, &no);
   }
   const FilterCounts r = filter_list_scalar(list + t, len - t, pos, p, contact_sq, keep_sq, self,
                                             ct + nc, cj + nr, cd + nr, out + no);
@@ -133,17 +142,7 @@ __attribute__((target("avx2"))) FilterCounts split_list_avx2(const std::uint32_t
   std::uint32_t t = 0;
   for (; t + 4 <= len; t += 4) {
     const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(list + t));
-    const __m256d d = _mm256_loadu_pd(dd + t);
-    const int mi = _mm256_movemask_pd(_mm256_cmp_pd(d, ksq, _CMP_LT_OQ));
-    const int mc = _mm256_movemask_pd(_mm256_cmp_pd(d, csq, _CMP_LT_OQ)) &
-                   _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(j, vs)));
-    put_ids(ct + nc, j, mc);
-    nc += kT.pop[mc];
-    put_ids(cj + nr, j, mi);
-    put_d(cd + nr, d, mi);
-    nr += kT.pop[mi];
-    put_ids(out + no, j, mi ^ 15);
-    no += kT.pop[mi ^ 15];
+    split4(j, _mm256_loadu_pd(dd + t), csq, ksq, vs, ct, cj, cd, out, &nc, &nr, &no);
   }
   const FilterCounts r = split_list_scalar(list + t, dd + t, len - t, contact_sq, keep_sq, self,
                                            ct + nc, cj + nr, cd + nr, out + no);
