@@ -835,10 +835,8 @@ void CrowdSim::Impl::compute_velocities(double dt) {
             std::memcpy(L + nr, OJ, no * sizeof(std::uint32_t));
           }
           sorted = true;
-          vl_head[id] = 1;
         } else {
           vl_misses += rebuild ? 0 : 1;
-          vl_head[id] = 0;
           const std::int32_t cx = scx[si], cy = scy[si];
           if (!have_block || cx != block_cx || cy != block_cy) {
             // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
@@ -996,8 +994,10 @@ void CrowdSim::Impl::compute_velocities(double dt) {
           }
           nnb = static_cast<int>(k);
         }
+        // The list now starts with the neighbours just found (kept-list path or a rebuilt
+        // list); after a block search it does not.
+        vl_head[id] = sorted || relist;
       }
-      if (relist) vl_head[id] = 1;
       prev_nnb[id] = static_cast<std::uint8_t>(nnb);
       b_nnb[si - b0] = nnb;
       b_off[si - b0] = b_lines;

@@ -212,7 +212,8 @@ struct FilterKernels {
 /// The fastest kernels this CPU runs (AVX2 where present, else the scalar ones); chosen once.
 /// Every kernel writes the same values as the scalar reference.
 const FilterKernels& filter_kernels();
-/// Whether filter_kernels() are the vector copies (tests say when they compare scalar only).
+/// Whether filter_kernels() are the vector copies, i.e. the CPU has AVX2 (also what selects
+/// linear_program2_x4's vector copy; tests say when they compare scalar only).
 bool filter_kernels_vectorised();
 
 // [SECTION] Exact few-sink transport ---------------------------------------------------------

@@ -197,29 +197,19 @@ __attribute__((target("avx2"))) void lp2_x4_avx2(const OrcaLine* const lines[4],
   _mm256_store_pd(out_y, ry);
   for (int k = 0; k < 4; ++k) result[k] = {out_x[k], out_y[k]};
 }
-
-bool lp_use_avx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
-}
 }  // namespace
 #endif
 
 void linear_program2_x4(const OrcaLine* const lines[4], const int n[4], double radius,
                         const Vec2 pref[4], const Vec2 start[4], Vec2 result[4], int fail[4]) {
 #ifdef SIM_HAVE_AVX2_LP
-  static const bool avx2 = lp_use_avx2();
-  if (avx2) {
+  if (filter_kernels_vectorised()) {  // (the CPU has AVX2; checked once)
     lp2_x4_avx2(lines, n, radius, pref, start, result, fail);
     return;
   }
 #endif
+  (void)start;  // linear_program2 starts from lp2_start(pref) itself
   for (int k = 0; k < 4; ++k) {
-    if (n[k] == 0) {
-      result[k] = start[k];
-      fail[k] = 0;
-      continue;
-    }
     fail[k] = linear_program2(lines[k], n[k], radius, pref[k], false, &result[k]);
   }
 }
