@@ -14,6 +14,8 @@
 #include <map>
 #include <numeric>
 
+#include "control/placement.h"
+
 namespace control {
 
 // [SECTION] template recogniser (shared by all)
@@ -26,8 +28,9 @@ namespace {
 // nearest-neighbour distances, times a factor.
 class TemplateKnn : public Recognizer {
  public:
-  TemplateKnn(std::string name, KnnParams kp, bool interpolate)
-      : name_(std::move(name)), kp_(kp), interpolate_(interpolate) {}
+  /// vote: label by weighted vote of the K nearest (else the nearest template's label).
+  TemplateKnn(std::string name, KnnParams kp, bool vote)
+      : name_(std::move(name)), kp_(kp), vote_(vote) {}
   std::string name() const override { return name_; }
 
   Status train(const std::vector<const EvalExample*>& train) override {
@@ -35,11 +38,25 @@ class TemplateKnn : public Recognizer {
     reps_.clear();
     reps_.reserve(train.size());
     std::vector<const EvalExample*> kept;
+    hands_.clear();
+    motions_.clear();
     for (const EvalExample* e : train) {
       std::vector<float> r;
       if (!represent(e->recording, &r)) continue;  // unusable recording: not a template
       reps_.push_back(std::move(r));
       kept.push_back(e);
+      // What the template's hand did and its motion did, for the gains (placement.h).
+      Gesture g;
+      GesturePlacement pl;
+      Amounts h;
+      if (recording_to_gesture(e->recording, &g) && measure_placement(g, placement_, &pl) &&
+          !pl.path.empty()) {
+        h.travel = pl.path.back();
+        h.log_scale = pl.has_scale ? std::log(pl.scale_ratio) : 0.0;
+        h.turn = pl.has_rotation ? pl.rotation : 0.0;
+      }
+      hands_.push_back(h);
+      motions_.push_back(e->motion ? motion_amounts(*e->motion) : Amounts());
     }
     train_ = kept;
     if (train_.empty()) return Status::Error(name_ + ": no usable training example");
@@ -68,13 +85,24 @@ class TemplateKnn : public Recognizer {
 
   Status answer(const Recording& query, EvalAnswer* out) const override {
     *out = EvalAnswer();
+    // The same pipeline around every recogniser as around ours (query.cpp): a tap is no
+    // command, the K nearest examples' motions are interpolated with ours' weights, and the
+    // gesture's placement is applied. Only the representation and its distance differ.
+    Gesture g;
+    GesturePlacement pl;
+    const bool have_gesture =
+        recording_to_gesture(query, &g) && measure_placement(g, placement_, &pl);
+    if (have_gesture && pl.tap) {
+      out->rejected = true;
+      return Status::Ok();
+    }
     std::vector<float> r;
     if (!represent(query, &r)) {
       out->rejected = true;
       return Status::Ok();
     }
     post_apply(&r);
-    const int k = interpolate_ ? std::clamp(kp_.k, 1, 64) : 1;
+    const int k = std::clamp(kp_.k, 1, 64);
     std::vector<std::pair<double, size_t>> best;  // (distance, index), sorted, size <= k
     for (size_t j = 0; j < reps_.size(); ++j) {
       const double bound = static_cast<int>(best.size()) < k ? HUGE_VAL : best.back().first;
@@ -91,26 +119,32 @@ class TemplateKnn : public Recognizer {
     }
     std::vector<double> w;
     std::vector<const sim::CrowdMotion*> ms;
+    std::vector<Amounts> hands, motions;
     std::map<std::string, double> votes;
-    const double d0 = best.front().first;
+    // Ours' weights (query.cpp): 1 / (d + 0.05 T)^2, T the rejection threshold.
+    const double soft = 0.05 * (std::isfinite(threshold_) && threshold_ > 0 ? threshold_ : 1.0);
     for (const auto& [d, j] : best) {
-      // Inverse-distance weights relative to the nearest (scale free); eps avoids 1/0.
-      const double wi = 1.0 / (d + 1e-3 * (d0 + 1e-6) + 1e-9);
+      const double wi = 1.0 / ((d + soft) * (d + soft) + 1e-300);
+      if (!train_[j]->motion) continue;
       w.push_back(wi);
       ms.push_back(train_[j]->motion);
+      hands.push_back(hands_[j]);
+      motions.push_back(motions_[j]);
       votes[train_[j]->label] += wi;
     }
-    out->label = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) {
-                   return a.second < b.second;
-                 })->first;
-    const EvalExample* nearest = train_[best.front().second];
-    // The nearest template's motion. (Interpolating the K motions with sim::interpolate_motions
-    // was the plan for the KNN baselines; sim's transport loop did not return on some inputs
-    // during this work, so the baselines answer the nearest example's motion.)
-    const bool ok = false;
-    (void)ms;
-    (void)w;
-    if (!ok && nearest->motion) out->motion = *nearest->motion;
+    // KNN recognisers vote; $P and DTW keep their own rule, the nearest template's label.
+    if (vote_ && !votes.empty())
+      out->label = std::max_element(votes.begin(), votes.end(), [](auto& a, auto& b) {
+                     return a.second < b.second;
+                   })->first;
+    else
+      out->label = train_[best.front().second]->label;
+    if (ms.empty()) return Status::Ok();
+    if (Status s = sim::interpolate_motions(ms, w, &out->motion); !s) return s;
+    if (have_gesture) {
+      PlacementApplied applied;
+      apply_placement(pl, placement_, &out->motion, &applied, placement_gains(hands, motions, w));
+    }
     return Status::Ok();
   }
 
@@ -129,9 +163,11 @@ class TemplateKnn : public Recognizer {
  private:
   std::string name_;
   KnnParams kp_;
-  bool interpolate_;
+  bool vote_;
+  PlacementParams placement_;
   std::vector<const EvalExample*> train_;
   std::vector<std::vector<float>> reps_;
+  std::vector<Amounts> hands_, motions_;  // per template: what its hand did, its motion did
   double threshold_ = HUGE_VAL;
 };
 

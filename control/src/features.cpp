@@ -26,8 +26,13 @@
 //   start        centroid of the first finger positions (x, y) and its distance from the
 //                crowd centre                                                       (3)
 //   fingers      log of the mean and the maximum number of fingers down, log of tracks (3)
-// All in crowd-local units, so the same drag means the same command for 20 or 5,000
-// characters, whatever the screen and zoom.
+//   hand         the accumulated translation (crowd units), scaling and rotation, weight 0:
+//                never searched; it tells placement how much each example's hand did (4)
+// Lengths are then divided by the gesture's own size L (the largest distance the finger set
+// travels from its start, or the largest mean finger distance from the set's centroid,
+// whichever is larger; areas by L^2; the start offset from the crowd centre is squashed to
+// tanh(|s| / L)): the search sees the gesture's kind and shape, never its length, zoom, screen
+// or start offset. How far and where is read from the gesture itself (placement.h).
 #include "control/features.h"
 
 #include <algorithm>
@@ -120,10 +125,7 @@ OrientedBox min_area_box(const std::vector<Vec2>& pts) {
 
 // [SECTION] sampling tracks
 
-namespace {
-
-// Position of a track at time t; false if the track is not present at t.
-bool sample_at(const FingerTrack& tr, double t, Vec2* p) {
+bool sample_track(const FingerTrack& tr, double t, Vec2* p) {
   if (tr.t.empty() || t < tr.t.front() || t > tr.t.back()) return false;
   auto it = std::upper_bound(tr.t.begin(), tr.t.end(), t);
   const size_t i = static_cast<size_t>(it - tr.t.begin());  // first index with t_i > t
@@ -141,6 +143,8 @@ bool sample_at(const FingerTrack& tr, double t, Vec2* p) {
   return true;
 }
 
+namespace {
+
 void push_box(const OrientedBox& b, std::vector<float>* out, size_t at) {
   const double el = (b.major - b.minor) / (b.major + b.minor + 1e-9);
   const double a = std::atan2(b.axis.y, b.axis.x);
@@ -151,6 +155,7 @@ void push_box(const OrientedBox& b, std::vector<float>* out, size_t at) {
 }
 
 constexpr double kMinRadius = 0.02;  // local units: fingers closer to the centroid carry no angle
+constexpr double kMinSize = 1e-4;    // local units: floor of the gesture size (a tap)
 
 }  // namespace
 
@@ -171,6 +176,7 @@ FeatureLayout feature_layout(const FeatureParams& p) {
   add("obb", 8 * T, p.w_obb);
   add("start", 3, p.w_start);
   add("fingers", 3, p.w_fingers);
+  add("hand", 4, 0.0);  // never searched: the hand's amounts, for placement gains
   L.dim = at;
   return L;
 }
@@ -200,6 +206,7 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
   std::vector<Vec2> transG(S);  // accumulated translation at each fine grid time
   Vec2 trans;
   double rot = 0, scl = 0, orbit = 0;
+  double size = 0;  // the gesture's own size: largest travel or finger radius (local units)
   double count_sum = 0;
   int count_max = 0;
 
@@ -213,7 +220,7 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
     const double t = grid_t(j);
     int present = 0;
     for (size_t k = 0; k < n; ++k) {
-      cur_ok[k] = sample_at(*tracks[k], t, &cur[k]);
+      cur_ok[k] = sample_track(*tracks[k], t, &cur[k]);
       present += cur_ok[k];
     }
     if (j > 0) {
@@ -243,12 +250,14 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
             }
           }
         if (wsum > 0) rot += asum / wsum;
+        size = std::max(size, r1sum / m);
         if (m >= 2 && r0sum / m > kMinRadius && r1sum / m > kMinRadius)
           scl += std::log(r1sum / r0sum);
         orbit += 0.5 * cross(c0, c1);
       }
     }
     transG[j] = trans;
+    size = std::max(size, length(trans));
     count_sum += present;
     count_max = std::max(count_max, present);
     if (j % sub == 0) {
@@ -294,7 +303,7 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
       else if (t > tr.t.back())
         fingers[k] = tr.p.back() + (transG[j] - back_shift[k]);
       else
-        sample_at(tr, t, &fingers[k]);
+        sample_track(tr, t, &fingers[k]);
     }
     push_box(min_area_box(fingers), out, o_obb + 8 * i + 4);
   }
@@ -312,12 +321,32 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
       ++ns;
     }
   s = s / std::max(ns, 1);
-  (*out)[o_start + 0] = static_cast<float>(s.x);
-  (*out)[o_start + 1] = static_cast<float>(s.y);
-  (*out)[o_start + 2] = static_cast<float>(length(s));
+  // Placement invariance: lengths are read in units of the gesture's own size, so a drag is a
+  // drag at any length, zoom and screen size, wherever it starts (the placement - where it
+  // ends, how far, how much - is read from the gesture itself: placement.h).
+  const double inv_L = 1.0 / std::max(size, kMinSize);
+  for (int i = 0; i < T; ++i) {
+    (*out)[o_tr + 2 * i] *= static_cast<float>(inv_L);
+    (*out)[o_tr + 2 * i + 1] *= static_cast<float>(inv_L);
+    (*out)[o_orb + i] *= static_cast<float>(inv_L * inv_L);
+    for (int b = 0; b < 2; ++b) {
+      (*out)[o_obb + 8 * i + 4 * b + 0] *= static_cast<float>(inv_L);
+      (*out)[o_obb + 8 * i + 4 * b + 1] *= static_cast<float>(inv_L);
+    }
+  }
+  const double sr = length(s) * inv_L;
+  const double squash = sr > 0 ? std::tanh(sr) / sr : 1.0;  // start offset, bounded by 1
+  (*out)[o_start + 0] = static_cast<float>(s.x * inv_L * squash);
+  (*out)[o_start + 1] = static_cast<float>(s.y * inv_L * squash);
+  (*out)[o_start + 2] = static_cast<float>(std::tanh(sr));
   (*out)[o_fing + 0] = static_cast<float>(std::log(std::max(count_sum / S, 1.0)));
   (*out)[o_fing + 1] = static_cast<float>(std::log(std::max(count_max, 1)));
   (*out)[o_fing + 2] = static_cast<float>(std::log(static_cast<double>(n)));
+  // The hand's amounts (crowd-local units, not / L): travel, log spread ratio, turn.
+  (*out)[L.groups[7].begin + 0] = static_cast<float>(trans.x);
+  (*out)[L.groups[7].begin + 1] = static_cast<float>(trans.y);
+  (*out)[L.groups[7].begin + 2] = static_cast<float>(scl);
+  (*out)[L.groups[7].begin + 3] = static_cast<float>(rot);
   for (float& v : *out)
     if (!std::isfinite(v)) v = 0;  // cannot happen with finite input; never let NaN out
   return Status::Ok();

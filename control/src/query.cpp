@@ -103,24 +103,180 @@ Status QueryEngine::build(ExampleSet set, const QueryParams& params) {
       threshold_ = params_.threshold_factor * q;
     }
   }
+  calibrate_confidence();
   return Status::Ok();
 }
 
+QueryEngine::Vote QueryEngine::vote(const std::vector<KnnHit>& hits,
+                                    std::vector<QueryNeighbour>* nbs) const {
+  Vote v;
+  nbs->clear();
+  if (hits.empty()) return v;
+  const double T = threshold_;
+  const double soft = params_.weight_softening * (T > 0 ? T : 1.0);
+  double wsum = 0;
+  for (const KnnHit& h : hits) {
+    const Example& e = set_.examples[static_cast<std::size_t>(h.index)];
+    QueryNeighbour nb;
+    nb.recording_id = e.recording_id;
+    nb.clip_id = e.clip_id;
+    nb.label = e.label;
+    nb.synthetic = e.synthetic;
+    nb.distance = h.distance;
+    nb.example = h.index;
+    const double d = h.distance + soft;
+    nb.weight = e.priority / (d * d);
+    wsum += nb.weight;
+    nbs->push_back(std::move(nb));
+  }
+  std::map<std::string, double> share;
+  for (QueryNeighbour& nb : *nbs) {
+    nb.weight /= wsum;
+    share[nb.label] += nb.weight;
+  }
+  v.best = (*nbs)[0].label;
+  v.best_share = share[v.best];
+  for (const auto& [label, w] : share)
+    if (w > v.best_share + 1e-12) v.best = label, v.best_share = w;
+  double second = -1;
+  for (const auto& [label, w] : share)
+    if (label != v.best && w > second) v.second = label, second = w;
+  v.d1 = (*nbs)[0].distance;
+  v.score = T > 0 ? v.best_share * std::max(0.0, 1.0 - v.d1 / T) : (v.d1 == 0 ? v.best_share : 0);
+  return v;
+}
+
+void QueryEngine::calibrate_confidence() {
+  calib_ = ConfidenceCalibration();
+  const int n = static_cast<int>(set_.examples.size());
+  if (n < 20 || !(threshold_ > 0)) return;
+  std::int64_t first = set_.examples[0].designer_id;
+  bool several = false;
+  for (const Example& e : set_.examples) several |= e.designer_id != first;
+  if (!several) return;  // one designer: nothing is held out; confidence = score
+  const int dim = index_.dim();
+  const int samples = std::min(n, 600);
+  const int want = std::clamp(params_.k, 1, 64);
+  std::vector<std::pair<double, int>> rows;  // (score, right)
+  std::vector<KnnHit> hits, kept;
+  std::vector<QueryNeighbour> nbs;
+  for (int s = 0; s < samples; ++s) {
+    const int i = static_cast<int>(static_cast<std::int64_t>(s) * n / samples);
+    const Example& ex = set_.examples[static_cast<std::size_t>(i)];
+    // Enough neighbours to keep K from other designers (a designer has a few per clip).
+    index_.search(normalised_.data() + static_cast<std::size_t>(i) * dim,
+                  std::min(n, 4 * want + 32), &hits, i);
+    kept.clear();
+    for (const KnnHit& h : hits)
+      if (set_.examples[static_cast<std::size_t>(h.index)].designer_id != ex.designer_id &&
+          static_cast<int>(kept.size()) < want)
+        kept.push_back(h);
+    if (kept.empty()) continue;
+    const Vote v = vote(kept, &nbs);
+    if (v.d1 > threshold_) continue;  // rejected: confidence is shown for accepted answers
+    rows.emplace_back(v.score, v.best == ex.label ? 1 : 0);
+  }
+  if (rows.size() < 20) return;
+  std::sort(rows.begin(), rows.end());
+  const int nb = std::clamp(static_cast<int>(rows.size()) / 40, 2, 10);
+  for (int b = 0; b < nb; ++b) {
+    const size_t lo = rows.size() * b / nb, hi = rows.size() * (b + 1) / nb;
+    ConfidenceCalibration::Bin bin;
+    bin.score_lo = rows[lo].first;
+    bin.score_hi = rows[hi - 1].first;
+    for (size_t k = lo; k < hi; ++k) bin.right += rows[k].second;
+    bin.count = static_cast<int>(hi - lo);
+    bin.right /= bin.count;
+    calib_.bins.push_back(bin);
+  }
+  // Pool adjacent violators: the map never falls as the score rises.
+  std::vector<double> val, wt;
+  std::vector<int> len;
+  for (const auto& b : calib_.bins) {
+    val.push_back(b.right);
+    wt.push_back(b.count);
+    len.push_back(1);
+    while (val.size() > 1 && val[val.size() - 2] > val.back()) {
+      const double w = wt[wt.size() - 2] + wt.back();
+      const double v2 = (val[val.size() - 2] * wt[wt.size() - 2] + val.back() * wt.back()) / w;
+      const int l = len[len.size() - 2] + len.back();
+      val.pop_back(), wt.pop_back(), len.pop_back();
+      val.back() = v2, wt.back() = w, len.back() = l;
+    }
+  }
+  size_t at = 0;
+  for (size_t k = 0; k < val.size(); ++k)
+    for (int j = 0; j < len[k]; ++j) calib_.bins[at++].confidence = val[k];
+  calib_.samples = static_cast<int>(rows.size());
+}
+
+double ConfidenceCalibration::map(double score) const {
+  if (bins.empty()) return std::clamp(score, 0.0, 1.0);
+  // Piecewise linear between bin centres (in score), flat beyond the ends.
+  auto centre = [&](size_t k) { return 0.5 * (bins[k].score_lo + bins[k].score_hi); };
+  if (score <= centre(0)) return bins.front().confidence;
+  for (size_t k = 0; k + 1 < bins.size(); ++k) {
+    const double a = centre(k), b = centre(k + 1);
+    if (score <= b) {
+      const double f = b > a ? (score - a) / (b - a) : 1.0;
+      return bins[k].confidence + (bins[k + 1].confidence - bins[k].confidence) * f;
+    }
+  }
+  return bins.back().confidence;
+}
+
+const char* confidence_words(double c) {
+  return c >= 0.8 ? "sure" : c >= 0.5 ? "likely" : "not sure";
+}
+
 Status QueryEngine::answer(const Gesture& g, QueryAnswer* out) const {
+  GesturePlacement pl;
+  if (Status s = measure_placement(g, params_.placement, &pl); !s) return s;
+  if (pl.tap) {
+    *out = QueryAnswer();
+    out->threshold = threshold_;
+    out->reason = "tap";
+    out->placement = std::move(pl);
+    return Status::Ok();
+  }
   std::vector<float> raw;
   if (Status s = extract_features(g, params_.features, &raw); !s) return s;
-  return answer_features(raw, out);
+  if (Status s = answer_features(raw, out); !s) return s;
+  if (out->status == AnswerStatus::Accepted) {
+    // What the neighbours' motions did per unit of what their hands did.
+    const FeatureLayout L = feature_layout(params_.features);
+    const std::size_t at = static_cast<std::size_t>(L.groups.back().begin);  // "hand"
+    std::vector<Amounts> hands, motions;
+    std::vector<double> w;
+    for (const QueryNeighbour& nb : out->neighbours) {
+      const Example& e = set_.examples[static_cast<std::size_t>(nb.example)];
+      const sim::CrowdMotion* m = set_.motion_of(e.clip_id);
+      if (!m || e.features.size() < at + 4) continue;
+      Amounts h;
+      h.travel = Vec2(e.features[at], e.features[at + 1]);
+      h.log_scale = e.features[at + 2];
+      h.turn = e.features[at + 3];
+      hands.push_back(h);
+      motions.push_back(motion_amounts(*m));
+      w.push_back(nb.weight);
+    }
+    out->gains = placement_gains(hands, motions, w);
+    apply_placement(pl, params_.placement, &out->motion, &out->applied, out->gains);
+  }
+  out->placement = std::move(pl);
+  return Status::Ok();
 }
 
 Status QueryEngine::answer_recording(const Recording& rec, QueryAnswer* out) const {
-  std::vector<float> raw;
-  if (Status s = recording_features(rec, params_.features, &raw, params_.stream); !s) return s;
-  return answer_features(raw, out);
+  Gesture g;
+  if (Status s = recording_to_gesture(rec, &g, params_.stream); !s) return s;
+  return answer(g, out);
 }
 
 Status QueryEngine::answer_features(const std::vector<float>& raw, QueryAnswer* out) const {
   *out = QueryAnswer();
   out->threshold = threshold_;
+  out->reason = "empty";
   if (set_.examples.empty()) return Status::Ok();  // unknown: nothing to compare with
   if (static_cast<int>(raw.size()) != index_.dim())
     return Status::Error("feature vector has " + std::to_string(raw.size()) +
@@ -140,39 +296,22 @@ Status QueryEngine::answer_features(const std::vector<float>& raw, QueryAnswer* 
            set_.examples[static_cast<std::size_t>(b.index)].synthetic;
   });
   const double T = threshold_;
-  const double soft = params_.weight_softening * (T > 0 ? T : 1.0);
-  double wsum = 0;
-  for (const KnnHit& h : hits) {
-    const Example& e = set_.examples[static_cast<std::size_t>(h.index)];
-    QueryNeighbour nb;
-    nb.recording_id = e.recording_id;
-    nb.clip_id = e.clip_id;
-    nb.label = e.label;
-    nb.synthetic = e.synthetic;
-    nb.distance = h.distance;
-    double d = h.distance + soft;
-    nb.weight = e.priority / (d * d);
-    wsum += nb.weight;
-    out->neighbours.push_back(std::move(nb));
-  }
-  std::map<std::string, double> share;
-  for (QueryNeighbour& nb : out->neighbours) {
-    nb.weight /= wsum;
-    share[nb.label] += nb.weight;
-  }
-  std::string best = out->neighbours[0].label;
-  double best_share = share[best];
-  for (const auto& [label, w] : share)
-    if (w > best_share + 1e-12) best = label, best_share = w;
-  const double d1 = out->neighbours[0].distance;
+  const Vote v = vote(hits, &out->neighbours);
+  const std::string& best = v.best;
+  const double d1 = v.d1;
   out->nearest_distance = d1;
   out->guess = best;
-  out->confidence = T > 0 ? best_share * std::max(0.0, 1.0 - d1 / T) : (d1 == 0 ? best_share : 0);
+  out->runner_up = v.second;
+  out->score = v.score;
+  // Confidence is that of an accepted answer; beyond the threshold there is none.
+  out->confidence = d1 <= T ? calib_.map(v.score) : 0.0;
   bool accepted = d1 <= T && out->confidence >= params_.min_confidence;
   if (!accepted) {
     out->status = AnswerStatus::Unknown;
+    out->reason = "far";
     return Status::Ok();
   }
+  out->reason.clear();
   std::vector<const sim::CrowdMotion*> motions;
   std::vector<double> weights;
   for (const QueryNeighbour& nb : out->neighbours) {

@@ -49,6 +49,14 @@ void TouchStream::start(double t) {
   if (!(gesture_crowd_.spread > 0) || !std::isfinite(gesture_crowd_.spread))
     gesture_crowd_.spread = 1;
   cur_ = Gesture();
+  // Screen scale: world metres per pixel from the caller's mapping (linear), so the gesture
+  // can be read in pixels and millimetres as well as in crowd units.
+  if (to_world_) {
+    const Vec2 a = to_world_(0, 0), b = to_world_(100, 0);
+    const double wpp = length(b - a) / 100;
+    if (wpp > 0 && std::isfinite(wpp)) cur_.px_per_local = gesture_crowd_.spread / wpp;
+  }
+  cur_.px_per_mm = dpi_ / 25.4;
   min_dt_.clear();
   live_.clear();
 }
@@ -257,8 +265,10 @@ Gesture TouchStream::partial() const {
 
 static TouchStream stream_for(const Recording& rec, const TouchStreamParams& params) {
   const RecordingMeta meta = rec.meta;
-  return TouchStream([meta](double px, double py) { return screen_to_world(meta, px, py); },
-                     rec.meta.crowd, params);
+  TouchStream s([meta](double px, double py) { return screen_to_world(meta, px, py); },
+                rec.meta.crowd, params);
+  s.set_screen_dpi(rec.meta.screen_dpi);
+  return s;
 }
 
 std::vector<Gesture> recording_to_gestures(const Recording& rec, const TouchStreamParams& params) {

@@ -1340,7 +1340,10 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
     const M22 s0_inv = inverse(sqrtm(floor_cov(mg.steps[0].cov)));
     for (int i = 0; i < r.steps; ++i) {
       tr.mean[i] = frame.to_world(mg.steps[i].mean);
-      M22 a = mat_mul(sqrtm(floor_cov(mg.steps[i].cov)), s0_inv);
+      // S_i R(turn_i) S_0^-1: takes the start's formation to step i's covariance, turned.
+      const double th = mg.turn_at(i);
+      const M22 rot{std::cos(th), -std::sin(th), std::sin(th), std::cos(th)};
+      M22 a = mat_mul(mat_mul(sqrtm(floor_cov(mg.steps[i].cov)), rot), s0_inv);
       const double fn = std::sqrt(a.a * a.a + a.b * a.b + a.c * a.c + a.d * a.d);
       if (!(fn <= kMaxAffineNorm)) {
         const double k = std::isfinite(fn) ? kMaxAffineNorm / fn : 0;

@@ -425,6 +425,9 @@ bool CrowdMotion::valid() const {
     if (static_cast<int>(g.steps.size()) != steps) return false;
     for (const auto& s : g.steps)
       if (!is_finite(s.mean) || !is_pd(s.cov)) return false;
+    if (!g.turn.empty() && static_cast<int>(g.turn.size()) != steps) return false;
+    for (double a : g.turn)
+      if (!std::isfinite(a) || std::fabs(a) > 1e3) return false;
   }
   return std::abs(tot - 1.0) < 1e-6;
 }
@@ -495,6 +498,35 @@ Status fit_crowd_motion(const CrowdClip& clip, const MotionFitParams& params, Cr
       cv = scale(cv, 1.0 / count[g]);
       groups[g].steps[i] = Gaussian2{m, floor_eig(cv, params.min_cov)};
     }
+    // Turn of the formation: the Procrustes angle between consecutive steps' offsets from the
+    // mean, each whitened by its step's covariance^-1/2 (so a stretch is not read as a turn),
+    // accumulated (so turns past 180 degrees are kept).
+    std::vector<double> turn(steps, 0.0);
+    std::vector<Vec2> prev_e, cur_e;
+    double max_turn = 0;
+    for (int i = 0; i < steps; ++i) {
+      const Gaussian2& st = groups[g].steps[i];
+      const Eig2 e = eig(st.cov);
+      const Mat2 w =
+          compose(e, 1 / std::sqrt(std::max(e.l1, 1e-300)), 1 / std::sqrt(std::max(e.l2, 1e-300)));
+      cur_e.clear();
+      for (int c = 0; c < n; ++c) {
+        if (lab[c] != g) continue;
+        const Vec2 d = local[c][i] - st.mean;
+        cur_e.push_back({w.xx * d.x + w.xy * d.y, w.xy * d.x + w.yy * d.y});
+      }
+      if (i > 0) {
+        double sc = 0, sd = 0;
+        for (size_t k = 0; k < cur_e.size(); ++k) {
+          sc += cross(prev_e[k], cur_e[k]);
+          sd += dot(prev_e[k], cur_e[k]);
+        }
+        turn[i] = turn[i - 1] + (sc != 0 || sd != 0 ? std::atan2(sc, sd) : 0.0);
+        max_turn = std::max(max_turn, std::fabs(turn[i]));
+      }
+      std::swap(prev_e, cur_e);
+    }
+    if (max_turn > 1e-3) groups[g].turn = std::move(turn);
   }
   // Deterministic order: heavier groups first, then by end position (x, then y).
   std::vector<int> order(G);
@@ -554,6 +586,17 @@ CrowdMotion resample_motion(const CrowdMotion& m, int steps) {
       const double a = u - i0;
       dst[i].mean = src[i0].mean * (1 - a) + src[i1].mean * a;
       dst[i].cov = add(scale(src[i0].cov, 1 - a), src[i1].cov, a);  // convex: stays PD
+    }
+    if (!m.groups[g].turn.empty()) {
+      auto& tt = o.groups[g].turn;
+      tt.assign(steps, 0.0);
+      for (int i = 0; i < steps; ++i) {
+        const double u = static_cast<double>(i) * (ns - 1) / (steps - 1);
+        const int i0 = std::min(ns - 1, static_cast<int>(std::floor(u)));
+        const int i1 = std::min(ns - 1, i0 + 1);
+        const double a = u - i0;
+        tt[i] = m.groups[g].turn_at(i0) * (1 - a) + m.groups[g].turn_at(i1) * a;
+      }
     }
   }
   return o;
@@ -655,13 +698,18 @@ Status interpolate_motions(const std::vector<const CrowdMotion*>& motions,
     MotionGroup g;
     g.weight = c.mass / mass;
     g.steps.resize(steps);
+    bool turns = false;
+    for (size_t mi = 0; mi < rs.size(); ++mi) turns |= !rs[mi].groups[c.group[mi]].turn.empty();
+    if (turns) g.turn.assign(steps, 0.0);
     for (int i = 0; i < steps; ++i) {
       Vec2 mean;
       Mat2 lg = zero2();
       for (size_t mi = 0; mi < rs.size(); ++mi) {
-        const Gaussian2& s = rs[mi].groups[c.group[mi]].steps[i];
+        const MotionGroup& src = rs[mi].groups[c.group[mi]];
+        const Gaussian2& s = src.steps[i];
         mean += s.mean * lam[mi];
         lg = add(lg, sym_log(s.cov), lam[mi]);
+        if (turns) g.turn[i] += lam[mi] * src.turn_at(i);  // angles average linearly
       }
       g.steps[i] = Gaussian2{mean, sym_exp(lg)};
     }
@@ -688,6 +736,7 @@ std::string motion_to_json(const CrowdMotion& m) {
     nlohmann::json st = nlohmann::json::array();
     for (const auto& s : g.steps) st.push_back({s.mean.x, s.mean.y, s.cov.xx, s.cov.xy, s.cov.yy});
     gj["steps"] = std::move(st);
+    if (!g.turn.empty()) gj["turn"] = g.turn;
     gs.push_back(std::move(gj));
   }
   j["groups"] = std::move(gs);
@@ -745,12 +794,21 @@ Status motion_from_json(const std::string& text, CrowdMotion* out) {
       }
       grp.steps.push_back(Gaussian2{Vec2{v[0], v[1]}, Mat2{v[2], v[3], v[4]}});
     }
+    if (gj.contains("turn")) {
+      const auto& tj = gj["turn"];
+      if (!tj.is_array() || static_cast<int>(tj.size()) != m.steps)
+        return err(gname + ".turn", "an array of " + std::to_string(m.steps) + " angles (radians)");
+      for (const auto& a : tj) {
+        if (!a.is_number()) return err(gname + ".turn", "numbers (radians)");
+        grp.turn.push_back(a.get<double>());
+      }
+    }
     m.groups.push_back(std::move(grp));
   }
   if (!m.valid())
     return Status::Error(
         "crowdmotion JSON: not a valid motion (weights must be >= 0 and sum to 1, numbers "
-        "finite, covariances positive definite)");
+        "finite, covariances positive definite, turns finite and within 1000 rad)");
   *out = std::move(m);
   return Status::Ok();
 }

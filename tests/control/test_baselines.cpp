@@ -99,6 +99,7 @@ TEST_CASE("evaluate: ours beats every baseline on a synthetic leave-one-designer
              1);
   const double scale = motion_scale(c.examples);
   KnnParams kp;
+  kp.reject_factor = QueryParams().threshold_factor;  // every method under ours' rule
   std::vector<std::unique_ptr<Recognizer>> recs;
   recs.push_back(make_query_recognizer(QueryParams()));
   recs.push_back(make_feature_knn(FeatureParams(), kp));
@@ -147,5 +148,38 @@ TEST_CASE("evaluate: full synthetic leave-one-designer-out table", "[.eval]") {
     WARN(m.name << ": accuracy " << m.accuracy << " acc_accepted " << m.accuracy_accepted
                 << " crowd_error " << m.crowd_error << " rejected " << m.rejection_rate
                 << " latency_ms " << m.latency_ms);
+  }
+}
+
+// Per-label crowd error of ours with and without the gesture's placement (hidden; a
+// diagnostic: run with "[.diag]").
+TEST_CASE("evaluate: per-label crowd error with and without placement", "[.diag]") {
+  Corpus c =
+      corpus({"move_e_10m", "move_w_10m", "move_n_10m", "rotate_ccw_90", "rotate_cw_90",
+              "expand_2x", "contract_half", "split2_x", "split2_y", "line_x", "circle", "wedge_e"},
+             1);
+  const double scale = motion_scale(c.examples);
+  for (bool apply : {false, true}) {
+    QueryParams qp;
+    qp.placement.apply = apply;
+    std::map<std::string, std::pair<double, int>> per;
+    for (const auto& d : designer_styles()) {
+      std::vector<const EvalExample*> train;
+      for (const auto& e : c.examples)
+        if (e.designer != "synthetic:" + d.name) train.push_back(&e);
+      auto rec = make_query_recognizer(qp);
+      REQUIRE(rec->train(train));
+      for (const auto& e : c.examples) {
+        if (e.designer != "synthetic:" + d.name) continue;
+        EvalAnswer a;
+        REQUIRE(rec->answer(e.recording, &a));
+        if (a.rejected) continue;
+        per[e.label].first += eval_motion_distance(a.motion, *e.motion) / scale;
+        per[e.label].second += 1;
+      }
+    }
+    for (const auto& [label, v] : per)
+      WARN((apply ? "placed " : "raw    ")
+           << label << " " << v.first / v.second << " (" << v.second << ")");
   }
 }

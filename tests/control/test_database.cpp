@@ -396,7 +396,7 @@ TEST_CASE("Features are rebuilt when the feature version changes", "[database][f
   motion.steps = 2;
   motion.duration = 2;
   motion.label = "move";
-  motion.groups.push_back({1.0, {sim::Gaussian2{}, sim::Gaussian2{{1, 0}, {}}}});
+  motion.groups.push_back({1.0, {sim::Gaussian2{}, sim::Gaussian2{{1, 0}, {}}}, {}});
   REQUIRE(db.set_motion(1, motion));
   ExampleSet set;
   REQUIRE(db.load_examples(2, kMotionFitVersion, &set));
@@ -422,11 +422,12 @@ TEST_CASE("An out-of-range number in a stored or imported motion is an error, no
     std::int64_t cid = 0;
     REQUIRE(db.add_clip(small_clip("c", "move_e", 2), &cid));
   }
-  raw_exec(p, "INSERT INTO motions(clip_id, fit_version, motion_json) VALUES(1, 1, '3e871')");
+  raw_exec(p, "INSERT INTO motions(clip_id, fit_version, motion_json) VALUES(1, " +
+                  std::to_string(kMotionFitVersion) + ", '3e871')");
   Database db;
   REQUIRE(Database::open(p, OpenMode::ReadWrite, &db));
   ExampleSet ex;
-  Status s = db.load_examples(1, 1, &ex);
+  Status s = db.load_examples(1, kMotionFitVersion, &ex);
   REQUIRE_FALSE(s);
   CHECK(s.message().find("motion of clip 1") != std::string::npos);
   std::string out;

@@ -73,12 +73,13 @@ TEST_CASE("features: translation, rotation, scaling measure the finger set's mot
           "[features]") {
   const FeatureLayout L = feature_layout();
   const int T = FeatureParams().steps;
-  SECTION("Should measure a drag as the centroid displacement") {
+  SECTION("Should measure a drag as the centroid displacement, in units of its own size") {
     auto f =
         feats(make_gesture(3, 1, 60, [](int k, double u) { return hand(k, 3) + Vec2(2 * u, -u); }));
     const auto& g = group(L, "translation");
-    CHECK(f[g.begin + 2 * (T - 1)] == Approx(2).margin(1e-3));
-    CHECK(f[g.begin + 2 * (T - 1) + 1] == Approx(-1).margin(1e-3));
+    // The gesture's size is its travel, sqrt(5) (larger than the hand's 0.4 radius).
+    CHECK(f[g.begin + 2 * (T - 1)] == Approx(2 / std::sqrt(5.0)).margin(1e-3));
+    CHECK(f[g.begin + 2 * (T - 1) + 1] == Approx(-1 / std::sqrt(5.0)).margin(1e-3));
     CHECK(f[group(L, "rotation").begin + T - 1] == Approx(0).margin(1e-3));
     CHECK(f[group(L, "scaling").begin + T - 1] == Approx(0).margin(1e-3));
   }
@@ -99,7 +100,8 @@ TEST_CASE("features: translation, rotation, scaling measure the finger set's mot
         1, 1, 60, [](int, double u) { return Vec2(std::cos(u * 6), std::sin(u * 6)); }));
     CHECK(f[group(L, "rotation").begin + T - 1] == 0);
     CHECK(f[group(L, "scaling").begin + T - 1] == 0);
-    CHECK(f[group(L, "orbit").begin + T - 1] > 2.5);  // swept area of a ~full circle: 3
+    // Swept area of a ~full unit circle (3), in units of the gesture's size squared (2^2).
+    CHECK(f[group(L, "orbit").begin + T - 1] == Approx(0.75).epsilon(0.02));
   }
 }
 

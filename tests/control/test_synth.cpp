@@ -181,7 +181,8 @@ TEST_CASE("synth: different screens give different pixels but the same local ges
   REQUIRE(extract_features(ga, FeatureParams(), &fa));
   REQUIRE(extract_features(gb, FeatureParams(), &fb));
   const auto tr = feature_layout().groups[0];  // a copy: the layout is a temporary
-  // Final centroid displacement agrees to within the hand-size difference.
-  CHECK(fa[tr.end - 1] == Approx(fb[tr.end - 1]).margin(0.5));
-  CHECK(fa[tr.end - 1] > 1);
+  // Final centroid displacement (in units of the gesture's size) agrees: a drag north.
+  CHECK(fa[tr.end - 1] == Approx(fb[tr.end - 1]).margin(0.1));
+  CHECK(fa[tr.end - 1] > 0.9);
+  CHECK(std::fabs(fa[tr.end - 2]) < 0.3);
 }

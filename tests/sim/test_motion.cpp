@@ -11,6 +11,7 @@
 #include <random>
 
 #include "real_data.h"
+#include "sim/crowd.h"
 #include "sim/motion.h"
 
 using sim::CrowdClip;
@@ -546,4 +547,85 @@ TEST_CASE("Crowd-motion distance is exact and terminates on random and tie-heavy
       CHECK(out.valid());
     }
   }
+}
+
+TEST_CASE("A round crowd turning keeps its turn, which a Gaussian alone cannot say",
+          "[motion][turn]") {
+  const std::vector<Vec2> start = disc(40, 3.0, 5, -2);
+  const Vec2 c0{5, -2};
+  // The whole crowd turns 135 degrees clockwise about its centre (rigid).
+  const double total = -0.75 * M_PI;
+  CrowdClip clip = make_clip(start, 6.0, [&](int, Vec2 p, double s) {
+    const double a = total * s;
+    const Vec2 d = p - c0;
+    return c0 + Vec2(std::cos(a) * d.x - std::sin(a) * d.y, std::sin(a) * d.x + std::cos(a) * d.y);
+  });
+  CrowdMotion m;
+  REQUIRE(sim::fit_crowd_motion(clip, sim::MotionFitParams(), &m));
+  REQUIRE(m.num_groups() == 1);
+  REQUIRE(m.groups[0].turn.size() == static_cast<size_t>(m.steps));
+  CHECK(m.groups[0].turn.front() == 0);
+  CHECK(m.groups[0].turn.back() == Approx(total).margin(0.02));
+  // A stretch with no turn reads no turn.
+  CrowdClip stretch = make_clip(start, 6.0, [&](int, Vec2 p, double s) {
+    return c0 + Vec2((p - c0).x * (1 + s), (p - c0).y / (1 + s));
+  });
+  CrowdMotion ms;
+  REQUIRE(sim::fit_crowd_motion(stretch, sim::MotionFitParams(), &ms));
+  for (const auto& g : ms.groups)
+    for (double a : g.turn) CHECK(std::fabs(a) < 0.02);
+  // Serialisation, resampling and interpolation keep it.
+  CrowdMotion back;
+  REQUIRE(sim::motion_from_json(sim::motion_to_json(m), &back));
+  REQUIRE(back.groups[0].turn.size() == m.groups[0].turn.size());
+  CHECK(back.groups[0].turn.back() == Approx(m.groups[0].turn.back()));
+  const CrowdMotion r = sim::resample_motion(m, 33);
+  CHECK(r.groups[0].turn.back() == Approx(m.groups[0].turn.back()));
+  CHECK(r.groups[0].turn[16] == Approx(m.groups[0].turn[m.steps / 2]).margin(0.1));
+  CrowdMotion still = m;
+  still.groups[0].turn.clear();
+  CrowdMotion half;
+  REQUIRE(sim::interpolate_motions({&m, &still}, {0.5, 0.5}, &half));
+  CHECK(half.groups[0].turn.back() == Approx(0.5 * total).margin(0.02));
+  // Bad turns are refused.
+  std::string js = sim::motion_to_json(m);
+  const size_t at = js.find("\"turn\":[");
+  REQUIRE(at != std::string::npos);
+  js.insert(at + 8, "\"x\",");
+  CHECK_FALSE(sim::motion_from_json(js, &back));
+}
+
+TEST_CASE("Playing a turn on a round crowd turns the crowd", "[motion][turn]") {
+  // One group, round throughout, turning 90 degrees counter-clockwise.
+  CrowdMotion m;
+  m.steps = 9;
+  m.duration = 6;
+  sim::MotionGroup g;
+  for (int i = 0; i < m.steps; ++i) {
+    g.steps.push_back(sim::Gaussian2{Vec2{0, 0}, sim::Mat2{0.5, 0, 0.5}});
+    g.turn.push_back(0.5 * M_PI * i / (m.steps - 1));
+  }
+  m.groups.push_back(g);
+  REQUIRE(m.valid());
+  sim::CrowdSim cs;
+  const std::vector<Vec2> start = disc(30, 3.0, 0, 0, 9);
+  std::vector<int> ids;
+  for (const Vec2& p : start) ids.push_back(cs.add_agent(p));
+  REQUIRE(cs.command(ids, m, sim::CommandParams()));
+  for (int i = 0; i < 60 * 12 && cs.busy(); ++i) cs.step(1.0 / 60);
+  // Mean angle change of the agents about the centroid (Procrustes).
+  Vec2 c0, c1;
+  for (size_t k = 0; k < start.size(); ++k) {
+    c0 += start[k];
+    c1 += cs.positions()[k];
+  }
+  c0 = c0 / start.size();
+  c1 = c1 / start.size();
+  double sc = 0, sd = 0;
+  for (size_t k = 0; k < start.size(); ++k) {
+    const Vec2 a = start[k] - c0, b = cs.positions()[k] - c1;
+    sc += a.x * b.y - a.y * b.x;
+    sd += a.x * b.x + a.y * b.y;
+  }
+  CHECK(std::atan2(sc, sd) == Approx(0.5 * M_PI).margin(0.15));
 }

@@ -1,9 +1,10 @@
 // baselines.h - the recognisers `crowdctl db eval` compares ours against:
 //  (a) Gesture Coder translation/rotation/scaling features only (KNN as ours),
-//  (b) the $P point-cloud recogniser (Vatavu, Anthony, Wobbrock 2012): nearest template,
-//  (c) DTW on the finger-centroid trajectory (crowd-local coordinates): nearest template.
-// Nearest-template baselines answer the template's label and its crowd motion; they reject
-// with the same quantile rule as ours on their own distances.
+//  (b) the $P point-cloud recogniser (Vatavu, Anthony, Wobbrock 2012): nearest template's label,
+//  (c) DTW on the finger-centroid trajectory (crowd-local coordinates): nearest template's label.
+// Around every recogniser the pipeline is ours (query.cpp): taps are no command, the motion is
+// the interpolation of the K nearest examples' motions with ours' weights, and the gesture's
+// placement is applied; they reject with the same quantile rule as ours on their own distances.
 #pragma once
 #include <memory>
 #include <vector>

@@ -27,7 +27,7 @@ namespace control {
 inline constexpr int kSchemaVersion = 2;
 
 /// Version of the crowd-motion fit stored in the motions table (bump when the fit changes).
-inline constexpr int kMotionFitVersion = 1;
+inline constexpr int kMotionFitVersion = 2;
 
 /// Priority (interpolation weight multiplier) given to designers by default: real designers'
 /// recordings take precedence over synthetic ones in queries (see query.h).

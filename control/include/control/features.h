@@ -11,7 +11,7 @@
 namespace control {
 
 /// Bump whenever the definition of the features changes: stored features are rebuilt.
-inline constexpr int kFeatureVersion = 1;
+inline constexpr int kFeatureVersion = 2;
 
 struct FeatureParams {
   int steps = 16;    ///< normalised time steps [2, 128]
@@ -24,6 +24,8 @@ struct FeatureParams {
   double w_obb = 0.5;
   double w_start = 0.5;
   double w_fingers = 0.25;
+  // The "hand" group (the hand's travel in crowd units, log spread ratio, turn) always has
+  // weight 0: it is never searched, only read by placement (placement.h).
 };
 
 /// Names of the feature groups, with [begin, end) index ranges in the vector.
@@ -48,6 +50,10 @@ struct OrientedBox {
   double minor = 0;  ///< extent across axis
 };
 OrientedBox min_area_box(const std::vector<Vec2>& pts);
+
+/// Position of a track at time t (linear between samples); false if the finger is not down
+/// at t.
+bool sample_track(const FingerTrack& tr, double t, Vec2* p);
 
 /// Raw (un-normalised, unweighted) feature vector of a gesture; works on a partial gesture.
 /// A gesture with no valid sample yields an error.

@@ -5,7 +5,8 @@
 // Unknown-gesture rule (see docs/control-database.md): T = threshold_factor (0.625) * the
 // `percentile` of the database's own leave-one-out nearest-neighbour distances (normalised
 // feature space). A gesture whose nearest example is farther than T is "unknown".
-// Confidence = (weight share of the winning label) * max(0, 1 - d1 / T).
+// Score = (weight share of the winning label) * max(0, 1 - d1 / T); the confidence shown is
+// the score calibrated on held-out designers (ConfidenceCalibration).
 // Precedence: real designers' recordings have priority 1, synthetic ones 0.25 (designer
 // priority, database.h); priorities multiply the interpolation weights, and at equal distance
 // a real recording is ranked first.
@@ -17,6 +18,7 @@
 #include "control/database.h"
 #include "control/features.h"
 #include "control/knn.h"
+#include "control/placement.h"
 #include "control/touch.h"
 #include "sim/motion.h"
 
@@ -33,7 +35,8 @@ struct QueryParams {
   int calibration_samples = 2000;  ///< examples used for leave-one-out calibration [>= 10]
   FeatureParams features;
   KnnIndexParams knn;
-  TouchStreamParams stream;  ///< recording -> gesture (grace etc.)
+  TouchStreamParams stream;   ///< recording -> gesture (grace etc.)
+  PlacementParams placement;  ///< where and how much (answer() and answer_recording() only)
 };
 
 enum class AnswerStatus { Accepted, Unknown };
@@ -46,17 +49,30 @@ struct QueryNeighbour {
   bool synthetic = false;
   double distance = 0;  ///< normalised feature space
   double weight = 0;    ///< interpolation weight (sums to 1 over the neighbours)
+  int example = -1;     ///< index in QueryEngine::examples()
 };
 
 struct QueryAnswer {
   AnswerStatus status = AnswerStatus::Unknown;
-  std::string label;            ///< label with the largest weight share; empty when Unknown
-  std::string guess;            ///< that label even when Unknown (empty if no example)
-  double confidence = 0;        ///< [0, 1]
+  std::string label;      ///< label with the largest weight share; empty when Unknown
+  std::string guess;      ///< that label even when Unknown (empty if no example)
+  std::string runner_up;  ///< the second label by weight share ("" if none)
+  /// Calibrated: the fraction of answers with this score that named the right kind on
+  /// held-out designers (QueryEngine::calibration()) [0, 1].
+  double confidence = 0;
+  double score = 0;  ///< raw score: share of the winning label * max(0, 1 - d1 / T) [0, 1]
   double nearest_distance = 0;  ///< d1
   double threshold = 0;         ///< T
   std::vector<QueryNeighbour> neighbours;
-  sim::CrowdMotion motion;  ///< the interpolated crowd motion (only when Accepted)
+  /// The interpolated crowd motion (only when Accepted), with the gesture's placement applied
+  /// when the answer came from a gesture (answer(), answer_recording()).
+  sim::CrowdMotion motion;
+  /// Why an Unknown answer is unknown: "tap" (the fingers did not travel: no command),
+  /// "far" (nearest example beyond the threshold), "empty" (no example); "" when Accepted.
+  std::string reason;
+  GesturePlacement placement;  ///< read from the gesture (valid = false for raw features)
+  PlacementApplied applied;    ///< what the placement changed in `motion`
+  PlacementGains gains;        ///< what the neighbours did per unit of their hands (placement.h)
 };
 
 /// Raw features of a recording: touch events -> gesture in the crowd frame -> features.
@@ -114,6 +130,26 @@ struct Calibration {
   double min_accept = 0.9;
   int positives = 0, negatives = 0;
 };
+/// Reliability of the answers' raw score, measured when the engine is built: each sampled
+/// example is answered by the others with its own designer's examples left out (a designer
+/// the engine has not seen), and the right-kind rate is tabulated against the raw score.
+/// The map from score to confidence is that rate, made monotone (pool-adjacent-violators
+/// over equal-count bins).
+struct ConfidenceCalibration {
+  struct Bin {
+    double score_lo = 0, score_hi = 0;  ///< raw-score range of the bin
+    double right = 0;                   ///< fraction answered with the right kind
+    double confidence = 0;              ///< the monotone map's value for the bin
+    int count = 0;
+  };
+  std::vector<Bin> bins;  ///< by increasing score; empty = uncalibrated (confidence = score)
+  int samples = 0;        ///< accepted held-out answers tabulated
+  double map(double score) const;
+};
+
+/// Words for a player: "sure" (confidence >= 0.8), "likely" (>= 0.5), else "not sure".
+const char* confidence_words(double confidence);
+
 class QueryEngine;
 /// Evaluates the rule over factors [0.25, 4] in steps of 0.125 on held-out synthetic command
 /// gestures (`positives`, with their labels) and synthetic `negatives` (doodles).
@@ -129,9 +165,12 @@ class QueryEngine {
   /// Builds from examples in memory (features must be raw, all of one dimension).
   Status build(ExampleSet set, const QueryParams& params = QueryParams());
 
+  /// The answer to a gesture: its kind from the examples, its placement from itself (a tap
+  /// is no command: Unknown, reason "tap").
   Status answer(const Gesture& g, QueryAnswer* out) const;
   Status answer_recording(const Recording& rec, QueryAnswer* out) const;
-  /// From a raw feature vector (normalised here).
+  /// From a raw feature vector (normalised here): the examples' motion as they hold it, no
+  /// placement (nothing but the features is known).
   Status answer_features(const std::vector<float>& raw, QueryAnswer* out) const;
 
   double threshold() const { return threshold_; }
@@ -144,6 +183,8 @@ class QueryEngine {
   const QueryParams& params() const { return params_; }
   /// Leave-one-out nearest-neighbour distances used for the calibration.
   const std::vector<double>& loo_distances() const { return loo_; }
+  /// Score -> confidence map measured on held-out designers at build time.
+  const ConfidenceCalibration& calibration() const { return calib_; }
 
  private:
   QueryParams params_;
@@ -152,7 +193,15 @@ class QueryEngine {
   KnnIndex index_;
   std::vector<float> normalised_;
   std::vector<double> loo_;
+  ConfidenceCalibration calib_;
   double threshold_ = 0;
+  void calibrate_confidence();
+  // The K nearest (with exclusions) -> label shares, weights; shared by answers and calibration.
+  struct Vote {
+    std::string best, second;
+    double best_share = 0, d1 = 0, score = 0;
+  };
+  Vote vote(const std::vector<KnnHit>& hits, std::vector<QueryNeighbour>* nbs) const;
   double base_ = 0;
 };
 

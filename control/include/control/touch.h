@@ -71,6 +71,11 @@ struct Gesture {
   double duration = 0;      ///< seconds from first down to last up (or to now if partial)
   int dropped_samples = 0;  ///< NaN/inf samples dropped
   bool finished = false;
+  /// Screen scale of the gesture (for what must be read in physical units, e.g. a tap):
+  /// screen pixels per crowd-local unit (= crowd spread / world metres per pixel) and pixels
+  /// per millimetre of the screen. 0 = unknown (a gesture built by hand).
+  double px_per_local = 0;
+  double px_per_mm = 96 / 25.4;
 };
 
 /// The screen -> world mapping of a recording's metadata (y flipped).
@@ -102,6 +107,10 @@ class TouchStream {
 
   /// The crowd frame used from the next gesture on (a gesture keeps its start frame).
   void set_crowd(const sim::CrowdFrame& crowd) { crowd_ = crowd; }
+  /// Pixels per inch of the screen the events come from [> 0]; usually 96 on a desktop.
+  void set_screen_dpi(double dpi) {
+    if (dpi > 0 && dpi < 1e5) dpi_ = dpi;
+  }
   /// Feeds one event. Returns true if a gesture was completed by it (an event after the
   /// grace period ends the previous gesture first); take it with take_gesture().
   bool feed(const TouchEvent& e);
@@ -135,6 +144,7 @@ class TouchStream {
   ScreenToWorld to_world_;
   sim::CrowdFrame crowd_, gesture_crowd_;
   TouchStreamParams params_;
+  double dpi_ = 96;
   bool active_ = false;
   double t0_ = 0, last_t_ = 0, all_up_t_ = -1;
   Gesture cur_;

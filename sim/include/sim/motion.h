@@ -27,6 +27,16 @@ struct CrowdFrame {
 struct MotionGroup {
   double weight = 1;             ///< fraction of the crowd in this group; groups sum to 1
   std::vector<Gaussian2> steps;  ///< Gaussian (local frame) at each normalised time step
+  /// How far the group's formation has turned about its mean since step 0, per step, radians
+  /// (counter-clockwise, y up); empty = no turn. A Gaussian does not say it (a round crowd
+  /// turning keeps its covariance): the map from the start's formation to step i's is
+  /// S_i R(turn_i) S_0^-1 with S = covariance^1/2, which takes the covariance to step i's
+  /// whatever the turn. Fitted from the characters (whitened Procrustes angle).
+  std::vector<double> turn;
+  /// turn at step i (0 when there is none).
+  double turn_at(int i) const {
+    return i >= 0 && i < static_cast<int>(turn.size()) ? turn[static_cast<size_t>(i)] : 0.0;
+  }
 };
 
 /// A crowd motion: G groups, each with `steps` Gaussians at normalised times u = i/(steps-1).
