@@ -194,8 +194,18 @@ Status load_mmg(const std::string& path, Recording* out, std::string* label, con
 }
 
 Status load_any_recording(const std::string& path, Recording* out, std::string* label) {
+  return load_any_recording(path, out, label, EvemuOptions());
+}
+
+Status load_any_recording(const std::string& path, Recording* out, std::string* label,
+                          const EvemuOptions& evemu, std::vector<std::string>* warnings) {
   std::string text;
   if (Status s = read_file(path, &text); !s) return s;
+  const bool events_name = path.size() >= 7 && path.compare(path.size() - 7, 7, ".events") == 0;
+  if (events_name || looks_like_evemu(text)) {
+    if (label) label->clear();
+    return parse_evemu(text, path, out, evemu, nullptr, warnings);
+  }
   // Ours: the first non-blank line is a JSON object with "type":"session".
   std::istringstream in(text);
   std::string first;
@@ -205,7 +215,7 @@ Status load_any_recording(const std::string& path, Recording* out, std::string* 
   if (!j.is_discarded() && j.is_object() && j.contains("type") && j["type"].is_string() &&
       j["type"].get<std::string>() == "session") {
     if (label) label->clear();
-    return parse_recording(text, path, out);
+    return parse_recording(text, path, out, warnings);
   }
   return parse_mmg(text, path, out, label);
 }

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "control/evemu.h"
 #include "control/touch.h"
 
 namespace control {
@@ -27,8 +28,13 @@ Status parse_mmg(const std::string& text, const std::string& source_name, Record
 Status load_mmg(const std::string& path, Recording* out, std::string* label = nullptr,
                 const MmgOptions& opts = MmgOptions(), int* dropped_points = nullptr);
 
-/// Loads a path that is either one of our recordings (.jsonl / first line {"type":"session"})
-/// or an MMG/Gester JSON file, deciding by content.
+/// Loads a path that is one of our recordings (.jsonl / first line {"type":"session"}), an
+/// evemu-record text file (evemu.h: a `.events` name or evemu content, converted with
+/// `evemu`), or an MMG/Gester JSON file, deciding by content. `label` receives the MMG symbol
+/// name (empty otherwise); `warnings` (may be null) the loaders' warnings.
+Status load_any_recording(const std::string& path, Recording* out, std::string* label,
+                          const EvemuOptions& evemu, std::vector<std::string>* warnings = nullptr);
+/// The same with the default evemu conversion (96 dpi, 250 mm wide device).
 Status load_any_recording(const std::string& path, Recording* out, std::string* label = nullptr);
 
 }  // namespace control
