@@ -92,7 +92,10 @@ int run_session(App& app) {
     }
   }
   if (!o.replay.empty()) {
-    sim::Status s = app.replay.load(o.replay);
+    control::EvemuOptions evemu;
+    evemu.screen_dpi = o.replay_dpi;
+    evemu.device_width_mm = o.replay_width_mm;
+    sim::Status s = app.replay.load(o.replay, evemu);
     if (!s) {
       std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
       return 1;

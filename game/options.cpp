@@ -21,6 +21,14 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
       ->check(CLI::IsMember({"left", "right"}));
   app.add_option("--replay-delay", o->replay_delay, "s of game time before the replay starts")
       ->check(CLI::Range(0.0, 60.0));
+  app.add_option("--replay-dpi", o->replay_dpi,
+                 "evemu replays: screen pixels per inch of the converted recording")
+      ->check(CLI::Range(1.0, 2000.0))
+      ->capture_default_str();
+  app.add_option("--replay-device-width-mm", o->replay_width_mm,
+                 "evemu replays: touch area width in mm when the device states no resolution")
+      ->check(CLI::Range(1.0, 5000.0))
+      ->capture_default_str();
   app.add_flag("--headless", o->headless,
                "no visible window (SDL offscreen driver, else Xvfb); fixed 1/60 s time step");
   app.add_option("--frames", o->frames, "stop after N frames (0 = until closed)")

@@ -14,6 +14,8 @@ struct Options {
   std::string replay;                ///< push this recording's events through SDL
   std::string replay_mouse;          ///< "", "left" or "right": replay finger 1 as that button
   double replay_delay = 0.5;         ///< s of game time before the recording's t = 0 [>= 0]
+  double replay_dpi = 96;            ///< evemu replays: screen pixels per inch [1, 2000]
+  double replay_width_mm = 250;      ///< evemu replays without a resolution: device mm [1, 5000]
   bool headless = false;             ///< no visible window; fixed 1/60 s time step
   int frames = 0;                    ///< stop after this many frames (0 = run until closed)
   std::string screenshot;            ///< PNG written after the last frame

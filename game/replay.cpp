@@ -5,14 +5,15 @@
 
 #include <cmath>
 
+#include "control/mmg.h"
 #include "input.h"
 
 namespace game {
 
-sim::Status Replayer::load(const std::string& path) {
+sim::Status Replayer::load(const std::string& path, const control::EvemuOptions& evemu) {
   control::Recording rec;
   std::vector<std::string> warnings;
-  sim::Status s = control::load_recording(path, &rec, &warnings);
+  sim::Status s = control::load_any_recording(path, &rec, nullptr, evemu, &warnings);
   if (!s) return s;
   for (const std::string& w : warnings) SDL_Log("replay: %s", w.c_str());
   if (rec.events.empty()) return sim::Status::Error("replay: '" + path + "' holds no touch events");

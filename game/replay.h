@@ -6,6 +6,7 @@
 #include <string>
 
 #include "camera.h"
+#include "control/evemu.h"
 #include "control/touch.h"
 #include "sim/status.h"
 
@@ -13,8 +14,11 @@ namespace game {
 
 class Replayer {
  public:
-  /// Loads `path` (control's touch recording format). Errors name the file and line.
-  sim::Status load(const std::string& path);
+  /// Loads `path`: control's touch recording format, an evemu-record file (converted with
+  /// `evemu`: screen DPI, device width) or an MMG/Gester JSON file (control::load_any_recording).
+  /// Errors name the file and line.
+  sim::Status load(const std::string& path,
+                   const control::EvemuOptions& evemu = control::EvemuOptions());
   /// Uses an in-memory recording (the demo).
   void set(control::Recording rec);
   /// Starts at game time `t0` (the recording's t = 0 plays at t0 + its first event's t).

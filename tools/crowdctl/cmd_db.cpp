@@ -24,7 +24,8 @@
 #include "control/synth.h"
 
 namespace crowdctl {
-void register_db_eval(CLI::App& db);  // cmd_db_eval.cpp
+void register_db_eval(CLI::App& db);       // cmd_db_eval.cpp
+void register_db_realhands(CLI::App& db);  // cmd_db_realhands.cpp
 
 namespace {
 namespace fs = std::filesystem;
@@ -195,6 +196,63 @@ void do_rebuild(control::Database& db, bool force) {
               static_cast<long long>(n), control::kFeatureVersion);
 }
 
+// Imports one recording file (ours, evemu, MMG) as an example of a clip by a designer.
+struct ImportOpts {
+  std::string db, input, clip, designer;
+  bool no_rebuild = false;
+  control::EvemuOptions evemu;
+};
+
+void import_recording(control::Database& d, const ImportOpts& o) {
+  control::Recording rec;
+  std::vector<std::string> warnings;
+  if (auto s = control::load_any_recording(o.input, &rec, nullptr, o.evemu, &warnings); !s)
+    db_fail(s.message());
+  for (const auto& w : warnings) std::fprintf(stderr, "db import: warning: %s\n", w.c_str());
+  // --clip: a clip name, or a label that exactly one clip carries.
+  std::int64_t cid = 0;
+  std::string clip = o.clip;
+  if (!d.find_clip(clip, &cid)) {
+    std::vector<control::ClipRow> clips;
+    if (auto s = d.list_clips(&clips); !s) db_fail(s.message());
+    std::vector<std::string> named;
+    for (const auto& c : clips)
+      if (c.label == o.clip) named.push_back(c.name);
+    if (named.empty())
+      db_fail(o.db + ": no clip named or labelled '" + o.clip + "' (see `crowdctl db info --db " +
+              o.db + "`)");
+    if (named.size() > 1) {
+      std::string list;
+      for (const auto& n : named) list += (list.empty() ? "" : ", ") + n;
+      db_fail(o.db + ": label '" + o.clip + "' is carried by " + std::to_string(named.size()) +
+              " clips (" + list + "); pass one clip name with --clip");
+    }
+    clip = named.front();
+  }
+  rec.meta.clip = clip;
+  if (!o.designer.empty()) rec.meta.designer = o.designer;
+  if (rec.meta.designer.empty())
+    db_fail(o.input + ": the recording names no designer; pass --designer");
+  std::int64_t id = 0;
+  const control::Featurizer feat = control::standard_featurizer();
+  if (auto s = d.add_recording(rec, &id, &feat); !s) db_fail(o.input + ": " + s.message());
+  std::printf("%s: imported %s as recording %lld (clip %s, designer %s, %zu events)\n",
+              o.db.c_str(), o.input.c_str(), static_cast<long long>(id), clip.c_str(),
+              rec.meta.designer.c_str(), rec.events.size());
+}
+
+void add_evemu_options(CLI::App* c, control::EvemuOptions* e) {
+  c->add_option("--dpi", e->screen_dpi,
+                "evemu files: screen pixels per inch of the converted recording [1, 2000]")
+      ->check(CLI::Range(1.0, 2000.0))
+      ->capture_default_str();
+  c->add_option("--device-width-mm", e->device_width_mm,
+                "evemu files: width of the touch area in mm, used when the device states no "
+                "resolution [1, 5000]")
+      ->check(CLI::Range(1.0, 5000.0))
+      ->capture_default_str();
+}
+
 // [SECTION] db query
 
 void collect_files(const std::string& p, std::vector<std::string>* out) {
@@ -205,7 +263,8 @@ void collect_files(const std::string& p, std::vector<std::string>* out) {
          !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
       if (!it->is_regular_file(ec)) continue;
       std::string ext = it->path().extension().string();
-      if (ext == ".json" || ext == ".jsonl") found.push_back(it->path().string());
+      if (ext == ".json" || ext == ".jsonl" || ext == ".events")
+        found.push_back(it->path().string());
     }
     std::sort(found.begin(), found.end());
     out->insert(out->end(), found.begin(), found.end());
@@ -318,6 +377,7 @@ struct QueryOpts {
   std::string png_dir;
   int k = 5;
   double factor = control::QueryParams().threshold_factor;
+  control::EvemuOptions evemu;
 };
 
 void run_query(const QueryOpts& o) {
@@ -330,7 +390,7 @@ void run_query(const QueryOpts& o) {
   if (engine.size() == 0) db_fail(o.db + ": the database holds no examples");
   std::vector<std::string> files;
   for (const auto& p : o.paths) collect_files(p, &files);
-  if (files.empty()) db_fail("no .json/.jsonl files found in the given paths");
+  if (files.empty()) db_fail("no .json/.jsonl/.events files found in the given paths");
   if (!o.png_dir.empty()) {
     std::error_code ec;
     fs::create_directories(o.png_dir, ec);
@@ -344,7 +404,10 @@ void run_query(const QueryOpts& o) {
     const std::string& f = files[fi];
     control::Recording rec;
     std::string own_label;
-    control::Status s = control::load_any_recording(f, &rec, &own_label);
+    std::vector<std::string> warnings;
+    control::Status s = control::load_any_recording(f, &rec, &own_label, o.evemu, &warnings);
+    if (!o.json)
+      for (const auto& w : warnings) std::fprintf(stderr, "db query: warning: %s\n", w.c_str());
     control::QueryAnswer a;
     auto t0 = std::chrono::steady_clock::now();
     if (s) s = engine.answer_recording(rec, &a);
@@ -553,20 +616,38 @@ void register_db(CLI::App& app) {
     std::printf("%s: exported to %s\n", ex_db.c_str(), ex_out.c_str());
   });
 
-  static std::string im_db, im_in;
-  static bool im_no_rebuild = false;
-  CLI::App* im =
-      db->add_subcommand("import", "Import JSON lines (all or nothing), then rebuild derived data");
-  im->add_option("--db", im_db, "Database file (created if missing)")->required();
-  im->add_option("input", im_in, "Input .jsonl file (from `db export`)")->required();
-  im->add_flag("--no-rebuild", im_no_rebuild, "Do not recompute features and motions");
+  static ImportOpts io;
+  CLI::App* im = db->add_subcommand(
+      "import",
+      "Import JSON lines from `db export` (all or nothing), or, with --clip, one recording "
+      "(touch .jsonl, evemu .events, MMG .json) as an example of that clip; then rebuild "
+      "derived data");
+  im->add_option("--db", io.db, "Database file (created if missing)")->required();
+  im->add_option("input", io.input, "Input: a `db export` .jsonl file, or a recording with --clip")
+      ->required();
+  im->add_option("--clip", io.clip,
+                 "Import the input as one recording of this clip (a clip name, or a label that "
+                 "one clip carries)");
+  im->add_option("--designer", io.designer,
+                 "With --clip: the designer who drew it (default: the recording's own, e.g. "
+                 "\"evemu:<device>\")");
+  add_evemu_options(im, &io.evemu);
+  im->add_flag("--no-rebuild", io.no_rebuild, "Do not recompute features and motions");
   im->callback([] {
-    control::Database d = open_db(im_db, control::OpenMode::Create);
-    std::int64_t n = 0;
-    if (auto s = d.import_jsonl_file(im_in, &n); !s) db_fail(s.message());
-    std::printf("%s: imported %lld recordings from %s\n", im_db.c_str(), static_cast<long long>(n),
-                im_in.c_str());
-    if (!im_no_rebuild) do_rebuild(d, false);
+    const bool events =
+        io.input.size() >= 7 && io.input.compare(io.input.size() - 7, 7, ".events") == 0;
+    if (io.clip.empty() && (events || !io.designer.empty()))
+      db_fail("importing one recording needs --clip NAME (and usually --designer NAME)");
+    control::Database d = open_db(io.db, control::OpenMode::Create);
+    if (!io.clip.empty()) {
+      import_recording(d, io);
+    } else {
+      std::int64_t n = 0;
+      if (auto s = d.import_jsonl_file(io.input, &n); !s) db_fail(s.message());
+      std::printf("%s: imported %lld recordings from %s\n", io.db.c_str(),
+                  static_cast<long long>(n), io.input.c_str());
+    }
+    if (!io.no_rebuild) do_rebuild(d, false);
   });
 
   static std::string rb_db;
@@ -583,8 +664,9 @@ void register_db(CLI::App& app) {
 
   static QueryOpts qo;
   CLI::App* q = db->add_subcommand("query",
-                                   "Answer recorded gestures: a recording (.jsonl), an MMG/Gester "
-                                   "JSON file, or folders of them (recursive)");
+                                   "Answer recorded gestures: a recording (.jsonl), an evemu "
+                                   "recording (.events), an MMG/Gester JSON file, or folders of "
+                                   "them (recursive)");
   q->add_option("--db", qo.db, "Database file")->required();
   q->add_option("paths", qo.paths, "Files or folders")->required();
   q->add_flag("--json", qo.json,
@@ -597,6 +679,7 @@ void register_db(CLI::App& app) {
        "Unknown if nearest distance > factor * 95th percentile of leave-one-out NN distances "
        "(default from `db calibrate` on synthetic data)")
       ->check(CLI::PositiveNumber);
+  add_evemu_options(q, &qo.evemu);
   q->callback([] { run_query(qo); });
 
   static std::string cal_db;
@@ -614,5 +697,6 @@ void register_db(CLI::App& app) {
   cal->callback([] { run_calibrate(cal_db, cal_neg, cal_seed, cal_json); });
 
   register_db_eval(*db);
+  register_db_realhands(*db);
 }
 }  // namespace crowdctl
