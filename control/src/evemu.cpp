@@ -74,6 +74,45 @@ bool starts_with(const std::string& s, const char* p) {
   return s.rfind(p, 0) == 0;
 }
 
+// A device name as it goes into the recording's metadata (JSON): valid UTF-8 sequences kept,
+// other bytes and control characters replaced by '?', at most 200 bytes, trimmed.
+std::string clean_name(const std::string& in) {
+  std::string out;
+  const size_t n = std::min<size_t>(in.size(), 200);
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = static_cast<unsigned char>(in[i]);
+    const size_t len = c < 0x80           ? 1
+                       : (c >> 5) == 0x6  ? 2
+                       : (c >> 4) == 0xe  ? 3
+                       : (c >> 3) == 0x1e ? 4
+                                          : 0;
+    bool ok = len > 0 && i + len <= n;
+    for (size_t k = 1; ok && k < len; ++k)
+      ok = (static_cast<unsigned char>(in[i + k]) & 0xc0) == 0x80;
+    if (ok && len == 2) ok = c >= 0xc2;  // no overlong 2-byte forms
+    if (ok && len == 3) {
+      const unsigned char c1 = static_cast<unsigned char>(in[i + 1]);
+      ok = !(c == 0xe0 && c1 < 0xa0) && !(c == 0xed && c1 >= 0xa0);  // overlong, surrogates
+    }
+    if (ok && len == 4) {
+      const unsigned char c1 = static_cast<unsigned char>(in[i + 1]);
+      ok = c <= 0xf4 && !(c == 0xf0 && c1 < 0x90) && !(c == 0xf4 && c1 >= 0x90);
+    }
+    if (!ok) {
+      out += '?';
+      ++i;
+      continue;
+    }
+    if (len == 1 && (c < 0x20 || c == 0x7f))
+      out += '?';
+    else
+      out.append(in, i, len);
+    i += len;
+  }
+  const auto a = out.find_first_not_of(' '), b = out.find_last_not_of(' ');
+  return a == std::string::npos ? std::string() : out.substr(a, b - a + 1);
+}
+
 // [SECTION] header (N:, A:, # comments)
 
 struct Axis {
@@ -435,7 +474,7 @@ Status parse_evemu(const std::string& text, const std::string& source_name, Reco
   Recording rec;
   RecordingMeta& m = rec.meta;
   m.source = "evemu";
-  std::string name = !h.name.empty() ? h.name : h.comment_name;
+  const std::string name = clean_name(!h.name.empty() ? h.name : h.comment_name);
   m.designer = name.empty() ? "evemu" : "evemu:" + name;
   m.screen_w = std::max((ax.max - ax.min) * sx, 1.0);
   m.screen_h = std::max((ay.max - ay.min) * sy, 1.0);

@@ -207,6 +207,13 @@ TEST_CASE("evemu: protocol A and files without positions are errors naming file 
   s = parse_evemu(std::string(kALines) + big.str(), "slot.events", &r);
   REQUIRE_FALSE(s);
   CHECK(s.message().find("slot.events:8:") != std::string::npos);
+  // A device name that is not UTF-8 (or holds control characters) is cleaned, so the
+  // recording still serialises as JSON.
+  Recording named;
+  REQUIRE(parse_evemu("N: Bad\xff\xfeName\x01 \xc3\xa9\n" + one_drag(), "name.events", &named));
+  CHECK(named.meta.designer == "evemu:Bad??Name? \xc3\xa9");
+  Recording back;
+  CHECK(parse_recording(recording_to_jsonl(named), "rt", &back));
   // Not evemu at all.
   s = parse_evemu("hello\n", "x.events", &r);
   REQUIRE_FALSE(s);
