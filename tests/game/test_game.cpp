@@ -308,6 +308,63 @@ TEST_CASE("a damaged replay file is refused with a message naming the file", "[g
   CHECK(out.find("bad.touch.jsonl") != std::string::npos);
 }
 
+TEST_CASE("an evemu recording replays through SDL as finger events; protocol A is refused",
+          "[game]") {
+  // Two fingers dragging east on a 10 units/mm touch screen, 20 frames of 16 ms.
+  std::string ev =
+      "N: Test Touchscreen\nA: 2f 0 9 0 0 0\nA: 35 0 2999 0 0 10\nA: 36 0 1999 0 0 10\n"
+      "A: 39 0 65535 0 0 0\n";
+  char line[128];
+  for (int i = 0; i <= 20; ++i) {
+    const double t = 1350644061.0 + 0.016 * i;  // absolute times, as evemu-record writes them
+    for (int f = 0; f < 2; ++f) {
+      std::snprintf(line, sizeof line, "E: %.6f 0003 002f %d\n", t, f);
+      ev += line;
+      if (i == 0) {
+        std::snprintf(line, sizeof line, "E: %.6f 0003 0039 %d\n", t, 40 + f);
+        ev += line;
+      }
+      std::snprintf(line, sizeof line, "E: %.6f 0003 0035 %d\nE: %.6f 0003 0036 %d\n", t,
+                    1000 + 40 * i, t, 900 + 200 * f);
+      ev += line;
+    }
+    std::snprintf(line, sizeof line, "E: %.6f 0000 0000 0\n", t);
+    ev += line;
+  }
+  ev +=
+      "E: 1350644061.400000 0003 002f 0\nE: 1350644061.400000 0003 0039 -1\n"
+      "E: 1350644061.400000 0003 002f 1\nE: 1350644061.400000 0003 0039 -1\n"
+      "E: 1350644061.400000 0000 0000 0\n";
+  const std::string file = (tmp_dir() / "two_finger_drag.events").string();
+  std::ofstream(file) << ev;
+  const std::string session = (tmp_dir() / "evemu_session.touch.jsonl").string();
+  const std::string report = (tmp_dir() / "evemu_report.json").string();
+  REQUIRE(run_game("--headless --frames 200 --db " + q(default_db()) + " --replay " + q(file) +
+                       " --record " + q(session) + " --report " + q(report),
+                   (tmp_dir() / "evemu.log").string()) == 0);
+  // The game saw two fingers down and up through its SDL input path, as one gesture.
+  control::Recording rec;
+  REQUIRE(control::load_recording(session, &rec));
+  int downs = 0, ups = 0;
+  for (const auto& e : rec.events) {
+    downs += e.type == control::TouchType::Down;
+    ups += e.type == control::TouchType::Up;
+  }
+  CHECK(downs == 2);
+  CHECK(ups == 2);
+  json r = read_report(report);
+  CHECK(r["gestures"].size() == 1);
+
+  const std::string bad = (tmp_dir() / "protocol_a.events").string();
+  std::ofstream(bad) << "A: 35 0 100 0 0 0\nA: 36 0 100 0 0 0\nE: 0.0 0003 0035 5\n"
+                        "E: 0.0 0003 0036 5\nE: 0.0 0000 0002 0\nE: 0.0 0000 0000 0\n";
+  const std::string log = (tmp_dir() / "protocol_a.log").string();
+  CHECK(run_game("--headless --frames 10 --replay " + q(bad), log) == 1);
+  const std::string out = slurp(log);
+  INFO(out);
+  CHECK(out.find("protocol_a.events:5:") != std::string::npos);
+}
+
 TEST_CASE("a recorded session replays to the same outcome", "[game]") {
   // Record: replay a synthetic drag while recording the session; then replay the recording.
   std::string syn = synthetic_recording("move_w_10m", "two_fingers", "drag_w.touch.jsonl");
