@@ -19,9 +19,10 @@
 //                major, minor extent, and the major axis as (cos 2a, sin 2a) * elongation
 //                (an axis has no sign; round boxes have no reliable axis: it fades to 0)
 //                                                                              (4 per step)
-//   finger box   the same for the finger positions; a finger not down yet / lifted already
-//                is carried along with the set's translation from its first / last position
-//                (so landing and lifting do not make it jump)                  (4 per step)
+//   finger box   the same for the finger positions, its axis relative to the hand's axis at
+//                the start; a finger not down yet / lifted already is carried along with the
+//                set's translation from its first / last position (so landing and lifting do
+//                not make it jump)                                              (4 per step)
 // Global:
 //   start        centroid of the first finger positions (x, y) and its distance from the
 //                crowd centre                                                       (3)
@@ -145,9 +146,11 @@ bool sample_track(const FingerTrack& tr, double t, Vec2* p) {
 
 namespace {
 
-void push_box(const OrientedBox& b, std::vector<float>* out, size_t at) {
+// `ref` (radians): the axis is read relative to it (the finger box relative to the hand's own
+// axis at the start: how the hand's shape turns, not how the hand happens to be held).
+void push_box(const OrientedBox& b, std::vector<float>* out, size_t at, double ref = 0) {
   const double el = (b.major - b.minor) / (b.major + b.minor + 1e-9);
-  const double a = std::atan2(b.axis.y, b.axis.x);
+  const double a = std::atan2(b.axis.y, b.axis.x) - ref;
   (*out)[at + 0] = static_cast<float>(b.major);
   (*out)[at + 1] = static_cast<float>(b.minor);
   (*out)[at + 2] = static_cast<float>(std::cos(2 * a) * el);
@@ -213,7 +216,54 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
   const size_t o_tr = L.groups[0].begin, o_rot = L.groups[1].begin, o_scl = L.groups[2].begin,
                o_orb = L.groups[3].begin, o_obb = L.groups[4].begin, o_start = L.groups[5].begin,
                o_fing = L.groups[6].begin;
-  auto grid_t = [&](int j) { return S > 1 ? D * j / (S - 1) : 0.0; };
+  // Grid times at equal steps of the gesture's *activity* (the mean distance the fingers have
+  // moved, accumulated), not of clock time: a hold before a drag, a flick's quick start and
+  // long tail, or a slow finish read like any other drag of that shape. A gesture that does
+  // not move (a tap) keeps clock time.
+  std::vector<double> gt(static_cast<size_t>(S), 0.0);
+  {
+    const int M = 8 * (S - 1) + 1;
+    std::vector<double> act(static_cast<size_t>(M), 0.0);
+    std::vector<Vec2> a0(n), a1(n);
+    std::vector<char> ok0(n, 0), ok1(n, 0);
+    for (int m = 0; m < M; ++m) {
+      const double t = M > 1 ? D * m / (M - 1) : 0.0;
+      double sum = 0;
+      int cnt = 0;
+      for (size_t k = 0; k < n; ++k) {
+        ok1[k] = sample_track(*tracks[k], t, &a1[k]);
+        if (m > 0 && ok0[k] && ok1[k]) {
+          sum += length(a1[k] - a0[k]);
+          ++cnt;
+        }
+      }
+      act[static_cast<size_t>(m)] =
+          (m > 0 ? act[static_cast<size_t>(m - 1)] : 0.0) + (cnt > 0 ? sum / cnt : 0.0);
+      std::swap(a0, a1);
+      std::swap(ok0, ok1);
+    }
+    const double total = act.back();
+    size_t m = 0;
+    for (int j = 0; j < S; ++j) {
+      if (S == 1 || !(total > 1e-9)) {
+        gt[static_cast<size_t>(j)] = S > 1 ? D * j / (S - 1) : 0.0;
+        continue;
+      }
+      const double target = total * j / (S - 1);
+      while (m + 1 < act.size() && act[m + 1] < target) ++m;
+      if (j == 0) {
+        gt[0] = 0;
+      } else if (j == S - 1) {
+        gt[static_cast<size_t>(j)] = D;
+      } else {
+        const size_t m1 = std::min(m + 1, act.size() - 1);
+        const double seg = act[m1] - act[m];
+        const double f = seg > 0 ? std::clamp((target - act[m]) / seg, 0.0, 1.0) : 0.0;
+        gt[static_cast<size_t>(j)] = D * (static_cast<double>(m) + f) / (M - 1);
+      }
+    }
+  }
+  auto grid_t = [&](int j) { return gt[static_cast<size_t>(j)]; };
 
   // Pass 1: increments over fingers present at both grid times, accumulated.
   for (int j = 0; j < S; ++j) {
@@ -278,12 +328,14 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
   // first / last position, so the set's shape does not jump either.
   auto trans_at = [&](double t) {
     if (S == 1 || !(D > 0)) return transG[0];
-    const double x = std::clamp(t / D, 0.0, 1.0) * (S - 1);
-    const int j = std::min(static_cast<int>(x), S - 2);
-    const double a = x - j;
+    const auto it = std::upper_bound(gt.begin(), gt.end(), t);
+    const int j = std::clamp(static_cast<int>(it - gt.begin()) - 1, 0, S - 2);
+    const double span = gt[static_cast<size_t>(j) + 1] - gt[static_cast<size_t>(j)];
+    const double a = span > 0 ? std::clamp((t - gt[static_cast<size_t>(j)]) / span, 0.0, 1.0) : 1.0;
     return transG[j] * (1 - a) + transG[j + 1] * a;
   };
   std::vector<Vec2> path_hull, path_new, fingers(n);
+  double hand_axis = 0;
   std::vector<Vec2> front_shift(n), back_shift(n);
   for (size_t k = 0; k < n; ++k) {
     front_shift[k] = trans_at(tracks[k]->t.front());
@@ -305,7 +357,9 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
       else
         sample_track(tr, t, &fingers[k]);
     }
-    push_box(min_area_box(fingers), out, o_obb + 8 * i + 4);
+    const OrientedBox fb = min_area_box(fingers);
+    if (i == 0) hand_axis = std::atan2(fb.axis.y, fb.axis.x);
+    push_box(fb, out, o_obb + 8 * i + 4, hand_axis);
   }
 
   // Start: the fingers that land in the first 10% of the gesture (at least the first one).
@@ -325,14 +379,19 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
   // drag at any length, zoom and screen size, wherever it starts (the placement - where it
   // ends, how far, how much - is read from the gesture itself: placement.h).
   const double inv_L = 1.0 / std::max(size, kMinSize);
+  const double F0 = (*out)[o_obb + 4] + (*out)[o_obb + 5];  // finger box at the start
+  const double inv_F = 1.0 / std::max({F0, 0.1 * size, kMinSize});
   for (int i = 0; i < T; ++i) {
     (*out)[o_tr + 2 * i] *= static_cast<float>(inv_L);
     (*out)[o_tr + 2 * i + 1] *= static_cast<float>(inv_L);
     (*out)[o_orb + i] *= static_cast<float>(inv_L * inv_L);
-    for (int b = 0; b < 2; ++b) {
-      (*out)[o_obb + 8 * i + 4 * b + 0] *= static_cast<float>(inv_L);
-      (*out)[o_obb + 8 * i + 4 * b + 1] *= static_cast<float>(inv_L);
-    }
+    // The path box in units of the gesture's size; the finger box in units of the finger
+    // set's own extent at the start, so it tells how the hand's shape changes (a pinch
+    // grows it, a line draws it out), not how big the hand is against the drag.
+    (*out)[o_obb + 8 * i + 0] *= static_cast<float>(inv_L);
+    (*out)[o_obb + 8 * i + 1] *= static_cast<float>(inv_L);
+    (*out)[o_obb + 8 * i + 4] *= static_cast<float>(inv_F);
+    (*out)[o_obb + 8 * i + 5] *= static_cast<float>(inv_F);
   }
   const double sr = length(s) * inv_L;
   const double squash = sr > 0 ? std::tanh(sr) / sr : 1.0;  // start offset, bounded by 1

@@ -242,6 +242,10 @@ Status QueryEngine::answer(const Gesture& g, QueryAnswer* out) const {
   std::vector<float> raw;
   if (Status s = extract_features(g, params_.features, &raw); !s) return s;
   if (Status s = answer_features(raw, out); !s) return s;
+  if (out->status == AnswerStatus::Unknown && out->reason == "far" &&
+      params_.placement.route_fallback && single_stroke(g) &&
+      length(pl.start) <= params_.placement.crowd_radius)  // starts inside the crowd
+    route_answer(raw, out);
   if (out->status == AnswerStatus::Accepted) {
     // What the neighbours' motions did per unit of what their hands did.
     const FeatureLayout L = feature_layout(params_.features);
@@ -261,10 +265,70 @@ Status QueryEngine::answer(const Gesture& g, QueryAnswer* out) const {
       w.push_back(nb.weight);
     }
     out->gains = placement_gains(hands, motions, w);
+    if (out->route) out->gains = unit_gains();  // a route goes where it is drawn
     apply_placement(pl, params_.placement, &out->motion, &out->applied, out->gains);
   }
   out->placement = std::move(pl);
   return Status::Ok();
+}
+
+bool QueryEngine::single_stroke(const Gesture& g) {
+  // Each finger lands once: no track starts after another has lifted (a symbol drawn in
+  // strokes has), and there is at least one.
+  double first_up = HUGE_VAL;
+  int tracks = 0;
+  for (const FingerTrack& tr : g.tracks)
+    if (!tr.t.empty()) first_up = std::min(first_up, tr.t.back()), ++tracks;
+  for (const FingerTrack& tr : g.tracks)
+    if (!tr.t.empty() && tr.t.front() > first_up) return false;
+  return tracks > 0;
+}
+
+void QueryEngine::route_answer(const std::vector<float>& raw, QueryAnswer* out) const {
+  // The nearest examples (up to 64) that go where they are dragged and travel: their motion,
+  // interpolated, walks the hand's route (apply_placement, with gain 1).
+  const int n = static_cast<int>(set_.examples.size());
+  if (n == 0) return;
+  std::vector<float> q = raw;
+  norm_.apply(&q);
+  std::vector<KnnHit> hits;
+  index_.search(q.data(), std::min(n, 64), &hits);
+  const FeatureLayout L = feature_layout(params_.features);
+  const std::size_t at = static_cast<std::size_t>(L.groups.back().begin);  // "hand"
+  std::vector<KnnHit> kept;
+  for (const KnnHit& h : hits) {
+    const Example& e = set_.examples[static_cast<std::size_t>(h.index)];
+    const sim::CrowdMotion* m = set_.motion_of(e.clip_id);
+    if (!m || e.features.size() < at + 4) continue;
+    Amounts hand;
+    hand.travel = Vec2(e.features[at], e.features[at + 1]);
+    const Amounts mot = motion_amounts(*m);
+    const PlacementGains g = placement_gains({hand}, {mot}, {1.0});
+    if (m->num_groups() == 1 && length(mot.travel) >= params_.placement.move_min &&
+        g.travel >= params_.placement.gain_min && g.travel <= params_.placement.gain_max &&
+        std::fabs(mot.log_scale) < std::log(params_.placement.scale_min))
+      kept.push_back(h);
+    if (static_cast<int>(kept.size()) >= params_.k) break;
+  }
+  if (kept.empty()) return;
+  std::vector<QueryNeighbour> nbs;
+  const Vote v = vote(kept, &nbs);
+  std::vector<const sim::CrowdMotion*> motions;
+  std::vector<double> weights;
+  for (const QueryNeighbour& nb : nbs) {
+    motions.push_back(set_.motion_of(nb.clip_id));
+    weights.push_back(nb.weight);
+  }
+  sim::CrowdMotion m;
+  if (!sim::interpolate_motions(motions, weights, &m)) return;
+  // Accepted as a route: not recognised as any example, so no confidence to speak of.
+  out->status = AnswerStatus::Accepted;
+  out->route = true;
+  out->label = v.best;
+  out->motion = std::move(m);
+  out->motion.label = v.best;
+  out->confidence = 0;
+  out->reason.clear();
 }
 
 Status QueryEngine::answer_recording(const Recording& rec, QueryAnswer* out) const {

@@ -277,7 +277,7 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
   CHECK(files == 480);
   CHECK(errors == 0);
   // None of these symbols is a crowd command; with the rule tuned on synthetic data most are
-  // rejected (measured: all 480 at factor 0.625; see docs/control-database.md).
+  // rejected (see docs/control-database.md for the measured figure).
   CHECK(unknown > files / 2);
 }
 

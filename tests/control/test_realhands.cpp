@@ -285,13 +285,11 @@ TEST_CASE(
   for (const char* x : {"", "-wal", "-shm"}) fs::remove(dbp.string() + x);
 }
 
-// The goal of the real-hands evaluation, on the default database. Hidden (`[.realhands]`, and
-// not tagged `[real]`) until the goal is reached, so the default run and `"[real]"` stay
-// green: run it with `tests_control "[realhands]"` (needs CROWDCTL_REAL_DATA).
+// The goal of the real-hands evaluation, on the default database (needs CROWDCTL_REAL_DATA).
 TEST_CASE(
     "realhands: goal - >= 0.9 of commands and of none gestures right at every zoom, MMG "
     ">= 0.9 rejected",
-    "[.realhands]") {
+    "[realhands][real]") {
   REQUIRE_REAL_DATA(data);
   const fs::path set = fs::path(data) / "touch" / "real_hands";
   const fs::path mmg = fs::path(data) / "touch" / "mmg" / "Finger" / "75";

@@ -24,6 +24,11 @@ namespace control {
 /// spread) unless the name says otherwise.
 struct PlacementParams {
   bool apply = true;  ///< false: answers keep the examples' motion as they hold it (A/B only)
+  /// A gesture like no example that is one continuous stroke (each finger landing once) and
+  /// starts inside the crowd (within crowd_radius, no pixel margin) is a route: the crowd walks it,
+  /// with the nearest travelling examples' formation and pace (QueryAnswer::route). Symbols drawn
+  /// in several strokes, and strokes away from the crowd, stay unknown.
+  bool route_fallback = true;
   /// A gesture whose fingers each travel less than this from where they landed, and whose
   /// finger spread changes less than `tap_scale`, is a tap or a hold: no command, mm [>= 0].
   double tap_mm = 4.0;

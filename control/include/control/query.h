@@ -2,7 +2,7 @@
 // of their crowd motions (sim::interpolate_motions), with a confidence and an "unknown
 // gesture" verdict when the gesture is far from every example.
 //
-// Unknown-gesture rule (see docs/control-database.md): T = threshold_factor (0.625) * the
+// Unknown-gesture rule (see docs/control-database.md): T = threshold_factor (0.75) * the
 // `percentile` of the database's own leave-one-out nearest-neighbour distances (normalised
 // feature space). A gesture whose nearest example is farther than T is "unknown".
 // Score = (weight share of the winning label) * max(0, 1 - d1 / T); the confidence shown is
@@ -27,9 +27,9 @@ namespace control {
 struct QueryParams {
   int k = 5;                 ///< neighbours interpolated [1, 64]
   double percentile = 0.95;  ///< of leave-one-out NN distances [0.5, 1]
-  /// T = factor * percentile distance [> 0]. 0.625 = `crowdctl db calibrate` on the default
+  /// T = factor * percentile distance [> 0]. 0.75 = `crowdctl db calibrate` on the default
   /// database (synthetic held-out commands vs synthetic doodles, >= 90% commands accepted).
-  double threshold_factor = 0.625;
+  double threshold_factor = 0.75;
   double weight_softening = 0.05;  ///< w = priority / (d + s*T)^2, s [> 0]
   double min_confidence = 0.0;     ///< answers below are "unknown" too [0, 1]
   int calibration_samples = 2000;  ///< examples used for leave-one-out calibration [>= 10]
@@ -73,6 +73,10 @@ struct QueryAnswer {
   GesturePlacement placement;  ///< read from the gesture (valid = false for raw features)
   PlacementApplied applied;    ///< what the placement changed in `motion`
   PlacementGains gains;        ///< what the neighbours did per unit of their hands (placement.h)
+  /// Accepted as a route: like no example, but one continuous stroke (each finger landing
+  /// once) that starts on the crowd - the crowd walks it, with the nearest moves' formation
+  /// and pace (PlacementParams::route_fallback). confidence is 0.
+  bool route = false;
 };
 
 /// Raw features of a recording: touch events -> gesture in the crowd frame -> features.
@@ -196,6 +200,8 @@ class QueryEngine {
   ConfidenceCalibration calib_;
   double threshold_ = 0;
   void calibrate_confidence();
+  static bool single_stroke(const Gesture& g);
+  void route_answer(const std::vector<float>& raw, QueryAnswer* out) const;
   // The K nearest (with exclusions) -> label shares, weights; shared by answers and calibration.
   struct Vote {
     std::string best, second;
