@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "control/touch.h"
+#include "sim/file_io.h"
 
 namespace control {
 
@@ -271,19 +272,7 @@ std::string recording_to_jsonl(const Recording& rec) {
 }
 
 Status save_recording(const std::string& path, const Recording& rec) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) return Status::Error(path + ": cannot open for writing");
-    f << recording_to_jsonl(rec);
-    f.flush();
-    if (!f) return Status::Error(path + ": write failed (disk full?)");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    return Status::Error(path + ": cannot replace the file");
-  }
-  return Status::Ok();
+  return sim::write_file_atomic(path, recording_to_jsonl(rec));
 }
 
 }  // namespace control

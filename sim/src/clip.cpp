@@ -21,6 +21,8 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "sim/file_io.h"
+
 namespace sim {
 
 // [SECTION] Helpers
@@ -43,12 +45,7 @@ bool read_file(const std::string& path, std::string* out, std::string* err) {
 }
 
 Status write_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) return Status::Error(path + ": cannot open file for writing");
-  f << text;
-  f.close();
-  if (!f) return Status::Error(path + ": write failed");
-  return Status::Ok();
+  return write_file_atomic(path, text);  // complete or absent, never a cut file
 }
 
 /// Parses a whole token as a double. false if not numeric (or has trailing junk).
