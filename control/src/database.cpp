@@ -197,6 +197,7 @@ Status step_done(Stmt& s, sqlite3* db, const char* what) {
 struct Database::Impl {
   sqlite3* db = nullptr;
   std::string path;
+  std::string notice;  // how the file was opened, when that is worth telling the user
   bool read_only = false;
   int txn_depth = 0;
   mutable StmtCache cache;
@@ -295,12 +296,39 @@ bool Database::is_open() const {
 void Database::close() {
   impl_.reset();
 }
+const std::string& Database::notice() const {
+  static const std::string empty;
+  return impl_ ? impl_->notice : empty;
+}
 const std::string& Database::path() const {
   static const std::string empty;
   return impl_ ? impl_->path : empty;
 }
 
 namespace {
+
+/// True when this process cannot write the file or its directory (where SQLite puts the
+/// -wal and -shm files).
+bool read_only_location(const std::string& path) {
+  std::filesystem::path p(path);
+  std::string dir = p.has_parent_path() ? p.parent_path().string() : std::string(".");
+  return ::access(dir.c_str(), W_OK) != 0 || ::access(path.c_str(), W_OK) != 0;
+}
+
+/// file: URI of `path` opened immutable (percent-encodes what a URI path cannot hold).
+std::string immutable_uri(const std::string& path) {
+  std::string abs = std::filesystem::absolute(path).string(), out = "file:";
+  for (unsigned char c : abs) {
+    if (c == '%' || c == '?' || c == '#' || c < 0x20) {
+      char b[4];
+      std::snprintf(b, sizeof b, "%%%02X", c);
+      out += b;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "?immutable=1";
+}
 
 /// Reads the first 100 bytes: the SQLite header, or why it is not one.
 Status check_header(const std::string& path, bool* empty) {
@@ -324,9 +352,19 @@ Status apply_migrations(sqlite3* db, int from, int to) {
   return Status::Ok();
 }
 
-Status create_fresh(sqlite3* db, int version) {
+/// Creates the schema in one write transaction. `raced` (optional) is set when another
+/// process created it first (between our check and our write lock): nothing is written then
+/// and the caller opens the file as an existing database.
+Status create_fresh(sqlite3* db, int version, bool* raced = nullptr) {
   Status s = exec(db, "BEGIN IMMEDIATE", "begin");
   if (!s) return s;
+  if (raced) {
+    {
+      Stmt c(db, "SELECT count(*) FROM sqlite_schema");
+      *raced = c.ok() && c.step() == SQLITE_ROW && c.i64(0) > 0;
+    }
+    if (*raced) return exec(db, "ROLLBACK", "rollback");
+  }
   s = apply_migrations(db, 0, version);
   if (s) {
     std::string sql = "INSERT INTO meta(key, value) VALUES ('application', '" +
@@ -388,7 +426,18 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->read_only = mode == OpenMode::ReadOnly;
-  int rc = sqlite3_open_v2(path.c_str(), &impl->db, flags, nullptr);
+  std::string target = path;
+  if (mode == OpenMode::ReadOnly && exists && !empty && read_only_location(path)) {
+    // SQLite reads a WAL database only if it can create FILE-shm next to it; with no
+    // write-ahead log to read, the file alone is the database and opens as immutable.
+    std::error_code wec;
+    if (!std::filesystem::exists(path + "-wal", wec)) {
+      target = immutable_uri(path);
+      flags |= SQLITE_OPEN_URI;
+      impl->notice = path + ": opened read-only (immutable): its directory is not writable";
+    }
+  }
+  int rc = sqlite3_open_v2(target.c_str(), &impl->db, flags, nullptr);
   if (rc != SQLITE_OK) {
     return Status::Error(
         path + ": cannot open: " + (impl->db ? sqlite3_errmsg(impl->db) : sqlite3_errstr(rc)));
@@ -410,11 +459,14 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
     }
   }
   if (empty) {
-    // A new file: create the current schema.
+    // A new file: create the current schema (unless a concurrent process just did).
+    bool raced = false;
     Status s = exec(db, "PRAGMA journal_mode = WAL", "journal mode");
-    if (s) s = create_fresh(db, kSchemaVersion);
+    if (s) s = create_fresh(db, kSchemaVersion, &raced);
     if (!s) return Status::Error(path + ": cannot create database: " + s.message());
-  } else {
+    empty = !raced;
+  }
+  if (!empty) {
     // Checks before any write: is it SQLite, is it ours, which schema.
     int app_id = 0;
     {
@@ -459,7 +511,16 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
                              " needs a migration to " + std::to_string(kSchemaVersion) +
                              "; open it read-write (e.g. `crowdctl db rebuild`)");
       Status s = exec(db, "BEGIN IMMEDIATE", "begin migration");
-      if (s) s = apply_migrations(db, version, kSchemaVersion);
+      if (s) {  // under the write lock: another process may have migrated it meanwhile
+        std::string now;
+        if (Status m = impl->get_meta("schema_version", &now, &found); m && found) {
+          try {
+            version = std::stoi(now);
+          } catch (...) {
+          }
+        }
+      }
+      if (s && version < kSchemaVersion) s = apply_migrations(db, version, kSchemaVersion);
       if (s) s = impl->set_meta("schema_version", std::to_string(kSchemaVersion));
       if (s)
         s = exec(db, "PRAGMA user_version = " + std::to_string(kSchemaVersion), "user version");
@@ -859,10 +920,11 @@ Status Database::counts(std::int64_t* designers, std::int64_t* clips, std::int64
 // [SECTION] Derived data
 
 Status Database::rebuild_features(const Featurizer& featurizer, int feature_version, bool force,
-                                  const Progress& progress, std::int64_t* rebuilt) {
+                                  const Progress& progress, std::int64_t* rebuilt,
+                                  std::vector<std::string>* skipped) {
   if (!is_open()) return Status::Error("database not open");
   if (feature_version < 1) return Status::Error("feature version must be >= 1");
-  std::int64_t done = 0;
+  std::int64_t done = 0, seen = 0;
   Status s = impl_->txn([&]() -> Status {
     sqlite3* db = impl_->db;
     Stmt del(db, "DELETE FROM features WHERE feature_version != ?1");
@@ -888,19 +950,27 @@ Status Database::rebuild_features(const Featurizer& featurizer, int feature_vers
     while ((rc = sel.step()) == SQLITE_ROW) {
       std::int64_t id = sel.i64(0);
       Recording rec;
-      std::string name = impl_->path + ": recording " + std::to_string(id);
-      if (Status p = parse_recording(sel.text(1), name, &rec); !p) return p;
+      const std::string name = "recording " + std::to_string(id);
       std::vector<float> f;
-      if (Status fs = featurizer(rec, &f); !fs) return Status::Error(name + ": " + fs.message());
+      Status p = parse_recording(sel.text(1), name, &rec);
+      if (p) {
+        p = featurizer(rec, &f);
+        if (!p) p = Status::Error(name + ": " + p.message());
+      }
+      ++seen;
+      if (progress && seen % step == 0) progress(seen, total);
+      if (!p) {  // one unusable row never blocks the others: skip it and say which
+        if (skipped) skipped->push_back(p.message());
+        continue;
+      }
       batch.emplace_back(id, std::move(f));
       ++done;
-      if (progress && done % step == 0) progress(done, total);
     }
     if (rc != SQLITE_DONE)
       return Status::Error(std::string("read recordings: ") + sqlite3_errmsg(db));
     for (const auto& [id, f] : batch)
       if (Status w = insert_features(impl_->cache, db, id, feature_version, f); !w) return w;
-    if (progress) progress(done, total);
+    if (progress && seen % step != 0) progress(seen, total);
     return impl_->set_meta("feature_version", std::to_string(feature_version));
   });
   if (s && rebuilt) *rebuilt = done;
@@ -908,7 +978,7 @@ Status Database::rebuild_features(const Featurizer& featurizer, int feature_vers
 }
 
 Status Database::rebuild_motions(const MotionFitter& fitter, int fit_version, bool force,
-                                 const Progress& progress) {
+                                 const Progress& progress, std::vector<std::string>* skipped) {
   if (!is_open()) return Status::Error("database not open");
   return impl_->txn([&]() -> Status {
     sqlite3* db = impl_->db;
@@ -930,14 +1000,21 @@ Status Database::rebuild_motions(const MotionFitter& fitter, int fit_version, bo
     std::int64_t done = 0;
     for (const auto& [id, json] : todo) {
       sim::CrowdClip clip;
-      std::string name = impl_->path + ": clip " + std::to_string(id);
-      if (Status p = sim::parse_clip_json(json, name, &clip); !p) return p;
+      const std::string name = "clip " + std::to_string(id);
       sim::CrowdMotion m;
-      if (Status f = fitter(clip, &m); !f) return Status::Error(name + ": fit: " + f.message());
-      if (m.label.empty()) m.label = clip.label;
-      if (Status w = set_motion(id, m, fit_version); !w) return w;
+      Status p = sim::parse_clip_json(json, name, &clip);
+      if (p) {
+        p = fitter(clip, &m);
+        if (!p) p = Status::Error(name + ": fit: " + p.message());
+      }
       ++done;
       if (progress) progress(done, static_cast<std::int64_t>(todo.size()));
+      if (!p) {  // skipped and listed; its recordings are left out of the examples
+        if (skipped) skipped->push_back(p.message());
+        continue;
+      }
+      if (m.label.empty()) m.label = clip.label;
+      if (Status w = set_motion(id, m, fit_version); !w) return w;
     }
     return Status::Ok();
   });
@@ -953,9 +1030,11 @@ Status Database::load_examples(int feature_version, int fit_version, ExampleSet*
           "SELECT r.id, r.clip_id, r.designer_id, c.label, d.synthetic, d.priority, f.dim, f.data "
           "FROM features f JOIN recordings r ON r.id = f.recording_id "
           "JOIN designers d ON d.id = r.designer_id JOIN clips c ON c.id = r.clip_id "
-          "WHERE f.feature_version = ?1 ORDER BY r.id");
+          "WHERE f.feature_version = ?1 AND r.clip_id IN "
+          "(SELECT clip_id FROM motions WHERE fit_version = ?2) ORDER BY r.id");
   if (Status p = st.prepared("load examples"); !p) return p;
   st.bind(1, feature_version);
+  st.bind(2, fit_version);
   int rc;
   int dim = -1;
   while ((rc = st.step()) == SQLITE_ROW) {

@@ -8,7 +8,15 @@
 //   {"type":"motion","clip":"<clip name>","fit_version":1,"motion":{crowdmotion JSON}}
 //   {"type":"recording","designer":"<name>","clip":"<clip name or empty>",
 //    "events":"<touch recording JSONL text>"}
+//   {"type":"end","designers":N,"clips":N,"motions":N,"recordings":N}  (last line, version 2)
+// The end line carries the number of lines of each type, so a file cut short (full disk,
+// interrupted copy) is refused instead of imported in part. Version 1 files have no end line.
 // Features are derived and not exported; run `crowdctl db rebuild` after an import.
+//
+// A damaged file (bad JSON, unknown type, missing field, bad meta or end line) is refused as
+// a whole. A well-formed recording or clip that cannot be used (no valid touch sample, no
+// track, a fit that fails, a clip that is missing) is rejected alone, naming its line, when
+// the import is given ImportChecks; the rest is imported.
 #include <cmath>
 #include <fstream>
 #include <map>
@@ -17,6 +25,7 @@
 #include <sstream>
 
 #include "control/database.h"
+#include "sim/file_io.h"
 
 namespace control {
 
@@ -24,7 +33,7 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kExportFormat = "crowdctl-db";
-constexpr int kExportVersion = 1;
+constexpr int kExportVersion = 2;
 
 struct ImportData {
   DbMeta meta;
@@ -42,6 +51,9 @@ struct ImportData {
     int line;
   };
   std::vector<Rec> recordings;
+  std::vector<std::string> rejected;     // "FILE:LINE: reason" of each row left out
+  std::map<std::string, int> bad_clips;  // clip name -> line of a clip rejected
+  std::set<std::string> fitted;          // clips with a motion at kMotionFitVersion in the file
 };
 
 Status field_error(const std::string& where, const std::string& field, const std::string& what) {
@@ -60,22 +72,28 @@ Status get_string(const json& j, const std::string& where, const char* key, std:
   return Status::Ok();
 }
 
-Status parse_all(const std::string& text, const std::string& source, ImportData* out) {
+/// Row checks: the same code `db rebuild` runs on stored rows (nullptr: syntax checks only).
+Status parse_all(const std::string& text, const std::string& source, ImportData* out,
+                 const ImportChecks* checks = nullptr) {
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
-  bool have_meta = false;
+  bool have_meta = false, have_end = false;
+  std::int64_t version = 0;
+  std::map<std::string, std::int64_t> lines_of;  // type -> lines seen
   std::set<std::string> designer_names, clip_names;
   while (std::getline(in, line)) {
     ++lineno;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find_first_not_of(" \t") == std::string::npos) continue;
     std::string where = source + ":" + std::to_string(lineno);
+    if (have_end) return Status::Error(where + ": a line after the end line");
     json j = json::parse(line, nullptr, false);
     if (j.is_discarded()) return Status::Error(where + ": not valid JSON");
     if (!j.is_object()) return Status::Error(where + ": expected a JSON object");
     std::string type;
     if (Status s = get_string(j, where, "type", &type); !s) return s;
+    ++lines_of[type];
     if (!have_meta && type != "meta")
       return Status::Error(where + ": the first line must be {\"type\":\"meta\",...} (got '" +
                            type + "')");
@@ -90,7 +108,9 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       if (v == j.end() || !v->is_number_integer())
         return field_error(where, "version", "must be an integer");
       if (v->get<std::int64_t>() > kExportVersion || v->get<std::int64_t>() < 1)
-        return field_error(where, "version", "is " + v->dump() + "; this program reads version 1");
+        return field_error(where, "version",
+                           "is " + v->dump() + "; this program reads versions 1 and 2");
+      version = v->get<std::int64_t>();
       auto syn = j.find("synthetic");
       if (syn != j.end() && !syn->is_boolean())
         return field_error(where, "synthetic", "must be true/false");
@@ -122,14 +142,22 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       auto c = j.find("clip");
       if (c == j.end() || !c->is_object())
         return field_error(where, "clip", "must be a crowdclip JSON object");
-      sim::CrowdClip clip;
-      if (Status s = sim::parse_clip_json(c->dump(), where + " (clip)", &clip); !s) return s;
-      if (clip.name != name)
-        return field_error(where, "name",
-                           "'" + name + "' differs from the clip's own name '" + clip.name + "'");
       if (name.empty()) return field_error(where, "name", "must not be empty");
       if (!clip_names.insert(name).second)
         return Status::Error(where + ": clip '" + name + "' listed twice");
+      sim::CrowdClip clip;
+      Status cs = sim::parse_clip_json(c->dump(), where + " (clip)", &clip);
+      if (cs && clip.name != name)
+        cs = field_error(where, "name",
+                         "'" + name + "' differs from the clip's own name '" + clip.name + "'");
+      if (cs && checks && clip.tracks.empty())
+        cs = Status::Error(where + ": clip '" + name + "' has no tracks");
+      if (!cs) {
+        if (!checks) return cs;
+        out->rejected.push_back(cs.message());
+        out->bad_clips[name] = lineno;
+        continue;
+      }
       out->clips.emplace_back(std::move(clip), lineno);
     } else if (type == "motion") {
       ImportData::Motion m;
@@ -154,6 +182,13 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
         return Status::Error(where + ": motion is not valid (NaN, weights, covariances)");
       if (!clip_names.count(m.clip))
         return field_error(where, "clip", "'" + m.clip + "' is not defined on an earlier line");
+      if (auto bad = out->bad_clips.find(m.clip); bad != out->bad_clips.end()) {
+        out->rejected.push_back(where + ": motion of clip '" + m.clip +
+                                "' left out (the clip, line " + std::to_string(bad->second) +
+                                ", was rejected)");
+        continue;
+      }
+      if (m.fit_version == kMotionFitVersion) out->fitted.insert(m.clip);
       out->motions.push_back(std::move(m));
     } else if (type == "recording") {
       ImportData::Rec r;
@@ -162,23 +197,91 @@ Status parse_all(const std::string& text, const std::string& source, ImportData*
       if (Status s = get_string(j, where, "designer", &designer); !s) return s;
       if (Status s = get_string(j, where, "clip", &clip, false); !s) return s;
       if (Status s = get_string(j, where, "events", &events); !s) return s;
-      if (Status s = parse_recording(events, where + " (events)", &r.rec); !s) return s;
-      if (r.rec.meta.designer != designer)
-        return field_error(where, "designer",
-                           "'" + designer + "' differs from the recording's session designer '" +
-                               r.rec.meta.designer + "'");
-      if (r.rec.meta.clip != clip)
-        return field_error(
+      Status rs = parse_recording(events, where + " (events)", &r.rec);
+      if (rs && r.rec.meta.designer != designer)
+        rs = field_error(where, "designer",
+                         "'" + designer + "' differs from the recording's session designer '" +
+                             r.rec.meta.designer + "'");
+      if (rs && r.rec.meta.clip != clip)
+        rs = field_error(
             where, "clip",
             "'" + clip + "' differs from the recording's session clip '" + r.rec.meta.clip + "'");
+      if (rs && checks) {
+        if (auto bad = out->bad_clips.find(clip); bad != out->bad_clips.end())
+          rs =
+              Status::Error(where + ": recording of clip '" + clip + "' left out (the clip, line " +
+                            std::to_string(bad->second) + ", was rejected)");
+      }
+      if (rs && checks && checks->featurizer) {
+        std::vector<float> f;
+        if (Status x = checks->featurizer(r.rec, &f); !x)
+          rs = Status::Error(where + ": recording unusable: " + x.message());
+      }
+      if (!rs) {
+        if (!checks) return rs;
+        out->rejected.push_back(rs.message());
+        continue;
+      }
       out->recordings.push_back(std::move(r));
+    } else if (type == "end") {
+      have_end = true;
+      for (const char* key : {"designers", "clips", "motions", "recordings"}) {
+        auto it = j.find(key);
+        if (it == j.end() || !it->is_number_integer() || it->get<std::int64_t>() < 0)
+          return field_error(where, key, "must be an integer >= 0 (lines of that type)");
+        std::string t(key);
+        t.pop_back();  // "designers" -> "designer"
+        if (it->get<std::int64_t>() != lines_of[t])
+          return Status::Error(where + ": the end line counts " + it->dump() + " " + key +
+                               " but the file holds " + std::to_string(lines_of[t]) +
+                               ": the file is damaged or incomplete");
+      }
     } else {
       return field_error(
           where, "type",
-          "'" + type + "' is unknown (expected meta, designer, clip, motion, recording)");
+          "'" + type + "' is unknown (expected meta, designer, clip, motion, recording, end)");
     }
   }
   if (!have_meta) return Status::Error(source + ": empty: no meta line");
+  if (version >= 2 && !have_end)
+    return Status::Error(source + ": ends at line " + std::to_string(lineno) +
+                         " without the end line {\"type\":\"end\",...}: the file is cut short "
+                         "(an interrupted export or copy); nothing imported");
+  // Clips the file carries no motion for must fit now, as `db rebuild` would fit them.
+  if (checks && checks->fitter) {
+    std::vector<std::pair<sim::CrowdClip, int>> kept;
+    for (auto& [clip, cline] : out->clips) {
+      if (out->fitted.count(clip.name)) {
+        kept.emplace_back(std::move(clip), cline);
+        continue;
+      }
+      sim::CrowdMotion m;
+      Status f = checks->fitter(clip, &m);
+      if (f && !m.valid()) f = Status::Error("the fitted motion is not valid");
+      if (!f) {
+        out->rejected.push_back(source + ":" + std::to_string(cline) + ": clip '" + clip.name +
+                                "' cannot be fitted: " + f.message());
+        out->bad_clips[clip.name] = cline;
+        continue;
+      }
+      if (m.label.empty()) m.label = clip.label;
+      out->motions.push_back({clip.name, kMotionFitVersion, std::move(m), cline});
+      kept.emplace_back(std::move(clip), cline);
+    }
+    out->clips = std::move(kept);
+    std::vector<ImportData::Rec> recs;
+    for (auto& r : out->recordings) {
+      auto bad = out->bad_clips.find(r.rec.meta.clip);
+      if (bad == out->bad_clips.end()) {
+        recs.push_back(std::move(r));
+        continue;
+      }
+      out->rejected.push_back(source + ":" + std::to_string(r.line) + ": recording of clip '" +
+                              r.rec.meta.clip + "' left out (the clip, line " +
+                              std::to_string(bad->second) + ", was rejected)");
+    }
+    out->recordings = std::move(recs);
+  }
   return Status::Ok();
 }
 
@@ -257,6 +360,13 @@ Status Database::export_jsonl(std::string* out) const {
              .dump()
       << "\n";
   }
+  o << json{{"type", "end"},
+            {"designers", designers.size()},
+            {"clips", clips.size()},
+            {"motions", motions.size()},
+            {"recordings", recs.size()}}
+           .dump()
+    << "\n";
   *out = o.str();
   return Status::Ok();
 }
@@ -264,19 +374,31 @@ Status Database::export_jsonl(std::string* out) const {
 Status Database::export_jsonl_file(const std::string& path_out) const {
   std::string text;
   if (Status s = export_jsonl(&text); !s) return s;
-  std::ofstream f(path_out, std::ios::binary);
-  if (!f) return Status::Error(path_out + ": cannot open for writing");
-  f << text;
-  f.close();
-  if (!f) return Status::Error(path_out + ": write failed");
-  return Status::Ok();
+  return sim::write_file_atomic(path_out, text);
 }
 
 Status Database::import_jsonl(const std::string& text, const std::string& source_name,
-                              std::int64_t* imported_recordings) {
+                              std::int64_t* imported_recordings, const ImportChecks* checks,
+                              std::vector<std::string>* rejected) {
   if (!is_open()) return Status::Error("database not open");
   ImportData d;
-  if (Status s = parse_all(text, source_name, &d); !s) return s;
+  if (Status s = parse_all(text, source_name, &d, checks); !s) return s;
+  if (checks) {  // a recording's clip must be in the file or already in the database
+    std::set<std::string> in_file;
+    for (const auto& c : d.clips) in_file.insert(c.first.name);
+    std::vector<ImportData::Rec> recs;
+    for (auto& r : d.recordings) {
+      std::int64_t cid = 0;
+      const std::string& clip = r.rec.meta.clip;
+      if (clip.empty() || in_file.count(clip) || find_clip(clip, &cid)) {
+        recs.push_back(std::move(r));
+        continue;
+      }
+      d.rejected.push_back(source_name + ":" + std::to_string(r.line) + ": recording of clip '" +
+                           clip + "' left out (no such clip in the file or the database)");
+    }
+    d.recordings = std::move(recs);
+  }
   std::int64_t n = 0;
   Status s = transaction([&]() -> Status {
     for (const auto& des : d.designers) {
@@ -330,15 +452,18 @@ Status Database::import_jsonl(const std::string& text, const std::string& source
     return Status::Ok();
   });
   if (s && imported_recordings) *imported_recordings = n;
+  if (s && rejected) *rejected = std::move(d.rejected);
   return s;
 }
 
-Status Database::import_jsonl_file(const std::string& path_in, std::int64_t* imported_recordings) {
+Status Database::import_jsonl_file(const std::string& path_in, std::int64_t* imported_recordings,
+                                   const ImportChecks* checks, std::vector<std::string>* rejected) {
   std::ifstream f(path_in, std::ios::binary);
   if (!f) return Status::Error(path_in + ": cannot open for reading");
   std::ostringstream ss;
   ss << f.rdbuf();
-  return import_jsonl(ss.str(), path_in, imported_recordings);
+  if (f.bad()) return Status::Error(path_in + ": read failed");
+  return import_jsonl(ss.str(), path_in, imported_recordings, checks, rejected);
 }
 
 }  // namespace control

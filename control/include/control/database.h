@@ -90,6 +90,13 @@ using Featurizer = std::function<Status(const Recording&, std::vector<float>*)>;
 /// Fits a crowd motion to a clip (sim::fit_crowd_motion by default).
 using MotionFitter = std::function<Status(const sim::CrowdClip&, sim::CrowdMotion*)>;
 
+/// Per-row checks of an import: the functions that derive a row's data (`db rebuild`'s), so
+/// a row that is stored can always be rebuilt. Empty functions are not run.
+struct ImportChecks {
+  Featurizer featurizer;  ///< every recording must featurize
+  MotionFitter fitter;    ///< every clip without a motion in the file must fit
+};
+
 enum class OpenMode { ReadOnly, ReadWrite, Create /* read-write, created if missing */ };
 
 /// Progress callback: (done, total). Called at most ~100 times per operation.
@@ -112,6 +119,9 @@ class Database {
   bool is_open() const;
   void close();
   const std::string& path() const;
+  /// How the file was opened when that matters to the user (read-only and immutable in a
+  /// directory this process cannot write); empty otherwise.
+  const std::string& notice() const;
 
   Status meta(DbMeta* out) const;
   Status set_provenance(bool synthetic, const std::string& provenance);
@@ -162,24 +172,38 @@ class Database {
   // --- derived data ---
   /// Recomputes features of every recording lacking features at `feature_version` (all of
   /// them if `force`), and deletes features of other versions. Sets meta.feature_version.
+  /// A recording that cannot be parsed or featurized is skipped (it stays without features,
+  /// so queries leave it out); `skipped` receives "recording ID: reason" for each.
   Status rebuild_features(const Featurizer& featurizer, int feature_version, bool force,
-                          const Progress& progress = nullptr, std::int64_t* rebuilt = nullptr);
-  /// Fits motions of clips lacking one at `fit_version` (all if force).
+                          const Progress& progress = nullptr, std::int64_t* rebuilt = nullptr,
+                          std::vector<std::string>* skipped = nullptr);
+  /// Fits motions of clips lacking one at `fit_version` (all if force). A clip that cannot be
+  /// parsed or fitted is skipped ("clip ID: reason" in `skipped`); its recordings are then
+  /// left out of load_examples.
   Status rebuild_motions(const MotionFitter& fitter, int fit_version, bool force,
-                         const Progress& progress = nullptr);
-  /// Examples with features at `feature_version` and motions at `fit_version`.
+                         const Progress& progress = nullptr,
+                         std::vector<std::string>* skipped = nullptr);
+  /// Examples with features at `feature_version` whose clip has a motion at `fit_version`.
   Status load_examples(int feature_version, int fit_version, ExampleSet* out) const;
 
   // --- JSON lines ---
   /// Export: {"type":"meta",...}, then designers, clips, recordings, one JSON object a line.
   Status export_jsonl(std::string* out) const;
   Status export_jsonl_file(const std::string& path) const;
-  /// Import (one transaction: all or nothing). Validates every line; errors name the line.
+  /// Import (one transaction). Validates every line; errors name the line. A damaged file
+  /// (bad JSON, unknown type, cut short before its end line) imports nothing. With `checks`,
+  /// each recording and clip is also checked with the code that derives its data, and an
+  /// unusable one (and what depends on it) is left out, its "FILE:LINE: reason" added to
+  /// `rejected`; without `checks` any bad row fails the whole import.
   /// Designers merge by name, clips by name (a clip with the same name but different data
   /// is an error), recordings are appended.
   Status import_jsonl(const std::string& text, const std::string& source_name,
-                      std::int64_t* imported_recordings = nullptr);
-  Status import_jsonl_file(const std::string& path, std::int64_t* imported_recordings = nullptr);
+                      std::int64_t* imported_recordings = nullptr,
+                      const ImportChecks* checks = nullptr,
+                      std::vector<std::string>* rejected = nullptr);
+  Status import_jsonl_file(const std::string& path, std::int64_t* imported_recordings = nullptr,
+                           const ImportChecks* checks = nullptr,
+                           std::vector<std::string>* rejected = nullptr);
 
   /// PRAGMA integrity_check; ok if "ok".
   Status integrity_check() const;
