@@ -322,8 +322,10 @@ namespace {
 /// Gaussian smoothing of each joint's coordinates over time (sigma in frames), edges
 /// renormalised.
 Positions smooth(const Positions& in, double sigma) {
-  if (sigma < 0.3 || in.num_frames < 3) return in;
-  const int r = std::max(1, static_cast<int>(std::ceil(3 * sigma)));
+  if (!(sigma >= 0.3) || in.num_frames < 3) return in;
+  // Radius 3 sigma, never wider than the take (beyond it the window is clipped anyway).
+  const double radius = std::ceil(3 * sigma);
+  const int r = radius >= in.num_frames ? in.num_frames : std::max(1, static_cast<int>(radius));
   std::vector<double> w(2 * r + 1);
   for (int k = -r; k <= r; ++k) w[k + r] = std::exp(-0.5 * k * k / (sigma * sigma));
   Positions out = in;
@@ -357,15 +359,64 @@ std::vector<FrameRange> runs(const std::vector<uint8_t>& mask, int min_len) {
   return r;
 }
 
+/// A duration in frames, rounded, within [0, n + 1]: durations are validated, frame rates
+/// come from files, and the product never overflows an int.
+int frames_of(double seconds, double fps, int n) {
+  const double f = std::round(seconds * fps);
+  if (!(f > 0)) return 0;
+  return f > n + 1.0 ? n + 1 : static_cast<int>(f);
+}
+
+Status check_range(const char* field, double v, double lo, double hi, const char* unit,
+                   bool allow_auto) {
+  if (allow_auto && v < 0 && std::isfinite(v)) return Status::Ok();
+  if (std::isfinite(v) && v >= lo && v <= hi) return Status::Ok();
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s = %g%s%s is outside [%g, %g]%s%s%s", field, v,
+                *unit ? " " : "", unit, lo, hi, *unit ? " " : "", unit,
+                allow_auto ? " (or < 0 for the default)" : "");
+  return Status::Error(buf);
+}
+
 }  // namespace
+
+Status validate_boxing_options(const BoxingOptions& o) {
+  const struct {
+    const char* field;
+    double v, lo, hi;
+    const char* unit;
+    bool allow_auto;
+  } checks[] = {
+      {"foot_height", o.foot_height, 0, 10, "m", true},
+      {"foot_speed", o.foot_speed, 0, 100, "m/s", true},
+      {"min_double_support", o.min_double_support, 0, kMaxBoxingDuration, "s", false},
+      {"smoothing", o.smoothing, 0, kMaxBoxingSmoothing, "s", false},
+      {"activity_k", o.activity_k, 1e-3, 1000, "", false},
+      {"activity_min", o.activity_min, 0, kMaxBoxingDuration, "s", false},
+      {"activity_merge_gap", o.activity_merge_gap, 0, kMaxBoxingDuration, "s", false},
+      {"min_action", o.min_action, 0, kMaxBoxingDuration, "s", false},
+      {"posture_threshold", o.posture_threshold, 0, 1e4, "rad", true},
+      {"action_threshold", o.action_threshold, 0, 1e4, "m", true},
+  };
+  for (const auto& c : checks)
+    if (Status s = check_range(c.field, c.v, c.lo, c.hi, c.unit, c.allow_auto); !s) return s;
+  if (o.up_axis < 0 || o.up_axis > 2)
+    return Status::Error("up_axis = " + std::to_string(o.up_axis) +
+                         " must be 0 (X), 1 (Y) or 2 (Z)");
+  if (o.min_edge_members < 1 || o.min_edge_members > 1000000)
+    return Status::Error("min_edge_members = " + std::to_string(o.min_edge_members) +
+                         " is outside [1, 1000000]");
+  return Status::Ok();
+}
 
 Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* out) {
   *out = BoxingAnalysis();
   const auto t_all = Clock::now();
+  if (Status s = validate_boxing_options(o); !s)
+    return Status::Error("boxing options: " + s.message());
   if (m.num_frames < 3)
     return Status::Error(m.source + ": boxing analysis needs at least 3 frames, found " +
                          std::to_string(m.num_frames));
-  if (o.up_axis < 0 || o.up_axis > 2) return Status::Error("up axis must be 0 (X), 1 (Y) or 2 (Z)");
   if (Status s = find_joint_roles(m.skeleton, &out->roles, o.roles); !s)
     return Status::Error(m.source + ": " + s.message());
   const Skeleton& sk = m.skeleton;
@@ -490,7 +541,7 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
 
   // Segmentation.
   t0 = Clock::now();
-  const int min_ds = std::max(1, static_cast<int>(std::lround(o.min_double_support * fps)));
+  const int min_ds = std::max(1, frames_of(o.min_double_support, fps, n));
   const std::vector<FrameRange> foot_ds = runs(out->double_support, min_ds);
   for (size_t i = 0; i + 1 < foot_ds.size(); ++i)
     out->movement_segments.push_back({foot_ds[i].end, foot_ds[i + 1].start});
@@ -505,7 +556,7 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
       for (int f = a; f <= b; ++f) grown[f] = 1;
     }
     std::vector<FrameRange> segs = runs(grown, 1);
-    const int gap = static_cast<int>(std::lround(o.activity_merge_gap * fps));
+    const int gap = frames_of(o.activity_merge_gap, fps, n);
     std::vector<FrameRange> merged;
     for (const FrameRange& s : segs) {
       if (!merged.empty() && s.start - merged.back().end - 1 < gap)
@@ -513,7 +564,7 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
       else
         merged.push_back(s);
     }
-    const int min_len = std::max(1, static_cast<int>(std::lround(o.activity_min * fps)));
+    const int min_len = std::max(1, frames_of(o.activity_min, fps, n));
     for (const FrameRange& s : merged) {
       if (s.end - s.start + 1 < min_len) continue;
       ActivitySegment a;
@@ -540,7 +591,7 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
     out->double_support_states = runs(quiet_ds, min_ds);
   }
   const auto& states = out->double_support_states;
-  const int min_action = static_cast<int>(std::lround(o.min_action * fps));
+  const int min_action = frames_of(o.min_action, fps, n);
   size_t next_act = 0;
   for (size_t i = 0; i + 1 < states.size(); ++i) {
     Action a;

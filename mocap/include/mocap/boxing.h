@@ -43,26 +43,36 @@ struct BoxingOptions {
   RoleNames roles;  ///< joint-name overrides (pelvis, feet, toes, hands, head)
   int up_axis = 1;  ///< 0 = X, 1 = Y, 2 = Z up [0..2]; usually 1 (Y up)
   // Feet and double support
-  double foot_height = -1;          ///< m above the floor [> 0]; < 0: 0.06 * body height
-  double foot_speed = -1;           ///< m/s [> 0]; < 0: 0.5 * body height per second
-  double min_double_support = 0.2;  ///< s [>= 0]; shorter double-support states are ignored
+  double foot_height = -1;          ///< m above the floor (0, 10]; < 0: 0.06 * body height
+  double foot_speed = -1;           ///< m/s (0, 100]; < 0: 0.5 * body height per second
+  double min_double_support = 0.2;  ///< s [0, 60]; shorter double-support states are ignored
   // Activity
-  double smoothing = 0.03;          ///< s [>= 0], Gaussian sigma on positions before differencing
-  double activity_k = 3.0;          ///< robust sigmas above the median energy [> 0]
-  double activity_min = 0.05;       ///< s [>= 0]: shorter activity segments are dropped
-  double activity_merge_gap = 0.1;  ///< s [>= 0]: closer activity segments are merged
-  double min_action = 0.2;          ///< s [>= 0]: shorter pure transitions are dropped (foot noise)
+  double smoothing = 0.03;          ///< s [0, 1], Gaussian sigma on positions before differencing
+  double activity_k = 3.0;          ///< robust sigmas above the median energy [0.001, 1000]
+  double activity_min = 0.05;       ///< s [0, 60]: shorter activity segments are dropped
+  double activity_merge_gap = 0.1;  ///< s [0, 60]: closer activity segments are merged
+  double min_action = 0.2;  ///< s [0, 60]: shorter pure transitions are dropped (foot noise)
   // Clustering thresholds
-  double posture_threshold = -1;  ///< rad summed over posture joints [> 0]; < 0: 0.2 rad * joints
-  double action_threshold = -1;   ///< m (mean over frames, summed over effective joints) [> 0];
-                                  ///< < 0: 0.12 * body height
+  double posture_threshold =
+      -1;                        ///< rad summed over posture joints (0, 1e4]; < 0: 0.2 rad * joints
+  double action_threshold = -1;  ///< m (mean over frames, summed over effective joints) (0, 1e4];
+                                 ///< < 0: 0.12 * body height
   /// Report effective joints per limb: the winning joint is replaced by its limb's role joint
   /// (hand, foot, head; trunk joints -> pelvis). At 30 fps the elbow and the wrist trade first
   /// place from punch to punch; limbs keep one punch type one effective joint. false = the
   /// thesis's raw joint.
   bool limb_effective_joints = true;
-  int min_edge_members = 3;  ///< CI counts Fat Edges with at least this many actions [>= 1]
+  int min_edge_members = 3;  ///< CI counts Fat Edges with at least this many actions [1, 1e6]
 };
+
+/// Largest Gaussian smoothing sigma [s]: a second already blurs every punch away.
+inline constexpr double kMaxBoxingSmoothing = 1.0;
+/// Largest duration option (min_double_support, activity_min, ...) [s].
+inline constexpr double kMaxBoxingDuration = 60.0;
+
+/// Checks every option against its range (NaN and inf are refused); the message names the
+/// field, its value and the range.
+Status validate_boxing_options(const BoxingOptions& o);
 
 /// Options with every derived (< 0) value resolved for a take (fps, span in metres).
 struct ResolvedOptions {
