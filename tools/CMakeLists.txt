@@ -1,9 +1,14 @@
 # tools: command-line programs over the libraries. `crowdctl` has git-style subcommands;
 # each subcommand family lives in its own cmd_*.cpp and registers itself in main.cpp.
+# The numeric checks shared by every program's command line (header only).
+add_library(crowdctl_cli INTERFACE)
+target_include_directories(crowdctl_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(crowdctl_cli INTERFACE CLI11::CLI11)
+
 file(GLOB CROWDCTL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/crowdctl/*.cpp)
 add_executable(crowdctl ${CROWDCTL_SOURCES})
 target_include_directories(crowdctl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/crowdctl ${LEMON_INCLUDE_DIRS})
-target_link_libraries(crowdctl PRIVATE sim content control mocap CLI11::CLI11
+target_link_libraries(crowdctl PRIVATE sim content control mocap crowdctl_cli CLI11::CLI11
   nlohmann_json::nlohmann_json PkgConfig::CAIRO Threads::Threads)
 
 # Interactive boxing skill-graph viewer (SDL2 + ImGui), a thin shell over mocap/.

@@ -131,7 +131,7 @@ void register_bench_boxing(CLI::App& bench) {
                 "Real-data directory (default $CROWDCTL_REAL_DATA or ../shared/data)");
   c->add_option("--reps", args->reps, "Repetitions (median reported)")
       ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
+      ->check(cli::Integer(1, 1000));
   c->add_flag("--json", args->json, "JSON output");
   c->add_flag("!--no-figures", args->figures, "Do not time the figures");
   c->callback([args]() {

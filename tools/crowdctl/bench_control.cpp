@@ -483,33 +483,33 @@ void register_bench_control(CLI::App& bench) {
   cmd->add_flag("--quiet", o->quiet, "No progress on stderr");
   cmd->add_option("--large", o->large,
                   "Generated examples for the approximate index [1000, 5000000]")
-      ->check(CLI::Range(1000, 5000000));
+      ->check(cli::Integer(1000, 5000000));
   cmd->add_option("--queries", o->queries, "Query gestures [10, 10000]")
-      ->check(CLI::Range(10, 10000));
+      ->check(cli::Integer(10, 10000));
   cmd->add_option("--build-recordings", o->build_recordings,
                   "Recordings in the benchmark database build [100, 100000]")
-      ->check(CLI::Range(100, 100000));
+      ->check(cli::Integer(100, 100000));
   cmd->add_option(
          "--large-queries", o->large_queries,
          "Queries against the large set, each also brute-forced [10, 10000] (capped by --queries)")
-      ->check(CLI::Range(10, 10000));
+      ->check(cli::Integer(10, 10000));
   cmd->add_flag(
       "--sweep", o->sweep,
       "Also measure a grid of approximate-index settings (PCA dims, trees, checks, rerank) "
       "on the same large set");
   cmd->add_option("--builds", o->builds,
                   "Independent builds of the chosen approximate index (FLANN's trees vary) [1, 10]")
-      ->check(CLI::Range(1, 10));
+      ->check(cli::Integer(1, 10));
   cmd->add_option("--pca-dims", o->approx.pca_dims, "Approximate index: PCA dimensions [1, dim]")
-      ->check(CLI::Range(1, 1024));
+      ->check(cli::Integer(1, 1024));
   cmd->add_option("--trees", o->approx.trees, "Approximate index: randomised kd-trees [1, 16]")
-      ->check(CLI::Range(1, 16));
+      ->check(cli::Integer(1, 16));
   cmd->add_option("--checks", o->approx.checks,
                   "Approximate index: leaves checked per query [1, 100000]")
-      ->check(CLI::Range(1, 100000));
+      ->check(cli::Integer(1, 100000));
   cmd->add_option("--rerank", o->approx.rerank_factor,
                   "Approximate index: candidates per neighbour [1, 100]")
-      ->check(CLI::Range(1, 100));
+      ->check(cli::Integer(1, 100));
   cmd->callback([o] {
     try {
       run(*o);

@@ -351,11 +351,12 @@ void register_bench_gmm(CLI::App& bench) {
       "EM fit of 2-D points (K=4, full) and BIC sweep K=1..6 vs scikit-learn 1.2 "
       "GaussianMixture, same data, settings and initial model (synthetic data)");
   cmd->add_option("--points", o->points, "number of synthetic 2-D points (default 10000)")
-      ->check(CLI::Range(10, 10000000));
+      ->check(cli::Integer(10, 10000000));
   cmd->add_option("--repeats", o->repeats,
                   "timed runs per side; the median is reported (default 15)")
-      ->check(CLI::Range(1, 1000));
-  cmd->add_option("--seed", o->seed, "seed of the synthetic data and of k-means++ (default 1)");
+      ->check(cli::Integer(1, 1000));
+  cmd->add_option("--seed", o->seed, "seed of the synthetic data and of k-means++ (default 1)")
+      ->check(cli::Integer<std::uint64_t>());
   cmd->add_option("--python", o->python,
                   "python interpreter with scikit-learn (default /usr/bin/python3)");
   cmd->add_option("--reference-script", o->script,

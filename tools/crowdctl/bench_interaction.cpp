@@ -356,12 +356,13 @@ void register_bench_interaction(CLI::App& bench) {
       "EMD vs POT/LEMON (200x200, 40x40), real frame EMD cost, query vs 100 clips of 300 frames");
   c->add_flag("--json", json, "print JSON");
   c->add_option("--problems", problems, "random 200x200 EMD problems [1, 1000]")
-      ->check(CLI::Range(1, 1000));
+      ->check(cli::Integer(1, 1000));
   c->add_option("--clips", clips, "clips in the index (windows of real recordings) [1, 10000]")
-      ->check(CLI::Range(1, 10000));
+      ->check(cli::Integer(1, 10000));
   c->add_option("--frames", frames, "frames per clip at 30 Hz [2, 100000]")
-      ->check(CLI::Range(2, 100000));
-  c->add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0, 256));
+      ->check(cli::Integer(2, 100000));
+  c->add_option("--threads", threads, "worker threads (0 = all cores)")
+      ->check(cli::Integer(0, 256));
   c->callback([] {
     const int t = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
     std::exit(run_bench(json, problems, clips, frames, t));

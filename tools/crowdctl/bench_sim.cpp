@@ -416,22 +416,22 @@ void register_bench_sim(CLI::App& bench) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--agents", o->agents, "agent counts to run (default 1000 10000 100000)")
-      ->check(CLI::Range(1, 2000000));
+      ->check(cli::Integer(1, 2000000));
   cmd->add_option("--max-steps", o->max_steps,
                   "steps per run (default: until all arrived for <= 2000 agents, capped at "
                   "20000; else 500)")
-      ->check(CLI::Range(1, 1000000));
+      ->check(cli::Integer(1, 1000000));
   cmd->add_option("--detour-agents", o->detour_agents,
                   "agents for the DetourCrowd side-by-side run (0 = skip; default 500)")
-      ->check(CLI::Range(0, 100000));
+      ->check(cli::Integer(0, 100000));
   cmd->add_option(
          "--repeats", o->repeats,
          "runs of each count up to 20000 agents; the run with the median mean (the slower "
          "middle one for an even count) is reported, with every run's mean (default 3; larger "
          "counts run once)")
-      ->check(CLI::Range(1, 25));
+      ->check(cli::Integer(1, 25));
   cmd->add_option("--dt", o->dt, "time step, s (default 0.25 as RVO2)")
-      ->check(CLI::Range(1e-4, 1.0));
+      ->check(cli::Real(1e-4, 1.0));
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o]() {

@@ -11,6 +11,7 @@
 #include "mocap/boxing.h"
 #include "mocap/bvh.h"
 #include "mocap/figures.h"
+#include "sim/file_io.h"
 
 namespace crowdctl {
 namespace {
@@ -137,6 +138,10 @@ nlohmann::json report(const std::string& file, const mocap::Motion& m,
 
 int run_analyze(const BoxingArgs& args) {
   namespace fs = std::filesystem;
+  if (mocap::Status s = mocap::validate_boxing_options(args.opt); !s) {  // before any loading
+    std::cerr << "crowdctl boxing: " << s.message() << "\n";
+    return 2;
+  }
   mocap::BvhOptions bo;
   if (args.units == "auto")
     bo.units = mocap::Units::kAuto;
@@ -190,13 +195,13 @@ int run_analyze(const BoxingArgs& args) {
     all.push_back(report(args.files[i], motions[i], analyses[i], figs[i]));
   nlohmann::json doc = {{"takes", all}};
   const std::string json_path = (fs::path(args.out_dir) / "boxing_report.json").string();
-  {
-    std::ofstream f(json_path);
-    f << doc.dump(2) << "\n";
-    if (!f) {
-      std::cerr << "crowdctl boxing: cannot write " << json_path << "\n";
-      return 1;
-    }
+  if (sim::Status s = sim::check_output_not_input(json_path, args.files, "--out report"); !s) {
+    std::cerr << "crowdctl boxing: " << s.message() << "\n";
+    return 1;
+  }
+  if (sim::Status s = sim::write_file_atomic(json_path, doc.dump(2) + "\n"); !s) {
+    std::cerr << "crowdctl boxing: " << s.message() << "\n";
+    return 1;
   }
   if (args.json) {
     std::cout << doc.dump(2) << "\n";
@@ -231,34 +236,46 @@ int run_analyze(const BoxingArgs& args) {
 }  // namespace
 
 void add_boxing_options(CLI::App* c, mocap::BoxingOptions* o) {
+  // The ranges are mocap::validate_boxing_options's (checked again there for library callers).
+  const double dmax = mocap::kMaxBoxingDuration;
   c->add_option("--foot-height", o->foot_height,
-                "Foot contact height above the floor, m (default 0.06 x skeleton span)");
-  c->add_option("--foot-speed", o->foot_speed,
-                "Foot contact speed, m/s (default 0.5 x span per s)");
+                "Foot contact height above the floor, m (default 0.06 x skeleton span)")
+      ->check(cli::Real(0, 10, "m", true));
+  c->add_option("--foot-speed", o->foot_speed, "Foot contact speed, m/s (default 0.5 x span per s)")
+      ->check(cli::Real(0, 100, "m/s", true));
   c->add_option("--min-double-support", o->min_double_support, "Shortest double-support state, s")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::Real(0, dmax, "s"));
   c->add_option("--smoothing", o->smoothing, "Gaussian sigma on positions before differencing, s")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::Real(0, mocap::kMaxBoxingSmoothing, "s"));
   c->add_option("--activity-k", o->activity_k,
                 "Activity threshold: robust sigmas above the median energy")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::Real(1e-3, 1000));
   c->add_option("--activity-min", o->activity_min, "Shortest activity segment, s")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::Real(0, dmax, "s"));
   c->add_option("--activity-merge-gap", o->activity_merge_gap,
                 "Merge activity segments closer than this, s")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::Real(0, dmax, "s"));
   c->add_option("--min-action", o->min_action, "Drop pure transitions shorter than this, s")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::Real(0, dmax, "s"));
   c->add_option("--posture-threshold", o->posture_threshold,
-                "Fat Node threshold, rad summed over joints (default 0.2 x joints)");
+                "Fat Node threshold, rad summed over joints (default 0.2 x joints)")
+      ->check(cli::Real(0, 1e4, "rad", true));
   c->add_option("--action-threshold", o->action_threshold,
-                "Fat Edge / action group threshold, m (default 0.12 x span)");
+                "Fat Edge / action group threshold, m (default 0.12 x span)")
+      ->check(cli::Real(0, 1e4, "m", true));
   c->add_option("--min-edge-members", o->min_edge_members,
                 "CI counts Fat Edges with at least this many actions")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(cli::Integer(1, 1000000));
   c->add_option("--up-axis", o->up_axis, "Up axis: 0 X, 1 Y, 2 Z")
       ->capture_default_str()
-      ->check(CLI::Range(0, 2));
+      ->check(cli::Integer(0, 2));
   c->add_option("--pelvis", o->roles.pelvis, "Pelvis joint name (overrides the convention)");
   c->add_option("--left-foot", o->roles.left_foot, "Left ankle joint name");
   c->add_option("--right-foot", o->roles.right_foot, "Right ankle joint name");

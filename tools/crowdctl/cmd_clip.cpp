@@ -273,8 +273,9 @@ void register_clip(CLI::App& app) {
     static std::uint64_t seed = 1;
     c->add_option("name", name, "Library clip name (see `clip list`)")->required();
     c->add_option("--agents", agents, "Number of characters [1, 100000]")
-        ->check(CLI::Range(1, 100000));
-    c->add_option("--seed", seed, "Random seed (deterministic)");
+        ->check(cli::Integer(1, 100000));
+    c->add_option("--seed", seed, "Random seed (deterministic)")
+        ->check(cli::Integer<std::uint64_t>());
     c->add_option("--out", out, "Output file: .json (project format) or .txt (ETH/UCY)")
         ->required();
     c->callback([] { run_generate(name, agents, seed, out); });
@@ -288,10 +289,10 @@ void register_clip(CLI::App& app) {
     c->add_option("clip", what, "A clip file (.json or ETH/UCY .txt) or a library clip name")
         ->required();
     c->add_option("--agents", agents, "Characters for a library clip [1, 100000]")
-        ->check(CLI::Range(1, 100000));
-    c->add_option("--seed", seed, "Seed for a library clip");
+        ->check(cli::Integer(1, 100000));
+    c->add_option("--seed", seed, "Seed for a library clip")->check(cli::Integer<std::uint64_t>());
     c->add_option("--steps", steps, "Normalised time steps of the feature [2, 256]")
-        ->check(CLI::Range(2, 256));
+        ->check(cli::Integer(2, 256));
     c->add_flag("--json", json, "Print JSON (the feature in its `crowdmotion` format)");
     c->callback([] { run_fit(what, agents, seed, steps, json); });
   }
@@ -307,14 +308,14 @@ void register_clip(CLI::App& app) {
     static bool json = false;
     c->add_option("file", file, "ETH/UCY text file (frame_id ped_id x y) or .json clip")
         ->required();
-    c->add_option("--window", window_s, "Window length in seconds (> 0)")
-        ->check(CLI::PositiveNumber);
+    c->add_option("--window", window_s, "Window length in seconds")
+        ->check(cli::Real(0, 3600, "s", true));
     c->add_option("--stride", stride, "Seconds between window starts; 0 = --window")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::Real(0, 3600, "s"));
     c->add_option("--max-windows", max_windows, "Evaluate at most N windows; 0 = all")
-        ->check(CLI::NonNegativeNumber);
+        ->check(cli::Integer<int>(0));
     c->add_option("--max-groups", max_groups, "Largest group count of the fitted motion [1, 8]")
-        ->check(CLI::Range(1, 8));
+        ->check(cli::Integer(1, 8));
     c->add_flag("--json", json,
                 "Print JSON: windows, representation_error, "
                 "constant_velocity_error, per-window figures");

@@ -20,6 +20,7 @@
 #include "content/library.h"
 #include "sim/clip.h"
 #include "sim/crowd.h"
+#include "sim/file_io.h"
 #include "sim/motion.h"
 
 namespace crowdctl {
@@ -331,18 +332,24 @@ void run_draw(const std::string& what, int agents, std::uint64_t seed, const std
   if (sim::Status s = sim::fit_crowd_motion(clip, fp, &m, &assign); !s) fail(s.message());
   const sim::CrowdFrame frame = sim::start_frame(clip);
   const std::string png = prefix + ".png", svg = prefix + ".svg";
+  for (const std::string& out : {png, svg})
+    if (sim::Status s = sim::check_output_not_input(out, {what}, "--out"); !s) fail(s.message());
+  // Each figure is written to a temporary file and renamed into place when complete.
+  sim::AtomicFile png_file, svg_file;
+  if (sim::Status s = png_file.open(png); !s) fail(s.message());
+  if (sim::Status s = svg_file.open(svg); !s) fail(s.message());
   {
     cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
     cairo_t* cr = cairo_create(surf);
     draw_clip_figure(cr, width, height, clip, m, assign, frame, synthetic);
     cairo_destroy(cr);
-    const cairo_status_t st = cairo_surface_write_to_png(surf, png.c_str());
+    const cairo_status_t st = cairo_surface_write_to_png(surf, png_file.temp_path().c_str());
     cairo_surface_destroy(surf);
     if (st != CAIRO_STATUS_SUCCESS)
       fail(png + ": cannot write PNG (" + cairo_status_to_string(st) + ")");
   }
   {
-    cairo_surface_t* surf = cairo_svg_surface_create(svg.c_str(), width, height);
+    cairo_surface_t* surf = cairo_svg_surface_create(svg_file.temp_path().c_str(), width, height);
     cairo_t* cr = cairo_create(surf);
     draw_clip_figure(cr, width, height, clip, m, assign, frame, synthetic);
     cairo_destroy(cr);
@@ -352,6 +359,8 @@ void run_draw(const std::string& what, int agents, std::uint64_t seed, const std
     if (st != CAIRO_STATUS_SUCCESS)
       fail(svg + ": cannot write SVG (" + cairo_status_to_string(st) + ")");
   }
+  if (sim::Status s = png_file.commit(); !s) fail(s.message());
+  if (sim::Status s = svg_file.commit(); !s) fail(s.message());
   std::printf("wrote %s and %s: %s, %zu characters, %d group(s)\n", png.c_str(), svg.c_str(),
               clip.name.c_str(), clip.tracks.size(), m.num_groups());
 }
@@ -529,11 +538,11 @@ void register_clip_figures(CLI::App& clip) {
         ->required();
     c->add_option("--out", prefix, "Output prefix: writes PREFIX.png and PREFIX.svg")->required();
     c->add_option("--agents", agents, "Characters for a library clip [1, 100000]")
-        ->check(CLI::Range(1, 100000));
-    c->add_option("--seed", seed, "Seed for a library clip");
-    c->add_option("--width", width, "Figure width, px [400, 4000]")->check(CLI::Range(400, 4000));
+        ->check(cli::Integer(1, 100000));
+    c->add_option("--seed", seed, "Seed for a library clip")->check(cli::Integer<std::uint64_t>());
+    c->add_option("--width", width, "Figure width, px [400, 4000]")->check(cli::Integer(400, 4000));
     c->add_option("--height", height, "Figure height, px [300, 4000]")
-        ->check(CLI::Range(300, 4000));
+        ->check(cli::Integer(300, 4000));
     c->callback([] { run_draw(what, agents, seed, prefix, width, height); });
   }
   {
@@ -545,15 +554,16 @@ void register_clip_figures(CLI::App& clip) {
     c->add_option("name", name, "Library clip name (default split2_x; see `clip list`)");
     c->add_option("--out", dir, "Directory for frame_NNNN.png")->required();
     c->add_option("--agents", agents, "Agents in the simulated crowd [1, 20000]")
-        ->check(CLI::Range(1, 20000));
+        ->check(cli::Integer(1, 20000));
     c->add_option("--frames", frames, "Number of PNG frames [1, 10000]")
-        ->check(CLI::Range(1, 10000));
+        ->check(cli::Integer(1, 10000));
     c->add_option("--fit-agents", fit_agents,
                   "Characters of the library clip the motion is fitted on [1, 5000]")
-        ->check(CLI::Range(1, 5000));
-    c->add_option("--seed", seed, "Seed (deterministic)");
-    c->add_option("--width", width, "Frame width, px [320, 4000]")->check(CLI::Range(320, 4000));
-    c->add_option("--height", height, "Frame height, px [240, 4000]")->check(CLI::Range(240, 4000));
+        ->check(cli::Integer(1, 5000));
+    c->add_option("--seed", seed, "Seed (deterministic)")->check(cli::Integer<std::uint64_t>());
+    c->add_option("--width", width, "Frame width, px [320, 4000]")->check(cli::Integer(320, 4000));
+    c->add_option("--height", height, "Frame height, px [240, 4000]")
+        ->check(cli::Integer(240, 4000));
     c->callback([] { run_play(name, dir, agents, frames, fit_agents, seed, width, height); });
   }
 }

@@ -22,6 +22,7 @@
 #include "control/mmg.h"
 #include "control/query.h"
 #include "control/synth.h"
+#include "sim/file_io.h"
 
 namespace crowdctl {
 void register_db_eval(CLI::App& db);  // cmd_db_eval.cpp
@@ -49,6 +50,7 @@ control::Progress stderr_progress(const char* what) {
 control::Database open_db(const std::string& path, control::OpenMode mode) {
   control::Database db;
   if (control::Status s = control::Database::open(path, mode, &db); !s) db_fail(s.message());
+  if (!db.notice().empty()) std::cerr << "crowdctl db: " << db.notice() << "\n";
   return db;
 }
 
@@ -68,45 +70,54 @@ void run_build(const BuildOpts& o) {
   std::error_code ec;
   if (fs::exists(o.out, ec)) {
     if (!o.force) db_fail(o.out + ": exists; pass --force to replace it");
-    // Only replace our own databases (or an empty file): never delete a foreign file.
+    // Only replace our own databases (or an empty file): never a foreign file.
     control::Database probe;
     control::Status s = control::Database::open(o.out, control::OpenMode::ReadOnly, &probe);
     if (!s && fs::file_size(o.out, ec) > 0)
       db_fail(o.out + ": refusing to replace a file that is not a crowdctl database (" +
               s.message() + ")");
-    probe.close();
-    fs::remove(o.out, ec);
-    fs::remove(o.out + "-wal", ec);
-    fs::remove(o.out + "-shm", ec);
   }
-  // Build into a temporary file, then rename: a killed build never leaves a half database.
-  std::string tmp = o.out + ".building";
-  fs::remove(tmp, ec);
-  fs::remove(tmp + "-wal", ec);
-  fs::remove(tmp + "-shm", ec);
+  // Build into a unique new file next to the output and rename it over the output at the
+  // end: a killed or failed build leaves the old database as it was, and concurrent builds
+  // of the same output never share a file (the last to finish wins, each one complete).
+  sim::AtomicFile out;
+  if (auto s = out.open(o.out); !s) db_fail(s.message());
+  const std::string tmp = out.temp_path();
+  auto remove_journals = [&ec](const std::string& f) {
+    fs::remove(f + "-wal", ec);
+    fs::remove(f + "-shm", ec);
+  };
   control::DefaultBuildParams p;
   p.gestures_per_style = o.per_style;
   p.agents = o.agents;
   p.seed = o.seed;
   p.styles = o.styles;
   p.max_recordings = o.max_recordings;
-  p.bulk_load = true;  // a new .building file, renamed into place only when complete
+  p.bulk_load = true;  // a new private file, renamed into place only when complete
   control::DefaultBuildStats st;
   {
-    control::Database db = open_db(tmp, control::OpenMode::Create);
-    control::Status s = control::build_default_database(db, p, stderr_progress("db build"), &st);
+    control::Database db;
+    control::Status s = control::Database::open(tmp, control::OpenMode::Create, &db);
+    if (s) s = control::build_default_database(db, p, stderr_progress("db build"), &st);
+    db.close();  // the last connection: checkpoints and removes the build's WAL
     if (!s) {
-      db.close();
-      fs::remove(tmp, ec);
-      fs::remove(tmp + "-wal", ec);
-      fs::remove(tmp + "-shm", ec);
-      db_fail(s.message());
+      remove_journals(tmp);
+      db_fail(s.message());  // `out` removes the temporary file
     }
   }
-  fs::rename(tmp, o.out, ec);
-  if (ec) db_fail(o.out + ": cannot rename the built database into place: " + ec.message());
-  fs::remove(tmp + "-wal", ec);
-  fs::remove(tmp + "-shm", ec);
+  remove_journals(tmp);
+  if (fs::exists(o.out, ec)) {
+    // The old file's write-ahead log must not outlive it (it would be applied to the new
+    // file): closing the last connection of a read-write open checkpoints and removes it.
+    control::Database old;
+    if (control::Database::open(o.out, control::OpenMode::ReadWrite, &old)) old.close();
+    if (fs::exists(o.out + "-wal", ec) && fs::file_size(o.out + "-wal", ec) > 0)
+      db_fail(o.out +
+              ": in use by another process (its write-ahead log is not empty); "
+              "close it and run the build again (the new build is discarded)");
+  }
+  if (auto s = out.commit(); !s) db_fail(s.message());
+  remove_journals(o.out);
   std::printf(
       "%s: synthetic default database: %lld clips, %lld recordings from %lld designer styles "
       "in %.2f s (clips+motion fits %.2f s, gestures+features %.2f s)\n",
@@ -181,18 +192,32 @@ void run_info(const std::string& path, bool as_json) {
   for (const auto& [l, n] : per_label) std::printf("    %-16s %d\n", l.c_str(), n);
 }
 
-void do_rebuild(control::Database& db, bool force) {
+/// Rebuilds derived data; returns the number of rows that could not be rebuilt (each listed
+/// on stderr with what to do about it). The other rows are rebuilt and committed.
+std::size_t do_rebuild(control::Database& db, bool force) {
+  std::vector<std::string> skipped;
   if (auto s = db.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion,
-                                  force, stderr_progress("motions"));
+                                  force, stderr_progress("motions"), &skipped);
       !s)
     db_fail(s.message());
   std::int64_t n = 0;
   if (auto s = db.rebuild_features(control::standard_featurizer(), control::kFeatureVersion, force,
-                                   stderr_progress("features"), &n);
+                                   stderr_progress("features"), &n, &skipped);
       !s)
     db_fail(s.message());
   std::printf("%s: features of %lld recordings rebuilt (feature version %d)\n", db.path().c_str(),
               static_cast<long long>(n), control::kFeatureVersion);
+  if (!skipped.empty()) {
+    std::fprintf(stderr,
+                 "crowdctl db: %s: %zu rows cannot be rebuilt and are left out of queries:\n",
+                 db.path().c_str(), skipped.size());
+    for (const auto& m : skipped) std::fprintf(stderr, "  %s\n", m.c_str());
+    std::fprintf(stderr,
+                 "crowdctl db: remove them with `crowdctl db delete --db %s --recording ID` "
+                 "(or --clip ID)\n",
+                 db.path().c_str());
+  }
+  return skipped.size();
 }
 
 // [SECTION] db query
@@ -328,6 +353,13 @@ void run_query(const QueryOpts& o) {
   control::QueryEngine engine;
   if (auto s = engine.load(db, qp); !s) db_fail(s.message());
   if (engine.size() == 0) db_fail(o.db + ": the database holds no examples");
+  std::int64_t stored = 0;
+  if (auto s = db.counts(nullptr, nullptr, &stored, nullptr, nullptr); s && stored > engine.size())
+    std::fprintf(stderr,
+                 "crowdctl db: warning: %s: %lld of %lld recordings have no usable features or "
+                 "crowd motion and are left out (`crowdctl db rebuild --db %s` lists them)\n",
+                 o.db.c_str(), static_cast<long long>(stored - engine.size()),
+                 static_cast<long long>(stored), o.db.c_str());
   std::vector<std::string> files;
   for (const auto& p : o.paths) collect_files(p, &files);
   if (files.empty()) db_fail("no .json/.jsonl files found in the given paths");
@@ -353,7 +385,7 @@ void run_query(const QueryOpts& o) {
     if (!s) {
       ++errors;
       jerrors.push_back({{"file", f}, {"error", s.message()}});
-      if (!o.json) std::printf("%s: error: %s\n", f.c_str(), s.message().c_str());
+      if (!o.json) std::fprintf(stderr, "%s: error: %s\n", f.c_str(), s.message().c_str());
       continue;
     }
     bool acc = a.status == control::AnswerStatus::Accepted;
@@ -433,6 +465,7 @@ void run_query(const QueryOpts& o) {
   }
   if (o.json) {
     std::cout << json{{"files", jfiles}, {"errors", jerrors}, {"summary", summary}}.dump(1) << "\n";
+    if (errors > 0) throw CLI::RuntimeError(1);
     return;
   }
   std::printf(
@@ -444,6 +477,10 @@ void run_query(const QueryOpts& o) {
     std::printf("accepted as:");
     for (const auto& [l, n] : taken_as) std::printf(" %s %d,", l.c_str(), n);
     std::printf("\n");
+  }
+  if (errors > 0) {
+    std::fprintf(stderr, "crowdctl db: query: %d of %zu files failed\n", errors, files.size());
+    throw CLI::RuntimeError(1);
   }
 }
 
@@ -512,7 +549,7 @@ void run_calibrate(const std::string& path, int negatives, std::uint64_t seed, b
 
 void register_db(CLI::App& app) {
   CLI::App* db = app.add_subcommand(
-      "db", "The example database: build, info, export, import, rebuild, query, eval");
+      "db", "The example database: build, info, export, import, delete, rebuild, query, eval");
   db->require_subcommand(1);
 
   static BuildOpts bo;
@@ -523,15 +560,16 @@ void register_db(CLI::App& app) {
   build
       ->add_option("--gestures-per-style", bo.per_style,
                    "Recordings per clip per designer style [1, 1000]")
-      ->check(CLI::Range(1, 1000));
+      ->check(cli::Integer(1, 1000));
   build->add_option("--agents", bo.agents, "Characters per library clip [2, 2000]")
-      ->check(CLI::Range(2, 2000));
-  build->add_option("--seed", bo.seed, "Seed (the build is deterministic for a seed)");
+      ->check(cli::Integer(2, 2000));
+  build->add_option("--seed", bo.seed, "Seed (the build is deterministic for a seed)")
+      ->check(cli::Integer<std::uint64_t>());
   build->add_option("--styles", bo.styles, "Designer styles to use (default: all)")->delimiter(',');
   build
       ->add_option("--max-recordings", bo.max_recordings,
                    "Stop after this many recordings (0 = all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::Integer<std::int64_t>(0));
   build->add_flag("--force", bo.force, "Replace an existing crowdctl database file");
   build->callback([] { run_build(bo); });
 
@@ -548,6 +586,10 @@ void register_db(CLI::App& app) {
   ex->add_option("--db", ex_db, "Database file")->required();
   ex->add_option("--out", ex_out, "Output .jsonl file")->required();
   ex->callback([] {
+    if (auto s =
+            sim::check_output_not_input(ex_out, {ex_db, ex_db + "-wal", ex_db + "-shm"}, "--out");
+        !s)
+      db_fail(s.message());
     control::Database d = open_db(ex_db, control::OpenMode::ReadOnly);
     if (auto s = d.export_jsonl_file(ex_out); !s) db_fail(s.message());
     std::printf("%s: exported to %s\n", ex_db.c_str(), ex_out.c_str());
@@ -555,18 +597,52 @@ void register_db(CLI::App& app) {
 
   static std::string im_db, im_in;
   static bool im_no_rebuild = false;
-  CLI::App* im =
-      db->add_subcommand("import", "Import JSON lines (all or nothing), then rebuild derived data");
+  CLI::App* im = db->add_subcommand(
+      "import",
+      "Import JSON lines, then rebuild derived data. A damaged or cut-short file imports "
+      "nothing; unusable recordings and clips are rejected (listed with their line, exit code 1) "
+      "and the rest imported");
   im->add_option("--db", im_db, "Database file (created if missing)")->required();
   im->add_option("input", im_in, "Input .jsonl file (from `db export`)")->required();
   im->add_flag("--no-rebuild", im_no_rebuild, "Do not recompute features and motions");
   im->callback([] {
+    if (auto s = sim::check_output_not_input(im_db, {im_in}, "--db"); !s) db_fail(s.message());
     control::Database d = open_db(im_db, control::OpenMode::Create);
     std::int64_t n = 0;
-    if (auto s = d.import_jsonl_file(im_in, &n); !s) db_fail(s.message());
-    std::printf("%s: imported %lld recordings from %s\n", im_db.c_str(), static_cast<long long>(n),
-                im_in.c_str());
-    if (!im_no_rebuild) do_rebuild(d, false);
+    control::ImportChecks checks{control::standard_featurizer(), control::standard_motion_fitter()};
+    std::vector<std::string> rejected;
+    if (auto s = d.import_jsonl_file(im_in, &n, &checks, &rejected); !s) db_fail(s.message());
+    for (const auto& r : rejected) std::fprintf(stderr, "crowdctl db: rejected: %s\n", r.c_str());
+    std::printf("%s: imported %lld recordings from %s; %zu rows rejected\n", im_db.c_str(),
+                static_cast<long long>(n), im_in.c_str(), rejected.size());
+    std::size_t skipped = im_no_rebuild ? 0 : do_rebuild(d, false);
+    if (!rejected.empty() || skipped) throw CLI::RuntimeError(1);
+  });
+
+  static std::string del_db;
+  static std::vector<std::int64_t> del_recordings, del_clips;
+  CLI::App* del =
+      db->add_subcommand("delete",
+                         "Delete recordings (with their features) or clips (with their recordings, "
+                         "features and motion) by id, e.g. the rows `db rebuild` lists");
+  del->add_option("--db", del_db, "Database file")->required();
+  del->add_option("--recording", del_recordings, "Recording id to delete (repeatable)")
+      ->check(cli::Integer<std::int64_t>(1));
+  del->add_option("--clip", del_clips, "Clip id to delete (repeatable)")
+      ->check(cli::Integer<std::int64_t>(1));
+  del->callback([] {
+    if (del_recordings.empty() && del_clips.empty())
+      db_fail("db delete: give --recording ID or --clip ID");
+    control::Database d = open_db(del_db, control::OpenMode::ReadWrite);
+    for (std::int64_t id : del_recordings) {
+      if (auto s = d.delete_recording(id); !s) db_fail(del_db + ": " + s.message());
+      std::printf("%s: recording %lld deleted\n", del_db.c_str(), static_cast<long long>(id));
+    }
+    for (std::int64_t id : del_clips) {
+      if (auto s = d.delete_clip(id); !s) db_fail(del_db + ": " + s.message());
+      std::printf("%s: clip %lld deleted with its recordings\n", del_db.c_str(),
+                  static_cast<long long>(id));
+    }
   });
 
   static std::string rb_db;
@@ -578,7 +654,7 @@ void register_db(CLI::App& app) {
   rb->add_flag("--force", rb_force, "Recompute everything");
   rb->callback([] {
     control::Database d = open_db(rb_db, control::OpenMode::ReadWrite);
-    do_rebuild(d, rb_force);
+    if (do_rebuild(d, rb_force) > 0) throw CLI::RuntimeError(1);
   });
 
   static QueryOpts qo;
@@ -591,12 +667,12 @@ void register_db(CLI::App& app) {
               "JSON output: files[] {file, status, label, confidence, ...}, summary");
   q->add_flag("--verbose", qo.verbose, "Neighbours, weights and the crowd motion for every file");
   q->add_option("--png", qo.png_dir, "Folder to draw each answer into (<file>.png)");
-  q->add_option("--k", qo.k, "Neighbours interpolated [1, 64]")->check(CLI::Range(1, 64));
+  q->add_option("--k", qo.k, "Neighbours interpolated [1, 64]")->check(cli::Integer(1, 64));
   q->add_option(
        "--threshold-factor", qo.factor,
        "Unknown if nearest distance > factor * 95th percentile of leave-one-out NN distances "
        "(default from `db calibrate` on synthetic data)")
-      ->check(CLI::PositiveNumber);
+      ->check(cli::Real(0, 100, "", true));
   q->callback([] { run_query(qo); });
 
   static std::string cal_db;
@@ -608,8 +684,9 @@ void register_db(CLI::App& app) {
                                      "held-out command gestures vs synthetic doodles");
   cal->add_option("--db", cal_db, "Database file")->required();
   cal->add_option("--negatives", cal_neg, "Synthetic doodles [10, 100000]")
-      ->check(CLI::Range(10, 100000));
-  cal->add_option("--seed", cal_seed, "Seed of the held-out gestures and doodles");
+      ->check(cli::Integer(10, 100000));
+  cal->add_option("--seed", cal_seed, "Seed of the held-out gestures and doodles")
+      ->check(cli::Integer<std::uint64_t>());
   cal->add_flag("--json", cal_json, "JSON output");
   cal->callback([] { run_calibrate(cal_db, cal_neg, cal_seed, cal_json); });
 

@@ -227,11 +227,12 @@ void register_db_eval(CLI::App& db) {
               "a database");
   c->add_option("--per-style", o->per_style,
                 "With --synthetic: gestures per style per clip [1, 50]")
-      ->check(CLI::Range(1, 50));
+      ->check(cli::Integer(1, 50));
   c->add_option("--agents", o->agents, "With --synthetic: characters per clip [2, 2000]")
-      ->check(CLI::Range(2, 2000));
-  c->add_option("--seed", o->seed, "With --synthetic: seed of clips and gestures");
-  c->add_option("--k", o->k, "Neighbours interpolated [1, 64]")->check(CLI::Range(1, 64));
+      ->check(cli::Integer(2, 2000));
+  c->add_option("--seed", o->seed, "With --synthetic: seed of clips and gestures")
+      ->check(cli::Integer<std::uint64_t>());
+  c->add_option("--k", o->k, "Neighbours interpolated [1, 64]")->check(cli::Integer(1, 64));
   c->add_flag("--json", o->json,
               "Print JSON: accuracy, crowd_error, rejection_rate, latency_ms, baselines {...}");
   c->add_flag("--no-baselines", o->no_baselines, "Evaluate ours only");

@@ -43,29 +43,29 @@ void add_common(CLI::App* c, Common& o) {
                 "Butepage-layout directory (class folders, annotation.txt); "
                 "default $CROWDCTL_REAL_DATA/interaction/butepage_hh");
   c->add_option("--fps", o.fps, "resample clips to this rate, Hz (0 < fps <= 120)")
-      ->check(CLI::Range(0.5, 120.0));
+      ->check(cli::Real(0.5, 120.0));
   c->add_option("--band", o.band, "DTW Sakoe-Chiba half-width, fraction of length [0,1]")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(cli::Real(0.0, 1.0));
   c->add_option("--samples-per-bone", o.samples, "points sampled inside each bone [0,16]")
-      ->check(CLI::Range(0, 16));
+      ->check(cli::Integer(0, 16));
   c->add_option("--weights", o.weights, "edge weights: uniform | inverse_length")
       ->check(CLI::IsMember({"uniform", "inverse_length"}));
   c->add_option("--length-scale", o.length_scale, "m, inverse_length weight 1/(len+scale) (>0)")
-      ->check(CLI::Range(1e-4, 10.0));
+      ->check(cli::Real(1e-4, 10.0));
   c->add_option("--position-weight", o.position_weight,
                 "ground distance: per m of endpoint "
                 "distance (>=0)")
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(cli::Real(0.0, 1e6));
   c->add_option("--direction-weight", o.direction_weight,
                 "ground distance: times (1-cos)/2 of the edge angle (>=0)")
-      ->check(CLI::Range(0.0, 1e6));
+      ->check(cli::Real(0.0, 1e6));
   c->add_option("--parts", o.parts,
                 "only edges touching these parts: comma list of torso, head, "
                 "right_arm, left_arm, right_hand, left_hand, hands, arms, all");
   c->add_option("--order", o.order, "people order: min (order-invariant) | recorded | leader")
       ->check(CLI::IsMember({"min", "recorded", "leader"}));
   c->add_option("--threads", o.threads, "worker threads (0 = all cores)")
-      ->check(CLI::Range(0, 256));
+      ->check(cli::Integer(0, 256));
 }
 
 bool to_options(const Common& c, mi::ClipOptions& clip, mi::ClipDistanceOptions& dist,
@@ -447,7 +447,7 @@ void register_interaction(CLI::App& app) {
   qu->add_option("--query-bvh", qu_qb,
                  "query from a BVH pair: PERSON_A.bvh PERSON_B.bvh (searched against --data)")
       ->expected(2);
-  qu->add_option("-k", qu_k, "results [1, 1000]")->check(CLI::Range(1, 1000));
+  qu->add_option("-k", qu_k, "results [1, 1000]")->check(cli::Integer(1, 1000));
   qu->add_option("--class", qu_class, "only segments of this class (waving, shaking, ...)");
   qu->add_flag("--json", qu_json, "print JSON");
   qu->callback([] { std::exit(run_query(qu_c, qu_q, qu_qb, qu_k, qu_class, qu_json)); });
@@ -465,7 +465,7 @@ void register_interaction(CLI::App& app) {
   fi->add_option("--query-bvh", fi_qb, "query from a BVH pair: PERSON_A.bvh PERSON_B.bvh")
       ->expected(2);
   fi->add_option("--recording-bvh", fi_rb, "recording from a BVH pair: A.bvh B.bvh")->expected(2);
-  fi->add_option("-k", fi_k, "matches [1, 100]")->check(CLI::Range(1, 100));
+  fi->add_option("-k", fi_k, "matches [1, 100]")->check(cli::Integer(1, 100));
   fi->callback([] { std::exit(run_find(fi_c, fi_q, fi_qb, fi_rec, fi_rb, fi_k)); });
 }
 

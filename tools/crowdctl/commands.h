@@ -2,6 +2,8 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include "cli_numbers.h"  // cli::Real, cli::Integer: the numeric option checks
+
 namespace crowdctl {
 void register_clip(CLI::App& app);         // cmd_clip.cpp: crowd clips (sim/, content/)
 void register_bench(CLI::App& app);        // cmd_bench.cpp: benchmarks side by side with references
