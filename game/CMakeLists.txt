@@ -13,5 +13,5 @@ add_executable(crowdctl-game ${GAME_SOURCES})
 target_include_directories(crowdctl-game PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(crowdctl-game PRIVATE GL_GLEXT_PROTOTYPES)
 target_link_libraries(crowdctl-game PRIVATE sim content control SDL2::SDL2 OpenGL::GL
-  PkgConfig::IMGUI PkgConfig::STB glm::glm CLI11::CLI11 nlohmann_json::nlohmann_json
+  PkgConfig::IMGUI PkgConfig::STB glm::glm crowdctl_cli CLI11::CLI11 nlohmann_json::nlohmann_json
   Threads::Threads ${CMAKE_DL_LIBS})

@@ -2,6 +2,7 @@
 #include "examples.h"
 
 #include <chrono>
+#include <cstdio>
 
 namespace game {
 
@@ -25,14 +26,21 @@ sim::Status ExampleStore::reload() {
   auto t0 = std::chrono::steady_clock::now();
   engine_ok_ = false;
   if (!db_.is_open()) return sim::Status::Error(error_);
+  std::vector<std::string> skipped;
   sim::Status s = db_.meta(&meta_);
   if (s) {
     // Make sure derived data exists for the current versions (a fresh or migrated file).
     s = db_.rebuild_features(control::standard_featurizer(params_.features),
-                             control::kFeatureVersion, false);
+                             control::kFeatureVersion, false, nullptr, nullptr, &skipped);
   }
   if (s)
-    s = db_.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion, false);
+    s = db_.rebuild_motions(control::standard_motion_fitter(), control::kMotionFitVersion, false,
+                            nullptr, &skipped);
+  // Rows that cannot be rebuilt are left out of the examples; say which, once each.
+  for (const std::string& m : skipped)
+    if (reported_.insert(m).second)
+      std::fprintf(stderr, "crowdctl-game: %s: left out of the examples: %s\n", path_.c_str(),
+                   m.c_str());
   if (s) s = engine_.load(db_, params_);
   if (!s) {
     error_ = s.message();

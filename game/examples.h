@@ -4,6 +4,7 @@
 #pragma once
 #include <cstdint>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,7 @@ class ExampleStore {
 
  private:
   std::string path_, error_;
+  std::set<std::string> reported_;  ///< rows already reported as left out (rebuild skips)
   control::Database db_;
   control::QueryEngine engine_;
   control::QueryParams params_;

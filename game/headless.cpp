@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "content/library.h"
+#include "sim/file_io.h"
 #include "sim/motion.h"
 
 namespace game {
@@ -70,6 +71,12 @@ void start_replay(App& app, double delay) {
 }  // namespace
 
 // [SECTION] Session (interactive or headless)
+std::int64_t headless_replay_frames(double end_time) {
+  const double n = (end_time + 8) / kFixedDt;
+  if (!std::isfinite(n) || n < 0 || n > static_cast<double>(kMaxHeadlessFrames)) return -1;
+  return static_cast<std::int64_t>(n);
+}
+
 int run_session(App& app) {
   const Options& o = app.opt;
   if (!app.load_scene(o.scene, o.agents)) return 1;
@@ -103,8 +110,20 @@ int run_session(App& app) {
   }
   if (!o.record.empty()) start_recording(app);
   int frames = o.frames;
-  if (o.headless && frames == 0)  // run through the replay and let the crowd act on it
-    frames = app.replay.loaded() ? static_cast<int>((app.replay.end_time() + 8) / kFixedDt) : 600;
+  if (o.headless && frames == 0) {  // run through the replay and let the crowd act on it
+    const std::int64_t n =
+        app.replay.loaded() ? headless_replay_frames(app.replay.end_time()) : 600;
+    if (n < 0) {
+      std::fprintf(stderr,
+                   "crowdctl-game: replay '%s': its last event is at t = %g s; a headless run "
+                   "through it would exceed %lld frames (%.0f s of game time). \"t\" is seconds "
+                   "since the session start: rebase absolute timestamps, or pass --frames N\n",
+                   o.replay.c_str(), app.replay.end_time(),
+                   static_cast<long long>(kMaxHeadlessFrames), kMaxHeadlessFrames * kFixedDt);
+      return 1;
+    }
+    frames = static_cast<int>(n);
+  }
   size_t logged = 0;
   auto prev = std::chrono::steady_clock::now();
   while (!app.quit) {
@@ -223,10 +242,8 @@ sim::Status write_report(const App& app, const std::string& path) {
                        {"sim", app.avg.sim},
                        {"render", app.avg.render},
                        {"total", app.avg.total}};
-  std::ofstream f(path);
-  if (!f) return sim::Status::Error("report: cannot write '" + path + "'");
-  f << j.dump(2) << "\n";
-  return f ? sim::Status::Ok() : sim::Status::Error("report: write to '" + path + "' failed");
+  sim::Status s = sim::write_file_atomic(path, j.dump(2) + "\n");
+  return s ? s : sim::Status::Error("report: " + s.message());
 }
 
 // [SECTION] Demo
@@ -419,8 +436,10 @@ int run_bench(App& app) {
       " load average now %.2f on %u cores)\n",
       load_average(), std::thread::hardware_concurrency());
   if (!app.opt.bench_json.empty()) {
-    std::ofstream f(app.opt.bench_json);
-    f << out.dump(2) << "\n";
+    if (sim::Status s = sim::write_file_atomic(app.opt.bench_json, out.dump(2) + "\n"); !s) {
+      std::fprintf(stderr, "crowdctl-game: --bench-json: %s\n", s.message().c_str());
+      return 1;
+    }
   }
   return 0;
 }

@@ -2,6 +2,12 @@
 #include "options.h"
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
+#include <utility>
+#include <vector>
+
+#include "cli_numbers.h"
+#include "sim/file_io.h"
 
 namespace game {
 
@@ -11,7 +17,7 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
       "finger, right-drag = two mirrored fingers, Shift+click pins a finger). See docs/game.md."};
   app.add_option("--scene", o->scene, "scene: open_field, canyon, forest, two_gates");
   app.add_option("--agents", o->agents, "crowd size [20, 5000]; default: the scene's")
-      ->check(CLI::Range(0, 20000));
+      ->check(cli::Integer(0, 20000));
   app.add_option("--db", o->db, "example database (SQLite; `crowdctl db build --out FILE`)");
   app.add_option("--record", o->record, "record this session's touches (.touch.jsonl)");
   app.add_option("--replay", o->replay, "replay a touch recording through the SDL event queue")
@@ -20,11 +26,11 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
                  "replay the recording's first finger as this mouse button (tests the emulation)")
       ->check(CLI::IsMember({"left", "right"}));
   app.add_option("--replay-delay", o->replay_delay, "s of game time before the replay starts")
-      ->check(CLI::Range(0.0, 60.0));
+      ->check(cli::Real(0.0, 60.0));
   app.add_flag("--headless", o->headless,
                "no visible window (SDL offscreen driver, else Xvfb); fixed 1/60 s time step");
   app.add_option("--frames", o->frames, "stop after N frames (0 = until closed)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::Integer<int>(0));
   app.add_option("--screenshot", o->screenshot, "write a PNG of the last frame");
   app.add_option("--report", o->report,
                  "write a JSON report (centroids, groups, answers to each gesture)");
@@ -33,7 +39,7 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
   app.add_flag("--bench", o->bench,
                "print FPS and the frame-time breakdown at 5,000 and 20,000 agents");
   app.add_option("--bench-frames", o->bench_frames, "frames per benchmark size")
-      ->check(CLI::Range(10, 100000));
+      ->check(cli::Integer(10, 100000));
   app.add_option("--bench-json", o->bench_json, "also write the benchmark figures as JSON");
   app.add_option("--designer", o->designer, "start in designer mode under this designer name");
   app.add_option("--clip", o->clip, "designer mode: the library clip to show");
@@ -43,14 +49,14 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
   app.add_flag("--autosave", o->autosave, "designer mode: save every finished gesture");
   app.add_option("--k", o->k, "neighbours interpolated")
       ->capture_default_str()
-      ->check(CLI::Range(1, 64));
+      ->check(cli::Integer(1, 64));
   app.add_option("--threshold-factor", o->threshold_factor,
                  "unknown-gesture threshold factor (default: control's QueryParams)")
       ->capture_default_str()
-      ->check(CLI::Range(0.01, 100.0));
-  app.add_option("--seed", o->seed, "crowd spawn seed");
-  app.add_option("--width", o->width, "window width")->check(CLI::Range(320, 7680));
-  app.add_option("--height", o->height, "window height")->check(CLI::Range(240, 4320));
+      ->check(cli::Real(0.01, 100.0));
+  app.add_option("--seed", o->seed, "crowd spawn seed")->check(cli::Integer<unsigned>());
+  app.add_option("--width", o->width, "window width")->check(cli::Integer(320, 7680));
+  app.add_option("--height", o->height, "window height")->check(cli::Integer(240, 4320));
   std::string sim_thread = "on";
   app.add_option("--sim-thread", sim_thread,
                  "on: the crowd step runs on a worker thread while the previous state renders; "
@@ -64,6 +70,21 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
   } catch (const CLI::ParseError& e) {
     *exit_code = app.exit(e);
     return false;
+  }
+  // An output never replaces an input (--record F --replay F would truncate the replay).
+  const std::vector<std::string> inputs = {o->replay, o->db, o->db.empty() ? "" : o->db + "-wal"};
+  using Output = std::pair<std::string, const char*>;
+  for (const auto& [out, what] :
+       {Output{o->record, "--record"}, Output{o->report, "--report"},
+        Output{o->screenshot, "--screenshot"}, Output{o->bench_json, "--bench-json"}}) {
+    sim::Status s = sim::check_output_not_input(out, inputs, what);
+    if (s && std::string(what) != "--record")  // nor the session being recorded
+      s = sim::check_output_not_input(out, {o->record}, what);
+    if (!s) {
+      std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
+      *exit_code = 2;
+      return false;
+    }
   }
   o->vsync = !no_vsync;
   o->sim_thread = sim_thread == "on";

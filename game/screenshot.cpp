@@ -6,6 +6,8 @@
 
 #include <vector>
 
+#include "sim/file_io.h"
+
 namespace game {
 
 sim::Status write_screenshot(const std::string& path, int width, int height) {
@@ -20,9 +22,12 @@ sim::Status write_screenshot(const std::string& path, int width, int height) {
     std::copy(px.begin() + static_cast<long>(y * row),
               px.begin() + static_cast<long>((y + 1) * row),
               flipped.begin() + static_cast<long>((height - 1 - y) * row));
-  if (!stbi_write_png(path.c_str(), width, height, 3, flipped.data(), static_cast<int>(row)))
-    return sim::Status::Error("screenshot: cannot write PNG '" + path +
-                              "' (does the directory exist and is it writable?)");
+  sim::AtomicFile out;  // complete or absent, never a cut PNG
+  if (sim::Status s = out.open(path); !s) return sim::Status::Error("screenshot: " + s.message());
+  if (!stbi_write_png(out.temp_path().c_str(), width, height, 3, flipped.data(),
+                      static_cast<int>(row)))
+    return sim::Status::Error("screenshot: cannot write PNG '" + path + "' (is the disk full?)");
+  if (sim::Status s = out.commit(); !s) return sim::Status::Error("screenshot: " + s.message());
   return sim::Status::Ok();
 }
 

@@ -10,5 +10,5 @@ file(GLOB BOXING_VIEWER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 add_executable(crowdctl-boxing-viewer ${BOXING_VIEWER_SOURCES})
 target_include_directories(crowdctl-boxing-viewer PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(crowdctl-boxing-viewer PRIVATE GL_GLEXT_PROTOTYPES)
-target_link_libraries(crowdctl-boxing-viewer PRIVATE mocap SDL2::SDL2 OpenGL::GL PkgConfig::IMGUI
-  PkgConfig::STB CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})
+target_link_libraries(crowdctl-boxing-viewer PRIVATE mocap sim SDL2::SDL2 OpenGL::GL PkgConfig::IMGUI
+  PkgConfig::STB crowdctl_cli CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads ${CMAKE_DL_LIBS})

@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include "cli_numbers.h"
+#include "sim/file_io.h"
 #include "viewer.h"
 
 namespace bv = boxing_viewer;
@@ -107,7 +109,11 @@ bool write_screenshot(const std::string& path, int w, int h) {
     std::copy(px.begin() + static_cast<long>(y * row),
               px.begin() + static_cast<long>((y + 1) * row),
               flip.begin() + static_cast<long>((h - 1 - y) * row));
-  return stbi_write_png(path.c_str(), w, h, 3, flip.data(), static_cast<int>(row)) != 0;
+  sim::AtomicFile out;  // complete or absent, never a cut PNG
+  return out.open(path) &&
+         stbi_write_png(out.temp_path().c_str(), w, h, 3, flip.data(), static_cast<int>(row)) !=
+             0 &&
+         out.commit();
 }
 
 // [SECTION] Drawing helpers
@@ -579,21 +585,32 @@ int main(int argc, char** argv) {
                "no visible window (SDL offscreen driver, else Xvfb); fixed 1/60 s step");
   app.add_option("--frames", o.frames,
                  "stop after N frames (0 = until closed; headless default 120)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cli::Integer<int>(0));
   app.add_option("--screenshot", o.screenshot, "write a PNG of the last frame");
   app.add_option("--report", o.report, "write a JSON report of the selection and the frames shown");
   app.add_option("--take", o.take, "take shown first (index into the files)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--select-node", o.node, "select Fat Node I at start");
-  app.add_option("--select-edge", o.edge, "select Fat Edge J at start (its members play)");
+      ->check(cli::Integer<int>(0));
+  app.add_option("--select-node", o.node, "select Fat Node I at start")
+      ->check(cli::Integer<int>(-1));
+  app.add_option("--select-edge", o.edge, "select Fat Edge J at start (its members play)")
+      ->check(cli::Integer<int>(-1));
   app.add_option("--speed", o.speed, "playback speed (x the take's frame rate)")
-      ->check(CLI::Range(0.05, 4.0));
+      ->check(cli::Real(0.05, 4.0));
   app.add_flag("--paused", o.paused, "start with the playback paused");
   app.add_option("--tab", o.tab, "graph shown first: fat or action")
       ->check(CLI::IsMember({"fat", "action"}));
-  app.add_option("--width", o.width, "window width")->check(CLI::Range(640, 7680));
-  app.add_option("--height", o.height, "window height")->check(CLI::Range(400, 4320));
+  app.add_option("--width", o.width, "window width")->check(cli::Integer(640, 7680));
+  app.add_option("--height", o.height, "window height")->check(cli::Integer(400, 4320));
   CLI11_PARSE(app, argc, argv);
+  for (const auto& [out, what] :
+       {std::pair{o.screenshot, "--screenshot"}, std::pair{o.report, "--report"}}) {
+    std::vector<std::string> inputs = o.files;
+    inputs.push_back(out == o.report ? o.screenshot : o.report);
+    if (sim::Status s = sim::check_output_not_input(out, inputs, what); !s) {
+      std::fprintf(stderr, "crowdctl-boxing-viewer: %s\n", s.message().c_str());
+      return 2;
+    }
+  }
 
   std::vector<bv::Take> takes;
   if (mocap::Status s = bv::load_takes(o.files, mocap::BoxingOptions(), &takes); !s) {
@@ -679,10 +696,8 @@ int main(int argc, char** argv) {
   }
   int code = frames < 0 ? 1 : 0;
   if (!o.report.empty()) {
-    std::ofstream f(o.report);
-    f << bv::report_json(v) << "\n";
-    if (!f) {
-      std::fprintf(stderr, "crowdctl-boxing-viewer: cannot write report '%s'\n", o.report.c_str());
+    if (sim::Status s = sim::write_file_atomic(o.report, bv::report_json(v) + "\n"); !s) {
+      std::fprintf(stderr, "crowdctl-boxing-viewer: report: %s\n", s.message().c_str());
       code = 1;
     }
   }

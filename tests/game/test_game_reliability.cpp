@@ -1,0 +1,149 @@
+// test_game_reliability.cpp - crowdctl-game never destroys the recording it replays and
+// never runs forever: an output path that is one of the inputs is refused before anything
+// is written, and a replay whose timestamps would need an absurd number of headless frames
+// (absolute clock times, t = 1e300) is refused with a message instead of looping.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "control/touch.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kGameBin = CROWDCTL_BINARY_DIR "/game/crowdctl-game";
+const std::string kShipped = CROWDCTL_SOURCE_DIR "/game/replays/drag_east.touch.jsonl";
+
+struct Scratch {
+  fs::path path;
+  Scratch() {
+    path = fs::temp_directory_path() / ("crowdctl_game_rel_" + std::to_string(::getpid()));
+    fs::create_directories(path);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    if (!std::getenv("CROWDCTL_KEEP_TEST_FILES")) fs::remove_all(path, ec);
+  }
+};
+
+std::string scratch(const std::string& name) {
+  static Scratch dir;
+  return (dir.path / name).string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+struct Run {
+  int code = -1;
+  std::string log;
+  double seconds = 0;
+};
+
+/// Runs the game headless with `args`, killed after `limit_s` (exit code 124 then).
+Run game(const std::string& args, int limit_s = 120) {
+  static int n = 0;
+  const std::string log = scratch("game" + std::to_string(++n) + ".log");
+  const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 timeout " + std::to_string(limit_s) + " '" +
+                          kGameBin + "' " + args + " > '" + log + "' 2>&1";
+  auto t0 = std::chrono::steady_clock::now();
+  int rc = std::system(cmd.c_str());
+  Run r;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.log = slurp(log);
+  return r;
+}
+
+std::string q(const std::string& s) {
+  return "'" + s + "'";
+}
+
+}  // namespace
+
+TEST_CASE("--record onto the file being replayed is refused and the file is kept",
+          "[game][severe]") {
+  const std::string replay = scratch("mine.touch.jsonl");
+  fs::copy_file(kShipped, replay, fs::copy_options::overwrite_existing);
+  const std::string before = slurp(replay);
+  REQUIRE(before.size() > 1000);
+  const std::string link = scratch("mine_link.touch.jsonl");
+  fs::remove(link);
+  fs::create_symlink(replay, link);
+  for (const std::string& out : {replay, link}) {
+    Run r = game("--headless --frames 30 --replay " + q(replay) + " --record " + q(out));
+    INFO(out << ":\n" << r.log);
+    CHECK(r.code != 0);
+    CHECK(r.log.find("--record") != std::string::npos);
+    CHECK(r.log.find("refusing to overwrite an input") != std::string::npos);
+    CHECK(slurp(replay) == before);
+  }
+  SECTION("Should refuse a report or screenshot onto the replay as well") {
+    for (const char* opt : {"--report", "--screenshot"}) {
+      Run r = game("--headless --frames 30 --replay " + q(replay) + " " + opt + " " + q(replay));
+      INFO(opt << ":\n" << r.log);
+      CHECK(r.code != 0);
+      CHECK(slurp(replay) == before);
+    }
+  }
+}
+
+TEST_CASE("a replay with absolute or absurd timestamps ends with a message, not a hang",
+          "[game][severe]") {
+  control::Recording rec;
+  REQUIRE(control::load_recording(kShipped, &rec));
+  SECTION("Should refuse 1.7e9 s (a Unix clock) added to every t") {
+    for (auto& e : rec.events) e.t += 1.7e9;
+  }
+  SECTION("Should refuse t = 1e300 on the last event") {
+    rec.events.back().t = 1e300;
+  }
+  const std::string path = scratch("absolute.touch.jsonl");
+  REQUIRE(control::save_recording(path, rec));
+  Run r = game("--headless --replay " + q(path), 60);
+  INFO(r.log);
+  CHECK(r.code == 1);
+  CHECK(r.log.find("absolute.touch.jsonl") != std::string::npos);
+  CHECK(r.log.find("--frames") != std::string::npos);
+  CHECK(r.seconds < 50);
+}
+
+TEST_CASE("numeric options refuse NaN, infinity and out-of-range values with the range", "[game]") {
+  for (const char* bad :
+       {"--threshold-factor nan", "--threshold-factor inf", "--replay-delay nan", "--seed -1",
+        "--seed 1e23", "--seed 18446744073709551616", "--frames -5", "--agents 2.5"}) {
+    Run r = game(std::string("--headless ") + bad, 30);
+    INFO(bad << ":\n" << r.log);
+    CHECK(r.code != 0);
+    CHECK(r.log.find("[") != std::string::npos);  // the range is in the message
+  }
+}
+
+TEST_CASE("the boxing viewer refuses a NaN or out-of-range speed with the range", "[game]") {
+  const std::string viewer = CROWDCTL_BINARY_DIR "/tools/boxing_viewer/crowdctl-boxing-viewer";
+  if (!fs::exists(viewer)) {
+    WARN("crowdctl-boxing-viewer not built; skipped");
+    return;
+  }
+  for (const char* bad : {"nan", "inf", "0", "1e9"}) {
+    const std::string log = scratch(std::string("viewer_") + bad + ".log");
+    const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 timeout 30 '" + viewer + "' '" + kShipped +
+                            "' --speed " + bad + " > '" + log + "' 2>&1";
+    int rc = std::system(cmd.c_str());
+    INFO("--speed " << bad << ": " << slurp(log));
+    CHECK((WIFEXITED(rc) && WEXITSTATUS(rc) != 0));
+    CHECK(slurp(log).find("[0.05, 4]") != std::string::npos);
+  }
+}
