@@ -69,6 +69,7 @@ struct App {
   std::string scene_setting;
   std::string message;         ///< transient status line
   std::string screenshot_now;  ///< if set, written after this frame's drawing
+  bool output_failed = false;  ///< an output file could not be written: stop, exit code 1
   bool benchmarking = false;   ///< bench: glFinish in the render phase, no panels moved
 
   // Frame pipeline: the crowd's step of frame N runs on `sim_worker` while frame N renders

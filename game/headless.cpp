@@ -108,7 +108,14 @@ int run_session(App& app) {
     if (o.replay_mouse == "right") app.replay.set_mouse_button(SDL_BUTTON_RIGHT);
     start_replay(app, o.replay_delay);
   }
-  if (!o.record.empty()) start_recording(app);
+  if (!o.record.empty()) {
+    // A path that cannot be written is reported now, not after the session.
+    start_recording(app);
+    if (sim::Status s = control::save_recording(o.record, app.session); !s) {
+      std::fprintf(stderr, "crowdctl-game: --record: %s\n", s.message().c_str());
+      return 1;
+    }
+  }
   int frames = o.frames;
   if (o.headless && frames == 0) {  // run through the replay and let the crowd act on it
     const std::int64_t n =
@@ -138,11 +145,15 @@ int run_session(App& app) {
     if (frames > 0 && app.frame >= frames) break;
     if (app.recording && app.play->log().size() != logged) {
       logged = app.play->log().size();  // keep the file current: a crash loses one gesture at most
-      control::save_recording(o.record, app.session);
+      if (sim::Status s = control::save_recording(o.record, app.session); !s) {
+        std::fprintf(stderr, "crowdctl-game: --record: %s\n", s.message().c_str());
+        app.output_failed = true;
+        break;
+      }
     }
   }
-  int code = 0;
-  if (app.recording) {
+  int code = app.output_failed ? 1 : 0;
+  if (app.recording && !app.output_failed) {
     sim::Status s = control::save_recording(o.record, app.session);
     if (!s) {
       std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());

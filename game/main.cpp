@@ -247,7 +247,11 @@ void run_frame(App& app, double dt) {
   auto t3u = std::chrono::steady_clock::now();
   if (!app.screenshot_now.empty()) {
     sim::Status s = write_screenshot(app.screenshot_now, app.cam.width, app.cam.height);
-    if (!s) std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
+    if (!s) {  // said at once, and the run stops with exit code 1
+      std::fprintf(stderr, "crowdctl-game: %s\n", s.message().c_str());
+      app.output_failed = true;
+      app.quit = true;
+    }
     app.screenshot_now.clear();
   }
   if (app.benchmarking) glFinish();

@@ -147,3 +147,16 @@ TEST_CASE("the boxing viewer refuses a NaN or out-of-range speed with the range"
     CHECK(slurp(log).find("[0.05, 4]") != std::string::npos);
   }
 }
+
+TEST_CASE("an output that cannot be written stops the game with exit code 1 at once", "[game]") {
+  const std::string missing = scratch("no_such_dir") + "/out";
+  Run rec = game("--headless --frames 600 --replay " + q(kShipped) + " --record " +
+                 q(missing + ".touch.jsonl"));
+  INFO(rec.log);
+  CHECK(rec.code == 1);
+  CHECK(rec.log.find("--record") != std::string::npos);
+  Run shot = game("--headless --frames 5 --screenshot " + q(missing + ".png"));
+  INFO(shot.log);
+  CHECK(shot.code == 1);
+  CHECK(shot.log.find("screenshot") != std::string::npos);
+}
