@@ -171,7 +171,7 @@ TEST_CASE("An export cut short, or with a line after its end, imports nothing",
   }
 }
 
-TEST_CASE("Rebuild skips and lists stored rows it cannot rebuild; the others are queried",
+TEST_CASE("Rebuild skips and lists stored rows it cannot rebuild, the others are queried",
           "[database][features]") {
   Database db;
   REQUIRE(Database::open(temp_db("skip.db"), OpenMode::Create, &db));

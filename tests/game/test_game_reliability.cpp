@@ -73,7 +73,7 @@ std::string q(const std::string& s) {
 
 }  // namespace
 
-TEST_CASE("--record onto the file being replayed is refused and the file is kept",
+TEST_CASE("a --record onto the file being replayed is refused and the file is kept",
           "[game][severe]") {
   const std::string replay = scratch("mine.touch.jsonl");
   fs::copy_file(kShipped, replay, fs::copy_options::overwrite_existing);

@@ -246,7 +246,7 @@ TEST_CASE("db import rejects recordings and clips that cannot be rebuilt, keepin
   CHECK(qr.out.find("1 files: 1 accepted") != std::string::npos);
 }
 
-TEST_CASE("db rebuild skips and lists a stored row it cannot rebuild; db delete removes it",
+TEST_CASE("db rebuild skips and lists a stored row it cannot rebuild, and db delete removes it",
           "[cli][severe]") {
   const std::string db = small_db("bad_row.db", 3);
   std::int64_t bad_id = 0, hollow_id = 0;
