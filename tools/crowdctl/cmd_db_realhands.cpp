@@ -275,25 +275,25 @@ void register_db_realhands(CLI::App& db) {
   c->add_flag("--no-mmg", o->no_mmg, "Skip the MMG rejection count");
   c->add_option("--zooms", o->p.zooms, "Zoom factors (px per metre x zoom) [> 0]")
       ->delimiter(',')
-      ->check(CLI::PositiveNumber)
+      ->check(cli::Real(0, 1e9, "", true))
       ->capture_default_str();
   c->add_option("--px-per-metre", o->p.px_per_metre, "Screen pixels per metre at zoom 1 [> 0]")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::Real(0, 1e9, "", true))
       ->capture_default_str();
   c->add_option("--spread", o->p.crowd_spread, "Controlled crowd's RMS spread, m [> 0]")
-      ->check(CLI::PositiveNumber)
+      ->check(cli::Real(0, 1e9, "", true))
       ->capture_default_str();
   c->add_option("--agents", o->p.agents, "Simulated crowd size [2, 2000]")
-      ->check(CLI::Range(2, 2000))
+      ->check(cli::Integer(2, 2000))
       ->capture_default_str();
   c->add_option("--dpi", o->p.evemu.screen_dpi, "Screen pixels per inch [1, 2000]")
-      ->check(CLI::Range(1.0, 2000.0))
+      ->check(cli::Real(1.0, 2000.0))
       ->capture_default_str();
   c->add_option("--device-width-mm", o->p.evemu.device_width_mm,
                 "Touch area width in mm for devices without a resolution [1, 5000]")
-      ->check(CLI::Range(1.0, 5000.0))
+      ->check(cli::Real(1.0, 5000.0, "mm"))
       ->capture_default_str();
-  c->add_option("--k", o->k, "Neighbours interpolated [1, 64]")->check(CLI::Range(1, 64));
+  c->add_option("--k", o->k, "Neighbours interpolated [1, 64]")->check(cli::Integer(1, 64));
   c->add_flag("--json", o->json, "JSON output: ours, then baselines {...}, all figures");
   c->add_flag("--per-file", o->per_file, "With --json: every file's outcome at every zoom");
   c->add_flag("--no-baselines", o->no_baselines, "Evaluate ours only");
