@@ -12,6 +12,7 @@
 #include "designer_tool.h"
 #include "examples.h"
 #include "input.h"
+#include "layout.h"
 #include "options.h"
 #include "play_tool.h"
 #include "renderer.h"
@@ -28,6 +29,27 @@ enum class Mode { Play, Designer };
 /// `sim_step` the step itself on the worker, overlapped with `render`.
 struct FrameTimes {
   double input = 0, control = 0, sim = 0, render = 0, total = 0, sim_step = 0;
+};
+
+/// What an outside harness needs to aim gestures: the camera and, per squad, where it is
+/// (the report's `start` and `end`; zones come from the scene).
+struct ViewState {
+  Camera cam;
+  struct Squad {
+    int id = 0, agents = 0;
+    sim::Vec2 centroid;
+    double spread = 0;
+    std::vector<sim::Vec2> hull;  ///< convex hull of its agents, world metres
+  };
+  std::vector<Squad> squads;
+};
+
+/// A window ImGui drew in the last frame (window pixels); `input` false for the banner,
+/// which lets touches through.
+struct PanelRect {
+  std::string name;
+  PixelRect rect;
+  bool input = true;
 };
 
 struct App {
@@ -52,6 +74,7 @@ struct App {
   bool quit = false;
   bool paused = false;
   bool show_help = true;
+  bool compact_panels = false;  ///< panels collapsed into the strip (F2, or the button)
 
   // Session recording (--record): every touch of the session, window pixels.
   bool recording = false;
@@ -63,7 +86,9 @@ struct App {
   struct RenderTimes {
     double world = 0, ui = 0, gpu = 0, swap = 0;
   } last_render;
-  std::vector<PixelRect> ui_rects;  ///< panels of the last frame
+  std::vector<PixelRect> ui_rects;      ///< panels of the last frame
+  std::vector<PanelRect> panels_drawn;  ///< every ImGui window of the last frame
+  ViewState view_start;                 ///< camera and squads when the session started
   sim::Vec2 centroid_start;
   int agents_setting = 200;  ///< the crowd-size panel's value
   std::string scene_setting;
@@ -89,6 +114,17 @@ struct App {
   void set_mode(Mode m);
   /// Loads a scene (by name) with n agents and fits the camera to it.
   bool load_scene(const std::string& name, int n);
+  /// The panel layout for the window now.
+  PanelLayout layout() const {
+    return panel_layout(cam.width, cam.height, compact_panels, show_help);
+  }
+  /// Play mode: fits the camera so the crowd and every objective zone lie in the part of
+  /// the window the panels leave free (layout().world), with a margin.
+  void fit_camera();
+  /// Collapses / expands the panels and refits the camera to the new free area.
+  void set_compact(bool compact);
+  /// The camera and squads now.
+  ViewState view() const;
 };
 
 /// Draws every ImGui panel of the current mode (panels.cpp).

@@ -13,6 +13,9 @@ struct Camera {
   sim::Vec2 center{0, 0};          ///< world point at the middle of the window, m
   double px_per_m = 12;            ///< zoom, pixels per metre [kMinZoom, kMaxZoom]
   int width = 1280, height = 720;  ///< window size, pixels
+  /// The part of the window no panel covers (pixels; x0 < x1, y0 < y1): fit() centres the
+  /// fitted rectangle in it. Empty (x1 <= x0) = the whole window.
+  double view_x0 = 0, view_y0 = 0, view_x1 = 0, view_y1 = 0;
 
   static constexpr double kMinZoom = 1.0;
   static constexpr double kMaxZoom = 200.0;
@@ -39,11 +42,19 @@ struct Camera {
     center += before - after;
   }
   void pan_pixels(double dx, double dy) { center += sim::Vec2(-dx / px_per_m, dy / px_per_m); }
-  /// Fits the world rectangle [lo, hi] into the window with a margin (fraction of the size).
+  /// Fits the world rectangle [lo, hi] into the free view (view_*, else the whole window)
+  /// with a margin (fraction of the size).
   void fit(sim::Vec2 lo, sim::Vec2 hi, double margin = 0.05) {
-    center = (lo + hi) * 0.5;
+    const bool has_view = view_x1 > view_x0 + 1 && view_y1 > view_y0 + 1;
+    const double x0 = has_view ? view_x0 : 0, x1 = has_view ? view_x1 : width;
+    const double y0 = has_view ? view_y0 : 0, y1 = has_view ? view_y1 : height;
     double w = std::max(hi.x - lo.x, 1.0), h = std::max(hi.y - lo.y, 1.0);
-    px_per_m = std::clamp(std::min(width / w, height / h) * (1 - 2 * margin), kMinZoom, kMaxZoom);
+    px_per_m =
+        std::clamp(std::min((x1 - x0) / w, (y1 - y0) / h) * (1 - 2 * margin), kMinZoom, kMaxZoom);
+    // The rectangle's middle at the view's middle.
+    const sim::Vec2 mid = (lo + hi) * 0.5;
+    center = {mid.x - ((x0 + x1) * 0.5 - width * 0.5) / px_per_m,
+              mid.y + ((y0 + y1) * 0.5 - height * 0.5) / px_per_m};
   }
   /// Column-major 4x4 world -> clip-space matrix for the shaders.
   void matrix(float out[16]) const {

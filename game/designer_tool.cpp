@@ -239,10 +239,13 @@ void DesignerTool::draw(Renderer& r, double t) const {
     r.polyline(pts, 5.0f, Rgba{255, 255, 255, static_cast<std::uint8_t>(220 * fade)});
 }
 
-void DesignerTool::panel(std::vector<PixelRect>* rects) {
-  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x - 400.f, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(390, 520), ImGuiCond_FirstUseEver);
-  ImGui::Begin("Designer mode");
+void DesignerTool::panel(std::vector<PixelRect>* rects, const PixelRect& place) {
+  ImGui::SetNextWindowPos(ImVec2(place.x0, place.y0), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(place.x1 - place.x0, std::min(520.f, place.y1 - place.y0)),
+                           ImGuiCond_Always);
+  ImGui::Begin(
+      "Designer mode", nullptr,
+      ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoSavedSettings);
   remember_window_rect(rects);
   char name[64];
   std::snprintf(name, sizeof name, "%s", designer.c_str());

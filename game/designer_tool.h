@@ -37,8 +37,9 @@ class DesignerTool {
   /// After input: takes finished gestures (saved at once with autosave).
   void update(double t, double dt);
   void draw(Renderer& r, double t) const;
-  /// The designer panel (ImGui); `rects` receives its rectangle.
-  void panel(std::vector<PixelRect>* rects);
+  /// The designer panel (ImGui), docked in `place` (window pixels: its width, at most its
+  /// height); `rects` receives its rectangle.
+  void panel(std::vector<PixelRect>* rects, const PixelRect& place);
 
   /// Saves the drawn gesture (if any). Returns false with a message.
   bool save(std::string* message);

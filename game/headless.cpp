@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "content/library.h"
+#include "content/scenes.h"
 #include "sim/motion.h"
 
 namespace game {
@@ -72,6 +73,7 @@ void start_replay(App& app, double delay) {
 // [SECTION] Session (interactive or headless)
 int run_session(App& app) {
   const Options& o = app.opt;
+  app.compact_panels = o.compact;
   if (!app.load_scene(o.scene, o.agents)) return 1;
   if (!o.designer.empty() || !o.clip.empty() || o.scene_crowd) {
     app.set_mode(Mode::Designer);
@@ -91,6 +93,11 @@ int run_session(App& app) {
       return 1;
     }
   }
+  // Before the replay: it is retargeted to the camera as it is then.
+  if (o.zoom != 1.0 && app.mode == Mode::Play) {
+    // Zoom about the crowd's centroid: it stays where it is on screen.
+    app.cam.zoom_at(app.cam.to_screen(app.world.centroid()), o.zoom);
+  }
   if (!o.replay.empty()) {
     sim::Status s = app.replay.load(o.replay);
     if (!s) {
@@ -102,6 +109,7 @@ int run_session(App& app) {
     start_replay(app, o.replay_delay);
   }
   if (!o.record.empty()) start_recording(app);
+  app.view_start = app.view();
   int frames = o.frames;
   if (o.headless && frames == 0)  // run through the replay and let the crowd act on it
     frames = app.replay.loaded() ? static_cast<int>((app.replay.end_time() + 8) / kFixedDt) : 600;
@@ -142,8 +150,77 @@ int run_session(App& app) {
 }
 
 // [SECTION] Report
+namespace {
+using nlohmann::json;
+
+json xy(sim::Vec2 p) {
+  return json::array({p.x, p.y});
+}
+json rect_json(sim::Vec2 lo, sim::Vec2 hi) {
+  return {{"min", xy(lo)}, {"max", xy(hi)}};
+}
+
+/// The camera, each squad and each zone, in world metres and window pixels.
+json view_json(const ViewState& v, const content::Scene& scene) {
+  const Camera& c = v.cam;
+  json j;
+  j["camera"] = {{"world_per_px", c.world_per_px()},
+                 {"world_origin", xy(c.world_origin())},
+                 {"width", c.width},
+                 {"height", c.height},
+                 {"px_per_m", c.px_per_m},
+                 {"center", xy(c.center)},
+                 {"view", {{"min", {c.view_x0, c.view_y0}}, {"max", {c.view_x1, c.view_y1}}}}};
+  json squads = json::array();
+  for (const ViewState::Squad& q : v.squads) {
+    json hw = json::array(), hs = json::array();
+    sim::Vec2 lo{1e18, 1e18}, hi{-1e18, -1e18};
+    for (sim::Vec2 p : q.hull) {
+      hw.push_back(xy(p));
+      sim::Vec2 s = c.to_screen(p);
+      hs.push_back(xy(s));
+      lo = {std::min(lo.x, s.x), std::min(lo.y, s.y)};
+      hi = {std::max(hi.x, s.x), std::max(hi.y, s.y)};
+    }
+    squads.push_back(
+        {{"squad", q.id},
+         {"agents", q.agents},
+         {"spread", q.spread},
+         {"centroid", {{"world", xy(q.centroid)}, {"screen", xy(c.to_screen(q.centroid))}}},
+         {"hull", {{"world", hw}, {"screen", hs}}},
+         {"screen_rect", q.hull.empty() ? json() : rect_json(lo, hi)}});
+  }
+  j["squads"] = squads;
+  json zones = json::array();
+  for (size_t z = 0; z < scene.zones.size(); ++z) {
+    const content::Zone& zone = scene.zones[z];
+    sim::Vec2 wlo{1e18, 1e18}, whi{-1e18, -1e18}, slo{1e18, 1e18}, shi{-1e18, -1e18};
+    json poly = json::array();
+    for (sim::Vec2 p : zone.polygon) {
+      poly.push_back(xy(p));
+      sim::Vec2 s = c.to_screen(p);
+      wlo = {std::min(wlo.x, p.x), std::min(wlo.y, p.y)};
+      whi = {std::max(whi.x, p.x), std::max(whi.y, p.y)};
+      slo = {std::min(slo.x, s.x), std::min(slo.y, s.y)};
+      shi = {std::max(shi.x, s.x), std::max(shi.y, s.y)};
+    }
+    json objectives = json::array();
+    for (size_t o = 0; o < scene.objectives.size(); ++o)
+      for (int oz : scene.objectives[o].zones)
+        if (oz == static_cast<int>(z)) objectives.push_back(o);
+    zones.push_back({{"zone", z},
+                     {"name", zone.name},
+                     {"objectives", objectives},
+                     {"world", rect_json(wlo, whi)},
+                     {"world_polygon", poly},
+                     {"screen", zone.polygon.empty() ? json() : rect_json(slo, shi)}});
+  }
+  j["zones"] = zones;
+  return j;
+}
+}  // namespace
+
 sim::Status write_report(const App& app, const std::string& path) {
-  using nlohmann::json;
   json j;
   const World& w = app.world;
   j["scene"] = w.scene().name;
@@ -179,6 +256,11 @@ sim::Status write_report(const App& app, const std::string& path) {
   j["positions_finite"] = !any_nan;
   json gestures = json::array();
   for (const GestureLogEntry& e : app.play->log()) {
+    std::string runner_up;
+    const std::string certainty =
+        e.status == "accepted"
+            ? certainty_words(e.neighbours, e.label, e.nearest_distance, e.threshold, &runner_up)
+            : "";
     json g = {{"frame_end", e.frame_end},
               {"frame_command", e.frame_command},
               {"frame_shown", e.frame_shown},
@@ -189,10 +271,16 @@ sim::Status write_report(const App& app, const std::string& path) {
               {"agents", e.agents},
               {"status", e.status},
               {"label", e.label},
+              {"guess", e.guess},
+              {"words", label_words(e.status == "accepted" ? e.label : e.guess)},
+              {"certainty", certainty},
+              {"runner_up", runner_up},
               {"confidence", e.confidence},
               {"nearest_distance", e.nearest_distance},
               {"threshold", e.threshold},
               {"groups", e.groups},
+              {"crowd_start",
+               {{"centroid", xy(e.crowd_start.centroid)}, {"spread", e.crowd_start.spread}}},
               {"message", e.message}};
     json nb = json::array();
     for (const auto& n : e.neighbours)
@@ -218,6 +306,18 @@ sim::Status write_report(const App& app, const std::string& path) {
   j["objective"] = {{"index", w.objective()},   {"of", w.scene().objectives.size()},
                     {"progress", w.progress()}, {"score", w.score()},
                     {"won", w.won()},           {"failed", w.failed()}};
+  // Where things are (for a harness that aims gestures): at the start and now.
+  j["start"] = view_json(app.view_start, w.scene());
+  j["end"] = view_json(app.view(), w.scene());
+  j["camera"] = j["start"]["camera"];
+  json panels = json::array();
+  for (const PanelRect& p : app.panels_drawn)
+    panels.push_back({{"name", p.name},
+                      {"min", {p.rect.x0, p.rect.y0}},
+                      {"max", {p.rect.x1, p.rect.y1}},
+                      {"input", p.input}});
+  j["panels"] = panels;
+  j["compact_panels"] = app.layout().compact;
   j["frame_ms_avg"] = {{"input", app.avg.input},
                        {"control", app.avg.control},
                        {"sim", app.avg.sim},
@@ -258,6 +358,7 @@ int run_demo(App& app) {
     // The game clock runs on across scenes (touch streams need non-decreasing time).
     const double t_begin = app.clock;
     start_replay(app, 0.5);
+    app.view_start = app.view();
     const double t_end = app.replay.end_time();
     const int f0 = app.frame;
     const int f_draw = f0 + static_cast<int>((0.5 + 0.75 * (t_end - t_begin - 0.5)) / kFixedDt);

@@ -14,6 +14,7 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <backends/imgui_impl_sdl.h>
 #include <imgui.h>
+#include <imgui_internal.h>  // the windows drawn in a frame (ImGuiContext::Windows)
 
 #include <chrono>
 #include <cstdio>
@@ -126,9 +127,65 @@ bool App::load_scene(const std::string& name, int n) {
   world.load(*s, n, opt.seed);
   scene_setting = s->name;
   agents_setting = world.num_agents();
-  cam.fit(s->world_min, s->world_max, 0.03);
+  fit_camera();
   centroid_start = world.centroid();
   return true;
+}
+
+namespace {
+void set_view(Camera* cam, const PanelLayout& l) {
+  cam->view_x0 = l.world.x0;
+  cam->view_y0 = l.world.y0;
+  cam->view_x1 = l.world.x1;
+  cam->view_y1 = l.world.y1;
+}
+}  // namespace
+
+void App::fit_camera() {
+  set_view(&cam, layout());
+  if (mode != Mode::Play) {
+    designer->refit();
+    return;
+  }
+  // The crowd and every zone of the scene, with 3 m round them.
+  sim::Vec2 lo{1e18, 1e18}, hi{-1e18, -1e18};
+  auto add = [&](sim::Vec2 p) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y)};
+  };
+  for (const sim::Vec2& p : world.sim().positions()) add(p);
+  for (const content::Zone& z : world.scene().zones)
+    for (const sim::Vec2& p : z.polygon) add(p);
+  if (lo.x > hi.x) {  // nothing to show: the whole scene
+    lo = world.scene().world_min;
+    hi = world.scene().world_max;
+  }
+  cam.fit(lo - sim::Vec2(3, 3), hi + sim::Vec2(3, 3), 0.03);
+}
+
+void App::set_compact(bool compact) {
+  compact_panels = compact;
+  fit_camera();
+}
+
+ViewState App::view() const {
+  ViewState v;
+  v.cam = cam;
+  for (int s : world.squad_ids()) {
+    ViewState::Squad q;
+    std::vector<int> a = world.agents_of({s});
+    sim::CrowdFrame f = world.frame_of(a);
+    q.id = s;
+    q.agents = static_cast<int>(a.size());
+    q.centroid = f.centroid;
+    q.spread = f.spread;
+    std::vector<sim::Vec2> pts;
+    pts.reserve(a.size());
+    for (int i : a) pts.push_back(world.sim().positions()[i]);
+    q.hull = convex_hull(std::move(pts));
+    v.squads.push_back(std::move(q));
+  }
+  return v;
 }
 
 void App::set_mode(Mode m) {
@@ -140,13 +197,14 @@ void App::set_mode(Mode m) {
   for (const auto& e : ups) cap.feed(e);
   cap.finish();
   mode = m;
+  set_view(&cam, layout());
   if (mode == Mode::Designer) {
     if (designer->clip().tracks.empty() && !content::clip_library().empty())
       designer->select_clip(opt.clip.empty() ? content::clip_library().front().name : opt.clip);
     else if (!designer->clip().tracks.empty())
       designer->refit();
   } else {
-    cam.fit(world.scene().world_min, world.scene().world_max, 0.03);
+    fit_camera();
   }
 }
 
@@ -169,11 +227,15 @@ void run_frame(App& app, double dt) {
     if (e.type == SDL_QUIT) app.quit = true;
     if (e.type == SDL_WINDOWEVENT && e.window.event == SDL_WINDOWEVENT_SIZE_CHANGED) {
       SDL_GL_GetDrawableSize(app.window, &app.cam.width, &app.cam.height);
+      app.fit_camera();  // the panels' columns moved: keep the crowd and the zones clear
     }
     if (e.type == SDL_KEYDOWN && !io.WantCaptureKeyboard) {
       switch (e.key.keysym.sym) {
         case SDLK_F1:
           app.show_help = !app.show_help;
+          break;
+        case SDLK_F2:
+          app.set_compact(!app.compact_panels);
           break;
         case SDLK_TAB:
           app.set_mode(app.mode == Mode::Play ? Mode::Designer : Mode::Play);
@@ -243,6 +305,14 @@ void run_frame(App& app, double dt) {
   app.ui_rects.clear();
   draw_panels(app);
   ImGui::Render();
+  // Every window drawn this frame (the report lists them; tests check what they cover).
+  app.panels_drawn.clear();
+  for (ImGuiWindow* w : ImGui::GetCurrentContext()->Windows) {
+    if (!w->Active || w->Hidden || (w->Flags & ImGuiWindowFlags_ChildWindow)) continue;
+    app.panels_drawn.push_back({w->Name,
+                                {w->Pos.x, w->Pos.y, w->Pos.x + w->Size.x, w->Pos.y + w->Size.y},
+                                (w->Flags & ImGuiWindowFlags_NoInputs) == 0});
+  }
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   auto t3u = std::chrono::steady_clock::now();
   if (!app.screenshot_now.empty()) {

@@ -49,6 +49,10 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(0.01, 100.0));
   app.add_option("--seed", o->seed, "crowd spawn seed");
+  app.add_option("--zoom", o->zoom,
+                 "play mode: start zoomed by this factor about the crowd's centroid")
+      ->check(CLI::Range(0.1, 10.0));
+  app.add_flag("--compact", o->compact, "start with the panels collapsed into a strip (F2)");
   app.add_option("--width", o->width, "window width")->check(CLI::Range(320, 7680));
   app.add_option("--height", o->height, "window height")->check(CLI::Range(240, 4320));
   std::string sim_thread = "on";

@@ -30,6 +30,9 @@ struct Options {
   /// Unknown-gesture threshold factor [> 0]: control's default (one source of truth,
   /// calibrated by `crowdctl db calibrate`); the panel's slider changes it live.
   double threshold_factor = control::QueryParams().threshold_factor;
+  /// Play mode: the start camera's zoom times this, about the crowd's centroid [0.1, 10]
+  double zoom = 1.0;
+  bool compact = false;  ///< start with the panels collapsed into the strip
   unsigned seed = 1;
   int width = 1280, height = 720;  ///< window size, pixels
   bool vsync = true;

@@ -15,11 +15,40 @@
 namespace game {
 namespace {
 
-void game_panel(App& app) {
-  ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
-  ImGui::Begin("crowdctl", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+// The controls help (F1): at most 40 characters a line, so it fits the 300 px column.
+constexpr const char* kHelp =
+    "touch: draw on the world with 1-4 fingers\n"
+    "mouse: left drag = one finger\n"
+    "  right drag = two fingers mirrored\n"
+    "    about the press point\n"
+    "  Ctrl + right drag = two fingers side\n"
+    "    by side, moving together\n"
+    "  Shift + click = pin an extra finger\n"
+    "start on a squad to command it alone\n"
+    "camera: WASD, arrows, middle drag, wheel\n"
+    "F2 = compact panels, Tab = designer";
+constexpr const char* kHelpShort =
+    "left drag = one finger, right drag = two mirrored fingers, Ctrl + right = two together, "
+    "Shift + click = pin a finger;  WASD / wheel = camera, F1 = help, Tab = designer";
+
+constexpr ImGuiWindowFlags kDocked =
+    ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoSavedSettings;
+
+/// Places the next window at `r`'s top (pivot y 0) or bottom (pivot y 1), its width `r`'s and
+/// its height at most `max_h`.
+void dock_next(const PixelRect& r, bool bottom, float max_h) {
+  ImGui::SetNextWindowPos(ImVec2(r.x0, bottom ? r.y1 : r.y0), ImGuiCond_Always,
+                          ImVec2(0, bottom ? 1.f : 0.f));
+  ImGui::SetNextWindowSizeConstraints(ImVec2(r.x1 - r.x0, 0),
+                                      ImVec2(r.x1 - r.x0, std::max(40.f, max_h)));
+}
+
+void game_panel(App& app, const PanelLayout& l) {
+  const float help = app.show_help ? PanelLayout::kHelpHeight + PanelLayout::kMargin : 0;
+  dock_next(l.left, false, l.left.y1 - l.left.y0 - help);
+  ImGui::Begin("crowdctl", nullptr, ImGuiWindowFlags_AlwaysAutoResize | kDocked);
   remember_window_rect(&app.ui_rects);
+  if (ImGui::Button("Collapse panels (F2)")) app.set_compact(true);
   int mode = app.mode == Mode::Play ? 0 : 1;
   if (ImGui::RadioButton("Play", &mode, 0)) app.set_mode(Mode::Play);
   ImGui::SameLine();
@@ -63,11 +92,13 @@ void game_panel(App& app) {
   ImGui::End();
 }
 
-void gesture_panel(App& app) {
-  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, 10), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(360, 250), ImGuiCond_FirstUseEver);
-  ImGui::Begin("Gesture answer");
+void gesture_panel(App& app, const PanelLayout& l) {
+  dock_next(l.right, false,
+            l.right.y1 - l.right.y0 - PanelLayout::kStatsHeight - PanelLayout::kMargin);
+  ImGui::SetNextWindowSize(ImVec2(l.right.x1 - l.right.x0, 250), ImGuiCond_Always);
+  ImGui::Begin("Gesture answer", nullptr, kDocked);
   remember_window_rect(&app.ui_rects);
+  ImGui::PushItemWidth(ImGui::GetContentRegionAvail().x * 0.5f);  // room for the labels
   control::QueryParams& p = app.store.params();
   ImGui::SliderInt("K", &p.k, 1, 16);
   bool k_done = ImGui::IsItemDeactivatedAfterEdit();
@@ -75,6 +106,7 @@ void gesture_panel(App& app) {
   if (ImGui::SliderFloat("threshold factor", &f, 0.2f, 5.0f, "%.2f")) p.threshold_factor = f;
   bool t_done = ImGui::IsItemDeactivatedAfterEdit();
   if (k_done || t_done) app.store.reload();
+  ImGui::PopItemWidth();
   ImGui::Text("unknown if nearest > T = %.3f",
               app.store.ready() ? app.store.engine().threshold() : 0.0);
   ImGui::Separator();
@@ -116,60 +148,83 @@ void gesture_panel(App& app) {
   ImGui::End();
 }
 
-void stats_panel(App& app) {
-  ImGui::SetNextWindowPos(ImVec2(app.cam.width - 370.f, app.cam.height - 168.f),
-                          ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(360, 158), ImGuiCond_FirstUseEver);
-  ImGui::Begin("Database and frame time");
+void stats_panel(App& app, const PanelLayout& l) {
+  dock_next(l.right, true, PanelLayout::kStatsHeight);
+  ImGui::SetNextWindowSize(ImVec2(l.right.x1 - l.right.x0, PanelLayout::kStatsHeight),
+                           ImGuiCond_Always);
+  ImGui::Begin("Database and frame time", nullptr, kDocked);
   remember_window_rect(&app.ui_rects);
   if (app.store.ready()) {
-    ImGui::Text("%s", app.store.path().c_str());
-    ImGui::Text("%d examples, %lld recordings, %lld designers%s", app.store.engine().size(),
-                static_cast<long long>(app.store.recordings()),
-                static_cast<long long>(app.store.designers()),
-                app.store.synthetic() ? " (synthetic content)" : "");
+    ImGui::TextWrapped("%s", app.store.path().c_str());
+    ImGui::TextWrapped("%d examples, %lld recordings, %lld designers%s", app.store.engine().size(),
+                       static_cast<long long>(app.store.recordings()),
+                       static_cast<long long>(app.store.designers()),
+                       app.store.synthetic() ? " (synthetic content)" : "");
   } else {
-    ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "%s", app.store.last_error().c_str());
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.5f, 0.4f, 1));
+    ImGui::TextWrapped("%s", app.store.last_error().c_str());
+    ImGui::PopStyleColor();
   }
   const FrameTimes& t = app.avg;
   ImGui::Text("frame %.2f ms (%.0f FPS)  agents %d", t.total, t.total > 0 ? 1000 / t.total : 0,
               app.mode == Mode::Play ? app.world.num_agents() : 0);
-  ImGui::Text("input %.2f  control %.2f  sim %.2f  render %.2f ms", t.input, t.control, t.sim,
-              t.render);
+  ImGui::Text("input %.2f control %.2f sim %.2f render %.2f", t.input, t.control, t.sim, t.render);
   ImGui::Text("crowd step %.2f ms (%s)", t.sim_step,
-              app.threaded_sim ? "worker thread, overlapped with render" : "main thread");
+              app.threaded_sim ? "worker thread" : "main thread");
   float parts[4] = {float(t.input), float(t.control), float(t.sim), float(t.render)};
   ImGui::PlotHistogram("##ft", parts, 4, 0, "input control sim render", 0,
                        std::max(1.0f, float(t.total)), ImVec2(-1, 24));
-  ImGui::Text("%s / %s", app.video_driver.c_str(), app.gl_renderer.c_str());
+  ImGui::TextWrapped("%s / %s", app.video_driver.c_str(), app.gl_renderer.c_str());
   ImGui::End();
 }
 
-void help_panel(App& app) {
+void help_panel(App& app, const PanelLayout& l) {
   if (!app.show_help) return;
-  ImGui::SetNextWindowPos(ImVec2(10, app.cam.height - 200.f), ImGuiCond_FirstUseEver);
-  ImGui::Begin("Controls (F1)", &app.show_help, ImGuiWindowFlags_AlwaysAutoResize);
+  dock_next(l.left, true, PanelLayout::kHelpHeight);
+  ImGui::Begin("Controls (F1)", &app.show_help, ImGuiWindowFlags_AlwaysAutoResize | kDocked);
   remember_window_rect(&app.ui_rects);
-  ImGui::TextUnformatted(
-      "touch: any number of fingers on the world\n"
-      "mouse: left drag = one finger\n"
-      "       right drag = two fingers mirrored about the press\n"
-      "         (along the pair: spread/pinch, across: rotate)\n"
-      "       Ctrl + right drag = two fingers moving together\n"
-      "       Shift + left click = pin an extra finger (Esc drops)\n"
-      "start a gesture on a squad to command it alone;\n"
-      "enclose several squads to command them together\n"
-      "camera: WASD / arrows / middle drag = pan, wheel = zoom");
+  ImGui::TextUnformatted(kHelp);
   ImGui::End();
 }
 
-void banner(App& app) {
+/// The compact strip: the objective on one line, the button that brings the panels back,
+/// and (F1) a line of controls.
+void strip_panel(App& app, const PanelLayout& l) {
+  ImGui::SetNextWindowPos(ImVec2(l.strip.x0, l.strip.y0), ImGuiCond_Always);
+  ImGui::SetNextWindowSize(ImVec2(l.strip.x1 - l.strip.x0, l.strip.y1 - l.strip.y0),
+                           ImGuiCond_Always);
+  ImGui::Begin("##strip", nullptr,
+               ImGuiWindowFlags_NoDecoration | kDocked | ImGuiWindowFlags_NoFocusOnAppearing);
+  remember_window_rect(&app.ui_rects);
+  if (ImGui::Button("Panels (F2)")) app.set_compact(false);
+  ImGui::SameLine();
+  if (app.mode == Mode::Designer) {
+    ImGui::TextUnformatted("Designer mode (Tab = play)");
+  } else {
+    const World& w = app.world;
+    const auto& objs = w.scene().objectives;
+    if (w.won()) {
+      ImGui::TextColored(ImVec4(0.4f, 1, 0.4f, 1), "All objectives done! Score %.0f", w.score());
+    } else if (!objs.empty()) {
+      const content::Objective& o = objs[w.objective()];
+      const double left = std::max(0.0, o.time_limit - w.objective_time());
+      ImGui::Text("%d/%zu: %s  |  %s%d:%02d  |  %.0f %%  |  score %.0f", w.objective() + 1,
+                  objs.size(), o.text.c_str(), w.failed() ? "time up (R) " : "", int(left) / 60,
+                  int(left) % 60, 100 * std::min(1.0, w.progress()), w.score());
+    }
+  }
+  if (app.show_help) ImGui::TextUnformatted(kHelpShort);
+  ImGui::End();
+}
+
+void banner(App& app, const PanelLayout& l) {
   if (app.mode != Mode::Play) return;
   bool bad = false;
   std::string text = app.play->banner(app.clock, &bad);
   if (text.empty()) return;
   ImVec2 sz = ImGui::CalcTextSize(text.c_str());
-  ImGui::SetNextWindowPos(ImVec2((app.cam.width - sz.x) * 0.5f - 12, 12));
+  ImGui::SetNextWindowPos(ImVec2(
+      std::max(l.banner.x0, (l.banner.x0 + l.banner.x1 - sz.x) * 0.5f - 8), l.banner.y0 + 6));
   ImGui::SetNextWindowBgAlpha(0.75f);
   ImGui::Begin("##banner", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs |
@@ -183,15 +238,23 @@ void banner(App& app) {
 }  // namespace
 
 void draw_panels(App& app) {
-  game_panel(app);
-  if (app.mode == Mode::Play) {
-    gesture_panel(app);
-  } else {
-    app.designer->panel(&app.ui_rects);
+  const PanelLayout l = app.layout();
+  if (l.compact) {
+    strip_panel(app, l);
+    banner(app, l);
+    return;
   }
-  stats_panel(app);
-  help_panel(app);
-  banner(app);
+  game_panel(app, l);
+  if (app.mode == Mode::Play) {
+    gesture_panel(app, l);
+  } else {
+    PixelRect r = l.right;
+    r.y1 -= PanelLayout::kStatsHeight + PanelLayout::kMargin;
+    app.designer->panel(&app.ui_rects, r);
+  }
+  stats_panel(app, l);
+  help_panel(app, l);
+  banner(app, l);
 }
 
 }  // namespace game

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 
 namespace game {
 namespace {
@@ -68,6 +69,7 @@ void PlayTool::finish_gesture(CapturedGesture cg, int frame) {
     }
   }
   e.squads = squads;
+  e.crowd_start = fr;
   std::vector<int> agents = world_->agents_of(squads);
   e.agents = static_cast<int>(agents.size());
   auto t0 = std::chrono::steady_clock::now();
@@ -81,6 +83,7 @@ void PlayTool::finish_gesture(CapturedGesture cg, int frame) {
   } else {
     e.status = control::answer_status_name(a.status);
     e.label = a.label;
+    e.guess = a.guess;
     e.confidence = a.confidence;
     e.nearest_distance = a.nearest_distance;
     e.threshold = a.threshold;
@@ -173,13 +176,79 @@ void PlayTool::draw(Renderer& r, double t) const {
   }
 }
 
+std::string label_words(const std::string& label) {
+  static const std::map<std::string, std::string> dirs = {
+      {"e", "east"}, {"ne", "north-east"}, {"n", "north"}, {"nw", "north-west"},
+      {"w", "west"}, {"sw", "south-west"}, {"s", "south"}, {"se", "south-east"}};
+  static const std::map<std::string, std::string> axes = {{"x", "east-west"},
+                                                          {"y", "north-south"},
+                                                          {"d1", "north-east to south-west"},
+                                                          {"d2", "north-west to south-east"}};
+  static const std::map<std::string, std::string> whole = {{"expand", "spread out"},
+                                                           {"contract", "close up"},
+                                                           {"rotate_cw", "turn clockwise"},
+                                                           {"rotate_ccw", "turn counter-clockwise"},
+                                                           {"turn_left", "walk and turn left"},
+                                                           {"turn_right", "walk and turn right"},
+                                                           {"turn_around", "walk and turn back"},
+                                                           {"circle", "form a ring"},
+                                                           {"scatter", "scatter"},
+                                                           {"gather", "gather"},
+                                                           {"gap", "open a gap"},
+                                                           {"split3_fan", "split in three (fan)"}};
+  if (auto it = whole.find(label); it != whole.end()) return it->second;
+  const size_t us = label.rfind('_');
+  if (us != std::string::npos) {
+    const std::string head = label.substr(0, us), tail = label.substr(us + 1);
+    auto dir = dirs.find(tail);
+    auto axis = axes.find(tail);
+    if (dir != dirs.end()) {
+      if (head == "move") return "move " + dir->second;
+      if (head == "column") return "form a column heading " + dir->second;
+      if (head == "wedge") return "form a wedge pointing " + dir->second;
+      if (head == "flank") return "flank " + dir->second;
+    }
+    if (axis != axes.end()) {
+      if (head == "split2") return "split in two (" + axis->second + ")";
+      if (head == "split3") return "split in three (" + axis->second + ")";
+      if (head == "line") return "form a line (" + axis->second + ")";
+      if (head == "merge") return "merge (" + axis->second + ")";
+    }
+  }
+  std::string out = label;
+  std::replace(out.begin(), out.end(), '_', ' ');
+  return out;
+}
+
+std::string certainty_words(const std::vector<control::QueryNeighbour>& neighbours,
+                            const std::string& label, double nearest, double threshold,
+                            std::string* runner_up) {
+  std::map<std::string, double> share;
+  double total = 0;
+  for (const auto& n : neighbours) {
+    share[n.label] += n.weight;
+    total += n.weight;
+  }
+  runner_up->clear();
+  double second = 0;
+  for (const auto& [l, w] : share)
+    if (l != label && w > second) {
+      second = w;
+      *runner_up = l;
+    }
+  const double own = total > 0 && share.count(label) ? share[label] / total : 0;
+  if (own < 0.6) return "not sure";
+  if (own >= 0.8 && threshold > 0 && nearest <= 0.6 * threshold) return "sure";
+  return "fairly sure";
+}
+
 std::string PlayTool::banner(double t, bool* bad) const {
   *bad = false;
   if (capture_.active()) {
     if (preview_ && preview_->status == control::AnswerStatus::Accepted) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "drawing... looks like '%s' (confidence %.2f)",
-                    preview_->label.c_str(), preview_->confidence);
+      std::snprintf(buf, sizeof buf, "drawing... looks like: %s",
+                    label_words(preview_->label).c_str());
       return buf;
     }
     return "drawing...";
@@ -188,18 +257,27 @@ std::string PlayTool::banner(double t, bool* bad) const {
   const GestureLogEntry& e = log_.back();
   char buf[256];
   if (e.status == "accepted") {
-    std::snprintf(buf, sizeof buf, "%s  -  confidence %.2f  (%d agents)", e.label.c_str(),
-                  e.confidence, e.agents);
+    std::string other;
+    const std::string sure =
+        certainty_words(e.neighbours, e.label, e.nearest_distance, e.threshold, &other);
+    if (sure == "not sure" && !other.empty())
+      std::snprintf(buf, sizeof buf, "%s - not sure: looked like %s or %s",
+                    label_words(e.label).c_str(), label_words(e.label).c_str(),
+                    label_words(other).c_str());
+    else
+      std::snprintf(buf, sizeof buf, "%s - %s", label_words(e.label).c_str(), sure.c_str());
   } else if (e.status == "unknown") {
     *bad = true;
     if (!store_->ready())
-      std::snprintf(buf, sizeof buf, "Unknown gesture: %s - the crowd does not move",
+      std::snprintf(buf, sizeof buf, "Not understood (%s) - the crowd does not move",
                     store_->last_error().c_str());
-    else
+    else if (!e.guess.empty())
       std::snprintf(buf, sizeof buf,
-                    "Unknown gesture (nearest example %.2f > threshold %.2f) - the crowd does "
-                    "not move",
-                    e.nearest_distance, e.threshold);
+                    "Not understood - the crowd does not move (closest: %s, too far from "
+                    "every example)",
+                    label_words(e.guess).c_str());
+    else
+      std::snprintf(buf, sizeof buf, "Not understood - the crowd does not move");
   } else {
     *bad = true;
     std::snprintf(buf, sizeof buf, "Gesture error: %s", e.message.c_str());

@@ -28,10 +28,15 @@ struct GestureLogEntry {
   int agents = 0;
   std::string status;  ///< "accepted", "unknown", or "error"
   std::string label;
+  std::string guess;  ///< the nearest examples' label even when unknown
   double confidence = 0, nearest_distance = 0, threshold = 0;
   std::vector<control::QueryNeighbour> neighbours;
   std::string message;  ///< error text or note
   int groups = 0;       ///< groups of the executed motion
+  /// The commanded agents' frame when the gesture started (when it ended, for squads it
+  /// encloses), world metres: with gestures far
+  /// enough apart, the next gesture's is where this one left the crowd.
+  sim::CrowdFrame crowd_start;
 };
 
 class PlayTool {
@@ -86,6 +91,17 @@ class PlayTool {
   std::optional<Pending> pending_;
   std::vector<GestureLogEntry> log_;
 };
+
+/// A label in a player's words: "move_ne" -> "move north-east", "split2_x" -> "split in two
+/// (east-west)", "expand" -> "spread out"; unknown labels with their underscores as spaces.
+std::string label_words(const std::string& label);
+/// How sure an answer is, in words, from its neighbours: "sure" (the winning label holds
+/// >= 80 % of the weight and the nearest example lies within 60 % of the threshold),
+/// "not sure" (the winning label holds < 60 %: the two strongest labels are named), else
+/// "fairly sure". `runner_up` receives the second strongest label ("" if none).
+std::string certainty_words(const std::vector<control::QueryNeighbour>& neighbours,
+                            const std::string& label, double nearest, double threshold,
+                            std::string* runner_up);
 
 /// Draws a crowd motion's groups (in `frame`) as Gaussian ellipses along their path.
 void draw_motion_preview(Renderer& r, const sim::CrowdMotion& m, const sim::CrowdFrame& frame,

@@ -83,7 +83,6 @@ int World::squad_at(sim::Vec2 p, double radius_m) const {
   return squad;
 }
 
-namespace {
 std::vector<sim::Vec2> convex_hull(std::vector<sim::Vec2> p) {
   std::sort(p.begin(), p.end(),
             [](sim::Vec2 a, sim::Vec2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
@@ -101,6 +100,8 @@ std::vector<sim::Vec2> convex_hull(std::vector<sim::Vec2> p) {
   h.resize(k - 1);
   return h;
 }
+
+namespace {
 bool inside_convex(const std::vector<sim::Vec2>& hull, sim::Vec2 q) {
   if (hull.size() < 3) return false;
   for (size_t i = 0; i < hull.size(); ++i)

@@ -9,6 +9,9 @@
 
 namespace game {
 
+/// Convex hull of `p` (monotone chain), counter-clockwise; fewer than 3 points come back as given.
+std::vector<sim::Vec2> convex_hull(std::vector<sim::Vec2> p);
+
 class World {
  public:
   /// Loads `scene` with `agents` characters [20, 20000] (spawn positions from content/).

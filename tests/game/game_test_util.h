@@ -1,0 +1,139 @@
+// game_test_util.h - what the game's end-to-end tests share: a scratch directory, the default
+// database (built once per process), running the game binary, reading its report, and
+// recordings aimed with the camera mapping the report gives.
+#pragma once
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "control/database.h"
+#include "control/query.h"
+#include "control/touch.h"
+
+namespace game_test {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+inline const std::string& game_binary() {
+  static const std::string path = CROWDCTL_BINARY_DIR "/game/crowdctl-game";
+  return path;
+}
+
+/// A scratch directory per test process, removed at exit (kept with CROWDCTL_KEEP_TEST_FILES).
+struct ScratchDir {
+  fs::path path;
+  ScratchDir() {
+    path = fs::temp_directory_path() / ("crowdctl_game_view_test_" + std::to_string(getpid()));
+    fs::create_directories(path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!std::getenv("CROWDCTL_KEEP_TEST_FILES")) fs::remove_all(path, ec);
+  }
+};
+
+inline fs::path tmp_dir() {
+  static ScratchDir dir;
+  return dir.path;
+}
+
+/// The default database (control::build_default_database), built once per process.
+inline const std::string& default_db() {
+  static std::string path = [] {
+    std::string p = (tmp_dir() / "default.db").string();
+    control::Database db;
+    REQUIRE(control::Database::open(p, control::OpenMode::Create, &db));
+    sim::Status s = control::build_default_database(db, control::DefaultBuildParams());
+    INFO(s.message());
+    REQUIRE(s);
+    return p;
+  }();
+  return path;
+}
+
+inline std::string q(const std::string& s) {
+  return "'" + s + "'";
+}
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// Runs the game with `args`; returns its exit code (output in `log`).
+inline int run_game(const std::string& args, const std::string& log) {
+  std::string cmd =
+      "ASAN_OPTIONS=detect_leaks=0 '" + game_binary() + "' " + args + " > '" + log + "' 2>&1";
+  int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+inline json read_report(const std::string& path) {
+  std::ifstream f(path);
+  REQUIRE(f.good());
+  return json::parse(f);
+}
+
+inline sim::Vec2 vec(const json& a) {
+  return {a[0].get<double>(), a[1].get<double>()};
+}
+
+/// A recording whose pixels mean what they mean on the screen the report describes: the
+/// report's start camera and whole-crowd frame (the game's replay retargeting is then the
+/// identity, so the events land exactly where they are aimed).
+inline control::Recording aimed_recording(const json& report) {
+  control::Recording rec;
+  const json& cam = report["start"]["camera"];
+  rec.meta.designer = "test";
+  rec.meta.source = "test";
+  rec.meta.screen_w = cam["width"].get<int>();
+  rec.meta.screen_h = cam["height"].get<int>();
+  rec.meta.world_per_px = cam["world_per_px"].get<double>();
+  rec.meta.world_origin = vec(cam["world_origin"]);
+  // The whole crowd's frame (one squad at the start of a scene).
+  const json& sq = report["start"]["squads"][0];
+  rec.meta.crowd.centroid = vec(sq["centroid"]["world"]);
+  rec.meta.crowd.spread = sq["spread"].get<double>();
+  return rec;
+}
+
+inline void add_event(control::Recording* rec, control::TouchType type, int finger, double t,
+                      sim::Vec2 px) {
+  control::TouchEvent e;
+  e.type = type;
+  e.finger = finger;
+  e.t = t;
+  e.x = px.x;
+  e.y = px.y;
+  rec->events.push_back(e);
+}
+
+/// Fingers moving from a[i] to b[i] (window pixels) over `dur` s at 60 Hz, eased in and out
+/// like a hand, starting at t0.
+inline void add_strokes(control::Recording* rec, const std::vector<sim::Vec2>& a,
+                        const std::vector<sim::Vec2>& b, double t0, double dur, int finger0 = 1) {
+  const int n = std::max(2, static_cast<int>(dur * 60));
+  for (size_t f = 0; f < a.size(); ++f)
+    add_event(rec, control::TouchType::Down, finger0 + int(f), t0 + 0.01 * f, a[f]);
+  for (int i = 1; i <= n; ++i) {
+    const double u = double(i) / n, s = u * u * (3 - 2 * u);
+    for (size_t f = 0; f < a.size(); ++f)
+      add_event(rec, control::TouchType::Move, finger0 + int(f), t0 + 0.01 * a.size() + dur * u,
+                a[f] + (b[f] - a[f]) * s);
+  }
+  for (size_t f = 0; f < a.size(); ++f)
+    add_event(rec, control::TouchType::Up, finger0 + int(f), t0 + 0.01 * a.size() + dur + 0.01 * f,
+              b[f]);
+}
+
+}  // namespace game_test
