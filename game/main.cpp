@@ -237,6 +237,13 @@ void run_frame(App& app, double dt) {
         case SDLK_F2:
           app.set_compact(!app.compact_panels);
           break;
+        case SDLK_F12: {  // a screenshot of this frame, next to --screenshot's file
+          std::string base = app.opt.screenshot.empty() ? "crowdctl" : app.opt.screenshot;
+          if (base.size() > 4 && base.compare(base.size() - 4, 4, ".png") == 0)
+            base.resize(base.size() - 4);
+          app.screenshot_now = base + "_f" + std::to_string(app.frame) + ".png";
+          break;
+        }
         case SDLK_TAB:
           app.set_mode(app.mode == Mode::Play ? Mode::Designer : Mode::Play);
           break;

@@ -119,8 +119,8 @@ void gesture_panel(App& app, const PanelLayout& l) {
       ImGui::Text("last: %s  confidence %.2f", e.label.c_str(), e.confidence);
     else
       ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "last: %s gesture", e.status.c_str());
-    ImGui::Text("nearest %.3f / T %.3f, %d finger(s), %d agents%s", e.nearest_distance, e.threshold,
-                e.fingers, e.agents, e.squads.empty() ? " (all)" : "");
+    ImGui::TextWrapped("nearest %.3f / T %.3f, %d finger(s), %d agents%s", e.nearest_distance,
+                       e.threshold, e.fingers, e.agents, e.squads.empty() ? " (all)" : "");
     ImGui::Text("answer %.2f ms, live preview %.2f ms", app.play->answer_ms(),
                 app.play->preview_ms());
     if (ImGui::BeginTable("nb", 4, ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders)) {
@@ -222,16 +222,21 @@ void banner(App& app, const PanelLayout& l) {
   bool bad = false;
   std::string text = app.play->banner(app.clock, &bad);
   if (text.empty()) return;
-  ImVec2 sz = ImGui::CalcTextSize(text.c_str());
-  ImGui::SetNextWindowPos(ImVec2(
-      std::max(l.banner.x0, (l.banner.x0 + l.banner.x1 - sz.x) * 0.5f - 8), l.banner.y0 + 6));
+  // At most the band's width (the text wraps), centred in it.
+  const float pad = 8, wrap = std::max(100.f, l.banner.x1 - l.banner.x0 - 2 * pad - 16);
+  ImVec2 sz = ImGui::CalcTextSize(text.c_str(), nullptr, false, wrap);
+  ImGui::SetNextWindowPos(
+      ImVec2(std::max(l.banner.x0 + pad, (l.banner.x0 + l.banner.x1 - sz.x) * 0.5f - pad),
+             l.banner.y0 + 4));
   ImGui::SetNextWindowBgAlpha(0.75f);
   ImGui::Begin("##banner", nullptr,
                ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_NoInputs |
                    ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoSavedSettings |
                    ImGuiWindowFlags_NoFocusOnAppearing | ImGuiWindowFlags_NoNav);
+  ImGui::PushTextWrapPos(ImGui::GetCursorPosX() + wrap);
   ImGui::TextColored(bad ? ImVec4(1, 0.45f, 0.35f, 1) : ImVec4(0.6f, 1, 0.6f, 1), "%s",
                      text.c_str());
+  ImGui::PopTextWrapPos();
   ImGui::End();  // NoInputs: not remembered as a panel, touches pass through
 }
 

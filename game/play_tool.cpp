@@ -272,9 +272,7 @@ std::string PlayTool::banner(double t, bool* bad) const {
       std::snprintf(buf, sizeof buf, "Not understood (%s) - the crowd does not move",
                     store_->last_error().c_str());
     else if (!e.guess.empty())
-      std::snprintf(buf, sizeof buf,
-                    "Not understood - the crowd does not move (closest: %s, too far from "
-                    "every example)",
+      std::snprintf(buf, sizeof buf, "Not understood - the crowd does not move (closest: %s)",
                     label_words(e.guess).c_str());
     else
       std::snprintf(buf, sizeof buf, "Not understood - the crowd does not move");
