@@ -23,7 +23,7 @@ struct PanelLayout {
   static constexpr float kMargin = 8;         ///< px between panels and the window's edge
   static constexpr float kLeftWidth = 300;    ///< px, game panel and help
   static constexpr float kRightWidth = 340;   ///< px, gesture answer, stats, designer
-  static constexpr float kHelpHeight = 172;   ///< px reserved for the help at the bottom left
+  static constexpr float kHelpHeight = 236;   ///< px reserved for the help at the bottom left
   static constexpr float kStatsHeight = 150;  ///< px, database and frame time
   static constexpr float kBannerHeight = 48;  ///< px band for the banner (2 lines)
   static constexpr float kStripLine = 26;     ///< px per line of the compact strip

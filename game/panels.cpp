@@ -17,19 +17,24 @@ namespace {
 
 // The controls help (F1): at most 40 characters a line, so it fits the 300 px column.
 constexpr const char* kHelp =
-    "touch: draw on the world with 1-4 fingers\n"
+    "move: drag one finger from the crowd\n"
+    "spread out: 2 fingers together in the\n"
+    "  middle, drawn a little apart\n"
+    "split: 2 fingers on the crowd's halves,\n"
+    "  pulled apart past its edge\n"
+    "turn: twist two fingers on the crowd\n"
     "mouse: left drag = one finger\n"
-    "  right drag = two fingers mirrored\n"
-    "    about the press point\n"
-    "  Ctrl + right drag = two fingers side\n"
-    "    by side, moving together\n"
+    "  right drag = 2 fingers mirrored about\n"
+    "    the press: from the crowd's middle,\n"
+    "    short = spread out, longer = split\n"
+    "  Ctrl + right drag = 2 fingers together\n"
     "  Shift + click = pin an extra finger\n"
     "start on a squad to command it alone\n"
     "camera: WASD, arrows, middle drag, wheel\n"
     "F2 = compact panels, Tab = designer";
 constexpr const char* kHelpShort =
-    "left drag = one finger, right drag = two mirrored fingers, Ctrl + right = two together, "
-    "Shift + click = pin a finger;  WASD / wheel = camera, F1 = help, Tab = designer";
+    "drag from the crowd = move; 2 fingers in the middle, a little apart = spread out; 2 fingers "
+    "on its halves, out past its edge = split | mouse: left = 1 finger, right = 2 mirrored";
 
 constexpr ImGuiWindowFlags kDocked =
     ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoSavedSettings;

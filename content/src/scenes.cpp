@@ -78,10 +78,11 @@ Scene open_field() {
   s.name = "open_field";
   s.title = "Open field (tutorial)";
   s.tutorial =
-      "Drag with one finger to move the crowd.\n"
-      "Pinch out to spread, pinch in to close up; twist two fingers to rotate.\n"
-      "Draw two fingers apart to split the crowd, together to merge it.\n"
-      "Reach the green zone, then the blue one, then hold both at once.";
+      "Move: drag one finger from the crowd to where it should go.\n"
+      "Spread out: two fingers together in the middle of the crowd, drawn a little apart.\n"
+      "Split: two fingers on the crowd's two halves, pulled apart out past its edge.\n"
+      "Turn: twist two fingers on the crowd.\n"
+      "Reach the green zone, then the blue one, then split the crowd to hold both at once.";
   s.world_min = {-40, -30};
   s.world_max = {40, 30};
   s.obstacles = {ngon({-5, 12}, 1.5, 7), ngon({8, -14}, 2.0, 6, 0.3), ngon({-20, -10}, 1.2, 5)};
@@ -103,7 +104,8 @@ Scene canyon() {
   s.title = "Canyon: the narrow pass";
   s.tutorial =
       "The only way through is a 4 m pass.\n"
-      "Form a column (or squeeze the crowd) before the pass, then spread out on the far side.";
+      "Drag the crowd (one finger, starting on it) to the mouth of the pass, then on through it "
+      "to the far side.";
   s.world_min = {-50, -25};
   s.world_max = {50, 25};
   // Canyon walls: two long rock masses leave a corridor that narrows to a 4 m pass at x = 0.
@@ -126,7 +128,8 @@ Scene forest() {
   s.name = "forest";
   s.title = "Forest";
   s.tutorial =
-      "Many trees: keep the crowd loose and moving, or split it round the thickets.\n"
+      "Many trees: drag the crowd (one finger, starting on it) along the paths, or split it "
+      "round the thickets (two fingers on its halves, pulled apart past its edge).\n"
       "Reach the clearing on the east side.";
   s.world_min = {-50, -30};
   s.world_max = {50, 30};
@@ -155,7 +158,8 @@ Scene two_gates() {
   s.title = "Two gates";
   s.tutorial =
       "A wall with two gates. Two flags lie behind it, one behind each gate.\n"
-      "Split the crowd in two and hold both flags at once.";
+      "Split the crowd north and south: two fingers on its upper and lower halves, pulled apart "
+      "past its edge. Then drag each squad (start on it) through its gate to its flag.";
   s.world_min = {-45, -30};
   s.world_max = {45, 30};
   // A wall at x in [0, 2] with gates of 5 m at y = +-15.
