@@ -18,23 +18,21 @@ namespace {
 // The controls help (F1): at most 40 characters a line, so it fits the 300 px column.
 constexpr const char* kHelp =
     "move: drag one finger from the crowd\n"
-    "spread out: 2 fingers together in the\n"
-    "  middle, drawn a little apart\n"
     "split: 2 fingers on the crowd's halves,\n"
     "  pulled apart past its edge\n"
-    "turn: twist two fingers on the crowd\n"
+    "spread out: 3+ fingers in the middle,\n"
+    "  opened out; 3+ closing in = close up\n"
     "mouse: left drag = one finger\n"
     "  right drag = 2 fingers mirrored about\n"
-    "    the press (a short drag from the\n"
-    "    crowd's middle spreads it out)\n"
+    "    the press point\n"
     "  Ctrl + right drag = 2 fingers together\n"
     "  Shift + click = pin an extra finger\n"
     "start on a squad to command it alone\n"
     "camera: WASD, arrows, middle drag, wheel\n"
     "F2 = compact panels, Tab = designer";
 constexpr const char* kHelpShort =
-    "drag from the crowd = move; 2 fingers in the middle, a little apart = spread out; 2 fingers "
-    "on its halves, out past its edge = split | mouse: left = 1 finger, right = 2 mirrored";
+    "drag from the crowd = move; 2 fingers on its halves pulled apart = split; 3+ fingers "
+    "opened out / closing in = spread out / close up | mouse: left = 1 finger, right = 2 mirrored";
 
 constexpr ImGuiWindowFlags kDocked =
     ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoSavedSettings;

@@ -84,6 +84,9 @@ void PlayTool::finish_gesture(CapturedGesture cg, int frame) {
     e.status = control::answer_status_name(a.status);
     e.label = a.label;
     e.guess = a.guess;
+    e.reason = a.reason;
+    e.placement = a.placement;
+    e.applied = a.applied;
     e.confidence = a.confidence;
     e.nearest_distance = a.nearest_distance;
     e.threshold = a.threshold;
@@ -268,7 +271,10 @@ std::string PlayTool::banner(double t, bool* bad) const {
       std::snprintf(buf, sizeof buf, "%s - %s", label_words(e.label).c_str(), sure.c_str());
   } else if (e.status == "unknown") {
     *bad = true;
-    if (!store_->ready())
+    if (e.reason == "tap")
+      std::snprintf(buf, sizeof buf,
+                    "A tap says nothing - drag from the crowd to move it (see Controls)");
+    else if (!store_->ready())
       std::snprintf(buf, sizeof buf, "Not understood (%s) - the crowd does not move",
                     store_->last_error().c_str());
     else if (!e.guess.empty())

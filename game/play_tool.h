@@ -28,7 +28,10 @@ struct GestureLogEntry {
   int agents = 0;
   std::string status;  ///< "accepted", "unknown", or "error"
   std::string label;
-  std::string guess;  ///< the nearest examples' label even when unknown
+  std::string guess;   ///< the nearest examples' label even when unknown
+  std::string reason;  ///< why unknown: "tap" (the fingers did not travel), "far", "empty"
+  control::GesturePlacement placement;  ///< read from the gesture (crowd-local, start frame)
+  control::PlacementApplied applied;    ///< what the placement changed in the motion
   double confidence = 0, nearest_distance = 0, threshold = 0;
   std::vector<control::QueryNeighbour> neighbours;
   std::string message;  ///< error text or note

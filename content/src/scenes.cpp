@@ -79,9 +79,9 @@ Scene open_field() {
   s.title = "Open field (tutorial)";
   s.tutorial =
       "Move: drag one finger from the crowd to where it should go.\n"
-      "Spread out: two fingers together in the middle of the crowd, drawn a little apart.\n"
+      "Spread out: three or more fingers in the middle of the crowd, opened out like a hand; "
+      "close it up: three or more fingers closing in.\n"
       "Split: two fingers on the crowd's two halves, pulled apart out past its edge.\n"
-      "Turn: twist two fingers on the crowd.\n"
       "Reach the green zone, then the blue one, then split the crowd to hold both at once.";
   s.world_min = {-40, -30};
   s.world_max = {40, 30};
@@ -129,7 +129,8 @@ Scene forest() {
   s.title = "Forest";
   s.tutorial =
       "Many trees: drag the crowd (one finger, starting on it) along the paths, or split it "
-      "round the thickets (two fingers on its halves, pulled apart past its edge).\n"
+      "round the thickets (two fingers on its halves, pulled apart past its edge), or spread it "
+      "out (three or more fingers opened out).\n"
       "Reach the clearing on the east side.";
   s.world_min = {-50, -30};
   s.world_max = {50, 30};

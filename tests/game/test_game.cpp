@@ -463,12 +463,9 @@ TEST_CASE("mouse emulation: left drag is one finger, right drag two mirrored fin
     CHECK(r["centroid_end"][0].get<double>() - r["centroid_start"][0].get<double>() > 3.0);
   }
   SECTION("Should make two mirrored fingers with a right-button drag") {
-    // The mouse goes right from the crowd's centre by 0.75 spreads (the recording is
-    // retargeted to the crowd on screen): the emulated pair starts 48 px apart about the
-    // press point and moves apart mirrored. With the camera fitted into the panels' free
-    // middle (about 8.6 px per metre), longer drags read as nothing the database knows
-    // (features in the crowd's units: the 48 px start gap is a different gesture at each zoom).
-    const double kDragPx = 30;
+    // The mouse goes right from the crowd's centre by 1.5 spreads: the emulated pair starts
+    // 48 px apart about the press point and moves apart mirrored.
+    const double kDragPx = 60;
     control::Recording m;
     m.meta.source = "test";
     m.meta.world_per_px = 0.05;

@@ -260,10 +260,18 @@ control::Recording two_fingers_apart(const json& pr, double r0, double r1, doubl
 
 TEST_CASE("a pinch changes the crowd's spread by the fingers' ratio", "[game][natural][.]") {
   for (const char* scene : {"open_field", "two_gates"}) {
-    // Pinch out from a quarter of the crowd's radius to half of it: ratio 2.
+    // Three fingers opened out from a quarter of the crowd's radius to half of it: ratio 2
+    // (two fingers drawn apart read as a split).
     json pr = probe(scene, 1.0, std::string("pinch_") + scene);
     const CrowdOnScreen cs = crowd_on_screen(pr);
-    control::Recording rec = two_fingers_apart(pr, 0.25 * cs.radius_px, 0.5 * cs.radius_px);
+    control::Recording rec = aimed_recording(pr);
+    std::vector<sim::Vec2> a, b;
+    for (int k = 0; k < 3; ++k) {
+      const sim::Vec2 d(std::cos(0.3 + 2 * kPi * k / 3), -std::sin(0.3 + 2 * kPi * k / 3));
+      a.push_back(cs.c + d * (0.25 * cs.radius_px));
+      b.push_back(cs.c + d * (0.5 * cs.radius_px));
+    }
+    add_strokes(&rec, a, b, 0, 0.8);
     json r = play(rec, scene, 1.0, 60 * 14, std::string("pinch_run_") + scene);
     REQUIRE(r["gestures"].size() == 1);
     const json& g = r["gestures"][0];
