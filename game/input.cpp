@@ -26,6 +26,7 @@ void InputMapper::emit(control::TouchType type, Key key, double t, double x, dou
   } else if (it == down_.end()) {
     return;  // move/up of a finger we never saw go down (started on a panel): not a touch
   }
+  last_pos_[key] = {x, y};
   control::TouchEvent ev;
   ev.type = type;
   ev.finger = it->second;
@@ -33,21 +34,36 @@ void InputMapper::emit(control::TouchType type, Key key, double t, double x, dou
   ev.x = x;
   ev.y = y;
   out->push_back(ev);
-  if (type == control::TouchType::Up) down_.erase(it);
+  if (type == control::TouchType::Up) {
+    down_.erase(it);
+    last_pos_.erase(key);
+  }
+}
+
+std::pair<double, double> InputMapper::position_of(Key key) const {
+  auto it = last_pos_.find(key);
+  return it != last_pos_.end() ? it->second : std::pair<double, double>(last_mx_, last_my_);
 }
 
 void InputMapper::release_mouse_fingers(double t, std::vector<control::TouchEvent>* out) {
   std::vector<std::pair<Key, std::int64_t>> mouse;
   for (auto& [k, id] : down_)
     if (k.first == kMouseDev) mouse.push_back({k, id});
-  for (auto& [k, id] : mouse) emit(control::TouchType::Up, k, t, last_mx_, last_my_, out);
+  // Each finger lifts where it is (the mirrored one on its own side, pins where pinned).
+  for (auto& [k, id] : mouse) {
+    const auto [x, y] = position_of(k);
+    emit(control::TouchType::Up, k, t, x, y, out);
+  }
   pins_ = 0;
 }
 
 void InputMapper::release_all(double t, std::vector<control::TouchEvent>* out) {
   std::vector<Key> keys;
   for (auto& [k, id] : down_) keys.push_back(k);
-  for (const Key& k : keys) emit(control::TouchType::Up, k, t, last_mx_, last_my_, out);
+  for (const Key& k : keys) {
+    const auto [x, y] = position_of(k);
+    emit(control::TouchType::Up, k, t, x, y, out);
+  }
   left_ = right_ = middle_ = false;
   pins_ = 0;
 }

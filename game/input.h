@@ -55,8 +55,11 @@ class InputMapper {
   void emit(control::TouchType type, Key key, double t, double x, double y,
             std::vector<control::TouchEvent>* out);
   void release_mouse_fingers(double t, std::vector<control::TouchEvent>* out);
+  /// Last position of a finger that is down (window pixels); the mouse's if unknown.
+  std::pair<double, double> position_of(Key key) const;
 
-  std::map<Key, std::int64_t> down_;  // finger down -> id given to control
+  std::map<Key, std::int64_t> down_;                   // finger down -> id given to control
+  std::map<Key, std::pair<double, double>> last_pos_;  // where each finger is now, pixels
   std::int64_t next_id_ = 1;
   bool left_ = false, right_ = false, right_ctrl_ = false, middle_ = false;
   double press_x_ = 0, press_y_ = 0, last_mx_ = 0, last_my_ = 0;
