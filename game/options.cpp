@@ -63,6 +63,10 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
       ->capture_default_str()
       ->check(cli::Real(0.01, 100.0));
   app.add_option("--seed", o->seed, "crowd spawn seed")->check(cli::Integer<unsigned>());
+  app.add_option("--zoom", o->zoom,
+                 "play mode: start zoomed by this factor about the crowd's centroid [0.1, 10]")
+      ->check(cli::Real(0.1, 10.0));
+  app.add_flag("--compact", o->compact, "start with the panels collapsed into a strip (F2)");
   app.add_option("--width", o->width, "window width")->check(cli::Integer(320, 7680));
   app.add_option("--height", o->height, "window height")->check(cli::Integer(240, 4320));
   std::string sim_thread = "on";
