@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "../../sim/src/crowd_internal.h"  // white-box: batched vs reference half-planes
+#include "content/circle_scenario.h"
 #include "sim/crowd.h"
 
 using sim::CommandParams;
@@ -72,18 +73,6 @@ double rms_spread(const std::vector<Vec2>& p, const std::vector<int>& ids) {
   double s = 0;
   for (int i : ids) s += sim::length_sq(p[i] - c);
   return std::sqrt(s / ids.size());
-}
-
-std::uint64_t hash_positions(const std::vector<Vec2>& p) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (const Vec2& v : p) {
-    for (double d : {v.x, v.y}) {
-      std::uint64_t bits;
-      std::memcpy(&bits, &d, sizeof bits);
-      h = (h ^ bits) * 1099511628211ULL;
-    }
-  }
-  return h;
 }
 
 bool all_finite(const CrowdSim& sim) {
@@ -158,42 +147,20 @@ TEST_CASE("CrowdSim collision avoidance", "[crowd]") {
 }
 
 TEST_CASE("CrowdSim jam: RVO2 circle settings", "[crowd]") {
-  // The standard benchmark scenario (radius 1.5, max speed 2, cruise 1, neighbour distance 15,
-  // 10 neighbours, horizon 10, dt 0.25; neighbours ~5 apart) at 200 agents: they all meet in
-  // the centre. The jam must never overlap by more than 1 % of the radius and must dissolve.
-  CrowdSimDef def;
-  def.radius = 1.5;
-  def.max_speed = 2;
-  def.max_accel = std::numeric_limits<double>::infinity();
-  def.neighbor_dist = 15;
-  def.max_neighbors = 10;
-  def.time_horizon = 10;
-  def.time_horizon_obst = 10;
-  def.goal_speed = 1;
-  def.arrive_time = 1;
-  CrowdSim sim(def);
-  const int n = 200;
-  const double rc = 200.0 * n / 250.0;
-  std::vector<Vec2> goals;
-  for (int i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * i / n;
-    sim.add_agent({rc * std::cos(a), rc * std::sin(a)});
-    goals.push_back({-rc * std::cos(a), -rc * std::sin(a)});
-    sim.set_goal(i, goals.back());
-  }
+  // The standard benchmark scenario (content/circle_scenario.h: radius 1.5, max speed 2, cruise
+  // 1, neighbour distance 15, 10 neighbours, horizon 10, dt 0.25; neighbours ~5 apart) at 200
+  // agents: they all meet in the centre. The jam must never overlap by more than 1 % of the
+  // radius and must dissolve.
+  content::CircleRun run(200);
+  const double radius = run.sim().def().radius;
   double min_d = 1e9;
-  int steps = 0;
-  bool all_home = false;
-  for (; steps < 6000 && !all_home; ++steps) {
-    sim.step(0.25);
-    min_d = std::min(min_d, sim::min_pair_distance(sim.positions(), 6.0));
-    all_home = true;
-    for (int i = 0; i < n && all_home; ++i)
-      all_home = sim::length(sim.positions()[i] - goals[i]) <= def.radius;
+  while (run.steps() < 6000 && !run.all_arrived()) {
+    run.step(content::kCircleDt);
+    min_d = std::min(min_d, sim::min_pair_distance(run.sim().positions(), 6.0));
   }
-  INFO("steps " << steps << ", min distance " << min_d);
-  CHECK(all_home);
-  CHECK(min_d >= 2 * def.radius - 0.01 * def.radius);
+  INFO("steps " << run.steps() << ", min distance " << min_d);
+  CHECK(run.all_arrived());
+  CHECK(min_d >= 2 * radius - 0.01 * radius);
 }
 
 // The neighbour tests' crowd: a dense pack (many candidates, overlaps), a coincident pair, a
@@ -943,7 +910,7 @@ TEST_CASE("CrowdSim synthesis", "[crowd]") {
                                  {0.6, 0.4}, 7, 5.0);
       sim.command(ids, m, CommandParams{});
       for (int s = 0; s < 300; ++s) sim.step(1.0 / 60);
-      return hash_positions(sim.positions());
+      return content::position_hash(sim.positions());
     };
     CHECK(run(1) == run(1));
     CHECK(run(2) == run(2));

@@ -1,12 +1,10 @@
 // bench_sim.cpp - `crowdctl bench sim`: RVO2's "circle" scenario on sim::CrowdSim (ORCA over a
 // hashed grid), and DetourCrowd (Recast/Detour, Debian librecast-dev) on the same scenario
 // side by side, with per-step timing statistics, the minimum distance between agents over
-// the run and peak memory.
+// the run, peak memory, and each run's position hash checked against the pinned ones.
 //
-// Scenario (RVO2 examples/Circle.cpp): N agents evenly on a circle, each walks to its
-// antipode. dt 0.25 s, neighbour distance 15, max 10 neighbours, time horizons 10, radius 1.5,
-// max speed 2, preferred velocity = goal - position clamped to length 1 (RVO2's rule), no
-// acceleration limit (RVO2 has none). Circle radius 200 * N / 250 (neighbours ~5 apart).
+// The scenario (placement, goals, settings, hash, pinned results) is defined once in
+// content/circle_scenario.h, shared with the tests.
 #include <DetourCrowd.h>
 #include <DetourNavMesh.h>
 #include <DetourNavMeshBuilder.h>
@@ -28,13 +26,13 @@
 #include <vector>
 
 #include "commands.h"
+#include "content/circle_scenario.h"
 #include "sim/crowd.h"
 
 namespace crowdctl {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr double kPi = 3.14159265358979323846;
 
 // CPU time of this thread, ms: robust when the machine is shared (wall time is also reported).
 double thread_cpu_ms() {
@@ -61,6 +59,10 @@ struct RunStats {
   std::vector<double> repeat_mean_ms, repeat_cpu_mean_ms;
   bool repeats_identical = true;  // same steps and final positions in every repeat
   std::uint64_t position_hash = 0;
+  // The pinned run with these agents and steps (content::pinned_circles), or nullptr; dt must
+  // be content::kCircleDt for the comparison to mean anything.
+  const content::PinnedCircle* pinned = nullptr;
+  double dt = content::kCircleDt;
 };
 
 double proc_status_mb(const char* key) {
@@ -101,54 +103,29 @@ void fill_timing(std::vector<double>& ms, RunStats* r) {
   r->max_ms = s.back();
 }
 
-sim::CrowdSimDef circle_def() {
-  sim::CrowdSimDef d;
-  d.radius = 1.5;
-  d.max_speed = 2;
-  d.max_accel = std::numeric_limits<double>::infinity();
-  d.neighbor_dist = 15;
-  d.max_neighbors = 10;
-  d.time_horizon = 10;
-  d.time_horizon_obst = 10;
-  d.goal_speed = 1;  // RVO2 Circle: pref velocity = goal - pos, clamped to length 1
-  d.arrive_time = 1;
-  d.max_step = 0.25;
-  return d;
-}
-
 RunStats run_ours(int n, int max_steps, double dt, bool progress) {
   RunStats r;
   r.engine = "crowdsim";
   r.agents = n;
+  r.dt = dt;
   const double rss0 = proc_status_mb("VmRSS");
-  const double circle_r = 200.0 * n / 250.0;
-  sim::CrowdSim sim(circle_def());
-  std::vector<sim::Vec2> goals(n);
-  for (int i = 0; i < n; ++i) {
-    const double a = 2 * kPi * i / n;
-    const sim::Vec2 p{circle_r * std::cos(a), circle_r * std::sin(a)};
-    sim.add_agent(p);
-    goals[i] = p * -1.0;
-    sim.set_goal(i, goals[i]);
-  }
+  content::CircleRun run(n);
+  const sim::CrowdSim& sim = run.sim();
   r.radius = sim.def().radius;
   std::vector<double> ms, cpu;
   ms.reserve(max_steps);
   cpu.reserve(max_steps);
   double min_d = std::numeric_limits<double>::infinity();
-  const double rad_sq = r.radius * r.radius;
   for (int s = 0; s < max_steps; ++s) {
     const double c0 = thread_cpu_ms();
     const auto t0 = Clock::now();
-    sim.step(dt);
+    run.step(dt);
     const auto t1 = Clock::now();
     cpu.push_back(thread_cpu_ms() - c0);
     ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
     // Outside the timed region: minimum distance (grid) and arrival.
     min_d = std::min(min_d, sim::min_pair_distance(sim.positions(), 4 * r.radius));
-    bool all = true;
-    const auto& p = sim.positions();
-    for (int i = 0; i < n && all; ++i) all = sim::length_sq(p[i] - goals[i]) <= rad_sq;
+    const bool all = run.all_arrived();
     if (progress && (s + 1) % 500 == 0) {
       std::fprintf(stderr, "  crowdsim %d agents: step %d, mean %.3f ms\n", n, s + 1,
                    std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size());
@@ -164,14 +141,9 @@ RunStats run_ours(int n, int max_steps, double dt, bool progress) {
   r.overlap_failure = min_d < 2 * r.radius - 0.01 * r.radius;  // overlap > 1 % of the radius
   r.vmhwm_mb = proc_status_mb("VmHWM");
   r.rss_delta_mb = proc_status_mb("VmRSS") - rss0;
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a over the final positions' bits
-  for (const sim::Vec2& q : sim.positions()) {
-    std::uint64_t b[2];
-    std::memcpy(b, &q, sizeof b);
-    h = (h ^ b[0]) * 1099511628211ULL;
-    h = (h ^ b[1]) * 1099511628211ULL;
-  }
-  r.position_hash = h;
+  r.position_hash = content::position_hash(sim.positions());
+  if (dt == content::kCircleDt)
+    r.pinned = content::find_pinned_circle(n, r.steps, r.steps_until_arrived >= 0);
   return r;
 }
 
@@ -219,7 +191,7 @@ RunStats run_detour(int n, int max_steps, double dt) {
   RunStats r;
   r.engine = "detourcrowd";
   r.agents = n;
-  const float circle_r = static_cast<float>(200.0 * n / 250.0);
+  const float circle_r = static_cast<float>(content::circle_radius(n));
   int size = 0;
   unsigned char* data = build_flat_navmesh(circle_r + 50, &size);
   if (!data) {
@@ -258,9 +230,8 @@ RunStats run_detour(int n, int max_steps, double dt) {
   std::vector<sim::Vec2> goals(n);
   int added = 0;
   for (int i = 0; i < n; ++i) {
-    const double a = 2 * kPi * i / n;
-    const float pos[3] = {static_cast<float>(circle_r * std::cos(a)), 0,
-                          static_cast<float>(circle_r * std::sin(a))};
+    const sim::Vec2 start = content::circle_start(n, i);
+    const float pos[3] = {static_cast<float>(start.x), 0, static_cast<float>(start.y)};
     goals[i] = {-pos[0], -pos[2]};
     const int idx = crowd->addAgent(pos, &ap);
     if (idx < 0) continue;
@@ -327,9 +298,14 @@ nlohmann::json to_json(const RunStats& r) {
                       {"vmhwm_mb", r.vmhwm_mb},
                       {"rss_delta_mb", r.rss_delta_mb}};
   if (r.engine == "crowdsim") {
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(r.position_hash));
-    j["position_hash"] = hex;  // FNV-1a over the final positions' bits
+    j["position_hash"] = content::hash_hex(r.position_hash);  // FNV-1a over the final positions
+    // Whether the run is a pinned one (content::pinned_circles) and has its bits.
+    if (r.pinned) {
+      j["pinned_hash"] = content::hash_hex(r.pinned->hash);
+      j["hash_matches_pinned"] = r.position_hash == r.pinned->hash;
+    } else {
+      j["pinned_hash"] = nullptr;
+    }
   }
   if (!r.repeat_mean_ms.empty()) {
     j["repeats"] = r.repeat_mean_ms.size();
@@ -356,6 +332,12 @@ void print_run(const RunStats& r) {
       r.mean_ms, r.median_ms, r.p95_ms, r.worst_window_ms, r.cpu_mean_ms, r.cpu_median_ms,
       r.cpu_p95_ms, r.cpu_worst_window_ms, r.min_distance, 2 * r.radius,
       r.overlap_failure ? " OVERLAP-FAIL" : "", r.vmhwm_mb);
+  if (r.engine == "crowdsim") {
+    std::printf("            position hash %s (%s)\n", content::hash_hex(r.position_hash).c_str(),
+                !r.pinned                           ? "not a pinned run"
+                : r.position_hash == r.pinned->hash ? "the pinned one"
+                                                    : "DIFFERS from the pinned one");
+  }
   if (r.repeat_mean_ms.size() > 1) {
     std::printf("            %zu repeats (identical runs: %s), wall means:",
                 r.repeat_mean_ms.size(), r.repeats_identical ? "yes" : "NO");
@@ -403,7 +385,8 @@ struct Target {
 void register_bench_sim(CLI::App& bench) {
   auto* cmd = bench.add_subcommand(
       "sim",
-      "RVO2 circle scenario: sim::CrowdSim per-step time, min distance, memory; DetourCrowd "
+      "RVO2 circle scenario: sim::CrowdSim per-step time, min distance, memory, position hash "
+      "(exit status 1 if a pinned run's hash differs: content/circle_scenario.cpp); DetourCrowd "
       "side by side");
   struct Opts {
     std::vector<int> agents{1000, 10000, 100000};
@@ -517,6 +500,16 @@ void register_bench_sim(CLI::App& bench) {
       j["side_by_side"] = side;
       j["targets"] = tj;
       std::cout << j.dump(2) << "\n";
+    }
+    for (const auto& r : runs) {
+      if (r.pinned && r.position_hash != r.pinned->hash) {
+        std::fprintf(stderr,
+                     "bench sim: %d agents, %d steps: position hash %s, pinned %s: the crowd "
+                     "step no longer gives the same bits\n",
+                     r.agents, r.steps, content::hash_hex(r.position_hash).c_str(),
+                     content::hash_hex(r.pinned->hash).c_str());
+        throw CLI::RuntimeError(1);
+      }
     }
   });
 }
