@@ -133,6 +133,172 @@ inline std::int32_t cell_coord(double v, double inv_cell) {
 
 // [SECTION] State -------------------------------------------------------------------------------
 
+// Agents of one half-plane batch (see the velocity pass) and the lines they can have.
+constexpr int kAgentBatch = 16;
+constexpr int kBatchLines = kAgentBatch * kMaxNeighborsCap + 4;  // + 4: vector kernel writes
+// The neighbour filters may write this many entries past their counts.
+constexpr std::uint32_t kFilterSlack = 4;
+
+// A pair of agents (ids, a < b) close enough to touch during the sub-step.
+struct Contact {
+  int a, b;
+};
+
+// Everything the velocity pass (compute_velocities and its phases) keeps between sub-steps or
+// reuses within one: sized once per agent count, so step() allocates nothing once the
+// candidate block has reached its largest size.
+struct StepScratch {
+  // -- Grid order (build_grid). Agents sorted by grid cell (row-major key, then id), kept from
+  // step to step: agents rarely change cell, so the order is repaired by insertion sort.
+  struct SortRec {
+    std::uint64_t key;
+    int id;
+  };
+  std::vector<SortRec> sort_recs;
+  std::vector<int> sorted_id;             // agent at sorted position k
+  std::vector<std::uint64_t> sorted_key;  // its cell key; [count] = a sentinel above every key
+  std::vector<Vec2> sorted_pos;           // its position
+  std::vector<std::int32_t> sorted_cell_x, sorted_cell_y;  // its cell
+  std::vector<std::uint32_t> cell_end;  // first sorted position after k's cell; [count] = count
+  double cell = 1, inv_cell = 1;        // side of a grid cell, m, and its inverse
+
+  // -- Candidate block of the current cell (structure of arrays): agents of the 3 x 3 cells
+  // around it first, then the rest of the 5 x 5 cells.
+  std::vector<double> block_x, block_y;
+  std::vector<std::uint32_t> block_id;
+
+  // -- One agent's search: what the filters kept (each at least kMaxList + kFilterSlack long).
+  std::vector<std::uint32_t> found_contacts;         // contact partners of larger id
+  std::vector<std::uint32_t> found_ids;              // candidates within the search range ...
+  std::vector<double> found_dist_sq;                 // ... and their squared distances
+  std::vector<std::uint32_t> found_list_rest;        // a rebuilt list's entries beyond the range
+  std::uint32_t kept_rest[kMaxList + kFilterSlack];  // a kept list's entries beyond the range
+  alignas(32) double kept_dist_sq[kMaxList + kFilterSlack];   // every kept-list entry's
+  alignas(64) double neighbor_dist_sq[kMaxNeighborsCap + 4];  // + 4: kernel padding
+
+  // -- Candidate lists kept over several sub-steps (Verlet lists). At the last rebuild, agent i
+  // listed (ids) every agent within list_radius[i] of it; see update_kept_lists.
+  std::vector<std::uint32_t> list_ids;  // all lists, one after the other
+  std::vector<std::uint32_t> list_begin, list_len;
+  std::vector<double> list_radius;
+  // Agent i's list starts with its previous neighbours (neighbor_ids), in order (a kept-list
+  // search or a rebuild wrote both), so their distances come with the list's.
+  std::vector<std::uint8_t> list_starts_with_neighbors;
+  std::vector<Vec2> list_origin;  // positions at the last rebuild
+  std::vector<double> moved;      // each agent's distance from its list_origin (this sub-step)
+  bool lists_built = false;
+  int list_misses = 0;  // agents whose list did not cover their search (this sub-step)
+  double skin = 1;      // extra radius of the lists, m (CrowdSimDef::list_skin)
+
+  // -- Each agent's neighbours in the latest sub-step (ids, nearest first): their current
+  // distances bound the next search from the start. Slots of neighbor_slot ids per agent:
+  // max_neighbors + 1 rounded up to 4, so a slot holds the padding the half-plane input kernel
+  // reads (whole groups of 4) and at least one entry of it.
+  std::vector<int> neighbor_ids;
+  std::vector<std::uint8_t> neighbor_count;
+  int neighbor_slot = 0;
+
+  // -- Pairs close enough to touch during this sub-step (found by the neighbour search,
+  // whatever max_neighbors; each agent's partners by id); the separation pass works on these.
+  std::vector<Contact> contacts;
+  std::uint32_t separation_pass = 0;
+
+  // -- Obstacle neighbours of one agent: the nearest visible edges, by squared distance.
+  double obstacle_dist_sq[kMaxObstNeighbors + 1];
+  int obstacle_edge[kMaxObstNeighbors + 1];
+
+  // -- Half-plane batch: the lines of kAgentBatch agents' neighbours, computed in one call.
+  // Inputs per line: the neighbour's position and velocity relative to the agent's, the
+  // agent's own velocity and its LP start.
+  alignas(64) double rel_pos_x[kBatchLines];
+  alignas(64) double rel_pos_y[kBatchLines];
+  alignas(64) double rel_vel_x[kBatchLines];
+  alignas(64) double rel_vel_y[kBatchLines];
+  alignas(64) double own_vel_x[kBatchLines];
+  alignas(64) double own_vel_y[kBatchLines];
+  alignas(64) double start_x[kBatchLines];
+  alignas(64) double start_y[kBatchLines];
+  alignas(64) OrcaLine agent_lines[kBatchLines];
+  // Whether the agent's LP start violates the line (1 or 0), and the running count of those
+  // over the batch (integers: a chain of double additions would wait on their latency).
+  alignas(64) double start_violates[kBatchLines];
+  std::uint32_t violated_before[kBatchLines + 1];
+  // Per agent of the batch: its LP start, obstacle lines, and where its agent lines are.
+  Vec2 batch_start[kAgentBatch];
+  OrcaLine batch_obstacle_lines[kAgentBatch][kMaxObstNeighbors];
+  int batch_num_obstacle_lines[kAgentBatch];
+  int batch_num_neighbors[kAgentBatch];
+  int batch_first_line[kAgentBatch];
+
+  // -- One agent's linear program with obstacle lines (obstacle lines first), and the 3-D
+  // program's room.
+  alignas(64) OrcaLine lp_lines[kMaxLines];
+  alignas(64) OrcaLine lp3_scratch[kMaxLines];
+};
+
+// What the list upkeep decided for this pass (update_kept_lists).
+struct ListUpkeep {
+  bool rebuild;  // the kept lists are rebuilt in this pass
+  double disp;   // the largest move of an agent since the lists were built, m
+};
+
+// Values of one velocity pass, computed once (see pass_constants).
+struct PassConstants {
+  const detail::FilterKernels* filter;  // detail::filter_kernels()
+  double range_sq;                      // neighbour range, squared, m^2
+  double obst_range_sq;                 // range of the obstacle edges, squared, m^2
+  double inv_th, inv_th_obst, inv_dt;
+  double combined_radius;  // 2 radius, m
+  double radius, max_speed;
+  int max_nb;
+  double inner_sq;    // the 3 x 3 part of a candidate block holds this disc around the agent
+  double contact_sq;  // pairs nearer than this become contacts (0: no separation pass)
+  bool rebuild;       // the kept lists are rebuilt in this pass
+  double disp;        // the largest move of an agent since the lists were built, m
+};
+
+// Where the candidate blocks of the velocity pass are gathered from (the agents are visited in
+// cell order, so each block is gathered once per cell).
+struct BlockCursor {
+  std::uint32_t row_start[5] = {};  // per row of the 5 x 5 cells: first sorted position seen
+  std::int32_t cx = 0, cy = 0;      // the block's centre cell
+  bool valid = false;
+  std::uint32_t n_inner = 0;  // block entries of the 3 x 3 cells
+  std::uint32_t n_all = 0;    // all block entries
+};
+
+// One agent's neighbour search, from its inputs to its result.
+struct AgentSearch {
+  int si = 0;  // sorted position
+  int id = 0;
+  Vec2 p;
+  int* slot = nullptr;  // its neighbor_ids slot
+  // The search: range (bounded by the previous neighbours), with the contact distance, and
+  // the range the candidates are kept within (0 when the agent has no neighbours to find).
+  double range_sq = 0, need_sq = 0, keep_sq = 0;
+  // The agent's kept list, when it is valid at all (list_len of it, else 0 and nullptr).
+  bool list_live = false;
+  std::uint32_t* list = nullptr;
+  std::uint32_t len = 0;
+  bool have_list_dist = false;  // kept_dist_sq holds the list's distances
+  // Filter output: contacts and candidates in range (in found_*).
+  std::uint32_t nc = 0, nr = 0;
+  bool sorted = false;  // the candidates came from the kept list, sorted
+  bool relist = false;  // a rebuilt list was stored: the ranking writes its head
+  // Result: the nearest, in the agent's neighbor_ids slot, and their squared distances.
+  int nnb = 0;
+  double* nb_dist_sq = nullptr;
+};
+
+// The phases of the velocity pass are functions for the reader, inlined into the pass: the
+// machine code is that of one loop nest, and the per-agent values stay in registers between
+// the phases.
+#if defined(__GNUC__) || defined(__clang__)
+#define SIM_PHASE __attribute__((always_inline)) inline
+#else
+#define SIM_PHASE inline
+#endif
+
 struct CrowdSim::Impl {
   // Precomputed per-group tracks of a command: world means and affine maps per motion step.
   struct GroupTrack {
@@ -163,58 +329,11 @@ struct CrowdSim::Impl {
   CommandId next_id = 1;
   int next_squad = 1;
 
-  // Per-step scratch (sized once per agent count; no allocation in step()).
+  // Per-step arrays (sized once per agent count; no allocation in step()).
   std::vector<Vec2> pref, new_vel, prev_pos;
-  // Pairs of agents (ids) close enough to touch during this sub-step (found by the neighbour
-  // search, independent of max_neighbors); the separation pass works on these.
-  struct Contact {
-    int a, b;
-  };
-  std::vector<Contact> contacts;
-  std::uint32_t sep_pass = 0;
   std::uint64_t step_count = 0;
-  // Agents sorted by grid cell (row-major), kept from step to step: agents rarely change cell,
-  // so the order is repaired by insertion sort. sid[k] = agent at sorted position k.
-  struct SortRec {
-    std::uint64_t key;
-    int id;
-  };
-  std::vector<SortRec> sort_recs;
-  std::vector<std::uint64_t> skey;
-  std::vector<int> sid;
-  std::vector<std::uint32_t> srun;  // srun[k]: first sorted position after k's cell
-  // Candidate block of the current cell (structure of arrays: positions, agent ids): agents of
-  // the 3 x 3 cells around it first, then the rest of the 5 x 5 cells. Per-agent filter output
-  // (contacts, candidate ids and distances) beside it.
-  std::vector<double> bx, by;
-  std::vector<std::uint32_t> bid;
-  std::vector<std::uint32_t> f_ct, f_cj, f_cl;
-  std::vector<double> f_cd;
-  // Candidate lists kept over several sub-steps (Verlet lists): at the last rebuild, each
-  // agent listed every agent within vl_r of it (ids); valid while no agent has moved more
-  // than (vl_r - needed radius) / 2 since (see compute_velocities).
-  std::vector<std::uint32_t> vl_ids;
-  std::vector<std::uint32_t> vl_off, vl_len;
-  std::vector<double> vl_r;
-  // vl_head[i]: agent i's list starts with its previous neighbours (prev_nb), in order (the
-  // kept-list path wrote both), so their distances come with the list's.
-  std::vector<std::uint8_t> vl_head;
-  std::vector<Vec2> vl_pos0;
-  std::vector<double> vl_d;  // each agent's distance from its vl_pos0 (this sub-step)
-  bool vl_have = false;
-  int vl_misses = 0;
-  double skin = 1;
-  std::vector<Vec2> spos;
-  std::vector<std::int32_t> scx, scy;
-  // Each agent's neighbours (ids) found in the previous sub-step: their current distances bound
-  // this sub-step's search range from the start (exact: the bound only drops candidates farther
-  // than max_neighbors agents already known).
-  // Slots of nb_stride ids per agent: max_neighbors + 1 rounded up to 4, so a slot holds the
-  // padding the half-plane input kernel reads (whole groups of 4) and at least one entry of it.
-  std::vector<int> prev_nb;
-  std::vector<std::uint8_t> prev_nnb;
-  int nb_stride = 0;
-  double cell = 1, inv_cell = 1;
+  // The velocity pass's state and buffers (large: kept out of the stack).
+  StepScratch scratch;
 
   // Obstacles.
   std::vector<Obstacle> obstacles;
@@ -239,15 +358,16 @@ struct CrowdSim::Impl {
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
     // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
     // distance of the separation pass, plus the skin of the kept candidate lists (see
-    // compute_velocities).
+    // update_kept_lists).
     // The cells follow the largest skin whatever list_skin is: the cell order sets the order of
     // the agents and so of the separation pass, which must not depend on list_skin.
+    StepScratch& s = scratch;
     const double max_skin = 0.3 * def.neighbor_dist;
-    skin = def.list_skin >= 0 ? std::min(def.list_skin, max_skin) : max_skin;
-    cell = (std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) +
-            max_skin) /
-           kCellsPerRange;
-    inv_cell = 1 / cell;
+    s.skin = def.list_skin >= 0 ? std::min(def.list_skin, max_skin) : max_skin;
+    s.cell = (std::max(def.neighbor_dist, 3 * def.radius + 2 * def.max_speed * def.max_step) +
+              max_skin) /
+             kCellsPerRange;
+    s.inv_cell = 1 / s.cell;
   }
 
   int n() const { return static_cast<int>(pos.size()); }
@@ -271,7 +391,25 @@ struct CrowdSim::Impl {
   const int* edge_candidates(Vec2 p, int* count) const;
   Vec2 constrain_move(Vec2 p0, Vec2 p1) const;
   Vec2 project_out(Vec2 p) const;
+  // The velocity pass and its phases (in the order they run; see the Step section).
   void compute_velocities(double dt);
+  SIM_PHASE ListUpkeep update_kept_lists();
+  SIM_PHASE PassConstants pass_constants(double dt, const ListUpkeep& lists) const;
+  SIM_PHASE int obstacle_lines(Vec2 p, Vec2 v, const PassConstants& c, OrcaLine* out);
+  SIM_PHASE void find_neighbors(const PassConstants& c, BlockCursor* block, AgentSearch* a);
+  SIM_PHASE void bound_search(const PassConstants& c, AgentSearch* a);
+  SIM_PHASE void search_kept_list(const PassConstants& c, AgentSearch* a);
+  SIM_PHASE void gather_block(BlockCursor* block, std::int32_t cx, std::int32_t cy);
+  SIM_PHASE void search_block(const PassConstants& c, const BlockCursor& block, AgentSearch* a);
+  SIM_PHASE void add_contacts(const AgentSearch& a);
+  SIM_PHASE void select_nearest(const PassConstants& c, AgentSearch* a);
+  SIM_PHASE int add_half_plane_inputs(const PassConstants& c, const AgentSearch& a, Vec2 v,
+                                      int slot, int first_line);
+  SIM_PHASE void build_half_planes(const PassConstants& c, int num_lines);
+  SIM_PHASE void solve_linear_programs(const PassConstants& c, int b0, int b1);
+  // (Not inlined: called from two places, like the lambda it was; inlining it twice made the
+  // pass longer, not faster.)
+  void solve_four(double max_speed, int b0, const int* slots, int count);
   void substep(double dt);
 };
 
@@ -384,38 +522,43 @@ void CrowdSim::Impl::compute_pref(double dt) {
 
 void CrowdSim::Impl::resize_scratch() {
   const size_t count = pos.size();
+  StepScratch& s = scratch;
   pref.resize(count);
   new_vel.resize(count);
   prev_pos.resize(count);
   // Agents are only appended or all cleared: keep the sorted order and append new ids (the
   // next build_grid sorts them in), so adding n agents one by one stays O(n).
-  if (sort_recs.size() > count) sort_recs.clear();
-  for (size_t k = sort_recs.size(); k < count; ++k) sort_recs.push_back({0, static_cast<int>(k)});
-  sid.resize(count);
-  srun.resize(count + 1);
-  skey.resize(count + 1);
-  spos.resize(count);
-  scx.resize(count);
-  scy.resize(count);
-  nb_stride = (def.max_neighbors + 1 + 3) & ~3;
-  prev_nb.resize(count * static_cast<size_t>(nb_stride));
-  prev_nnb.resize(count);
-  vl_off.resize(count);
-  vl_len.resize(count);
-  vl_r.resize(count);
-  vl_head.assign(count, 0);
-  vl_pos0.resize(count);
-  vl_d.resize(count);
-  vl_have = false;
+  if (s.sort_recs.size() > count) s.sort_recs.clear();
+  for (size_t k = s.sort_recs.size(); k < count; ++k)
+    s.sort_recs.push_back({0, static_cast<int>(k)});
+  s.sorted_id.resize(count);
+  s.cell_end.resize(count + 1);
+  s.sorted_key.resize(count + 1);
+  s.sorted_pos.resize(count);
+  s.sorted_cell_x.resize(count);
+  s.sorted_cell_y.resize(count);
+  s.neighbor_slot = (def.max_neighbors + 1 + 3) & ~3;
+  s.neighbor_ids.resize(count * static_cast<size_t>(s.neighbor_slot));
+  s.neighbor_count.resize(count);
+  s.list_begin.resize(count);
+  s.list_len.resize(count);
+  s.list_radius.resize(count);
+  s.list_starts_with_neighbors.assign(count, 0);
+  s.list_origin.resize(count);
+  s.moved.resize(count);
+  s.lists_built = false;
 }
 
 void CrowdSim::Impl::build_grid() {
   const int count = n();
+  StepScratch& s = scratch;
+  using SortRec = StepScratch::SortRec;
+  std::vector<SortRec>& order = s.sort_recs;
   // Keys in the previous order, then repair the order: insertion sort while few agents changed
   // cell (the usual case), a full sort if that would cost more than a few passes.
   for (int k = 0; k < count; ++k) {
-    const Vec2 p = pos[sort_recs[k].id];
-    sort_recs[k].key = cell_key(cell_coord(p.x, inv_cell), cell_coord(p.y, inv_cell));
+    const Vec2 p = pos[order[k].id];
+    order[k].key = cell_key(cell_coord(p.x, s.inv_cell), cell_coord(p.y, s.inv_cell));
   }
   // Bitwise, not short-circuit: whether two neighbours in the order share a cell is
   // unpredictable, a branch on it mispredicts.
@@ -424,31 +567,34 @@ void CrowdSim::Impl::build_grid() {
   };
   std::int64_t budget = 8 * static_cast<std::int64_t>(count) + 64;
   for (int k = 1; k < count && budget >= 0; ++k) {
-    if (!before(sort_recs[k], sort_recs[k - 1])) continue;
-    const SortRec r = sort_recs[k];
+    if (!before(order[k], order[k - 1])) continue;
+    const SortRec r = order[k];
     int q = k;
-    while (q > 0 && before(r, sort_recs[q - 1])) {
-      sort_recs[q] = sort_recs[q - 1];
+    while (q > 0 && before(r, order[q - 1])) {
+      order[q] = order[q - 1];
       --q;
     }
-    sort_recs[q] = r;
+    order[q] = r;
     budget -= k - q;
   }
-  if (budget < 0) std::sort(sort_recs.begin(), sort_recs.end(), before);
+  if (budget < 0) std::sort(order.begin(), order.end(), before);
   for (int k = 0; k < count; ++k) {
-    const int i = sort_recs[k].id;
-    sid[k] = i;
-    skey[k] = sort_recs[k].key;
-    spos[k] = pos[i];
+    const int i = order[k].id;
+    const std::uint64_t key = order[k].key;
+    s.sorted_id[k] = i;
+    s.sorted_key[k] = key;
+    s.sorted_pos[k] = pos[i];
     // The cell back from the key (no second floor per agent).
-    scx[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k]) ^ 0x80000000u);
-    scy[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(skey[k] >> 32) ^ 0x80000000u);
+    s.sorted_cell_x[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(key) ^ 0x80000000u);
+    s.sorted_cell_y[k] =
+        static_cast<std::int32_t>(static_cast<std::uint32_t>(key >> 32) ^ 0x80000000u);
   }
   // Sentinel: a key above every cell's, so the scans below need no bounds checks.
-  skey[count] = ~std::uint64_t{0};
-  srun[count] = static_cast<std::uint32_t>(count);
+  s.sorted_key[count] = ~std::uint64_t{0};
+  s.cell_end[count] = static_cast<std::uint32_t>(count);
   for (int k = count - 1; k >= 0; --k) {
-    srun[k] = select_u32(skey[k + 1] == skey[k], srun[k + 1], static_cast<std::uint32_t>(k + 1));
+    s.cell_end[k] = select_u32(s.sorted_key[k + 1] == s.sorted_key[k], s.cell_end[k + 1],
+                               static_cast<std::uint32_t>(k + 1));
   }
 }
 
@@ -612,482 +758,596 @@ Vec2 CrowdSim::Impl::project_out(Vec2 p) const {
 }
 
 // [SECTION] Step -------------------------------------------------------------------------------
+//
+// A sub-step (substep): preferred velocities (compute_pref), the grid order (build_grid), the
+// velocity pass (compute_velocities), the moves (acceleration limit, hard obstacle constraint),
+// then the separation pass (separate) over the contact pairs the velocity pass found.
+//
+// The velocity pass gives every agent the velocity nearest its preferred one that ORCA allows
+// against its nearest neighbours and obstacle edges. Its phases, in the order they run:
+//   once per pass     update_kept_lists (whether the kept lists are rebuilt), pass_constants
+//   per agent         obstacle_lines; find_neighbors = bound_search, then search_kept_list
+//   (in grid order)     or gather_block + search_block, add_contacts, select_nearest;
+//                       add_half_plane_inputs
+//   per batch of 16   build_half_planes (every line of the batch in one call), then
+//                       solve_linear_programs (four agents at once in solve_four)
+// Every phase writes the same values in the same order whichever path it takes (kept list or
+// block, vector or scalar kernel, four lanes or one), so the results are the same bits.
 
-void CrowdSim::Impl::compute_velocities(double dt) {
+// List upkeep: decides whether the kept candidate lists (Verlet lists) still serve, and how
+// far they can be trusted. d_i = agent i's move since the lists were built, D = the largest
+// d_j. An agent j not in i's list was farther than list_radius[i] then, so it is farther than
+// list_radius[i] - d_i - D now: the list holds everything within that. An agent is stale once
+// d_i + D exceeds two thirds of the skin (the rest is room for its search radius to grow); the
+// lists are rebuilt when a quarter of the agents are stale or fell back to the block search.
+// (For agents that move with the rest, d_i = D: the usual rule, D > skin / 3. Agents standing
+// still go stale only at D > 2 skin / 3, twice as late.) The lists are what makes the search
+// fast: between rebuilds an agent filters its own short list, not its cell's candidate block.
+ListUpkeep CrowdSim::Impl::update_kept_lists() {
+  StepScratch& s = scratch;
   const int count = n();
-  const double range0 = def.neighbor_dist * def.neighbor_dist;
-  const double range_obst = def.time_horizon_obst * def.max_speed + def.radius;
-  const double range_obst_sq = range_obst * range_obst;
-  const double inv_th = 1 / def.time_horizon;
-  const double inv_th_obst = 1 / def.time_horizon_obst;
-  const double inv_dt = 1 / dt;
-  const double comb_r = 2 * def.radius;
-  const int max_nb = def.max_neighbors;
-  static_assert(kCellsPerRange == 2, "the candidate block is 5 x 5 cells");
-  std::uint32_t row_cursor[5] = {};
-  const std::uint32_t* const RUN = srun.data();
-  std::int32_t block_cx = 0, block_cy = 0;
-  bool have_block = false;
-  std::uint32_t n_inner = 0, n_all = 0;
-  // The 3 x 3 block holds the disc of radius `cell` around any point of the centre cell
-  // (less a hair for the rounding of the cell coordinate).
-  const double inner_sq = cell * cell * (1 - 1e-9);
-  // The filters may write kFilterSlack entries past their counts.
-  constexpr std::uint32_t kFilterSlack = 4;
-  if (f_cd.size() < kMaxList + kFilterSlack) {  // a kept list is filtered into these unchecked
-    for (auto* v : {&bx, &by, &f_cd}) v->resize(kMaxList + kFilterSlack);
-    for (auto* v : {&bid, &f_ct, &f_cj, &f_cl}) v->resize(kMaxList + kFilterSlack);
-  }
-  const detail::FilterKernels& filter = detail::filter_kernels();
-  // Verlet lists: d_i = agent i's move since the lists were built, D = the largest d_j. An
-  // agent j not in i's list was farther than vl_r[i] then, so it is farther than
-  // vl_r[i] - d_i - D now: the list holds everything within that. An agent is stale once
-  // d_i + D exceeds two thirds of the skin (the rest is room for its search radius to grow);
-  // the lists are rebuilt when a quarter of the agents are stale or fell back to the block
-  // search. (For agents that move with the rest, d_i = D: the usual rule, D > skin / 3. Agents
-  // standing still go stale only at D > 2 skin / 3, twice as late.)
   double disp = 0;
   int stale = 0;
-  if (vl_have) {
+  if (s.lists_built) {
     double d2max = 0;
-    double* const VD = vl_d.data();
+    double* const moved = s.moved.data();
     for (int i = 0; i < count; ++i) {
-      const double d2 = length_sq(pos[i] - vl_pos0[i]);
-      VD[i] = d2;
+      const double d2 = length_sq(pos[i] - s.list_origin[i]);
+      moved[i] = d2;
       d2max = std::max(d2max, d2);
     }
     disp = std::sqrt(d2max);
-    const double stale_at = 2.0 / 3.0 * skin - disp;
+    const double stale_at = 2.0 / 3.0 * s.skin - disp;
     for (int i = 0; i < count; ++i) {
-      VD[i] = std::sqrt(VD[i]);
-      stale += VD[i] > stale_at;
+      moved[i] = std::sqrt(moved[i]);
+      stale += moved[i] > stale_at;
     }
   }
-  const bool rebuild = !vl_have || stale * 4 > count || vl_misses * 4 > count;
+  const bool rebuild = !s.lists_built || stale * 4 > count || s.list_misses * 4 > count;
   if (rebuild) {
-    vl_ids.clear();
-    vl_pos0 = pos;
+    s.list_ids.clear();
+    s.list_origin = pos;
     disp = 0;
-    vl_have = true;
+    s.lists_built = true;
   }
-  vl_misses = 0;
-  std::uint32_t out_j[kMaxList + kFilterSlack];
-  alignas(32) double list_dd[kMaxList + kFilterSlack];
+  s.list_misses = 0;
+  return {rebuild, disp};
+}
+
+// The values every phase reads, once per pass.
+PassConstants CrowdSim::Impl::pass_constants(double dt, const ListUpkeep& lists) const {
+  PassConstants c;
+  c.filter = &detail::filter_kernels();
+  c.range_sq = def.neighbor_dist * def.neighbor_dist;
+  const double range_obst = def.time_horizon_obst * def.max_speed + def.radius;
+  c.obst_range_sq = range_obst * range_obst;
+  c.inv_th = 1 / def.time_horizon;
+  c.inv_th_obst = 1 / def.time_horizon_obst;
+  c.inv_dt = 1 / dt;
+  c.combined_radius = 2 * def.radius;
+  c.radius = def.radius;
+  c.max_speed = def.max_speed;
+  c.max_nb = def.max_neighbors;
+  // The 3 x 3 block holds the disc of radius `cell` around any point of the centre cell
+  // (less a hair for the rounding of the cell coordinate).
+  c.inner_sq = scratch.cell * scratch.cell * (1 - 1e-9);
   // Contact distance: touching now, or able to touch after this sub-step's moves (both agents
   // at max_speed) and the separation pushes (up to half a radius more; the 1,000-, 10,000- and
   // 100,000-agent circles give the same bits with no margin at all, so pushes into a pair
   // farther apart than this never happened there; a full radius cost 2-3 % more time).
   const double contact_d = 2.5 * def.radius + 2 * def.max_speed * dt;
-  const double contact_sq = def.separation_iters > 0 ? contact_d * contact_d : 0;
-  contacts.clear();
-  const std::uint64_t* const SK = skey.data();
-  const Vec2* const SP = spos.data();
-  alignas(64) OrcaLine lines[kMaxLines];
-  alignas(64) OrcaLine scratch[kMaxLines];
-  // (+ 4: the vector neighbour kernel reads up to 3 padding entries past the count)
-  alignas(64) double nb_d[kMaxNeighborsCap + 4];
-  // Agents go in batches: neighbour search for each, then the half-planes of all their
-  // neighbours in one call (a few lines per agent leave the vector units waiting on sqrt and
-  // division latency; a batch keeps them busy), then each agent's linear program.
-  constexpr int kAgentBatch = 16;
-  constexpr int kBatchLines = kAgentBatch * kMaxNeighborsCap + 4;  // + 4: vector kernel writes
-  alignas(64) double rpx[kBatchLines];
-  alignas(64) double rpy[kBatchLines];
-  alignas(64) double rvx[kBatchLines];
-  alignas(64) double rvy[kBatchLines];
-  alignas(64) double ovx[kBatchLines];
-  alignas(64) double ovy[kBatchLines];
-  alignas(64) double stx[kBatchLines];
-  alignas(64) double sty[kBatchLines];
-  alignas(64) OrcaLine alines[kBatchLines];
-  // Whether each agent's LP start violates the line, and the running count over the batch: an
-  // agent with no obstacle lines and no violated line keeps its start (linear_program2 would
-  // return it unchanged), which is the usual case outside a jam.
-  alignas(64) double viol[kBatchLines];
-  std::uint32_t viol_before[kBatchLines + 1];
-  Vec2 b_start[kAgentBatch];
-  OrcaLine olines[kAgentBatch][kMaxObstNeighbors];
-  int b_nob[kAgentBatch], b_nnb[kAgentBatch], b_off[kAgentBatch];
-  double ob_d[kMaxObstNeighbors + 1];
-  int ob_e[kMaxObstNeighbors + 1];
+  c.contact_sq = def.separation_iters > 0 ? contact_d * contact_d : 0;
+  c.rebuild = lists.rebuild;
+  c.disp = lists.disp;
+  return c;
+}
 
+// Obstacle half-planes of one agent: the visible edges (agent on their outer side) within
+// range, the nearest kMaxObstNeighbors of them by distance (insertion into a short sorted
+// array), then RVO2's obstacle lines. Returns the number of lines written to `out`. Only the
+// edges of the agent's edge-grid cell are looked at.
+int CrowdSim::Impl::obstacle_lines(Vec2 p, Vec2 v, const PassConstants& c, OrcaLine* out) {
+  if (eg_nx <= 0) return 0;
+  double* const od = scratch.obstacle_dist_sq;
+  int* const oe = scratch.obstacle_edge;
+  int ne = 0;
+  const int* edges = edge_candidates(p, &ne);
+  int nob = 0;
+  for (int k = 0; k < ne; ++k) {
+    const ObstacleVertex& o1 = verts[edges[k]];
+    const Vec2 a = o1.point, b = verts[o1.next].point;
+    if (cross(a - p, b - a) >= 0) continue;  // RVO2 leftOf(a, b, p) >= 0: not visible
+    const double d = detail::dist_sq_point_segment(a, b, p);
+    if (d >= c.obst_range_sq) continue;
+    int q;
+    if (nob < kMaxObstNeighbors) {
+      q = nob++;
+    } else {
+      if (d >= od[kMaxObstNeighbors - 1]) continue;
+      q = kMaxObstNeighbors - 1;
+    }
+    while (q > 0 && od[q - 1] > d) {
+      od[q] = od[q - 1];
+      oe[q] = oe[q - 1];
+      --q;
+    }
+    od[q] = d;
+    oe[q] = edges[k];
+  }
+  return detail::obstacle_orca_lines(verts, oe, nob, p, v, c.radius, c.inv_th_obst, out, 0);
+}
+
+// Neighbour search of one agent: the max_nb nearest within neighbor_dist (nearest first, ties
+// by id) into its neighbor_ids slot, and its contact pairs. From its kept candidate list when
+// that provably holds every candidate, else from its cell's candidate block.
+void CrowdSim::Impl::find_neighbors(const PassConstants& c, BlockCursor* block, AgentSearch* a) {
+  StepScratch& s = scratch;
+  const int id = a->id;
+  a->slot = s.neighbor_ids.data() + static_cast<size_t>(id) * s.neighbor_slot;
+  a->nb_dist_sq = s.neighbor_dist_sq;
+  a->range_sq = c.range_sq;
+  const double have_r = s.list_radius[id] - c.disp - s.moved[id];
+  a->list_live = !c.rebuild && have_r > 0;
+  a->list = a->list_live ? s.list_ids.data() + s.list_begin[id] : nullptr;
+  a->len = a->list_live ? s.list_len[id] : 0;  // <= kMaxList: the buffers are larger
+  bound_search(c, a);
+  a->need_sq = std::max(a->range_sq, c.contact_sq);
+  a->keep_sq = c.max_nb > 0 ? a->range_sq : 0;
+  if (a->list_live && have_r * have_r >= a->need_sq) {
+    search_kept_list(c, a);
+  } else {
+    s.list_misses += c.rebuild ? 0 : 1;
+    const std::int32_t cx = s.sorted_cell_x[a->si], cy = s.sorted_cell_y[a->si];
+    if (!block->valid || cx != block->cx || cy != block->cy) gather_block(block, cx, cy);
+    search_block(c, *block, a);
+  }
+  if (a->nc > 0) add_contacts(*a);
+  select_nearest(c, a);
+  // The list now starts with the neighbours just found (kept-list search or a rebuilt list);
+  // after a block search it does not.
+  s.list_starts_with_neighbors[id] = a->sorted || a->relist;
+}
+
+// Search bound: when the agent had max_nb neighbours, their current distances bound this
+// search (exact: only agents farther than max_nb known ones are dropped). Narrows range_sq;
+// in a dense crowd it is what lets the search stay in the 3 x 3 cells.
+void CrowdSim::Impl::bound_search(const PassConstants& c, AgentSearch* a) {
+  StepScratch& s = scratch;
+  if (!(c.max_nb > 0 && s.neighbor_count[a->id] == c.max_nb)) return;
+  double bound = 0;
+  if (a->list_live && s.list_starts_with_neighbors[a->id]) {
+    // They head the list (len >= max_nb): measure the whole list once (search_kept_list
+    // splits it by these distances).
+    if (a->len < kVectorFilterMin) {
+      detail::list_dist_scalar(a->list, a->len, pos.data(), a->p, s.kept_dist_sq);
+    } else {
+      c.filter->list_dist(a->list, a->len, pos.data(), a->p, s.kept_dist_sq);
+    }
+    for (int k = 0; k < c.max_nb; ++k) bound = std::max(bound, s.kept_dist_sq[k]);
+    a->have_list_dist = true;
+  } else {
+    // (The slot holds valid ids up to neighbor_slot, a multiple of 4.)
+    bound = c.filter->bound(a->slot, c.max_nb, pos.data(), a->p);
+  }
+  // Strictly above the bound: the farthest known agent itself must still be accepted.
+  a->range_sq = std::min(a->range_sq, bound * (1 + 1e-12) + 1e-300);
+}
+
+// Kept-list search: the list holds every candidate; one branch-free pass (positions by id)
+// splits it into contacts, candidates in range and the rest. The list is kept in the order of
+// the last sub-step's distances (in range first, nearest first), so the candidates arrive
+// nearly sorted and an insertion sort rarely moves anything (its branches are then predicted);
+// the new order is written back.
+void CrowdSim::Impl::search_kept_list(const PassConstants& c, AgentSearch* a) {
+  StepScratch& s = scratch;
+  const detail::FilterKernels& filter = *c.filter;
+  std::uint32_t* const ct = s.found_contacts.data();
+  std::uint32_t* const cj = s.found_ids.data();
+  double* const cd = s.found_dist_sq.data();
+  std::uint32_t* const rest = s.kept_rest;
+  const std::uint32_t self = static_cast<std::uint32_t>(a->id);
+  // Short lists (sparse crowds) are not worth a call and the vector set-up.
+  const bool short_list = a->len < kVectorFilterMin;
+  detail::FilterCounts fc;
+  if (a->have_list_dist) {
+    fc = short_list ? detail::split_list_scalar(a->list, s.kept_dist_sq, a->len, c.contact_sq,
+                                                a->keep_sq, self, ct, cj, cd, rest)
+                    : filter.split_list(a->list, s.kept_dist_sq, a->len, c.contact_sq, a->keep_sq,
+                                        self, ct, cj, cd, rest);
+  } else {
+    fc = short_list ? detail::filter_list_scalar(a->list, a->len, pos.data(), a->p, c.contact_sq,
+                                                 a->keep_sq, self, ct, cj, cd, rest)
+                    : filter.list(a->list, a->len, pos.data(), a->p, c.contact_sq, a->keep_sq, self,
+                                  ct, cj, cd, rest);
+  }
+  a->nc = fc.a;
+  a->nr = fc.b;
+  const std::uint32_t no = fc.c;
+  for (std::uint32_t t = 1; t < a->nr; ++t) {
+    const double d = cd[t];
+    const std::uint32_t j = cj[t];
+    std::uint32_t q = t;
+    // Equal distances: the lower id first (as in the other sorts, so the order does not
+    // depend on which search found the candidates).
+    while (q > 0 && (cd[q - 1] > d || (cd[q - 1] == d && cj[q - 1] > j))) {
+      cd[q] = cd[q - 1];
+      cj[q] = cj[q - 1];
+      --q;
+    }
+    cd[q] = d;
+    cj[q] = j;
+  }
+  if (a->len > 0) {  // (memcpy needs valid pointers even for 0 bytes)
+    std::memcpy(a->list, cj, a->nr * sizeof(std::uint32_t));
+    std::memcpy(a->list + a->nr, rest, no * sizeof(std::uint32_t));
+  }
+  a->sorted = true;
+}
+
+namespace {
+// Past the cell `key` if sorted position `at` is in it (branch-free: whether a cell is empty
+// is unpredictable).
+inline std::uint32_t skip_cell(const std::uint64_t* sorted_key, const std::uint32_t* cell_end,
+                               std::uint32_t at, std::uint64_t key) {
+  return select_u32(sorted_key[at] == key, cell_end[at], at);
+}
+// Appends sorted positions [from, to) to the candidate block at entry m; returns the new end.
+inline std::uint32_t append_run(const Vec2* sorted_pos, const int* sorted_id, std::uint32_t from,
+                                std::uint32_t to, double* bx, double* by, std::uint32_t* bid,
+                                std::uint32_t m) {
+  for (std::uint32_t j = from; j < to; ++j, ++m) {
+    bx[m] = sorted_pos[j].x;
+    by[m] = sorted_pos[j].y;
+    bid[m] = static_cast<std::uint32_t>(sorted_id[j]);
+  }
+  return m;
+}
+}  // namespace
+
+// Candidate gathering, once per cell (agents are visited in cell order): the agents of the
+// 5 x 5 cells around (cx, cy) into the structure-of-arrays block, the 3 x 3 cells first. Each
+// row of cells is one run of the sorted order: its start comes from a per-row cursor that only
+// moves forward, the cell boundaries inside it from the run ends (cell_end), so gathering
+// costs a few steps per row plus the copy.
+void CrowdSim::Impl::gather_block(BlockCursor* block, std::int32_t cx, std::int32_t cy) {
+  static_assert(kCellsPerRange == 2, "the candidate block is 5 x 5 cells");
+  StepScratch& s = scratch;
+  const std::uint64_t* const sk = s.sorted_key.data();
+  const std::uint32_t* const end = s.cell_end.data();
+  block->valid = true;
+  block->cx = cx;
+  block->cy = cy;
+  // Per row r: [row_begin, inner_begin) the cells cx - 2 .. cx - 1, [inner_begin, inner_end)
+  // cx - 1 .. cx + 1, [inner_end, row_end) cx + 2.
+  std::uint32_t row_begin[5], inner_begin[5], inner_end[5], row_end[5];
+  for (int r = 0; r < 5; ++r) {
+    const std::int32_t qy = cy + r - 2;
+    const std::uint64_t k0 = cell_key(cx - 2, qy);
+    std::uint32_t k = block->row_start[r];
+    while (sk[k] < k0) k = end[k];
+    block->row_start[r] = k;
+    row_begin[r] = k;
+    k = skip_cell(sk, end, k, k0);
+    inner_begin[r] = k;
+    for (int dx = -1; dx <= 1; ++dx) k = skip_cell(sk, end, k, cell_key(cx + dx, qy));
+    inner_end[r] = k;
+    row_end[r] = skip_cell(sk, end, k, cell_key(cx + 2, qy));
+  }
+  std::uint32_t total = 0;
+  for (int r = 0; r < 5; ++r) total += row_end[r] - row_begin[r];
+  if (s.block_x.size() < total + kFilterSlack) {
+    const size_t cap = std::max<size_t>(total + kFilterSlack, 2 * s.block_x.size());
+    for (auto* v : {&s.block_x, &s.block_y, &s.found_dist_sq}) v->resize(cap);
+    for (auto* v : {&s.block_id, &s.found_contacts, &s.found_ids, &s.found_list_rest})
+      v->resize(cap);
+  }
+  const Vec2* const sp = s.sorted_pos.data();
+  const int* const sid = s.sorted_id.data();
+  double* const bx = s.block_x.data();
+  double* const by = s.block_y.data();
+  std::uint32_t* const bid = s.block_id.data();
+  std::uint32_t m = 0;
+  for (int r = 1; r <= 3; ++r)
+    m = append_run(sp, sid, inner_begin[r], inner_end[r], bx, by, bid, m);
+  block->n_inner = m;
+  for (int r = 1; r <= 3; ++r) {
+    m = append_run(sp, sid, row_begin[r], inner_begin[r], bx, by, bid, m);
+    m = append_run(sp, sid, inner_end[r], row_end[r], bx, by, bid, m);
+  }
+  m = append_run(sp, sid, row_begin[0], row_end[0], bx, by, bid, m);
+  m = append_run(sp, sid, row_begin[4], row_end[4], bx, by, bid, m);
+  block->n_all = m;
+}
+
+// Block search: one branch-free pass over the candidate block (its comparisons are
+// unpredictable; mispredicted branches were about half the cost of a plain loop) keeps the
+// contact pairs (each once: the larger id), the candidates in range and, on a rebuild, the
+// agent's new list (everything within the needed radius + skin). When the needed radius fits
+// in one cell (dense crowds), only the 3 x 3 part is scanned.
+void CrowdSim::Impl::search_block(const PassConstants& c, const BlockCursor& block,
+                                  AgentSearch* a) {
+  StepScratch& s = scratch;
+  const double list_r = std::sqrt(a->need_sq) + s.skin;
+  const double list_sq = c.rebuild ? list_r * list_r : 0;
+  const double scan_sq = std::max(a->need_sq, list_sq);
+  const bool inner_only = scan_sq <= c.inner_sq;
+  const std::uint32_t n_scan = inner_only ? block.n_inner : block.n_all;
+  const std::uint32_t self = static_cast<std::uint32_t>(a->id);
+  // (After gather_block: it may have grown the buffers.)
+  std::uint32_t* const ct = s.found_contacts.data();
+  std::uint32_t* const cj = s.found_ids.data();
+  double* const cd = s.found_dist_sq.data();
+  // The new list's entries beyond the kept range (those in it follow from select_nearest).
+  // Not a rebuild: list_sq is 0, so nothing is counted.
+  std::uint32_t* const rest = c.rebuild ? s.found_list_rest.data() : s.kept_rest;
+  const detail::FilterCounts fc =
+      n_scan < kVectorFilterMin
+          ? detail::filter_block_scalar(s.block_x.data(), s.block_y.data(), s.block_id.data(),
+                                        n_scan, a->p, c.contact_sq, a->keep_sq, list_sq, self, ct,
+                                        cj, cd, rest)
+          : c.filter->block(s.block_x.data(), s.block_y.data(), s.block_id.data(), n_scan, a->p,
+                            c.contact_sq, a->keep_sq, list_sq, self, ct, cj, cd, rest);
+  a->nc = fc.a;
+  a->nr = fc.b;
+  const std::uint32_t nl = fc.c;
+  if (c.rebuild) {
+    // A list covers at most the scanned block (radius cell or 2 cell). (By the radius
+    // scanned, not by the counts: with the outer cells empty, n_all equals n_inner, and the
+    // list still covers 2 cell.)
+    const double covered = inner_only ? s.cell : 2 * s.cell;
+    const std::uint32_t len_new = a->nr + nl;
+    const bool keep = len_new <= kMaxList;
+    // The list in the kept-list order: the candidates in range, nearest first (written by
+    // select_nearest), then the rest; the next sub-step finds it nearly sorted.
+    const std::uint32_t base = static_cast<std::uint32_t>(s.list_ids.size());
+    s.list_ids.resize(base + (keep ? len_new : 0));
+    if (keep && nl > 0)
+      std::memcpy(s.list_ids.data() + base + a->nr, rest, nl * sizeof(std::uint32_t));
+    s.list_begin[a->id] = base;
+    s.list_len[a->id] = keep ? len_new : 0;
+    s.list_radius[a->id] = keep ? std::min(list_r, covered * (1 - 1e-9)) : 0;
+    a->relist = keep;
+  }
+}
+
+// Contact pairs of the agent, by partner id (the list and the block find them in different
+// orders; the separation pass must see one order).
+void CrowdSim::Impl::add_contacts(const AgentSearch& a) {
+  StepScratch& s = scratch;
+  std::uint32_t* const ct = s.found_contacts.data();
+  for (std::uint32_t t = 1; t < a.nc; ++t) {
+    const std::uint32_t partner = ct[t];
+    std::uint32_t q = t;
+    for (; q > 0 && ct[q - 1] > partner; --q) ct[q] = ct[q - 1];
+    ct[q] = partner;
+  }
+  const size_t c0 = s.contacts.size();
+  s.contacts.resize(c0 + a.nc);
+  Contact* const out = s.contacts.data() + c0;
+  for (std::uint32_t t = 0; t < a.nc; ++t) out[t] = {a.id, static_cast<int>(ct[t])};
+}
+
+namespace {
+// Orders candidates (indices into found_ids / found_dist_sq) nearest first, ties by id.
+struct NearerCandidate {
+  const double* dist_sq;
+  const std::uint32_t* ids;
+  bool operator()(std::uint32_t u, std::uint32_t w) const {
+    return dist_sq[u] < dist_sq[w] || (dist_sq[u] == dist_sq[w] && ids[u] < ids[w]);
+  }
+};
+}  // namespace
+
+// The max_nb nearest candidates, sorted by distance (ties: lower id first), into the agent's
+// slot, and on a rebuild the head of its new list in the same order: a kept list is sorted
+// already; else small candidate sets by rank (branch-free, O(nr^2), one loop of fixed trip
+// count), long ones (no bound yet in a dense crowd) by partial sort.
+void CrowdSim::Impl::select_nearest(const PassConstants& c, AgentSearch* a) {
+  StepScratch& s = scratch;
+  int* const nj = a->slot;
+  std::uint32_t* const cj = s.found_ids.data();
+  double* const cd = s.found_dist_sq.data();
+  const std::uint32_t nr = a->nr;
+  if (a->sorted) {
+    a->nnb = std::min(static_cast<int>(nr), c.max_nb);
+    // The whole slot (a trip count fixed for the run, so no mispredicted exit; the entries past
+    // nnb are ignored; found_ids is longer than any slot).
+    copy_id_groups(nj, cj, s.neighbor_slot);
+    a->nb_dist_sq = cd;
+  } else if (nr <= kRankSortMax) {
+    double* const nd = s.neighbor_dist_sq;
+    std::uint32_t* const new_list = a->relist ? s.list_ids.data() + s.list_begin[a->id] : nullptr;
+    for (std::uint32_t t = 0; t < nr; ++t) {
+      const double d = cd[t];
+      // Nearer candidates plus equal ones of lower id; the same trip count for every t, so
+      // the loop exit is predicted.
+      const std::uint32_t jt = cj[t];
+      std::int64_t rank = 0;
+      for (std::uint32_t u = 0; u < nr; ++u) rank += (cd[u] < d) | ((cd[u] == d) & (cj[u] < jt));
+      if (a->relist) new_list[rank] = jt;  // (ranks are distinct: ids are)
+      if (rank < c.max_nb) {
+        nd[rank] = d;
+        nj[rank] = static_cast<int>(cj[t]);
+      }
+    }
+    a->nnb = std::min(static_cast<int>(nr), c.max_nb);
+  } else {
+    double* const nd = s.neighbor_dist_sq;
+    std::uint32_t* const ord = s.found_contacts.data();  // contacts are already stored
+    for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
+    const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(c.max_nb));
+    const NearerCandidate nearer{cd, cj};
+    if (a->relist) {
+      std::sort(ord, ord + nr, nearer);
+      std::uint32_t* const new_list = s.list_ids.data() + s.list_begin[a->id];
+      for (std::uint32_t t = 0; t < nr; ++t) new_list[t] = cj[ord[t]];
+    } else {
+      std::partial_sort(ord, ord + k, ord + nr, nearer);
+    }
+    for (std::uint32_t t = 0; t < k; ++t) {
+      nd[t] = cd[ord[t]];
+      nj[t] = static_cast<int>(cj[ord[t]]);
+    }
+    a->nnb = static_cast<int>(k);
+  }
+}
+
+// Half-plane inputs of one agent (batch slot `slot`, its lines from `first_line`): each
+// neighbour's position and velocity relative to the agent's, the agent's velocity and LP start
+// (the preferred velocity clamped to the speed disc) per line, so the lines of the whole batch
+// go in one call. Coincident neighbours get a seeded antisymmetric direction. Returns the
+// batch's line count after this agent.
+int CrowdSim::Impl::add_half_plane_inputs(const PassConstants& c, const AgentSearch& a, Vec2 v,
+                                          int slot, int first_line) {
+  StepScratch& s = scratch;
+  const int id = a.id;
+  const int nnb = a.nnb;
+  int* const nj = a.slot;
+  double* const nd = a.nb_dist_sq;
+  s.neighbor_count[id] = static_cast<std::uint8_t>(nnb);
+  s.batch_num_neighbors[slot] = nnb;
+  s.batch_first_line[slot] = first_line;
+  // Padding up to the next multiple of 4, read by the vector kernel: 3 fixed stores, the ones
+  // past the slot clamped to its last entry (nnb < neighbor_slot, so never a neighbour).
+  for (int q = 0; q < 3; ++q) {
+    nj[std::min(nnb + q, s.neighbor_slot - 1)] = id;
+    nd[nnb + q] = 1;  // (nb_dist_sq has at least 4 entries past any nnb)
+  }
+  const Vec2 start = detail::lp2_start(pref[id], c.max_speed);
+  s.batch_start[slot] = start;
+  const int f = first_line;
+  std::uint64_t coincident =
+      c.filter->rel(nj, nd, nnb, pos.data(), vel.data(), a.p, v, start, s.rel_pos_x + f,
+                    s.rel_pos_y + f, s.rel_vel_x + f, s.rel_vel_y + f, s.own_vel_x + f,
+                    s.own_vel_y + f, s.start_x + f, s.start_y + f);
+  while (coincident != 0) {
+    const int k = __builtin_ctzll(coincident);
+    coincident &= coincident - 1;
+    const Vec2 rel_pos = pair_direction(id, nj[k]) * 1e-6;
+    s.rel_pos_x[f + k] = rel_pos.x;
+    s.rel_pos_y[f + k] = rel_pos.y;
+  }
+  return first_line + nnb;
+}
+
+// Half-plane batch: the ORCA lines of every neighbour of the batch's agents in one call (a few
+// lines per call leave the vector units waiting on sqrt and division latency; a batch keeps
+// them busy), with the flags of the lines each agent's LP start violates, counted up.
+void CrowdSim::Impl::build_half_planes(const PassConstants& c, int num_lines) {
+  StepScratch& s = scratch;
+  detail::agent_orca_lines(s.rel_pos_x, s.rel_pos_y, s.rel_vel_x, s.rel_vel_y, s.own_vel_x,
+                           s.own_vel_y, s.start_x, s.start_y, num_lines, c.combined_radius,
+                           c.inv_th, c.inv_dt, s.agent_lines, s.start_violates);
+  s.violated_before[0] = 0;
+  for (int k = 0; k < num_lines; ++k)
+    s.violated_before[k + 1] = s.violated_before[k] + (s.start_violates[k] > 0);
+}
+
+// Linear programs of the batch's agents (sorted positions [b0, b1)): an agent with no obstacle
+// lines and no violated line keeps its start (linear_program2 would return it unchanged; the
+// usual case outside a jam); agents with only agent lines go through the 2-D program four at a
+// time (solve_four); the others one at a time, obstacle lines first (the 3-D fallback keeps
+// them hard).
+void CrowdSim::Impl::solve_linear_programs(const PassConstants& c, int b0, int b1) {
+  StepScratch& s = scratch;
+  int queued[4];
+  int num_queued = 0;
+  for (int si = b0; si < b1; ++si) {
+    const int slot = si - b0;
+    const int id = s.sorted_id[si];
+    const int num_obst_lines = s.batch_num_obstacle_lines[slot];
+    const int nnb = s.batch_num_neighbors[slot];
+    const int first = s.batch_first_line[slot];
+    const int num_lines = num_obst_lines + nnb;
+    // Without obstacle lines, the batch's lines in place.
+    const OrcaLine* ln = s.agent_lines + first;
+    if (num_obst_lines > 0) {
+      for (int k = 0; k < num_obst_lines; ++k) s.lp_lines[k] = s.batch_obstacle_lines[slot][k];
+      for (int k = 0; k < nnb; ++k) s.lp_lines[num_obst_lines + k] = ln[k];
+      ln = s.lp_lines;
+    }
+    Vec2 result = s.batch_start[slot];
+    const bool start_ok =
+        num_obst_lines == 0 && s.violated_before[first + nnb] == s.violated_before[first];
+    if (!start_ok && num_obst_lines == 0 && num_lines <= detail::kLp2x4MaxLines) {
+      queued[num_queued++] = slot;
+      if (num_queued == 4) {
+        solve_four(c.max_speed, b0, queued, 4);
+        num_queued = 0;
+      }
+      continue;
+    }
+    if (!start_ok) {
+      const int fail =
+          detail::linear_program2(ln, num_lines, c.max_speed, pref[id], false, &result);
+      if (fail < num_lines) {
+        detail::linear_program3(ln, num_lines, num_obst_lines, fail, c.max_speed, &result,
+                                s.lp3_scratch);
+      }
+    }
+    if (!is_finite(result)) result = {0, 0};
+    new_vel[id] = result;
+  }
+  if (num_queued > 0) solve_four(c.max_speed, b0, queued, num_queued);
+}
+
+// Four agents' 2-D programs at once, one per vector lane (the same results as one at a time;
+// see linear_program2_x4): the scalar program's cost was mostly the mispredicted test of each
+// line and the latency of the 1-D programs. `count` [1, 4] batch slots; unused lanes are empty.
+void CrowdSim::Impl::solve_four(double max_speed, int b0, const int* slots, int count) {
+  StepScratch& s = scratch;
+  const OrcaLine* lines[4];
+  int num_lines[4];
+  Vec2 lane_pref[4], lane_start[4], lane_result[4];
+  int fail[4];
+  for (int k = 0; k < 4; ++k) {
+    const bool used = k < count;
+    const int slot = slots[used ? k : 0];
+    lines[k] = s.agent_lines + s.batch_first_line[slot];
+    num_lines[k] = used ? s.batch_num_neighbors[slot] : 0;
+    lane_pref[k] = pref[s.sorted_id[b0 + slot]];
+    lane_start[k] = s.batch_start[slot];
+  }
+  detail::linear_program2_x4(lines, num_lines, max_speed, lane_pref, lane_start, lane_result, fail);
+  for (int k = 0; k < count; ++k) {
+    Vec2 result = lane_result[k];
+    if (fail[k] < num_lines[k]) {
+      detail::linear_program3(lines[k], num_lines[k], 0, fail[k], max_speed, &result,
+                              s.lp3_scratch);
+    }
+    if (!is_finite(result)) result = {0, 0};
+    new_vel[s.sorted_id[b0 + slots[k]]] = result;
+  }
+}
+
+// The velocity pass: new_vel of every agent (the phases above, in grid order).
+void CrowdSim::Impl::compute_velocities(double dt) {
+  const int count = n();
+  StepScratch& s = scratch;
+  if (s.found_dist_sq.size() < kMaxList + kFilterSlack) {  // a kept list is filtered into these
+    for (auto* v : {&s.block_x, &s.block_y, &s.found_dist_sq}) v->resize(kMaxList + kFilterSlack);
+    for (auto* v : {&s.block_id, &s.found_contacts, &s.found_ids, &s.found_list_rest})
+      v->resize(kMaxList + kFilterSlack);
+  }
+  const PassConstants c = pass_constants(dt, update_kept_lists());
+  s.contacts.clear();
+  BlockCursor block;
   for (int b0 = 0; b0 < count; b0 += kAgentBatch) {
     const int b1 = std::min(count, b0 + kAgentBatch);
-    int b_lines = 0;
+    int num_lines = 0;
     for (int si = b0; si < b1; ++si) {
-      const int id = sid[si];
-      const Vec2 p = spos[si];
-      const Vec2 v = vel[id];
-      int num_lines = 0;
-
-      // Obstacle neighbours: visible edges (agent on the outer side) within range, by distance.
-      if (eg_nx > 0) {
-        int ne = 0;
-        const int* edges = edge_candidates(p, &ne);
-        int nob = 0;
-        for (int k = 0; k < ne; ++k) {
-          const ObstacleVertex& o1 = verts[edges[k]];
-          const Vec2 a = o1.point, b = verts[o1.next].point;
-          if (cross(a - p, b - a) >= 0) continue;  // RVO2 leftOf(a, b, p) >= 0: not visible
-          const double d = detail::dist_sq_point_segment(a, b, p);
-          if (d >= range_obst_sq) continue;
-          int q;
-          if (nob < kMaxObstNeighbors) {
-            q = nob++;
-          } else {
-            if (d >= ob_d[kMaxObstNeighbors - 1]) continue;
-            q = kMaxObstNeighbors - 1;
-          }
-          while (q > 0 && ob_d[q - 1] > d) {
-            ob_d[q] = ob_d[q - 1];
-            ob_e[q] = ob_e[q - 1];
-            --q;
-          }
-          ob_d[q] = d;
-          ob_e[q] = edges[k];
-        }
-        num_lines = detail::obstacle_orca_lines(verts, ob_e, nob, p, v, def.radius, inv_th_obst,
-                                                olines[si - b0], 0);
-      }
-      b_nob[si - b0] = num_lines;
-
-      // Agent neighbours: the max_nb nearest within neighbor_dist, from the agent's kept
-      // candidate list when it provably holds them all, else from its cell's candidate block.
-      // Their ids go straight into the agent's prev_nb slot (NJ), their distances to ND.
-      int nnb = 0;
-      bool relist = false;  // a rebuilt list: the sort below writes its candidates in range
-      int* const NJ = prev_nb.data() + static_cast<size_t>(id) * nb_stride;
-      double* ND = nb_d;
-      {
-        double range_sq = range0;
-        const double have_r = vl_r[id] - disp - vl_d[id];
-        const bool list_live = !rebuild && have_r > 0;
-        std::uint32_t* const L = list_live ? vl_ids.data() + vl_off[id] : nullptr;
-        const std::uint32_t len = list_live ? vl_len[id] : 0;  // <= kMaxList: buffers are larger
-        bool have_dd = false;
-        if (max_nb > 0 && prev_nnb[id] == max_nb) {
-          // The previous neighbours' current distances bound this search (exact: only agents
-          // farther than max_nb known ones are dropped).
-          double bound = 0;
-          if (list_live && vl_head[id]) {
-            // They head the list (len >= max_nb): measure the whole list once.
-            if (len < kVectorFilterMin) {
-              detail::list_dist_scalar(L, len, pos.data(), p, list_dd);
-            } else {
-              filter.list_dist(L, len, pos.data(), p, list_dd);
-            }
-            for (int k = 0; k < max_nb; ++k) bound = std::max(bound, list_dd[k]);
-            have_dd = true;
-          } else {
-            // (The slot holds valid ids up to nb_stride, a multiple of 4.)
-            bound = filter.bound(NJ, max_nb, pos.data(), p);
-          }
-          // Strictly above the bound: the farthest known agent itself must still be accepted.
-          range_sq = std::min(range_sq, bound * (1 + 1e-12) + 1e-300);
-        }
-        const double need_sq = std::max(range_sq, contact_sq);
-        const std::uint32_t self = static_cast<std::uint32_t>(id);
-        const double keep_sq = max_nb > 0 ? range_sq : 0;
-        std::uint32_t* CT = f_ct.data();
-        std::uint32_t* CJ = f_cj.data();
-        double* CD = f_cd.data();
-        std::uint32_t nc = 0, nr = 0;
-        bool sorted = false;
-        if (list_live && have_r * have_r >= need_sq) {
-          // The list holds every candidate: filter it (ids, positions by id). The list is kept
-          // in the order of the last sub-step's distances (in range first, nearest first), so
-          // the candidates arrive nearly sorted and an insertion sort rarely moves anything
-          // (its branches are then predicted); the new order is written back.
-          std::uint32_t* const OJ = out_j;
-          // Short lists (sparse crowds) are not worth a call and the vector set-up.
-          const bool short_list = len < kVectorFilterMin;
-          detail::FilterCounts fc;
-          if (have_dd) {
-            fc = short_list ? detail::split_list_scalar(L, list_dd, len, contact_sq, keep_sq, self,
-                                                        CT, CJ, CD, OJ)
-                            : filter.split_list(L, list_dd, len, contact_sq, keep_sq, self, CT, CJ,
-                                                CD, OJ);
-          } else {
-            fc = short_list ? detail::filter_list_scalar(L, len, pos.data(), p, contact_sq, keep_sq,
-                                                         self, CT, CJ, CD, OJ)
-                            : filter.list(L, len, pos.data(), p, contact_sq, keep_sq, self, CT, CJ,
-                                          CD, OJ);
-          }
-          nc = fc.a;
-          nr = fc.b;
-          const std::uint32_t no = fc.c;
-          for (std::uint32_t t = 1; t < nr; ++t) {
-            const double d = CD[t];
-            const std::uint32_t j = CJ[t];
-            std::uint32_t q = t;
-            // Equal distances: the lower id first (as in the other sorts, so the order does not
-            // depend on which search found the candidates).
-            while (q > 0 && (CD[q - 1] > d || (CD[q - 1] == d && CJ[q - 1] > j))) {
-              CD[q] = CD[q - 1];
-              CJ[q] = CJ[q - 1];
-              --q;
-            }
-            CD[q] = d;
-            CJ[q] = j;
-          }
-          if (len > 0) {  // (memcpy needs valid pointers even for 0 bytes)
-            std::memcpy(L, CJ, nr * sizeof(std::uint32_t));
-            std::memcpy(L + nr, OJ, no * sizeof(std::uint32_t));
-          }
-          sorted = true;
-        } else {
-          vl_misses += rebuild ? 0 : 1;
-          const std::int32_t cx = scx[si], cy = scy[si];
-          if (!have_block || cx != block_cx || cy != block_cy) {
-            // New cell (agents are visited in cell order): gather its 5 x 5 candidate cells. Each
-            // row of them is one run of the sorted order; its start comes from a per-row cursor
-            // that only moves forward; the cell boundaries inside it from the run ends.
-            have_block = true;
-            block_cx = cx;
-            block_cy = cy;
-            std::uint32_t a[5], b1[5], b2[5], e[5];
-            for (int r = 0; r < 5; ++r) {
-              const std::int32_t qy = cy + r - 2;
-              const std::uint64_t k0 = cell_key(cx - 2, qy);
-              std::uint32_t k = row_cursor[r];
-              while (SK[k] < k0) k = RUN[k];
-              row_cursor[r] = k;
-              a[r] = k;
-              // Past one cell if k is in it (branch-free: these tests are unpredictable).
-              auto skip = [&](std::uint32_t at, std::uint64_t key) {
-                return select_u32(SK[at] == key, RUN[at], at);
-              };
-              k = skip(k, k0);
-              b1[r] = k;
-              for (int c = -1; c <= 1; ++c) k = skip(k, cell_key(cx + c, qy));
-              b2[r] = k;
-              e[r] = skip(k, cell_key(cx + 2, qy));
-            }
-            std::uint32_t total = 0;
-            for (int r = 0; r < 5; ++r) total += e[r] - a[r];
-            if (bx.size() < total + kFilterSlack) {
-              const size_t cap = std::max<size_t>(total + kFilterSlack, 2 * bx.size());
-              for (auto* v : {&bx, &by, &f_cd}) v->resize(cap);
-              for (auto* v : {&bid, &f_ct, &f_cj, &f_cl}) v->resize(cap);
-            }
-            std::uint32_t m = 0;
-            auto put = [&](std::uint32_t from, std::uint32_t to) {
-              for (std::uint32_t j = from; j < to; ++j, ++m) {
-                bx[m] = SP[j].x;
-                by[m] = SP[j].y;
-                bid[m] = static_cast<std::uint32_t>(sid[j]);
-              }
-            };
-            for (int r = 1; r <= 3; ++r) put(b1[r], b2[r]);
-            n_inner = m;
-            for (int r = 1; r <= 3; ++r) {
-              put(a[r], b1[r]);
-              put(b2[r], e[r]);
-            }
-            put(a[0], e[0]);
-            put(a[4], e[4]);
-            n_all = m;
-          }
-
-          // Branch-free filter over the block (its comparisons are unpredictable): contact
-          // pairs (each once: the larger id) and agents within the range; on a rebuild also
-          // the agent's list (everything within the needed radius + skin).
-          const double list_r = std::sqrt(need_sq) + skin;
-          const double list_sq = rebuild ? list_r * list_r : 0;
-          const double scan_sq = std::max(need_sq, list_sq);
-          const bool inner_only = scan_sq <= inner_sq;
-          const std::uint32_t n_scan = inner_only ? n_inner : n_all;
-          const double* const BX = bx.data();
-          const double* const BY = by.data();
-          const std::uint32_t* const BI = bid.data();
-          CT = f_ct.data();  // the block build may have grown the buffers
-          CJ = f_cj.data();
-          CD = f_cd.data();
-          // The new list's entries beyond the kept range (those in it follow from the sort
-          // below). Not a rebuild: list_sq is 0, so nothing is counted.
-          std::uint32_t* const VL = rebuild ? f_cl.data() : out_j;
-          const detail::FilterCounts fc =
-              n_scan < kVectorFilterMin
-                  ? detail::filter_block_scalar(BX, BY, BI, n_scan, p, contact_sq, keep_sq, list_sq,
-                                                self, CT, CJ, CD, VL)
-                  : filter.block(BX, BY, BI, n_scan, p, contact_sq, keep_sq, list_sq, self, CT, CJ,
-                                 CD, VL);
-          nc = fc.a;
-          nr = fc.b;
-          const std::uint32_t nl = fc.c;
-          if (rebuild) {
-            // A list covers at most the scanned block (radius cell or 2 cell).
-            // (By the radius scanned, not by the counts: with the outer cells empty, n_all equals
-            // n_inner, and the list still covers 2 cell.)
-            const double covered = inner_only ? cell : 2 * cell;
-            const std::uint32_t len_new = nr + nl;
-            const bool keep = len_new <= kMaxList;
-            // The list in the kept-list order: the candidates in range, nearest first (written
-            // by the sort below), then the rest; the next sub-step finds it nearly sorted.
-            const std::uint32_t base = static_cast<std::uint32_t>(vl_ids.size());
-            vl_ids.resize(base + (keep ? len_new : 0));
-            if (keep && nl > 0)
-              std::memcpy(vl_ids.data() + base + nr, VL, nl * sizeof(std::uint32_t));
-            vl_off[id] = base;
-            vl_len[id] = keep ? len_new : 0;
-            vl_r[id] = keep ? std::min(list_r, covered * (1 - 1e-9)) : 0;
-            relist = keep;
-          }
-        }
-        if (nc > 0) {
-          // By id (the list and the block find them in different orders; the separation pass
-          // must see one order).
-          for (std::uint32_t t = 1; t < nc; ++t) {
-            const std::uint32_t c = CT[t];
-            std::uint32_t q = t;
-            for (; q > 0 && CT[q - 1] > c; --q) CT[q] = CT[q - 1];
-            CT[q] = c;
-          }
-          const size_t c0 = contacts.size();
-          contacts.resize(c0 + nc);
-          Contact* const C = contacts.data() + c0;
-          for (std::uint32_t t = 0; t < nc; ++t) C[t] = {id, static_cast<int>(CT[t])};
-        }
-        // The max_nb nearest, sorted by distance (ties: lower id first): a kept list is sorted
-        // already; else small candidate sets by rank (branch-free, O(nr^2)), long ones (no
-        // bound yet in a dense crowd) by partial sort.
-        if (sorted) {
-          nnb = std::min(static_cast<int>(nr), max_nb);
-          // The whole slot (a trip count fixed for the run, so no mispredicted exit; the
-          // entries past nnb are ignored; CJ is longer than any slot).
-          copy_id_groups(NJ, CJ, nb_stride);
-          ND = CD;
-        } else if (nr <= kRankSortMax) {
-          std::uint32_t* const LS = relist ? vl_ids.data() + vl_off[id] : nullptr;
-          for (std::uint32_t t = 0; t < nr; ++t) {
-            const double d = CD[t];
-            // Nearer candidates plus equal ones of lower id; the same trip count for every t,
-            // so the loop exit is predicted.
-            const std::uint32_t jt = CJ[t];
-            std::int64_t rank = 0;
-            for (std::uint32_t u = 0; u < nr; ++u)
-              rank += (CD[u] < d) | ((CD[u] == d) & (CJ[u] < jt));
-            if (relist) LS[rank] = jt;  // (ranks are distinct: ids are)
-            if (rank < max_nb) {
-              nb_d[rank] = d;
-              NJ[rank] = static_cast<int>(CJ[t]);
-            }
-          }
-          nnb = std::min(static_cast<int>(nr), max_nb);
-        } else {
-          std::uint32_t* const ord = CT;  // contacts are already stored
-          for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
-          const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(max_nb));
-          auto nearer = [CD, CJ](std::uint32_t u, std::uint32_t w) {
-            return CD[u] < CD[w] || (CD[u] == CD[w] && CJ[u] < CJ[w]);
-          };
-          if (relist) {
-            std::sort(ord, ord + nr, nearer);
-            std::uint32_t* const LS = vl_ids.data() + vl_off[id];
-            for (std::uint32_t t = 0; t < nr; ++t) LS[t] = CJ[ord[t]];
-          } else {
-            std::partial_sort(ord, ord + k, ord + nr, nearer);
-          }
-          for (std::uint32_t t = 0; t < k; ++t) {
-            nb_d[t] = CD[ord[t]];
-            NJ[t] = static_cast<int>(CJ[ord[t]]);
-          }
-          nnb = static_cast<int>(k);
-        }
-        // The list now starts with the neighbours just found (kept-list path or a rebuilt
-        // list); after a block search it does not.
-        vl_head[id] = sorted || relist;
-      }
-      prev_nnb[id] = static_cast<std::uint8_t>(nnb);
-      b_nnb[si - b0] = nnb;
-      b_off[si - b0] = b_lines;
-      // Padding up to the next multiple of 4, read by the vector kernel: 3 fixed stores, the
-      // ones past the slot clamped to its last entry (nnb < nb_stride, so never a neighbour).
-      for (int q = 0; q < 3; ++q) {
-        NJ[std::min(nnb + q, nb_stride - 1)] = id;
-        ND[nnb + q] = 1;  // (ND has at least 4 entries past any nnb)
-      }
-      const Vec2 start = detail::lp2_start(pref[id], def.max_speed);
-      b_start[si - b0] = start;
-      std::uint64_t coincident = filter.rel(
-          NJ, ND, nnb, pos.data(), vel.data(), p, v, start, rpx + b_lines, rpy + b_lines,
-          rvx + b_lines, rvy + b_lines, ovx + b_lines, ovy + b_lines, stx + b_lines, sty + b_lines);
-      while (coincident != 0) {
-        // Coincident agents: a pair-hashed direction (antisymmetric) separates them.
-        const int k = __builtin_ctzll(coincident);
-        coincident &= coincident - 1;
-        const Vec2 rel_pos = pair_direction(id, NJ[k]) * 1e-6;
-        rpx[b_lines + k] = rel_pos.x;
-        rpy[b_lines + k] = rel_pos.y;
-      }
-      b_lines += nnb;
+      const int slot = si - b0;
+      AgentSearch a;
+      a.si = si;
+      a.id = s.sorted_id[si];
+      a.p = s.sorted_pos[si];
+      const Vec2 v = vel[a.id];
+      s.batch_num_obstacle_lines[slot] = obstacle_lines(a.p, v, c, s.batch_obstacle_lines[slot]);
+      find_neighbors(c, &block, &a);
+      num_lines = add_half_plane_inputs(c, a, v, slot, num_lines);
     }
-    detail::agent_orca_lines(rpx, rpy, rvx, rvy, ovx, ovy, stx, sty, b_lines, comb_r, inv_th,
-                             inv_dt, alines, viol);
-    viol_before[0] = 0;  // (integers: a chain of double additions would wait on their latency)
-    for (int k = 0; k < b_lines; ++k) viol_before[k + 1] = viol_before[k] + (viol[k] > 0);
-    // Agents with only agent lines go through the 2-D program four at a time (the same
-    // results as one at a time; see linear_program2_x4).
-    int q_n = 0;
-    int q_a[4];
-    auto flush = [&]() {
-      const OrcaLine* q_lines[4];
-      int q_cnt[4];
-      Vec2 q_pref[4], q_start[4], q_res[4];
-      int q_fail[4];
-      for (int k = 0; k < 4; ++k) {
-        const bool used = k < q_n;
-        const int a = q_a[used ? k : 0];
-        q_lines[k] = alines + b_off[a];
-        q_cnt[k] = used ? b_nnb[a] : 0;
-        q_pref[k] = pref[sid[b0 + a]];
-        q_start[k] = b_start[a];
-      }
-      detail::linear_program2_x4(q_lines, q_cnt, def.max_speed, q_pref, q_start, q_res, q_fail);
-      for (int k = 0; k < q_n; ++k) {
-        Vec2 result = q_res[k];
-        if (q_fail[k] < q_cnt[k]) {
-          detail::linear_program3(q_lines[k], q_cnt[k], 0, q_fail[k], def.max_speed, &result,
-                                  scratch);
-        }
-        if (!is_finite(result)) result = {0, 0};
-        new_vel[sid[b0 + q_a[k]]] = result;
-      }
-      q_n = 0;
-    };
-    for (int si = b0; si < b1; ++si) {
-      const int a = si - b0;
-      const int id = sid[si];
-      const int num_obst_lines = b_nob[a];
-      const int num_lines = num_obst_lines + b_nnb[a];
-      // Obstacle lines first (LP3 keeps them hard); without any, the batch's lines in place.
-      const OrcaLine* ln = alines + b_off[a];
-      if (num_obst_lines > 0) {
-        for (int k = 0; k < num_obst_lines; ++k) lines[k] = olines[a][k];
-        for (int k = 0; k < b_nnb[a]; ++k) lines[num_obst_lines + k] = ln[k];
-        ln = lines;
-      }
-
-      Vec2 result = b_start[a];
-      const bool start_ok =
-          num_obst_lines == 0 && viol_before[b_off[a] + b_nnb[a]] == viol_before[b_off[a]];
-      if (!start_ok && num_obst_lines == 0 && num_lines <= detail::kLp2x4MaxLines) {
-        q_a[q_n++] = a;
-        if (q_n == 4) flush();
-        continue;
-      }
-      if (!start_ok) {
-        const Vec2 pv = pref[id];
-        const int fail = detail::linear_program2(ln, num_lines, def.max_speed, pv, false, &result);
-        if (fail < num_lines) {
-          detail::linear_program3(ln, num_lines, num_obst_lines, fail, def.max_speed, &result,
-                                  scratch);
-        }
-      }
-      if (!is_finite(result)) result = {0, 0};
-      new_vel[id] = result;
-    }
-    if (q_n > 0) flush();
+    build_half_planes(c, num_lines);
+    solve_linear_programs(c, b0, b1);
   }
 }
 
@@ -1147,7 +1407,8 @@ double CrowdSim::Impl::separate() {
   const bool have_obst = eg_nx > 0;
   double worst = 0;
   // Alternate the sweep direction (symmetric Gauss-Seidel: pressure travels both ways).
-  const bool backward = (sep_pass++ & 1) != 0;
+  const bool backward = (scratch.separation_pass++ & 1) != 0;
+  const std::vector<Contact>& contacts = scratch.contacts;
   const size_t nc = contacts.size();
   for (size_t q = 0; q < nc; ++q) {
     const Contact& c = contacts[backward ? nc - 1 - q : q];
@@ -1457,9 +1718,10 @@ int CrowdSim::squads_from_groups(const std::vector<int>& agents) {
 
 std::vector<int> CrowdSim::last_neighbors(int agent) const {
   const Impl& s = *impl_;
-  if (agent < 0 || agent >= s.n() || s.prev_nnb.empty()) return {};
-  const int* p = s.prev_nb.data() + static_cast<size_t>(agent) * s.nb_stride;
-  return std::vector<int>(p, p + s.prev_nnb[agent]);
+  const StepScratch& sc = s.scratch;
+  if (agent < 0 || agent >= s.n() || sc.neighbor_count.empty()) return {};
+  const int* p = sc.neighbor_ids.data() + static_cast<size_t>(agent) * sc.neighbor_slot;
+  return std::vector<int>(p, p + sc.neighbor_count[agent]);
 }
 
 bool CrowdSim::busy() const {
