@@ -6,6 +6,7 @@ option(CROWDCTL_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitiz
 option(CROWDCTL_BUILD_GAME "Build the SDL2/OpenGL/ImGui game (needs a GL dev stack)" ON)
 option(CROWDCTL_BUILD_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CROWDCTL_BUILD_TESTS "Build Catch2 tests" ON)
+option(CROWDCTL_WERROR "Treat compiler warnings as errors (scripts/test.sh and CI turn it on)" OFF)
 option(CROWDCTL_NATIVE_SIM
        "Compile the crowd step (sim/src/crowd.cpp, orca.cpp) for the build machine's CPU; OFF for binaries that must run on other x86-64 machines"
        ON)
@@ -19,6 +20,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 add_compile_options(-Wall -Wextra)
+if(CROWDCTL_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(CROWDCTL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   # GCC 12 + ASan reports false -Wmaybe-uninitialized inside libstdc++ (std::function in

@@ -1,7 +1,11 @@
 #!/usr/bin/env bash
 # Builds and runs every test. Usage: scripts/test.sh [--sanitize]
-#   (no option)  Release build in build/, all tests
-#   --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/, all tests
+#   (no option)  Release build in build/ (crowd step for this CPU), all tests
+#   --sanitize   AddressSanitizer + UndefinedBehaviorSanitizer build in build-asan/, all tests:
+#                -O2 with asserts on (no NDEBUG) and the portable crowd step
+#                (CROWDCTL_NATIVE_SIM=OFF), so the determinism test checks that both builds
+#                give the pinned position hashes
+# Both builds treat warnings as errors (CROWDCTL_WERROR).
 # Real-data tests read $CROWDCTL_REAL_DATA (default: ../shared/data beside the project root,
 # if present) and skip with a message where it is absent. GUI tests run under Xvfb.
 set -euo pipefail
@@ -9,10 +13,13 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/install-deps.sh"
 
 build="$root/build"
-cmake_args=(-DCMAKE_BUILD_TYPE=Release)
+cmake_args=(-DCMAKE_BUILD_TYPE=Release -DCROWDCTL_WERROR=ON)
 if [ "${1:-}" = "--sanitize" ]; then
   build="$root/build-asan"
-  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DCROWDCTL_SANITIZE=ON)
+  # RelWithDebInfo's flags without its -DNDEBUG: asserts stay on.
+  cmake_args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g"
+    "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g" -DCROWDCTL_SANITIZE=ON -DCROWDCTL_NATIVE_SIM=OFF
+    -DCROWDCTL_WERROR=ON)
   export ASAN_OPTIONS="${ASAN_OPTIONS:-abort_on_error=0:detect_leaks=1}"
   export LSAN_OPTIONS="suppressions=$root/scripts/lsan.supp:print_suppressions=0"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
