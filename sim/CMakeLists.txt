@@ -5,6 +5,13 @@ add_library(sim STATIC ${SIM_SOURCES})
 target_include_directories(sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(sim PRIVATE ${LEMON_INCLUDE_DIRS})
 target_link_libraries(sim PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json ${LEMON_LIBRARIES})
+# Navigation meshes (sim/nav.h): Recast builds them, Detour queries them (Debian librecast-dev).
+# Their headers stay private to sim/src; the public API is sim's own.
+find_path(RECAST_INCLUDE_DIR Recast.h PATH_SUFFIXES recastnavigation REQUIRED)
+find_library(RECAST_LIBRARY Recast REQUIRED)
+find_library(DETOUR_LIBRARY Detour REQUIRED)
+target_include_directories(sim PRIVATE ${RECAST_INCLUDE_DIR})
+target_link_libraries(sim PRIVATE ${RECAST_LIBRARY} ${DETOUR_LIBRARY})
 # The simulator's inner loops (ORCA half-planes, neighbour search) are written branch-free for
 # the vectoriser; it may only if-convert and vectorise sqrt/division when they cannot set errno
 # or trap. Nothing in sim/ reads errno or floating-point exception flags, and results are the

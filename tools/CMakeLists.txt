@@ -12,7 +12,7 @@ if(CROWDCTL_BUILD_GAME AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/boxing_viewer/CMak
 endif()
 
 # DetourCrowd (Debian librecast-dev) for `crowdctl bench sim`'s side-by-side run. Only crowdctl
-# links it; the sim library never does.
+# links DetourCrowd; sim links Recast and Detour for its navigation mesh (sim/nav.h).
 find_path(RECAST_INCLUDE_DIR DetourCrowd.h PATH_SUFFIXES recastnavigation REQUIRED)
 find_library(DETOUR_CROWD_LIBRARY DetourCrowd REQUIRED)
 find_library(DETOUR_LIBRARY Detour REQUIRED)
