@@ -21,6 +21,7 @@
 #endif
 
 #include "crowd_internal.h"
+#include "route.h"
 
 namespace sim {
 using detail::ObstacleVertex;
@@ -136,8 +137,10 @@ inline std::int32_t cell_coord(double v, double inv_cell) {
 struct CrowdSim::Impl {
   // Precomputed per-group tracks of a command: world means and affine maps per motion step.
   struct GroupTrack {
-    std::vector<Vec2> mean;  // world
-    std::vector<M22> a;      // S(u) S(0)^-1
+    std::vector<Vec2> mean;                           // world
+    std::vector<M22> a;                               // S(u) S(0)^-1
+    std::shared_ptr<const detail::GroupRoute> route;  // routed on the mesh (route.h), or null
+    double dur = 0;  // routed: the group's own playback duration, s (else the record's)
   };
   struct CommandRec {
     CommandId id = 0;
@@ -146,7 +149,8 @@ struct CrowdSim::Impl {
     double blend = 0;  // blend time, s
     int steps = 1;
     std::vector<GroupTrack> groups;
-    int refs = 0;  // agents whose current command this is
+    int refs = 0;        // agents whose current command this is
+    double dur_all = 1;  // longest of dur and the routed groups' own durations, s
   };
   enum Mode : std::uint8_t { kHold = 0, kGoal = 1, kCommand = 2 };
 
@@ -162,6 +166,17 @@ struct CrowdSim::Impl {
   std::vector<CommandRec> recs;
   CommandId next_id = 1;
   int next_squad = 1;
+
+  // Navigation (route.h): the mesh, the latest command's routes, and each agent's own
+  // re-planned way when it got stuck (sized lazily to the agent count).
+  std::shared_ptr<const NavMesh> nav;
+  std::vector<GroupRouteInfo> last_routes;
+  long replans = 0;
+  std::vector<Vec2> nav_anchor;           // where the agent was when it last made progress
+  std::vector<double> nav_anchor_t;       // ... and when, s
+  std::vector<std::vector<Vec2>> nav_wp;  // its own remaining way (reversed: back() is next)
+  std::vector<double> nav_wp_until;       // the own way is dropped after this time, s
+  void nav_pref(int i, Vec2 target, double cap, Vec2* p);
 
   // Per-step scratch (sized once per agent count; no allocation in step()).
   std::vector<Vec2> pref, new_vel, prev_pos;
@@ -237,6 +252,8 @@ struct CrowdSim::Impl {
     if (!(def.min_spread > 0)) def.min_spread = 1.0;
     if (!(def.arrive_time > 0)) def.arrive_time = 0.5;
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
+    if (!(def.route_speed > 0 && def.route_speed <= 1)) def.route_speed = 0.75;
+    if (!(def.stuck_time > 0 && std::isfinite(def.stuck_time))) def.stuck_time = 2.0;
     // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
     // distance of the separation pass, plus the skin of the kept candidate lists (see
     // compute_velocities).
@@ -323,7 +340,7 @@ void CrowdSim::Impl::release_rec(int agent) {
 Vec2 CrowdSim::Impl::eval_rec(const CommandRec& r, int g, Vec2 d, double t) const {
   const GroupTrack& tr = r.groups[g];
   if (r.steps == 1) return tr.mean[0] + tr.a[0].mul(d);
-  const double u = std::clamp((t - r.t0) / r.dur, 0.0, 1.0);
+  const double u = std::clamp((t - r.t0) / (tr.route ? tr.dur : r.dur), 0.0, 1.0);
   const double f = u * (r.steps - 1);
   const int i = std::min(static_cast<int>(f), r.steps - 2);
   const double w = f - i;
@@ -332,6 +349,7 @@ Vec2 CrowdSim::Impl::eval_rec(const CommandRec& r, int g, Vec2 d, double t) cons
   const M22& a1 = tr.a[i + 1];
   const M22 a{a0.a * (1 - w) + a1.a * w, a0.b * (1 - w) + a1.b * w, a0.c * (1 - w) + a1.c * w,
               a0.d * (1 - w) + a1.d * w};
+  if (tr.route) return detail::route_target(*tr.route, i, w, a.mul(d));
   return m + a.mul(d);
 }
 
@@ -345,8 +363,42 @@ Vec2 CrowdSim::Impl::target_at(int i, double t) const {
   return x;
 }
 
+// A routed agent that made no progress for stuck_time re-plans its own way to its target on
+// the mesh and walks it (at cruise speed) until it reaches it or stuck_time * 2 passes.
+void CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, Vec2* p) {
+  if (length_sq(pos[i] - nav_anchor[i]) > 0.25) {
+    nav_anchor[i] = pos[i];
+    nav_anchor_t[i] = time;
+  }
+  std::vector<Vec2>& wp = nav_wp[i];
+  if (!wp.empty() && (time > nav_wp_until[i] || length_sq(target - pos[i]) < 1.0)) wp.clear();
+  if (wp.empty() && time - nav_anchor_t[i] > def.stuck_time && length_sq(target - pos[i]) > 1.0) {
+    NavRoute r;
+    ++replans;
+    nav_anchor_t[i] = time;
+    if (nav->route(pos[i], target, &r) && r.points.size() > 2) {
+      wp.assign(r.points.rbegin(), r.points.rend() - 1);  // without the start
+      nav_wp_until[i] = time + 2 * def.stuck_time;
+    }
+  }
+  while (wp.size() > 1 && length_sq(wp.back() - pos[i]) < 0.16) wp.pop_back();
+  if (wp.size() <= 1) {  // only the target itself left: the command's own velocity
+    wp.clear();
+    return;
+  }
+  const Vec2 d = wp.back() - pos[i];
+  const double l = length(d);
+  if (l > 1e-9) *p = d * (cap / l);
+}
+
 void CrowdSim::Impl::compute_pref(double dt) {
   const int count = n();
+  if (nav && static_cast<int>(nav_anchor.size()) != count) {
+    nav_anchor = pos;
+    nav_anchor_t.assign(count, time);
+    nav_wp.assign(count, {});
+    nav_wp_until.assign(count, 0.0);
+  }
   const double goal_speed =
       def.goal_speed >= 0 ? std::min(def.goal_speed, def.max_speed) : def.max_speed;
   const double inv_arrive = 1 / def.arrive_time;
@@ -358,6 +410,7 @@ void CrowdSim::Impl::compute_pref(double dt) {
       const Vec2 t_next = target_at(i, time + dt);
       tgt[i] = t_now;
       p = (t_next - t_now) / dt + (t_now - pos[i]) * inv_arrive;
+      if (nav && recs[rec[i]].groups[group[i]].route) nav_pref(i, t_now, goal_speed, &p);
     } else {
       tgt[i] = goal[i];
       p = (goal[i] - pos[i]) * inv_arrive;
@@ -1272,6 +1325,20 @@ const std::vector<Obstacle>& CrowdSim::obstacles() const {
   return impl_->obstacles;
 }
 
+void CrowdSim::set_navmesh(std::shared_ptr<const NavMesh> nav) {
+  impl_->nav = std::move(nav);
+  impl_->nav_anchor.clear();  // re-sized at the next step
+}
+const std::shared_ptr<const NavMesh>& CrowdSim::navmesh() const {
+  return impl_->nav;
+}
+const std::vector<GroupRouteInfo>& CrowdSim::last_routes() const {
+  return impl_->last_routes;
+}
+long CrowdSim::replans() const {
+  return impl_->replans;
+}
+
 void CrowdSim::set_goal(int agent, Vec2 goal) {
   Impl& s = *impl_;
   assert(agent >= 0 && agent < s.n() && "set_goal: agent index out of range");
@@ -1379,6 +1446,34 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
     for (int i = 0; i < s.n(); ++i)
       if (s.mode[i] == Impl::kCommand && s.rec[i] >= 0) s.rec[i] = remap[s.rec[i]];
   }
+  // Routes: each group whose straight way is blocked or too narrow for its formation follows
+  // the mesh (route.h); its motion then plays at least at route_speed along the route.
+  r.dur_all = r.dur;
+  s.last_routes.assign(ng, GroupRouteInfo());
+  if (s.nav && s.nav->ready()) {
+    const double cruise = std::max(1e-3, s.def.route_speed * s.def.max_speed);
+    for (int g = 0; g < ng; ++g) {
+      detail::RouteInput in;
+      in.start = start[g];
+      in.end = end[g];
+      in.mean_track = r.groups[g].mean;
+      in.agent_radius = s.def.radius;
+      for (int k = 0; k < na; ++k)
+        if (assign[k] == g) in.offsets.push_back(x[k] - start[g]);
+      if (in.offsets.empty()) continue;
+      GroupRouteInfo& info = s.last_routes[g];
+      Impl::GroupTrack& tr = r.groups[g];
+      tr.route = detail::plan_group_route(*s.nav, in, &info.route, &info.note);
+      info.routed = tr.route != nullptr;
+      info.duration = r.dur;
+      if (tr.route) {
+        info.min_width = tr.route->min_width;
+        tr.dur = std::max(r.dur, tr.route->length / cruise);
+        info.duration = tr.dur;
+        r.dur_all = std::max(r.dur_all, tr.dur);
+      }
+    }
+  }
   const int ri = static_cast<int>(s.recs.size());
   r.refs = na;
   s.recs.push_back(std::move(r));
@@ -1468,7 +1563,7 @@ bool CrowdSim::busy() const {
   for (int i = 0; i < s.n(); ++i) {
     if (s.mode[i] == Impl::kCommand) {
       const auto& r = s.recs[s.rec[i]];
-      if (s.time < r.t0 + std::max(r.dur, r.blend)) return true;
+      if (s.time < r.t0 + std::max(r.dur_all, r.blend)) return true;
     }
     if (s.mode[i] != Impl::kHold && length_sq(s.tgt[i] - s.pos[i]) > tol_sq) return true;
   }

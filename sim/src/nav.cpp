@@ -70,7 +70,9 @@ std::string fmt(double v) {
   return b;
 }
 std::string fmt(Vec2 p) {
-  return "(" + fmt(p.x) + ", " + fmt(p.y) + ")";
+  char b[64];
+  std::snprintf(b, sizeof b, "(%.2f, %.2f)", p.x, p.y);
+  return b;
 }
 
 constexpr unsigned short kWalkFlag = 1;
@@ -162,14 +164,29 @@ struct NavMesh::Impl {
     o[2] = static_cast<float>(p.y);
   }
   static Vec2 to2(const float* o) { return {o[0], o[2]}; }
-  // Nearest polygon to p with a growing search box; 0 if none within max_r.
-  dtPolyRef nearest(Vec2 p, Vec2* snapped, double max_r) const {
+  // Nearest polygon to p with a growing search box; 0 if none within max_r. A hit farther
+  // than the box's half size is checked again with a box that holds every nearer point.
+  dtPolyRef nearest(Vec2 p, Vec2* snapped, double max_r, double r0 = 0.5) const {
     float c[3], np[3];
     to3(p, c);
-    for (double r = 0.5;; r *= 4) {
+    auto find = [&](double r, dtPolyRef* ref) {
       const float ext[3] = {static_cast<float>(r), 1.0f, static_cast<float>(r)};
+      *ref = 0;
+      return dtStatusSucceed(query->findNearestPoly(c, ext, &filter, ref, np)) && *ref;
+    };
+    for (double r = r0;; r *= 4) {
       dtPolyRef ref = 0;
-      if (dtStatusSucceed(query->findNearestPoly(c, ext, &filter, &ref, np)) && ref) {
+      if (find(r, &ref)) {
+        const double d = length(to2(np) - p);
+        if (d > r) {
+          dtPolyRef ref2 = 0;
+          float keep[3] = {np[0], np[1], np[2]};
+          if (find(d * 1.001 + 1e-3, &ref2)) {
+            ref = ref2;
+          } else {
+            dtVcopy(np, keep);
+          }
+        }
         if (snapped) *snapped = to2(np);
         return ref;
       }
@@ -285,7 +302,7 @@ Status NavMesh::build(const std::vector<Obstacle>& obstacles, Vec2 world_min, Ve
                            " overlap (merged into one blocked area)");
 
   const double wx = world_max.x - world_min.x, wy = world_max.y - world_min.y;
-  double cs = def.cell_size > 0 ? def.cell_size : def.agent_radius / 3;
+  double cs = def.cell_size > 0 ? def.cell_size : def.agent_radius / 2;
   while ((wx / cs) * (wy / cs) > def.max_cells) cs *= 1.25;
   rep.cell_size = cs;
   const int gw = static_cast<int>(std::ceil(wx / cs)), gh = static_cast<int>(std::ceil(wy / cs));
@@ -568,7 +585,7 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
       c.p = a + t * (next - s0);
       c.normal = {-t.y, t.x};
       Vec2 q;
-      const dtPolyRef ref = s.nearest(c.p, &q, 1.0);
+      const dtPolyRef ref = s.nearest(c.p, &q, 1.0, 0.05);
       if (ref) {
         c.left = ray(ref, q, c.normal);
         c.right = ray(ref, q, c.normal * -1.0);
@@ -583,7 +600,7 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
       c.p = b;
       c.normal = {-t.y, t.x};
       Vec2 q;
-      const dtPolyRef ref = s.nearest(c.p, &q, 1.0);
+      const dtPolyRef ref = s.nearest(c.p, &q, 1.0, 0.05);
       if (ref) {
         c.left = ray(ref, q, c.normal);
         c.right = ray(ref, q, c.normal * -1.0);

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_scene.h"
 #include "commands.h"
 #include "sim/crowd.h"
 
@@ -413,6 +414,9 @@ void register_bench_sim(CLI::App& bench) {
     double dt = 0.25;
     bool json = false;
     bool quiet = false;
+    bool no_detour = false;
+    bool run_full = false;
+    SceneBenchOpts scene;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--agents", o->agents, "agent counts to run (default 1000 10000 100000)")
@@ -433,8 +437,41 @@ void register_bench_sim(CLI::App& bench) {
   cmd->add_option("--dt", o->dt, "time step, s (default 0.25 as RVO2)")
       ->check(CLI::Range(1e-4, 1.0));
   cmd->add_flag("--json", o->json, "print one JSON object");
+  cmd->add_option("--scene", o->scene.scene,
+                  "scene mode: one command to this content scene's objective zones with the "
+                  "navigation mesh, DetourCrowd side by side (canyon, forest, two_gates, ...); "
+                  "--agents takes one count (default 500)");
+  cmd->add_option("--scale", o->scene.scale,
+                  "scene mode: scene geometry scaled by this (room for "
+                  "big crowds; default 1)")
+      ->check(CLI::Range(0.25, 10.0));
+  cmd->add_option("--max-time", o->scene.max_time,
+                  "scene mode: simulated seconds at most (default 300)")
+      ->check(CLI::Range(1.0, 3600.0));
+  cmd->add_flag("--no-detour", o->no_detour, "scene mode: skip the DetourCrowd run");
+  cmd->add_flag("--run-full", o->run_full, "scene mode: run max-time even after the crowd arrived");
+  cmd->add_option("--out-dir", o->scene.out_dir,
+                  "scene mode: directory for the run's JSON file (default bench/results; '' = "
+                  "none)");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
-  cmd->callback([o]() {
+  cmd->callback([o, cmd]() {
+    if (!o->scene.scene.empty()) {
+      SceneBenchOpts so = o->scene;
+      if (cmd->count("--agents") > 0) {
+        if (o->agents.size() != 1)
+          throw CLI::ValidationError("--agents", "scene mode takes one count");
+        so.agents = o->agents[0];
+      }
+      so.detour = !o->no_detour;
+      so.stop_when_done = !o->run_full;
+      if (cmd->count("--dt") > 0) so.dt = o->dt;
+      if (!(so.dt <= 0.25)) throw CLI::ValidationError("--dt", "scene mode needs dt <= 0.25 s");
+      so.json = o->json;
+      so.quiet = o->quiet;
+      const int rc = run_scene_bench(so);
+      if (rc != 0) throw CLI::RuntimeError(rc);
+      return;
+    }
     auto steps_for = [&](int n) {
       if (o->max_steps > 0) return o->max_steps;
       return n <= 2000 ? 20000 : 500;

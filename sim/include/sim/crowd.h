@@ -4,10 +4,13 @@
 // Any number of agents; deterministic for a given seed.
 #pragma once
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "sim/clip.h"
 #include "sim/motion.h"
+#include "sim/nav.h"
 #include "sim/status.h"
 #include "sim/types.h"
 
@@ -38,9 +41,23 @@ struct CrowdSimDef {
                                    ///< are < 0.2 % of 2 radius) [0, 64]; 0 = pure ORCA
   double assign_end_weight = 0.25;  ///< assignment cost = |x - group start| + this * |x - group
                                     ///< end| (breaks ties for splits from one blob) [>= 0]
-  double list_skin = -1;  ///< extra radius of the candidate lists kept between sub-steps, m
-                          ///< [0, 0.3 * neighbor_dist]; < 0 = that maximum. Speed only: the
-                          ///< results are the same bits for every value (0 = search every step)
+  double list_skin = -1;      ///< extra radius of the candidate lists kept between sub-steps, m
+                              ///< [0, 0.3 * neighbor_dist]; < 0 = that maximum. Speed only: the
+                              ///< results are the same bits for every value (0 = search every step)
+  double route_speed = 0.75;  ///< a routed group's frame travels its route at this fraction of
+                              ///< max_speed at least (longer than the clip's own timing when
+                              ///< the route is long) (0, 1]
+  double stuck_time = 2.0;    ///< s: a routed agent that moved < 0.5 m for this long while its
+                              ///< target is > 1 m away re-plans its own way on the mesh [> 0]
+};
+
+/// How one group of the latest command travels (see CrowdSim::set_navmesh).
+struct GroupRouteInfo {
+  bool routed = false;   ///< the group's frame follows `route` (else: straight, as commanded)
+  NavRoute route;        ///< its route on the mesh (points empty: no mesh, or a move in place)
+  double duration = 0;   ///< s over which the group's motion plays
+  double min_width = 0;  ///< narrowest corridor for bodies along the route, m
+  std::string note;      ///< why the route differs from the command (for the player), or empty
 };
 /// How a crowd motion is played on a set of agents.
 struct CommandParams {
@@ -67,6 +84,21 @@ class CrowdSim {
   /// Static obstacles (replace any previous). Agents never pass through them.
   void set_obstacles(const std::vector<Obstacle>& obstacles);
   const std::vector<Obstacle>& obstacles() const;
+
+  /// Navigation mesh for commands (nullptr = none: motions are played straight, with local
+  /// avoidance only). With a mesh, each group of a commanded motion whose straight way is
+  /// blocked or too narrow for its formation follows a route on the mesh from its centroid to
+  /// its commanded end (an end off the mesh: the nearest reachable point); the formation
+  /// narrows and lengthens where the corridor is narrow, and agents stuck for stuck_time
+  /// re-plan their own way. The mesh should be built for this simulator's radius and
+  /// obstacles; rebuild it (and set it again) when they change. Takes effect from the next
+  /// command.
+  void set_navmesh(std::shared_ptr<const NavMesh> nav);
+  const std::shared_ptr<const NavMesh>& navmesh() const;
+  /// Routes of the latest command, one per motion group (empty before any command).
+  const std::vector<GroupRouteInfo>& last_routes() const;
+  /// How many times agents re-planned their own way since construction.
+  long replans() const;
 
   /// Direct goal for one agent (walks straight at max speed, stops there). Clears its command.
   void set_goal(int agent, Vec2 goal);

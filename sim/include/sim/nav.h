@@ -21,7 +21,7 @@ namespace sim {
 /// How the navigation mesh is built. Units: metres.
 struct NavMeshDef {
   double agent_radius = 0.3;  ///< walls are pushed back by this much, m [0.05, 5]
-  double cell_size = -1;      ///< rasterisation cell, m [0.02, 2]; < 0 = agent_radius / 3
+  double cell_size = -1;      ///< rasterisation cell, m [0.02, 2]; < 0 = agent_radius / 2
                               ///< (coarsened so that the grid has at most max_cells cells)
   int max_cells = 4000000;    ///< largest rasterisation grid, cells [1e4, 5e7]
   int max_path_polys = 2048;  ///< longest polygon corridor a route may use [16, 65535]

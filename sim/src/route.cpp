@@ -1,0 +1,208 @@
+// route.cpp - see route.h.
+#include "route.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sim::detail {
+namespace {
+
+constexpr double kSampleStep = 0.5;   // m between corridor samples
+constexpr double kSmooth = 2.0;       // m: window of the squeeze / shift smoothing
+constexpr double kTangentHalf = 1.5;  // m: half-window of the smoothed tangent
+constexpr double kMinSqueeze = 0.02;  // a formation is never squeezed below this factor
+constexpr double kMaxStretch = 8.0;   // ... nor stretched beyond this
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+Vec2 unit_or(Vec2 v, Vec2 fallback) {
+  const double l = length(v);
+  return l > 1e-12 ? v / l : fallback;
+}
+
+// Point at arc length s on a polyline (clamped to its ends).
+Vec2 point_at(const std::vector<Vec2>& pts, const std::vector<double>& cum, double s) {
+  if (s <= 0) return pts.front();
+  if (s >= cum.back()) return pts.back();
+  const size_t k = static_cast<size_t>(std::upper_bound(cum.begin(), cum.end(), s) - cum.begin());
+  const size_t a = k - 1;
+  const double len = cum[k] - cum[a];
+  return len > 0 ? pts[a] + (pts[k] - pts[a]) * ((s - cum[a]) / len) : pts[a];
+}
+
+// Moving window minimum then moving average, both over +-half samples.
+std::vector<double> min_then_mean(const std::vector<double>& v, int half_min, int half_mean) {
+  const int n = static_cast<int>(v.size());
+  std::vector<double> m(n), out(n);
+  for (int k = 0; k < n; ++k) {
+    double x = v[k];
+    for (int j = std::max(0, k - half_min); j <= std::min(n - 1, k + half_min); ++j)
+      x = std::min(x, v[j]);
+    m[k] = x;
+  }
+  for (int k = 0; k < n; ++k) {
+    double sum = 0;
+    int cnt = 0;
+    for (int j = std::max(0, k - half_mean); j <= std::min(n - 1, k + half_mean); ++j, ++cnt)
+      sum += m[j];
+    out[k] = sum / cnt;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const RouteInput& in,
+                                                   NavRoute* route_out, std::string* note) {
+  note->clear();
+  if (!nav.ready() || !is_finite(in.start) || !is_finite(in.end)) return nullptr;
+  if (length(in.end - in.start) < 0.5) return nullptr;  // in place: nothing to route
+  NavRoute route;
+  if (Status st = nav.route(in.start, in.end, &route); !st) {
+    *note = "no route: " + st.message() + "; the group walks straight";
+    return nullptr;
+  }
+  *note = route.note;
+  const double len = route.length;
+  if (!(len > 1e-6)) {
+    *route_out = route;
+    return nullptr;
+  }
+  auto r = std::make_shared<GroupRoute>();
+  r->length = len;
+  r->end = route.points.back();
+  const int n = static_cast<int>(std::ceil(len / kSampleStep)) + 1;
+  r->ds = len / (n - 1);
+  std::vector<double> cum(route.points.size(), 0.0);
+  for (size_t k = 1; k < cum.size(); ++k)
+    cum[k] = cum[k - 1] + length(route.points[k] - route.points[k - 1]);
+  r->p.resize(n);
+  r->t.resize(n);
+  for (int k = 0; k < n; ++k) r->p[k] = point_at(route.points, cum, k * r->ds);
+  const Vec2 first_dir = unit_or(route.points[1] - route.points[0], {1, 0});
+  for (int k = 0; k < n; ++k) {
+    const double s = k * r->ds;
+    r->t[k] = unit_or(point_at(route.points, cum, s + kTangentHalf) -
+                          point_at(route.points, cum, s - kTangentHalf),
+                      k > 0 ? r->t[k - 1] : first_dir);
+  }
+  r->t0 = r->t[0];
+
+  // Formation extents in the start frame.
+  double across = in.agent_radius, along = in.agent_radius;
+  for (const Vec2& d : in.offsets) {
+    across = std::max(across, std::fabs(cross(r->t0, d)));
+    along = std::max(along, std::fabs(dot(r->t0, d)));
+  }
+  r->half_width = across;
+
+  // Free room across the route, then the squeeze (and shift) that fits the formation in it.
+  const std::vector<CorridorSample> cs = nav.corridor(route.points, r->ds, 2 * across + 1);
+  std::vector<double> left(n, 0.0), right(n, 0.0);
+  std::vector<char> have(n, 0);
+  for (const CorridorSample& c : cs) {
+    const int k = std::clamp(static_cast<int>(std::lround(c.s / r->ds)), 0, n - 1);
+    if (have[k]) continue;
+    have[k] = 1;
+    left[k] = c.left;
+    right[k] = c.right;
+  }
+  for (int k = 1; k < n; ++k)
+    if (!have[k] && have[k - 1]) left[k] = left[k - 1], right[k] = right[k - 1], have[k] = 1;
+  std::vector<double> sq(n), sh(n);
+  double narrowest = 1e300;
+  bool squeezed = false;
+  for (int k = 0; k < n; ++k) {
+    const double room = left[k] + right[k];
+    narrowest = std::min(narrowest, room + 2 * in.agent_radius);
+    const double c = std::clamp(room / (2 * across), kMinSqueeze, 1.0);
+    squeezed = squeezed || c < 0.999;
+    sq[k] = c;
+    const double lo = -right[k] + c * across, hi = left[k] - c * across;
+    sh[k] = lo <= hi ? std::clamp(0.0, lo, hi) : 0.5 * (lo + hi);
+  }
+  r->min_width = narrowest;
+  *route_out = route;
+  const bool straight = route.points.size() == 2;
+  if (straight && !squeezed && !route.end_moved && route.reachable) return nullptr;
+
+  const int hs = std::max(1, static_cast<int>(std::lround(kSmooth / r->ds)));
+  r->squeeze = min_then_mean(sq, hs, hs);
+  {
+    std::vector<double> m(n);
+    for (int k = 0; k < n; ++k) {
+      double sum = 0;
+      int cnt = 0;
+      for (int j = std::max(0, k - hs); j <= std::min(n - 1, k + hs); ++j, ++cnt) sum += sh[j];
+      m[k] = sum / cnt;
+    }
+    r->shift = std::move(m);
+  }
+  // Stretch of a formation centred at s: the inverse of the tightest squeeze its body meets.
+  const int ha = std::max(1, static_cast<int>(std::lround(along / r->ds)));
+  {
+    std::vector<double> inv(n);
+    for (int k = 0; k < n; ++k) inv[k] = r->squeeze[k];
+    const std::vector<double> mins = min_then_mean(inv, ha, std::max(1, ha / 2));
+    r->stretch.resize(n);
+    for (int k = 0; k < n; ++k) r->stretch[k] = std::clamp(1.0 / mins[k], 1.0, kMaxStretch);
+  }
+  r->end_blend = std::min(len, std::max(2.0, along));
+
+  // Progress timing from the commanded mean track, projected on start -> end.
+  const Vec2 dir = in.end - in.start;
+  const double l2 = length_sq(dir);
+  r->progress.resize(in.mean_track.size());
+  double run = 0;
+  for (size_t i = 0; i < in.mean_track.size(); ++i) {
+    const double f = l2 > 0 ? std::clamp(dot(in.mean_track[i] - in.start, dir) / l2, 0.0, 1.0) : 1;
+    run = std::max(run, f);
+    r->progress[i] = run;
+  }
+  if (!r->progress.empty()) r->progress.back() = 1;
+  return r;
+}
+
+Vec2 route_target(const GroupRoute& r, int i, double w, Vec2 f) {
+  const int last = static_cast<int>(r.progress.size()) - 1;
+  double prog = 1;
+  if (last >= 0) {
+    const int i0 = std::clamp(i, 0, last), i1 = std::min(i0 + 1, last);
+    prog = r.progress[i0] * (1 - w) + r.progress[i1] * w;
+  }
+  const double sc = prog * r.length;
+  const int n = static_cast<int>(r.p.size());
+  auto lookup = [&](const std::vector<double>& v, double s) {
+    const double x = std::clamp(s / r.ds, 0.0, static_cast<double>(n - 1));
+    const int k = std::min(static_cast<int>(x), n - 2);
+    const double u = x - k;
+    return v[k] * (1 - u) + v[k + 1] * u;
+  };
+  const double along = dot(f, r.t0), across = cross(r.t0, f);
+  const double si = sc + along * lookup(r.stretch, sc);
+  Vec2 p, t;
+  if (si <= 0) {
+    t = r.t[0];
+    p = r.p[0] + t * si;
+  } else if (si >= r.length) {
+    t = r.t[n - 1];
+    p = r.p[n - 1] + t * (si - r.length);
+  } else {
+    const double x = si / r.ds;
+    const int k = std::min(static_cast<int>(x), n - 2);
+    const double u = x - k;
+    p = r.p[k] * (1 - u) + r.p[k + 1] * u;
+    t = unit_or(r.t[k] * (1 - u) + r.t[k + 1] * u, r.t[k]);
+  }
+  const Vec2 nrm{-t.y, t.x};
+  Vec2 x = p + nrm * (lookup(r.shift, si) + across * lookup(r.squeeze, si));
+  const double beta =
+      r.end_blend > 0 ? smoothstep((sc - (r.length - r.end_blend)) / r.end_blend) : 1.0;
+  if (beta > 0) x = x * (1 - beta) + (r.end + f) * beta;
+  return x;
+}
+
+}  // namespace sim::detail

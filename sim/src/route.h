@@ -1,0 +1,52 @@
+// route.h - internal: a commanded group's formation travelling along a route on the navigation
+// mesh (used by crowd.cpp's command records). The formation is measured in the route's frame
+// at the start (along / across the first direction of travel); as the group's centre moves
+// along the route, each agent keeps its along / across place in that frame, bent round the
+// route's corners. Where the corridor is narrower than the formation, across offsets are
+// compressed to fit and along offsets stretched by the inverse factor (area, hence density,
+// kept: a wide block files into a column); past the narrow part both relax back. Over the
+// route's last metres the formation turns into the commanded end formation.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/nav.h"
+#include "sim/types.h"
+
+namespace sim::detail {
+
+struct GroupRoute {
+  double ds = 0.5;               // sample spacing along the route, m
+  double length = 0;             // m
+  std::vector<Vec2> p;           // route points at s = k ds (the last one at length)
+  std::vector<Vec2> t;           // smoothed unit tangents there
+  std::vector<double> squeeze;   // across factor of an agent at s, (0, 1]
+  std::vector<double> shift;     // lateral shift of the formation's axis at s (left +), m
+  std::vector<double> stretch;   // along factor of the formation whose centre is at s, >= 1
+  std::vector<double> progress;  // per motion step: fraction of the route done, monotone [0, 1]
+  Vec2 t0{1, 0};                 // direction of travel at the start (frame of the offsets)
+  Vec2 end;                      // route end (commanded end or the nearest reachable point)
+  double half_width = 0;         // formation half-width across t0, m
+  double end_blend = 0;          // m before the end over which the end formation takes over
+  double min_width = 0;          // narrowest corridor for bodies along the route, m
+};
+
+struct RouteInput {
+  Vec2 start, end;               // the group's mean at the start and end of the motion
+  std::vector<Vec2> mean_track;  // the group's means per motion step (progress timing)
+  std::vector<Vec2> offsets;     // its agents' offsets from the start mean, m
+  double agent_radius = 0.3;     // m
+};
+
+/// Plans a group's route. Returns nullptr when the group need not be routed (it walks a
+/// straight, wide-enough line, or barely moves); `info` gets the route, its figures and any
+/// note (destination moved, unreachable, no route). Never throws.
+std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const RouteInput& in,
+                                                   NavRoute* route_out, std::string* note);
+
+/// Target of an agent whose formation offset (after the motion's affine map) is `f`, at motion
+/// step position (i, w) (step i, weight w toward i + 1).
+Vec2 route_target(const GroupRoute& r, int i, double w, Vec2 f);
+
+}  // namespace sim::detail

@@ -1,0 +1,655 @@
+// bench_scene.cpp - see bench_scene.h. One command sends the crowd to the objective's zones
+// (one group per zone); measured: the share of agents in the zones, time until the objective's
+// fraction is met against a bound (route length / cruise speed + the pass's throughput time
+// from its width), the closest two agents came, agents stuck (moved < 0.5 m in 5 s while
+// outside the zones), per-step time, and the time route planning adds to a 10-group command.
+// DetourCrowd runs the same scene, agents, targets and speeds on the same mesh (its own path
+// following and avoidance).
+//
+// Throughput: a pass of width w lets at most J * w people through per second; J = 1.3 / (m s)
+// is the maximum specific flow of the SFPE engineering tables (Nelson and Mowrer, "Emergency
+// movement", SFPE Handbook of Fire Protection Engineering, 3rd ed., 2002).
+#include "bench_scene.h"
+
+#include <DetourCrowd.h>
+#include <DetourNavMesh.h>
+#include <DetourNavMeshQuery.h>
+#include <time.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "content/scenes.h"
+#include "sim/crowd.h"
+#include "sim/nav.h"
+
+namespace crowdctl {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using sim::Vec2;
+constexpr double kSpecificFlow = 1.3;  // persons / (m s), see the file comment
+constexpr double kStuckTime = 5;       // s
+constexpr double kStuckMove = 0.5;     // m
+constexpr double kRestDist = 3.0;      // m from its end target: at rest, not stuck
+
+double cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+content::Scene scaled(const content::Scene& s, double k) {
+  content::Scene o = s;
+  auto sc = [k](Vec2& p) { p = p * k; };
+  sc(o.world_min);
+  sc(o.world_max);
+  sc(o.spawn_center);
+  o.spawn_radius *= k;
+  for (auto& ob : o.obstacles)
+    for (auto& v : ob.vertices) sc(v);
+  for (auto& z : o.zones)
+    for (auto& v : z.polygon) sc(v);
+  return o;
+}
+
+Vec2 zone_centre(const content::Zone& z) {
+  Vec2 c{0, 0};
+  for (const Vec2& p : z.polygon) c += p;
+  return c / static_cast<double>(z.polygon.size());
+}
+void zone_box(const content::Zone& z, Vec2* lo, Vec2* hi) {
+  *lo = *hi = z.polygon[0];
+  for (const Vec2& p : z.polygon) {
+    *lo = {std::min(lo->x, p.x), std::min(lo->y, p.y)};
+    *hi = {std::max(hi->x, p.x), std::max(hi->y, p.y)};
+  }
+}
+
+// The objective's progress, as the game computes it (game/world.cpp): >= 1 when met.
+double objective_progress(const content::Scene& s, const content::Objective& o,
+                          const std::vector<Vec2>& pos) {
+  const double need = std::max(o.fraction, 1e-6);
+  if (o.each_zone) {
+    const double per = need / o.zones.size();
+    double worst = 1e9;
+    for (int z : o.zones) worst = std::min(worst, content::fraction_in_zone(s, z, pos) / per);
+    return worst;
+  }
+  double f = 0;
+  for (int z : o.zones) f += content::fraction_in_zone(s, z, pos);
+  return f / need;
+}
+double in_zones(const content::Scene& s, const content::Objective& o,
+                const std::vector<Vec2>& pos) {
+  double f = 0;
+  for (int z : o.zones) f += content::fraction_in_zone(s, z, pos);
+  return f;
+}
+
+// The command: one group per objective zone, from the crowd's frame to a formation that fits
+// the zone (an ellipse inside its box, about 2 agents per m^2).
+struct Plan {
+  sim::CrowdMotion motion;
+  sim::CrowdFrame frame;
+  std::vector<Vec2> start_w, end_w;  // group means, world
+  std::vector<double> sx, sy;        // end/start scale of each group's formation
+};
+
+Plan make_plan(const content::Scene& s, const content::Objective& o, const std::vector<Vec2>& pos,
+               double min_spread, double cruise) {
+  Plan p;
+  const int n = static_cast<int>(pos.size());
+  Vec2 c{0, 0};
+  for (const Vec2& q : pos) c += q;
+  c = c / n;
+  double ss = 0;
+  for (const Vec2& q : pos) ss += length_sq(q - c);
+  p.frame.centroid = c;
+  p.frame.spread = std::max(std::sqrt(ss / n), min_spread);
+  const int ng = static_cast<int>(o.zones.size());
+  Vec2 zmean{0, 0};
+  for (int z : o.zones) zmean += zone_centre(s.zones[z]);
+  zmean = zmean / ng;
+  p.motion.steps = 2;
+  p.motion.label = "bench_move";
+  double far = 0;
+  for (int g = 0; g < ng; ++g) {
+    const content::Zone& z = s.zones[o.zones[g]];
+    const Vec2 zc = zone_centre(z);
+    Vec2 lo, hi;
+    zone_box(z, &lo, &hi);
+    const double ng_agents = static_cast<double>(n) / ng;
+    const double w = hi.x - lo.x, h = hi.y - lo.y;
+    const double need = ng_agents / 2.0;  // m^2 at 2 agents per m^2
+    const double k = std::min(1.0, std::sqrt(need / (0.25 * M_PI * w * h)));
+    const double ax = 0.5 * w * k, ay = 0.5 * h * k;
+    // Start: the whole crowd, or (a split) the part of it on the side of this zone.
+    Vec2 m0{0, 0};
+    double c0 = 0.5;  // local variance of a uniform disc with RMS radius 1
+    if (ng > 1) {
+      const Vec2 d = zc - zmean;
+      const double l = length(d);
+      if (l > 1e-9) m0 = d * (0.6 / l);
+      c0 = 0.25;
+    }
+    const double c0w = c0 * p.frame.spread * p.frame.spread;
+    sim::MotionGroup grp;
+    grp.weight = 1.0 / ng;
+    sim::Gaussian2 a, b;
+    a.mean = m0;
+    a.cov = sim::Mat2{c0, 0, c0};
+    b.mean = p.frame.to_local(zc);
+    const double ex = ax * ax / 4, ey = ay * ay / 4;  // uniform ellipse, world m^2
+    b.cov = sim::Mat2{ex / (p.frame.spread * p.frame.spread), 0,
+                      ey / (p.frame.spread * p.frame.spread)};
+    grp.steps = {a, b};
+    p.motion.groups.push_back(grp);
+    p.start_w.push_back(p.frame.to_world(m0));
+    p.end_w.push_back(zc);
+    p.sx.push_back(std::sqrt(ex / c0w));
+    p.sy.push_back(std::sqrt(ey / c0w));
+    far = std::max(far, length(zc - p.frame.to_world(m0)));
+  }
+  p.motion.duration = std::max(1.0, far / cruise);
+  return p;
+}
+
+struct Metrics {
+  std::string engine;
+  int agents = 0, steps = 0;
+  double sim_time = 0;
+  double time_to_objective = -1;  // s; -1 = not met
+  double final_in_zones = 0;      // fraction of agents in the objective's zones at the end
+  double min_distance = std::numeric_limits<double>::infinity();
+  bool overlap_failure = false;
+  int stuck_agents = 0;  // agents that were stuck for > 5 s at some point
+  double stuck_max_s = 0;
+  double mean_ms = 0, median_ms = 0, p95_ms = 0, cpu_mean_ms = 0;
+  long replans = 0;
+  std::vector<Vec2> outside;                    // final positions of the agents outside the zones
+  std::vector<std::array<double, 3>> stuck_at;  // x, y, t where each stuck agent was first seen
+  std::string note;
+};
+
+void finish_timing(std::vector<double>& ms, const std::vector<double>& cpu, Metrics* m) {
+  m->steps = static_cast<int>(ms.size());
+  if (ms.empty()) return;
+  m->mean_ms = std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size();
+  m->cpu_mean_ms = std::accumulate(cpu.begin(), cpu.end(), 0.0) / cpu.size();
+  std::sort(ms.begin(), ms.end());
+  m->median_ms = ms[ms.size() / 2];
+  m->p95_ms = ms[std::min(ms.size() - 1, static_cast<size_t>(0.95 * ms.size()))];
+}
+
+// Per-step bookkeeping shared by both engines.
+struct Tracker {
+  const content::Scene& scene;
+  const content::Objective& obj;
+  const SceneBenchOpts& o;
+  double radius;
+  const std::vector<Vec2>& targets;  // each agent's end target (resting near it is not stuck)
+  std::vector<Vec2> anchor;
+  std::vector<double> anchor_t;
+  std::vector<char> stuck;
+  Metrics* m;
+  double met_at = -1;
+  // Returns true when the run should stop.
+  bool update(const std::vector<Vec2>& pos, double t, int step) {
+    const int n = static_cast<int>(pos.size());
+    if (anchor.empty()) {
+      anchor = pos;
+      anchor_t.assign(n, t);
+      stuck.assign(n, 0);
+    }
+    const bool check_zones = step % 6 == 0;
+    for (int i = 0; i < n; ++i) {
+      if (length_sq(pos[i] - anchor[i]) > kStuckMove * kStuckMove) {
+        anchor[i] = pos[i];
+        anchor_t[i] = t;
+        continue;
+      }
+      if (!check_zones) continue;
+      const double still = t - anchor_t[i];
+      if (still > kStuckTime) {
+        bool home = false;
+        for (int z : obj.zones) {
+          const std::vector<Vec2> one{pos[i]};
+          home = home || content::fraction_in_zone(scene, z, one) > 0;
+        }
+        home = home || length_sq(pos[i] - targets[i]) < kRestDist * kRestDist;
+        if (home) {
+          anchor_t[i] = t;  // resting in a zone is not being stuck
+          continue;
+        }
+        if (!stuck[i]) m->stuck_at.push_back({pos[i].x, pos[i].y, t});
+        stuck[i] = 1;
+        m->stuck_max_s = std::max(m->stuck_max_s, still);
+      }
+    }
+    if (step % 10 == 0)
+      m->min_distance = std::min(m->min_distance, sim::min_pair_distance(pos, 4 * radius));
+    if (!check_zones) return false;
+    const double prog = objective_progress(scene, obj, pos);
+    if (prog >= 1 && m->time_to_objective < 0) m->time_to_objective = t;
+    if (m->time_to_objective >= 0 && met_at < 0) met_at = t;
+    m->final_in_zones = in_zones(scene, obj, pos);
+    if (!o.stop_when_done) return false;
+    return m->final_in_zones >= 0.99 || (met_at >= 0 && t > met_at + 60);
+  }
+  void done(const std::vector<Vec2>& pos) {
+    std::vector<Vec2> outside;  // agents not in the objective's zones
+    for (const Vec2& p : pos) {
+      bool in = false;
+      for (int z : obj.zones) in = in || content::fraction_in_zone(scene, z, {p}) > 0;
+      if (!in) outside.push_back(p);
+    }
+    m->outside = outside;
+    m->stuck_agents = static_cast<int>(std::count(stuck.begin(), stuck.end(), 1));
+    m->overlap_failure = m->min_distance < 2 * radius - 0.01 * radius;
+  }
+};
+
+nlohmann::json to_json(const Metrics& m) {
+  nlohmann::json j = {{"engine", m.engine},
+                      {"agents", m.agents},
+                      {"steps", m.steps},
+                      {"sim_time_s", m.sim_time},
+                      {"final_in_zones", m.final_in_zones},
+                      {"min_distance", m.min_distance},
+                      {"overlap_failure", m.overlap_failure},
+                      {"stuck_agents_over_5s", m.stuck_agents},
+                      {"longest_stuck_s", m.stuck_max_s},
+                      {"mean_ms", m.mean_ms},
+                      {"median_ms", m.median_ms},
+                      {"p95_ms", m.p95_ms},
+                      {"cpu_mean_ms", m.cpu_mean_ms}};
+  j["time_to_objective_s"] =
+      m.time_to_objective >= 0 ? nlohmann::json(m.time_to_objective) : nlohmann::json(nullptr);
+  if (m.engine == "crowdsim") j["replans"] = m.replans;
+  nlohmann::json out = nlohmann::json::array();
+  for (const Vec2& p : m.outside) out.push_back({p.x, p.y});
+  j["outside_final_positions"] = out;
+  j["stuck_first_seen_xyt"] = m.stuck_at;
+  if (!m.note.empty()) j["note"] = m.note;
+  return j;
+}
+
+void print(const Metrics& m, double bound) {
+  std::printf(
+      "%-11s agents %6d  in zones %5.1f %%  objective %s (bound %.1f s%s)  min_dist %.3f%s  "
+      "stuck>5s %d (longest %.1f s)  step: mean %.3f ms median %.3f p95 %.3f cpu %.3f  (%d "
+      "steps, %.1f s)\n",
+      m.engine.c_str(), m.agents, 100 * m.final_in_zones,
+      m.time_to_objective >= 0
+          ? ("at " + std::to_string(m.time_to_objective).substr(0, 6) + " s").c_str()
+          : "NOT met",
+      bound,
+      m.time_to_objective >= 0
+          ? (m.time_to_objective <= 1.5 * bound ? ", within 1.5x" : ", OVER 1.5x")
+          : "",
+      m.min_distance, m.overlap_failure ? " OVERLAP" : "", m.stuck_agents, m.stuck_max_s, m.mean_ms,
+      m.median_ms, m.p95_ms, m.cpu_mean_ms, m.steps, m.sim_time);
+  if (!m.note.empty()) std::printf("            note: %s\n", m.note.c_str());
+}
+
+Metrics run_ours(const content::Scene& s, const content::Objective& obj,
+                 const std::shared_ptr<const sim::NavMesh>& nav, const std::vector<Vec2>& spawn,
+                 const std::vector<Vec2>& targets, const SceneBenchOpts& o,
+                 const sim::CrowdSimDef& def, nlohmann::json* cmd_info) {
+  Metrics m;
+  m.engine = "crowdsim";
+  sim::CrowdSim cs(def);
+  cs.set_obstacles(s.obstacles);
+  cs.set_navmesh(nav);
+  for (const Vec2& p : spawn) cs.add_agent(p);
+  m.agents = cs.num_agents();
+  const Plan plan =
+      make_plan(s, obj, cs.positions(), def.min_spread, def.route_speed * def.max_speed);
+  std::vector<int> all(m.agents);
+  std::iota(all.begin(), all.end(), 0);
+  const auto c0 = Clock::now();
+  const sim::Status st = cs.command(all, plan.motion, sim::CommandParams());
+  const double cmd_ms = std::chrono::duration<double, std::milli>(Clock::now() - c0).count();
+  if (!st) {
+    m.note = "command failed: " + st.message();
+    return m;
+  }
+  nlohmann::json groups = nlohmann::json::array();
+  for (const sim::GroupRouteInfo& r : cs.last_routes()) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const Vec2& p : r.route.points) pts.push_back({p.x, p.y});
+    groups.push_back({{"routed", r.routed},
+                      {"route_length_m", r.route.length},
+                      {"min_width_m", r.min_width},
+                      {"duration_s", r.duration},
+                      {"reachable", r.route.reachable},
+                      {"end_moved", r.route.end_moved},
+                      {"note", r.note},
+                      {"points", pts}});
+  }
+  *cmd_info = {{"command_ms", cmd_ms}, {"groups", groups}};
+  Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m};
+  std::vector<double> ms, cpu;
+  const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
+  ms.reserve(max_steps);
+  cpu.reserve(max_steps);
+  for (int k = 0; k < max_steps; ++k) {
+    const double q0 = cpu_ms();
+    const auto t0 = Clock::now();
+    cs.step(o.dt);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    cpu.push_back(cpu_ms() - q0);
+    if (!o.quiet && (k + 1) % 3000 == 0)
+      std::fprintf(stderr, "  crowdsim: %.0f s simulated, %.1f %% in zones\n", cs.time(),
+                   100 * m.final_in_zones);
+    if (tr.update(cs.positions(), cs.time(), k)) break;
+  }
+  tr.done(cs.positions());
+  m.sim_time = cs.time();
+  m.replans = cs.replans();
+  finish_timing(ms, cpu, &m);
+  return m;
+}
+
+Metrics run_detour(const content::Scene& s, const content::Objective& obj, const sim::NavMesh& mesh,
+                   const std::vector<Vec2>& spawn, const std::vector<Vec2>& targets,
+                   const SceneBenchOpts& o, const sim::CrowdSimDef& def) {
+  Metrics m;
+  m.engine = "detourcrowd";
+  const int n = static_cast<int>(spawn.size());
+  m.agents = n;
+  std::vector<unsigned char> tile = mesh.detour_tile_data();
+  unsigned char* data = static_cast<unsigned char*>(dtAlloc(tile.size(), DT_ALLOC_PERM));
+  std::copy(tile.begin(), tile.end(), data);
+  dtNavMesh* nav = dtAllocNavMesh();
+  if (dtStatusFailed(nav->init(data, static_cast<int>(tile.size()), DT_TILE_FREE_DATA))) {
+    m.note = "dtNavMesh::init failed";
+    dtFreeNavMesh(nav);
+    return m;
+  }
+  dtCrowd* crowd = dtAllocCrowd();
+  crowd->init(n, static_cast<float>(def.radius), nav);
+  dtObstacleAvoidanceParams oap = *crowd->getObstacleAvoidanceParams(0);
+  oap.velBias = 0.5f;
+  oap.adaptiveDivs = 7;
+  oap.adaptiveRings = 3;
+  oap.adaptiveDepth = 3;
+  crowd->setObstacleAvoidanceParams(3, &oap);
+  dtCrowdAgentParams ap{};
+  ap.radius = static_cast<float>(def.radius);
+  ap.height = 2.0f;
+  ap.maxAcceleration = static_cast<float>(std::isfinite(def.max_accel) ? def.max_accel : 1e6);
+  ap.maxSpeed = static_cast<float>(def.max_speed);
+  ap.collisionQueryRange = static_cast<float>(def.neighbor_dist);
+  ap.pathOptimizationRange = 30.0f;
+  ap.separationWeight = 2.0f;
+  ap.updateFlags = DT_CROWD_ANTICIPATE_TURNS | DT_CROWD_OBSTACLE_AVOIDANCE | DT_CROWD_SEPARATION |
+                   DT_CROWD_OPTIMIZE_VIS | DT_CROWD_OPTIMIZE_TOPO;
+  ap.obstacleAvoidanceType = 3;
+  const dtNavMeshQuery* q = crowd->getNavMeshQuery();
+  const float ext[3] = {2, 4, 2};
+  int added = 0;
+  std::vector<int> idx(n, -1);
+  for (int i = 0; i < n; ++i) {
+    const float p[3] = {static_cast<float>(spawn[i].x), 0, static_cast<float>(spawn[i].y)};
+    idx[i] = crowd->addAgent(p, &ap);
+    if (idx[i] < 0) continue;
+    ++added;
+    const float t[3] = {static_cast<float>(targets[i].x), 0, static_cast<float>(targets[i].y)};
+    dtPolyRef ref = 0;
+    float near[3];
+    q->findNearestPoly(t, ext, crowd->getFilter(0), &ref, near);
+    if (ref) crowd->requestMoveTarget(idx[i], ref, near);
+  }
+  m.note = "DetourCrowd " + std::to_string(added) + " agents: its own corridor following, " +
+           "adaptive sampled avoidance (type 3), cruises at maxSpeed " +
+           std::to_string(def.max_speed).substr(0, 4) +
+           " m/s, the same per-agent end targets as crowdsim";
+  Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m};
+  std::vector<double> ms, cpu;
+  std::vector<Vec2> pos(n);
+  const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
+  double t = 0;
+  for (int k = 0; k < max_steps; ++k) {
+    const double q0 = cpu_ms();
+    const auto t0 = Clock::now();
+    crowd->update(static_cast<float>(o.dt), nullptr);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    cpu.push_back(cpu_ms() - q0);
+    t += o.dt;
+    for (int i = 0; i < n; ++i) {
+      if (idx[i] < 0) continue;
+      const dtCrowdAgent* ag = crowd->getAgent(idx[i]);
+      pos[i] = {ag->npos[0], ag->npos[2]};
+    }
+    if (!o.quiet && (k + 1) % 3000 == 0)
+      std::fprintf(stderr, "  detourcrowd: %.0f s simulated, %.1f %% in zones\n", t,
+                   100 * m.final_in_zones);
+    if (tr.update(pos, t, k)) break;
+  }
+  tr.done(pos);
+  m.sim_time = t;
+  finish_timing(ms, cpu, &m);
+  dtFreeCrowd(crowd);
+  dtFreeNavMesh(nav);
+  return m;
+}
+
+// Wall time of a 10-group command with and without the mesh (median of 5): the difference is
+// what route planning adds.
+nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective& obj,
+                               const std::shared_ptr<const sim::NavMesh>& nav,
+                               const std::vector<Vec2>& spawn, const sim::CrowdSimDef& def) {
+  sim::CrowdSim cs(def);
+  cs.set_obstacles(s.obstacles);
+  for (const Vec2& p : spawn) cs.add_agent(p);
+  const Plan base = make_plan(s, obj, cs.positions(), def.min_spread, 1.2);
+  sim::CrowdMotion m;
+  m.steps = 2;
+  m.duration = base.motion.duration;
+  const int ng = 10;
+  const content::Zone& z = s.zones[obj.zones[0]];
+  Vec2 lo, hi;
+  zone_box(z, &lo, &hi);
+  for (int g = 0; g < ng; ++g) {
+    const double a = 2 * M_PI * g / ng;
+    sim::MotionGroup grp;
+    grp.weight = 1.0 / ng;
+    sim::Gaussian2 g0, g1;
+    g0.mean = {0.7 * std::cos(a), 0.7 * std::sin(a)};
+    g0.cov = sim::Mat2{0.05, 0, 0.05};
+    const Vec2 e{lo.x + (hi.x - lo.x) * (0.5 + 0.35 * std::cos(a)),
+                 lo.y + (hi.y - lo.y) * (0.5 + 0.35 * std::sin(a))};
+    g1.mean = base.frame.to_local(e);
+    g1.cov = g0.cov;
+    grp.steps = {g0, g1};
+    m.groups.push_back(grp);
+  }
+  std::vector<int> all(cs.num_agents());
+  std::iota(all.begin(), all.end(), 0);
+  auto med = [&](bool with_nav) {
+    cs.set_navmesh(with_nav ? nav : nullptr);
+    std::vector<double> t;
+    for (int k = 0; k < 5; ++k) {
+      const auto t0 = Clock::now();
+      cs.command(all, m, sim::CommandParams());
+      t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+    std::sort(t.begin(), t.end());
+    return t[2];
+  };
+  const double without = med(false), with = med(true);
+  int routed = 0;
+  for (const auto& r : cs.last_routes()) routed += r.routed;
+  return {{"groups", ng},
+          {"agents", cs.num_agents()},
+          {"routed_groups", routed},
+          {"command_ms_without_mesh", without},
+          {"command_ms_with_mesh", with},
+          {"route_planning_ms", with - without},
+          {"target_ms", 1.0},
+          {"met", with - without < 1.0}};
+}
+
+std::string utc_stamp() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char b[32];
+  std::strftime(b, sizeof b, "%Y%m%dT%H%M%SZ", &tm);
+  return b;
+}
+
+}  // namespace
+
+int run_scene_bench(const SceneBenchOpts& o) {
+  const content::Scene* base = content::find_scene(o.scene);
+  if (!base) {
+    std::string names;
+    for (const auto& s : content::scenes()) names += " " + s.name;
+    std::fprintf(stderr, "bench sim --scene: unknown scene '%s' (known:%s)\n", o.scene.c_str(),
+                 names.c_str());
+    return 1;
+  }
+  if (base->objectives.empty() || base->objectives[0].zones.empty()) {
+    std::fprintf(stderr, "bench sim --scene: scene '%s' has no objective with zones\n",
+                 o.scene.c_str());
+    return 1;
+  }
+  const content::Scene s = scaled(*base, o.scale);
+  // The scene's far objective: the last one with zones that is not a split of the first.
+  const content::Objective& obj = s.objectives[0];
+  sim::CrowdSimDef def;
+  def.seed = o.seed;
+  auto nav = std::make_shared<sim::NavMesh>();
+  sim::NavMeshDef nd;
+  nd.agent_radius = def.radius;
+  sim::NavBuildReport rep;
+  if (sim::Status st = nav->build(s.obstacles, s.world_min, s.world_max, nd, &rep); !st) {
+    std::fprintf(stderr, "bench sim --scene %s: %s\n", o.scene.c_str(), st.message().c_str());
+    return 1;
+  }
+  const std::vector<Vec2> spawn = content::spawn_positions(s, o.agents, o.seed);
+  if (!o.quiet)
+    std::fprintf(stderr, "scene %s x%.2f: mesh %d polygons, %d island(s), %.1f ms; %zu agents\n",
+                 s.name.c_str(), o.scale, rep.polygons, rep.islands, rep.build_ms, spawn.size());
+  for (const auto& w : rep.warnings) std::fprintf(stderr, "  mesh: %s\n", w.c_str());
+
+  // Each agent's end target under the command (its group's end formation), for DetourCrowd
+  // and for telling resting agents from stuck ones. Agents are projected out of obstacles as
+  // CrowdSim::add_agent does.
+  const double cruise = def.route_speed * def.max_speed;
+  std::vector<Vec2> start, targets;
+  {
+    sim::CrowdSim cs(def);
+    cs.set_obstacles(s.obstacles);
+    for (const Vec2& p : spawn) cs.add_agent(p);
+    const Plan plan = make_plan(s, obj, cs.positions(), def.min_spread, cruise);
+    std::vector<int> all(cs.num_agents());
+    std::iota(all.begin(), all.end(), 0);
+    cs.command(all, plan.motion, sim::CommandParams());
+    start = cs.positions();
+    targets.resize(start.size());
+    for (int i = 0; i < cs.num_agents(); ++i) {
+      const int g = std::max(0, cs.agent_groups()[i]);
+      const Vec2 d = start[i] - plan.start_w[g];
+      targets[i] = plan.end_w[g] + Vec2(d.x * plan.sx[g], d.y * plan.sy[g]);
+    }
+  }
+  nlohmann::json cmd;
+  Metrics ours = run_ours(s, obj, nav, spawn, targets, o, def, &cmd);
+  // Bound: the longest group's route / cruise speed + the narrowest pass's throughput time.
+  double bound = 0;
+  const int ng = static_cast<int>(obj.zones.size());
+  if (cmd.contains("groups")) {
+    for (const auto& g : cmd["groups"]) {
+      const double len = g["route_length_m"].get<double>();
+      const double w = g["min_width_m"].get<double>();
+      const double need = obj.fraction * ours.agents / ng;
+      const double through = w > 0 && w < 1e9 ? need / (kSpecificFlow * w) : 0;
+      bound = std::max(bound, len / cruise + through);
+    }
+  }
+  nlohmann::json side = nullptr;
+  Metrics det;
+  if (o.detour) {
+    if (!o.quiet) std::fprintf(stderr, "detourcrowd on the same mesh...\n");
+    det = run_detour(s, obj, *nav, start, targets, o, def);
+    side = to_json(det);
+  }
+  const nlohmann::json ten = time_ten_groups(s, obj, nav, spawn, def);
+
+  print(ours, bound);
+  if (o.detour) print(det, bound);
+  std::printf(
+      "command: %.3f ms; 10-group command: %.3f ms with the mesh, %.3f ms without "
+      "(route planning %.3f ms, target < 1 ms, %d groups routed)\n",
+      cmd.value("command_ms", 0.0), ten["command_ms_with_mesh"].get<double>(),
+      ten["command_ms_without_mesh"].get<double>(), ten["route_planning_ms"].get<double>(),
+      ten["routed_groups"].get<int>());
+  for (const auto& g : cmd["groups"])
+    std::printf("  group: routed %s, route %.1f m, narrowest %.2f m, plays %.1f s%s%s\n",
+                g["routed"].get<bool>() ? "yes" : "no", g["route_length_m"].get<double>(),
+                g["min_width_m"].get<double>(), g["duration_s"].get<double>(),
+                g["note"].get<std::string>().empty() ? "" : "; ",
+                g["note"].get<std::string>().c_str());
+
+  nlohmann::json j;
+  j["scenario"] = "scene";
+  j["scene"] = s.name;
+  j["scale"] = o.scale;
+  j["objective"] = obj.text;
+  j["dt"] = o.dt;
+  j["max_time_s"] = o.max_time;
+  j["sim_step_build"] = sim::step_build();
+  j["mesh"] = {{"polygons", rep.polygons},
+               {"islands", rep.islands},
+               {"walkable_area_m2", rep.walkable_area},
+               {"cell_size_m", rep.cell_size},
+               {"build_ms", rep.build_ms},
+               {"warnings", rep.warnings}};
+  j["bound_s"] = bound;
+  j["bound_rule"] =
+      "longest group route / (route_speed * max_speed) + fraction * agents per group / (1.3 "
+      "/ (m s) * narrowest width)";
+  j["crowdsim"] = to_json(ours);
+  j["crowdsim"]["within_1_5_bound"] =
+      ours.time_to_objective >= 0 && ours.time_to_objective <= 1.5 * bound;
+  j["command"] = cmd;
+  j["detourcrowd"] = side;
+  j["ten_group_command"] = ten;
+  if (!o.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    char name[160];
+    std::snprintf(name, sizeof name, "scene_%s_%d%s_%s.json", s.name.c_str(), ours.agents,
+                  o.scale != 1 ? ("_x" + std::to_string(o.scale).substr(0, 4)).c_str() : "",
+                  utc_stamp().c_str());
+    const std::string path = o.out_dir + "/" + name;
+    std::ofstream f(path);
+    if (!f) {
+      std::fprintf(stderr, "bench sim --scene: cannot write %s\n", path.c_str());
+      return 1;
+    }
+    f << j.dump(2) << "\n";
+    std::printf("wrote %s\n", path.c_str());
+  }
+  if (o.json) std::cout << j.dump(2) << "\n";
+  return ours.note.empty() ? 0 : 1;
+}
+
+}  // namespace crowdctl
