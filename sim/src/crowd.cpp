@@ -373,10 +373,12 @@ void CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, Vec2* p) {
   std::vector<Vec2>& wp = nav_wp[i];
   if (!wp.empty() && (time > nav_wp_until[i] || length_sq(target - pos[i]) < 1.0)) wp.clear();
   if (wp.empty() && time - nav_anchor_t[i] > def.stuck_time && length_sq(target - pos[i]) > 1.0) {
-    NavRoute r;
-    ++replans;
     nav_anchor_t[i] = time;
-    if (nav->route(pos[i], target, &r) && r.points.size() > 2) {
+    // Held up by other agents only (the straight way is open): waiting is right.
+    NavRoute r;
+    if (!nav->straight_walkable(pos[i], target) && nav->route(pos[i], target, &r) &&
+        r.points.size() > 2) {
+      ++replans;
       wp.assign(r.points.rbegin(), r.points.rend() - 1);  // without the start
       nav_wp_until[i] = time + 2 * def.stuck_time;
     }

@@ -7,7 +7,7 @@
 namespace sim::detail {
 namespace {
 
-constexpr double kSampleStep = 0.5;   // m between corridor samples
+constexpr double kSampleStep = 1.5;   // m between corridor samples (a pass is longer)
 constexpr double kSmooth = 2.0;       // m: window of the squeeze / shift smoothing
 constexpr double kTangentHalf = 1.5;  // m: half-window of the smoothed tangent
 constexpr double kMinSqueeze = 0.02;  // a formation is never squeezed below this factor

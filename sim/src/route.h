@@ -17,7 +17,7 @@
 namespace sim::detail {
 
 struct GroupRoute {
-  double ds = 0.5;               // sample spacing along the route, m
+  double ds = 1.5;               // sample spacing along the route, m
   double length = 0;             // m
   std::vector<Vec2> p;           // route points at s = k ds (the last one at length)
   std::vector<Vec2> t;           // smoothed unit tangents there

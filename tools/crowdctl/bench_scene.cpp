@@ -449,7 +449,7 @@ Metrics run_detour(const content::Scene& s, const content::Objective& obj, const
   return m;
 }
 
-// Wall time of a 10-group command with and without the mesh (median of 5): the difference is
+// CPU time of a 10-group command with and without the mesh (median of 7): the difference is
 // what route planning adds.
 nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective& obj,
                                const std::shared_ptr<const sim::NavMesh>& nav,
@@ -484,13 +484,13 @@ nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective
   auto med = [&](bool with_nav) {
     cs.set_navmesh(with_nav ? nav : nullptr);
     std::vector<double> t;
-    for (int k = 0; k < 5; ++k) {
-      const auto t0 = Clock::now();
+    for (int k = 0; k < 7; ++k) {  // thread CPU time: robust on a shared machine
+      const double t0 = cpu_ms();
       cs.command(all, m, sim::CommandParams());
-      t.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      t.push_back(cpu_ms() - t0);
     }
     std::sort(t.begin(), t.end());
-    return t[2];
+    return t[3];
   };
   const double without = med(false), with = med(true);
   int routed = 0;
@@ -596,7 +596,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
   print(ours, bound);
   if (o.detour) print(det, bound);
   std::printf(
-      "command: %.3f ms; 10-group command: %.3f ms with the mesh, %.3f ms without "
+      "command: %.3f ms wall; 10-group command (cpu): %.3f ms with the mesh, %.3f ms without "
       "(route planning %.3f ms, target < 1 ms, %d groups routed)\n",
       cmd.value("command_ms", 0.0), ten["command_ms_with_mesh"].get<double>(),
       ten["command_ms_without_mesh"].get<double>(), ten["route_planning_ms"].get<double>(),

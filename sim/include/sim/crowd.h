@@ -48,7 +48,8 @@ struct CrowdSimDef {
                               ///< max_speed at least (longer than the clip's own timing when
                               ///< the route is long) (0, 1]
   double stuck_time = 2.0;    ///< s: a routed agent that moved < 0.5 m for this long while its
-                              ///< target is > 1 m away re-plans its own way on the mesh [> 0]
+                              ///< target is > 1 m away behind a wall re-plans its own way on
+                              ///< the mesh [> 0]
 };
 
 /// How one group of the latest command travels (see CrowdSim::set_navmesh).
@@ -97,7 +98,8 @@ class CrowdSim {
   const std::shared_ptr<const NavMesh>& navmesh() const;
   /// Routes of the latest command, one per motion group (empty before any command).
   const std::vector<GroupRouteInfo>& last_routes() const;
-  /// How many times agents re-planned their own way since construction.
+  /// How many times agents re-planned their own way (stuck with a wall, not only other
+  /// agents, between them and their target) since construction.
   long replans() const;
 
   /// Direct goal for one agent (walks straight at max speed, stops there). Clears its command.
