@@ -118,10 +118,13 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
   for (int k = 0; k < n; ++k) {
     const double room = left[k] + right[k];
     narrowest = std::min(narrowest, room + 2 * in.agent_radius);
-    const double c = std::clamp(room / (2 * across), kMinSqueeze, 1.0);
+    // Targets keep one more radius off the walls where the formation must give way (the
+    // corridor is only sampled every ds, and the frame turns smoothly round corners).
+    const double margin = std::min(in.agent_radius, 0.25 * room);
+    const double c = std::clamp((room - 2 * margin) / (2 * across), kMinSqueeze, 1.0);
     squeezed = squeezed || c < 0.999;
     sq[k] = c;
-    const double lo = -right[k] + c * across, hi = left[k] - c * across;
+    const double lo = -right[k] + margin + c * across, hi = left[k] - margin - c * across;
     sh[k] = lo <= hi ? std::clamp(0.0, lo, hi) : 0.5 * (lo + hi);
   }
   r->min_width = narrowest;

@@ -1,0 +1,215 @@
+// test_route.cpp - behaviour of CrowdSim with a navigation mesh: commanded groups follow
+// routes round walls and through gaps, the formation fits the gap and keeps its order, bad
+// destinations are reported, and a free straight way plays exactly as without a mesh.
+#include <algorithm>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+#include <numeric>
+#include <vector>
+
+#include "sim/crowd.h"
+#include "sim/nav.h"
+
+using sim::CommandParams;
+using sim::CrowdMotion;
+using sim::CrowdSim;
+using sim::NavMesh;
+using sim::Obstacle;
+using sim::Vec2;
+
+namespace {
+
+Obstacle rect(double x0, double y0, double x1, double y1) {
+  return Obstacle{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
+}
+
+// A wall across x in [-1, 1] of a 40 x 20 world with a gap of `gap` m at y = 0.
+std::vector<Obstacle> wall_with_gap(double gap) {
+  return {rect(-1, gap / 2, 1, 10), rect(-1, -10, 1, -gap / 2)};
+}
+
+std::vector<int> add_block(CrowdSim& sim, int side, double spacing, Vec2 c) {
+  std::vector<int> ids;
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x)
+      ids.push_back(sim.add_agent(
+          c + Vec2((x - (side - 1) / 2.0) * spacing, (y - (side - 1) / 2.0) * spacing)));
+  return ids;
+}
+
+// A one-group move of the agents' frame to `dest` (world), formation unchanged.
+CrowdMotion move_to(const CrowdSim& sim, Vec2 dest, double duration) {
+  Vec2 c{0, 0};
+  for (const Vec2& p : sim.positions()) c += p;
+  c = c / static_cast<double>(sim.num_agents());
+  double ss = 0;
+  for (const Vec2& p : sim.positions()) ss += length_sq(p - c);
+  const double spread = std::max(std::sqrt(ss / sim.num_agents()), sim.def().min_spread);
+  CrowdMotion m;
+  m.steps = 2;
+  m.duration = duration;
+  m.label = "move";
+  sim::MotionGroup g;
+  g.weight = 1;
+  g.steps = {sim::Gaussian2{{0, 0}, {0.5, 0, 0.5}},
+             sim::Gaussian2{(dest - c) / spread, {0.5, 0, 0.5}}};
+  m.groups.push_back(g);
+  return m;
+}
+
+std::shared_ptr<NavMesh> mesh(const std::vector<Obstacle>& obs, Vec2 lo, Vec2 hi) {
+  auto nav = std::make_shared<NavMesh>();
+  REQUIRE(nav->build(obs, lo, hi));
+  return nav;
+}
+
+std::vector<int> all_agents(const CrowdSim& sim) {
+  std::vector<int> a(sim.num_agents());
+  std::iota(a.begin(), a.end(), 0);
+  return a;
+}
+
+int count_past_wall(const CrowdSim& sim) {
+  int n = 0;
+  for (const Vec2& p : sim.positions()) n += p.x > 1.5;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("route: with a mesh, a block commanded across a wall goes round through its gap") {
+  // The gap is 16 m off the straight way: sliding along the wall does not find it.
+  const std::vector<Obstacle> obs = {rect(-1, -15, 1, -11.5), rect(-1, -8.5, 1, 15)};
+  auto run = [&](bool with_mesh) {
+    CrowdSim sim;
+    sim.set_obstacles(obs);
+    if (with_mesh) sim.set_navmesh(mesh(obs, {-20, -15}, {20, 15}));
+    add_block(sim, 6, 0.8, {-10, 6});
+    REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 6}, 10), CommandParams()));
+    for (int k = 0; k < 60 * 60; ++k) sim.step(1.0 / 60);
+    return count_past_wall(sim);
+  };
+  CHECK(run(true) >= 34);  // of 36
+  CHECK(run(false) < 6);
+}
+
+TEST_CASE("route: the latest command reports its route, longer than the straight way") {
+  const auto obs = wall_with_gap(3);
+  CrowdSim sim;
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+  add_block(sim, 6, 0.8, {-10, 5});
+  REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 5}, 10), CommandParams()));
+  REQUIRE(sim.last_routes().size() == 1);
+  const sim::GroupRouteInfo& r = sim.last_routes()[0];
+  CHECK(r.routed);
+  CHECK(r.route.reachable);
+  CHECK(r.route.length > 20.5);
+  CHECK(r.min_width == Approx(3.0).margin(0.4));
+  CHECK(r.duration >= r.route.length / (sim.def().route_speed * sim.def().max_speed) - 1e-9);
+}
+
+TEST_CASE("route: no agent's target ever lies inside the wall while the block squeezes through") {
+  const auto obs = wall_with_gap(3);
+  CrowdSim sim;
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+  add_block(sim, 6, 0.8, {-10, 5});
+  REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 5}, 10), CommandParams()));
+  int inside = 0, in_gap = 0;
+  for (int k = 0; k < 60 * 40; ++k) {
+    sim.step(1.0 / 60);
+    for (const Vec2& t : sim.targets()) {
+      for (const Obstacle& o : obs) inside += sim::point_in_obstacle(o, t);
+      in_gap += std::fabs(t.x) < 1;
+    }
+  }
+  CHECK(in_gap > 0);  // targets did pass through the gap
+  CHECK(inside == 0);
+}
+
+TEST_CASE("route: agents keep their order across the formation through the gap") {
+  const auto obs = wall_with_gap(4);
+  CrowdSim sim;
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+  add_block(sim, 6, 0.8, {-10, 5});
+  const std::vector<Vec2> start = sim.positions();
+  REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 5}, 10), CommandParams()));
+  for (int k = 0; k < 60 * 50; ++k) sim.step(1.0 / 60);
+  // Spearman rank correlation of y (across the direction of travel) before and after.
+  auto ranks = [](std::vector<double> v) {
+    std::vector<int> idx(v.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return v[a] < v[b]; });
+    std::vector<double> r(v.size());
+    for (size_t k = 0; k < idx.size(); ++k) r[idx[k]] = static_cast<double>(k);
+    return r;
+  };
+  std::vector<double> y0, y1;
+  for (int i = 0; i < sim.num_agents(); ++i) {
+    y0.push_back(start[i].y + 1e-6 * start[i].x);  // ties broken by x
+    y1.push_back(sim.positions()[i].y);
+  }
+  const std::vector<double> r0 = ranks(y0), r1 = ranks(y1);
+  double d2 = 0;
+  for (size_t k = 0; k < r0.size(); ++k) d2 += (r0[k] - r1[k]) * (r0[k] - r1[k]);
+  const double n = static_cast<double>(r0.size());
+  const double rho = 1 - 6 * d2 / (n * (n * n - 1));
+  CHECK(rho > 0.8);
+}
+
+TEST_CASE("route: a destination inside an obstacle goes next to it, and the route says so") {
+  const std::vector<Obstacle> obs = {rect(5, -3, 9, 3)};
+  CrowdSim sim;
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+  add_block(sim, 4, 0.8, {-10, 0});
+  REQUIRE(sim.command(all_agents(sim), move_to(sim, {7, 0}, 10), CommandParams()));
+  const sim::GroupRouteInfo& r = sim.last_routes()[0];
+  CHECK(r.route.end_moved);
+  CHECK(r.note.find("not walkable") != std::string::npos);
+  for (int k = 0; k < 60 * 30; ++k) sim.step(1.0 / 60);
+  for (const Vec2& p : sim.positions()) {
+    CHECK(is_finite(p));
+    CHECK_FALSE(sim::point_in_obstacle(obs[0], p));
+  }
+  Vec2 c{0, 0};
+  for (const Vec2& p : sim.positions()) c += p;
+  c = c / 16.0;
+  CHECK(c.x > 0);  // went there (west face of the box at x = 5)
+  CHECK(c.x < 5);
+}
+
+TEST_CASE("route: a destination on another island is reported and the crowd waits at the wall") {
+  const std::vector<Obstacle> obs = {rect(-1, -10, 1, 10)};
+  CrowdSim sim;
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+  add_block(sim, 4, 0.8, {-10, 0});
+  REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 0}, 10), CommandParams()));
+  const sim::GroupRouteInfo& r = sim.last_routes()[0];
+  CHECK_FALSE(r.route.reachable);
+  CHECK(r.note.find("cannot reach") != std::string::npos);
+  for (int k = 0; k < 60 * 30; ++k) sim.step(1.0 / 60);
+  for (const Vec2& p : sim.positions()) {
+    CHECK(is_finite(p));
+    CHECK(p.x < -1);
+  }
+}
+
+TEST_CASE("route: a free straight way plays exactly as without a mesh") {
+  auto run = [](bool with_mesh) {
+    CrowdSim sim;
+    const std::vector<Obstacle> obs = {rect(0, 8, 2, 9)};  // out of the way
+    sim.set_obstacles(obs);
+    if (with_mesh) sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+    add_block(sim, 4, 0.8, {-10, 0});
+    REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 0}, 10), CommandParams()));
+    if (with_mesh) CHECK_FALSE(sim.last_routes()[0].routed);
+    for (int k = 0; k < 60 * 12; ++k) sim.step(1.0 / 60);
+    return sim.positions();
+  };
+  CHECK(run(true) == run(false));
+}
