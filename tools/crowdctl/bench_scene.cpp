@@ -14,6 +14,7 @@
 #include <DetourCrowd.h>
 #include <DetourNavMesh.h>
 #include <DetourNavMeshQuery.h>
+#include <cairo.h>
 #include <time.h>
 
 #include <algorithm>
@@ -309,14 +310,16 @@ void print(const Metrics& m, double bound) {
 Metrics run_ours(const content::Scene& s, const content::Objective& obj,
                  const std::shared_ptr<const sim::NavMesh>& nav, const std::vector<Vec2>& spawn,
                  const std::vector<Vec2>& targets, const SceneBenchOpts& o,
-                 const sim::CrowdSimDef& def, nlohmann::json* cmd_info) {
+                 const sim::CrowdSimDef& def, nlohmann::json* cmd_info,
+                 std::vector<std::vector<Vec2>>* snaps) {
   Metrics m;
   m.engine = "crowdsim";
   sim::CrowdSim cs(def);
   cs.set_obstacles(s.obstacles);
-  cs.set_navmesh(nav);
+  if (o.nav) cs.set_navmesh(nav);
   for (const Vec2& p : spawn) cs.add_agent(p);
   m.agents = cs.num_agents();
+  if (!o.nav) m.note = "without the navigation mesh (--no-nav): local avoidance only";
   const Plan plan =
       make_plan(s, obj, cs.positions(), def.min_spread, def.route_speed * def.max_speed);
   std::vector<int> all(m.agents);
@@ -347,7 +350,14 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
   const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
   ms.reserve(max_steps);
   cpu.reserve(max_steps);
+  double play = 0;
+  for (const sim::GroupRouteInfo& r : cs.last_routes()) play = std::max(play, r.duration);
+  int next_snap = 0;
   for (int k = 0; k < max_steps; ++k) {
+    if (snaps && next_snap < 5 && cs.time() >= next_snap * 0.25 * play) {
+      snaps->push_back(cs.positions());
+      ++next_snap;
+    }
     const double q0 = cpu_ms();
     const auto t0 = Clock::now();
     cs.step(o.dt);
@@ -505,6 +515,72 @@ nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective
           {"met", with - without < 1.0}};
 }
 
+// The mesh (light polygons), the obstacles, each group's route (red) and the crowd at 0, 1/4,
+// 1/2, 3/4 and all of the longest group's playing time (dark to light blue).
+bool draw_figure(const std::string& path, const content::Scene& s, const sim::NavMesh& nav,
+                 const nlohmann::json& cmd, const std::vector<std::vector<Vec2>>& snaps) {
+  const double ppm = std::clamp(1400.0 / (s.world_max.x - s.world_min.x), 1.0, 40.0);
+  const int w = static_cast<int>((s.world_max.x - s.world_min.x) * ppm);
+  const int h = static_cast<int>((s.world_max.y - s.world_min.y) * ppm);
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+  cairo_t* cr = cairo_create(surf);
+  auto px = [&](Vec2 p) {
+    return std::pair<double, double>{(p.x - s.world_min.x) * ppm, (s.world_max.y - p.y) * ppm};
+  };
+  auto poly = [&](const std::vector<Vec2>& v) {
+    cairo_new_path(cr);
+    for (const Vec2& p : v) {
+      const auto [x, y] = px(p);
+      cairo_line_to(cr, x, y);
+    }
+    cairo_close_path(cr);
+  };
+  cairo_set_source_rgb(cr, 0.97, 0.97, 0.95);
+  cairo_paint(cr);
+  for (const auto& z : s.zones) {
+    poly(z.polygon);
+    cairo_set_source_rgba(cr, 0.2, 0.7, 0.3, 0.25);
+    cairo_fill(cr);
+  }
+  cairo_set_line_width(cr, 0.6);
+  for (const auto& p : nav.polygons()) {
+    poly(p);
+    cairo_set_source_rgba(cr, 0.55, 0.65, 0.85, 0.25);
+    cairo_fill_preserve(cr);
+    cairo_set_source_rgba(cr, 0.35, 0.45, 0.75, 0.6);
+    cairo_stroke(cr);
+  }
+  for (const auto& o : s.obstacles) {
+    poly(o.vertices);
+    cairo_set_source_rgb(cr, 0.55, 0.53, 0.50);
+    cairo_fill(cr);
+  }
+  for (size_t k = 0; k < snaps.size(); ++k) {
+    const double f = snaps.size() > 1 ? static_cast<double>(k) / (snaps.size() - 1) : 0;
+    cairo_set_source_rgba(cr, 0.1 + 0.5 * f, 0.2 + 0.5 * f, 0.6 + 0.3 * f, 0.9);
+    for (const Vec2& p : snaps[k]) {
+      const auto [x, y] = px(p);
+      cairo_new_sub_path(cr);
+      cairo_arc(cr, x, y, std::max(1.0, 0.3 * ppm), 0, 2 * M_PI);
+    }
+    cairo_fill(cr);
+  }
+  cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
+  cairo_set_line_width(cr, 2.5);
+  for (const auto& g : cmd["groups"]) {
+    cairo_new_path(cr);
+    for (const auto& p : g["points"]) {
+      const auto [x, y] = px({p[0].get<double>(), p[1].get<double>()});
+      cairo_line_to(cr, x, y);
+    }
+    cairo_stroke(cr);
+  }
+  cairo_destroy(cr);
+  const bool ok = cairo_surface_write_to_png(surf, path.c_str()) == CAIRO_STATUS_SUCCESS;
+  cairo_surface_destroy(surf);
+  return ok;
+}
+
 std::string utc_stamp() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -571,7 +647,15 @@ int run_scene_bench(const SceneBenchOpts& o) {
     }
   }
   nlohmann::json cmd;
-  Metrics ours = run_ours(s, obj, nav, spawn, targets, o, def, &cmd);
+  std::vector<std::vector<Vec2>> snaps;
+  Metrics ours = run_ours(s, obj, nav, spawn, targets, o, def, &cmd, &snaps);
+  if (!o.figure.empty()) {
+    if (!draw_figure(o.figure, s, *nav, cmd, snaps)) {
+      std::fprintf(stderr, "bench sim --scene: cannot write the figure %s\n", o.figure.c_str());
+      return 1;
+    }
+    std::printf("figure: %s\n", o.figure.c_str());
+  }
   // Bound: the longest group's route / cruise speed + the narrowest pass's throughput time.
   double bound = 0;
   const int ng = static_cast<int>(obj.zones.size());
@@ -612,6 +696,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
   j["scenario"] = "scene";
   j["scene"] = s.name;
   j["scale"] = o.scale;
+  j["navigation"] = o.nav;
   j["objective"] = obj.text;
   j["dt"] = o.dt;
   j["max_time_s"] = o.max_time;
@@ -636,9 +721,10 @@ int run_scene_bench(const SceneBenchOpts& o) {
     std::error_code ec;
     std::filesystem::create_directories(o.out_dir, ec);
     char name[160];
+    const std::string tag =
+        (o.scale != 1 ? "_x" + std::to_string(o.scale).substr(0, 4) : "") + (o.nav ? "" : "_nonav");
     std::snprintf(name, sizeof name, "scene_%s_%d%s_%s.json", s.name.c_str(), ours.agents,
-                  o.scale != 1 ? ("_x" + std::to_string(o.scale).substr(0, 4)).c_str() : "",
-                  utc_stamp().c_str());
+                  tag.c_str(), utc_stamp().c_str());
     const std::string path = o.out_dir + "/" + name;
     std::ofstream f(path);
     if (!f) {
@@ -649,7 +735,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
     std::printf("wrote %s\n", path.c_str());
   }
   if (o.json) std::cout << j.dump(2) << "\n";
-  return ours.note.empty() ? 0 : 1;
+  return ours.note.rfind("command failed", 0) == 0 ? 1 : 0;
 }
 
 }  // namespace crowdctl

@@ -13,7 +13,9 @@ struct SceneBenchOpts {
   double max_time = 300;       ///< simulated seconds at most [1, 3600]
   double dt = 1.0 / 60;        ///< s per step [1e-3, 0.25]
   bool detour = true;          ///< also run DetourCrowd on the same scene
+  bool nav = true;             ///< false: crowdsim without the mesh (local avoidance only)
   bool stop_when_done = true;  ///< stop once 99 % are in the zones and nobody moves
+  std::string figure;          ///< PNG of the mesh, the routes and the crowd at 5 times ("" = none)
   std::string out_dir = "bench/results";  ///< a JSON file per run goes here ("" = none)
   bool json = false;                      ///< print the JSON on stdout as well
   bool quiet = false;

@@ -416,6 +416,7 @@ void register_bench_sim(CLI::App& bench) {
     bool quiet = false;
     bool no_detour = false;
     bool run_full = false;
+    bool no_nav = false;
     SceneBenchOpts scene;
   };
   auto o = std::make_shared<Opts>();
@@ -449,7 +450,11 @@ void register_bench_sim(CLI::App& bench) {
                   "scene mode: simulated seconds at most (default 300)")
       ->check(CLI::Range(1.0, 3600.0));
   cmd->add_flag("--no-detour", o->no_detour, "scene mode: skip the DetourCrowd run");
+  cmd->add_flag("--no-nav", o->no_nav,
+                "scene mode: crowdsim without the navigation mesh (local avoidance only)");
   cmd->add_flag("--run-full", o->run_full, "scene mode: run max-time even after the crowd arrived");
+  cmd->add_option("--figure", o->scene.figure,
+                  "scene mode: PNG of the mesh, the routes and the crowd at 5 times");
   cmd->add_option("--out-dir", o->scene.out_dir,
                   "scene mode: directory for the run's JSON file (default bench/results; '' = "
                   "none)");
@@ -464,6 +469,7 @@ void register_bench_sim(CLI::App& bench) {
       }
       so.detour = !o->no_detour;
       so.stop_when_done = !o->run_full;
+      so.nav = !o->no_nav;
       if (cmd->count("--dt") > 0) so.dt = o->dt;
       if (!(so.dt <= 0.25)) throw CLI::ValidationError("--dt", "scene mode needs dt <= 0.25 s");
       so.json = o->json;
