@@ -17,6 +17,20 @@ void World::load(const content::Scene& scene, int agents, unsigned seed) {
   def.seed = seed;
   sim_ = sim::CrowdSim(def);
   sim_.set_obstacles(scene.obstacles);
+  if (nav_scene_ != &scene) {  // commands follow routes on the scene's navigation mesh
+    auto nav = std::make_shared<sim::NavMesh>();
+    sim::NavMeshDef nd;
+    nd.agent_radius = def.radius;
+    sim::NavBuildReport rep;
+    const sim::Status st = nav->build(scene.obstacles, scene.world_min, scene.world_max, nd, &rep);
+    nav_message_.clear();
+    if (!st) nav_message_ = st.message();
+    for (const std::string& w : rep.warnings)
+      nav_message_ += (nav_message_.empty() ? "" : "; ") + w;
+    nav_ = st ? std::move(nav) : nullptr;
+    nav_scene_ = &scene;
+  }
+  sim_.set_navmesh(nav_);
   for (const sim::Vec2& p : content::spawn_positions(scene, agents, seed)) sim_.add_agent(p);
   for (int i = 0; i < sim_.num_agents(); ++i) sim_.set_squad(i, 0);
   objective_ = 0;

@@ -1,6 +1,7 @@
 // world.h - play mode: a scene from content/, the crowd (sim::CrowdSim) with its squads, the
 // objectives (timer, score), and squad selection for gestures (RTS-style sub-group control).
 #pragma once
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ class World {
   sim::CrowdSim& sim() { return sim_; }
   const sim::CrowdSim& sim() const { return sim_; }
   int num_agents() const { return sim_.num_agents(); }
+  /// The scene's navigation mesh (sim/nav.h; nullptr if its build failed, see nav_message).
+  const sim::NavMesh* navmesh() const { return nav_.get(); }
+  /// Why the mesh could not be built, or its warnings (islands, overlaps); empty if none.
+  const std::string& nav_message() const { return nav_message_; }
 
   // --- squads ---
   /// Squad ids present (sorted).
@@ -61,6 +66,9 @@ class World {
  private:
   const content::Scene* scene_ = nullptr;
   sim::CrowdSim sim_;
+  std::shared_ptr<const sim::NavMesh> nav_;  // built once per scene (reset() keeps it)
+  const content::Scene* nav_scene_ = nullptr;
+  std::string nav_message_;
   unsigned seed_ = 1;
   int objective_ = 0;
   double obj_time_ = 0, score_ = 0, progress_ = 0, elapsed_ = 0;
