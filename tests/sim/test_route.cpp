@@ -213,3 +213,24 @@ TEST_CASE("route: a free straight way plays exactly as without a mesh") {
   };
   CHECK(run(true) == run(false));
 }
+
+TEST_CASE("route: an agent stuck in a pocket facing its target re-plans and gets out") {
+  // A 4 x 4 block, plus one agent of the same command inside a pocket that opens away from
+  // the way (west): walking at its target it only presses on the pocket's back wall.
+  std::vector<Obstacle> obs = wall_with_gap(3);
+  obs.push_back(rect(-12, 6, -8, 6.5));  // pocket top
+  obs.push_back(rect(-12, 2.5, -8, 3));  // pocket bottom
+  obs.push_back(rect(-8.5, 3, -8, 6));   // pocket back wall (east)
+  sim::CrowdSimDef def;
+  def.stuck_time = 1.0;
+  CrowdSim sim(def);
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+  add_block(sim, 4, 0.8, {-10, -3});
+  const int trapped = sim.add_agent({-9.2, 4.5});
+  REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, -2}, 10), CommandParams()));
+  REQUIRE(sim.last_routes()[0].routed);
+  for (int k = 0; k < 60 * 60; ++k) sim.step(1.0 / 60);
+  CHECK(sim.replans() > 0);
+  CHECK(sim.positions()[trapped].x > 1.5);  // out of the pocket, through the gap
+}
