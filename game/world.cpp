@@ -17,7 +17,15 @@ void World::load(const content::Scene& scene, int agents, unsigned seed) {
   def.seed = seed;
   sim_ = sim::CrowdSim(def);
   sim_.set_obstacles(scene.obstacles);
-  if (nav_scene_ != &scene) {  // commands follow routes on the scene's navigation mesh
+  // Commands follow routes on the scene's navigation mesh, rebuilt when the obstacles change.
+  auto same = [](const std::vector<sim::Obstacle>& a, const std::vector<sim::Obstacle>& b) {
+    if (a.size() != b.size()) return false;
+    for (size_t k = 0; k < a.size(); ++k)
+      if (a[k].vertices != b[k].vertices) return false;
+    return true;
+  };
+  if (!nav_built_ || !same(nav_obstacles_, scene.obstacles) || !(nav_min_ == scene.world_min) ||
+      !(nav_max_ == scene.world_max)) {
     auto nav = std::make_shared<sim::NavMesh>();
     sim::NavMeshDef nd;
     nd.agent_radius = def.radius;
@@ -28,7 +36,10 @@ void World::load(const content::Scene& scene, int agents, unsigned seed) {
     for (const std::string& w : rep.warnings)
       nav_message_ += (nav_message_.empty() ? "" : "; ") + w;
     nav_ = st ? std::move(nav) : nullptr;
-    nav_scene_ = &scene;
+    nav_obstacles_ = scene.obstacles;
+    nav_min_ = scene.world_min;
+    nav_max_ = scene.world_max;
+    nav_built_ = true;
   }
   sim_.set_navmesh(nav_);
   for (const sim::Vec2& p : content::spawn_positions(scene, agents, seed)) sim_.add_agent(p);

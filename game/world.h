@@ -66,8 +66,10 @@ class World {
  private:
   const content::Scene* scene_ = nullptr;
   sim::CrowdSim sim_;
-  std::shared_ptr<const sim::NavMesh> nav_;  // built once per scene (reset() keeps it)
-  const content::Scene* nav_scene_ = nullptr;
+  std::shared_ptr<const sim::NavMesh> nav_;   // rebuilt when the obstacles change
+  std::vector<sim::Obstacle> nav_obstacles_;  // the obstacles and world nav_ was built from
+  sim::Vec2 nav_min_, nav_max_;
+  bool nav_built_ = false;
   std::string nav_message_;
   unsigned seed_ = 1;
   int objective_ = 0;
