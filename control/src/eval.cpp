@@ -131,6 +131,7 @@ Status evaluate(const std::vector<EvalExample>& examples, Recognizer& rec, doubl
       if (!s) return Status::Error("fold " + d + ": " + s.message());
       time_sum += std::chrono::duration<double, std::milli>(t1 - t0).count();
       ++tested;
+      ++m.confusion[e->label][a.rejected ? std::string("unknown") : a.label];
       if (a.rejected) {
         ++rejected;
         continue;
@@ -157,7 +158,7 @@ Status evaluate(const std::vector<EvalExample>& examples, Recognizer& rec, doubl
   m.rejection_rate = tested ? static_cast<double>(rejected) / tested : 0;
   m.crowd_error = accepted ? err_sum / accepted : 0;
   m.latency_ms = tested ? time_sum / tested : 0;
-  *out = m;
+  *out = std::move(m);
   return Status::Ok();
 }
 

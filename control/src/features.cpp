@@ -19,10 +19,10 @@
 //                major, minor extent, and the major axis as (cos 2a, sin 2a) * elongation
 //                (an axis has no sign; round boxes have no reliable axis: it fades to 0)
 //                                                                              (4 per step)
-//   finger box   the same for the finger positions, its axis relative to the hand's axis at
-//                the start; a finger not down yet / lifted already is carried along with the
-//                set's translation from its first / last position (so landing and lifting do
-//                not make it jump)                                              (4 per step)
+//   finger box   the same for the finger positions (extents in units of the hand's own
+//                extent at the start); a finger not down yet / lifted already is carried
+//                along with the set's translation from its first / last position (so landing
+//                and lifting do not make it jump)                              (4 per step)
 // Global:
 //   start        centroid of the first finger positions (x, y) and its distance from the
 //                crowd centre                                                       (3)
@@ -146,11 +146,9 @@ bool sample_track(const FingerTrack& tr, double t, Vec2* p) {
 
 namespace {
 
-// `ref` (radians): the axis is read relative to it (the finger box relative to the hand's own
-// axis at the start: how the hand's shape turns, not how the hand happens to be held).
-void push_box(const OrientedBox& b, std::vector<float>* out, size_t at, double ref = 0) {
+void push_box(const OrientedBox& b, std::vector<float>* out, size_t at) {
   const double el = (b.major - b.minor) / (b.major + b.minor + 1e-9);
-  const double a = std::atan2(b.axis.y, b.axis.x) - ref;
+  const double a = std::atan2(b.axis.y, b.axis.x);
   (*out)[at + 0] = static_cast<float>(b.major);
   (*out)[at + 1] = static_cast<float>(b.minor);
   (*out)[at + 2] = static_cast<float>(std::cos(2 * a) * el);
@@ -335,7 +333,6 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
     return transG[j] * (1 - a) + transG[j + 1] * a;
   };
   std::vector<Vec2> path_hull, path_new, fingers(n);
-  double hand_axis = 0;
   std::vector<Vec2> front_shift(n), back_shift(n);
   for (size_t k = 0; k < n; ++k) {
     front_shift[k] = trans_at(tracks[k]->t.front());
@@ -357,9 +354,7 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
       else
         sample_track(tr, t, &fingers[k]);
     }
-    const OrientedBox fb = min_area_box(fingers);
-    if (i == 0) hand_axis = std::atan2(fb.axis.y, fb.axis.x);
-    push_box(fb, out, o_obb + 8 * i + 4, hand_axis);
+    push_box(min_area_box(fingers), out, o_obb + 8 * i + 4);
   }
 
   // Start: the fingers that land in the first 10% of the gesture (at least the first one).

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <tuple>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -175,7 +176,8 @@ int run(const EvalOptions& o) {
                             {"rejection_rate", m.rejection_rate},
                             {"latency_ms", m.latency_ms},
                             {"tested", m.tested},
-                            {"folds", m.folds}};
+                            {"folds", m.folds},
+                            {"confusion", m.confusion}};
     };
     nlohmann::json j = fields(results[0]);
     j["source"] = corpus.source;
@@ -204,6 +206,19 @@ int run(const EvalOptions& o) {
   for (const auto& m : results)
     std::printf("%-20s %9.3f %9.3f %12.3f %10.3f %11.3f\n", m.name.c_str(), m.accuracy,
                 m.accuracy_accepted, m.crowd_error, m.rejection_rate, m.latency_ms);
+  // Ours' most frequent mistakes: which commands a held-out designer's gesture was taken for.
+  std::vector<std::tuple<int, std::string, std::string>> mistakes;
+  for (const auto& [truth, row] : results[0].confusion)
+    for (const auto& [answer, n] : row)
+      if (answer != truth) mistakes.emplace_back(n, truth, answer);
+  std::sort(mistakes.begin(), mistakes.end(), [](const auto& a, const auto& b) {
+    return std::get<0>(a) > std::get<0>(b);
+  });
+  if (!mistakes.empty()) std::printf("\n%s's most frequent mistakes (true -> answered):\n",
+                                     results[0].name.c_str());
+  for (size_t i = 0; i < mistakes.size() && i < 12; ++i)
+    std::printf("  %4d  %s -> %s\n", std::get<0>(mistakes[i]), std::get<1>(mistakes[i]).c_str(),
+                std::get<2>(mistakes[i]).c_str());
   std::printf(
       "\naccuracy: top-1 label over all test gestures (unknown = wrong); acc(acc.): among "
       "accepted;\n"

@@ -3,6 +3,7 @@
 // (baselines.h). Used by `crowdctl db eval` and tested directly on synthetic examples.
 #pragma once
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,6 +72,8 @@ struct EvalMetrics {
   double latency_ms = 0;         ///< mean query time (features + search + interpolation)
   int tested = 0;
   int folds = 0;
+  /// Answers per true label: confusion[true][answered] ("unknown" when rejected).
+  std::map<std::string, std::map<std::string, int>> confusion;
 };
 
 /// Leave-one-designer-out: for each designer, train on the others, test on theirs.
