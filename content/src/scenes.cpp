@@ -104,8 +104,8 @@ Scene canyon() {
   s.title = "Canyon: the narrow pass";
   s.tutorial =
       "The only way through is a 4 m pass.\n"
-      "Drag the crowd (one finger, starting on it) to the mouth of the pass, then on through it "
-      "to the far side.";
+      "Drag the crowd (one finger, starting on it) to the far side: it finds the pass, files "
+      "through it and spreads out again.";
   s.world_min = {-50, -25};
   s.world_max = {50, 25};
   // Canyon walls: two long rock masses leave a corridor that narrows to a 4 m pass at x = 0.

@@ -19,10 +19,10 @@
 //                major, minor extent, and the major axis as (cos 2a, sin 2a) * elongation
 //                (an axis has no sign; round boxes have no reliable axis: it fades to 0)
 //                                                                              (4 per step)
-//   finger box   the same for the finger positions (extents in units of the hand's own
-//                extent at the start); a finger not down yet / lifted already is carried
-//                along with the set's translation from its first / last position (so landing
-//                and lifting do not make it jump)                              (4 per step)
+//   finger box   the same for the finger positions (extents in units of the larger of L and
+//                the hand's own extent at the start); a finger not down yet / lifted already is
+//                carried along with the set's translation from its first / last position (so
+//                landing and lifting do not make it jump)                              (4 per step)
 // Global:
 //   start        centroid of the first finger positions (x, y) and its distance from the
 //                crowd centre                                                       (3)
@@ -375,14 +375,14 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
   // ends, how far, how much - is read from the gesture itself: placement.h).
   const double inv_L = 1.0 / std::max(size, kMinSize);
   const double F0 = (*out)[o_obb + 4] + (*out)[o_obb + 5];  // finger box at the start
-  const double inv_F = 1.0 / std::max({F0, 0.1 * size, kMinSize});
+  const double inv_F = 1.0 / std::max({F0, size, kMinSize});
   for (int i = 0; i < T; ++i) {
     (*out)[o_tr + 2 * i] *= static_cast<float>(inv_L);
     (*out)[o_tr + 2 * i + 1] *= static_cast<float>(inv_L);
     (*out)[o_orb + i] *= static_cast<float>(inv_L * inv_L);
-    // The path box in units of the gesture's size; the finger box in units of the finger
-    // set's own extent at the start, so it tells how the hand's shape changes (a pinch
-    // grows it, a line draws it out), not how big the hand is against the drag.
+    // The path box in units of the gesture's size; the finger box in units of the larger of
+    // that and the finger set's own extent at the start, so a big hand on a short drag does
+    // not read as a formation, and fingers that start together and part stay bounded.
     (*out)[o_obb + 8 * i + 0] *= static_cast<float>(inv_L);
     (*out)[o_obb + 8 * i + 1] *= static_cast<float>(inv_L);
     (*out)[o_obb + 8 * i + 4] *= static_cast<float>(inv_F);

@@ -265,8 +265,12 @@ Status QueryEngine::answer(const Gesture& g, QueryAnswer* out) const {
       w.push_back(nb.weight);
     }
     out->gains = placement_gains(hands, motions, w);
-    if (out->route) out->gains = unit_gains();  // a route goes where it is drawn
-    apply_placement(pl, params_.placement, &out->motion, &out->applied, out->gains);
+    PlacementParams pp = params_.placement;
+    if (out->route) {  // a route goes where it is drawn, whichever way its examples went
+      out->gains = unit_gains();
+      pp.move_max_angle = 180;
+    }
+    apply_placement(pl, pp, &out->motion, &out->applied, out->gains);
   }
   out->placement = std::move(pl);
   return Status::Ok();

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <iostream>
 #include <map>
-#include <tuple>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "commands.h"
 #include "content/library.h"
@@ -211,11 +211,10 @@ int run(const EvalOptions& o) {
   for (const auto& [truth, row] : results[0].confusion)
     for (const auto& [answer, n] : row)
       if (answer != truth) mistakes.emplace_back(n, truth, answer);
-  std::sort(mistakes.begin(), mistakes.end(), [](const auto& a, const auto& b) {
-    return std::get<0>(a) > std::get<0>(b);
-  });
-  if (!mistakes.empty()) std::printf("\n%s's most frequent mistakes (true -> answered):\n",
-                                     results[0].name.c_str());
+  std::sort(mistakes.begin(), mistakes.end(),
+            [](const auto& a, const auto& b) { return std::get<0>(a) > std::get<0>(b); });
+  if (!mistakes.empty())
+    std::printf("\n%s's most frequent mistakes (true -> answered):\n", results[0].name.c_str());
   for (size_t i = 0; i < mistakes.size() && i < 12; ++i)
     std::printf("  %4d  %s -> %s\n", std::get<0>(mistakes[i]), std::get<1>(mistakes[i]).c_str(),
                 std::get<2>(mistakes[i]).c_str());

@@ -2,7 +2,7 @@
 // of their crowd motions (sim::interpolate_motions), with a confidence and an "unknown
 // gesture" verdict when the gesture is far from every example.
 //
-// Unknown-gesture rule (see docs/control-database.md): T = threshold_factor (0.75) * the
+// Unknown-gesture rule (see docs/control-database.md): T = threshold_factor (0.875) * the
 // `percentile` of the database's own leave-one-out nearest-neighbour distances (normalised
 // feature space). A gesture whose nearest example is farther than T is "unknown".
 // Score = (weight share of the winning label) * max(0, 1 - d1 / T); the confidence shown is
@@ -27,9 +27,9 @@ namespace control {
 struct QueryParams {
   int k = 5;                 ///< neighbours interpolated [1, 64]
   double percentile = 0.95;  ///< of leave-one-out NN distances [0.5, 1]
-  /// T = factor * percentile distance [> 0]. 0.75 = `crowdctl db calibrate` on the default
+  /// T = factor * percentile distance [> 0]. 0.875 = `crowdctl db calibrate` on the default
   /// database (synthetic held-out commands vs synthetic doodles, >= 90% commands accepted).
-  double threshold_factor = 0.75;
+  double threshold_factor = 0.875;
   double weight_softening = 0.05;  ///< w = priority / (d + s*T)^2, s [> 0]
   double min_confidence = 0.0;     ///< answers below are "unknown" too [0, 1]
   int calibration_samples = 2000;  ///< examples used for leave-one-out calibration [>= 10]
