@@ -13,12 +13,14 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 #include <unordered_map>
 
 #include "schema.h"
@@ -174,6 +176,22 @@ Status exec(sqlite3* db, const std::string& sql, const char* what) {
   std::string msg = std::string(what) + ": " + (err ? err : sqlite3_errstr(rc));
   sqlite3_free(err);
   return Status::Error(msg);
+}
+
+/// PRAGMA journal_mode = WAL, retried while another process holds the file (switching to WAL
+/// needs the file to itself for a moment; SQLite reports "database is locked" at once, without
+/// its busy handler, while a concurrent creator is in its first transaction). Up to ~5 s.
+Status set_wal(sqlite3* db) {
+  Status s = exec(db, "PRAGMA journal_mode = WAL", "journal mode");
+  for (int i = 0; !s && i < 250; ++i) {
+    const int code = sqlite3_errcode(db) & 0xff;
+    if (code != SQLITE_BUSY && code != SQLITE_LOCKED &&
+        s.message().find("locked") == std::string::npos)
+      break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    s = exec(db, "PRAGMA journal_mode = WAL", "journal mode");
+  }
+  return s;
 }
 
 /// sim::motion_from_json, but never throws: sim's parser lets nlohmann's out_of_range (a number
@@ -399,7 +417,7 @@ Status Database::create_at_version(const std::string& path, int version) {
     sqlite3_close_v2(db);
     return Status::Error(m);
   }
-  Status s = exec(db, "PRAGMA journal_mode = WAL", "journal mode");
+  Status s = set_wal(db);
   if (s) s = create_fresh(db, version);
   sqlite3_close_v2(db);
   return s;
@@ -461,7 +479,7 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
   if (empty) {
     // A new file: create the current schema (unless a concurrent process just did).
     bool raced = false;
-    Status s = exec(db, "PRAGMA journal_mode = WAL", "journal mode");
+    Status s = set_wal(db);
     if (s) s = create_fresh(db, kSchemaVersion, &raced);
     if (!s) return Status::Error(path + ": cannot create database: " + s.message());
     empty = !raced;
@@ -532,8 +550,7 @@ Status Database::open(const std::string& path, OpenMode mode, Database* out) {
       if (Status c = exec(db, "COMMIT", "commit migration"); !c) return c;
     }
     if (mode != OpenMode::ReadOnly) {
-      if (Status s = exec(db, "PRAGMA journal_mode = WAL", "journal mode"); !s)
-        return Status::Error(path + ": " + s.message());
+      if (Status s = set_wal(db); !s) return Status::Error(path + ": " + s.message());
     }
   }
   exec(db, "PRAGMA synchronous = FULL", "synchronous");
