@@ -97,7 +97,7 @@ ResolvedOptions resolve_options(const BoxingOptions& o, double fps, double span_
   r.span_m = span_m;
   r.foot_height = o.foot_height > 0 ? o.foot_height : 0.06 * span_m;
   r.foot_speed = o.foot_speed > 0 ? o.foot_speed : 0.5 * span_m;
-  r.posture_threshold = o.posture_threshold > 0 ? o.posture_threshold : 0.2 * posture_joints;
+  r.posture_threshold = o.posture_threshold > 0 ? o.posture_threshold : 0.3 * posture_joints;
   r.action_threshold = o.action_threshold > 0 ? o.action_threshold : 0.12 * span_m;
   return r;
 }

@@ -1,5 +1,6 @@
 // test_boxing.cpp - boxing skill analysis: planted actions in synthetic takes are recovered;
 // CI / ASI / entropy on hand-built graphs; clustering rules; the real takes run end to end.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <set>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "mocap/boxing.h"
 #include "mocap/figures.h"
@@ -286,7 +288,7 @@ TEST_CASE("Boxing: two stances with repeated punches give the planted graphs exa
     REQUIRE(take.planted.size() == script.size());
     mocap::BoxingOptions o;
     // rad: the stances differ by 2 x (40 + 80 + 40) degrees = 5.6 rad of joint rotation, so one
-    // mean sits ~2.8 rad from every posture, within the default 0.2 rad x 21 joints = 4.2 rad:
+    // mean sits ~2.8 rad from every posture, within the default 0.3 rad x 21 joints = 6.3 rad:
     // the default keeps one Fat Node. 1.5 rad (about half of 2.8) separates the stances.
     o.posture_threshold = 1.5;
     mocap::BoxingAnalysis a;
@@ -387,6 +389,61 @@ TEST_CASE("Boxing: two stances with repeated punches give the planted graphs exa
       CHECK(a.strategy.entropy[group_of[1]] ==
             Approx(-(0.4) * std::log2(0.4) - (0.6) * std::log2(0.6)));
       CHECK(a.strategy.entropy[group_of[2]] == Approx(0.0).margin(1e-12));
+    }
+  }
+}
+
+// The real takes' figures as docs/boxing.md reports them ("Results on the real takes"), at the
+// default options: a change to the method or a default that alters any of them fails here and
+// the docs' table must be updated with it. Counts are exact; CI and ASI are ratios of small
+// integers, compared to 1e-9.
+TEST_CASE("Boxing real data: the real takes' graphs are the ones the docs report",
+          "[boxing][real]") {
+  REQUIRE_REAL_DATA(dir);
+  struct Pinned {
+    const char* path;
+    size_t actions, nodes, intentional;
+    std::vector<size_t> edge_members;  // descending
+    double ci;
+    size_t groups;
+    double asi;  // < 0: infinite (every node has the same out-degree)
+  };
+  const std::vector<Pinned> takes = {
+      {"/boxing/assimp_boxing_toes/Boxing_Toes.bvh",
+       19,
+       5,
+       3,
+       {6, 2, 2, 1, 1, 1, 1, 1, 1, 1, 1, 1},
+       1.0 / 3.0,
+       10,
+       2.0 / 3.0},
+      {"/boxing/bandai_namco_ds1/dataset-1_kick_normal_001.bvh", 5, 1, 1, {3, 2}, 1.0, 2, -1},
+      {"/boxing/bandai_namco_ds1/dataset-1_punch_normal_001.bvh", 5, 1, 1, {5}, 1.0, 1, -1},
+      {"/boxing/bandai_namco_ds1/dataset-1_punch_normal_002.bvh", 5, 2, 2, {3, 2}, 0.5, 2, 2.0},
+  };
+  for (const Pinned& t : takes) {
+    INFO(t.path);
+    REQUIRE_REAL_FILE(dir + t.path);
+    mocap::Motion m;
+    REQUIRE(mocap::load_bvh(dir + t.path, &m));
+    mocap::BoxingAnalysis a;
+    REQUIRE(mocap::analyze_boxing(m, {}, &a));
+    CHECK(a.actions.size() == t.actions);
+    CHECK(a.nodes.size() == t.nodes);
+    size_t intentional = 0;
+    for (const auto& n : a.nodes) intentional += n.intentional ? 1 : 0;
+    CHECK(intentional == t.intentional);
+    std::vector<size_t> members;
+    for (const auto& e : a.edges) members.push_back(e.actions.size());
+    std::sort(members.rbegin(), members.rend());
+    CHECK(members == t.edge_members);
+    CHECK(std::abs(a.ci.value - t.ci) < 1e-9);
+    CHECK(a.groups.size() == t.groups);
+    if (t.asi < 0) {
+      CHECK(a.strategy.asi_infinite);
+    } else {
+      CHECK(!a.strategy.asi_infinite);
+      CHECK(std::abs(a.strategy.asi - t.asi) < 1e-9);
     }
   }
 }

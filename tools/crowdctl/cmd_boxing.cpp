@@ -279,7 +279,7 @@ void add_boxing_options(CLI::App* c, mocap::BoxingOptions* o) {
       ->capture_default_str()
       ->check(cli::Real(0, dmax, "s"));
   c->add_option("--posture-threshold", o->posture_threshold,
-                "Fat Node threshold, rad summed over joints (default 0.2 x joints)")
+                "Fat Node threshold, rad summed over joints (default 0.3 x joints)")
       ->check(cli::Real(0, 1e4, "rad", true));
   c->add_option("--action-threshold", o->action_threshold,
                 "Fat Edge / action group threshold, m (default 0.12 x span)")

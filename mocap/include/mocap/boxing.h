@@ -53,8 +53,9 @@ struct BoxingOptions {
   double activity_merge_gap = 0.1;  ///< s [0, 60]: closer activity segments are merged
   double min_action = 0.2;  ///< s [0, 60]: shorter pure transitions are dropped (foot noise)
   // Clustering thresholds
-  double posture_threshold =
-      -1;                        ///< rad summed over posture joints (0, 1e4]; < 0: 0.2 rad * joints
+  /// rad summed over posture joints (0, 1e4]; < 0: 0.3 rad * joints (the middle of the plateau
+  /// of the Fat Node count on a real 30 s take, docs/boxing.md "Choosing the thresholds")
+  double posture_threshold = -1;
   double action_threshold = -1;  ///< m (mean over frames, summed over effective joints) (0, 1e4];
                                  ///< < 0: 0.12 * body height
   /// Report effective joints per limb: the winning joint is replaced by its limb's role joint
