@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -241,4 +242,37 @@ TEST_CASE("boxing viewer: every graph label stays inside its canvas, at any wind
   }
   // The take's layout puts labels at the canvas edge, so the rule was exercised.
   CHECK(moved > 0);
+}
+
+TEST_CASE("boxing viewer: the Fat Graph fits its canvas and --zoom scales it about the centre",
+          "[game][boxing_viewer][real]") {
+  REQUIRE_REAL_DATA(data);
+  const std::string bvh = data + "/boxing/assimp_boxing_toes/Boxing_Toes.bvh";
+  REQUIRE_REAL_FILE(bvh);
+  const json fit = run_viewer(bvh, "--frames 3", "view_fit");
+  const json zoom = run_viewer(bvh, "--frames 3 --zoom 2", "view_zoom2");
+  const json c = fit["fat_view"]["canvas"];  // x, y, w, h
+  const double cx = c[0].get<double>() + 0.5 * c[2].get<double>();
+  const double cy = c[1].get<double>() + 0.5 * c[3].get<double>();
+  const json& n1 = fit["fat_view"]["node_centres_px"];
+  const json& n2 = zoom["fat_view"]["node_centres_px"];
+  REQUIRE(n1.size() == fit["takes"][0]["fat_nodes"].get<size_t>());
+  REQUIRE(n2.size() == n1.size());
+  for (size_t i = 0; i < n1.size(); ++i) {
+    INFO("node " << i);
+    const double x = n1[i][0].get<double>(), y = n1[i][1].get<double>();
+    // Fitted: every node centre inside the canvas.
+    CHECK(x > c[0].get<double>());
+    CHECK(x < c[0].get<double>() + c[2].get<double>());
+    CHECK(y > c[1].get<double>());
+    CHECK(y < c[1].get<double>() + c[3].get<double>());
+    // Zoom 2 about the canvas centre.
+    CHECK(std::abs(n2[i][0].get<double>() - (cx + 2 * (x - cx))) < 0.5);
+    CHECK(std::abs(n2[i][1].get<double>() - (cy + 2 * (y - cy))) < 0.5);
+  }
+  CHECK(zoom["fat_view"]["zoom"].get<double>() == 2.0);
+  // Out of range: refused with the range.
+  const std::string log = (scratch() / "zoom_bad.log").string();
+  CHECK(run("'" + kViewer + "' '" + bvh + "' --headless --frames 2 --zoom 9", log) != 0);
+  CHECK(slurp(log).find("--zoom") != std::string::npos);
 }

@@ -44,6 +44,7 @@ struct Options {
   std::string screenshot, report;
   int take = 0, node = -1, edge = -1;
   double speed = 1.0;
+  double zoom = 1.0;  ///< x the fit [0.25, 8]
   bool paused = false;
   std::string tab = "fat";
   int width = 1280, height = 720;
@@ -143,12 +144,41 @@ Xform fit(ImVec2 pos, ImVec2 size, double fw, double fh) {
   return x;
 }
 
+/// Applies a canvas' zoom/pan to its fit transform and handles the mouse on the canvas (the
+/// last item, an InvisibleButton taking all three buttons): the wheel zooms about the cursor,
+/// a right or middle drag pans, a double click fits again.
+void apply_view(bv::GraphView& view, ImVec2 pos, ImVec2 size, Xform* X) {
+  const ImGuiIO& io = ImGui::GetIO();
+  const double cx = pos.x + 0.5 * size.x, cy = pos.y + 0.5 * size.y;
+  if (ImGui::IsItemHovered()) {
+    if (io.MouseWheel != 0)
+      view.zoom_about(io.MousePos.x, io.MousePos.y, cx, cy, std::pow(1.2, io.MouseWheel));
+    if (ImGui::IsMouseDoubleClicked(ImGuiMouseButton_Left)) view.reset();
+  }
+  // From the second frame of the press on: the press frame's delta is the jump to where the
+  // button went down, not a drag.
+  for (ImGuiMouseButton btn : {ImGuiMouseButton_Right, ImGuiMouseButton_Middle})
+    if (ImGui::IsItemActive() && io.MouseDown[btn] && io.MouseDownDuration[btn] > 0) {
+      view.pan(io.MouseDelta.x, io.MouseDelta.y);
+      break;
+    }
+  const bv::P2 o = view.apply(X->origin.x, X->origin.y, cx, cy);
+  X->origin = ImVec2(static_cast<float>(o.x), static_cast<float>(o.y));
+  X->k *= static_cast<float>(view.zoom);
+}
+
+constexpr ImGuiButtonFlags kCanvasButtons = ImGuiButtonFlags_MouseButtonLeft |
+                                            ImGuiButtonFlags_MouseButtonRight |
+                                            ImGuiButtonFlags_MouseButtonMiddle;
+
 /// Draws a label inside the canvas [lo, hi]. `at` is where its top-left corner goes; one that
 /// would run off the right side goes to the left of `flip_x` instead (edge labels, beside
 /// their curve), and anything still outside is shifted in, so no label is cut off.
 void label(ImDrawList* dl, ImVec2 lo, ImVec2 hi, ImVec2 at, float flip_x, ImU32 col,
            const char* text, bv::Viewer::LabelStats& st) {
   const ImVec2 ts = ImGui::CalcTextSize(text);
+  // Zoomed in, what lies outside the canvas keeps its label outside too (not piled on the edge).
+  if (at.x + ts.x < lo.x || at.x > hi.x || at.y + ts.y < lo.y || at.y > hi.y) return;
   const ImVec2 want = at;
   if (at.x + ts.x > hi.x - 2) at.x = flip_x - ts.x;
   at.x = std::max(lo.x + 2, std::min(at.x, hi.x - 2 - ts.x));
@@ -190,7 +220,7 @@ void fat_graph_canvas(bv::Viewer& v) {
   ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
   size.x = std::max(size.x, 50.f);
   size.y = std::max(size.y, 50.f);
-  ImGui::InvisibleButton("fat_canvas", size);
+  ImGui::InvisibleButton("fat_canvas", size, kCanvasButtons);
   // Fit the drawing's bounding box (nodes, curves, labels) rather than the whole figure page.
   double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
   auto grow = [&](bv::P2 p, double r) {
@@ -206,6 +236,13 @@ void fat_graph_canvas(bv::Viewer& v) {
                 y1 - y0);
   X.origin.x -= X.k * static_cast<float>(x0 - 30);
   X.origin.y -= X.k * static_cast<float>(y0);
+  apply_view(v.fat_view, pos, size, &X);
+  v.canvas[0] = pos.x, v.canvas[1] = pos.y, v.canvas[2] = size.x, v.canvas[3] = size.y;
+  v.drawn_nodes.clear();
+  for (const bv::P2& p : g.node_px) {
+    const ImVec2 q = X(p);
+    v.drawn_nodes.push_back({q.x, q.y});
+  }
   if (ImGui::IsItemClicked(ImGuiMouseButton_Left)) {
     const bv::P2 q = X.inverse(ImGui::GetIO().MousePos);
     const int n = bv::hit_node(g, q);
@@ -295,8 +332,9 @@ void action_graph_canvas(bv::Viewer& v) {
   ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
   size.x = std::max(size.x, 50.f);
   size.y = std::max(size.y, 50.f);
-  ImGui::InvisibleButton("act_canvas", size);
-  const Xform X = fit(pos, size, bv::kActW, bv::kActH);
+  ImGui::InvisibleButton("act_canvas", size, kCanvasButtons);
+  Xform X = fit(pos, size, bv::kActW, bv::kActH);
+  apply_view(v.action_view, pos, size, &X);
   ImDrawList* dl = ImGui::GetWindowDrawList();
   const ImVec2 hi(pos.x + size.x, pos.y + size.y);  // the canvas' far corner
   dl->PushClipRect(pos, hi, true);
@@ -563,7 +601,9 @@ void panels(bv::Viewer& v, SkeletonView& sv, const std::string& tab_first) {
   if (v.selected_node() < 0 && v.selected_edge() < 0)
     ImGui::TextWrapped(
         "Click a node (its edges highlight, its counts show here) or an edge (its member actions "
-        "play on the skeleton). Keys: Space play/pause, Left/Right member, Esc clear.");
+        "play on the skeleton). Keys: Space play/pause, Left/Right member, Esc clear. Wheel zooms, "
+        "right or middle drag pans, F or "
+        "a double click fits the graph.");
   ImGui::EndChild();
   ImGui::End();
 }
@@ -599,6 +639,9 @@ int main(int argc, char** argv) {
   app.add_flag("--paused", o.paused, "start with the playback paused");
   app.add_option("--tab", o.tab, "graph shown first: fat or action")
       ->check(CLI::IsMember({"fat", "action"}));
+  app.add_option("--zoom", o.zoom,
+                 "start with the graphs zoomed by Z about their canvas centre (x the fit)")
+      ->check(cli::Real(bv::GraphView::kMinZoom, bv::GraphView::kMaxZoom));
   app.add_option("--width", o.width, "window width")->check(cli::Integer(640, 7680));
   app.add_option("--height", o.height, "window height")->check(cli::Integer(400, 4320));
   CLI11_PARSE(app, argc, argv);
@@ -634,6 +677,7 @@ int main(int argc, char** argv) {
                  o.edge, static_cast<int>(v.take().analysis.edges.size()) - 1);
     return 1;
   }
+  v.fat_view.zoom = v.action_view.zoom = o.zoom;
   v.playback().speed = o.speed;
   v.playback().playing = !o.paused;
 
@@ -660,6 +704,10 @@ int main(int argc, char** argv) {
         if (e.key.keysym.sym == SDLK_SPACE) v.playback().playing = !v.playback().playing;
         if (e.key.keysym.sym == SDLK_LEFT) v.step_member(-1);
         if (e.key.keysym.sym == SDLK_RIGHT) v.step_member(+1);
+        if (e.key.keysym.sym == SDLK_f || e.key.keysym.sym == SDLK_HOME) {
+          v.fat_view.reset();
+          v.action_view.reset();
+        }
         if (e.key.keysym.sym == SDLK_ESCAPE) {
           v.select_node(-1);
           v.select_edge(-1);

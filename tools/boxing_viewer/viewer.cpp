@@ -171,6 +171,26 @@ void Viewer::advance(double dt) {
   clamp_frame();
 }
 
+// [SECTION] View
+
+void GraphView::zoom_about(double mx, double my, double cx, double cy, double factor) {
+  if (!std::isfinite(mx) || !std::isfinite(my) || !std::isfinite(cx) || !std::isfinite(cy) ||
+      !std::isfinite(factor) || factor <= 0)
+    return;
+  const double z = std::clamp(zoom * factor, kMinZoom, kMaxZoom);
+  const double f = z / zoom;  // the factor actually applied
+  // Keep the point under the mouse: m = c + z' (s - c) + pan' with s the fitted point under m.
+  pan_x = mx - cx - f * (mx - cx - pan_x);
+  pan_y = my - cy - f * (my - cy - pan_y);
+  zoom = z;
+}
+
+void GraphView::pan(double dx, double dy) {
+  if (!std::isfinite(dx) || !std::isfinite(dy)) return;
+  pan_x += dx;
+  pan_y += dy;
+}
+
 // [SECTION] Report
 
 std::string report_json(const Viewer& v) {
@@ -217,6 +237,12 @@ std::string report_json(const Viewer& v) {
   std::vector<int> hl = v.highlighted_edges;
   std::sort(hl.begin(), hl.end());
   j["highlighted_edges"] = hl;
+  json nodes = json::array();
+  for (const P2& p : v.drawn_nodes) nodes.push_back({p.x, p.y});
+  j["fat_view"] = {{"zoom", v.fat_view.zoom},
+                   {"pan", {v.fat_view.pan_x, v.fat_view.pan_y}},
+                   {"canvas", {v.canvas[0], v.canvas[1], v.canvas[2], v.canvas[3]}},
+                   {"node_centres_px", nodes}};
   j["labels"] = {
       {"drawn", v.labels.drawn}, {"moved_inside", v.labels.moved}, {"outside", v.labels.outside}};
   json shown = json::array();

@@ -61,6 +61,26 @@ std::vector<int> in_edges(const mocap::BoxingAnalysis& a, int n);
 /// Every edge touching node n (union of the above), ids ascending.
 std::vector<int> node_edges(const mocap::BoxingAnalysis& a, int n);
 
+// [SECTION] View (zoom and pan of a graph canvas)
+
+/// Zoom and pan applied on top of the fit-to-panel transform of a graph canvas: a point the fit
+/// puts at screen s is drawn at centre + zoom * (s - centre) + pan (px). zoom 1 and pan 0 show
+/// the whole graph fitted to the panel.
+struct GraphView {
+  static constexpr double kMinZoom = 0.25, kMaxZoom = 8.0;  ///< zoom range (x the fit)
+  double zoom = 1.0;                                        ///< [kMinZoom, kMaxZoom]
+  double pan_x = 0, pan_y = 0;                              ///< px
+  /// Multiplies the zoom by `factor` (> 0; the result clamped to the range) keeping the point
+  /// under (mx, my) fixed on screen; (cx, cy) is the canvas centre. Non-finite input is ignored.
+  void zoom_about(double mx, double my, double cx, double cy, double factor);
+  void pan(double dx, double dy);
+  void reset() { *this = GraphView(); }
+  /// Screen position of a fitted point (sx, sy) (see above).
+  P2 apply(double sx, double sy, double cx, double cy) const {
+    return {cx + zoom * (sx - cx) + pan_x, cy + zoom * (sy - cy) + pan_y};
+  }
+};
+
 // [SECTION] Selection and playback
 
 /// Plays the member actions of one Fat Edge one after another, looping, at `speed` times the
@@ -114,6 +134,13 @@ class Viewer {
     int drawn = 0, moved = 0, outside = 0;
   };
   LabelStats labels;
+  /// Zoom/pan of the Fat Graph and action-graph canvases (mouse wheel zooms about the cursor,
+  /// right or middle drag pans, F or a double click fits the graph again).
+  GraphView fat_view, action_view;
+  /// Screen centres (px) of the Fat Nodes drawn in the last rendered frame, and the canvas
+  /// rectangle they were drawn in (x, y, w, h). For the report and tests.
+  std::vector<P2> drawn_nodes;
+  double canvas[4] = {0, 0, 0, 0};
 
  private:
   void clamp_frame();
