@@ -232,31 +232,11 @@ TEST_CASE("Boxing: figures are written as PNG and SVG", "[boxing]") {
   CHECK(!mocap::write_boxing_figures({&take.motion}, {&a}, {"/nonexistent/dir/x"}, &f));
 }
 
-TEST_CASE("Boxing real data: every take is analysed with actions on visible movement",
+TEST_CASE("Boxing real data: the kick and punch takes' activities are driven by their limb",
           "[boxing][real]") {
   REQUIRE_REAL_DATA(dir);
-  struct Take {
-    const char* path;
-    size_t min_actions;
-  };
-  for (const Take& t : {Take{"/boxing/assimp_boxing_toes/Boxing_Toes.bvh", 8},
-                        Take{"/boxing/bandai_namco_ds1/dataset-1_kick_normal_001.bvh", 3},
-                        Take{"/boxing/bandai_namco_ds1/dataset-1_punch_normal_001.bvh", 4},
-                        Take{"/boxing/bandai_namco_ds1/dataset-1_punch_normal_002.bvh", 4}}) {
-    INFO(t.path);
-    REQUIRE_REAL_FILE(dir + t.path);
-    mocap::Motion m;
-    REQUIRE(mocap::load_bvh(dir + t.path, &m));
-    mocap::BoxingAnalysis a;
-    REQUIRE(mocap::analyze_boxing(m, {}, &a));
-    CHECK(a.actions.size() >= t.min_actions);
-    CHECK(!a.nodes.empty());
-    CHECK(!a.groups.empty());
-    for (const auto& ac : a.actions) {
-      CHECK(ac.start < ac.end);
-      CHECK(!ac.effective_joints.empty());
-    }
-  }
+  REQUIRE_REAL_FILE(dir + "/boxing/bandai_namco_ds1/dataset-1_kick_normal_001.bvh");
+  REQUIRE_REAL_FILE(dir + "/boxing/bandai_namco_ds1/dataset-1_punch_normal_001.bvh");
   // The Bandai kick take: the activity segments are driven by the right foot (the kick).
   mocap::Motion m;
   REQUIRE(mocap::load_bvh(dir + "/boxing/bandai_namco_ds1/dataset-1_kick_normal_001.bvh", &m));
@@ -429,6 +409,10 @@ TEST_CASE("Boxing real data: the real takes' graphs are the ones the docs report
     mocap::BoxingAnalysis a;
     REQUIRE(mocap::analyze_boxing(m, {}, &a));
     CHECK(a.actions.size() == t.actions);
+    for (const auto& ac : a.actions) {
+      CHECK(ac.start < ac.end);
+      CHECK(!ac.effective_joints.empty());
+    }
     CHECK(a.nodes.size() == t.nodes);
     size_t intentional = 0;
     for (const auto& n : a.nodes) intentional += n.intentional ? 1 : 0;
