@@ -114,6 +114,15 @@ void stick_figure(cairo_t* cr, const Skeleton& sk, const PostureModel& pm, const
   cairo_stroke(cr);
 }
 
+/// Arc colour of a transition first taken at `t` in [0, 1] of the take: blue -> purple -> orange.
+void sequence_colour(double t, double rgb[3]) {
+  static const double stops[3][3] = {{0.15, 0.35, 0.80}, {0.55, 0.25, 0.60}, {0.95, 0.50, 0.10}};
+  t = std::clamp(std::isfinite(t) ? t : 0.0, 0.0, 1.0) * 2;
+  const int s = std::min(1, static_cast<int>(t));
+  const double f = t - s;
+  for (int c = 0; c < 3; ++c) rgb[c] = stops[s][c] * (1 - f) + stops[s + 1][c] * f;
+}
+
 void arrow_head(cairo_t* cr, double x, double y, double dx, double dy, double size) {
   const double n = std::hypot(dx, dy);
   if (n < 1e-9) return;
@@ -228,13 +237,15 @@ std::string action_caption(const BoxingAnalysis& a) {
   const int n = static_cast<int>(a.groups.size());
   char buf[256];
   if (a.strategy.asi_infinite)
-    std::snprintf(
-        buf, sizeof buf,
-        "Action-based graph: %d groups; edge width ~ T_ij; ASI = inf (all out-degrees equal)", n);
+    std::snprintf(buf, sizeof buf,
+                  "Action-based graph: %d groups; disc ~ actions, arc width ~ T_ij, colour = first "
+                  "taken; ASI = inf (all out-degrees equal)",
+                  n);
   else
     std::snprintf(buf, sizeof buf,
-                  "Action-based graph: %d groups; edge width ~ T_ij; ASI = 1/%.3f = %.3f", n,
-                  a.strategy.out_degree_std, a.strategy.asi);
+                  "Action-based graph: %d groups; disc ~ actions, arc width ~ T_ij, colour = first "
+                  "taken; ASI = 1/%.3f = %.3f",
+                  n, a.strategy.out_degree_std, a.strategy.asi);
   return buf;
 }
 
@@ -247,7 +258,9 @@ void draw_action_graph(cairo_t* cr, const BoxingAnalysis& a, const ActionGraphLa
     const int j = arc.to;
     const std::vector<P2>& c = arc.pts;
     const double w = 1 + 30 * arc.p;
-    cairo_set_source_rgba(cr, 0.2, 0.3, 0.6, 0.6);
+    double rgb[3];
+    sequence_colour(arc.sequence, rgb);
+    cairo_set_source_rgba(cr, rgb[0], rgb[1], rgb[2], 0.7);
     cairo_set_line_width(cr, w);
     cairo_move_to(cr, c[0].x, c[0].y);
     for (const P2& q : c) cairo_line_to(cr, q.x, q.y);
@@ -255,8 +268,24 @@ void draw_action_graph(cairo_t* cr, const BoxingAnalysis& a, const ActionGraphLa
     // Arrow head just outside the target circle.
     int k = 40;
     while (k > 20 && std::hypot(c[k].x - px[j].x, c[k].y - px[j].y) < rad(j) + 2) --k;
-    cairo_set_source_rgb(cr, 0.15, 0.2, 0.45);
+    cairo_set_source_rgb(cr, rgb[0] * 0.7, rgb[1] * 0.7, rgb[2] * 0.7);
     arrow_head(cr, c[k].x, c[k].y, c[k].x - c[k - 2].x, c[k].y - c[k - 2].y, 9 + w * 0.6);
+  }
+  // Colour key of the arcs: when in the take each transition is first taken.
+  if (!g.arcs.empty()) {
+    const double kx = 20, ky = kActionGraphH - 34, kw = 160, kh = 10;
+    for (int q = 0; q < 64; ++q) {
+      double rgb[3];
+      sequence_colour(q / 63.0, rgb);
+      cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+      cairo_rectangle(cr, kx + kw * q / 64.0, ky, kw / 64.0 + 0.5, kh);
+      cairo_fill(cr);
+    }
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 10);
+    cairo_move_to(cr, kx, ky + kh + 12);
+    cairo_show_text(cr, "arc colour: first taken at the take's start ... end");
   }
   for (int i = 0; i < n; ++i) {
     const double* col = kPalette[i % 8];

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <map>
 #include <string>
 
@@ -425,20 +426,103 @@ int fat_graph_labels(const Skeleton& sk, const BoxingAnalysis& a,
 
 // [SECTION] Action-based graph
 
+double layout_stress(const std::vector<std::vector<double>>& d, const std::vector<Point2>& x) {
+  double s = 0;
+  for (size_t i = 0; i < x.size(); ++i)
+    for (size_t j = i + 1; j < x.size(); ++j) {
+      const double e = std::hypot(x[i].x - x[j].x, x[i].y - x[j].y) - d[i][j];
+      s += e * e / (d[i][j] * d[i][j]);
+    }
+  return s;
+}
+
+std::vector<Point2> stress_layout(const std::vector<std::vector<double>>& d, std::vector<Point2> x,
+                                  int iterations) {
+  const size_t n = x.size();
+  if (n < 2) return x;
+  // SMACOF with w_ij = d_ij^-2, solved by the localized update (Gansner et al., Eq. 9): each
+  // point moves to the weighted mean of where its neighbours say it should be. Every round
+  // does not increase the stress.
+  for (int it = 0; it < iterations; ++it) {
+    std::vector<Point2> nx(n);
+    for (size_t i = 0; i < n; ++i) {
+      double wx = 0, wy = 0, ws = 0;
+      for (size_t j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const double dij = d[i][j], w = 1 / (dij * dij);
+        const double dx = x[i].x - x[j].x, dy = x[i].y - x[j].y;
+        const double len = std::hypot(dx, dy);
+        const double k = len > 1e-12 ? dij / len : 0;
+        wx += w * (x[j].x + k * dx);
+        wy += w * (x[j].y + k * dy);
+        ws += w;
+      }
+      nx[i] = {wx / ws, wy / ws};
+    }
+    x = std::move(nx);
+  }
+  return x;
+}
+
 ActionGraphLayout action_graph_layout(const BoxingAnalysis& a, double W, double H) {
   ActionGraphLayout g;
   const int n = static_cast<int>(a.groups.size());
   const double R = std::min(W, H) * 0.32;
   int maxm = 1;
   for (const auto& gr : a.groups) maxm = std::max(maxm, static_cast<int>(gr.actions.size()));
+  const Eigen::MatrixXd& T = a.strategy.transitions;
+  // Target distances: shortest paths over the undirected transition graph.
+  double pmax = 0;
+  for (int i = 0; i < n && i < T.rows(); ++i)
+    for (int j = 0; j < n && j < T.cols(); ++j) pmax = std::max(pmax, T(i, j));
+  const double kInf = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<double>> d(n, std::vector<double>(n, kInf));
+  for (int i = 0; i < n; ++i) d[i][i] = 0;
+  for (int i = 0; i < n && i < T.rows(); ++i)
+    for (int j = 0; j < n && j < T.cols(); ++j) {
+      const double p = std::max(T(i, j), j < T.rows() && i < T.cols() ? T(j, i) : 0.0);
+      if (i == j || !(p > 0)) continue;
+      const double len = 1 / std::sqrt(p / pmax);
+      d[i][j] = std::min(d[i][j], len);
+      d[j][i] = std::min(d[j][i], len);
+    }
+  for (int k = 0; k < n; ++k)  // Floyd-Warshall: n is the number of action groups (tens)
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) d[i][j] = std::min(d[i][j], d[i][k] + d[k][j]);
+  double dmax = 1;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (std::isfinite(d[i][j])) dmax = std::max(dmax, d[i][j]);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      if (i != j && !std::isfinite(d[i][j])) d[i][j] = 2 * dmax;
+  std::vector<Point2> start;
   for (int i = 0; i < n; ++i) {
     const double ang = -kPi / 2 + 2 * kPi * i / std::max(1, n);
-    g.node_px.push_back({W / 2.0 + (n > 1 ? R * std::cos(ang) : 0),
-                         H / 2.0 + 25 + (n > 1 ? R * std::sin(ang) : 0)});
+    start.push_back({dmax * std::cos(ang), dmax * std::sin(ang)});
+  }
+  const std::vector<Point2> x = stress_layout(d, start, 200);
+  // Into the canvas: centred, the larger extent scaled to 2 R.
+  double x0 = kInf, y0 = kInf, x1 = -kInf, y1 = -kInf;
+  for (const Point2& p : x) {
+    x0 = std::min(x0, p.x), x1 = std::max(x1, p.x);
+    y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
+  }
+  const double ext = std::max({x1 - x0, y1 - y0, 1e-9});
+  const double k = n > 1 ? 2 * R / ext : 0;
+  for (int i = 0; i < n; ++i) {
+    g.node_px.push_back(
+        {W / 2.0 + k * (x[i].x - (x0 + x1) / 2), H / 2.0 + 25 + k * (x[i].y - (y0 + y1) / 2)});
     g.radius.push_back(18 + 22 * std::sqrt(static_cast<double>(a.groups[i].actions.size()) / maxm));
   }
   separate_discs(&g.node_px, g.radius, 1.0, 24, W, H, 70);
-  const Eigen::MatrixXd& T = a.strategy.transitions;
+  // When each transition first happens in the take (the arcs' colour: the sequence).
+  std::map<std::pair<int, int>, int> first;
+  for (size_t q = 0; q + 1 < a.actions.size(); ++q) {
+    const int gi = a.actions[q].group, gj = a.actions[q + 1].group;
+    if (gi >= 0 && gj >= 0) first.emplace(std::pair{gi, gj}, static_cast<int>(q));
+  }
+  const int last_pair = static_cast<int>(a.actions.size()) - 2;
   const Point2 centre{W / 2.0, H / 2.0 + 25};
   const int last = kCurvePoints - 1;
   for (int i = 0; i < n && i < T.rows(); ++i)
@@ -448,6 +532,10 @@ ActionGraphLayout action_graph_layout(const BoxingAnalysis& a, double W, double 
       arc.from = i;
       arc.to = j;
       arc.p = T(i, j);
+      if (auto f = first.find({i, j}); f != first.end()) {
+        arc.first = f->second;
+        arc.sequence = last_pair > 0 ? static_cast<double>(f->second) / last_pair : 0;
+      }
       if (i != j) {
         const Point2 A = g.node_px[i], B = g.node_px[j];
         const double dx = B.x - A.x, dy = B.y - A.y, L = std::max(1e-6, std::hypot(dx, dy));

@@ -168,11 +168,13 @@ int fat_graph_labels(const Skeleton& sk, const BoxingAnalysis& a,
 // [SECTION] Action-based graph
 
 struct ActionGraphLayout {
-  std::vector<Point2> node_px;  ///< groups on a circle (canvas px)
-  std::vector<double> radius;   ///< px
+  std::vector<Point2> node_px;  ///< group centres (canvas px), see action_graph_layout
+  std::vector<double> radius;   ///< px, grows with the group's size (the seed's node fatness)
   struct Arc {
     int from = -1, to = -1;
     double p = 0;             ///< T_ij
+    int first = -1;           ///< k of the first consecutive pair (action k, k+1) taking it
+    double sequence = 0;      ///< first / (transitions - 1): 0 = at the take's start, 1 = end
     std::vector<Point2> pts;  ///< kCurvePoints points
   };
   std::vector<Arc> arcs;  ///< every T_ij > 0, i-major
@@ -182,7 +184,21 @@ struct ActionGraphLayout {
 };
 
 /// Group positions and transition arcs on a W x H canvas (px, the figures use 900 x 800).
+/// Positions are optimised, as the paper lays the action graph out by optimisation: stress
+/// majorisation (Gansner, Koren and North, "Graph drawing by stress majorization", Graph
+/// Drawing 2004) of the shortest-path distances of the undirected transition graph, an edge
+/// of probability p being 1 / sqrt(p / p_max) long (frequent transitions short), groups in
+/// different components 2 x the longest distance apart; started from the groups on a circle,
+/// deterministic. Then scaled into the canvas and pushed apart until discs do not overlap.
 ActionGraphLayout action_graph_layout(const BoxingAnalysis& a, double W, double H);
+
+/// Stress majorisation of the target distances `d` (n x n, symmetric, > 0 off the diagonal)
+/// from `start` (n points): `iterations` rounds of the SMACOF update with weights 1 / d^2.
+/// Returns the final points; stress(d, points) never rises from round to round.
+std::vector<Point2> stress_layout(const std::vector<std::vector<double>>& d,
+                                  std::vector<Point2> start, int iterations);
+/// The weighted stress sum_{i<j} (|x_i - x_j| - d_ij)^2 / d_ij^2.
+double layout_stress(const std::vector<std::vector<double>>& d, const std::vector<Point2>& x);
 
 /// Adds the figure's labels to `g` (from action_graph_layout of the same analysis), placed by
 /// place_labels with the discs as hard obstacles. Returns place_labels' count.
