@@ -148,7 +148,7 @@ std::string fat_caption(const BoxingAnalysis& a) {
   std::snprintf(
       buf, sizeof buf,
       "Fat Graph: %zu nodes, %zu edges, CI = %d/%d = %.2f.  Nodes at a 2-D PCA of mean postures "
-      "(front view), size ~ postures; edge width ~ actions; * = unintentional (1 action)",
+      "(front view), body fatness ~ postures; edge width ~ actions; * = unintentional (1 action)",
       a.nodes.size(), a.edges.size(), a.ci.counted_edges, a.ci.counted_nodes, a.ci.value);
   return buf;
 }
@@ -218,7 +218,7 @@ void draw_fat_graph(cairo_t* cr, const Motion& m, const BoxingAnalysis& a,
     cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0);
     stick_figure(cr, sk, pm, a.nodes[i].mean, m.unit_to_metre, px[i].x, px[i].y, s,
-                 a.options.span_m, 2.2, 0.1, 0.1, 0.15);
+                 a.options.span_m, g.node_fatness[i], 0.1, 0.1, 0.15);
   }
   // Labels last, where the placement pass put them.
   for (const PlacedLabel& l : g.labels) {

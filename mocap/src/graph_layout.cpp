@@ -301,14 +301,18 @@ FatGraphLayout fat_graph_layout(const BoxingAnalysis& a, const std::vector<Point
   const double margin = 175;
   g.node_px.resize(a.nodes.size());
   g.node_size.resize(a.nodes.size());
+  g.node_fatness.resize(a.nodes.size());
   int max_members = 1;
   for (const auto& nd : a.nodes)
     max_members = std::max(max_members, static_cast<int>(nd.postures.size()));
   for (size_t i = 0; i < a.nodes.size(); ++i) {
     g.node_px[i] = {W / 2.0 + layout[i].x * (W / 2.0 - margin),
                     H / 2.0 + 20 - layout[i].y * (H / 2.0 - margin)};
-    g.node_size[i] =
-        40 + 50 * std::sqrt(static_cast<double>(a.nodes[i].postures.size()) / max_members);
+    // The paper's encoding: every node the same size, its body as fat as its membership.
+    g.node_size[i] = kFatNodeSize;
+    g.node_fatness[i] = kFatnessMin + (kFatnessMax - kFatnessMin) *
+                                          static_cast<double>(a.nodes[i].postures.size()) /
+                                          max_members;
   }
   separate_discs(&g.node_px, g.node_size, 0.62, 28, W, H, 70);
   // Density for the greedy bending choice: nodes and already placed curve points.

@@ -306,7 +306,8 @@ void fat_graph_canvas(bv::Viewer& v) {
                   on        ? 4.f
                   : touched ? 2.5f
                             : 1.2f);
-    stick_figure(dl, t, a.nodes[i].mean, c, X.k * static_cast<float>(g.node_size[i]), 2.0f,
+    stick_figure(dl, t, a.nodes[i].mean, c, X.k * static_cast<float>(g.node_size[i]),
+                 std::max(1.0f, X.k * static_cast<float>(g.node_fatness[i])),
                  IM_COL32(25, 25, 38, 255));
     char buf[64];
     std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(),

@@ -135,12 +135,18 @@ struct FatEdgeCurve {
 };
 
 struct FatGraphLayout {
-  std::vector<Point2> node_px;      ///< node centres (canvas px)
-  std::vector<double> node_size;    ///< stick-figure height (px); circle radius = 0.62 * size
+  std::vector<Point2> node_px;    ///< node centres (canvas px)
+  std::vector<double> node_size;  ///< stick-figure height (px); circle radius = 0.62 * size
+  /// Stick-figure line width (px) of each node: the paper's body fatness, proportional to the
+  /// node's member postures (kFatnessMin for one posture, kFatnessMax for the largest node).
+  std::vector<double> node_fatness;
   std::vector<FatEdgeCurve> edges;  ///< per Fat Edge (index = edge id)
   std::vector<int> order;           ///< edge ids, heaviest first (the greedy bending order)
   std::vector<PlacedLabel> labels;  ///< captions, node labels, edge labels (fat_graph_labels)
 };
+
+inline constexpr double kFatNodeSize = 72;  ///< stick-figure height of every Fat Node (px)
+inline constexpr double kFatnessMin = 1.5, kFatnessMax = 11;  ///< node fatness range (px)
 
 /// Node circle radius (px) of node i: 0.62 * node_size.
 inline double fat_node_radius(const FatGraphLayout& g, size_t i) {
