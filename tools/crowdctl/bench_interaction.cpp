@@ -2,6 +2,7 @@
 // ot.emd2 and LEMON on the same problems in the same run, frame-distance cost on real meshes,
 // and a top-k query against 100 clips of 300 frames made from the real recordings (lower
 // bounds, cached meshes, threads).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -11,10 +12,12 @@
 #include <thread>
 
 #include "commands.h"
+#include "mocap/adapt.h"
 #include "mocap/butepage.h"
 #include "mocap/emd_pot.h"
 #include "mocap/interaction_eval.h"
 #include "mocap/retrieval.h"
+#include "mocap/synth_bvh.h"
 
 namespace crowdctl {
 namespace mi = mocap::interaction;
@@ -185,6 +188,69 @@ nlohmann::json emd_section(bool json, const std::vector<mi::EmdProblem>& probs,
           {"fallbacks", fallbacks}};
 }
 
+// Interaction adaptation (mocap/adapt.h) of a 300-frame pair of 16-joint skeletons: two
+// SYNTHETIC boxing takes (mocap/synth_bvh.h) facing each other 1.2 m apart, person A scaled by
+// 0.8; best of 3 solves.
+nlohmann::json adapt_section(bool json) {
+  const std::vector<mocap::SynthKind> script = {
+      mocap::SynthKind::kJabLeft, mocap::SynthKind::kCrossRight, mocap::SynthKind::kCombo,
+      mocap::SynthKind::kHook,    mocap::SynthKind::kJabLeft,    mocap::SynthKind::kCombo};
+  mocap::SynthOptions so;
+  so.fps = 30;
+  mocap::Motion a = mocap::make_synthetic_take(script, so).motion;
+  so.seed = 5;
+  mocap::Motion b = mocap::make_synthetic_take(script, so).motion;
+  const int n = std::min({a.num_frames, b.num_frames, 300});
+  for (mocap::Motion* m : {&a, &b}) {
+    m->num_frames = n;
+    m->values.resize(static_cast<size_t>(n) * m->skeleton.num_channels);
+  }
+  const mocap::Joint& root = b.skeleton.joints[0];
+  for (int f = 0; f < n; ++f)
+    for (size_t c = 0; c < root.channels.size(); ++c) {
+      double& v = b.frame(f)[root.first_channel + c];
+      if (root.channels[c] == mocap::Channel::kXpos) v += 120;
+      if (root.channels[c] == mocap::Channel::kYrot) v += 180;
+    }
+  a.source = "synthetic_a";
+  b.source = "synthetic_b";
+  mi::BvhPairInput in;
+  std::vector<std::string> warnings;
+  mocap::Status s = mi::bvh_pair_for_adapt(a, b, in, warnings);
+  if (!s) {
+    std::cerr << "bench interaction: adapt: " << s.message() << "\n";
+    return {{"error", s.message()}};
+  }
+  mi::AdaptOptions o;
+  o.a.scale = 0.8;
+  o.rigid_pairs = mi::bvh_rigid_pairs(in.a.skeleton, in.pair.skeleton, in.joints_a);
+  mi::AdaptResult r;
+  double best = 1e9, iters = 0;
+  for (int rep = 0; rep < 3; ++rep) {
+    s = mi::adapt_interaction(in.pair, o, r);
+    if (!s) return {{"error", s.message()}};
+    best = std::min(best, r.seconds);
+  }
+  for (int it : r.iterations) iters += it;
+  iters /= std::max(1, in.pair.frames());
+  const int joints = static_cast<int>(in.pair.skeleton.joints.size());
+  if (!json)
+    std::printf(
+        "adapt: %d frames x 2 x %d joints (synthetic boxing takes, person A x0.8): %.3f s "
+        "(goal < 1 s), %.3f ms/frame, %.1f Gauss-Newton iterations/frame, %d Delaunay "
+        "rebuilds, %zu non-converged frames\n",
+        in.pair.frames(), joints, best, 1e3 * best / in.pair.frames(), iters, r.remeshes,
+        r.non_converged.size());
+  return {{"frames", in.pair.frames()},
+          {"joints_per_person", joints},
+          {"seconds", best},
+          {"ms_per_frame", 1e3 * best / in.pair.frames()},
+          {"iterations_per_frame", iters},
+          {"remeshes", r.remeshes},
+          {"non_converged_frames", r.non_converged.size()},
+          {"goal_s", 1.0}};
+}
+
 int run_bench(bool json, int problems, int clips, int frames, int threads) {
   nlohmann::json out;
   // [1] EMD of ~200-edge frames vs POT (and LEMON) on the same problems; 40x40 is the size of
@@ -196,6 +262,7 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
   };
   out["emd_200x200"] = emd_section(json, random_set(problems, 200, 200, 1000), "200x200 random");
   out["emd_40x40"] = emd_section(json, random_set(problems * 5, 40, 40, 5000), "40x40 random");
+  out["adapt"] = adapt_section(json);
 
   // [2] Real-data frame distance (mesh sizes as used by the evaluation), if available.
   const std::string root = default_real_data_dir();

@@ -474,6 +474,8 @@ void register_interaction(CLI::App& app) {
   fi->add_option("--recording-bvh", fi_rb, "recording from a BVH pair: A.bvh B.bvh")->expected(2);
   fi->add_option("-k", fi_k, "matches [1, 100]")->check(cli::Integer(1, 100));
   fi->callback([] { std::exit(run_find(fi_c, fi_q, fi_qb, fi_rec, fi_rb, fi_k)); });
+
+  register_interaction_adapt(ia);
 }
 
 }  // namespace crowdctl

@@ -10,6 +10,8 @@ void register_bench(CLI::App& app);        // cmd_bench.cpp: benchmarks side by 
 void register_db(CLI::App& app);           // cmd_db.cpp: the example database (control/)
 void register_boxing(CLI::App& app);       // cmd_boxing.cpp: boxing skill graphs (mocap/)
 void register_interaction(CLI::App& app);  // cmd_interaction.cpp: interaction retrieval (mocap/)
+/// cmd_interaction_adapt.cpp: `interaction adapt` and `adapt-eval` under the interaction command
+void register_interaction_adapt(CLI::App* interaction);
 
 /// The top-level app's settings and every subcommand family (what main() parses).
 void register_all(CLI::App& app);
