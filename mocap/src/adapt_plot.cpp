@@ -65,17 +65,18 @@ Status write_adapt_png(const std::string& path, const PairMotion& original, cons
   const int nk = static_cast<int>(keys.size());
   const double top = 40, panel_h = height * 0.5, panel_w = static_cast<double>(width) / nk;
   // One scale for all panels: the largest extent of any key frame.
-  double ext = 0.5;
+  double xext = 0.3, yext = 0.3;
   for (int f : keys) {
     const Placement pl = placement(original.a[f], original.b[f]);
     for (const PairMotion* m : {&original, &r.baseline, &r.motion})
       for (const Pose* p : {&m->a[f], &m->b[f]})
         for (const Vec3& v : *p) {
           const Vec3 q = pl(v);
-          ext = std::max({ext, std::abs(q.x()) * 2 * panel_h / panel_w, std::abs(q.y())});
+          xext = std::max(xext, std::abs(q.x()));
+          yext = std::max(yext, std::abs(q.y()));
         }
   }
-  const double sc = 0.45 * panel_h / ext;
+  const double sc = std::min(0.46 * panel_w / xext, 0.42 * panel_h / yext);
   for (int k = 0; k < nk; ++k) {
     const int f = keys[k];
     const Placement pl = placement(original.a[f], original.b[f]);

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -225,11 +226,14 @@ nlohmann::json adapt_section(bool json) {
   o.a.scale = 0.8;
   o.rigid_pairs = mi::bvh_rigid_pairs(in.a.skeleton, in.pair.skeleton, in.joints_a);
   mi::AdaptResult r;
-  double best = 1e9, iters = 0;
+  double best = 1e9, best_cpu = 1e9, iters = 0;
   for (int rep = 0; rep < 3; ++rep) {
+    const std::clock_t c0 = std::clock();
     s = mi::adapt_interaction(in.pair, o, r);
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     if (!s) return {{"error", s.message()}};
     best = std::min(best, r.seconds);
+    best_cpu = std::min(best_cpu, cpu);
   }
   for (int it : r.iterations) iters += it;
   iters /= std::max(1, in.pair.frames());
@@ -237,13 +241,14 @@ nlohmann::json adapt_section(bool json) {
   if (!json)
     std::printf(
         "adapt: %d frames x 2 x %d joints (synthetic boxing takes, person A x0.8): %.3f s "
-        "(goal < 1 s), %.3f ms/frame, %.1f Gauss-Newton iterations/frame, %d Delaunay "
-        "rebuilds, %zu non-converged frames\n",
-        in.pair.frames(), joints, best, 1e3 * best / in.pair.frames(), iters, r.remeshes,
+        "(goal < 1 s; CPU %.3f s), %.3f ms/frame, %.1f Gauss-Newton iterations/frame, %d "
+        "Delaunay rebuilds, %zu non-converged frames\n",
+        in.pair.frames(), joints, best, best_cpu, 1e3 * best / in.pair.frames(), iters, r.remeshes,
         r.non_converged.size());
   return {{"frames", in.pair.frames()},
           {"joints_per_person", joints},
           {"seconds", best},
+          {"cpu_seconds", best_cpu},
           {"ms_per_frame", 1e3 * best / in.pair.frames()},
           {"iterations_per_frame", iters},
           {"remeshes", r.remeshes},

@@ -42,19 +42,19 @@ struct AdaptOptions {
   /// pelvis), scaled like the bones; both people. Joint indices < skeleton size.
   std::vector<std::array<int, 2>> rigid_pairs;
   double laplacian_weight = 1.0;   ///< base weight of a point's Laplacian residual [> 0]
-  double contact_boost = 30.0;     ///< extra weight at zero distance to the other person [>= 0]
-  double contact_range = 0.15;     ///< m, fall-off of the boost, exp(-(d / range)^2) (0, 10]
+  double contact_boost = 60.0;     ///< extra weight at zero distance to the other person [>= 0]
+  double contact_range = 0.25;     ///< m, fall-off of the boost, exp(-(d / range)^2) (0, 10]
   double bone_weight = 1e4;        ///< per m^2 of bone-length error [> 0]
   double root_height_weight = 10;  ///< per m^2 of root height error [>= 0]
   double root_horizontal_weight = 0.05;  ///< per m^2 of horizontal root drift [>= 0]
-  double smooth_weight = 2.0;            ///< per m^2 of offset change per frame [>= 0]
+  double smooth_weight = 10.0;           ///< per m^2 of offset change per frame [>= 0]
   double penetration_weight = 100;       ///< per m^2 below penetration_distance [>= 0]
   double penetration_distance = 0.04;    ///< m, closest allowed A-B point distance [0, 1]
   /// Floor for skeletons without feet: this far below the median head height, m (0, 3].
   double floor_below_head = 1.6;
   int max_iterations = 100;       ///< Gauss-Newton iterations per frame [1, 1000]
   double tolerance = 1e-6;        ///< m, converged when the largest step is below this (0, 1]
-  double remesh_distance = 0.05;  ///< m, rebuild the Delaunay mesh when a point moved more (>= 0)
+  double remesh_distance = 0.10;  ///< m, rebuild the Delaunay mesh when a point moved more (>= 0)
 };
 
 /// Checks ranges of the options against the skeleton (bone_scale sizes, rigid pairs); the
