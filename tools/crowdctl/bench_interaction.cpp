@@ -193,10 +193,13 @@ nlohmann::json emd_section(bool json, const std::vector<mi::EmdProblem>& probs,
 // SYNTHETIC boxing takes (mocap/synth_bvh.h) facing each other 1.2 m apart, person A scaled by
 // 0.8; best of 3 solves.
 nlohmann::json adapt_section(bool json) {
+  // One round is about 100 frames at 30 Hz; three rounds (pushed one by one: GCC 12 warns
+  // falsely, -Wstringop-overflow, on inserting an initializer list).
+  const mocap::SynthKind round[] = {mocap::SynthKind::kJabLeft, mocap::SynthKind::kCrossRight,
+                                    mocap::SynthKind::kCombo, mocap::SynthKind::kHook};
   std::vector<mocap::SynthKind> script;
-  for (int k = 0; k < 3; ++k)  // about 100 frames at 30 Hz per round
-    script.insert(script.end(), {mocap::SynthKind::kJabLeft, mocap::SynthKind::kCrossRight,
-                                 mocap::SynthKind::kCombo, mocap::SynthKind::kHook});
+  for (int k = 0; k < 3; ++k)
+    for (mocap::SynthKind kind : round) script.push_back(kind);
   mocap::SynthOptions so;
   so.fps = 30;
   mocap::Motion a = mocap::make_synthetic_take(script, so).motion;
