@@ -16,11 +16,12 @@ function(crowdctl_test_suite name)
     CROWDCTL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   if(CROWDCTL_SANITIZE)
     # The natural-gesture tests walk the crowd for minutes of game time per gesture (8 min in
-    # Release): the sanitizer build leaves them to the Release build. "~[.]" keeps the hidden
-    # diagnostics out too: a negated filter alone would select them (Catch2 v2 hides "[.]"
-    # tests only when no filter is given).
+    # Release), and "[release]" tests are whole real-data evaluations (minutes in Release; their
+    # code paths have unit tests that do run here): the sanitizer build leaves both to the
+    # Release build. "~[.]" keeps the hidden diagnostics out too: a negated filter alone would
+    # select them (Catch2 v2 hides "[.]" tests only when no filter is given).
     catch_discover_tests(tests_${name} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${name}: "
-      TEST_SPEC "~[natural]~[.]" EXTRA_ARGS --warn NoTests)
+      TEST_SPEC "~[natural]~[release]~[.]" EXTRA_ARGS --warn NoTests)
   else()
     # --warn NoTests: a test whose name filter matches nothing fails instead of passing empty.
     catch_discover_tests(tests_${name} DISCOVERY_MODE PRE_TEST TEST_PREFIX "${name}: "

@@ -325,7 +325,7 @@ TEST_CASE("Adaptation: a target skeleton gives person A its bone lengths", "[ada
 }
 
 TEST_CASE("Real data: adapted two-person recordings keep contacts, bone lengths and class",
-          "[adapt][real]") {
+          "[adapt][real][release]") {
   REQUIRE_REAL_DATA(root);
   const std::string dir = root + "/interaction/butepage_hh";
   REQUIRE_REAL_FILE(dir + "/annotation.txt");
