@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <string_view>
 
 namespace control {
 
@@ -237,16 +238,18 @@ struct RawEvent {
 }  // namespace
 
 bool looks_like_evemu(const std::string& text) {
-  std::istringstream in(text);
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line) && n < 4096) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
+  // Lines are read in place: a copy of the text would double a large file's footprint.
+  const std::string_view all(text);
+  std::size_t pos = 0;
+  for (int n = 0; pos < all.size() && n < 4096; ++n) {
+    const std::size_t nl = std::min(all.find('\n', pos), all.size());
+    std::string_view line = all.substr(pos, nl - pos);
+    pos = nl + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     const auto p = line.find_first_not_of(" \t");
-    if (p == std::string::npos) continue;
-    if (starts_with(line, "# EVEMU") || starts_with(line, "E: ") || starts_with(line, "A: ") ||
-        starts_with(line, "N: "))
+    if (p == std::string_view::npos) continue;
+    if (line.starts_with("# EVEMU") || line.starts_with("E: ") || line.starts_with("A: ") ||
+        line.starts_with("N: "))
       return true;
     if (line[p] == '#') continue;
     return false;
