@@ -1,6 +1,12 @@
 // test_crash.cpp - a writer process saving recordings is killed (SIGKILL) at random moments,
 // many times; afterwards the database opens, passes SQLite's integrity check and holds every
 // recording the writer reported saved (it reports an id only after the commit returned).
+// A third of the kills land at a random moment after the fork (during the database's
+// creation or opening, or among the first saves); the others at a random moment after the
+// writer's first reported save, which the test waits for: on a loaded machine a writer may
+// need far longer than the random delay to open the database, and timing from the fork alone
+// would then kill every writer before it saved anything.
+#include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -61,6 +67,9 @@ TEST_CASE("A writer killed at random moments never loses a saved recording", "[c
   std::uniform_int_distribution<int> delay_us(0, 60000);
   std::set<std::int64_t> reported;
   const int rounds = 30;
+  // How long a writer may take to open the database and save once (a loaded machine takes
+  // well under a second; this only bounds a writer that hangs).
+  const int kFirstSaveTimeoutMs = 60000;
   for (int round = 0; round < rounds; ++round) {
     int fds[2];
     REQUIRE(pipe(fds) == 0);
@@ -71,15 +80,27 @@ TEST_CASE("A writer killed at random moments never loses a saved recording", "[c
       writer(path, fds[1], round);
     }
     close(fds[1]);
+    const bool after_first_save = round % 3 != 0;
+    bool first_save_seen = false;
+    std::int64_t id;
+    if (after_first_save) {
+      // Wait for the first reported save (or the writer's end: then the exit check fails).
+      pollfd pfd{fds[0], POLLIN, 0};
+      if (poll(&pfd, 1, kFirstSaveTimeoutMs) == 1 &&
+          read(fds[0], &id, sizeof id) == static_cast<ssize_t>(sizeof id)) {
+        reported.insert(id);
+        first_save_seen = true;
+      }
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
-    INFO("round " << round << " writer exit code "
-                  << (WIFEXITED(status) ? WEXITSTATUS(status) : -1));
-    CHECK(WIFSIGNALED(status));  // killed, not failed on its own (exit codes 3-5)
+    INFO("round " << round << (after_first_save ? " (kill after the first save)" : "")
+                  << ", writer exit code " << (WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+    CHECK(WIFSIGNALED(status));                    // killed, not failed on its own (exit codes 3-5)
+    if (after_first_save) CHECK(first_save_seen);  // a save within kFirstSaveTimeoutMs
     // Every id the writer wrote before dying (8-byte pipe writes are atomic).
-    std::int64_t id;
     while (read(fds[0], &id, sizeof id) == static_cast<ssize_t>(sizeof id)) reported.insert(id);
     close(fds[0]);
   }
@@ -96,7 +117,7 @@ TEST_CASE("A writer killed at random moments never loses a saved recording", "[c
   for (std::int64_t id : reported) missing += present.count(id) ? 0 : 1;
   INFO(reported.size() << " recordings reported saved over " << rounds << " kills, "
                        << present.size() << " in the file");
-  REQUIRE(reported.size() > 0);  // (else *rbegin() below would read an empty set)
+  REQUIRE(reported.size() >= 20);  // at least one save in each of the 20 later-killed rounds
   CHECK(missing == 0);
   // At most one recording per kill was in flight (saved but not yet reported).
   CHECK(present.size() <= reported.size() + rounds);
