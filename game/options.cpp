@@ -18,8 +18,10 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
       "crowdctl-game: command a crowd by drawing multi-finger gestures (mouse: left = one "
       "finger, right-drag = two mirrored fingers, Shift+click pins a finger). See docs/game.md."};
   app.add_option("--scene", o->scene, "scene: open_field, canyon, forest, two_gates, u_wall");
-  app.add_option("--agents", o->agents, "crowd size [20, 5000]; default: the scene's")
-      ->check(cli::Integer(0, 20000));
+  app.add_option("--agents", o->agents,
+                 "crowd size [" + std::to_string(kMinAgents) + ", " + std::to_string(kMaxAgents) +
+                     "]; default: the scene's")
+      ->check(cli::Integer(kMinAgents, kMaxAgents));
   app.add_option("--db", o->db, "example database (SQLite; `crowdctl db build --out FILE`)");
   app.add_flag("--create-db", o->create_db,
                "create the --db file if it does not exist (an empty database for designer mode)");

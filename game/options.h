@@ -6,10 +6,15 @@
 
 namespace game {
 
+/// The crowd sizes the game accepts (`--agents`, the panel's slider): from a small squad to the
+/// 20,000 agents the frame-time benchmark runs.
+constexpr int kMinAgents = 20;
+constexpr int kMaxAgents = 20000;
+
 struct Options {
   std::string scene = "open_field";  ///< content::scenes() name
-  int agents = 0;                    ///< crowd size [20, 5000] in the panel; 0 = scene default
-  std::string db;                    ///< example database (SQLite); empty = none (all unknown)
+  int agents = 0;  ///< crowd size [kMinAgents, kMaxAgents]; 0 (not given) = the scene's default
+  std::string db;  ///< example database (SQLite); empty = none (all unknown)
   bool create_db = false;            ///< a missing --db file is created (else an error)
   std::string record;                ///< write this session's touches here (.touch.jsonl)
   std::string replay;                ///< push this recording's events through SDL

@@ -65,7 +65,7 @@ void game_panel(App& app, const PanelLayout& l) {
           app.load_scene(s.name, app.agents_setting);
       ImGui::EndCombo();
     }
-    ImGui::SliderInt("crowd size", &app.agents_setting, 20, 5000, "%d",
+    ImGui::SliderInt("crowd size", &app.agents_setting, kMinAgents, kMaxAgents, "%d",
                      ImGuiSliderFlags_Logarithmic);
     if (ImGui::IsItemDeactivatedAfterEdit())
       app.load_scene(app.world.scene().name, app.agents_setting);

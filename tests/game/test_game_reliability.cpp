@@ -126,14 +126,28 @@ TEST_CASE("a replay with absolute or absurd timestamps ends with a message, not 
 }
 
 TEST_CASE("numeric options refuse NaN, infinity and out-of-range values with the range", "[game]") {
-  for (const char* bad :
-       {"--threshold-factor nan", "--threshold-factor inf", "--replay-delay nan", "--seed -1",
-        "--seed 1e23", "--seed 18446744073709551616", "--frames -5", "--agents 2.5"}) {
+  for (const char* bad : {"--threshold-factor nan", "--threshold-factor inf", "--replay-delay nan",
+                          "--seed -1", "--seed 1e23", "--seed 18446744073709551616", "--frames -5",
+                          "--agents 2.5", "--agents 0", "--agents 19", "--agents 20001"}) {
     Run r = game(std::string("--headless ") + bad, 30);
     INFO(bad << ":\n" << r.log);
     CHECK(r.code != 0);
     CHECK(r.log.find("[") != std::string::npos);  // the range is in the message
   }
+}
+
+TEST_CASE("the crowd size (--agents): help, check and game agree on [20, 20000]", "[game]") {
+  Run help = game("--help", 30);
+  CHECK(help.code == 0);
+  CHECK(help.log.find("crowd size [20, 20000]") != std::string::npos);
+  Run low = game("--headless --agents 19", 30);
+  CHECK(low.code != 0);
+  CHECK(low.log.find("outside [20, 20000]") != std::string::npos);
+  // The largest crowd runs (the scene places what its spawn area fits, and says so).
+  Run big = game("--headless --frames 3 --scene open_field --agents 20000", 120);
+  INFO(big.log);
+  CHECK(big.code == 0);
+  CHECK(big.log.find("20000 asked") != std::string::npos);
 }
 
 TEST_CASE("the boxing viewer refuses a NaN or out-of-range speed with the range", "[game]") {
