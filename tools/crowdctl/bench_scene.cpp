@@ -518,8 +518,8 @@ nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective
 
 // The mesh (light polygons), the obstacles, each group's route (red) and the crowd at 0, 1/4,
 // 1/2, 3/4 and all of the longest group's playing time (dark to light blue).
-bool draw_figure(const std::string& path, const content::Scene& s, const sim::NavMesh& nav,
-                 const nlohmann::json& cmd, const std::vector<std::vector<Vec2>>& snaps) {
+sim::Status draw_figure(const std::string& path, const content::Scene& s, const sim::NavMesh& nav,
+                        const nlohmann::json& cmd, const std::vector<std::vector<Vec2>>& snaps) {
   const double ppm = std::clamp(1400.0 / (s.world_max.x - s.world_min.x), 1.0, 40.0);
   const int w = static_cast<int>((s.world_max.x - s.world_min.x) * ppm);
   const int h = static_cast<int>((s.world_max.y - s.world_min.y) * ppm);
@@ -578,11 +578,16 @@ bool draw_figure(const std::string& path, const content::Scene& s, const sim::Na
   }
   cairo_destroy(cr);
   sim::AtomicFile out;  // complete or absent, never a cut PNG
-  bool ok = static_cast<bool>(out.open(path)) &&
-            cairo_surface_write_to_png(surf, out.temp_path().c_str()) == CAIRO_STATUS_SUCCESS &&
-            static_cast<bool>(out.commit());
+  sim::Status st = out.open(path);
+  if (st) {
+    const cairo_status_t w = cairo_surface_write_to_png(surf, out.temp_path().c_str());
+    st = w == CAIRO_STATUS_SUCCESS
+             ? out.commit()
+             : sim::Status::Error(path + ": cannot write PNG (" + cairo_status_to_string(w) +
+                                  "; the previous file, if any, is unchanged)");
+  }
   cairo_surface_destroy(surf);
-  return ok;
+  return st;
 }
 
 std::string utc_stamp() {
@@ -609,6 +614,32 @@ int run_scene_bench(const SceneBenchOpts& o) {
     std::fprintf(stderr, "bench sim --scene: scene '%s' has no objective with zones\n",
                  o.scene.c_str());
     return 1;
+  }
+  // The outputs are checked before the run (minutes at large sizes), not after it: the
+  // directory for the JSON exists or is created, the figure goes to an existing directory and
+  // is not one (so not the JSON's directory either).
+  if (!o.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(o.out_dir, ec);
+    if (ec || !std::filesystem::is_directory(o.out_dir)) {
+      std::fprintf(stderr, "bench sim --scene: --out-dir %s: cannot create the directory (%s)\n",
+                   o.out_dir.c_str(), ec ? ec.message().c_str() : "not a directory");
+      return 1;
+    }
+  }
+  if (!o.figure.empty()) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    const fs::path parent = fs::path(o.figure).parent_path();
+    const char* why = nullptr;
+    if (fs::is_directory(o.figure, ec))
+      why = "is a directory (expected a PNG file path)";
+    else if (!parent.empty() && !fs::is_directory(parent, ec))
+      why = "its directory does not exist";
+    if (why) {
+      std::fprintf(stderr, "bench sim --scene: --figure %s: %s\n", o.figure.c_str(), why);
+      return 1;
+    }
   }
   const content::Scene s = scaled(*base, o.scale);
   // The scene's far objective: the last one with zones that is not a split of the first.
@@ -654,8 +685,8 @@ int run_scene_bench(const SceneBenchOpts& o) {
   std::vector<std::vector<Vec2>> snaps;
   Metrics ours = run_ours(s, obj, nav, spawn, targets, o, def, &cmd, &snaps);
   if (!o.figure.empty()) {
-    if (!draw_figure(o.figure, s, *nav, cmd, snaps)) {
-      std::fprintf(stderr, "bench sim --scene: cannot write the figure %s\n", o.figure.c_str());
+    if (sim::Status w = draw_figure(o.figure, s, *nav, cmd, snaps); !w) {
+      std::fprintf(stderr, "bench sim --scene: the figure: %s\n", w.message().c_str());
       return 1;
     }
     std::printf("figure: %s\n", o.figure.c_str());
