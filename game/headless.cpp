@@ -22,7 +22,7 @@
 
 #include "content/library.h"
 #include "content/scenes.h"
-#include "control/realhands.h"
+#include "control/outcome.h"
 #include "sim/file_io.h"
 #include "sim/motion.h"
 

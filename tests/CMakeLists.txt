@@ -26,11 +26,11 @@ endfunction()
 
 crowdctl_test_suite(sim sim content)
 crowdctl_test_suite(content content sim)
-crowdctl_test_suite(control control sim content SQLite::SQLite3)
+crowdctl_test_suite(control control_lab control sim content SQLite::SQLite3)
 crowdctl_test_suite(mocap mocap)
-crowdctl_test_suite(tools sim content control mocap)
+crowdctl_test_suite(tools sim content control_lab control mocap)
 if(CROWDCTL_BUILD_GAME AND TARGET crowdctl-game)
-  crowdctl_test_suite(game sim content control SQLite::SQLite3)
+  crowdctl_test_suite(game sim content control_lab control SQLite::SQLite3)
 endif()
 
 # CLI-level tests run the real programs: build them first.

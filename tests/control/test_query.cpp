@@ -9,6 +9,7 @@
 #include <map>
 
 #include "content/library.h"
+#include "control/default_db.h"
 #include "control/mmg.h"
 #include "control/placement.h"
 #include "control/query.h"

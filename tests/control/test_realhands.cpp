@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "control/default_db.h"
 #include "control/query.h"
 #include "control/realhands.h"
 #include "real_data.h"

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "control/database.h"
+#include "control/default_db.h"
 #include "control/query.h"
 #include "control/touch.h"
 

@@ -20,6 +20,7 @@
 #include "content/library.h"
 #include "content/scenes.h"
 #include "control/database.h"
+#include "control/default_db.h"
 #include "control/query.h"
 #include "control/synth.h"
 

@@ -22,6 +22,7 @@
 #include "commands.h"
 #include "content/library.h"
 #include "control/database.h"
+#include "control/default_db.h"
 #include "control/knn.h"
 #include "control/query.h"
 #include "control/synth.h"

@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "content/library.h"
 #include "control/database.h"
+#include "control/default_db.h"
 #include "control/mmg.h"
 #include "control/query.h"
 #include "control/synth.h"

@@ -22,6 +22,7 @@
 #include "control/database.h"
 #include "control/eval.h"
 #include "control/evemu.h"
+#include "control/outcome.h"
 #include "control/touch.h"
 
 namespace control {
@@ -60,16 +61,6 @@ struct RealHandsParams {
 /// What a recogniser does with one placed recording (EvalAnswer: rejected, label, motion).
 using RealHandsAnswerer = std::function<Status(const Recording&, EvalAnswer*)>;
 
-/// The crowd's outcome of one answer.
-struct CrowdOutcome {
-  Vec2 displacement;         ///< centroid end - start, world metres (y up)
-  double travel = 0;         ///< |displacement|, m
-  double direction_deg = 0;  ///< of the displacement, counter-clockwise from east
-  double spread_ratio = 1;   ///< RMS spread end / start
-  double rotation_deg = 0;   ///< Procrustes angle, counter-clockwise positive (y up)
-};
-/// Measures the outcome from the agents' start and end positions (same order, same size).
-CrowdOutcome measure_outcome(const std::vector<Vec2>& start, const std::vector<Vec2>& end);
 /// Whether an outcome fulfils the intent (`answered` = not unknown). "robustness" is always
 /// true here (errors are counted before); unknown intents are false.
 bool outcome_matches(const std::string& intent, double direction_deg, bool answered,

@@ -1,5 +1,7 @@
-// query_build.cpp - the default example database: the content library's clips, their fitted
+// default_db.cpp - the default example database: the content library's clips, their fitted
 // crowd motions, and synthetic designers' gestures (control/synth.h), with features.
+#include "control/default_db.h"
+
 #include <chrono>
 #include <sstream>
 
