@@ -131,15 +131,15 @@ TEST_CASE("no panel covers the crowd or an objective zone when a scene starts", 
   for (const content::Scene& scene : content::scenes())
     for (auto [w, h] : {std::pair{1280, 720}, std::pair{1920, 1080}})
       for (bool compact : {false, true})
-        for (int agents : {0, 2000}) {
+        for (int agents : {0, 2000}) {  // 0: no --agents (the scene's default crowd)
           const std::string tag = scene.name + "_" + std::to_string(w) + (compact ? "_c" : "") +
                                   "_" + std::to_string(agents);
           INFO(tag);
           std::string report = (tmp_dir() / ("panels_" + tag + ".json")).string();
           REQUIRE(run_game("--headless --frames 4 --scene " + scene.name + " --width " +
-                               std::to_string(w) + " --height " + std::to_string(h) + " --agents " +
-                               std::to_string(agents) + (compact ? " --compact" : "") +
-                               " --report " + q(report),
+                               std::to_string(w) + " --height " + std::to_string(h) +
+                               (agents ? " --agents " + std::to_string(agents) : "") +
+                               (compact ? " --compact" : "") + " --report " + q(report),
                            (tmp_dir() / ("panels_" + tag + ".log")).string()) == 0);
           json r = read_report(report);
           CHECK(r["compact_panels"] == compact);
