@@ -181,7 +181,7 @@ TEST_CASE("bench sim --scene writes a complete figure and JSON or keeps the prev
 
   SECTION("Should keep the previous figure when the disk fills up") {
     put(fig, "previous figure");
-    Run r = crowdctl(kScene + " --figure " + q(fig), 64);
+    Run r = crowdctl(kScene + " --figure " + q(fig) + " --out-dir ''", 64);  // no JSON
     INFO(r.err);
     CHECK(r.code == 1);
     CHECK(r.err.find("scene_fig.png: cannot write PNG") != std::string::npos);
@@ -210,8 +210,8 @@ TEST_CASE("bench sim --scene writes a complete figure and JSON or keeps the prev
          {Case{"--out-dir " + q(file), "--out-dir " + file + ": cannot create the directory"},
           Case{"--out-dir " + q(file + "/sub"), "cannot create the directory"},
           Case{"--out-dir /proc/self/crowdctl_json", "cannot create the directory"},
-          Case{"--figure " + q(file + "/f.png"), "its directory does not exist"},
-          Case{"--figure " + q(dir), "is a directory"},
+          Case{"--figure " + q(file + "/f.png") + " --out-dir ''", "its directory does not exist"},
+          Case{"--figure " + q(dir) + " --out-dir ''", "is a directory"},
           Case{"--figure " + q(file) + " --out-dir " + q(file), "cannot create the directory"}}) {
       Run r = crowdctl(kScene + " " + c.args);
       INFO(c.args << ": " << r.err);
