@@ -9,7 +9,6 @@
 
 #include <cairo.h>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -159,9 +158,9 @@ void draw_fat_graph(cairo_t* cr, const Motion& m, const BoxingAnalysis& a,
   const Skeleton& sk = m.skeleton;
   const PostureModel& pm = a.posture_model;
   const std::vector<P2>& px = g.node_px;
+  const std::vector<double> coords = landmark_coordinates(a);
   // Edges in the order fat_graph_layout bent them (heaviest first).
   for (int ei : g.order) {
-    const FatEdge& e = a.edges[ei];
     const double thick = g.edges[ei].thickness;  // capped at 24 px
     const double* col = kPalette[ei % 8];
     cairo_set_source_rgba(cr, col[0], col[1], col[2], 0.75);
@@ -173,32 +172,16 @@ void draw_fat_graph(cairo_t* cr, const Motion& m, const BoxingAnalysis& a,
     const P2 tip = curve[34], pre = curve[31];
     cairo_set_source_rgb(cr, col[0] * 0.7, col[1] * 0.7, col[2] * 0.7);
     arrow_head(cr, tip.x, tip.y, tip.x - pre.x, tip.y - pre.y, 10 + thick);
-    // Landmark patterns: 1-D PCA of the members' highest-energy postures.
-    std::vector<Eigen::VectorXd> peaks;
-    for (int k : e.actions) peaks.push_back(posture_vector(a.postures[a.actions[k].peak_frame]));
-    Eigen::VectorXd mean = Eigen::VectorXd::Zero(peaks[0].size());
-    for (const auto& v : peaks) mean += v;
-    mean /= static_cast<double>(peaks.size());
-    Eigen::VectorXd dir = Eigen::VectorXd::Zero(mean.size());
-    double sd = 0;
-    if (peaks.size() >= 2) {
-      Eigen::MatrixXd X(peaks.size(), mean.size());
-      for (size_t i = 0; i < peaks.size(); ++i) X.row(i) = (peaks[i] - mean).transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X.transpose() * X);
-      dir = es.eigenvectors().col(mean.size() - 1);
-      sd = std::sqrt(std::max(0.0, es.eigenvalues()(mean.size() - 1)) / peaks.size());
-    }
-    const double ss[5] = {-1, -0.5, 0, 0.5, 1};
-    for (int q = 0; q < 5; ++q) {
-      if (peaks.size() < 2 && q != 2) continue;
-      const P2 at = curve[kLandmarkPoints[q]];
-      const Posture pp = posture_from_vector(mean + ss[q] * sd * dir);
+    // Landmark patterns: the members' highest-energy postures, placed along the curve by their
+    // coordinate on the take's one global 1-D PCA (left = -1, right = +1).
+    for (const EdgeLandmark& l : edge_landmarks(a, coords, ei)) {
+      const P2 at = curve[kLandmarkPoints[l.slot]];
       cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
       cairo_new_sub_path(cr);
       cairo_arc(cr, at.x, at.y, kLandmarkRadius, 0, 2 * kPi);
       cairo_fill(cr);
-      stick_figure(cr, sk, pm, pp, m.unit_to_metre, at.x, at.y, 26, a.options.span_m, 1.4,
-                   col[0] * 0.6, col[1] * 0.6, col[2] * 0.6);
+      stick_figure(cr, sk, pm, a.postures[a.actions[l.action].peak_frame], m.unit_to_metre, at.x,
+                   at.y, 26, a.options.span_m, 1.4, col[0] * 0.6, col[1] * 0.6, col[2] * 0.6);
     }
   }
   // Nodes on top.

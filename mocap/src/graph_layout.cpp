@@ -430,6 +430,68 @@ int fat_graph_labels(const Skeleton& sk, const BoxingAnalysis& a,
 
 // [SECTION] Action-based graph
 
+std::vector<double> landmark_coordinates(const BoxingAnalysis& a) {
+  const size_t n = a.actions.size();
+  std::vector<double> c(n, 0.0);
+  if (n < 2) return c;
+  std::vector<Eigen::VectorXd> v;
+  for (const Action& ac : a.actions) {
+    const int f = std::clamp(ac.peak_frame, 0, static_cast<int>(a.postures.size()) - 1);
+    v.push_back(posture_vector(a.postures[f]));
+  }
+  Eigen::VectorXd mean = Eigen::VectorXd::Zero(v[0].size());
+  for (const auto& x : v) mean += x;
+  mean /= static_cast<double>(n);
+  Eigen::MatrixXd X(n, mean.size());
+  for (size_t i = 0; i < n; ++i) X.row(i) = (v[i] - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(X.transpose() * X);
+  const Eigen::VectorXd dir = es.eigenvectors().col(mean.size() - 1);
+  double mx = 0;
+  for (size_t i = 0; i < n; ++i) {
+    c[i] = X.row(i).dot(dir);
+    mx = std::max(mx, std::abs(c[i]));
+  }
+  if (!(mx > 1e-12) || !std::isfinite(mx)) return std::vector<double>(n, 0.0);
+  // The axis' sign is arbitrary: fix it so the first action with a non-zero coordinate is < 0.
+  double sign = 1;
+  for (double x : c)
+    if (std::abs(x) > 1e-9 * mx) {
+      sign = x < 0 ? 1 : -1;
+      break;
+    }
+  for (double& x : c) x = std::clamp(sign * x / mx, -1.0, 1.0);
+  return c;
+}
+
+std::vector<EdgeLandmark> edge_landmarks(const BoxingAnalysis& a, const std::vector<double>& coords,
+                                         int e) {
+  std::vector<EdgeLandmark> out;
+  if (e < 0 || e >= static_cast<int>(a.edges.size())) return out;
+  std::vector<int> m;
+  for (int k : a.edges[e].actions)
+    if (k >= 0 && k < static_cast<int>(coords.size())) m.push_back(k);
+  std::stable_sort(m.begin(), m.end(), [&](int x, int y) { return coords[x] < coords[y]; });
+  std::vector<int> pick;
+  if (m.size() <= 5) {
+    pick = m;
+  } else {
+    for (int q = 0; q < 5; ++q)
+      pick.push_back(m[static_cast<size_t>(std::lround(q * (m.size() - 1) / 4.0))]);
+  }
+  // Slots in coordinate order: the wanted slot, pushed right past the previous one, and kept
+  // left enough for the ones still to come.
+  const int count = static_cast<int>(pick.size());
+  int prev = -1;
+  for (int i = 0; i < count; ++i) {
+    const double c = coords[pick[i]];
+    int s = static_cast<int>(std::lround((c + 1) / 2 * 4));
+    s = std::clamp(s, prev + 1, 5 - (count - i));
+    out.push_back({pick[i], c, s});
+    prev = s;
+  }
+  return out;
+}
+
 double layout_stress(const std::vector<std::vector<double>>& d, const std::vector<Point2>& x) {
   double s = 0;
   for (size_t i = 0; i < x.size(); ++i)

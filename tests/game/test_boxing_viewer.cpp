@@ -271,6 +271,8 @@ TEST_CASE("boxing viewer: the Fat Graph fits its canvas and --zoom scales it abo
     CHECK(std::abs(n2[i][1].get<double>() - (cy + 2 * (y - cy))) < 0.5);
   }
   CHECK(zoom["fat_view"]["zoom"].get<double>() == 2.0);
+  // The landmark postures along the edges are drawn (at the fit: every edge has at least one).
+  CHECK(fit["landmarks_drawn"].get<size_t>() >= fit["takes"][0]["fat_edges"].get<size_t>());
   // Out of range: refused with the range.
   const std::string log = (scratch() / "zoom_bad.log").string();
   CHECK(run("'" + kViewer + "' '" + bvh + "' --headless --frames 2 --zoom 9", log) != 0);

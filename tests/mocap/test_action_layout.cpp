@@ -1,5 +1,7 @@
 // test_action_layout.cpp - the action graph's optimised layout (stress majorisation) and the
 // arcs' sequence colouring (mocap/graph_layout.h).
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
@@ -83,4 +85,54 @@ TEST_CASE("Action graph layout: frequent transitions lie closer; arcs know when 
     CHECK(g2.node_px[i].x == g.node_px[i].x);
     CHECK(g2.node_px[i].y == g.node_px[i].y);
   }
+}
+
+TEST_CASE("Landmarks: one global axis in [-1, 1]; an edge's landmarks follow it along the curve",
+          "[boxing][layout]") {
+  // Seven actions whose peak postures differ only in one joint's rotation about one axis, by
+  // angles 0..60 degrees: the global first axis orders them by angle.
+  mocap::BoxingAnalysis a;
+  const double deg[7] = {0, 10, 20, 30, 40, 50, 60};
+  for (int k = 0; k < 7; ++k) {
+    mocap::Posture p(3, Eigen::Quaterniond::Identity());
+    p[1] = Eigen::Quaterniond(
+        Eigen::AngleAxisd(deg[k] * 3.14159265358979 / 180, Eigen::Vector3d::UnitX()));
+    a.postures.push_back(p);
+    mocap::Action ac;
+    ac.start = k;
+    ac.end = k;
+    ac.peak_frame = k;
+    a.actions.push_back(ac);
+  }
+  const std::vector<double> c = mocap::landmark_coordinates(a);
+  REQUIRE(c.size() == 7);
+  double mx = 0;
+  for (int k = 0; k < 7; ++k) {
+    CHECK(c[k] >= -1.0);
+    CHECK(c[k] <= 1.0);
+    mx = std::max(mx, std::abs(c[k]));
+    if (k > 0) CHECK(c[k] > c[k - 1]);  // monotone in the angle (sign fixed: first < 0)
+  }
+  CHECK(mx == Approx(1.0));
+  // An edge of all seven: five landmarks at distinct slots in coordinate order, the extremes
+  // at the curve's ends of the stretch.
+  mocap::FatEdge e;
+  e.actions = {6, 0, 3, 1, 5, 2, 4};
+  a.edges.push_back(e);
+  const auto l = mocap::edge_landmarks(a, c, 0);
+  REQUIRE(l.size() == 5);
+  for (size_t i = 0; i < l.size(); ++i) {
+    CHECK(l[i].slot == static_cast<int>(i));
+    if (i > 0) CHECK(l[i].coord > l[i - 1].coord);
+  }
+  CHECK(l.front().action == 0);
+  CHECK(l.back().action == 6);
+  // An edge of one action sits where its coordinate says: the smallest at the first slot.
+  mocap::FatEdge one;
+  one.actions = {0};
+  a.edges.push_back(one);
+  const auto l1 = mocap::edge_landmarks(a, c, 1);
+  REQUIRE(l1.size() == 1);
+  CHECK(l1[0].slot == 0);
+  CHECK(mocap::edge_landmarks(a, c, 7).empty());  // no such edge
 }

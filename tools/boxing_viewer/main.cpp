@@ -214,6 +214,7 @@ using mocap::joints_label;
 
 void fat_graph_canvas(bv::Viewer& v) {
   v.labels = {};
+  v.landmarks_drawn = 0;
   const bv::Take& t = v.take();
   const mocap::BoxingAnalysis& a = t.analysis;
   const bv::FatGraphGeometry& g = v.fat_geometry();
@@ -279,6 +280,16 @@ void fat_graph_canvas(bv::Viewer& v) {
     dl->AddPolyline(pts.data(), static_cast<int>(pts.size()), col, 0, th);
     arrow(dl, pts[34], pts[31], X.k * (10 + static_cast<float>(c.thickness)),
           !any_sel || strong ? pal(e, 1.0f, 0.7f) : IM_COL32(150, 150, 150, 90));
+    // Landmark postures along the curve, as the figures draw them (mocap::edge_landmarks).
+    for (const mocap::EdgeLandmark& l : mocap::edge_landmarks(a, v.landmark_coords(), e)) {
+      const ImVec2 at = pts[mocap::kLandmarkPoints[l.slot]];
+      dl->AddCircleFilled(at, X.k * static_cast<float>(mocap::kLandmarkRadius),
+                          IM_COL32(255, 255, 255, !any_sel || strong ? 220 : 120), 20);
+      stick_figure(dl, t, a.postures[a.actions[l.action].peak_frame], at, X.k * 26.f,
+                   std::max(1.0f, X.k * 1.4f),
+                   !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120));
+      ++v.landmarks_drawn;
+    }
     char buf[160];
     std::snprintf(buf, sizeof buf, "E%d x%zu %s", e, a.edges[e].actions.size(),
                   joints_label(t.motion.skeleton, a.edges[e].effective_joints).c_str());

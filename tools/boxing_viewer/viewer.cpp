@@ -114,6 +114,7 @@ void Viewer::select_take(int t) {
   pb_.frame = 0;
   fat_ = fat_graph_geometry(takes_[take_]);
   act_ = action_graph_geometry(takes_[take_]);
+  coords_ = mocap::landmark_coordinates(takes_[take_].analysis);
 }
 
 bool Viewer::select_node(int n) {
@@ -243,6 +244,7 @@ std::string report_json(const Viewer& v) {
                    {"pan", {v.fat_view.pan_x, v.fat_view.pan_y}},
                    {"canvas", {v.canvas[0], v.canvas[1], v.canvas[2], v.canvas[3]}},
                    {"node_centres_px", nodes}};
+  j["landmarks_drawn"] = v.landmarks_drawn;
   j["labels"] = {
       {"drawn", v.labels.drawn}, {"moved_inside", v.labels.moved}, {"outside", v.labels.outside}};
   json shown = json::array();

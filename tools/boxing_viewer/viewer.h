@@ -141,6 +141,10 @@ class Viewer {
   /// rectangle they were drawn in (x, y, w, h). For the report and tests.
   std::vector<P2> drawn_nodes;
   double canvas[4] = {0, 0, 0, 0};
+  /// Landmark postures drawn along the Fat Edges in the last rendered frame.
+  int landmarks_drawn = 0;
+  /// The current take's global landmark coordinates (mocap::landmark_coordinates), per action.
+  const std::vector<double>& landmark_coords() const { return coords_; }
 
  private:
   void clamp_frame();
@@ -150,6 +154,7 @@ class Viewer {
   Playback pb_;
   FatGraphGeometry fat_;
   ActionGraphGeometry act_;
+  std::vector<double> coords_;
 };
 
 // [SECTION] Report

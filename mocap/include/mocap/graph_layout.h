@@ -157,6 +157,25 @@ inline double fat_node_radius(const FatGraphLayout& g, size_t i) {
 inline constexpr int kLandmarkPoints[5] = {8, 14, 20, 26, 32};
 inline constexpr double kLandmarkRadius = 15;
 
+/// The paper's landmark patterns: one global 1-D PCA of the highest-energy posture of every
+/// action (posture vectors, mocap/boxing.h), each action's coordinate on its first axis divided
+/// by the largest |coordinate|, so in [-1, 1] (all 0 when fewer than two actions or no spread).
+/// One coordinate per action; the same axis for every edge, so positions compare across edges.
+std::vector<double> landmark_coordinates(const BoxingAnalysis& a);
+
+/// A landmark drawn along a Fat Edge: the member action whose peak posture it shows, its global
+/// coordinate, and the landmark slot (index into kLandmarkPoints) it sits at.
+struct EdgeLandmark {
+  int action = -1;
+  double coord = 0;
+  int slot = 2;
+};
+/// The landmarks of edge `e`: at most 5 of its members (all when <= 5, else the ones at evenly
+/// spaced ranks of the coordinate), each at the free slot nearest to (coord + 1) / 2 along the
+/// curve's landmark stretch; slots are distinct and follow the coordinates' order.
+std::vector<EdgeLandmark> edge_landmarks(const BoxingAnalysis& a, const std::vector<double>& coords,
+                                         int e);
+
 /// Node positions, sizes and edge curves on a W x H canvas (px, the figures use 1100 x 900):
 /// `layout` is the take's entry of fat_node_layouts (one point per node of `a`).
 /// Nodes are pushed apart on the canvas until no two circles (plus a 28 px gap for labels)
