@@ -16,6 +16,8 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
+#include <utility>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -37,6 +39,7 @@ constexpr std::uint32_t kVectorFilterMin = 16;  // shorter candidate sets: the i
 constexpr std::uint32_t kMaxList = 128;  // longest kept candidate list (longer: block search)
 constexpr double kMinCovEig = 1e-4;      // local units^2: floor of a group's covariance eigenvalues
 constexpr double kMaxAffineNorm = 50;    // cap of |A(u)| (Frobenius) against degenerate groups
+constexpr std::uint64_t kReorderSteps = 32;  // step() calls between spatial reorders
 
 // General 2x2 matrix (row-major).
 struct M22 {
@@ -375,6 +378,24 @@ struct CrowdSim::Impl {
   // The velocity pass's state and buffers (large: kept out of the stack).
   StepScratch scratch;
 
+  // Spatial order. Every per-agent array above is indexed by an internal index that follows
+  // the grid order (reorder() every kReorderSteps calls of step()), so agents side by side in
+  // space are side by side in memory and the velocity and separation passes read neighbours
+  // from nearby cache lines. Public ids stay those add_agent returned: ext_of[i] is the public
+  // id of internal agent i, int_of[a] the internal index of public agent a (empty: identity).
+  // The public arrays (pos_pub ...) are the per-agent state in public order, refreshed after
+  // every change (sync_public); the seeded jitter and the coincident-pair directions hash
+  // public ids, so an agent's perturbation does not depend on where it sits in memory.
+  std::vector<int> ext_of, int_of;
+  std::vector<Vec2> pos_pub, vel_pub, tgt_pub;
+  std::vector<int> group_pub, squad_pub;
+  std::uint64_t steps_since_reorder = 0;
+  bool permuted() const { return !ext_of.empty(); }
+  int to_int(int a) const { return permuted() ? int_of[a] : a; }
+  int to_ext(int i) const { return permuted() ? ext_of[i] : i; }
+  void reorder();
+  void sync_public();
+
   // Obstacles.
   std::vector<Obstacle> obstacles;
   std::vector<ObstacleVertex> verts;
@@ -414,7 +435,8 @@ struct CrowdSim::Impl {
 
   int n() const { return static_cast<int>(pos.size()); }
   // Seeded unit direction for a coincident pair; pair_direction(a, b) == -pair_direction(b, a).
-  Vec2 pair_direction(int a, int b) const {
+  Vec2 pair_direction(int ia, int ib) const {
+    const int a = to_ext(ia), b = to_ext(ib);
     const std::uint64_t h =
         mix64(def.seed * 0x9e3779b97f4a7c15ULL ^ (static_cast<std::uint64_t>(std::min(a, b)) << 32 |
                                                   static_cast<std::uint32_t>(std::max(a, b))));
@@ -653,7 +675,7 @@ void CrowdSim::Impl::compute_pref(double dt) {
     const double jit = def.jitter * std::sqrt(length_sq(p));
     if (jit > 0) {
       const std::uint64_t h = mix64(def.seed ^ (step_count * 0x9e3779b97f4a7c15ULL) ^
-                                    (static_cast<std::uint64_t>(i) << 1));
+                                    (static_cast<std::uint64_t>(to_ext(i)) << 1));
       const double jx = static_cast<double>(h & 0xffffffffu) * (2.0 / 4294967296.0) - 1.0;
       const double jy = static_cast<double>(h >> 32) * (2.0 / 4294967296.0) - 1.0;
       p += Vec2(jx, jy) * jit;
@@ -743,6 +765,104 @@ void CrowdSim::Impl::build_grid() {
   for (int k = count - 1; k >= 0; --k) {
     s.cell_end[k] = select_u32(s.sorted_key[k + 1] == s.sorted_key[k], s.cell_end[k + 1],
                                static_cast<std::uint32_t>(k + 1));
+  }
+}
+
+// Spatial reorder: the internal indices become the grid order of the latest build_grid
+// (agents sorted by cell, row-major, ties by the old index), so the next passes read
+// neighbours from nearby memory. Every per-agent array moves with its agent; ids stored in
+// arrays (the neighbour slots, the sort records) are renamed; the kept candidate lists are
+// dropped and rebuilt by the next pass (their contents do not change the results).
+void CrowdSim::Impl::reorder() {
+  const int count = n();
+  StepScratch& s = scratch;
+  if (count < std::max(2, def.reorder_min_agents) || static_cast<int>(s.sort_recs.size()) != count)
+    return;
+  // new_of_old[old] = new index; old_of_new[new] = old index (the grid order).
+  std::vector<int> old_of_new(count), new_of_old(count);
+  bool identity = true;
+  for (int k = 0; k < count; ++k) {
+    old_of_new[k] = s.sort_recs[k].id;
+    new_of_old[s.sort_recs[k].id] = k;
+    identity = identity && s.sort_recs[k].id == k;
+  }
+  if (identity) return;
+  auto move_all = [&](auto& v) {
+    using V = std::decay_t<decltype(v)>;
+    if (static_cast<int>(v.size()) != count) return;  // not in use (sized lazily)
+    V out(count);
+    for (int k = 0; k < count; ++k) out[k] = std::move(v[old_of_new[k]]);
+    v = std::move(out);
+  };
+  move_all(pos);
+  move_all(vel);
+  move_all(tgt);
+  move_all(group);
+  move_all(squad);
+  move_all(mode);
+  move_all(goal);
+  move_all(rec);
+  move_all(offset);
+  move_all(blend_off);
+  move_all(nav_anchor);
+  move_all(nav_anchor_t);
+  move_all(nav_wp);
+  move_all(nav_wp_until);
+  move_all(tgt_ahead);
+  move_all(pref);
+  move_all(new_vel);
+  move_all(prev_pos);
+  move_all(s.neighbor_count);
+  // Neighbour slots: moved with their agent, and the ids in them renamed.
+  {
+    const int slot = s.neighbor_slot;
+    std::vector<int> ids(s.neighbor_ids.size());
+    for (int k = 0; k < count; ++k) {
+      const int* src = s.neighbor_ids.data() + static_cast<size_t>(old_of_new[k]) * slot;
+      int* dst = ids.data() + static_cast<size_t>(k) * slot;
+      for (int q = 0; q < slot; ++q) dst[q] = new_of_old[std::clamp(src[q], 0, count - 1)];
+    }
+    s.neighbor_ids = std::move(ids);
+  }
+  // The grid order in the new names is the identity (the keys stay: the cells did not move).
+  for (int k = 0; k < count; ++k) s.sort_recs[k].id = k;
+  s.lists_built = false;
+  std::fill(s.list_starts_with_neighbors.begin(), s.list_starts_with_neighbors.end(), 0);
+  // Public ids.
+  if (ext_of.empty()) {
+    ext_of = old_of_new;
+  } else {
+    std::vector<int> e(count);
+    for (int k = 0; k < count; ++k) e[k] = ext_of[old_of_new[k]];
+    ext_of = std::move(e);
+  }
+  int_of.resize(count);
+  for (int k = 0; k < count; ++k) int_of[ext_of[k]] = k;
+}
+
+// The public arrays from the internal ones (after every change of the agents' state).
+void CrowdSim::Impl::sync_public() {
+  const int count = n();
+  if (!permuted()) {
+    pos_pub = pos;
+    vel_pub = vel;
+    tgt_pub = tgt;
+    group_pub = group;
+    squad_pub = squad;
+    return;
+  }
+  pos_pub.resize(count);
+  vel_pub.resize(count);
+  tgt_pub.resize(count);
+  group_pub.resize(count);
+  squad_pub.resize(count);
+  for (int i = 0; i < count; ++i) {
+    const int a = ext_of[i];
+    pos_pub[a] = pos[i];
+    vel_pub[a] = vel[i];
+    tgt_pub[a] = tgt[i];
+    group_pub[a] = group[i];
+    squad_pub[a] = squad[i];
   }
 }
 
@@ -1622,7 +1742,18 @@ int CrowdSim::add_agent(Vec2 p) {
   s.offset.push_back({0, 0});
   s.blend_off.push_back({0, 0});
   s.resize_scratch();
-  return s.n() - 1;
+  // The new agent's public id is its internal index (both the agent count so far).
+  const int id = s.n() - 1;
+  if (s.permuted()) {
+    s.ext_of.push_back(id);
+    s.int_of.push_back(id);
+  }
+  s.pos_pub.push_back(p);
+  s.vel_pub.push_back({0, 0});
+  s.tgt_pub.push_back(p);
+  s.group_pub.push_back(-1);
+  s.squad_pub.push_back(0);
+  return id;
 }
 
 void CrowdSim::clear_agents() {
@@ -1633,7 +1764,11 @@ void CrowdSim::clear_agents() {
   s.mode.clear();
   s.rec.clear();
   s.recs.clear();
+  s.ext_of.clear();
+  s.int_of.clear();
+  s.nav_anchor.clear();  // re-sized at the next step
   s.resize_scratch();
+  s.sync_public();
 }
 
 int CrowdSim::num_agents() const {
@@ -1672,6 +1807,7 @@ void CrowdSim::set_obstacles(const std::vector<Obstacle>& obstacles) {
       if (s.mode[i] == Impl::kHold) s.goal[i] = p;
     }
   }
+  s.sync_public();
 }
 
 const std::vector<Obstacle>& CrowdSim::obstacles() const {
@@ -1692,20 +1828,23 @@ long CrowdSim::replans() const {
   return impl_->replans;
 }
 
-void CrowdSim::set_goal(int agent, Vec2 goal) {
+void CrowdSim::set_goal(int public_id, Vec2 goal) {
   Impl& s = *impl_;
-  assert(agent >= 0 && agent < s.n() && "set_goal: agent index out of range");
-  if (agent < 0 || agent >= s.n() || !is_finite(goal)) return;
+  assert(public_id >= 0 && public_id < s.n() && "set_goal: agent index out of range");
+  if (public_id < 0 || public_id >= s.n() || !is_finite(goal)) return;
+  const int agent = s.to_int(public_id);
   s.release_rec(agent);
   s.ahead_valid = false;
   s.mode[agent] = Impl::kGoal;
   s.goal[agent] = goal;
   s.group[agent] = -1;
+  s.group_pub[public_id] = -1;
 }
 
-Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& motion,
+Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& motion,
                          const CommandParams& params, CommandId* id) {
   Impl& s = *impl_;
+  std::vector<int> agents = public_ids;
   if (Status st = check_motion(motion); !st) return Status::Error("rejected: " + st.message());
   if (!std::isfinite(params.playback_speed) || params.playback_speed < 0.1 ||
       params.playback_speed > 10)
@@ -1721,6 +1860,7 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
     seen[a] = 1;
   }
   if (agents.empty()) return Status::Ok();
+  for (int& a : agents) a = s.to_int(a);
 
   s.ahead_valid = false;  // the commanded agents' targets change
   // Current targets (before this command), so the blend starts exactly there (target_at's
@@ -1853,6 +1993,7 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
     s.offset[a] = x[k] - rr.groups[g].mean[0];
     // eval at t0 == x[k]; the blend absorbs the gap to the previous target.
     s.blend_off[a] = rr.blend > 0 ? cur_tgt[k] - Impl::place(pose_now[g], s.offset[a]) : Vec2(0, 0);
+    s.group_pub[s.to_ext(a)] = g;
   }
   if (id) *id = rr.id;
   return Status::Ok();
@@ -1864,36 +2005,47 @@ void CrowdSim::step(double dt) {
   dt = std::min(dt, s.def.max_frame);           // huge dt: clamped
   const int sub = std::max(1, static_cast<int>(std::ceil(dt / s.def.max_step - 1e-9)));
   const double h = dt / sub;
+  if (++s.steps_since_reorder >= kReorderSteps) {
+    s.steps_since_reorder = 0;
+    s.reorder();
+  }
   for (int k = 0; k < sub; ++k) s.substep(h);
   // Targets as of the new time (what the commands want now): the last sub-step placed them.
   const bool have_now = s.ahead_valid && s.ahead_time == s.time;
   for (int i = 0; i < s.n(); ++i)
     s.tgt[i] = have_now && s.mode[i] == Impl::kCommand ? s.tgt_ahead[i] : s.target_at(i, s.time);
+  s.sync_public();
 }
 
 const std::vector<Vec2>& CrowdSim::positions() const {
-  return impl_->pos;
+  return impl_->pos_pub;
 }
 const std::vector<Vec2>& CrowdSim::velocities() const {
-  return impl_->vel;
+  return impl_->vel_pub;
 }
 const std::vector<Vec2>& CrowdSim::targets() const {
-  return impl_->tgt;
+  return impl_->tgt_pub;
 }
 const std::vector<int>& CrowdSim::agent_groups() const {
-  return impl_->group;
+  return impl_->group_pub;
 }
 const std::vector<int>& CrowdSim::squads() const {
-  return impl_->squad;
+  return impl_->squad_pub;
 }
 
 void CrowdSim::set_squad(int agent, int squad) {
   assert(agent >= 0 && agent < impl_->n() && "set_squad: agent index out of range");
-  if (agent >= 0 && agent < impl_->n()) impl_->squad[agent] = squad;
+  if (agent >= 0 && agent < impl_->n()) {
+    impl_->squad[impl_->to_int(agent)] = squad;
+    impl_->squad_pub[agent] = squad;
+  }
 }
 
-int CrowdSim::squads_from_groups(const std::vector<int>& agents) {
+int CrowdSim::squads_from_groups(const std::vector<int>& public_ids) {
   Impl& s = *impl_;
+  std::vector<int> agents;
+  agents.reserve(public_ids.size());
+  for (int a : public_ids) agents.push_back(a >= 0 && a < s.n() ? s.to_int(a) : -1);
   // New squad ids in group order; agents without a group keep their squad.
   std::vector<int> group_squad;
   int made = 0;
@@ -1913,6 +2065,7 @@ int CrowdSim::squads_from_groups(const std::vector<int>& agents) {
   for (int a : agents) {
     if (a < 0 || a >= s.n() || s.group[a] < 0) continue;
     s.squad[a] = group_squad[s.group[a]];
+    s.squad_pub[s.to_ext(a)] = s.squad[a];
   }
   return made;
 }
@@ -1921,8 +2074,11 @@ std::vector<int> CrowdSim::last_neighbors(int agent) const {
   const Impl& s = *impl_;
   const StepScratch& sc = s.scratch;
   if (agent < 0 || agent >= s.n() || sc.neighbor_count.empty()) return {};
-  const int* p = sc.neighbor_ids.data() + static_cast<size_t>(agent) * sc.neighbor_slot;
-  return std::vector<int>(p, p + sc.neighbor_count[agent]);
+  const int i = s.to_int(agent);
+  const int* p = sc.neighbor_ids.data() + static_cast<size_t>(i) * sc.neighbor_slot;
+  std::vector<int> out(p, p + sc.neighbor_count[i]);
+  for (int& j : out) j = s.to_ext(j);
+  return out;
 }
 
 bool CrowdSim::busy() const {

@@ -50,6 +50,12 @@ struct CrowdSimDef {
   double stuck_time = 2.0;    ///< s: a routed agent that moved < 0.5 m for this long while its
                               ///< target is > 1 m away behind a wall re-plans its own way on
                               ///< the mesh [> 0]
+  int reorder_min_agents = 2048;  ///< crowds of at least this many agents are kept in spatial
+                                  ///< order in memory (re-sorted by grid cell every 32 steps;
+                                  ///< public ids do not change) [>= 2]; smaller crowds fit in
+                                  ///< the caches and keep the order they were added in. Speed
+                                  ///< only, but ties between equally near agents then go by
+                                  ///< the memory order, so other bits
 };
 
 /// How one group of the latest command travels (see CrowdSim::set_navmesh).
