@@ -2,7 +2,9 @@
 // (one group per zone); measured: the share of agents in the zones, time until the objective's
 // fraction is met against a bound (route length / cruise speed + the pass's throughput time
 // from its width), the closest two agents came, agents stuck (moved < 0.5 m in 5 s while
-// outside the zones), per-step time, and the time route planning adds to a 10-group command.
+// outside the zones and away from their end target, unless waiting in a queue at a pass that
+// their group is flowing through; see Passes), per-step time, and the time route planning adds
+// to a 10-group command.
 // DetourCrowd runs the same scene, agents, targets and speeds on the same mesh (its own path
 // following and avoidance).
 //
@@ -178,8 +180,12 @@ struct Metrics {
   double final_in_zones = 0;      // fraction of agents in the objective's zones at the end
   double min_distance = std::numeric_limits<double>::infinity();
   bool overlap_failure = false;
-  int stuck_agents = 0;  // agents that were stuck for > 5 s at some point
+  int stuck_agents = 0;  // agents that were stuck for > 5 s at some point (not queued)
   double stuck_max_s = 0;
+  // The same without the queue rule (every agent still for > 5 s outside the zones and away
+  // from its target counts, waiting in a flowing queue or not).
+  int still_agents = 0;
+  double still_max_s = 0;
   double mean_ms = 0, median_ms = 0, p95_ms = 0, cpu_mean_ms = 0;
   long replans = 0;
   std::vector<Vec2> outside;                    // final positions of the agents outside the zones
@@ -197,6 +203,58 @@ void finish_timing(std::vector<double>& ms, const std::vector<double>& cpu, Metr
   m->p95_ms = ms[std::min(ms.size() - 1, static_cast<size_t>(0.95 * ms.size()))];
 }
 
+// The narrowest point of each group's route (its pass), and who has gone through it: an agent
+// that stands still before a pass that its group is flowing through is waiting its turn in a
+// queue, not stuck. "Flowing": in the last kStuckTime seconds at least half of what the pass
+// can carry (kQueueFlowShare * J * w * kStuckTime agents of the group) went through it.
+constexpr double kQueueFlowShare = 0.5;
+struct Passes {
+  struct Pass {
+    std::vector<Vec2> route;         // the group's route (empty: not routed, no queue rule)
+    std::vector<double> arc;         // arc length at each route point, m
+    double s_pass = 0;               // arc length of the narrowest corridor sample, m
+    double width = 0;                // its width for bodies, m
+    std::vector<double> crossed_at;  // times its agents went through, s (in order)
+  };
+  std::vector<Pass> pass;     // per group
+  std::vector<int> group;     // per agent (-1: none)
+  std::vector<char> through;  // per agent: went through its group's pass
+  // Arc length of the point of p's group route nearest p.
+  static double project(const Pass& q, Vec2 p) {
+    double best = std::numeric_limits<double>::infinity(), s = 0;
+    for (size_t k = 0; k + 1 < q.route.size(); ++k) {
+      const Vec2 a = q.route[k], d = q.route[k + 1] - a;
+      const double l2 = sim::length_sq(d);
+      const double u = l2 > 0 ? std::clamp(sim::dot(p - a, d) / l2, 0.0, 1.0) : 0;
+      const double e = sim::length_sq(a + d * u - p);
+      if (e < best) {
+        best = e;
+        s = q.arc[k] + u * std::sqrt(l2);
+      }
+    }
+    return s;
+  }
+  void update(const std::vector<Vec2>& pos, double t) {
+    if (through.size() != pos.size()) through.assign(pos.size(), 0);
+    for (size_t i = 0; i < pos.size() && i < group.size(); ++i) {
+      if (through[i] || group[i] < 0) continue;
+      Pass& q = pass[group[i]];
+      if (q.route.size() < 2 || project(q, pos[i]) <= q.s_pass) continue;
+      through[i] = 1;
+      q.crossed_at.push_back(t);
+    }
+  }
+  // Agent i waits in a flowing queue at time t.
+  bool queued(int i, double t) const {
+    if (i >= static_cast<int>(group.size()) || group[i] < 0 || through[i]) return false;
+    const Pass& q = pass[group[i]];
+    if (q.route.size() < 2 || !(q.width > 0)) return false;
+    const auto from = std::lower_bound(q.crossed_at.begin(), q.crossed_at.end(), t - kStuckTime);
+    const double flow = static_cast<double>(q.crossed_at.end() - from);
+    return flow >= kQueueFlowShare * kSpecificFlow * q.width * kStuckTime;
+  }
+};
+
 // Per-step bookkeeping shared by both engines.
 struct Tracker {
   const content::Scene& scene;
@@ -208,6 +266,8 @@ struct Tracker {
   std::vector<double> anchor_t;
   std::vector<char> stuck;
   Metrics* m;
+  Passes passes;             // copied per engine (the crossings are the engine's own)
+  std::vector<char> still_;  // stuck by the rule without the queue exception
   double met_at = -1;
   // Returns true when the run should stop.
   bool update(const std::vector<Vec2>& pos, double t, int step) {
@@ -216,8 +276,10 @@ struct Tracker {
       anchor = pos;
       anchor_t.assign(n, t);
       stuck.assign(n, 0);
+      still_.assign(n, 0);
     }
     const bool check_zones = step % 6 == 0;
+    if (check_zones) passes.update(pos, t);
     for (int i = 0; i < n; ++i) {
       if (length_sq(pos[i] - anchor[i]) > kStuckMove * kStuckMove) {
         anchor[i] = pos[i];
@@ -225,8 +287,8 @@ struct Tracker {
         continue;
       }
       if (!check_zones) continue;
-      const double still = t - anchor_t[i];
-      if (still > kStuckTime) {
+      const double still_s = t - anchor_t[i];
+      if (still_s > kStuckTime) {
         bool home = false;
         for (int z : obj.zones) {
           const std::vector<Vec2> one{pos[i]};
@@ -237,9 +299,12 @@ struct Tracker {
           anchor_t[i] = t;  // resting in a zone is not being stuck
           continue;
         }
+        still_[i] = 1;
+        m->still_max_s = std::max(m->still_max_s, still_s);
+        if (passes.queued(i, t)) continue;  // waiting its turn at a flowing pass
         if (!stuck[i]) m->stuck_at.push_back({pos[i].x, pos[i].y, t});
         stuck[i] = 1;
-        m->stuck_max_s = std::max(m->stuck_max_s, still);
+        m->stuck_max_s = std::max(m->stuck_max_s, still_s);
       }
     }
     if (step % 10 == 0)
@@ -261,6 +326,7 @@ struct Tracker {
     }
     m->outside = outside;
     m->stuck_agents = static_cast<int>(std::count(stuck.begin(), stuck.end(), 1));
+    m->still_agents = static_cast<int>(std::count(still_.begin(), still_.end(), 1));
     m->overlap_failure = m->min_distance < 2 * radius - 0.01 * radius;
   }
 };
@@ -275,6 +341,8 @@ nlohmann::json to_json(const Metrics& m) {
                       {"overlap_failure", m.overlap_failure},
                       {"stuck_agents_over_5s", m.stuck_agents},
                       {"longest_stuck_s", m.stuck_max_s},
+                      {"still_agents_over_5s_incl_queued", m.still_agents},
+                      {"longest_still_s_incl_queued", m.still_max_s},
                       {"mean_ms", m.mean_ms},
                       {"median_ms", m.median_ms},
                       {"p95_ms", m.p95_ms},
@@ -293,8 +361,8 @@ nlohmann::json to_json(const Metrics& m) {
 void print(const Metrics& m, double bound) {
   std::printf(
       "%-11s agents %6d  in zones %5.1f %%  objective %s (bound %.1f s%s)  min_dist %.3f%s  "
-      "stuck>5s %d (longest %.1f s)  step: mean %.3f ms median %.3f p95 %.3f cpu %.3f  (%d "
-      "steps, %.1f s)\n",
+      "stuck>5s %d (longest %.1f s; with the queued %d, %.1f s)  step: mean %.3f ms median "
+      "%.3f p95 %.3f cpu %.3f  (%d steps, %.1f s)\n",
       m.engine.c_str(), m.agents, 100 * m.final_in_zones,
       m.time_to_objective >= 0
           ? ("at " + std::to_string(m.time_to_objective).substr(0, 6) + " s").c_str()
@@ -303,15 +371,16 @@ void print(const Metrics& m, double bound) {
       m.time_to_objective >= 0
           ? (m.time_to_objective <= 1.5 * bound ? ", within 1.5x" : ", OVER 1.5x")
           : "",
-      m.min_distance, m.overlap_failure ? " OVERLAP" : "", m.stuck_agents, m.stuck_max_s, m.mean_ms,
-      m.median_ms, m.p95_ms, m.cpu_mean_ms, m.steps, m.sim_time);
+      m.min_distance, m.overlap_failure ? " OVERLAP" : "", m.stuck_agents, m.stuck_max_s,
+      m.still_agents, m.still_max_s, m.mean_ms, m.median_ms, m.p95_ms, m.cpu_mean_ms, m.steps,
+      m.sim_time);
   if (!m.note.empty()) std::printf("            note: %s\n", m.note.c_str());
 }
 
 Metrics run_ours(const content::Scene& s, const content::Objective& obj,
                  const std::shared_ptr<const sim::NavMesh>& nav, const std::vector<Vec2>& spawn,
                  const std::vector<Vec2>& targets, const SceneBenchOpts& o,
-                 const sim::CrowdSimDef& def, nlohmann::json* cmd_info,
+                 const sim::CrowdSimDef& def, const Passes& passes, nlohmann::json* cmd_info,
                  std::vector<std::vector<Vec2>>* snaps) {
   Metrics m;
   m.engine = "crowdsim";
@@ -346,7 +415,7 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
                       {"points", pts}});
   }
   *cmd_info = {{"command_ms", cmd_ms}, {"groups", groups}};
-  Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m};
+  Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m, passes, {}};
   std::vector<double> ms, cpu;
   const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
   ms.reserve(max_steps);
@@ -378,7 +447,7 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
 
 Metrics run_detour(const content::Scene& s, const content::Objective& obj, const sim::NavMesh& mesh,
                    const std::vector<Vec2>& spawn, const std::vector<Vec2>& targets,
-                   const SceneBenchOpts& o, const sim::CrowdSimDef& def) {
+                   const SceneBenchOpts& o, const sim::CrowdSimDef& def, const Passes& passes) {
   Metrics m;
   m.engine = "detourcrowd";
   const int n = static_cast<int>(spawn.size());
@@ -430,7 +499,7 @@ Metrics run_detour(const content::Scene& s, const content::Objective& obj, const
            "adaptive sampled avoidance (type 3), cruises at maxSpeed " +
            std::to_string(def.max_speed).substr(0, 4) +
            " m/s, the same per-agent end targets as crowdsim";
-  Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m};
+  Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m, passes, {}};
   std::vector<double> ms, cpu;
   std::vector<Vec2> pos(n);
   const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
@@ -633,10 +702,14 @@ int run_scene_bench(const SceneBenchOpts& o) {
   // and for telling resting agents from stuck ones. Agents are projected out of obstacles as
   // CrowdSim::add_agent does.
   const double cruise = def.route_speed * def.max_speed;
+  // The groups' routes on the mesh and their passes (the queue rule of the stuck count; the
+  // same for every engine, with or without --no-nav).
   std::vector<Vec2> start, targets;
+  Passes passes;
   {
     sim::CrowdSim cs(def);
     cs.set_obstacles(s.obstacles);
+    cs.set_navmesh(nav);
     for (const Vec2& p : spawn) cs.add_agent(p);
     const Plan plan = make_plan(s, obj, cs.positions(), def.min_spread, cruise);
     std::vector<int> all(cs.num_agents());
@@ -644,15 +717,39 @@ int run_scene_bench(const SceneBenchOpts& o) {
     cs.command(all, plan.motion, sim::CommandParams());
     start = cs.positions();
     targets.resize(start.size());
+    passes.group = cs.agent_groups();
     for (int i = 0; i < cs.num_agents(); ++i) {
       const int g = std::max(0, cs.agent_groups()[i]);
       const Vec2 d = start[i] - plan.start_w[g];
       targets[i] = plan.end_w[g] + Vec2(d.x * plan.sx[g], d.y * plan.sy[g]);
     }
+    for (const sim::GroupRouteInfo& r : cs.last_routes()) {
+      Passes::Pass q;
+      if (r.routed && r.route.points.size() >= 2) {
+        q.route = r.route.points;
+        q.arc.push_back(0);
+        for (size_t k = 1; k < q.route.size(); ++k)
+          q.arc.push_back(q.arc.back() + sim::length(q.route[k] - q.route[k - 1]));
+        // The narrowest sample, away from the route's ends (the crowd's start and end
+        // formations are not a pass).
+        const double cap = 20;
+        double w_min = std::numeric_limits<double>::infinity();
+        for (const sim::CorridorSample& c : nav->corridor(q.route, 0.5, cap)) {
+          if (c.s < 2 || c.s > q.arc.back() - 2) continue;
+          const double w = c.width(def.radius);
+          if (w < w_min) {
+            w_min = w;
+            q.s_pass = c.s;
+          }
+        }
+        q.width = std::isfinite(w_min) ? w_min : 0;
+      }
+      passes.pass.push_back(q);
+    }
   }
   nlohmann::json cmd;
   std::vector<std::vector<Vec2>> snaps;
-  Metrics ours = run_ours(s, obj, nav, spawn, targets, o, def, &cmd, &snaps);
+  Metrics ours = run_ours(s, obj, nav, spawn, targets, o, def, passes, &cmd, &snaps);
   if (!o.figure.empty()) {
     if (!draw_figure(o.figure, s, *nav, cmd, snaps)) {
       std::fprintf(stderr, "bench sim --scene: cannot write the figure %s\n", o.figure.c_str());
@@ -676,7 +773,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
   Metrics det;
   if (o.detour) {
     if (!o.quiet) std::fprintf(stderr, "detourcrowd on the same mesh...\n");
-    det = run_detour(s, obj, *nav, start, targets, o, def);
+    det = run_detour(s, obj, *nav, start, targets, o, def, passes);
     side = to_json(det);
   }
   const nlohmann::json ten = time_ten_groups(s, obj, nav, spawn, def);
@@ -712,6 +809,15 @@ int run_scene_bench(const SceneBenchOpts& o) {
                {"build_ms", rep.build_ms},
                {"warnings", rep.warnings}};
   j["bound_s"] = bound;
+  j["stuck_rule"] =
+      "moved < 0.5 m in 5 s while outside the zones and > 3 m from the end target, and not "
+      "queued: an agent before its group's pass (the narrowest corridor of its route) is "
+      "queued while at least 0.5 * 1.3 / (m s) * pass width * 5 s agents of its group went "
+      "through the pass in the last 5 s; still_agents_over_5s_incl_queued counts without the "
+      "queue exception";
+  nlohmann::json pj = nlohmann::json::array();
+  for (const Passes::Pass& q : passes.pass) pj.push_back({{"s_m", q.s_pass}, {"width_m", q.width}});
+  j["passes"] = pj;
   j["bound_rule"] =
       "longest group route / (route_speed * max_speed) + fraction * agents per group / (1.3 "
       "/ (m s) * narrowest width)";
