@@ -205,10 +205,32 @@ Scene u_wall() {
   return s;
 }
 
+Scene far_bank() {
+  Scene s;
+  s.name = "far_bank";
+  s.title = "The far bank";
+  s.tutorial =
+      "A wall runs from edge to edge of the map: the far (east) bank cannot be reached.\n"
+      "A drag across the wall is answered \"cannot get there\" and the crowd walks to the "
+      "nearest point it can reach. Lead the crowd to the meadow on this side.";
+  s.world_min = {-40, -25};
+  s.world_max = {40, 25};
+  // The wall at x in [10, 12] spans the whole world: the walkable area has two islands.
+  s.obstacles = {rect(10, -25, 12, 25), ngon({-8, 12}, 1.5, 7)};
+  // 320 m^2: room for 500 people at 2 per m^2.
+  s.zones = {{"meadow", rect_poly(-14, -22, 6, -6)}};
+  s.objectives = {{"Lead 80 % of the crowd to the meadow", {0}, 0.8, false, 90}};
+  s.spawn_center = {-25, 5};
+  s.spawn_radius = 6;
+  s.default_agents = 100;
+  return s;
+}
+
 }  // namespace
 
 const std::vector<Scene>& scenes() {
-  static const std::vector<Scene> s = {open_field(), canyon(), forest(), two_gates(), u_wall()};
+  static const std::vector<Scene> s = {open_field(), canyon(), forest(),
+                                       two_gates(),  u_wall(), far_bank()};
   return s;
 }
 

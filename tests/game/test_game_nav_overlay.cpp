@@ -1,7 +1,7 @@
 // test_game_nav_overlay.cpp - the navigation overlay (N, --nav-overlay) in the headless
 // screenshot: the commanded group's route is drawn where the report says it runs, and only
 // with the overlay on; a destination inside a wall is moved to the nearest walkable point and
-// the banner says so.
+// the banner says so; a drag to another island (the far bank) says the crowd cannot get there.
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <string>
@@ -139,4 +139,60 @@ TEST_CASE("a destination inside a wall goes to the nearest walkable point and th
   INFO(banner);
   CHECK(banner.find("not walkable") != std::string::npos);
   CHECK(banner.find("nearest walkable point") != std::string::npos);
+}
+
+TEST_CASE(
+    "a drag to the far bank (another island) says the crowd cannot get there, and the "
+    "crowd walks to the nearest reachable point",
+    "[game]") {
+  // far_bank: a wall from edge to edge at x in [10, 12]; the crowd starts west of it.
+  std::string probe = (tmp_dir() / "far_bank_probe.json").string();
+  REQUIRE(run_game("--headless --frames 2 --scene far_bank --agents 60 --report " + q(probe),
+                   (tmp_dir() / "far_bank_probe.log").string()) == 0);
+  const json pr = read_report(probe);
+  control::Recording rec = aimed_recording(pr);
+  const double wpp = pr["start"]["camera"]["world_per_px"].get<double>();
+  const sim::Vec2 o = vec(pr["start"]["camera"]["world_origin"]);
+  auto px = [&](sim::Vec2 w) { return sim::Vec2((w.x - o.x) / wpp, (o.y - w.y) / wpp); };
+  const sim::Vec2 far{25, 5};  // on the far bank
+  add_strokes(&rec, {px(rec.meta.crowd.centroid)}, {px(far)}, 0, 0.5);
+  const std::string file = (tmp_dir() / "far_bank.touch.jsonl").string();
+  REQUIRE(control::save_recording(file, rec));
+  auto play = [&](int frames) {
+    const std::string tag = "far_bank_" + std::to_string(frames);
+    const std::string report = (tmp_dir() / (tag + ".json")).string();
+    const std::string log = (tmp_dir() / (tag + ".log")).string();
+    const int rc = run_game("--headless --frames " + std::to_string(frames) +
+                                " --scene far_bank --agents 60 --replay-delay 0.2 --db " +
+                                q(default_db()) + " --replay " + q(file) + " --report " + q(report),
+                            log);
+    INFO(slurp(log));
+    REQUIRE(rc == 0);
+    return read_report(report);
+  };
+  // 3 s of play: the answer and its banner, still shown.
+  const json r = play(180);
+  REQUIRE(r["gestures"].size() == 1);
+  const json& g = r["gestures"][0];
+  INFO(g.dump(2));
+  REQUIRE(g["status"] == "accepted");
+  CHECK(g["unreachable"] == true);
+  REQUIRE(g["routes"].size() >= 1);
+  CHECK(g["routes"][0]["reachable"] == false);
+  const std::string notes = g["route_notes"].get<std::string>();
+  CHECK(notes.find("cannot get there") != std::string::npos);
+  CHECK(notes.find("another island") != std::string::npos);
+  const std::string banner = r["banner"].get<std::string>();
+  INFO(banner);
+  CHECK(banner.find("cannot get there") != std::string::npos);
+  CHECK(r["banner_warning"] == true);
+  // 20 s of play: the crowd does not freeze; it walks east toward the wall (the nearest
+  // reachable point) and none of it crosses.
+  const json l = play(1200);
+  const sim::Vec2 c0 = vec(l["centroid_start"]), c1 = vec(l["centroid_end"]);
+  INFO("centroid " << c0.x << ", " << c0.y << " -> " << c1.x << ", " << c1.y);
+  CHECK(c1.x - c0.x > 5.0);
+  CHECK(c1.x < 10.0);
+  for (const json& sq : l["end"]["squads"])
+    for (const json& p : sq["hull"]["world"]) CHECK(p[0].get<double>() < 10.0);
 }
