@@ -1862,17 +1862,22 @@ Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& 
   if (agents.empty()) return Status::Ok();
   for (int& a : agents) a = s.to_int(a);
 
-  s.ahead_valid = false;  // the commanded agents' targets change
   // Current targets (before this command), so the blend starts exactly there (target_at's
-  // values, each group's pose computed once).
+  // values, each group's pose computed once). Between steps (the usual case in play) the last
+  // sub-step has placed them already, for this very time: the same values, not placed again.
   const int na = static_cast<int>(agents.size());
   std::vector<Vec2> cur_tgt(na), x(na);
-  s.fill_poses(s.time, &s.poses_now);
+  const bool placed =
+      s.ahead_valid && s.ahead_time == s.time && s.tgt_ahead.size() == static_cast<size_t>(s.n());
+  if (!placed) s.fill_poses(s.time, &s.poses_now);
   for (int k = 0; k < na; ++k) {
     const int i = agents[k];
-    cur_tgt[k] = s.mode[i] == Impl::kCommand ? s.placed_target(s.poses_now, i) : s.goal[i];
+    cur_tgt[k] = s.mode[i] != Impl::kCommand ? s.goal[i]
+                 : placed                    ? s.tgt_ahead[i]
+                                             : s.placed_target(s.poses_now, i);
     x[k] = s.pos[i];
   }
+  s.ahead_valid = false;  // the commanded agents' targets change
   // Frame of these agents now.
   CrowdFrame frame;
   {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <numeric>
 #include <vector>
@@ -233,4 +234,36 @@ TEST_CASE("route: an agent stuck in a pocket facing its target re-plans and gets
   for (int k = 0; k < 60 * 60; ++k) sim.step(1.0 / 60);
   CHECK(sim.replans() > 0);
   CHECK(sim.positions()[trapped].x > 1.5);  // out of the pocket, through the gap
+}
+
+TEST_CASE(
+    "route: a command between steps starts its blend from the targets the last sub-step placed, "
+    "the same bits as placing them anew") {
+  // Both runs command the same block twice; in the second the current targets at the second
+  // command are placed anew (an agent added just before it drops the ones placed ahead), in
+  // the first they are the last sub-step's. A far agent standing still is in both.
+  const std::vector<Obstacle> obs = wall_with_gap(3);
+  const auto nav = mesh(obs, {-20, -10}, {20, 10});
+  CrowdSim ref;
+  add_block(ref, 5, 0.8, {-10, 0});
+  const CrowdMotion m1 = move_to(ref, {10, 0}, 10), m2 = move_to(ref, {8, 5}, 8);
+  auto run = [&](bool far_agent_first) {
+    CrowdSim sim;
+    sim.set_obstacles(obs);
+    sim.set_navmesh(nav);
+    const std::vector<int> block = add_block(sim, 5, 0.8, {-10, 0});
+    if (far_agent_first) sim.add_agent({-19, 9});
+    REQUIRE(sim.command(block, m1, CommandParams()));
+    for (int k = 0; k < 240; ++k) sim.step(1.0 / 60);
+    if (!far_agent_first) sim.add_agent({-19, 9});
+    REQUIRE(sim.command(block, m2, CommandParams()));
+    REQUIRE(sim.last_routes()[0].routed);
+    for (int k = 0; k < 300; ++k) sim.step(1.0 / 60);
+    return sim.positions();
+  };
+  const std::vector<Vec2> a = run(true), b = run(false);
+  REQUIRE(a.size() == b.size());
+  int differ = 0;
+  for (size_t i = 0; i < a.size(); ++i) differ += std::memcmp(&a[i], &b[i], sizeof(Vec2)) != 0;
+  CHECK(differ == 0);
 }

@@ -529,8 +529,8 @@ Metrics run_detour(const content::Scene& s, const content::Objective& obj, const
   return m;
 }
 
-// CPU time of a 10-group command with and without the mesh (median of 7): the difference is
-// what route planning adds.
+// CPU time of a 10-group command with and without the mesh (median of 7, each after one
+// step of the crowd, as commands come in play): the difference is what route planning adds.
 nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective& obj,
                                const std::shared_ptr<const sim::NavMesh>& nav,
                                const std::vector<Vec2>& spawn, const sim::CrowdSimDef& def) {
@@ -565,6 +565,8 @@ nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective
     cs.set_navmesh(with_nav ? nav : nullptr);
     std::vector<double> t;
     for (int k = 0; k < 7; ++k) {  // thread CPU time: robust on a shared machine
+      // As in play, the command comes between steps (the step is not timed).
+      cs.step(1.0 / 60);
       const double t0 = cpu_ms();
       cs.command(all, m, sim::CommandParams());
       t.push_back(cpu_ms() - t0);
