@@ -22,10 +22,10 @@ double signed_area(const std::vector<sim::Vec2>& v) {
 }
 }  // namespace
 
-TEST_CASE("The five scenes exist and are well formed", "[scenes]") {
+TEST_CASE("The six scenes exist and are well formed", "[scenes]") {
   std::set<std::string> names;
   for (const auto& s : content::scenes()) names.insert(s.name);
-  for (const char* n : {"open_field", "canyon", "forest", "two_gates", "u_wall"}) {
+  for (const char* n : {"open_field", "canyon", "forest", "two_gates", "u_wall", "far_bank"}) {
     INFO(n);
     CHECK(names.count(n) == 1);
     REQUIRE(content::find_scene(n) != nullptr);
