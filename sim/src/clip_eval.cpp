@@ -16,6 +16,11 @@ RealEvalParams default_real_eval_params() {
   p.sim.max_speed = 2.5;
   p.sim.max_accel = 5.0;
   p.command.blend_time = 0;  // the crowd already stands where the motion starts
+  // Real crowds cross in many directions: group by phase space (docs/sim-clips.md).
+  p.fit.grouping = MotionGrouping::kPhaseSpace;
+  p.fit.max_groups = 12;
+  p.fit.velocity_time = 8.0;
+  p.fit.key_frames = 8;
   return p;
 }
 
@@ -58,6 +63,45 @@ double rms_spread(const std::vector<Vec2>& p) {
 }
 
 }  // namespace
+
+CrowdClip present_window(const CrowdClip& clip, double t0, double t1, double max_gap) {
+  CrowdClip kept;
+  kept.duration = clip.duration;
+  kept.name = clip.name;
+  kept.label = clip.label;
+  kept.provenance = clip.provenance;
+  for (const auto& tr : clip.tracks)
+    if (present_throughout(tr, t0, t1, max_gap)) kept.tracks.push_back(tr);
+  if (kept.tracks.empty()) {
+    kept.duration = t1 - t0;
+    return kept;
+  }
+  return window(kept, t0, t1);
+}
+
+Status play_motion_on(const ResampledClip& real, const std::vector<Vec2>& vel0,
+                      const CrowdMotion& motion, const RealEvalParams& params,
+                      std::vector<std::vector<Vec2>>* paths) {
+  const int n = static_cast<int>(real.pos.size());
+  if (static_cast<int>(vel0.size()) != n || real.steps < 2 || !(params.dt > 0))
+    return Status::Error("play_motion_on: one velocity per character and >= 2 steps expected");
+  const double edt = real.duration / (real.steps - 1);
+  const int sub = std::max(1, static_cast<int>(std::ceil(edt / params.dt - 1e-9)));
+  CrowdSim simu(params.sim);
+  std::vector<int> agents(n);
+  for (int c = 0; c < n; ++c) {
+    agents[c] = simu.add_agent(real.pos[c][0]);
+    simu.set_velocity(agents[c], vel0[c]);
+  }
+  if (Status s = simu.command(agents, motion, params.command); !s) return s;
+  paths->assign(n, std::vector<Vec2>(real.steps));
+  for (int c = 0; c < n; ++c) (*paths)[c][0] = real.pos[c][0];
+  for (int k = 1; k < real.steps; ++k) {
+    for (int s = 0; s < sub; ++s) simu.step(edt / sub);
+    for (int c = 0; c < n; ++c) (*paths)[c][k] = simu.positions()[agents[c]];
+  }
+  return Status::Ok();
+}
 
 Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
                      const std::function<void(int, int)>& progress) {
@@ -108,44 +152,77 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
     const CrowdClip w = window(kept, t0, t1);
     const ResampledClip real = resample(w, E);
     const int n = static_cast<int>(real.pos.size());
+    const bool forecast = params.mode == RealEvalMode::kForecast;
+    // Forecast: fit on frames 0..mid, predict frames mid+1..E-1 from the frame `mid`.
+    const int mid = forecast ? (E - 1) / 2 : 0;
+    if (forecast && mid < 1)
+      return Status::Error("evaluate_real: the window has too few frames for a forecast");
+    const int kv = forecast ? std::min(cv_k, mid) : cv_k;  // frames of the velocity estimate
+    // Each person's velocity as the baseline sees it (from frames [k0 - kv, k0] or [0, kv]).
+    std::vector<Vec2> vel0(n);
+    for (int c = 0; c < n; ++c)
+      vel0[c] = forecast ? (real.pos[c][mid] - real.pos[c][mid - kv]) / (kv * edt)
+                         : (real.pos[c][kv] - real.pos[c][0]) / (kv * edt);
 
     MotionFitParams fp = params.fit;
-    fp.steps = E;
-    fp.trajectory_samples = std::min(fp.trajectory_samples, E);
+    CrowdClip fit_clip = forecast ? window(w, 0, mid * edt) : w;
+    fp.steps = mid > 0 ? mid + 1 : E;
+    fp.trajectory_samples = std::min(fp.trajectory_samples, fp.steps);
     CrowdMotion motion;
-    if (Status s = fit_crowd_motion(w, fp, &motion); !s)
+    if (Status s = fit_crowd_motion(fit_clip, fp, &motion); !s)
       return Status::Error("evaluate_real: window at " + std::to_string(t0) + " s: " + s.message());
 
     CrowdSim simu(params.sim);
     std::vector<int> agents(n);
-    for (int c = 0; c < n; ++c) agents[c] = simu.add_agent(real.pos[c][0]);
+    for (int c = 0; c < n; ++c) {
+      agents[c] = simu.add_agent(real.pos[c][mid]);
+      simu.set_velocity(agents[c], vel0[c]);
+    }
     if (Status s = simu.command(agents, motion, params.command); !s)
       return Status::Error("evaluate_real: window at " + std::to_string(t0) + " s: " + s.message());
+    // Forecast's second baseline: plain ORCA, each person walking to its true end point at the
+    // crowd's median observed speed.
+    std::vector<double> speeds;
+    for (const Vec2& v : vel0) speeds.push_back(length(v));
+    CrowdSimDef od = params.sim;
+    od.goal_speed = std::clamp(median(speeds), 0.0, od.max_speed);
+    CrowdSim orca(od);
+    if (forecast)
+      for (int c = 0; c < n; ++c) {
+        orca.add_agent(real.pos[c][mid]);
+        orca.set_velocity(c, vel0[c]);
+        orca.set_goal(c, real.pos[c][E - 1]);
+      }
 
     std::vector<Vec2> final_real(n);
     for (int c = 0; c < n; ++c) final_real[c] = real.pos[c][E - 1];
     const double spread = std::max(0.3, rms_spread(final_real));  // floored: see docs
 
-    double ours = 0, cv = 0, ours_final = 0, cv_final = 0;
-    for (int k = 1; k < E; ++k) {
+    double ours = 0, cv = 0, orca_err = 0, ours_final = 0, cv_final = 0;
+    for (int k = mid + 1; k < E; ++k) {
       for (int s = 0; s < sub; ++s) simu.step(dt);
+      if (forecast)
+        for (int s = 0; s < sub; ++s) orca.step(dt);
       const auto& pos = simu.positions();
-      const double tau = k * edt;
-      double e_ours = 0, e_cv = 0;
+      const double tau = (k - mid) * edt;
+      double e_ours = 0, e_cv = 0, e_orca = 0;
       for (int c = 0; c < n; ++c) {
-        const Vec2 v = (real.pos[c][cv_k] - real.pos[c][0]) / (cv_k * edt);
-        const Vec2 pred = real.pos[c][0] + v * tau;
+        const Vec2 pred = real.pos[c][mid] + vel0[c] * tau;
         e_ours += length(pos[agents[c]] - real.pos[c][k]);
         e_cv += length(pred - real.pos[c][k]);
+        if (forecast) e_orca += length(orca.positions()[c] - real.pos[c][k]);
       }
       e_ours /= n;
       e_cv /= n;
       ours += e_ours;
       cv += e_cv;
+      orca_err += e_orca / n;
       if (k == E - 1) ours_final = e_ours, cv_final = e_cv;
     }
-    ours /= (E - 1);
-    cv /= (E - 1);
+    const int frames = E - 1 - mid;
+    ours /= frames;
+    cv /= frames;
+    orca_err /= frames;
     RealEvalWindow rw;
     rw.t0 = t0;
     rw.agents = n;
@@ -157,6 +234,7 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
     rw.constant_velocity_error = cv / spread;
     rw.representation_final = ours_final / spread;
     rw.constant_velocity_final = cv_final / spread;
+    rw.orca_error = forecast ? orca_err / spread : -1;
     if (!std::isfinite(rw.representation_error) || !std::isfinite(rw.constant_velocity_error))
       return Status::Error("evaluate_real: non-finite error in window at " + std::to_string(t0) +
                            " s (a bug: please report)");
@@ -173,6 +251,10 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
     out->representation_final += rw.representation_final;
     out->constant_velocity_final += rw.constant_velocity_final;
     out->wins += rw.representation_error < rw.constant_velocity_error;
+    if (rw.orca_error >= 0) {
+      out->orca_error = (out->orca_error < 0 ? 0 : out->orca_error) + rw.orca_error;
+      out->wins_orca += rw.representation_error < rw.orca_error;
+    }
     a.push_back(rw.representation_error);
     b.push_back(rw.constant_velocity_error);
   }
@@ -181,6 +263,7 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
   out->constant_velocity_error /= m;
   out->representation_final /= m;
   out->constant_velocity_final /= m;
+  if (out->orca_error >= 0) out->orca_error /= m;
   out->representation_median = median(a);
   out->constant_velocity_median = median(b);
   return Status::Ok();

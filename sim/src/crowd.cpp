@@ -396,6 +396,8 @@ struct CrowdSim::Impl {
     if (!(def.min_spread > 0)) def.min_spread = 1.0;
     if (!(def.arrive_time > 0)) def.arrive_time = 0.5;
     if (!(def.assign_end_weight >= 0)) def.assign_end_weight = 0;
+    if (!(def.assign_velocity_time >= 0)) def.assign_velocity_time = 0;
+    def.assign_velocity_time = std::min(def.assign_velocity_time, 10.0);
     if (!(def.route_speed > 0 && def.route_speed <= 1)) def.route_speed = 0.75;
     if (!(def.stuck_time > 0 && std::isfinite(def.stuck_time))) def.stuck_time = 2.0;
     // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
@@ -1692,6 +1694,14 @@ long CrowdSim::replans() const {
   return impl_->replans;
 }
 
+void CrowdSim::set_velocity(int agent, Vec2 v) {
+  Impl& s = *impl_;
+  assert(agent >= 0 && agent < s.n() && "set_velocity: agent index out of range");
+  if (agent < 0 || agent >= s.n() || !is_finite(v)) return;
+  const double sp = length(v);
+  s.vel[agent] = sp > s.def.max_speed && sp > 0 ? v * (s.def.max_speed / sp) : v;
+}
+
 void CrowdSim::set_goal(int agent, Vec2 goal) {
   Impl& s = *impl_;
   assert(agent >= 0 && agent < s.n() && "set_goal: agent index out of range");
@@ -1755,7 +1765,7 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
   r.steps = motion.steps;
   const int ng = motion.num_groups();
   r.groups.resize(ng);
-  std::vector<Vec2> start(ng), end(ng);
+  std::vector<Vec2> start(ng), end(ng), start_vel(ng);
   std::vector<double> weights(ng);
   for (int g = 0; g < ng; ++g) {
     const MotionGroup& mg = motion.groups[g];
@@ -1778,15 +1788,23 @@ Status CrowdSim::command(const std::vector<int>& agents, const CrowdMotion& moti
     }
     start[g] = tr.mean[0];
     end[g] = tr.mean[r.steps - 1];
+    // The group's velocity over its first step interval (world, m/s at this playback speed).
+    start_vel[g] =
+        r.steps > 1 && r.dur > 0 ? (tr.mean[1] - tr.mean[0]) * ((r.steps - 1) / r.dur) : Vec2(0, 0);
     weights[g] = mg.weight;
   }
 
-  // Assignment: proportional counts, minimal travel (+ a small end-position term).
+  // Assignment: proportional counts, minimal travel (+ a small end-position term, + the
+  // velocity mismatch times assign_velocity_time: for agents at rest that term is |group
+  // velocity|, the same for every agent of a group, so with fixed counts it changes nothing).
   std::vector<double> cost(static_cast<size_t>(na) * ng);
+  const double tv = s.def.assign_velocity_time;
   for (int k = 0; k < na; ++k) {
+    const Vec2 vk = s.vel[agents[k]];
     for (int g = 0; g < ng; ++g) {
-      cost[static_cast<size_t>(k) * ng + g] =
-          length(x[k] - start[g]) + s.def.assign_end_weight * length(x[k] - end[g]);
+      double c = length(x[k] - start[g]) + s.def.assign_end_weight * length(x[k] - end[g]);
+      if (tv > 0) c += tv * length(vk - start_vel[g]);
+      cost[static_cast<size_t>(k) * ng + g] = c;
     }
   }
   const std::vector<int> assign =

@@ -608,12 +608,104 @@ void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
   g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
 }
 
+// [SECTION] EM, small fixed dimensions (3-D and 4-D: phase-space points)
+
+/// The same EM as em_general (same E-step, M-step, stopping rule and regularisation), with
+/// fixed-size Eigen types and the samples in one contiguous row-major array: no allocation
+/// inside the iterations. The phase-space grouping (4-D) runs here.
+template <int D>
+void em_fixed(const Data& d, const GmmParams& p, Gmm& g) {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Mat = Eigen::Matrix<double, D, D>;
+  const Eigen::MatrixXd& Xd = *d.X;
+  const int n = static_cast<int>(Xd.rows()), k = g.k();
+  std::vector<Vec> x(n);
+  for (int i = 0; i < n; ++i) x[i] = Xd.row(i).transpose();
+  std::vector<double> logp(static_cast<size_t>(n) * k), lse(n);
+  std::vector<Mat> linv(k);
+  std::vector<Vec> mu(k);
+  std::vector<double> cst(k);
+
+  auto estep = [&]() -> double {
+    for (int j = 0; j < k; ++j) {
+      Eigen::LLT<Eigen::MatrixXd> llt = make_pd(g.covs[j], d.scale2);
+      const Mat L = llt.matrixL().toDenseMatrix();
+      linv[j] = L.template triangularView<Eigen::Lower>().solve(Mat::Identity());
+      mu[j] = g.means[j];
+      cst[j] = std::log(g.weights[j]) - 0.5 * (D * kLog2Pi + 2 * L.diagonal().array().log().sum());
+    }
+    double tot = 0;
+    for (int i = 0; i < n; ++i) {
+      double* lp = &logp[static_cast<size_t>(i) * k];
+      double mx = -std::numeric_limits<double>::infinity();
+      for (int j = 0; j < k; ++j) {
+        const Vec z = linv[j].template triangularView<Eigen::Lower>() * (x[i] - mu[j]);
+        lp[j] = cst[j] - 0.5 * z.squaredNorm();
+        mx = std::max(mx, lp[j]);
+      }
+      double s = 0;
+      for (int j = 0; j < k; ++j) s += std::exp(lp[j] - mx);
+      lse[i] = mx + std::log(s);
+      tot += d.w[i] * lse[i];
+    }
+    return tot / d.total;
+  };
+  std::vector<double> wr(n);
+  auto mstep = [&]() {
+    for (int j = 0; j < k; ++j) {
+      double sum = 0;
+      Vec m = Vec::Zero();
+      for (int i = 0; i < n; ++i) {
+        wr[i] = d.w[i] * std::exp(logp[static_cast<size_t>(i) * k + j] - lse[i]);
+        sum += wr[i];
+        m += wr[i] * x[i];
+      }
+      const double nk = sum + 10 * kEps;
+      g.weights[j] = nk / d.total;
+      if (sum < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
+      m /= nk;
+      Mat c = Mat::Zero();
+      for (int i = 0; i < n; ++i) {
+        const Vec dx = x[i] - m;
+        c.noalias() += wr[i] * dx * dx.transpose();
+      }
+      c /= nk;
+      c.diagonal().array() += p.reg_covar;
+      g.means[j] = m;
+      g.covs[j] = c;
+    }
+    double ws = 0;
+    for (double wj : g.weights) ws += wj;
+    for (double& wj : g.weights) wj /= ws;
+  };
+
+  double prev = -std::numeric_limits<double>::infinity();
+  g.converged = false;
+  g.iterations = 0;
+  for (int it = 1; it <= p.max_iter; ++it) {
+    double ll = estep();
+    mstep();
+    g.iterations = it;
+    if (std::abs(ll - prev) < p.tol) {
+      g.converged = true;
+      break;
+    }
+    prev = ll;
+  }
+  for (auto& c : g.covs) make_pd(c, d.scale2);
+  g.mean_log_likelihood = estep();
+}
+
 Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) {
   int k = std::min(p.k, std::max(1, d.positive));
   Gmm g = initialise(d, k, p.reg_covar, seed);
   g.total_weight = d.total;
   if (g.dim == 2 && g.k() <= kMaxK2)
     em_2d(d, p, g);
+  else if (g.dim == 3)
+    em_fixed<3>(d, p, g);
+  else if (g.dim == 4)
+    em_fixed<4>(d, p, g);
   else
     em_general(d, p, g);
   if (!std::isfinite(g.mean_log_likelihood))

@@ -412,6 +412,92 @@ std::vector<int> group_characters(const std::vector<std::vector<Vec2>>& local,
   return labels;
 }
 
+/// Phase-space grouping (see docs/sim-representation.md): each character gives one phase
+/// point per key frame k, z = (x_k - v_k t_k, velocity_time * v_k) in local units, with v_k its
+/// velocity over +-2 steps and t_k the key frame's time (s). A walker keeping its velocity gives
+/// the same point at every key frame, so the points of one flow pile up however far it walks.
+/// A full-covariance GMM over all key-frame points, k = 1..max_groups by BIC; a character joins
+/// the component that maximises the sum of its key frames' log-responsibilities.
+Eigen::MatrixXd phase_points(const std::vector<std::vector<Vec2>>& local, double duration,
+                             const MotionFitParams& p) {
+  const int n = static_cast<int>(local.size());
+  if (n == 0) return Eigen::MatrixXd(0, 4);
+  const int steps = static_cast<int>(local[0].size());
+  const int K = std::clamp(p.key_frames, 2, steps);
+  const double dt = duration / (steps - 1);
+  Eigen::MatrixXd Z(static_cast<Eigen::Index>(n) * K, 4);
+  for (int k = 0; k < K; ++k) {
+    const int i = static_cast<int>(std::lround(static_cast<double>(k) * (steps - 1) / (K - 1)));
+    const int a = std::max(0, i - 2), b = std::min(steps - 1, i + 2);
+    for (int c = 0; c < n; ++c) {
+      const Vec2 v = (local[c][b] - local[c][a]) / ((b - a) * dt);
+      const Vec2 x0 = local[c][i] - v * (i * dt);
+      const Eigen::Index row = static_cast<Eigen::Index>(k) * n + c;
+      Z(row, 0) = x0.x;
+      Z(row, 1) = x0.y;
+      Z(row, 2) = p.velocity_time * v.x;
+      Z(row, 3) = p.velocity_time * v.y;
+    }
+  }
+  return Z;
+}
+
+std::vector<int> group_characters_phase(const std::vector<std::vector<Vec2>>& local,
+                                        double duration, const MotionFitParams& p) {
+  const int n = static_cast<int>(local.size());
+  std::vector<int> labels(n, 0);
+  if (n < 2 || p.max_groups < 2) return labels;
+  const int steps = static_cast<int>(local[0].size());
+  const int K = std::clamp(p.key_frames, 2, steps);
+  const Eigen::MatrixXd Z = phase_points(local, duration, p);
+  GmmParams gp;
+  gp.reg_covar = p.group_noise * p.group_noise;
+  gp.restarts = 2;
+  gp.seed = p.seed;
+  gp.max_iter = 100;
+  // k = 1, 2, ... by BIC; the sweep stops once three larger k in a row have not lowered it (BIC
+  // of a mixture rises steadily past the right count; this bounds the fit's cost).
+  Gmm g;
+  double best_bic = std::numeric_limits<double>::infinity();
+  int best_k = 0;
+  for (int k = 1; k <= std::min(p.max_groups, n) && k - best_k <= 3; ++k) {
+    gp.k = k;
+    Gmm cand;
+    if (!fit_gmm(Z, {}, gp, &cand)) continue;
+    const double b = cand.bic();
+    if (std::isfinite(b) && b < best_bic) {
+      best_bic = b;
+      best_k = k;
+      g = std::move(cand);
+    }
+  }
+  if (best_k == 0) return labels;
+  if (g.k() < 2) return labels;
+  const Eigen::MatrixXd resp = g.predict_proba(Z);
+  std::vector<int> lab(n, 0);
+  for (int c = 0; c < n; ++c) {
+    int best = 0;
+    double best_v = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < g.k(); ++j) {
+      double v = 0;
+      for (int k = 0; k < K; ++k)
+        v += std::log(std::max(resp(static_cast<Eigen::Index>(k) * n + c, j), 1e-300));
+      if (v > best_v) {
+        best_v = v;
+        best = j;
+      }
+    }
+    lab[c] = best;
+  }
+  std::vector<int> remap(g.k(), -1);
+  int used = 0;
+  for (int& l : lab) {
+    if (remap[l] < 0) remap[l] = used++;
+    l = remap[l];
+  }
+  return used < 2 ? labels : lab;
+}
+
 }  // namespace
 
 // [SECTION] Public: validity, frame, fitting
@@ -442,14 +528,48 @@ CrowdFrame start_frame(const CrowdClip& clip) {
   return frame_of(pts);
 }
 
+Status phase_space_points(const CrowdClip& clip, const MotionFitParams& params,
+                          std::vector<double>* points, int* characters) {
+  if (params.steps < 2 || params.steps > 256 || params.key_frames < 2 ||
+      !std::isfinite(params.velocity_time) || params.velocity_time < 0.1 ||
+      params.velocity_time > 60)
+    return Status::Error(
+        "phase_space_points: steps 2..256, key_frames >= 2, velocity_time "
+        "0.1..60 s expected");
+  if (Status s = validate_clip(clip); !s) return s;
+  ResampledClip r = resample(clip, params.steps);
+  Completed comp = complete(r);
+  if (comp.pos.empty()) return Status::Error("phase_space_points: no character present");
+  std::vector<Vec2> start;
+  for (const auto& p : comp.pos) start.push_back(p[0]);
+  const CrowdFrame frame = frame_of(start);
+  const int n = static_cast<int>(comp.pos.size());
+  std::vector<std::vector<Vec2>> local(n, std::vector<Vec2>(params.steps));
+  for (int c = 0; c < n; ++c)
+    for (int i = 0; i < params.steps; ++i) local[c][i] = frame.to_local(comp.pos[c][i]);
+  const Eigen::MatrixXd Z = phase_points(local, clip.duration, params);
+  points->resize(static_cast<size_t>(Z.rows()) * 4);
+  for (Eigen::Index i = 0; i < Z.rows(); ++i)
+    for (int j = 0; j < 4; ++j) (*points)[static_cast<size_t>(i) * 4 + j] = Z(i, j);
+  if (characters) *characters = n;
+  return Status::Ok();
+}
+
 Status fit_crowd_motion(const CrowdClip& clip, const MotionFitParams& params, CrowdMotion* out,
                         std::vector<int>* assignment) {
   if (params.steps < 2 || params.steps > 256)
     return Status::Error("fit_crowd_motion: steps = " + std::to_string(params.steps) +
                          "; expected 2..256");
-  if (params.max_groups < 1 || params.max_groups > 8)
+  if (params.max_groups < 1 || params.max_groups > kMaxFitGroups)
     return Status::Error("fit_crowd_motion: max_groups = " + std::to_string(params.max_groups) +
-                         "; expected 1..8");
+                         "; expected 1.." + std::to_string(kMaxFitGroups));
+  if (!std::isfinite(params.velocity_time) || params.velocity_time < 0.1 ||
+      params.velocity_time > 60)
+    return Status::Error("fit_crowd_motion: velocity_time = " +
+                         std::to_string(params.velocity_time) + " s; expected 0.1..60");
+  if (params.key_frames < 2)
+    return Status::Error("fit_crowd_motion: key_frames = " + std::to_string(params.key_frames) +
+                         "; expected >= 2");
   if (params.trajectory_samples < 2 || params.trajectory_samples > params.steps)
     return Status::Error("fit_crowd_motion: trajectory_samples = " +
                          std::to_string(params.trajectory_samples) + "; expected 2..steps");
@@ -473,7 +593,9 @@ Status fit_crowd_motion(const CrowdClip& clip, const MotionFitParams& params, Cr
   for (int c = 0; c < n; ++c)
     for (int i = 0; i < steps; ++i) local[c][i] = frame.to_local(comp.pos[c][i]);
 
-  std::vector<int> lab = group_characters(local, params);
+  std::vector<int> lab = params.grouping == MotionGrouping::kPhaseSpace
+                             ? group_characters_phase(local, clip.duration, params)
+                             : group_characters(local, params);
   int G = 0;
   for (int l : lab) G = std::max(G, l + 1);
 

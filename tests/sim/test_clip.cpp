@@ -266,10 +266,42 @@ TEST_CASE("Real-data check: feature + simulator vs constant velocity on students
   }
   CHECK(std::isfinite(r.representation_error));
   CHECK(std::isfinite(r.constant_velocity_error));
-  // Recorded, not required: whether the representation beats the baseline on these windows.
-  WARN("students001, 3 windows of 8 s: representation "
-       << r.representation_error << ", constant velocity " << r.constant_velocity_error
-       << " (ours better in " << r.wins << "/3)");
+  // Whether ours beats the baseline is asserted over all windows of every scene (next test):
+  // three windows are too few (the first window is one ours loses narrowly).
+}
+
+TEST_CASE("Real-data check: reconstruction beats constant velocity on every ETH/UCY scene",
+          "[clip][real]") {
+  REQUIRE_REAL_DATA(data);
+  // The trajectory grouping's figures (mean error / spread) on the sparse scenes: the
+  // phase-space grouping must not be worse by more than 10 % (docs/sim-clips.md).
+  const std::vector<std::pair<std::string, double>> files = {{"students001", -1},
+                                                             {"crowds_zara01", 0.035},
+                                                             {"crowds_zara02", 0.044},
+                                                             {"biwi_hotel", 0.005},
+                                                             {"uni_examples", 0.010}};
+  for (const auto& [name, before] : files) {
+    const std::string path = data + "/crowd/eth_ucy/" + name + ".txt";
+    REQUIRE_REAL_FILE(path);
+    sim::CrowdClip clip;
+    REQUIRE(sim::load_eth_ucy(path, {}, &clip, nullptr));
+    sim::RealEvalParams p = sim::default_real_eval_params();
+    sim::RealEvalResult r;
+    const sim::Status s = sim::evaluate_real(clip, p, &r);
+    INFO(name << ": " << s.message() << " ours " << r.representation_error << ", constant velocity "
+              << r.constant_velocity_error << ", wins " << r.wins << "/" << r.windows.size());
+    REQUIRE(s);
+    CHECK(r.representation_error < r.constant_velocity_error);
+    if (before > 0) CHECK(r.representation_error <= 1.1 * before);
+    // Forecast mode runs on every window and gives finite figures for all three predictors.
+    p.mode = sim::RealEvalMode::kForecast;
+    sim::RealEvalResult f;
+    REQUIRE(sim::evaluate_real(clip, p, &f));
+    CHECK(std::isfinite(f.representation_error));
+    CHECK(f.constant_velocity_error > 0);
+    CHECK(f.orca_error >= 0);
+    for (const auto& w : f.windows) CHECK(std::isfinite(w.orca_error));
+  }
 }
 
 TEST_CASE("Real-data check rejects bad settings and short clips", "[clip]") {

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -25,6 +26,7 @@
 #include "commands.h"
 #include "sim/file_io.h"
 #include "sim/gmm.h"
+#include "sim/motion.h"
 
 namespace crowdctl {
 namespace {
@@ -146,6 +148,106 @@ std::vector<double> time_ms(int repeats, F&& f) {
   throw CLI::RuntimeError(1);
 }
 
+/// Runs the reference (bench/gmm_sklearn.py) on X: one fit of K = k_fit and a sweep
+/// K = 1..k_max, each from our initial model of restart 0. Returns its JSON, or sets *error.
+nlohmann::json run_reference(const GmmBenchOptions& o, const Eigen::MatrixXd& X,
+                             const sim::GmmParams& gp, int k_fit, int k_max,
+                             const std::function<void(const std::string&)>& progress,
+                             std::string* error, std::string* script_out) {
+  nlohmann::json ref;
+  std::string& ref_error = *error;
+  const std::string script = locate_script(o.script);
+  *script_out = script;
+  std::error_code ec;
+  const auto dir =
+      std::filesystem::temp_directory_path(ec) / ("crowdctl-bench-gmm-" + std::to_string(getpid()));
+  if (script.empty()) {
+    ref_error = "reference script bench/gmm_sklearn.py not found (use --reference-script)";
+  } else if (!std::filesystem::exists(o.python, ec)) {
+    ref_error = "python interpreter " + o.python +
+                " not found (scikit-learn 1.2.1 needs "
+                "Debian's python3-sklearn under /usr/bin/python3)";
+  } else {
+    std::filesystem::create_directories(dir, ec);
+    const auto pts = dir / "points.csv", init = dir / "init.json";
+    std::string points_text;
+    char num[32];
+    for (Eigen::Index i = 0; i < X.rows(); ++i) {
+      for (Eigen::Index c = 0; c < X.cols(); ++c) {
+        std::snprintf(num, sizeof num, c + 1 < X.cols() ? "%.17g " : "%.17g\n", X(i, c));
+        points_text += num;
+      }
+    }
+    nlohmann::json cfg;
+    cfg["tol"] = gp.tol;
+    cfg["reg_covar"] = gp.reg_covar;
+    cfg["max_iter"] = gp.max_iter;
+    cfg["repeats"] = o.repeats;
+    sim::Gmm g0;
+    sim::GmmParams pf = gp;
+    pf.k = k_fit;
+    (void)sim::gmm_initial_model(X, {}, pf, 0, &g0);
+    cfg["fit"] = model_json(g0);
+    cfg["sweep"] = nlohmann::json::array();
+    for (int k = 1; k <= k_max; ++k) {
+      sim::GmmParams p = gp;
+      p.k = k;
+      (void)sim::gmm_initial_model(X, {}, p, 0, &g0);
+      cfg["sweep"].push_back(model_json(g0));
+    }
+    // The reference's inputs: a cut file (full disk) would give it other points, so a failed
+    // write is the reference's error, not a silent difference.
+    sim::Status ws = sim::write_file_atomic(pts.string(), points_text);
+    if (ws) ws = sim::write_file_atomic(init.string(), cfg.dump());
+    if (!ws) {
+      ref_error = ws.message();
+    } else {
+      progress("reference: " + o.python + " " + script);
+      std::string out;
+      const int rc = run_capture({o.python, script, pts.string(), init.string()}, &out);
+      try {
+        ref = nlohmann::json::parse(out);
+        if (ref.contains("error")) ref_error = ref["error"].get<std::string>();
+      } catch (const std::exception&) {
+        ref_error = "reference script failed (exit " + std::to_string(rc) + "), output: " + out;
+      }
+      if (rc != 0 && ref_error.empty()) ref_error = "reference exited with " + std::to_string(rc);
+    }
+    std::filesystem::remove_all(dir, ec);
+  }
+  return ref;
+}
+
+/// Phase-space points of a synthetic dense crowd: 50 people on an interleaved lattice 0.8 m
+/// apart walking in four headings (east, west, north, south; 1.2-1.4 m/s, deterministic
+/// wobble) for 8 s sampled every 0.4 s, as the phase-space grouping builds them
+/// (velocity_time 8 s, 8 key frames: 400 4-D points). Also returns the clip.
+Eigen::MatrixXd phase_bench_points(sim::CrowdClip* clip, const sim::MotionFitParams& fp) {
+  clip->name = clip->label = "synthetic_four_flows";
+  clip->duration = 8;
+  for (int k = 0; k < 50; ++k) {
+    sim::Track tr;
+    tr.id = k;
+    const double x0 = 0.8 * (k % 7), y0 = 0.8 * (k / 7);
+    const double sp = 1.3 + 0.1 * std::sin(2.3 * k);
+    const double hx[4] = {1, -1, 0, 0}, hy[4] = {0, 0, 1, -1};
+    for (int i = 0; i <= 20; ++i) {
+      const double t = 0.4 * i;
+      tr.t.push_back(t);
+      tr.p.push_back({x0 + sp * hx[k % 4] * t + 0.05 * std::sin(0.9 * t + k),
+                      y0 + sp * hy[k % 4] * t + 0.05 * std::cos(0.7 * t + k)});
+    }
+    clip->tracks.push_back(tr);
+  }
+  std::vector<double> rows;
+  if (sim::Status s = sim::phase_space_points(*clip, fp, &rows); !s) bench_fail(s.message());
+  const Eigen::Index n = static_cast<Eigen::Index>(rows.size() / 4);
+  Eigen::MatrixXd X(n, 4);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int c = 0; c < 4; ++c) X(i, c) = rows[static_cast<size_t>(i) * 4 + c];
+  return X;
+}
+
 void run_gmm_bench(const GmmBenchOptions& o) {
   auto progress = [&](const std::string& s) {
     if (!o.quiet) std::cerr << "[bench gmm] " << s << "\n";
@@ -180,63 +282,9 @@ void run_gmm_bench(const GmmBenchOptions& o) {
     per_k.push_back(g);
   }
 
-  // Reference.
   nlohmann::json ref;
-  std::string ref_error;
-  const std::string script = locate_script(o.script);
-  std::error_code ec;
-  const auto dir =
-      std::filesystem::temp_directory_path(ec) / ("crowdctl-bench-gmm-" + std::to_string(getpid()));
-  if (script.empty()) {
-    ref_error = "reference script bench/gmm_sklearn.py not found (use --reference-script)";
-  } else if (!std::filesystem::exists(o.python, ec)) {
-    ref_error = "python interpreter " + o.python +
-                " not found (scikit-learn 1.2.1 needs "
-                "Debian's python3-sklearn under /usr/bin/python3)";
-  } else {
-    std::filesystem::create_directories(dir, ec);
-    const auto pts = dir / "points.csv", init = dir / "init.json";
-    std::string points_text;
-    char line[64];
-    for (Eigen::Index i = 0; i < X.rows(); ++i) {
-      std::snprintf(line, sizeof line, "%.17g %.17g\n", X(i, 0), X(i, 1));
-      points_text += line;
-    }
-    nlohmann::json cfg;
-    cfg["tol"] = gp.tol;
-    cfg["reg_covar"] = gp.reg_covar;
-    cfg["max_iter"] = gp.max_iter;
-    cfg["repeats"] = o.repeats;
-    sim::Gmm g0;
-    (void)sim::gmm_initial_model(X, {}, gp, 0, &g0);
-    cfg["fit"] = model_json(g0);
-    cfg["sweep"] = nlohmann::json::array();
-    for (int k = 1; k <= o.k_max; ++k) {
-      sim::GmmParams p = gp;
-      p.k = k;
-      (void)sim::gmm_initial_model(X, {}, p, 0, &g0);
-      cfg["sweep"].push_back(model_json(g0));
-    }
-    // The reference's inputs: a cut file (full disk) would give it other points, so a failed
-    // write is the reference's error, not a silent difference.
-    sim::Status ws = sim::write_file_atomic(pts.string(), points_text);
-    if (ws) ws = sim::write_file_atomic(init.string(), cfg.dump());
-    if (!ws) {
-      ref_error = ws.message();
-    } else {
-      progress("reference: " + o.python + " " + script);
-      std::string out;
-      const int rc = run_capture({o.python, script, pts.string(), init.string()}, &out);
-      try {
-        ref = nlohmann::json::parse(out);
-        if (ref.contains("error")) ref_error = ref["error"].get<std::string>();
-      } catch (const std::exception&) {
-        ref_error = "reference script failed (exit " + std::to_string(rc) + "), output: " + out;
-      }
-      if (rc != 0 && ref_error.empty()) ref_error = "reference exited with " + std::to_string(rc);
-    }
-    std::filesystem::remove_all(dir, ec);
-  }
+  std::string ref_error, script;
+  ref = run_reference(o, X, gp, o.k, o.k_max, progress, &ref_error, &script);
   const bool have_ref = ref_error.empty();
 
   const double ours_fit = median(fit_t), ours_sweep = median(sweep_t);
@@ -311,6 +359,69 @@ void run_gmm_bench(const GmmBenchOptions& o) {
     j["reference"]["error"] = ref_error;
   }
 
+  // The phase-space grouping's mixture work (4-D, 400 points) and the whole motion fit.
+  sim::MotionFitParams fp;
+  fp.grouping = sim::MotionGrouping::kPhaseSpace;
+  fp.steps = 21;
+  fp.max_groups = 12;
+  fp.velocity_time = 8;
+  fp.key_frames = 8;
+  sim::CrowdClip pclip;
+  const Eigen::MatrixXd P = phase_bench_points(&pclip, fp);
+  sim::GmmParams pg;
+  pg.k = 4;
+  pg.tol = 1e-3;
+  pg.reg_covar = fp.group_noise * fp.group_noise;
+  pg.max_iter = 200;
+  pg.restarts = 1;
+  pg.seed = o.seed;
+  progress("ours: phase-space fit K=4 and BIC sweep K=1..12 x " + std::to_string(o.repeats));
+  sim::Gmm pfit;
+  if (sim::Status s = sim::fit_gmm(P, {}, pg, &pfit); !s) bench_fail(s.message());
+  const double p_fit_ms = median(time_ms(o.repeats, [&] { (void)sim::fit_gmm(P, {}, pg, &pfit); }));
+  sim::GmmSelection psel;
+  if (sim::Status s = sim::select_gmm(P, {}, 1, 12, pg, sim::Criterion::BIC, &psel); !s)
+    bench_fail(s.message());
+  const double p_sweep_ms = median(time_ms(
+      o.repeats, [&] { (void)sim::select_gmm(P, {}, 1, 12, pg, sim::Criterion::BIC, &psel); }));
+  sim::CrowdMotion pm;
+  if (sim::Status s = sim::fit_crowd_motion(pclip, fp, &pm); !s) bench_fail(s.message());
+  const double p_motion_ms =
+      median(time_ms(o.repeats, [&] { (void)sim::fit_crowd_motion(pclip, fp, &pm); }));
+  std::string perr, pscript;
+  const nlohmann::json pref = run_reference(o, P, pg, 4, 12, progress, &perr, &pscript);
+  const bool have_pref = perr.empty();
+  nlohmann::json ph;
+  ph["data"] = "synthetic: 50 people in four interleaved flows, 8 s, 400 4-D phase-space points";
+  ph["settings"] = {{"covariance", "full"},
+                    {"tol", pg.tol},
+                    {"reg_covar", pg.reg_covar},
+                    {"max_iter", pg.max_iter},
+                    {"n_init", 1}};
+  ph["motion_fit_ms"] = p_motion_ms;
+  ph["motion_fit_groups"] = pm.num_groups();
+  ph["motion_fit_target_ms"] = 20;
+  ph["fit"] = {{"ours_ms", p_fit_ms}, {"ours_loglik", pfit.mean_log_likelihood}};
+  ph["sweep"] = {{"ours_ms", p_sweep_ms},
+                 {"ours_loglik", psel.best.mean_log_likelihood},
+                 {"ours_best_k", psel.best.k()}};
+  if (have_pref) {
+    for (const char* key : {"fit", "sweep"}) {
+      const auto& r = pref[key];
+      const double rms = r["ms_median"].get<double>();
+      const double rll =
+          r.contains("best_loglik") ? r["best_loglik"].get<double>() : r["loglik"].get<double>();
+      ph[key]["reference_ms"] = rms;
+      ph[key]["reference_loglik"] = rll;
+      ph[key]["ratio"] = ph[key]["ours_ms"].get<double>() / rms;
+      ph[key]["loglik_diff"] = std::abs(ph[key]["ours_loglik"].get<double>() - rll);
+    }
+    ph["sweep"]["reference_best_k"] = pref["sweep"]["best_k"];
+  } else {
+    ph["reference_error"] = perr;
+  }
+  j["phase_space"] = ph;
+
   if (o.json) {
     std::cout << j.dump(2) << "\n";
     return;
@@ -342,6 +453,25 @@ void run_gmm_bench(const GmmBenchOptions& o) {
   std::printf("                 best K by BIC: ours %d", sel.best.k());
   if (have_ref) std::printf(", reference %d", ref["sweep"]["best_k"].get<int>());
   std::printf("\n");
+  std::printf("phase space (%s):\n", ph["data"].get<std::string>().c_str());
+  for (const char* key : {"fit", "sweep"}) {
+    const auto& r = ph[key];
+    std::printf("%-16s ours %8.3f ms", key[0] == 'f' ? "fit K=4" : "BIC sweep 1..12",
+                r["ours_ms"].get<double>());
+    if (have_pref)
+      std::printf("  reference %8.3f ms  ratio %.3f  loglik ours %.6f ref %.6f (|diff| %.2g)",
+                  r["reference_ms"].get<double>(), r["ratio"].get<double>(),
+                  r["ours_loglik"].get<double>(), r["reference_loglik"].get<double>(),
+                  r["loglik_diff"].get<double>());
+    std::printf("\n");
+  }
+  std::printf("                 best K by BIC: ours %d", psel.best.k());
+  if (have_pref) std::printf(", reference %d", pref["sweep"]["best_k"].get<int>());
+  std::printf(
+      "\nfit_crowd_motion (phase space, the whole feature): %.3f ms, %d groups (target "
+      "< 20 ms)\n",
+      p_motion_ms, pm.num_groups());
+  if (!have_pref) std::printf("phase-space reference unavailable: %s\n", perr.c_str());
   if (have_ref)
     std::printf("reference: %s\n", j["reference"]["implementation"].get<std::string>().c_str());
 }

@@ -179,67 +179,63 @@ void run_fit(const std::string& what, int agents, std::uint64_t seed, int steps,
 
 // [SECTION] clip evaluate (the real-data check)
 
-void run_evaluate(const std::string& file, double window_s, double stride, int max_windows,
-                  int max_groups, bool json) {
-  sim::CrowdClip clip;
-  if (sim::Status s = load_any_clip(file, 100, 1, &clip); !s) fail(s.message());
-  sim::RealEvalParams p = sim::default_real_eval_params();
-  p.window = window_s;
-  p.stride = stride;
-  p.max_windows = max_windows;
-  p.fit.max_groups = max_groups;
-  sim::RealEvalResult r;
-  auto progress = [&](int done, int total) {
-    std::fprintf(stderr, "\r  evaluating windows: %d/%d", done, total);
-    if (done == total) std::fprintf(stderr, "\n");
-  };
-  if (sim::Status s = sim::evaluate_real(clip, p, &r, progress); !s) fail(s.message());
+nlohmann::json eval_json(const sim::RealEvalParams& p, const sim::RealEvalResult& r) {
   const double ratio =
       r.constant_velocity_error > 0 ? r.representation_error / r.constant_velocity_error : 0;
-  if (json) {
-    nlohmann::json j;
-    j["file"] = file;
-    j["window"] = p.window;
-    j["stride"] = p.stride > 0 ? p.stride : p.window;
-    j["cv_fit_time"] = p.cv_fit_time;
-    j["max_groups"] = p.fit.max_groups;
-    j["windows"] = r.windows.size();
-    j["windows_skipped"] = r.windows_skipped;
-    j["representation_error"] = r.representation_error;
-    j["constant_velocity_error"] = r.constant_velocity_error;
-    j["ratio"] = ratio;
-    j["representation_median"] = r.representation_median;
-    j["constant_velocity_median"] = r.constant_velocity_median;
-    j["representation_final"] = r.representation_final;
-    j["constant_velocity_final"] = r.constant_velocity_final;
-    j["wins"] = r.wins;
-    j["beats_baseline"] = r.representation_error < r.constant_velocity_error;
-    nlohmann::json per = nlohmann::json::array();
-    for (const auto& w : r.windows)
-      per.push_back({{"t0", w.t0},
-                     {"agents", w.agents},
-                     {"groups", w.groups},
-                     {"spread_end_m", w.spread_end},
-                     {"representation_error", w.representation_error},
-                     {"constant_velocity_error", w.constant_velocity_error},
-                     {"representation_final", w.representation_final},
-                     {"constant_velocity_final", w.constant_velocity_final},
-                     {"representation_error_m", w.representation_error_m},
-                     {"constant_velocity_error_m", w.constant_velocity_error_m}});
-    j["per_window"] = per;
-    std::cout << j.dump(1) << "\n";
-    return;
+  nlohmann::json j;
+  j["windows"] = r.windows.size();
+  j["windows_skipped"] = r.windows_skipped;
+  j["representation_error"] = r.representation_error;
+  j["constant_velocity_error"] = r.constant_velocity_error;
+  j["ratio"] = ratio;
+  j["representation_median"] = r.representation_median;
+  j["constant_velocity_median"] = r.constant_velocity_median;
+  j["representation_final"] = r.representation_final;
+  j["constant_velocity_final"] = r.constant_velocity_final;
+  j["wins"] = r.wins;
+  j["beats_baseline"] = r.representation_error < r.constant_velocity_error;
+  if (p.mode == sim::RealEvalMode::kForecast) {
+    j["orca_goal_error"] = r.orca_error;
+    j["wins_orca"] = r.wins_orca;
   }
+  nlohmann::json per = nlohmann::json::array();
+  for (const auto& w : r.windows) {
+    nlohmann::json e = {{"t0", w.t0},
+                        {"agents", w.agents},
+                        {"groups", w.groups},
+                        {"spread_end_m", w.spread_end},
+                        {"representation_error", w.representation_error},
+                        {"constant_velocity_error", w.constant_velocity_error},
+                        {"representation_final", w.representation_final},
+                        {"constant_velocity_final", w.constant_velocity_final},
+                        {"representation_error_m", w.representation_error_m},
+                        {"constant_velocity_error_m", w.constant_velocity_error_m}};
+    if (p.mode == sim::RealEvalMode::kForecast) e["orca_goal_error"] = w.orca_error;
+    per.push_back(e);
+  }
+  j["per_window"] = per;
+  return j;
+}
+
+void print_eval(const std::string& file, const sim::RealEvalParams& p,
+                const sim::RealEvalResult& r) {
+  const bool fc = p.mode == sim::RealEvalMode::kForecast;
+  const double ratio =
+      r.constant_velocity_error > 0 ? r.representation_error / r.constant_velocity_error : 0;
   std::printf(
-      "%s: %zu windows of %.1f s (%d skipped: fewer than %d characters present "
+      "%s [%s]: %zu windows of %.1f s (%d skipped: fewer than %d characters present "
       "throughout)\n",
-      file.c_str(), r.windows.size(), p.window, r.windows_skipped, p.min_agents);
-  std::printf("%8s %6s %6s %8s %10s %10s %10s %10s\n", "t0 [s]", "chars", "groups", "spread",
-              "ours", "const-vel", "ours[m]", "cv[m]");
-  for (const auto& w : r.windows)
-    std::printf("%8.1f %6d %6d %8.2f %10.3f %10.3f %10.3f %10.3f\n", w.t0, w.agents, w.groups,
+      file.c_str(), fc ? "forecast" : "reconstruct", r.windows.size(), p.window, r.windows_skipped,
+      p.min_agents);
+  std::printf("%8s %6s %6s %8s %10s %10s %10s %10s%s\n", "t0 [s]", "chars", "groups", "spread",
+              "ours", "const-vel", "ours[m]", "cv[m]", fc ? "  orca-goal" : "");
+  for (const auto& w : r.windows) {
+    std::printf("%8.1f %6d %6d %8.2f %10.3f %10.3f %10.3f %10.3f", w.t0, w.agents, w.groups,
                 w.spread_end, w.representation_error, w.constant_velocity_error,
                 w.representation_error_m, w.constant_velocity_error_m);
+    if (fc) std::printf(" %10.3f", w.orca_error);
+    std::printf("\n");
+  }
   std::printf(
       "mean error / spread at window end:  ours %.3f  constant velocity %.3f  (ratio %.2f)\n"
       "median:                             ours %.3f  constant velocity %.3f\n"
@@ -248,6 +244,48 @@ void run_evaluate(const std::string& file, double window_s, double stride, int m
       r.representation_error, r.constant_velocity_error, ratio, r.representation_median,
       r.constant_velocity_median, r.representation_final, r.constant_velocity_final, r.wins,
       r.windows.size());
+  if (fc)
+    std::printf("ORCA toward the true end point: %.3f (ours better in %d of %zu windows)\n",
+                r.orca_error, r.wins_orca, r.windows.size());
+}
+
+void run_evaluate(const std::string& file, double window_s, double stride, int max_windows,
+                  int max_groups, const std::string& mode, const std::string& grouping, bool json) {
+  sim::CrowdClip clip;
+  if (sim::Status s = load_any_clip(file, 100, 1, &clip); !s) fail(s.message());
+  sim::RealEvalParams p = sim::default_real_eval_params();
+  p.window = window_s;
+  p.stride = stride;
+  p.max_windows = max_windows;
+  p.fit.max_groups = max_groups;
+  p.fit.grouping = grouping == "trajectory" ? sim::MotionGrouping::kTrajectory
+                                            : sim::MotionGrouping::kPhaseSpace;
+  std::vector<sim::RealEvalMode> modes;
+  if (mode != "forecast") modes.push_back(sim::RealEvalMode::kReconstruct);
+  if (mode != "reconstruct") modes.push_back(sim::RealEvalMode::kForecast);
+  nlohmann::json j;
+  j["file"] = file;
+  j["window"] = p.window;
+  j["stride"] = p.stride > 0 ? p.stride : p.window;
+  j["cv_fit_time"] = p.cv_fit_time;
+  j["max_groups"] = p.fit.max_groups;
+  j["grouping"] = grouping;
+  j["velocity_time"] = p.fit.velocity_time;
+  for (sim::RealEvalMode m : modes) {
+    p.mode = m;
+    const char* name = m == sim::RealEvalMode::kForecast ? "forecast" : "reconstruct";
+    sim::RealEvalResult r;
+    auto progress = [&](int done, int total) {
+      std::fprintf(stderr, "\r  %s: windows %d/%d", name, done, total);
+      if (done == total) std::fprintf(stderr, "\n");
+    };
+    if (sim::Status s = sim::evaluate_real(clip, p, &r, progress); !s) fail(s.message());
+    if (json)
+      j[name] = eval_json(p, r);
+    else
+      print_eval(file, p, r);
+  }
+  if (json) std::cout << j.dump(1) << "\n";
 }
 
 }  // namespace
@@ -304,7 +342,8 @@ void register_clip(CLI::App& app) {
         "the window end");
     static std::string file;
     static double window_s = 8, stride = 0;
-    static int max_windows = 0, max_groups = 4;
+    static int max_windows = 0, max_groups = 12;
+    static std::string mode = "reconstruct", grouping = "phase";
     static bool json = false;
     c->add_option("file", file, "ETH/UCY text file (frame_id ped_id x y) or .json clip")
         ->required();
@@ -314,12 +353,23 @@ void register_clip(CLI::App& app) {
         ->check(cli::Real(0, 3600, "s"));
     c->add_option("--max-windows", max_windows, "Evaluate at most N windows; 0 = all")
         ->check(cli::Integer<int>(0));
-    c->add_option("--max-groups", max_groups, "Largest group count of the fitted motion [1, 8]")
-        ->check(cli::Integer(1, 8));
+    c->add_option("--max-groups", max_groups,
+                  "Largest group count of the fitted motion [1, 16]; BIC picks the count")
+        ->check(cli::Integer(1, sim::kMaxFitGroups));
+    c->add_option("--mode", mode,
+                  "reconstruct (fit the whole window), forecast (fit the first half, predict "
+                  "the second) or both")
+        ->check(CLI::IsMember({"reconstruct", "forecast", "both"}));
+    c->add_option("--grouping", grouping,
+                  "phase (position and velocity, the default) or trajectory (the authored "
+                  "clips' rule)")
+        ->check(CLI::IsMember({"phase", "trajectory"}));
     c->add_flag("--json", json,
-                "Print JSON: windows, representation_error, "
-                "constant_velocity_error, per-window figures");
-    c->callback([] { run_evaluate(file, window_s, stride, max_windows, max_groups, json); });
+                "Print JSON: per mode (reconstruct / forecast) windows, representation_error, "
+                "constant_velocity_error, orca_goal_error (forecast), per-window figures");
+    c->callback([] {
+      run_evaluate(file, window_s, stride, max_windows, max_groups, mode, grouping, json);
+    });
   }
   register_clip_figures(*clip);
 }

@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "content/library.h"
 #include "sim/clip.h"
+#include "sim/clip_eval.h"
 #include "sim/crowd.h"
 #include "sim/file_io.h"
 #include "sim/motion.h"
@@ -37,11 +38,12 @@ namespace {
 struct Rgb {
   double r, g, b;
 };
-const Rgb kPalette[8] = {{0.12, 0.47, 0.71}, {0.90, 0.45, 0.05}, {0.17, 0.60, 0.17},
-                         {0.80, 0.15, 0.16}, {0.55, 0.38, 0.74}, {0.55, 0.34, 0.29},
-                         {0.85, 0.40, 0.72}, {0.45, 0.45, 0.45}};
+const Rgb kPalette[12] = {{0.12, 0.47, 0.71}, {0.90, 0.45, 0.05}, {0.17, 0.60, 0.17},
+                          {0.80, 0.15, 0.16}, {0.55, 0.38, 0.74}, {0.55, 0.34, 0.29},
+                          {0.85, 0.40, 0.72}, {0.45, 0.45, 0.45}, {0.70, 0.70, 0.10},
+                          {0.09, 0.75, 0.81}, {0.10, 0.20, 0.50}, {0.50, 0.05, 0.30}};
 Rgb group_colour(int g) {
-  return g < 0 ? Rgb{0.6, 0.6, 0.6} : kPalette[g % 8];
+  return g < 0 ? Rgb{0.6, 0.6, 0.6} : kPalette[g % 12];
 }
 void set(cairo_t* cr, Rgb c, double a = 1) {
   cairo_set_source_rgba(cr, c.r, c.g, c.b, a);
@@ -174,7 +176,8 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
 
 void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& clip,
                       const sim::CrowdMotion& m, const std::vector<int>& assign,
-                      const sim::CrowdFrame& frame, bool synthetic) {
+                      const sim::CrowdFrame& frame, bool synthetic,
+                      const std::vector<std::vector<sim::Vec2>>& recon = {}) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
   const double legend_w = 250, left = 30, top = 78, bottom = 30;
@@ -220,6 +223,41 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
     cairo_stroke(cr);
     cairo_new_path(cr);
     cairo_arc(cr, v.px(tr.p.back().x), v.py(tr.p.back().y), dot, 0, 2 * M_PI);
+    cairo_fill(cr);
+  }
+  // The reconstruction (the simulator playing the fitted motion): thin dashed black paths.
+  if (!recon.empty()) {
+    const double dash[] = {4.0, 3.0};
+    cairo_set_dash(cr, dash, 2, 0);
+    cairo_set_source_rgba(cr, 0, 0, 0, 0.75);
+    cairo_set_line_width(cr, 0.9);
+    for (const auto& path : recon) {
+      cairo_new_path(cr);
+      for (const auto& p : path) cairo_line_to(cr, v.px(p.x), v.py(p.y));
+      cairo_stroke(cr);
+    }
+    cairo_set_dash(cr, nullptr, 0, 0);
+  }
+  // Each group's start velocity: an arrow from its start mean, 2 s long.
+  for (int g = 0; g < m.num_groups() && m.steps >= 2; ++g) {
+    const auto& st = m.groups[g].steps;
+    const sim::Vec2 p0 = frame.to_world(st[0].mean);
+    const sim::Vec2 vel = (frame.to_world(st[1].mean) - p0) * ((m.steps - 1) / m.duration);
+    const sim::Vec2 p1 = p0 + vel * 2.0;
+    if (sim::length(p1 - p0) * v.sx < 3) continue;
+    set(cr, group_colour(g), 1.0);
+    cairo_set_line_width(cr, 2.5);
+    cairo_new_path(cr);
+    cairo_move_to(cr, v.px(p0.x), v.py(p0.y));
+    cairo_line_to(cr, v.px(p1.x), v.py(p1.y));
+    cairo_stroke(cr);
+    const double a = std::atan2(-(p1.y - p0.y), p1.x - p0.x);
+    const double x = v.px(p1.x), y = v.py(p1.y), L = 9;
+    cairo_new_path(cr);
+    cairo_move_to(cr, x, y);
+    cairo_line_to(cr, x - L * std::cos(a - 0.5), y - L * std::sin(a - 0.5));
+    cairo_line_to(cr, x - L * std::cos(a + 0.5), y - L * std::sin(a + 0.5));
+    cairo_close_path(cr);
     cairo_fill(cr);
   }
   // Covariance ellipses over time (2 sigma) and the group mean paths.
@@ -276,8 +314,9 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
            (synthetic ? "synthetic clip from the project's library" : "source: " + clip.provenance),
        13, false, 0.35);
   text(cr, left, 68,
-       "trajectories coloured by group; ellipses: 2-sigma of each group over time "
-       "(darker = later); thick line: group mean",
+       std::string("trajectories coloured by group; ellipses: 2-sigma of each group over time "
+                   "(darker = later); thick line: group mean") +
+           (recon.empty() ? "" : "; arrows: group start velocity x 2 s; dashed: reconstruction"),
        11, false, 0.45);
   double lx = W - legend_w, ly = top + 10;
   text(cr, lx, ly, "Groups", 14, true);
@@ -322,15 +361,39 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
 }
 
 void run_draw(const std::string& what, int agents, std::uint64_t seed, const std::string& prefix,
-              int width, int height) {
+              int width, int height, double t0, double window_s) {
   sim::CrowdClip clip;
   if (sim::Status s = load_any_clip(what, agents, seed, &clip); !s) fail(s.message());
   const bool synthetic = clip.provenance.rfind("content::", 0) == 0;
   sim::MotionFitParams fp;
+  std::vector<std::vector<sim::Vec2>> recon;
+  const sim::RealEvalParams ep = sim::default_real_eval_params();
+  if (t0 >= 0) {  // one evaluation window: its characters, phase-space groups, reconstruction
+    if (t0 + window_s > clip.duration + 1e-9)
+      fail(what + ": --t0 " + std::to_string(t0) + " + --window " + std::to_string(window_s) +
+           " s is past the clip's end (" + std::to_string(clip.duration) + " s)");
+    const std::string name = clip.name;
+    clip = sim::present_window(clip, t0, t0 + window_s, ep.max_gap);
+    if (clip.tracks.size() < 2)
+      fail(what + ": fewer than 2 characters are present throughout the window at " +
+           std::to_string(t0) + " s");
+    clip.name = name + fmt(" [%.1f, %.1f] s", t0, t0 + window_s);
+    fp = ep.fit;
+    fp.steps = std::clamp(static_cast<int>(std::lround(window_s / 0.4)) + 1, 2, 256);
+    fp.trajectory_samples = std::min(fp.trajectory_samples, fp.steps);
+  }
   sim::CrowdMotion m;
   std::vector<int> assign;
   if (sim::Status s = sim::fit_crowd_motion(clip, fp, &m, &assign); !s) fail(s.message());
   const sim::CrowdFrame frame = sim::start_frame(clip);
+  if (t0 >= 0) {
+    const sim::ResampledClip real = sim::resample(clip, fp.steps);
+    const double edt = window_s / (fp.steps - 1);
+    const int kv = std::clamp(static_cast<int>(std::lround(ep.cv_fit_time / edt)), 1, fp.steps - 1);
+    std::vector<sim::Vec2> vel0;
+    for (const auto& p : real.pos) vel0.push_back((p[kv] - p[0]) / (kv * edt));
+    if (sim::Status s = sim::play_motion_on(real, vel0, m, ep, &recon); !s) fail(s.message());
+  }
   const std::string png = prefix + ".png", svg = prefix + ".svg";
   for (const std::string& out : {png, svg})
     if (sim::Status s = sim::check_output_not_input(out, {what}, "--out"); !s) fail(s.message());
@@ -341,7 +404,7 @@ void run_draw(const std::string& what, int agents, std::uint64_t seed, const std
   {
     cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height);
     cairo_t* cr = cairo_create(surf);
-    draw_clip_figure(cr, width, height, clip, m, assign, frame, synthetic);
+    draw_clip_figure(cr, width, height, clip, m, assign, frame, synthetic, recon);
     cairo_destroy(cr);
     const cairo_status_t st = cairo_surface_write_to_png(surf, png_file.temp_path().c_str());
     cairo_surface_destroy(surf);
@@ -351,7 +414,7 @@ void run_draw(const std::string& what, int agents, std::uint64_t seed, const std
   {
     cairo_surface_t* surf = cairo_svg_surface_create(svg_file.temp_path().c_str(), width, height);
     cairo_t* cr = cairo_create(surf);
-    draw_clip_figure(cr, width, height, clip, m, assign, frame, synthetic);
+    draw_clip_figure(cr, width, height, clip, m, assign, frame, synthetic, recon);
     cairo_destroy(cr);
     cairo_surface_finish(surf);
     const cairo_status_t st = cairo_surface_status(surf);
@@ -546,7 +609,14 @@ void register_clip_figures(CLI::App& clip) {
     c->add_option("--width", width, "Figure width, px [400, 4000]")->check(cli::Integer(400, 4000));
     c->add_option("--height", height, "Figure height, px [300, 4000]")
         ->check(cli::Integer(300, 4000));
-    c->callback([] { run_draw(what, agents, seed, prefix, width, height); });
+    static double t0 = -1, window_s = 8;
+    c->add_option("--t0", t0,
+                  "Draw one evaluation window starting here, s (its characters present "
+                  "throughout, phase-space groups, the reconstruction); < 0 = the whole clip")
+        ->check(cli::Real(-1, 1e6, "s"));
+    c->add_option("--window", window_s, "Window length with --t0, s")
+        ->check(cli::Real(0.8, 3600, "s"));
+    c->callback([] { run_draw(what, agents, seed, prefix, width, height, t0, window_s); });
   }
   {
     auto* c = clip.add_subcommand(

@@ -12,8 +12,19 @@
 
 namespace sim {
 
+/// What the real-data evaluation measures (docs/sim-clips.md).
+enum class RealEvalMode {
+  /// Fit on the whole window, play it from the window's first frame (how much of the real
+  /// motion the feature keeps).
+  kReconstruct,
+  /// Fit on the window's first half, play that motion from the middle frame on the second
+  /// half (a forecast); also compared with plain ORCA toward each person's true end point.
+  kForecast,
+};
+
 /// Settings of the real-data evaluation. Units: seconds, metres.
 struct RealEvalParams {
+  RealEvalMode mode = RealEvalMode::kReconstruct;
   double window = 8.0;       ///< window length, s [> 0]; usually 8
   double stride = 0;         ///< s between window starts [>= 0]; 0 = window (no overlap)
   double cv_fit_time = 0.8;  ///< s from the window start used to estimate the baseline's
@@ -44,6 +55,8 @@ struct RealEvalWindow {
   double constant_velocity_final = 0;    ///< baseline at the last frame, normalised
   double representation_error_m = 0;     ///< ours, mean over frames, metres
   double constant_velocity_error_m = 0;  ///< baseline, metres
+  double orca_error = -1;                ///< forecast: ORCA toward the true end, normalised
+                                         ///< (-1 in reconstruct mode)
 };
 
 struct RealEvalResult {
@@ -55,14 +68,28 @@ struct RealEvalResult {
   double constant_velocity_final = 0;
   double representation_median = 0;
   double constant_velocity_median = 0;
-  int wins = 0;  ///< windows where ours < baseline
+  int wins = 0;            ///< windows where ours < baseline
+  double orca_error = -1;  ///< forecast: mean over windows of RealEvalWindow::orca_error
+  int wins_orca = 0;       ///< forecast: windows where ours < ORCA toward the true end
 };
 
-/// Cuts `clip` into windows, and on each: keeps the characters present throughout (first
-/// sample at or before the window start, last at or after its end, no gap > max_gap), fits
-/// the crowd motion on them, puts a CrowdSim crowd at their real first-frame positions,
-/// commands it with the fitted motion, steps it, and compares with the real positions and
-/// with each person continuing the velocity of its first cv_fit_time seconds.
+/// The characters of `clip` present throughout [t0, t1] (first sample at or before t0, last at
+/// or after t1, no gap longer than max_gap s inside), cut to the window, times shifted to 0.
+CrowdClip present_window(const CrowdClip& clip, double t0, double t1, double max_gap);
+
+/// Plays `motion` on a CrowdSim crowd (params.sim, params.command) put at the characters'
+/// first positions of `real` with the velocities `vel0` (m/s), stepping params.dt, and returns
+/// each agent's position at every step of `real` (paths[c][i]): the reconstruction mode of
+/// evaluate_real, for figures.
+Status play_motion_on(const ResampledClip& real, const std::vector<Vec2>& vel0,
+                      const CrowdMotion& motion, const RealEvalParams& params,
+                      std::vector<std::vector<Vec2>>* paths);
+
+/// Cuts `clip` into windows, and on each (reconstruct mode; forecast: docs/sim-clips.md): keeps the
+/// characters present throughout (first sample at or before the window start, last at or after its
+/// end, no gap > max_gap), fits the crowd motion on them, puts a CrowdSim crowd at their real
+/// first-frame positions, commands it with the fitted motion, steps it, and compares with the real
+/// positions and with each person continuing the velocity of its first cv_fit_time seconds.
 /// `progress` (may be empty) is called with (windows done, windows total).
 Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
                      const std::function<void(int, int)>& progress = {});

@@ -39,8 +39,12 @@ struct CrowdSimDef {
   int separation_iters = 64;       ///< at most this many positional passes pushing overlapping
                                    ///< agents apart after each sub-step (stops early once overlaps
                                    ///< are < 0.2 % of 2 radius) [0, 64]; 0 = pure ORCA
-  double assign_end_weight = 0.25;  ///< assignment cost = |x - group start| + this * |x - group
-                                    ///< end| (breaks ties for splits from one blob) [>= 0]
+  double assign_end_weight = 0.25;    ///< assignment cost = |x - group start| + this * |x - group
+                                      ///< end| (breaks ties for splits from one blob) [>= 0]
+  double assign_velocity_time = 1.0;  ///< s [0, 10]: the assignment cost also adds this * |agent
+                                      ///< velocity - group start velocity| (an agent walking
+                                      ///< east joins the eastward flow beside it); a crowd at
+                                      ///< rest assigns as without it; 0 = positions only
   double list_skin = -1;      ///< extra radius of the candidate lists kept between sub-steps, m
                               ///< [0, 0.3 * neighbor_dist]; < 0 = that maximum. Speed only: the
                               ///< results are the same bits for every value (0 = search every step)
@@ -101,6 +105,10 @@ class CrowdSim {
   /// How many times agents re-planned their own way (stuck with a wall, not only other
   /// agents, between them and their target) since construction.
   long replans() const;
+
+  /// Sets one agent's current velocity (m/s, capped at max_speed; non-finite ignored), e.g. to
+  /// start a crowd in motion. Its command and target are unchanged.
+  void set_velocity(int agent, Vec2 v);
 
   /// Direct goal for one agent (walks straight at max speed, stops there). Clears its command.
   void set_goal(int agent, Vec2 goal);

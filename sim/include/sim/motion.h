@@ -52,10 +52,23 @@ struct CrowdMotion {
   bool valid() const;
 };
 
+/// How fit_crowd_motion groups the characters (docs/sim-representation.md).
+enum class MotionGrouping {
+  /// GMM over each character's displacement trajectory, BIC + gap test: groups are distinct
+  /// motions (splits, flanks). Suits authored clips, whose characters start in one blob.
+  kTrajectory,
+  /// GMM over phase space (position and scaled velocity) at key frames, k by BIC: groups may
+  /// overlap in space when their headings differ (counter-flows). Suits real, dense crowds.
+  kPhaseSpace,
+};
+
+/// Largest group count a fit may produce (bounds the feature's size).
+constexpr int kMaxFitGroups = 16;
+
 /// Settings for fitting a crowd motion to a clip.
 struct MotionFitParams {
   int steps = 16;              ///< normalised time steps [2, 256]
-  int max_groups = 4;          ///< largest group count tried by BIC [1, 8]
+  int max_groups = 4;          ///< largest group count tried by BIC [1, kMaxFitGroups]
   int trajectory_samples = 8;  ///< samples per trajectory used for grouping [2, steps]
   double min_cov = 1e-3;       ///< covariance floor in local units^2 [> 0]
   std::uint64_t seed = 1;      ///< deterministic for a given seed
@@ -68,6 +81,14 @@ struct MotionFitParams {
   /// ... and by at least this multiple of the typical nearest-neighbour distance inside the
   /// group [>= 0], so a continuous spread of motions (expand, rotate, noise) stays one group.
   double gap_ratio = 1.5;
+  MotionGrouping grouping = MotionGrouping::kTrajectory;  ///< grouping rule
+  /// Phase space only: velocity is turned into position units by multiplying it by this time,
+  /// s [0.1, 60]: two characters whose velocities differ by dv are as far apart as two standing
+  /// dv * velocity_time apart. Usually a few seconds (the window's length or half of it).
+  double velocity_time = 8.0;
+  /// Phase space only: key frames per character (evenly spaced steps, each a phase point)
+  /// [2, steps]; clamped to steps.
+  int key_frames = 8;
 };
 
 /// Groups the clip's characters by how they move (GMM over trajectories, k by BIC), then
@@ -76,6 +97,13 @@ struct MotionFitParams {
 /// `assignment` (may be null) receives the group index of each character of resample().
 Status fit_crowd_motion(const CrowdClip& clip, const MotionFitParams& params, CrowdMotion* out,
                         std::vector<int>* assignment = nullptr);
+
+/// The points the phase-space grouping fits: one row (x0, y0, velocity_time * v) in local
+/// units per character and key frame (row k * n + c; see docs/sim-representation.md), 4
+/// numbers per row, row-major. `characters` (may be null) receives n. For benchmarks; fails
+/// on bad input as the fit does.
+Status phase_space_points(const CrowdClip& clip, const MotionFitParams& params,
+                          std::vector<double>* points, int* characters = nullptr);
 
 /// The crowd frame of the clip's characters at its start.
 CrowdFrame start_frame(const CrowdClip& clip);
