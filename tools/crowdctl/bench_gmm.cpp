@@ -68,9 +68,16 @@ nlohmann::json model_json(const sim::Gmm& g) {
   j["k"] = g.k();
   j["weights"] = g.weights;
   nlohmann::json means = nlohmann::json::array(), covs = nlohmann::json::array();
-  for (int c = 0; c < g.k(); ++c) {
-    means.push_back({g.means[c](0), g.means[c](1)});
-    covs.push_back({{g.covs[c](0, 0), g.covs[c](0, 1)}, {g.covs[c](1, 0), g.covs[c](1, 1)}});
+  for (int c = 0; c < g.k(); ++c) {  // any dimension (2-D points, 4-D phase points)
+    nlohmann::json m = nlohmann::json::array(), cv = nlohmann::json::array();
+    for (int r = 0; r < g.dim; ++r) {
+      m.push_back(g.means[c](r));
+      nlohmann::json row = nlohmann::json::array();
+      for (int q = 0; q < g.dim; ++q) row.push_back(g.covs[c](r, q));
+      cv.push_back(row);
+    }
+    means.push_back(m);
+    covs.push_back(cv);
   }
   j["means"] = means;
   j["covariances"] = covs;
