@@ -1,7 +1,5 @@
 // Dense, multi-directional crowds: phase-space grouping, velocity-aware assignment.
-#include <algorithm>
 #include <catch2/catch.hpp>
-#include <chrono>
 #include <cmath>
 #include <vector>
 
@@ -91,20 +89,8 @@ TEST_CASE("Phase-space grouping separates counter-flows that start side by side"
   }
 }
 
-TEST_CASE("Phase-space fit of an 8 s window of 50 people is fast", "[motion][dense][perf]") {
-  const CrowdClip clip = counter_flow(50, 8.0);
-  std::vector<double> ms;
-  for (int r = 0; r < 5; ++r) {
-    CrowdMotion m;
-    const auto t0 = std::chrono::steady_clock::now();
-    REQUIRE(sim::fit_crowd_motion(clip, phase_params(), &m));
-    ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
-  std::sort(ms.begin(), ms.end());
-  INFO("median fit time " << ms[2] << " ms (target < 20 ms on an idle machine)");
-  CHECK(ms[2] < 60);  // three times the target: the machine is shared
-}
+// The fit time of an 8 s window of 50 people is a benchmark figure (`crowdctl bench gmm`, the
+// phase-space line), not a timed test: the machine is shared.
 
 TEST_CASE("Assignment keeps headings; a crowd at rest assigns as without velocity",
           "[crowd][assign][dense]") {
