@@ -17,6 +17,7 @@
 #include "control/default_db.h"
 #include "control/query.h"
 #include "control/touch.h"
+#include "scratch_dir.h"
 
 namespace game_test {
 
@@ -29,20 +30,8 @@ inline const std::string& game_binary() {
 }
 
 /// A scratch directory per test process, removed at exit (kept with CROWDCTL_KEEP_TEST_FILES).
-struct ScratchDir {
-  fs::path path;
-  ScratchDir() {
-    path = fs::temp_directory_path() / ("crowdctl_game_view_test_" + std::to_string(getpid()));
-    fs::create_directories(path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!std::getenv("CROWDCTL_KEEP_TEST_FILES")) fs::remove_all(path, ec);
-  }
-};
-
 inline fs::path tmp_dir() {
-  static ScratchDir dir;
+  static test_util::ScratchDir dir("crowdctl_game_view_test_");
   return dir.path;
 }
 
@@ -65,10 +54,7 @@ inline std::string q(const std::string& s) {
 }
 
 inline std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  return test_util::read_file(path);
 }
 
 /// Runs the game with `args`; returns its exit code (output in `log`).

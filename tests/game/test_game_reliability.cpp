@@ -16,6 +16,7 @@
 
 #include "control/touch.h"
 #include "game_test_util.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -24,28 +25,14 @@ namespace {
 const std::string kGameBin = CROWDCTL_BINARY_DIR "/game/crowdctl-game";
 const std::string kShipped = CROWDCTL_SOURCE_DIR "/game/replays/drag_east.touch.jsonl";
 
-struct Scratch {
-  fs::path path;
-  Scratch() {
-    path = fs::temp_directory_path() / ("crowdctl_game_rel_" + std::to_string(::getpid()));
-    fs::create_directories(path);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    if (!std::getenv("CROWDCTL_KEEP_TEST_FILES")) fs::remove_all(path, ec);
-  }
-};
-
 std::string scratch(const std::string& name) {
-  static Scratch dir;
+  static test_util::ScratchDir dir("crowdctl_game_rel_");
   return (dir.path / name).string();
 }
 
+using test_util::read_file;
 std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  return read_file(path);
 }
 
 struct Run {

@@ -23,6 +23,7 @@
 #include "control/synth.h"
 #include "mocap/bvh.h"
 #include "mocap/synth_bvh.h"
+#include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 
@@ -30,29 +31,14 @@ namespace {
 
 const std::string kCrowdctl = CROWDCTL_BINARY_DIR "/tools/crowdctl";
 
-/// A scratch directory per test process, removed at exit.
-struct Scratch {
-  fs::path path;
-  Scratch() {
-    path = fs::temp_directory_path() / ("crowdctl_cli_test_" + std::to_string(::getpid()));
-    fs::create_directories(path);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    if (!std::getenv("CROWDCTL_KEEP_TEST_FILES")) fs::remove_all(path, ec);
-  }
-};
-
 std::string scratch(const std::string& name) {
-  static Scratch dir;
+  static test_util::ScratchDir dir("crowdctl_cli_test_");
   return (dir.path / name).string();
 }
 
+using test_util::read_file;
 std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  return read_file(path);
 }
 
 struct Run {
