@@ -220,28 +220,27 @@ TEST_CASE("boxing viewer: an unreadable take is refused naming the file, --help 
   CHECK(slurp(log).find("--select-edge") != std::string::npos);
 }
 
-TEST_CASE("boxing viewer: every graph label stays inside its canvas, at any window size",
-          "[game][boxing_viewer][real]") {
+TEST_CASE(
+    "boxing viewer: every graph label stays inside its canvas and clear of the others, at any "
+    "window size",
+    "[game][boxing_viewer][real]") {
   REQUIRE_REAL_DATA(data);
   const std::string bvh = data + "/boxing/assimp_boxing_toes/Boxing_Toes.bvh";
   REQUIRE_REAL_FILE(bvh);
   const json an = analysis_of(bvh);
   const size_t fat_labels = an["fat_nodes"].size() + an["fat_edges"].size();
-  int moved = 0;
   for (const std::string size : {"", "--width 640 --height 400", "--width 1920 --height 1080"}) {
     INFO("window " << (size.empty() ? "default 1280 x 720" : size));
     const json r = run_viewer(bvh, "--frames 3 " + size, "labels");
-    // One label per Fat Node and per Fat Edge, none cut off by the canvas edge (labels that
-    // would run off are drawn on the other side of their anchor or shifted in).
+    // One label per Fat Node and per Fat Edge, placed by the figures' pass: none cut off by the
+    // canvas edge, none overlapping another label or a node as drawn.
     CHECK(r["labels"]["drawn"] == fat_labels);
     CHECK(r["labels"]["outside"] == 0);
-    moved += r["labels"]["moved_inside"].get<int>();
+    CHECK(r["labels"]["overlaps"] == 0);
     const json ra = run_viewer(bvh, "--frames 3 --tab action " + size, "labels_action");
     CHECK(ra["labels"]["drawn"].get<int>() > 0);
     CHECK(ra["labels"]["outside"] == 0);
   }
-  // The take's layout puts labels at the canvas edge, so the rule was exercised.
-  CHECK(moved > 0);
 }
 
 TEST_CASE("boxing viewer: the Fat Graph fits its canvas and --zoom scales it about the centre",

@@ -233,10 +233,39 @@ void fat_graph_canvas(bv::Viewer& v) {
     for (const bv::P2& p : c.pts) grow(p, c.thickness / 2 + 8);
   if (x0 > x1) x0 = 0, y0 = 0, x1 = bv::kFigW, y1 = bv::kFigH;
   const float top = 26;  // room for the caption
-  Xform X = fit(ImVec2(pos.x + 6, pos.y + top), ImVec2(size.x - 12, size.y - top - 6), x1 - x0 + 60,
-                y1 - y0);
-  X.origin.x -= X.k * static_cast<float>(x0 - 30);
-  X.origin.y -= X.k * static_cast<float>(y0);
+  auto fit_box = [&] {
+    Xform f = fit(ImVec2(pos.x + 6, pos.y + top), ImVec2(size.x - 12, size.y - top - 6),
+                  x1 - x0 + 20, y1 - y0 + 10);
+    f.origin.x -= f.k * static_cast<float>(x0 - 10);
+    f.origin.y -= f.k * static_cast<float>(y0 - 5);
+    return f;
+  };
+  // Labels placed by the figures' pass (mocap::fat_graph_labels) in figure space, with the
+  // text measured in this window's font at the fit's scale; the fit then grows to take them
+  // in, twice, and they are placed a last time at the final scale.
+  Xform X = fit_box();
+  std::vector<mocap::PlacedLabel> placed;
+  for (int pass = 0; pass < 3; ++pass) {
+    const double k = std::max(1e-3f, X.k);
+    const mocap::TextMeasure measure = [k](const std::string& text, double, bool) {
+      const ImVec2 ts = ImGui::CalcTextSize(text.c_str());
+      mocap::TextExtent e;
+      e.w = ts.x / k;
+      e.h = ts.y / k;
+      e.by = -e.h;  // drawn from its baseline upwards
+      return e;
+    };
+    mocap::FatGraphLayout gl = g;
+    gl.labels.clear();
+    mocap::fat_graph_labels(t.motion.skeleton, a, {}, bv::kFigW, bv::kFigH, measure, &gl);
+    placed = std::move(gl.labels);
+    if (pass == 2) break;  // placed at the final scale
+    for (const auto& l : placed) {
+      grow({l.box.x0, l.box.y0}, 0);
+      grow({l.box.x1, l.box.y1}, 0);
+    }
+    X = fit_box();
+  }
   apply_view(v.fat_view, pos, size, &X);
   v.canvas[0] = pos.x, v.canvas[1] = pos.y, v.canvas[2] = size.x, v.canvas[3] = size.y;
   v.drawn_nodes.clear();
@@ -290,11 +319,6 @@ void fat_graph_canvas(bv::Viewer& v) {
                    !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120));
       ++v.landmarks_drawn;
     }
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "E%d x%zu %s", e, a.edges[e].actions.size(),
-                  joints_label(t.motion.skeleton, a.edges[e].effective_joints).c_str());
-    label(dl, pos, hi, ImVec2(pts[20].x + 10, pts[20].y - 18), pts[20].x - 10,
-          !any_sel || strong ? pal(e, 1.0f, 0.6f) : IM_COL32(150, 150, 150, 120), buf, v.labels);
   };
   for (size_t e = 0; e < g.edges.size(); ++e)
     if (std::find(hl.begin(), hl.end(), static_cast<int>(e)) == hl.end())
@@ -320,12 +344,43 @@ void fat_graph_canvas(bv::Viewer& v) {
     stick_figure(dl, t, a.nodes[i].mean, c, X.k * static_cast<float>(g.node_size[i]),
                  std::max(1.0f, X.k * static_cast<float>(g.node_fatness[i])),
                  IM_COL32(25, 25, 38, 255));
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "N%zu (%zu)%s", i, a.nodes[i].postures.size(),
-                  a.nodes[i].intentional ? "" : " *");
-    const ImVec2 ts = ImGui::CalcTextSize(buf);
-    label(dl, pos, hi, ImVec2(c.x - ts.x / 2, c.y + r + 2), c.x - ts.x / 2, IM_COL32(0, 0, 0, 255),
-          buf, v.labels);
+  }
+  // Labels last, where the placement pass put them (a leader line to what a far one labels).
+  std::vector<std::pair<ImVec2, ImVec2>> boxes;
+  for (const mocap::PlacedLabel& l : placed) {
+    const bool edge = l.kind == mocap::LabelKind::kEdge;
+    const bool strong = !edge || !any_sel || std::find(hl.begin(), hl.end(), l.id) != hl.end();
+    const ImU32 col = !edge    ? IM_COL32(0, 0, 0, 255)
+                      : strong ? pal(l.id, 1.0f, 0.6f)
+                               : IM_COL32(150, 150, 150, 120);
+    const ImVec2 b0 = X({l.box.x0 + mocap::kLabelPad, l.box.y0 + mocap::kLabelPad});
+    if (l.leader) {
+      const double qx = std::clamp(l.anchor.x, l.box.x0, l.box.x1);
+      const double qy = std::clamp(l.anchor.y, l.box.y0, l.box.y1);
+      const double dx = l.anchor.x - qx, dy = l.anchor.y - qy, d = std::hypot(dx, dy);
+      if (d > 1e-6) {
+        const double stop = std::max(0.0, d - l.anchor_r);
+        dl->AddLine(X({qx, qy}), X({qx + dx / d * stop, qy + dy / d * stop}),
+                    (col & 0x00FFFFFFu) | 0x8C000000u, 1.0f);
+      }
+    }
+    const ImVec2 ts = ImGui::CalcTextSize(l.text.c_str());
+    label(dl, pos, hi, b0, b0.x, col, l.text.c_str(), v.labels);
+    boxes.push_back({b0, ImVec2(b0.x + ts.x, b0.y + ts.y)});
+  }
+  // Overlaps as drawn (px): label with label, label with a node's disc.
+  for (size_t p = 0; p < boxes.size(); ++p) {
+    const auto& [a0, a1] = boxes[p];
+    for (size_t q = p + 1; q < boxes.size(); ++q) {
+      const auto& [c0, c1] = boxes[q];
+      if (a0.x < c1.x && c0.x < a1.x && a0.y < c1.y && c0.y < a1.y) ++v.labels.overlaps;
+    }
+    for (size_t i = 0; i < g.node_px.size(); ++i) {
+      const ImVec2 c = X(g.node_px[i]);
+      const float r = X.k * 0.62f * static_cast<float>(g.node_size[i]);
+      const float nx = std::clamp(c.x, a0.x, a1.x), ny = std::clamp(c.y, a0.y, a1.y);
+      if (std::hypot(nx - c.x, ny - c.y) < r) ++v.labels.overlaps;
+    }
   }
   char buf[200];
   std::snprintf(buf, sizeof buf,

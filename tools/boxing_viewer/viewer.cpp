@@ -245,8 +245,10 @@ std::string report_json(const Viewer& v) {
                    {"canvas", {v.canvas[0], v.canvas[1], v.canvas[2], v.canvas[3]}},
                    {"node_centres_px", nodes}};
   j["landmarks_drawn"] = v.landmarks_drawn;
-  j["labels"] = {
-      {"drawn", v.labels.drawn}, {"moved_inside", v.labels.moved}, {"outside", v.labels.outside}};
+  j["labels"] = {{"drawn", v.labels.drawn},
+                 {"moved_inside", v.labels.moved},
+                 {"outside", v.labels.outside},
+                 {"overlaps", v.labels.overlaps}};
   json shown = json::array();
   std::set<int> actions_shown;
   for (const auto& s : v.shown) {

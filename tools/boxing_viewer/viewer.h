@@ -132,6 +132,7 @@ class Viewer {
   /// to stay inside the canvas, how many are still (partly) outside it (wider than the canvas).
   struct LabelStats {
     int drawn = 0, moved = 0, outside = 0;
+    int overlaps = 0;  ///< Fat Graph: label-label and label-node pairs that overlap, as drawn
   };
   LabelStats labels;
   /// Zoom/pan of the Fat Graph and action-graph canvases (mouse wheel zooms about the cursor,
