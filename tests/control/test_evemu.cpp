@@ -103,7 +103,7 @@ TEST_CASE("evemu: A: lines give range and resolution, units/mm -> pixels at the 
 }
 
 TEST_CASE(
-    "evemu: the # header gives ranges when there are no A: lines; no resolution -> "
+    "evemu: the # header gives ranges when there are no A: lines, no resolution -> "
     "the device width",
     "[evemu]") {
   const std::string header =

@@ -274,7 +274,7 @@ TEST_CASE("placement: the examples say how much the crowd does per unit of the h
 }
 
 TEST_CASE(
-    "placement: a drag from beside the crowd that leaves it is a drag away; a line drawn "
+    "placement: a drag from beside the crowd that leaves it is a drag away, a line drawn "
     "across the crowd is not",
     "[placement]") {
   // 40 px below the crowd's edge (50 px per unit: 0.8 units), then 6 units east, parallel.

@@ -57,7 +57,7 @@ TEST_CASE("Stress layout: the stress never rises and a path is laid out straight
   CHECK(dist(x[0], x[2]) == Approx(2).epsilon(0.01));
 }
 
-TEST_CASE("Action graph layout: frequent transitions lie closer; arcs know when they came first",
+TEST_CASE("Action graph layout: frequent transitions lie closer, arcs know when they came first",
           "[boxing][layout]") {
   // 0 <-> 1 taken six times, 1 -> 2 and 2 -> 0 once each, 3 reached once from 0 at the end.
   const std::vector<int> seq = {0, 1, 0, 1, 0, 1, 0, 1, 2, 0, 3};
@@ -87,7 +87,7 @@ TEST_CASE("Action graph layout: frequent transitions lie closer; arcs know when 
   }
 }
 
-TEST_CASE("Landmarks: one global axis in [-1, 1]; an edge's landmarks follow it along the curve",
+TEST_CASE("Landmarks: one global axis in [-1, 1], an edge's landmarks follow it along the curve",
           "[boxing][layout]") {
   // Seven actions whose peak postures differ only in one joint's rotation about one axis, by
   // angles 0..60 degrees: the global first axis orders them by angle.

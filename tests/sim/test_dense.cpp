@@ -92,7 +92,7 @@ TEST_CASE("Phase-space grouping separates counter-flows that start side by side"
 // The fit time of an 8 s window of 50 people is a benchmark figure (`crowdctl bench gmm`, the
 // phase-space line), not a timed test: the machine is shared.
 
-TEST_CASE("Assignment keeps headings; a crowd at rest assigns as without velocity",
+TEST_CASE("Assignment keeps headings, and a crowd at rest assigns as without velocity",
           "[crowd][assign][dense]") {
   // Two groups that start on the same spot, one walking east, one west, 6 m in 4 s.
   CrowdMotion m;
