@@ -14,7 +14,9 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -24,6 +26,7 @@
 
 #include "crowd_internal.h"
 #include "route.h"
+#include "sim/parallel.h"
 
 namespace sim {
 using detail::ObstacleVertex;
@@ -139,6 +142,7 @@ inline std::int32_t cell_coord(double v, double inv_cell) {
 
 // Agents of one half-plane batch (see the velocity pass) and the lines they can have.
 constexpr int kAgentBatch = 16;
+constexpr int kMinChunk = 256;  // fewest agents in a chunk of a parallel loop
 constexpr int kBatchLines = kAgentBatch * kMaxNeighborsCap + 4;  // + 4: vector kernel writes
 // The neighbour filters may write this many entries past their counts.
 constexpr std::uint32_t kFilterSlack = 4;
@@ -148,24 +152,13 @@ struct Contact {
   int a, b;
 };
 
-// Everything the velocity pass (compute_velocities and its phases) keeps between sub-steps or
-// reuses within one: sized once per agent count, so step() allocates nothing once the
-// candidate block has reached its largest size.
-struct StepScratch {
-  // -- Grid order (build_grid). Agents sorted by grid cell (row-major key, then id), kept from
-  // step to step: agents rarely change cell, so the order is repaired by insertion sort.
-  struct SortRec {
-    std::uint64_t key;
-    int id;
-  };
-  std::vector<SortRec> sort_recs;
-  std::vector<int> sorted_id;             // agent at sorted position k
-  std::vector<std::uint64_t> sorted_key;  // its cell key; [count] = a sentinel above every key
-  std::vector<Vec2> sorted_pos;           // its position
-  std::vector<std::int32_t> sorted_cell_x, sorted_cell_y;  // its cell
-  std::vector<std::uint32_t> cell_end;  // first sorted position after k's cell; [count] = count
-  double cell = 1, inv_cell = 1;        // side of a grid cell, m, and its inverse
-
+// What one chunk of the velocity pass (a run of agents in grid order, see compute_velocities)
+// works in: the buffers of one agent's search and of one half-plane batch, and what the chunk
+// adds to the pass's shared results (its contact pairs, its rebuilt candidate lists). Each
+// chunk has its own, so chunks can run on several threads; a chunk's results depend only on
+// the previous state, and the chunks' contact pairs are joined in chunk order, so the pass
+// gives the same bits however many chunks and threads there are.
+struct ChunkScratch {
   // -- Candidate block of the current cell (structure of arrays): agents of the 3 x 3 cells
   // around it first, then the rest of the 5 x 5 cells.
   std::vector<double> block_x, block_y;
@@ -179,33 +172,6 @@ struct StepScratch {
   std::uint32_t kept_rest[kMaxList + kFilterSlack];  // a kept list's entries beyond the range
   alignas(32) double kept_dist_sq[kMaxList + kFilterSlack];   // every kept-list entry's
   alignas(64) double neighbor_dist_sq[kMaxNeighborsCap + 4];  // + 4: kernel padding
-
-  // -- Candidate lists kept over several sub-steps (Verlet lists). At the last rebuild, agent i
-  // listed (ids) every agent within list_radius[i] of it; see update_kept_lists.
-  std::vector<std::uint32_t> list_ids;  // all lists, one after the other
-  std::vector<std::uint32_t> list_begin, list_len;
-  std::vector<double> list_radius;
-  // Agent i's list starts with its previous neighbours (neighbor_ids), in order (a kept-list
-  // search or a rebuild wrote both), so their distances come with the list's.
-  std::vector<std::uint8_t> list_starts_with_neighbors;
-  std::vector<Vec2> list_origin;  // positions at the last rebuild
-  std::vector<double> moved;      // each agent's distance from its list_origin (this sub-step)
-  bool lists_built = false;
-  int list_misses = 0;  // agents whose list did not cover their search (this sub-step)
-  double skin = 1;      // extra radius of the lists, m (CrowdSimDef::list_skin)
-
-  // -- Each agent's neighbours in the latest sub-step (ids, nearest first): their current
-  // distances bound the next search from the start. Slots of neighbor_slot ids per agent:
-  // max_neighbors + 1 rounded up to 4, so a slot holds the padding the half-plane input kernel
-  // reads (whole groups of 4) and at least one entry of it.
-  std::vector<int> neighbor_ids;
-  std::vector<std::uint8_t> neighbor_count;
-  int neighbor_slot = 0;
-
-  // -- Pairs close enough to touch during this sub-step (found by the neighbour search,
-  // whatever max_neighbors; each agent's partners by id); the separation pass works on these.
-  std::vector<Contact> contacts;
-  std::uint32_t separation_pass = 0;
 
   // -- Obstacle neighbours of one agent: the nearest visible edges, by squared distance.
   double obstacle_dist_sq[kMaxObstNeighbors + 1];
@@ -240,6 +206,65 @@ struct StepScratch {
   // The same for the agents with obstacle lines queued for the four-lane program (per lane).
   alignas(64) OrcaLine queued_lines[4][detail::kLp2x4MaxLines];
   alignas(64) OrcaLine lp3_scratch[kMaxLines];
+
+  // -- What the chunk adds: its contact pairs (agents in grid order, partners by id), the
+  // candidate lists it rebuilt (list_chunk / list_begin of an agent point here) and how many of
+  // its agents' kept lists did not cover their search.
+  std::vector<Contact> contacts;
+  std::vector<std::uint32_t> list_ids;
+  int list_misses = 0;
+  int index = 0;  // which chunk (list_chunk of the lists it rebuilt)
+};
+
+// Everything the velocity pass (compute_velocities and its phases) keeps between sub-steps or
+// reuses within one: sized once per agent count, so step() allocates nothing once the
+// candidate block has reached its largest size.
+struct StepScratch {
+  // -- Grid order (build_grid). Agents sorted by grid cell (row-major key, then id), kept from
+  // step to step: agents rarely change cell, so the order is repaired by insertion sort.
+  struct SortRec {
+    std::uint64_t key;
+    int id;
+  };
+  std::vector<SortRec> sort_recs;
+  std::vector<int> sorted_id;             // agent at sorted position k
+  std::vector<std::uint64_t> sorted_key;  // its cell key; [count] = a sentinel above every key
+  std::vector<Vec2> sorted_pos;           // its position
+  std::vector<std::int32_t> sorted_cell_x, sorted_cell_y;  // its cell
+  std::vector<std::uint32_t> cell_end;  // first sorted position after k's cell; [count] = count
+  double cell = 1, inv_cell = 1;        // side of a grid cell, m, and its inverse
+
+  // -- Candidate lists kept over several sub-steps (Verlet lists). At the last rebuild, agent i
+  // listed (ids) every agent within list_radius[i] of it; see update_kept_lists.
+  // Agent i's list is list_len[i] ids from list_begin[i] in chunk list_chunk[i]'s list_ids.
+  std::vector<std::uint32_t> list_begin, list_len;
+  std::vector<std::uint16_t> list_chunk;
+  std::vector<double> list_radius;
+  // Agent i's list starts with its previous neighbours (neighbor_ids), in order (a kept-list
+  // search or a rebuild wrote both), so their distances come with the list's.
+  std::vector<std::uint8_t> list_starts_with_neighbors;
+  std::vector<Vec2> list_origin;  // positions at the last rebuild
+  std::vector<double> moved;      // each agent's distance from its list_origin (this sub-step)
+  std::vector<double> chunk_max;  // per chunk: the largest squared move (update_kept_lists)
+  std::vector<int> chunk_stale;   // ... and its stale agents
+  bool lists_built = false;
+  int list_misses = 0;  // agents whose list did not cover their search (the latest pass)
+  double skin = 1;      // extra radius of the lists, m (CrowdSimDef::list_skin)
+
+  // -- Each agent's neighbours in the latest sub-step (ids, nearest first): their current
+  // distances bound the next search from the start. Slots of neighbor_slot ids per agent:
+  // max_neighbors + 1 rounded up to 4, so a slot holds the padding the half-plane input kernel
+  // reads (whole groups of 4) and at least one entry of it.
+  std::vector<int> neighbor_ids;
+  std::vector<std::uint8_t> neighbor_count;
+  int neighbor_slot = 0;
+
+  // -- Pairs close enough to touch during this sub-step (found by the neighbour search,
+  // whatever max_neighbors; each agent's partners by id); the separation pass works on these.
+  std::vector<Contact> contacts;
+  // -- The chunks of the velocity pass (at least one; more when it runs on several threads).
+  std::vector<std::unique_ptr<ChunkScratch>> chunks;
+  std::uint32_t separation_pass = 0;
 };
 
 // What the list upkeep decided for this pass (update_kept_lists).
@@ -362,7 +387,13 @@ struct CrowdSim::Impl {
   std::vector<double> nav_anchor_t;       // ... and when, s
   std::vector<std::vector<Vec2>> nav_wp;  // its own remaining way (reversed: back() is next)
   std::vector<double> nav_wp_until;       // the own way is dropped after this time, s
-  void nav_pref(int i, Vec2 target, double cap, Vec2* p);
+  bool nav_pref(int i, Vec2 target, double cap, bool may_plan, Vec2* p);
+  // Agents whose preferred velocity waits for a route query (compute_pref), per chunk.
+  struct DeferredPref {
+    int i;
+    Vec2 p;  // the command's preferred velocity, before nav_pref
+  };
+  std::vector<std::vector<DeferredPref>> deferred_pref;
 
   // Per-step arrays (sized once per agent count; no allocation in step()).
   std::vector<Vec2> pref, new_vel, prev_pos;
@@ -377,6 +408,8 @@ struct CrowdSim::Impl {
   std::uint64_t step_count = 0;
   // The velocity pass's state and buffers (large: kept out of the stack).
   StepScratch scratch;
+  // Threads of the step (CrowdSimDef::threads > 1), or null: one thread.
+  std::unique_ptr<ThreadPool> pool;
 
   // Spatial order. Every per-agent array above is indexed by an internal index that follows
   // the grid order (reorder() every kReorderSteps calls of step()), so agents side by side in
@@ -421,6 +454,9 @@ struct CrowdSim::Impl {
     def.assign_velocity_time = std::min(def.assign_velocity_time, 10.0);
     if (!(def.route_speed > 0 && def.route_speed <= 1)) def.route_speed = 0.75;
     if (!(def.stuck_time > 0 && std::isfinite(def.stuck_time))) def.stuck_time = 2.0;
+    if (def.threads <= 0) def.threads = static_cast<int>(hardware_threads());
+    def.threads = std::clamp(def.threads, 1, 64);
+    if (def.threads > 1) pool = std::make_unique<ThreadPool>(def.threads);
     // The grid's reach (kCellsPerRange cells) covers the neighbour range and the contact
     // distance of the separation pass, plus the skin of the kept candidate lists (see
     // update_kept_lists).
@@ -487,23 +523,31 @@ struct CrowdSim::Impl {
   Vec2 project_out(Vec2 p) const;
   // The velocity pass and its phases (in the order they run; see the Step section).
   void compute_velocities(double dt);
+  void velocity_chunk(ChunkScratch& w, const PassConstants& c, int begin, int end);
+  std::size_t chunk_grain(int count) const;
+  void for_chunks(int count, std::size_t grain,
+                  const std::function<void(std::size_t, std::size_t)>& body);
   SIM_PHASE ListUpkeep update_kept_lists();
   SIM_PHASE PassConstants pass_constants(double dt, const ListUpkeep& lists) const;
-  SIM_PHASE int obstacle_lines(Vec2 p, Vec2 v, const PassConstants& c, OrcaLine* out);
-  SIM_PHASE void find_neighbors(const PassConstants& c, BlockCursor* block, AgentSearch* a);
-  SIM_PHASE void bound_search(const PassConstants& c, AgentSearch* a);
-  SIM_PHASE void search_kept_list(const PassConstants& c, AgentSearch* a);
-  SIM_PHASE void gather_block(BlockCursor* block, std::int32_t cx, std::int32_t cy);
-  SIM_PHASE void search_block(const PassConstants& c, const BlockCursor& block, AgentSearch* a);
-  SIM_PHASE void add_contacts(const AgentSearch& a);
-  SIM_PHASE void select_nearest(const PassConstants& c, AgentSearch* a);
-  SIM_PHASE int add_half_plane_inputs(const PassConstants& c, const AgentSearch& a, Vec2 v,
-                                      int slot, int first_line);
-  SIM_PHASE void build_half_planes(const PassConstants& c, int num_lines);
-  SIM_PHASE void solve_linear_programs(const PassConstants& c, int b0, int b1);
+  SIM_PHASE int obstacle_lines(ChunkScratch& w, Vec2 p, Vec2 v, const PassConstants& c,
+                               OrcaLine* out);
+  SIM_PHASE void find_neighbors(ChunkScratch& w, const PassConstants& c, BlockCursor* block,
+                                AgentSearch* a);
+  SIM_PHASE void bound_search(ChunkScratch& w, const PassConstants& c, AgentSearch* a);
+  SIM_PHASE void search_kept_list(ChunkScratch& w, const PassConstants& c, AgentSearch* a);
+  SIM_PHASE void gather_block(ChunkScratch& w, BlockCursor* block, std::int32_t cx,
+                              std::int32_t cy);
+  SIM_PHASE void search_block(ChunkScratch& w, const PassConstants& c, const BlockCursor& block,
+                              AgentSearch* a);
+  SIM_PHASE void add_contacts(ChunkScratch& w, const AgentSearch& a);
+  SIM_PHASE void select_nearest(ChunkScratch& w, const PassConstants& c, AgentSearch* a);
+  SIM_PHASE int add_half_plane_inputs(ChunkScratch& w, const PassConstants& c, const AgentSearch& a,
+                                      Vec2 v, int slot, int first_line);
+  SIM_PHASE void build_half_planes(ChunkScratch& w, const PassConstants& c, int num_lines);
+  SIM_PHASE void solve_linear_programs(ChunkScratch& w, const PassConstants& c, int b0, int b1);
   // (Not inlined: called from two places, like the lambda it was; inlining it twice made the
   // pass longer, not faster.)
-  void solve_four(double max_speed, int b0, const int* slots, int count);
+  void solve_four(ChunkScratch& w, double max_speed, int b0, const int* slots, int count);
   void substep(double dt);
 };
 
@@ -610,8 +654,11 @@ Vec2 CrowdSim::Impl::target_at(int i, double t) const {
 }
 
 // A routed agent that made no progress for stuck_time re-plans its own way to its target on
-// the mesh and walks it (at cruise speed) until it reaches it or stuck_time * 2 passes.
-void CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, Vec2* p) {
+// the mesh and walks it (at cruise speed) until it reaches it or stuck_time * 2 passes. The
+// mesh's queries run one at a time: without may_plan (compute_pref's parallel part), an agent
+// that would query it returns false having changed nothing but what a second call with
+// may_plan does again (its anchor, a dropped way), and is finished later on one thread.
+bool CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, bool may_plan, Vec2* p) {
   if (length_sq(pos[i] - nav_anchor[i]) > 0.25) {
     nav_anchor[i] = pos[i];
     nav_anchor_t[i] = time;
@@ -619,6 +666,7 @@ void CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, Vec2* p) {
   std::vector<Vec2>& wp = nav_wp[i];
   if (!wp.empty() && (time > nav_wp_until[i] || length_sq(target - pos[i]) < 1.0)) wp.clear();
   if (wp.empty() && time - nav_anchor_t[i] > def.stuck_time && length_sq(target - pos[i]) > 1.0) {
+    if (!may_plan) return false;
     nav_anchor_t[i] = time;
     // Held up by other agents only (the straight way is open): waiting is right.
     NavRoute r;
@@ -632,13 +680,17 @@ void CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, Vec2* p) {
   while (wp.size() > 1 && length_sq(wp.back() - pos[i]) < 0.16) wp.pop_back();
   if (wp.size() <= 1) {  // only the target itself left: the command's own velocity
     wp.clear();
-    return;
+    return true;
   }
   const Vec2 d = wp.back() - pos[i];
   const double l = length(d);
   if (l > 1e-9) *p = d * (cap / l);
+  return true;
 }
 
+// Preferred velocities and the targets now and ahead. Per agent, in chunks on the step's
+// threads; the few agents whose re-planning queries the mesh are finished afterwards on this
+// thread, in agent order (the same queries as one pass in order: the same bits).
 void CrowdSim::Impl::compute_pref(double dt) {
   const int count = n();
   // Targets now: the ones placed ahead by the previous sub-step, else placed here.
@@ -655,25 +707,12 @@ void CrowdSim::Impl::compute_pref(double dt) {
   const double goal_speed =
       def.goal_speed >= 0 ? std::min(def.goal_speed, def.max_speed) : def.max_speed;
   const double inv_arrive = 1 / def.arrive_time;
-  for (int i = 0; i < count; ++i) {
-    Vec2 p;
-    double cap = def.max_speed;
-    if (mode[i] == kCommand) {
-      const Vec2 t_now = have_now ? tgt_ahead[i] : placed_target(poses_now, i);
-      const Vec2 t_next = placed_target(poses_ahead, i);
-      tgt_ahead[i] = t_next;
-      tgt[i] = t_now;
-      p = (t_next - t_now) / dt + (t_now - pos[i]) * inv_arrive;
-      if (nav && recs[rec[i]].groups[group[i]].route) nav_pref(i, t_now, goal_speed, &p);
-    } else {
-      tgt[i] = goal[i];
-      p = (goal[i] - pos[i]) * inv_arrive;
-      if (mode[i] == kGoal) cap = goal_speed;
-    }
+  // The cap, the seeded perturbation proportional to the preferred speed (breaks perfectly
+  // symmetric standoffs: a ring converging on one point packs and stalls without it), and
+  // nothing non-finite.
+  auto finish = [&](int i, Vec2 p, double cap) {
     const double l2 = length_sq(p);
     if (l2 > cap * cap) p *= cap / std::sqrt(l2);
-    // Seeded perturbation proportional to the preferred speed: breaks perfectly symmetric
-    // standoffs (a ring converging on one point packs and stalls without it).
     const double jit = def.jitter * std::sqrt(length_sq(p));
     if (jit > 0) {
       const std::uint64_t h = mix64(def.seed ^ (step_count * 0x9e3779b97f4a7c15ULL) ^
@@ -684,6 +723,40 @@ void CrowdSim::Impl::compute_pref(double dt) {
     }
     if (!is_finite(p)) p = {0, 0};
     pref[i] = p;
+  };
+  const std::size_t grain = chunk_grain(count);
+  const std::size_t num_chunks = std::max<std::size_t>(1, static_cast<std::size_t>(count) / grain);
+  if (deferred_pref.size() < num_chunks) deferred_pref.resize(num_chunks);
+  for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+    std::vector<DeferredPref>& deferred = deferred_pref[begin / grain];
+    deferred.clear();
+    for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+      Vec2 p;
+      double cap = def.max_speed;
+      if (mode[i] == kCommand) {
+        const Vec2 t_now = have_now ? tgt_ahead[i] : placed_target(poses_now, i);
+        const Vec2 t_next = placed_target(poses_ahead, i);
+        tgt_ahead[i] = t_next;
+        tgt[i] = t_now;
+        p = (t_next - t_now) / dt + (t_now - pos[i]) * inv_arrive;
+        if (nav && recs[rec[i]].groups[group[i]].route &&
+            !nav_pref(i, t_now, goal_speed, false, &p)) {
+          deferred.push_back({i, p});
+          continue;
+        }
+      } else {
+        tgt[i] = goal[i];
+        p = (goal[i] - pos[i]) * inv_arrive;
+        if (mode[i] == kGoal) cap = goal_speed;
+      }
+      finish(i, p, cap);
+    }
+  });
+  for (std::size_t k = 0; k < num_chunks; ++k) {
+    for (DeferredPref& d : deferred_pref[k]) {
+      nav_pref(d.i, tgt[d.i], goal_speed, true, &d.p);
+      finish(d.i, d.p, def.max_speed);
+    }
   }
   ahead_time = time + dt;
   ahead_valid = true;
@@ -714,6 +787,7 @@ void CrowdSim::Impl::resize_scratch() {
   s.neighbor_count.resize(count);
   s.list_begin.resize(count);
   s.list_len.resize(count);
+  s.list_chunk.resize(count);
   s.list_radius.resize(count);
   s.list_starts_with_neighbors.assign(count, 0);
   s.list_origin.resize(count);
@@ -1051,28 +1125,40 @@ ListUpkeep CrowdSim::Impl::update_kept_lists() {
   double disp = 0;
   int stale = 0;
   if (s.lists_built) {
-    double d2max = 0;
+    // (Per chunk on the step's threads; a maximum and a count do not depend on the order.)
+    const std::size_t grain = chunk_grain(count);
+    const std::size_t num_chunks =
+        std::max<std::size_t>(1, static_cast<std::size_t>(count) / grain);
+    s.chunk_max.assign(num_chunks, 0.0);
+    s.chunk_stale.assign(num_chunks, 0);
     double* const moved = s.moved.data();
-    for (int i = 0; i < count; ++i) {
-      const double d2 = length_sq(pos[i] - s.list_origin[i]);
-      moved[i] = d2;
-      d2max = std::max(d2max, d2);
-    }
-    disp = std::sqrt(d2max);
+    for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+      double d2max = 0;
+      for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+        const double d2 = length_sq(pos[i] - s.list_origin[i]);
+        moved[i] = d2;
+        d2max = std::max(d2max, d2);
+      }
+      s.chunk_max[begin / grain] = d2max;
+    });
+    disp = std::sqrt(*std::max_element(s.chunk_max.begin(), s.chunk_max.end()));
     const double stale_at = 2.0 / 3.0 * s.skin - disp;
-    for (int i = 0; i < count; ++i) {
-      moved[i] = std::sqrt(moved[i]);
-      stale += moved[i] > stale_at;
-    }
+    for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+      int st = 0;
+      for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+        moved[i] = std::sqrt(moved[i]);
+        st += moved[i] > stale_at;
+      }
+      s.chunk_stale[begin / grain] = st;
+    });
+    for (const int st : s.chunk_stale) stale += st;
   }
   const bool rebuild = !s.lists_built || stale * 4 > count || s.list_misses * 4 > count;
   if (rebuild) {
-    s.list_ids.clear();
     s.list_origin = pos;
     disp = 0;
     s.lists_built = true;
   }
-  s.list_misses = 0;
   return {rebuild, disp};
 }
 
@@ -1108,10 +1194,11 @@ PassConstants CrowdSim::Impl::pass_constants(double dt, const ListUpkeep& lists)
 // range, the nearest kMaxObstNeighbors of them by distance (insertion into a short sorted
 // array), then RVO2's obstacle lines. Returns the number of lines written to `out`. Only the
 // edges of the agent's edge-grid cell are looked at.
-int CrowdSim::Impl::obstacle_lines(Vec2 p, Vec2 v, const PassConstants& c, OrcaLine* out) {
+int CrowdSim::Impl::obstacle_lines(ChunkScratch& w, Vec2 p, Vec2 v, const PassConstants& c,
+                                   OrcaLine* out) {
   if (eg_nx <= 0) return 0;
-  double* const od = scratch.obstacle_dist_sq;
-  int* const oe = scratch.obstacle_edge;
+  double* const od = w.obstacle_dist_sq;
+  int* const oe = w.obstacle_edge;
   int ne = 0;
   const int* edges = edge_candidates(p, &ne);
   int nob = 0;
@@ -1142,29 +1229,30 @@ int CrowdSim::Impl::obstacle_lines(Vec2 p, Vec2 v, const PassConstants& c, OrcaL
 // Neighbour search of one agent: the max_nb nearest within neighbor_dist (nearest first, ties
 // by id) into its neighbor_ids slot, and its contact pairs. From its kept candidate list when
 // that provably holds every candidate, else from its cell's candidate block.
-void CrowdSim::Impl::find_neighbors(const PassConstants& c, BlockCursor* block, AgentSearch* a) {
+void CrowdSim::Impl::find_neighbors(ChunkScratch& w, const PassConstants& c, BlockCursor* block,
+                                    AgentSearch* a) {
   StepScratch& s = scratch;
   const int id = a->id;
   a->slot = s.neighbor_ids.data() + static_cast<size_t>(id) * s.neighbor_slot;
-  a->nb_dist_sq = s.neighbor_dist_sq;
+  a->nb_dist_sq = w.neighbor_dist_sq;
   a->range_sq = c.range_sq;
   const double have_r = s.list_radius[id] - c.disp - s.moved[id];
   a->list_live = !c.rebuild && have_r > 0;
-  a->list = a->list_live ? s.list_ids.data() + s.list_begin[id] : nullptr;
+  a->list = a->list_live ? s.chunks[s.list_chunk[id]]->list_ids.data() + s.list_begin[id] : nullptr;
   a->len = a->list_live ? s.list_len[id] : 0;  // <= kMaxList: the buffers are larger
-  bound_search(c, a);
+  bound_search(w, c, a);
   a->need_sq = std::max(a->range_sq, c.contact_sq);
   a->keep_sq = c.max_nb > 0 ? a->range_sq : 0;
   if (a->list_live && have_r * have_r >= a->need_sq) {
-    search_kept_list(c, a);
+    search_kept_list(w, c, a);
   } else {
-    s.list_misses += c.rebuild ? 0 : 1;
+    w.list_misses += c.rebuild ? 0 : 1;
     const std::int32_t cx = s.sorted_cell_x[a->si], cy = s.sorted_cell_y[a->si];
-    if (!block->valid || cx != block->cx || cy != block->cy) gather_block(block, cx, cy);
-    search_block(c, *block, a);
+    if (!block->valid || cx != block->cx || cy != block->cy) gather_block(w, block, cx, cy);
+    search_block(w, c, *block, a);
   }
-  if (a->nc > 0) add_contacts(*a);
-  select_nearest(c, a);
+  if (a->nc > 0) add_contacts(w, *a);
+  select_nearest(w, c, a);
   // The list now starts with the neighbours just found (kept-list search or a rebuilt list);
   // after a block search it does not.
   s.list_starts_with_neighbors[id] = a->sorted || a->relist;
@@ -1173,7 +1261,7 @@ void CrowdSim::Impl::find_neighbors(const PassConstants& c, BlockCursor* block, 
 // Search bound: when the agent had max_nb neighbours, their current distances bound this
 // search (exact: only agents farther than max_nb known ones are dropped). Narrows range_sq;
 // in a dense crowd it is what lets the search stay in the 3 x 3 cells.
-void CrowdSim::Impl::bound_search(const PassConstants& c, AgentSearch* a) {
+void CrowdSim::Impl::bound_search(ChunkScratch& w, const PassConstants& c, AgentSearch* a) {
   StepScratch& s = scratch;
   if (!(c.max_nb > 0 && s.neighbor_count[a->id] == c.max_nb)) return;
   double bound = 0;
@@ -1181,11 +1269,11 @@ void CrowdSim::Impl::bound_search(const PassConstants& c, AgentSearch* a) {
     // They head the list (len >= max_nb): measure the whole list once (search_kept_list
     // splits it by these distances).
     if (a->len < kVectorFilterMin) {
-      detail::list_dist_scalar(a->list, a->len, pos.data(), a->p, s.kept_dist_sq);
+      detail::list_dist_scalar(a->list, a->len, pos.data(), a->p, w.kept_dist_sq);
     } else {
-      c.filter->list_dist(a->list, a->len, pos.data(), a->p, s.kept_dist_sq);
+      c.filter->list_dist(a->list, a->len, pos.data(), a->p, w.kept_dist_sq);
     }
-    for (int k = 0; k < c.max_nb; ++k) bound = std::max(bound, s.kept_dist_sq[k]);
+    for (int k = 0; k < c.max_nb; ++k) bound = std::max(bound, w.kept_dist_sq[k]);
     a->have_list_dist = true;
   } else {
     // (The slot holds valid ids up to neighbor_slot, a multiple of 4.)
@@ -1200,21 +1288,20 @@ void CrowdSim::Impl::bound_search(const PassConstants& c, AgentSearch* a) {
 // the last sub-step's distances (in range first, nearest first), so the candidates arrive
 // nearly sorted and an insertion sort rarely moves anything (its branches are then predicted);
 // the new order is written back.
-void CrowdSim::Impl::search_kept_list(const PassConstants& c, AgentSearch* a) {
-  StepScratch& s = scratch;
+void CrowdSim::Impl::search_kept_list(ChunkScratch& w, const PassConstants& c, AgentSearch* a) {
   const detail::FilterKernels& filter = *c.filter;
-  std::uint32_t* const ct = s.found_contacts.data();
-  std::uint32_t* const cj = s.found_ids.data();
-  double* const cd = s.found_dist_sq.data();
-  std::uint32_t* const rest = s.kept_rest;
+  std::uint32_t* const ct = w.found_contacts.data();
+  std::uint32_t* const cj = w.found_ids.data();
+  double* const cd = w.found_dist_sq.data();
+  std::uint32_t* const rest = w.kept_rest;
   const std::uint32_t self = static_cast<std::uint32_t>(a->id);
   // Short lists (sparse crowds) are not worth a call and the vector set-up.
   const bool short_list = a->len < kVectorFilterMin;
   detail::FilterCounts fc;
   if (a->have_list_dist) {
-    fc = short_list ? detail::split_list_scalar(a->list, s.kept_dist_sq, a->len, c.contact_sq,
+    fc = short_list ? detail::split_list_scalar(a->list, w.kept_dist_sq, a->len, c.contact_sq,
                                                 a->keep_sq, self, ct, cj, cd, rest)
-                    : filter.split_list(a->list, s.kept_dist_sq, a->len, c.contact_sq, a->keep_sq,
+                    : filter.split_list(a->list, w.kept_dist_sq, a->len, c.contact_sq, a->keep_sq,
                                         self, ct, cj, cd, rest);
   } else {
     fc = short_list ? detail::filter_list_scalar(a->list, a->len, pos.data(), a->p, c.contact_sq,
@@ -1271,11 +1358,13 @@ inline std::uint32_t append_run(const Vec2* sorted_pos, const int* sorted_id, st
 // row of cells is one run of the sorted order: its start comes from a per-row cursor that only
 // moves forward, the cell boundaries inside it from the run ends (cell_end), so gathering
 // costs a few steps per row plus the copy.
-void CrowdSim::Impl::gather_block(BlockCursor* block, std::int32_t cx, std::int32_t cy) {
+void CrowdSim::Impl::gather_block(ChunkScratch& w, BlockCursor* block, std::int32_t cx,
+                                  std::int32_t cy) {
   static_assert(kCellsPerRange == 2, "the candidate block is 5 x 5 cells");
   StepScratch& s = scratch;
   const std::uint64_t* const sk = s.sorted_key.data();
   const std::uint32_t* const end = s.cell_end.data();
+  const bool first = !block->valid;
   block->valid = true;
   block->cx = cx;
   block->cy = cy;
@@ -1285,7 +1374,10 @@ void CrowdSim::Impl::gather_block(BlockCursor* block, std::int32_t cx, std::int3
   for (int r = 0; r < 5; ++r) {
     const std::int32_t qy = cy + r - 2;
     const std::uint64_t k0 = cell_key(cx - 2, qy);
-    std::uint32_t k = block->row_start[r];
+    // (A chunk's first block: the row's start found by bisection, not walked from the start.)
+    std::uint32_t k = !first ? block->row_start[r]
+                             : static_cast<std::uint32_t>(
+                                   std::lower_bound(sk, sk + scratch.sorted_id.size(), k0) - sk);
     while (sk[k] < k0) k = end[k];
     block->row_start[r] = k;
     row_begin[r] = k;
@@ -1297,17 +1389,17 @@ void CrowdSim::Impl::gather_block(BlockCursor* block, std::int32_t cx, std::int3
   }
   std::uint32_t total = 0;
   for (int r = 0; r < 5; ++r) total += row_end[r] - row_begin[r];
-  if (s.block_x.size() < total + kFilterSlack) {
-    const size_t cap = std::max<size_t>(total + kFilterSlack, 2 * s.block_x.size());
-    for (auto* v : {&s.block_x, &s.block_y, &s.found_dist_sq}) v->resize(cap);
-    for (auto* v : {&s.block_id, &s.found_contacts, &s.found_ids, &s.found_list_rest})
+  if (w.block_x.size() < total + kFilterSlack) {
+    const size_t cap = std::max<size_t>(total + kFilterSlack, 2 * w.block_x.size());
+    for (auto* v : {&w.block_x, &w.block_y, &w.found_dist_sq}) v->resize(cap);
+    for (auto* v : {&w.block_id, &w.found_contacts, &w.found_ids, &w.found_list_rest})
       v->resize(cap);
   }
   const Vec2* const sp = s.sorted_pos.data();
   const int* const sid = s.sorted_id.data();
-  double* const bx = s.block_x.data();
-  double* const by = s.block_y.data();
-  std::uint32_t* const bid = s.block_id.data();
+  double* const bx = w.block_x.data();
+  double* const by = w.block_y.data();
+  std::uint32_t* const bid = w.block_id.data();
   std::uint32_t m = 0;
   for (int r = 1; r <= 3; ++r)
     m = append_run(sp, sid, inner_begin[r], inner_end[r], bx, by, bid, m);
@@ -1326,7 +1418,7 @@ void CrowdSim::Impl::gather_block(BlockCursor* block, std::int32_t cx, std::int3
 // contact pairs (each once: the larger id), the candidates in range and, on a rebuild, the
 // agent's new list (everything within the needed radius + skin). When the needed radius fits
 // in one cell (dense crowds), only the 3 x 3 part is scanned.
-void CrowdSim::Impl::search_block(const PassConstants& c, const BlockCursor& block,
+void CrowdSim::Impl::search_block(ChunkScratch& w, const PassConstants& c, const BlockCursor& block,
                                   AgentSearch* a) {
   StepScratch& s = scratch;
   const double list_r = std::sqrt(a->need_sq) + s.skin;
@@ -1336,18 +1428,18 @@ void CrowdSim::Impl::search_block(const PassConstants& c, const BlockCursor& blo
   const std::uint32_t n_scan = inner_only ? block.n_inner : block.n_all;
   const std::uint32_t self = static_cast<std::uint32_t>(a->id);
   // (After gather_block: it may have grown the buffers.)
-  std::uint32_t* const ct = s.found_contacts.data();
-  std::uint32_t* const cj = s.found_ids.data();
-  double* const cd = s.found_dist_sq.data();
+  std::uint32_t* const ct = w.found_contacts.data();
+  std::uint32_t* const cj = w.found_ids.data();
+  double* const cd = w.found_dist_sq.data();
   // The new list's entries beyond the kept range (those in it follow from select_nearest).
   // Not a rebuild: list_sq is 0, so nothing is counted.
-  std::uint32_t* const rest = c.rebuild ? s.found_list_rest.data() : s.kept_rest;
+  std::uint32_t* const rest = c.rebuild ? w.found_list_rest.data() : w.kept_rest;
   const detail::FilterCounts fc =
       n_scan < kVectorFilterMin
-          ? detail::filter_block_scalar(s.block_x.data(), s.block_y.data(), s.block_id.data(),
+          ? detail::filter_block_scalar(w.block_x.data(), w.block_y.data(), w.block_id.data(),
                                         n_scan, a->p, c.contact_sq, a->keep_sq, list_sq, self, ct,
                                         cj, cd, rest)
-          : c.filter->block(s.block_x.data(), s.block_y.data(), s.block_id.data(), n_scan, a->p,
+          : c.filter->block(w.block_x.data(), w.block_y.data(), w.block_id.data(), n_scan, a->p,
                             c.contact_sq, a->keep_sq, list_sq, self, ct, cj, cd, rest);
   a->nc = fc.a;
   a->nr = fc.b;
@@ -1361,11 +1453,12 @@ void CrowdSim::Impl::search_block(const PassConstants& c, const BlockCursor& blo
     const bool keep = len_new <= kMaxList;
     // The list in the kept-list order: the candidates in range, nearest first (written by
     // select_nearest), then the rest; the next sub-step finds it nearly sorted.
-    const std::uint32_t base = static_cast<std::uint32_t>(s.list_ids.size());
-    s.list_ids.resize(base + (keep ? len_new : 0));
+    const std::uint32_t base = static_cast<std::uint32_t>(w.list_ids.size());
+    w.list_ids.resize(base + (keep ? len_new : 0));
     if (keep && nl > 0)
-      std::memcpy(s.list_ids.data() + base + a->nr, rest, nl * sizeof(std::uint32_t));
+      std::memcpy(w.list_ids.data() + base + a->nr, rest, nl * sizeof(std::uint32_t));
     s.list_begin[a->id] = base;
+    s.list_chunk[a->id] = static_cast<std::uint16_t>(w.index);
     s.list_len[a->id] = keep ? len_new : 0;
     s.list_radius[a->id] = keep ? std::min(list_r, covered * (1 - 1e-9)) : 0;
     a->relist = keep;
@@ -1374,18 +1467,17 @@ void CrowdSim::Impl::search_block(const PassConstants& c, const BlockCursor& blo
 
 // Contact pairs of the agent, by partner id (the list and the block find them in different
 // orders; the separation pass must see one order).
-void CrowdSim::Impl::add_contacts(const AgentSearch& a) {
-  StepScratch& s = scratch;
-  std::uint32_t* const ct = s.found_contacts.data();
+void CrowdSim::Impl::add_contacts(ChunkScratch& w, const AgentSearch& a) {
+  std::uint32_t* const ct = w.found_contacts.data();
   for (std::uint32_t t = 1; t < a.nc; ++t) {
     const std::uint32_t partner = ct[t];
     std::uint32_t q = t;
     for (; q > 0 && ct[q - 1] > partner; --q) ct[q] = ct[q - 1];
     ct[q] = partner;
   }
-  const size_t c0 = s.contacts.size();
-  s.contacts.resize(c0 + a.nc);
-  Contact* const out = s.contacts.data() + c0;
+  const size_t c0 = w.contacts.size();
+  w.contacts.resize(c0 + a.nc);
+  Contact* const out = w.contacts.data() + c0;
   for (std::uint32_t t = 0; t < a.nc; ++t) out[t] = {a.id, static_cast<int>(ct[t])};
 }
 
@@ -1404,11 +1496,11 @@ struct NearerCandidate {
 // slot, and on a rebuild the head of its new list in the same order: a kept list is sorted
 // already; else small candidate sets by rank (branch-free, O(nr^2), one loop of fixed trip
 // count), long ones (no bound yet in a dense crowd) by partial sort.
-void CrowdSim::Impl::select_nearest(const PassConstants& c, AgentSearch* a) {
+void CrowdSim::Impl::select_nearest(ChunkScratch& w, const PassConstants& c, AgentSearch* a) {
   StepScratch& s = scratch;
   int* const nj = a->slot;
-  std::uint32_t* const cj = s.found_ids.data();
-  double* const cd = s.found_dist_sq.data();
+  std::uint32_t* const cj = w.found_ids.data();
+  double* const cd = w.found_dist_sq.data();
   const std::uint32_t nr = a->nr;
   if (a->sorted) {
     a->nnb = std::min(static_cast<int>(nr), c.max_nb);
@@ -1417,8 +1509,8 @@ void CrowdSim::Impl::select_nearest(const PassConstants& c, AgentSearch* a) {
     copy_id_groups(nj, cj, s.neighbor_slot);
     a->nb_dist_sq = cd;
   } else if (nr <= kRankSortMax) {
-    double* const nd = s.neighbor_dist_sq;
-    std::uint32_t* const new_list = a->relist ? s.list_ids.data() + s.list_begin[a->id] : nullptr;
+    double* const nd = w.neighbor_dist_sq;
+    std::uint32_t* const new_list = a->relist ? w.list_ids.data() + s.list_begin[a->id] : nullptr;
     for (std::uint32_t t = 0; t < nr; ++t) {
       const double d = cd[t];
       // Nearer candidates plus equal ones of lower id; the same trip count for every t, so
@@ -1434,14 +1526,14 @@ void CrowdSim::Impl::select_nearest(const PassConstants& c, AgentSearch* a) {
     }
     a->nnb = std::min(static_cast<int>(nr), c.max_nb);
   } else {
-    double* const nd = s.neighbor_dist_sq;
-    std::uint32_t* const ord = s.found_contacts.data();  // contacts are already stored
+    double* const nd = w.neighbor_dist_sq;
+    std::uint32_t* const ord = w.found_contacts.data();  // contacts are already stored
     for (std::uint32_t t = 0; t < nr; ++t) ord[t] = t;
     const std::uint32_t k = std::min<std::uint32_t>(nr, static_cast<std::uint32_t>(c.max_nb));
     const NearerCandidate nearer{cd, cj};
     if (a->relist) {
       std::sort(ord, ord + nr, nearer);
-      std::uint32_t* const new_list = s.list_ids.data() + s.list_begin[a->id];
+      std::uint32_t* const new_list = w.list_ids.data() + s.list_begin[a->id];
       for (std::uint32_t t = 0; t < nr; ++t) new_list[t] = cj[ord[t]];
     } else {
       std::partial_sort(ord, ord + k, ord + nr, nearer);
@@ -1459,16 +1551,16 @@ void CrowdSim::Impl::select_nearest(const PassConstants& c, AgentSearch* a) {
 // (the preferred velocity clamped to the speed disc) per line, so the lines of the whole batch
 // go in one call. Coincident neighbours get a seeded antisymmetric direction. Returns the
 // batch's line count after this agent.
-int CrowdSim::Impl::add_half_plane_inputs(const PassConstants& c, const AgentSearch& a, Vec2 v,
-                                          int slot, int first_line) {
+int CrowdSim::Impl::add_half_plane_inputs(ChunkScratch& w, const PassConstants& c,
+                                          const AgentSearch& a, Vec2 v, int slot, int first_line) {
   StepScratch& s = scratch;
   const int id = a.id;
   const int nnb = a.nnb;
   int* const nj = a.slot;
   double* const nd = a.nb_dist_sq;
   s.neighbor_count[id] = static_cast<std::uint8_t>(nnb);
-  s.batch_num_neighbors[slot] = nnb;
-  s.batch_first_line[slot] = first_line;
+  w.batch_num_neighbors[slot] = nnb;
+  w.batch_first_line[slot] = first_line;
   // Padding up to the next multiple of 4, read by the vector kernel: 3 fixed stores, the ones
   // past the slot clamped to its last entry (nnb < neighbor_slot, so never a neighbour).
   for (int q = 0; q < 3; ++q) {
@@ -1476,18 +1568,18 @@ int CrowdSim::Impl::add_half_plane_inputs(const PassConstants& c, const AgentSea
     nd[nnb + q] = 1;  // (nb_dist_sq has at least 4 entries past any nnb)
   }
   const Vec2 start = detail::lp2_start(pref[id], c.max_speed);
-  s.batch_start[slot] = start;
+  w.batch_start[slot] = start;
   const int f = first_line;
   std::uint64_t coincident =
-      c.filter->rel(nj, nd, nnb, pos.data(), vel.data(), a.p, v, start, s.rel_pos_x + f,
-                    s.rel_pos_y + f, s.rel_vel_x + f, s.rel_vel_y + f, s.own_vel_x + f,
-                    s.own_vel_y + f, s.start_x + f, s.start_y + f);
+      c.filter->rel(nj, nd, nnb, pos.data(), vel.data(), a.p, v, start, w.rel_pos_x + f,
+                    w.rel_pos_y + f, w.rel_vel_x + f, w.rel_vel_y + f, w.own_vel_x + f,
+                    w.own_vel_y + f, w.start_x + f, w.start_y + f);
   while (coincident != 0) {
     const int k = __builtin_ctzll(coincident);
     coincident &= coincident - 1;
     const Vec2 rel_pos = pair_direction(id, nj[k]) * 1e-6;
-    s.rel_pos_x[f + k] = rel_pos.x;
-    s.rel_pos_y[f + k] = rel_pos.y;
+    w.rel_pos_x[f + k] = rel_pos.x;
+    w.rel_pos_y[f + k] = rel_pos.y;
   }
   return first_line + nnb;
 }
@@ -1495,14 +1587,13 @@ int CrowdSim::Impl::add_half_plane_inputs(const PassConstants& c, const AgentSea
 // Half-plane batch: the ORCA lines of every neighbour of the batch's agents in one call (a few
 // lines per call leave the vector units waiting on sqrt and division latency; a batch keeps
 // them busy), with the flags of the lines each agent's LP start violates, counted up.
-void CrowdSim::Impl::build_half_planes(const PassConstants& c, int num_lines) {
-  StepScratch& s = scratch;
-  detail::agent_orca_lines(s.rel_pos_x, s.rel_pos_y, s.rel_vel_x, s.rel_vel_y, s.own_vel_x,
-                           s.own_vel_y, s.start_x, s.start_y, num_lines, c.combined_radius,
-                           c.inv_th, c.inv_dt, s.agent_lines, s.start_violates);
-  s.violated_before[0] = 0;
+void CrowdSim::Impl::build_half_planes(ChunkScratch& w, const PassConstants& c, int num_lines) {
+  detail::agent_orca_lines(w.rel_pos_x, w.rel_pos_y, w.rel_vel_x, w.rel_vel_y, w.own_vel_x,
+                           w.own_vel_y, w.start_x, w.start_y, num_lines, c.combined_radius,
+                           c.inv_th, c.inv_dt, w.agent_lines, w.start_violates);
+  w.violated_before[0] = 0;
   for (int k = 0; k < num_lines; ++k)
-    s.violated_before[k + 1] = s.violated_before[k] + (s.start_violates[k] > 0);
+    w.violated_before[k + 1] = w.violated_before[k] + (w.start_violates[k] > 0);
 }
 
 // Linear programs of the batch's agents (sorted positions [b0, b1)): an agent with no obstacle
@@ -1510,34 +1601,35 @@ void CrowdSim::Impl::build_half_planes(const PassConstants& c, int num_lines) {
 // usual case outside a jam); agents with at most kLp2x4MaxLines lines go through the 2-D
 // program four at a time (solve_four), the others one at a time; obstacle lines come first
 // (the 3-D fallback keeps them hard).
-void CrowdSim::Impl::solve_linear_programs(const PassConstants& c, int b0, int b1) {
+void CrowdSim::Impl::solve_linear_programs(ChunkScratch& w, const PassConstants& c, int b0,
+                                           int b1) {
   StepScratch& s = scratch;
   int queued[4];
   int num_queued = 0;
   for (int si = b0; si < b1; ++si) {
     const int slot = si - b0;
     const int id = s.sorted_id[si];
-    const int num_obst_lines = s.batch_num_obstacle_lines[slot];
-    const int nnb = s.batch_num_neighbors[slot];
-    const int first = s.batch_first_line[slot];
+    const int num_obst_lines = w.batch_num_obstacle_lines[slot];
+    const int nnb = w.batch_num_neighbors[slot];
+    const int first = w.batch_first_line[slot];
     const int num_lines = num_obst_lines + nnb;
     const bool start_ok =
-        num_obst_lines == 0 && s.violated_before[first + nnb] == s.violated_before[first];
+        num_obst_lines == 0 && w.violated_before[first + nnb] == w.violated_before[first];
     // Without obstacle lines, the batch's lines in place; with them, a copy (obstacle lines
     // first) in the lane's or the single program's buffer.
-    const OrcaLine* ln = s.agent_lines + first;
+    const OrcaLine* ln = w.agent_lines + first;
     const bool four = !start_ok && num_lines <= detail::kLp2x4MaxLines;
     if (num_obst_lines > 0) {
-      OrcaLine* const buf = four ? s.queued_lines[num_queued] : s.lp_lines;
-      for (int k = 0; k < num_obst_lines; ++k) buf[k] = s.batch_obstacle_lines[slot][k];
+      OrcaLine* const buf = four ? w.queued_lines[num_queued] : w.lp_lines;
+      for (int k = 0; k < num_obst_lines; ++k) buf[k] = w.batch_obstacle_lines[slot][k];
       for (int k = 0; k < nnb; ++k) buf[num_obst_lines + k] = ln[k];
       ln = buf;
     }
-    Vec2 result = s.batch_start[slot];
+    Vec2 result = w.batch_start[slot];
     if (four) {
       queued[num_queued++] = slot;
       if (num_queued == 4) {
-        solve_four(c.max_speed, b0, queued, 4);
+        solve_four(w, c.max_speed, b0, queued, 4);
         num_queued = 0;
       }
       continue;
@@ -1547,20 +1639,21 @@ void CrowdSim::Impl::solve_linear_programs(const PassConstants& c, int b0, int b
           detail::linear_program2(ln, num_lines, c.max_speed, pref[id], false, &result);
       if (fail < num_lines) {
         detail::linear_program3(ln, num_lines, num_obst_lines, fail, c.max_speed, &result,
-                                s.lp3_scratch);
+                                w.lp3_scratch);
       }
     }
     if (!is_finite(result)) result = {0, 0};
     new_vel[id] = result;
   }
-  if (num_queued > 0) solve_four(c.max_speed, b0, queued, num_queued);
+  if (num_queued > 0) solve_four(w, c.max_speed, b0, queued, num_queued);
 }
 
 // Four agents' 2-D programs at once, one per vector lane (the same results as one at a time;
 // see linear_program2_x4): the scalar program's cost was mostly the mispredicted test of each
 // line and the latency of the 1-D programs. `count` [1, 4] batch slots; unused lanes are empty.
 // Lane k of an agent with obstacle lines reads them, then its agent lines, from queued_lines[k].
-void CrowdSim::Impl::solve_four(double max_speed, int b0, const int* slots, int count) {
+void CrowdSim::Impl::solve_four(ChunkScratch& w, double max_speed, int b0, const int* slots,
+                                int count) {
   StepScratch& s = scratch;
   const OrcaLine* lines[4];
   int num_lines[4], num_obst[4];
@@ -1569,38 +1662,39 @@ void CrowdSim::Impl::solve_four(double max_speed, int b0, const int* slots, int 
   for (int k = 0; k < 4; ++k) {
     const bool used = k < count;
     const int slot = slots[used ? k : 0];
-    num_obst[k] = used ? s.batch_num_obstacle_lines[slot] : 0;
-    lines[k] = num_obst[k] > 0 ? s.queued_lines[k] : s.agent_lines + s.batch_first_line[slot];
-    num_lines[k] = used ? num_obst[k] + s.batch_num_neighbors[slot] : 0;
+    num_obst[k] = used ? w.batch_num_obstacle_lines[slot] : 0;
+    lines[k] = num_obst[k] > 0 ? w.queued_lines[k] : w.agent_lines + w.batch_first_line[slot];
+    num_lines[k] = used ? num_obst[k] + w.batch_num_neighbors[slot] : 0;
     lane_pref[k] = pref[s.sorted_id[b0 + slot]];
-    lane_start[k] = s.batch_start[slot];
+    lane_start[k] = w.batch_start[slot];
   }
   detail::linear_program2_x4(lines, num_lines, max_speed, lane_pref, lane_start, lane_result, fail);
   for (int k = 0; k < count; ++k) {
     Vec2 result = lane_result[k];
     if (fail[k] < num_lines[k]) {
       detail::linear_program3(lines[k], num_lines[k], num_obst[k], fail[k], max_speed, &result,
-                              s.lp3_scratch);
+                              w.lp3_scratch);
     }
     if (!is_finite(result)) result = {0, 0};
     new_vel[s.sorted_id[b0 + slots[k]]] = result;
   }
 }
 
-// The velocity pass: new_vel of every agent (the phases above, in grid order).
-void CrowdSim::Impl::compute_velocities(double dt) {
-  const int count = n();
+// One chunk of the velocity pass: new_vel of the agents at sorted positions [begin, end), in
+// batches of kAgentBatch (the phases above).
+void CrowdSim::Impl::velocity_chunk(ChunkScratch& w, const PassConstants& c, int begin, int end) {
   StepScratch& s = scratch;
-  if (s.found_dist_sq.size() < kMaxList + kFilterSlack) {  // a kept list is filtered into these
-    for (auto* v : {&s.block_x, &s.block_y, &s.found_dist_sq}) v->resize(kMaxList + kFilterSlack);
-    for (auto* v : {&s.block_id, &s.found_contacts, &s.found_ids, &s.found_list_rest})
+  if (w.found_dist_sq.size() < kMaxList + kFilterSlack) {  // a kept list is filtered into these
+    for (auto* v : {&w.block_x, &w.block_y, &w.found_dist_sq}) v->resize(kMaxList + kFilterSlack);
+    for (auto* v : {&w.block_id, &w.found_contacts, &w.found_ids, &w.found_list_rest})
       v->resize(kMaxList + kFilterSlack);
   }
-  const PassConstants c = pass_constants(dt, update_kept_lists());
-  s.contacts.clear();
+  w.contacts.clear();
+  w.list_misses = 0;
+  if (c.rebuild) w.list_ids.clear();  // every list is rebuilt in this pass
   BlockCursor block;
-  for (int b0 = 0; b0 < count; b0 += kAgentBatch) {
-    const int b1 = std::min(count, b0 + kAgentBatch);
+  for (int b0 = begin; b0 < end; b0 += kAgentBatch) {
+    const int b1 = std::min(end, b0 + kAgentBatch);
     int num_lines = 0;
     for (int si = b0; si < b1; ++si) {
       const int slot = si - b0;
@@ -1609,12 +1703,61 @@ void CrowdSim::Impl::compute_velocities(double dt) {
       a.id = s.sorted_id[si];
       a.p = s.sorted_pos[si];
       const Vec2 v = vel[a.id];
-      s.batch_num_obstacle_lines[slot] = obstacle_lines(a.p, v, c, s.batch_obstacle_lines[slot]);
-      find_neighbors(c, &block, &a);
-      num_lines = add_half_plane_inputs(c, a, v, slot, num_lines);
+      w.batch_num_obstacle_lines[slot] = obstacle_lines(w, a.p, v, c, w.batch_obstacle_lines[slot]);
+      find_neighbors(w, c, &block, &a);
+      num_lines = add_half_plane_inputs(w, c, a, v, slot, num_lines);
     }
-    build_half_planes(c, num_lines);
-    solve_linear_programs(c, b0, b1);
+    build_half_planes(w, c, num_lines);
+    solve_linear_programs(w, c, b0, b1);
+  }
+}
+
+// Agents per chunk of a parallel loop over `count` agents: about four chunks per thread (a
+// thread that the busy machine holds up leaves its chunks to the others), whole batches, and
+// at least kMinChunk agents. One chunk when the step runs on one thread.
+std::size_t CrowdSim::Impl::chunk_grain(int count) const {
+  const int threads = pool ? static_cast<int>(pool->threads()) : 1;
+  if (threads <= 1) return static_cast<std::size_t>(std::max(count, 1));
+  const int g = (count / (4 * threads)) & ~(kAgentBatch - 1);
+  return static_cast<std::size_t>(std::max(g, kMinChunk));
+}
+
+// Runs body(begin, end) over [0, count) in chunks of `grain` (chunk_grain): on the pool's
+// threads, or in one call on this thread.
+void CrowdSim::Impl::for_chunks(int count, std::size_t grain,
+                                const std::function<void(std::size_t, std::size_t)>& body) {
+  if (count <= 0) return;
+  if (!pool || static_cast<std::size_t>(count) <= grain) {
+    body(0, static_cast<std::size_t>(count));
+  } else {
+    pool->parallel_for(static_cast<std::size_t>(count), grain, body);
+  }
+}
+
+// The velocity pass: new_vel of every agent. The agents (in grid order) are cut into chunks
+// (parallel.h: chunk k holds [k grain, (k + 1) grain), the last one the rest), each with its
+// own scratch; each agent's result depends only on the state before the pass, and the
+// chunks' contact pairs are joined in chunk order, i.e. in grid order as from one chunk: the
+// same bits for any thread count.
+void CrowdSim::Impl::compute_velocities(double dt) {
+  const int count = n();
+  StepScratch& s = scratch;
+  const PassConstants c = pass_constants(dt, update_kept_lists());
+  const std::size_t grain = chunk_grain(count);
+  const std::size_t num_chunks = std::max<std::size_t>(1, static_cast<std::size_t>(count) / grain);
+  while (s.chunks.size() < num_chunks) {
+    s.chunks.push_back(std::make_unique<ChunkScratch>());
+    s.chunks.back()->index = static_cast<int>(s.chunks.size() - 1);
+  }
+  for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+    velocity_chunk(*s.chunks[begin / grain], c, static_cast<int>(begin), static_cast<int>(end));
+  });
+  s.contacts.clear();
+  s.list_misses = 0;
+  for (std::size_t k = 0; k < num_chunks; ++k) {
+    const ChunkScratch& w = *s.chunks[k];
+    s.contacts.insert(s.contacts.end(), w.contacts.begin(), w.contacts.end());
+    s.list_misses += w.list_misses;
   }
 }
 
@@ -1625,27 +1768,31 @@ void CrowdSim::Impl::substep(double dt) {
   compute_velocities(dt);
   const double max_dv = std::isfinite(def.max_accel) ? def.max_accel * dt : -1;
   const bool have_obst = eg_nx > 0;
-  for (int i = 0; i < count; ++i) {
-    Vec2 nv = new_vel[i];
-    if (max_dv >= 0) {
-      const Vec2 dv = nv - vel[i];
-      const double l2 = length_sq(dv);
-      if (l2 > max_dv * max_dv) nv = vel[i] + dv * (max_dv / std::sqrt(l2));
+  const std::size_t grain = chunk_grain(count);
+  // The moves: each agent's own (on the step's threads).
+  for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+    for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+      Vec2 nv = new_vel[i];
+      if (max_dv >= 0) {
+        const Vec2 dv = nv - vel[i];
+        const double l2 = length_sq(dv);
+        if (l2 > max_dv * max_dv) nv = vel[i] + dv * (max_dv / std::sqrt(l2));
+      }
+      const Vec2 p0 = pos[i];
+      prev_pos[i] = p0;
+      Vec2 p1 = p0 + nv * dt;
+      if (have_obst) {
+        p1 = constrain_move(p0, p1);
+        nv = (p1 - p0) / dt;
+      }
+      if (!is_finite(p1)) {  // cannot happen with finite inputs; keep the agent where it is
+        p1 = p0;
+        nv = {0, 0};
+      }
+      pos[i] = p1;
+      vel[i] = nv;
     }
-    const Vec2 p0 = pos[i];
-    prev_pos[i] = p0;
-    Vec2 p1 = p0 + nv * dt;
-    if (have_obst) {
-      p1 = constrain_move(p0, p1);
-      nv = (p1 - p0) / dt;
-    }
-    if (!is_finite(p1)) {  // cannot happen with finite inputs; keep the agent where it is
-      p1 = p0;
-      nv = {0, 0};
-    }
-    pos[i] = p1;
-    vel[i] = nv;
-  }
+  });
   if (def.separation_iters > 0) {
     // Gauss-Seidel passes until the worst overlap is below 0.2 % of the contact distance.
     for (int it = 0; it < def.separation_iters; ++it) {
@@ -1655,12 +1802,14 @@ void CrowdSim::Impl::substep(double dt) {
     // into each other; capped at max_speed.
     const double inv_dt = 1 / dt;
     const double vmax_sq = def.max_speed * def.max_speed;
-    for (int i = 0; i < count; ++i) {
-      Vec2 v = (pos[i] - prev_pos[i]) * inv_dt;
-      const double l2 = length_sq(v);
-      if (l2 > vmax_sq) v *= def.max_speed / std::sqrt(l2);
-      vel[i] = v;
-    }
+    for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+      for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+        Vec2 v = (pos[i] - prev_pos[i]) * inv_dt;
+        const double l2 = length_sq(v);
+        if (l2 > vmax_sq) v *= def.max_speed / std::sqrt(l2);
+        vel[i] = v;
+      }
+    });
   }
   time += dt;
   ++step_count;

@@ -55,6 +55,13 @@ double cpu_ms() {
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
+// CPU time of the whole process (every thread): with --threads > 1 the step's work is spread
+// over threads, so the calling thread's CPU time is only its share.
+double process_cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 content::Scene scaled(const content::Scene& s, double k) {
   content::Scene o = s;
@@ -187,6 +194,8 @@ struct Metrics {
   int still_agents = 0;
   double still_max_s = 0;
   double mean_ms = 0, median_ms = 0, p95_ms = 0, cpu_mean_ms = 0;
+  double process_cpu_mean_ms = -1;  // every thread's CPU time per step (crowdsim only)
+  int threads = 1;                  // CrowdSimDef::threads (crowdsim only)
   long replans = 0;
   std::vector<Vec2> outside;                    // final positions of the agents outside the zones
   std::vector<std::array<double, 3>> stuck_at;  // x, y, t where each stuck agent was first seen
@@ -349,7 +358,11 @@ nlohmann::json to_json(const Metrics& m) {
                       {"cpu_mean_ms", m.cpu_mean_ms}};
   j["time_to_objective_s"] =
       m.time_to_objective >= 0 ? nlohmann::json(m.time_to_objective) : nlohmann::json(nullptr);
-  if (m.engine == "crowdsim") j["replans"] = m.replans;
+  if (m.engine == "crowdsim") {
+    j["replans"] = m.replans;
+    j["threads"] = m.threads;
+    j["process_cpu_mean_ms"] = m.process_cpu_mean_ms;
+  }
   nlohmann::json out = nlohmann::json::array();
   for (const Vec2& p : m.outside) out.push_back({p.x, p.y});
   j["outside_final_positions"] = out;
@@ -374,6 +387,9 @@ void print(const Metrics& m, double bound) {
       m.min_distance, m.overlap_failure ? " OVERLAP" : "", m.stuck_agents, m.stuck_max_s,
       m.still_agents, m.still_max_s, m.mean_ms, m.median_ms, m.p95_ms, m.cpu_mean_ms, m.steps,
       m.sim_time);
+  if (m.process_cpu_mean_ms >= 0)
+    std::printf("            %d thread(s): all threads' cpu %.3f ms per step\n", m.threads,
+                m.process_cpu_mean_ms);
   if (!m.note.empty()) std::printf("            note: %s\n", m.note.c_str());
 }
 
@@ -417,9 +433,11 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
   *cmd_info = {{"command_ms", cmd_ms}, {"groups", groups}};
   Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m, passes, {}};
   std::vector<double> ms, cpu;
+  double process_cpu = 0;
   const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
   ms.reserve(max_steps);
   cpu.reserve(max_steps);
+  m.threads = cs.def().threads;
   double play = 0;
   for (const sim::GroupRouteInfo& r : cs.last_routes()) play = std::max(play, r.duration);
   int next_snap = 0;
@@ -428,11 +446,12 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
       snaps->push_back(cs.positions());
       ++next_snap;
     }
-    const double q0 = cpu_ms();
+    const double q0 = cpu_ms(), pq0 = process_cpu_ms();
     const auto t0 = Clock::now();
     cs.step(o.dt);
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     cpu.push_back(cpu_ms() - q0);
+    process_cpu += process_cpu_ms() - pq0;
     if (!o.quiet && (k + 1) % 3000 == 0)
       std::fprintf(stderr, "  crowdsim: %.0f s simulated, %.1f %% in zones\n", cs.time(),
                    100 * m.final_in_zones);
@@ -442,6 +461,7 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
   m.sim_time = cs.time();
   m.replans = cs.replans();
   finish_timing(ms, cpu, &m);
+  if (!ms.empty()) m.process_cpu_mean_ms = process_cpu / static_cast<double>(ms.size());
   return m;
 }
 
@@ -782,7 +802,9 @@ int run_scene_bench(const SceneBenchOpts& o) {
   }
   nlohmann::json cmd;
   std::vector<std::vector<Vec2>> snaps;
-  Metrics ours = run_ours(s, obj, nav, spawn, targets, o, def, passes, &cmd, &snaps);
+  sim::CrowdSimDef ours_def = def;
+  ours_def.threads = o.threads;
+  Metrics ours = run_ours(s, obj, nav, spawn, targets, o, ours_def, passes, &cmd, &snaps);
   if (!o.figure.empty()) {
     if (sim::Status w = draw_figure(o.figure, s, *nav, cmd, snaps); !w) {
       std::fprintf(stderr, "bench sim --scene: the figure: %s\n", w.message().c_str());

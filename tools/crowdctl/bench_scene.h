@@ -20,6 +20,7 @@ struct SceneBenchOpts {
   bool json = false;                      ///< print the JSON on stdout as well
   bool quiet = false;
   unsigned seed = 1;
+  int threads = 1;  ///< CrowdSimDef::threads of the crowdsim run [0, 64]; 0 = one per core
 };
 
 /// Runs the scene benchmark; returns the process exit code (0 ok, 1 bad input or failure).

@@ -441,6 +441,10 @@ void register_bench_sim(CLI::App& bench) {
   cmd->add_option("--out-dir", o->scene.out_dir,
                   "scene mode: directory for the run's JSON file (default bench/results; '' = "
                   "none)");
+  cmd->add_option("--threads", o->scene.threads,
+                  "scene mode: threads of the crowdsim step (CrowdSimDef::threads; 0 = one per "
+                  "core; default 1); the same results for every count")
+      ->check(cli::Integer(0, 64));
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o, cmd]() {
     if (!o->scene.scene.empty()) {

@@ -60,6 +60,11 @@ struct CrowdSimDef {
                                   ///< the caches and keep the order they were added in. Speed
                                   ///< only, but ties between equally near agents then go by
                                   ///< the memory order, so other bits
+  int threads = 1;  ///< threads that run the step, the calling one included [1, 64]; 0 = one
+                    ///< per core (sim::hardware_threads()). The same bits for every count
+                    ///< (each agent's new velocity depends only on the previous state). Where
+                    ///< the step runs beside other work (the game renders while its worker
+                    ///< thread steps), more threads compete with that work: docs/sim-navigation.md
 };
 
 /// How one group of the latest command travels (see CrowdSim::set_navmesh).
