@@ -2130,17 +2130,27 @@ Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& 
     // Each group's agents' offsets from its start mean (one pass over the agents).
     std::vector<std::vector<Vec2>> offsets(ng);
     for (int k = 0; k < na; ++k) offsets[assign[k]].push_back(x[k] - start[assign[k]]);
+    std::vector<char> has_agents(ng);
+    for (int g = 0; g < ng; ++g) has_agents[g] = !offsets[g].empty();
+    // The groups' routes, one group per chunk on the step's threads (the mesh's queries may
+    // run at once; each group's plan depends only on its own input).
+    s.for_chunks(ng, 1, [&](std::size_t begin, std::size_t end_g) {
+      for (int g = static_cast<int>(begin); g < static_cast<int>(end_g); ++g) {
+        detail::RouteInput in;
+        in.start = start[g];
+        in.end = end[g];
+        in.mean_track = r.groups[g].mean;
+        in.agent_radius = s.def.radius;
+        in.offsets = std::move(offsets[g]);
+        if (in.offsets.empty()) continue;
+        GroupRouteInfo& info = s.last_routes[g];
+        r.groups[g].route = detail::plan_group_route(*s.nav, in, &info.route, &info.note);
+      }
+    });
     for (int g = 0; g < ng; ++g) {
-      detail::RouteInput in;
-      in.start = start[g];
-      in.end = end[g];
-      in.mean_track = r.groups[g].mean;
-      in.agent_radius = s.def.radius;
-      in.offsets = std::move(offsets[g]);
-      if (in.offsets.empty()) continue;
+      if (!has_agents[g]) continue;
       GroupRouteInfo& info = s.last_routes[g];
       Impl::GroupTrack& tr = r.groups[g];
-      tr.route = detail::plan_group_route(*s.nav, in, &info.route, &info.note);
       info.routed = tr.route != nullptr;
       info.duration = r.dur;
       if (tr.route) {
@@ -2158,17 +2168,21 @@ Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& 
   std::vector<Impl::GroupPose> pose_now(rr.blend > 0 ? ng : 0);
   for (size_t g = 0; g < pose_now.size(); ++g)
     pose_now[g] = Impl::pose_at(rr, static_cast<int>(g), s.time);
-  for (int k = 0; k < na; ++k) {
-    const int a = agents[k];
-    const int g = assign[k];
-    s.mode[a] = Impl::kCommand;
-    s.rec[a] = ri;
-    s.group[a] = g;
-    s.offset[a] = x[k] - rr.groups[g].mean[0];
-    // eval at t0 == x[k]; the blend absorbs the gap to the previous target.
-    s.blend_off[a] = rr.blend > 0 ? cur_tgt[k] - Impl::place(pose_now[g], s.offset[a]) : Vec2(0, 0);
-    s.group_pub[s.to_ext(a)] = g;
-  }
+  // Each agent's own (the agents are distinct), in chunks on the step's threads.
+  s.for_chunks(na, s.chunk_grain(na), [&](std::size_t begin, std::size_t end_k) {
+    for (int k = static_cast<int>(begin); k < static_cast<int>(end_k); ++k) {
+      const int a = agents[k];
+      const int g = assign[k];
+      s.mode[a] = Impl::kCommand;
+      s.rec[a] = ri;
+      s.group[a] = g;
+      s.offset[a] = x[k] - rr.groups[g].mean[0];
+      // eval at t0 == x[k]; the blend absorbs the gap to the previous target.
+      s.blend_off[a] =
+          rr.blend > 0 ? cur_tgt[k] - Impl::place(pose_now[g], s.offset[a]) : Vec2(0, 0);
+      s.group_pub[s.to_ext(a)] = g;
+    }
+  });
   if (id) *id = rr.id;
   return Status::Ok();
 }

@@ -21,6 +21,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <mutex>
 
 namespace sim {
 namespace {
@@ -142,7 +143,11 @@ struct NavMesh::Impl {
   NavMeshDef def;
   NavBuildReport report;
   dtNavMesh* nav = nullptr;
-  dtNavMeshQuery* query = nullptr;
+  // Detour query objects (each holds the search state of one query at a time): one per thread
+  // querying at once, lent by QueryLease and kept for the next query.
+  mutable std::mutex query_mutex;
+  mutable std::vector<dtNavMeshQuery*> queries;  // all of them (owned)
+  mutable std::vector<dtNavMeshQuery*> idle;     // the ones not lent out
   dtQueryFilter filter;
   std::vector<unsigned char> tile_copy;
   std::vector<int> island;  // island index per polygon (index within the single tile)
@@ -150,9 +155,10 @@ struct NavMesh::Impl {
 
   ~Impl() { clear(); }
   void clear() {
-    if (query) dtFreeNavMeshQuery(query);
+    for (dtNavMeshQuery* q : queries) dtFreeNavMeshQuery(q);
+    queries.clear();
+    idle.clear();
     if (nav) dtFreeNavMesh(nav);
-    query = nullptr;
     nav = nullptr;
     tile_copy.clear();
     island.clear();
@@ -166,7 +172,39 @@ struct NavMesh::Impl {
   static Vec2 to2(const float* o) { return {o[0], o[2]}; }
   // Nearest polygon to p with a growing search box; 0 if none within max_r. A hit farther
   // than the box's half size is checked again with a box that holds every nearer point.
-  dtPolyRef nearest(Vec2 p, Vec2* snapped, double max_r, double r0 = 0.5) const {
+  // A query object for this thread until the lease ends (nullptr if Detour cannot make one).
+  dtNavMeshQuery* lend() const {
+    std::lock_guard<std::mutex> lock(query_mutex);
+    if (!idle.empty()) {
+      dtNavMeshQuery* q = idle.back();
+      idle.pop_back();
+      return q;
+    }
+    dtNavMeshQuery* q = dtAllocNavMeshQuery();
+    if (!q) return nullptr;
+    if (dtStatusFailed(q->init(nav, 8192))) {
+      dtFreeNavMeshQuery(q);
+      return nullptr;
+    }
+    queries.push_back(q);
+    return q;
+  }
+  void give_back(dtNavMeshQuery* q) const {
+    std::lock_guard<std::mutex> lock(query_mutex);
+    idle.push_back(q);
+  }
+  struct QueryLease {
+    const Impl& s;
+    dtNavMeshQuery* q;
+    explicit QueryLease(const Impl& impl) : s(impl), q(impl.lend()) {}
+    ~QueryLease() {
+      if (q) s.give_back(q);
+    }
+    QueryLease(const QueryLease&) = delete;
+    QueryLease& operator=(const QueryLease&) = delete;
+  };
+  dtPolyRef nearest(dtNavMeshQuery* query, Vec2 p, Vec2* snapped, double max_r,
+                    double r0 = 0.5) const {
     float c[3], np[3];
     to3(p, c);
     auto find = [&](double r, dtPolyRef* ref) {
@@ -383,8 +421,9 @@ Status NavMesh::build(const std::vector<Obstacle>& obstacles, Vec2 world_min, Ve
     s.clear();
     return fail("Detour could not initialise the mesh");
   }
-  s.query = dtAllocNavMeshQuery();
-  if (!s.query || dtStatusFailed(s.query->init(s.nav, 8192))) {
+  if (dtNavMeshQuery* q = s.lend()) {
+    s.give_back(q);
+  } else {
     s.clear();
     return fail("Detour could not initialise the mesh query");
   }
@@ -446,8 +485,11 @@ Status NavMesh::nearest_walkable(Vec2 p, Vec2* out) const {
   const Impl& s = *impl_;
   if (!s.nav) return Status::Error("navigation mesh: not built");
   if (!is_finite(p)) return Status::Error("navigation mesh: query point is not finite");
+  const Impl::QueryLease lease(s);
+  dtNavMeshQuery* const dq = lease.q;
+  if (!dq) return Status::Error("navigation mesh: Detour could not make a query object");
   Vec2 q;
-  if (!s.nearest(p, &q, s.world_diag() + length(p - (s.wmin + s.wmax) * 0.5)))
+  if (!s.nearest(dq, p, &q, s.world_diag() + length(p - (s.wmin + s.wmax) * 0.5)))
     return Status::Error("navigation mesh: no walkable point near " + fmt(p));
   if (out) *out = q;
   return Status::Ok();
@@ -456,8 +498,11 @@ Status NavMesh::nearest_walkable(Vec2 p, Vec2* out) const {
 bool NavMesh::walkable(Vec2 p) const {
   const Impl& s = *impl_;
   if (!s.nav || !is_finite(p)) return false;
+  const Impl::QueryLease lease(s);
+  dtNavMeshQuery* const dq = lease.q;
+  if (!dq) return false;
   Vec2 q;
-  return s.nearest(p, &q, 0.5) && length_sq(q - p) <= 1e-4;
+  return s.nearest(dq, p, &q, 0.5) && length_sq(q - p) <= 1e-4;
 }
 
 Status NavMesh::route(Vec2 from, Vec2 to, NavRoute* out) const {
@@ -465,14 +510,17 @@ Status NavMesh::route(Vec2 from, Vec2 to, NavRoute* out) const {
   if (!s.nav) return Status::Error("navigation mesh: not built");
   if (!is_finite(from) || !is_finite(to))
     return Status::Error("navigation mesh: route end points must be finite");
+  const Impl::QueryLease lease(s);
+  dtNavMeshQuery* const dq = lease.q;
+  if (!dq) return Status::Error("navigation mesh: Detour could not make a query object");
   NavRoute r;
   r.requested_end = to;
   Vec2 a, b;
   const double far = s.world_diag() + length(from - (s.wmin + s.wmax) * 0.5) +
                      length(to - (s.wmin + s.wmax) * 0.5);
-  const dtPolyRef sref = s.nearest(from, &a, far);
+  const dtPolyRef sref = s.nearest(dq, from, &a, far);
   if (!sref) return Status::Error("navigation mesh: no walkable point near the start " + fmt(from));
-  const dtPolyRef eref = s.nearest(to, &b, far);
+  const dtPolyRef eref = s.nearest(dq, to, &b, far);
   if (!eref) return Status::Error("navigation mesh: no walkable point near the end " + fmt(to));
   if (length(b - to) > 0.01) {
     r.end_moved = true;
@@ -487,14 +535,14 @@ Status NavMesh::route(Vec2 from, Vec2 to, NavRoute* out) const {
   float sp[3], ep[3];
   Impl::to3(a, sp);
   Impl::to3(b, ep);
-  const dtStatus st = s.query->findPath(sref, eref, sp, ep, &s.filter, polys.data(), &npoly, mp);
+  const dtStatus st = dq->findPath(sref, eref, sp, ep, &s.filter, polys.data(), &npoly, mp);
   if (dtStatusFailed(st) || npoly == 0)
     return Status::Error("navigation mesh: the route search from " + fmt(a) + " failed");
   Vec2 end = b;
   if (polys[npoly - 1] != eref) {
     float cp[3];
     bool over = false;
-    s.query->closestPointOnPoly(polys[npoly - 1], ep, cp, &over);
+    dq->closestPointOnPoly(polys[npoly - 1], ep, cp, &over);
     end = Impl::to2(cp);
     const bool island = s.island[s.poly_index(sref)] != s.island[s.poly_index(eref)];
     r.reachable = false;
@@ -510,8 +558,8 @@ Status NavMesh::route(Vec2 from, Vec2 to, NavRoute* out) const {
   constexpr int kMaxStraight = 512;
   float straight[kMaxStraight * 3];
   int ns = 0;
-  if (dtStatusFailed(s.query->findStraightPath(sp, ep, polys.data(), npoly, straight, nullptr,
-                                               nullptr, &ns, kMaxStraight, 0)) ||
+  if (dtStatusFailed(dq->findStraightPath(sp, ep, polys.data(), npoly, straight, nullptr, nullptr,
+                                          &ns, kMaxStraight, 0)) ||
       ns == 0)
     return Status::Error("navigation mesh: string pulling of the route from " + fmt(a) + " failed");
   r.points.reserve(ns);
@@ -528,29 +576,34 @@ Status NavMesh::route(Vec2 from, Vec2 to, NavRoute* out) const {
 bool NavMesh::straight_walkable(Vec2 a, Vec2 b) const {
   const Impl& s = *impl_;
   if (!s.nav || !is_finite(a) || !is_finite(b)) return false;
+  const Impl::QueryLease lease(s);
+  dtNavMeshQuery* const dq = lease.q;
+  if (!dq) return false;
   Vec2 q;
-  const dtPolyRef ref = s.nearest(a, &q, 0.5);
+  const dtPolyRef ref = s.nearest(dq, a, &q, 0.5);
   if (!ref) return false;
   float sp[3], ep[3], t = 0, nrm[3];
   Impl::to3(q, sp);
   Impl::to3(b, ep);
   dtPolyRef path[256];
   int n = 0;
-  if (dtStatusFailed(s.query->raycast(ref, sp, ep, &s.filter, &t, nrm, path, &n, 256)))
-    return false;
+  if (dtStatusFailed(dq->raycast(ref, sp, ep, &s.filter, &t, nrm, path, &n, 256))) return false;
   return t > 1.0f;
 }
 
 double NavMesh::wall_distance(Vec2 p, double max_dist) const {
   const Impl& s = *impl_;
   if (!s.nav || !is_finite(p) || !(max_dist > 0)) return 0;
+  const Impl::QueryLease lease(s);
+  dtNavMeshQuery* const dq = lease.q;
+  if (!dq) return 0;
   Vec2 q;
-  const dtPolyRef ref = s.nearest(p, &q, 0.5);
+  const dtPolyRef ref = s.nearest(dq, p, &q, 0.5);
   if (!ref || length_sq(q - p) > 1e-4) return 0;
   float c[3], hit[3], nrm[3], d = 0;
   Impl::to3(q, c);
-  if (dtStatusFailed(s.query->findDistanceToWall(ref, c, static_cast<float>(max_dist), &s.filter,
-                                                 &d, hit, nrm)))
+  if (dtStatusFailed(
+          dq->findDistanceToWall(ref, c, static_cast<float>(max_dist), &s.filter, &d, hit, nrm)))
     return 0;
   return std::min<double>(d, max_dist);
 }
@@ -560,6 +613,9 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
   const Impl& s = *impl_;
   std::vector<CorridorSample> out;
   if (!s.nav || line.size() < 2 || !(step > 0) || !(cap > 0)) return out;
+  const Impl::QueryLease lease(s);
+  dtNavMeshQuery* const dq = lease.q;
+  if (!dq) return out;
   step = std::max(step, 0.01);
   auto ray = [&](dtPolyRef ref, Vec2 from, Vec2 dir) {
     float sp[3], ep[3], t = 0, nrm[3];
@@ -567,8 +623,7 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
     Impl::to3(from + dir * cap, ep);
     dtPolyRef path[256];
     int n = 0;
-    if (dtStatusFailed(s.query->raycast(ref, sp, ep, &s.filter, &t, nrm, path, &n, 256)))
-      return 0.0;
+    if (dtStatusFailed(dq->raycast(ref, sp, ep, &s.filter, &t, nrm, path, &n, 256))) return 0.0;
     return t > 1.0f ? cap : static_cast<double>(t) * cap;
   };
   double s0 = 0;  // arc length at the start of segment k
@@ -585,7 +640,7 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
       c.p = a + t * (next - s0);
       c.normal = {-t.y, t.x};
       Vec2 q;
-      const dtPolyRef ref = s.nearest(c.p, &q, 1.0, 0.05);
+      const dtPolyRef ref = s.nearest(dq, c.p, &q, 1.0, 0.05);
       if (ref) {
         c.left = ray(ref, q, c.normal);
         c.right = ray(ref, q, c.normal * -1.0);
@@ -600,7 +655,7 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
       c.p = b;
       c.normal = {-t.y, t.x};
       Vec2 q;
-      const dtPolyRef ref = s.nearest(c.p, &q, 1.0, 0.05);
+      const dtPolyRef ref = s.nearest(dq, c.p, &q, 1.0, 0.05);
       if (ref) {
         c.left = ray(ref, q, c.normal);
         c.right = ray(ref, q, c.normal * -1.0);

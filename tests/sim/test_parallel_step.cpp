@@ -37,12 +37,13 @@ Obstacle rect(double x0, double y0, double x1, double y1) {
 
 struct RoutedRun {
   std::vector<Vec2> pos, vel;
+  std::vector<std::vector<Vec2>> routes;  // each group's route
   long replans = 0;
 };
 
-// 1,600 agents in a 40 x 40 block sent through a 4 m gap in a wall, plus one agent of the
-// command trapped in a pocket that opens away from its target (it has to re-plan); reordered
-// in memory from 512 agents on.
+// 1,600 agents in a 40 x 40 block sent in three groups (routed at once) through a 4 m gap in a
+// wall, plus one agent of the command trapped in a pocket that opens away from its target (it
+// has to re-plan); reordered in memory from 512 agents on.
 RoutedRun routed_run(int threads, const std::shared_ptr<const sim::NavMesh>& nav,
                      const std::vector<Obstacle>& obs) {
   CrowdSimDef def;
@@ -60,14 +61,24 @@ RoutedRun routed_run(int threads, const std::shared_ptr<const sim::NavMesh>& nav
   sim::CrowdMotion m;
   m.steps = 2;
   m.duration = 20;
-  sim::MotionGroup g;
-  g.weight = 1;
-  g.steps = {sim::Gaussian2{{0, 0}, {0.5, 0, 0.5}}, sim::Gaussian2{{3, 0}, {0.5, 0, 0.5}}};
-  m.groups.push_back(g);
+  for (int k = 0; k < 3; ++k) {
+    sim::MotionGroup g;
+    g.weight = 1.0 / 3;
+    g.steps = {sim::Gaussian2{{0, (k - 1) * 0.8}, {0.2, 0, 0.2}},
+               sim::Gaussian2{{3, (k - 1) * 0.8}, {0.2, 0, 0.2}}};
+    m.groups.push_back(g);
+  }
   REQUIRE(sim.command(all, m, sim::CommandParams()));
-  REQUIRE(sim.last_routes()[0].routed);
+  RoutedRun out;
+  for (const sim::GroupRouteInfo& r : sim.last_routes()) {
+    REQUIRE(r.routed);
+    out.routes.push_back(r.route.points);
+  }
   for (int k = 0; k < 900; ++k) sim.step(1.0 / 60);
-  return {sim.positions(), sim.velocities(), sim.replans()};
+  out.pos = sim.positions();
+  out.vel = sim.velocities();
+  out.replans = sim.replans();
+  return out;
 }
 
 int differing(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
@@ -90,7 +101,7 @@ TEST_CASE("CrowdSim on several threads gives the same bits as on one", "[crowd][
       }
     }
   }
-  SECTION("Should give the same positions, velocities and re-plans for a routed crowd") {
+  SECTION("Should give the same routes, positions, velocities and re-plans for a routed crowd") {
     std::vector<Obstacle> obs = {rect(-1, 2, 1, 30), rect(-1, -30, 1, -2)};
     obs.push_back(rect(-52, 6, -48, 6.5));  // pocket top
     obs.push_back(rect(-52, 2.5, -48, 3));  // pocket bottom
@@ -106,6 +117,11 @@ TEST_CASE("CrowdSim on several threads gives the same bits as on one", "[crowd][
       CHECK(differing(many.pos, one.pos) == 0);
       CHECK(differing(many.vel, one.vel) == 0);
       CHECK(many.replans == one.replans);
+      REQUIRE(many.routes.size() == one.routes.size());
+      for (size_t g = 0; g < one.routes.size(); ++g) {
+        REQUIRE(many.routes[g].size() == one.routes[g].size());
+        CHECK(differing(many.routes[g], one.routes[g]) == 0);
+      }
     }
   }
   SECTION("Should read 0 threads as one per core and clamp the count to [1, 64]") {

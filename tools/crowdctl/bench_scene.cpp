@@ -581,20 +581,30 @@ nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective
   }
   std::vector<int> all(cs.num_agents());
   std::iota(all.begin(), all.end(), 0);
+  // Medians of 7: the calling thread's CPU time (robust on a shared machine), every thread's
+  // CPU time and the wall time (with def.threads > 1 the routes and the blend starts are
+  // spread over the threads: the caller's CPU time is then its share).
+  struct Med {
+    double cpu, all_cpu, wall;
+  };
   auto med = [&](bool with_nav) {
     cs.set_navmesh(with_nav ? nav : nullptr);
-    std::vector<double> t;
-    for (int k = 0; k < 7; ++k) {  // thread CPU time: robust on a shared machine
+    std::vector<double> t, pt, wt;
+    for (int k = 0; k < 7; ++k) {
       // As in play, the command comes between steps (the step is not timed).
       cs.step(1.0 / 60);
-      const double t0 = cpu_ms();
+      const double t0 = cpu_ms(), p0 = process_cpu_ms();
+      const auto w0 = Clock::now();
       cs.command(all, m, sim::CommandParams());
       t.push_back(cpu_ms() - t0);
+      pt.push_back(process_cpu_ms() - p0);
+      wt.push_back(std::chrono::duration<double, std::milli>(Clock::now() - w0).count());
     }
-    std::sort(t.begin(), t.end());
-    return t[3];
+    for (auto* v : {&t, &pt, &wt}) std::sort(v->begin(), v->end());
+    return Med{t[3], pt[3], wt[3]};
   };
-  const double without = med(false), with = med(true);
+  const Med without_m = med(false), with_m = med(true);
+  const double without = without_m.cpu, with = with_m.cpu;
   int routed = 0;
   for (const auto& r : cs.last_routes()) routed += r.routed;
   return {{"groups", ng},
@@ -603,6 +613,13 @@ nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective
           {"command_ms_without_mesh", without},
           {"command_ms_with_mesh", with},
           {"route_planning_ms", with - without},
+          {"threads", cs.def().threads},
+          {"all_threads_cpu_ms_without_mesh", without_m.all_cpu},
+          {"all_threads_cpu_ms_with_mesh", with_m.all_cpu},
+          {"route_planning_all_threads_cpu_ms", with_m.all_cpu - without_m.all_cpu},
+          {"wall_ms_without_mesh", without_m.wall},
+          {"wall_ms_with_mesh", with_m.wall},
+          {"route_planning_wall_ms", with_m.wall - without_m.wall},
           {"target_ms", 1.0},
           {"met", with - without < 1.0}};
 }
@@ -831,7 +848,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
     det = run_detour(s, obj, *nav, start, targets, o, def, passes);
     side = to_json(det);
   }
-  const nlohmann::json ten = time_ten_groups(s, obj, nav, spawn, def);
+  const nlohmann::json ten = time_ten_groups(s, obj, nav, spawn, ours_def);
 
   print(ours, bound);
   if (o.detour) print(det, bound);
@@ -841,6 +858,14 @@ int run_scene_bench(const SceneBenchOpts& o) {
       cmd.value("command_ms", 0.0), ten["command_ms_with_mesh"].get<double>(),
       ten["command_ms_without_mesh"].get<double>(), ten["route_planning_ms"].get<double>(),
       ten["routed_groups"].get<int>());
+  std::printf(
+      "  (%d thread(s): all threads' cpu %.3f ms with the mesh, %.3f without: %.3f ms; wall "
+      "%.3f ms with, %.3f without: %.3f ms)\n",
+      ten["threads"].get<int>(), ten["all_threads_cpu_ms_with_mesh"].get<double>(),
+      ten["all_threads_cpu_ms_without_mesh"].get<double>(),
+      ten["route_planning_all_threads_cpu_ms"].get<double>(),
+      ten["wall_ms_with_mesh"].get<double>(), ten["wall_ms_without_mesh"].get<double>(),
+      ten["route_planning_wall_ms"].get<double>());
   for (const auto& g : cmd["groups"])
     std::printf("  group: routed %s, route %.1f m, narrowest %.2f m, plays %.1f s%s%s\n",
                 g["routed"].get<bool>() ? "yes" : "no", g["route_length_m"].get<double>(),

@@ -3,8 +3,8 @@
 // off every wall, rebuilt whenever the obstacles change. Queries: nearest walkable point,
 // routes (polygon corridor + string pulling), corridor width along a route.
 //
-// Queries share one Detour query object: one thread at a time (the simulator's step and its
-// command are on one thread).
+// The const queries may run on several threads at once (each borrows a Detour query object of
+// its own); build() must not run while any query does.
 #pragma once
 #include <cstdint>
 #include <memory>
