@@ -802,10 +802,13 @@ void CrowdSim::Impl::build_grid() {
   std::vector<SortRec>& order = s.sort_recs;
   // Keys in the previous order, then repair the order: insertion sort while few agents changed
   // cell (the usual case), a full sort if that would cost more than a few passes.
-  for (int k = 0; k < count; ++k) {
-    const Vec2 p = pos[order[k].id];
-    order[k].key = cell_key(cell_coord(p.x, s.inv_cell), cell_coord(p.y, s.inv_cell));
-  }
+  const std::size_t grain = chunk_grain(count);
+  for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+    for (int k = static_cast<int>(begin); k < static_cast<int>(end); ++k) {
+      const Vec2 p = pos[order[k].id];
+      order[k].key = cell_key(cell_coord(p.x, s.inv_cell), cell_coord(p.y, s.inv_cell));
+    }
+  });
   // Bitwise, not short-circuit: whether two neighbours in the order share a cell is
   // unpredictable, a branch on it mispredicts.
   auto before = [](const SortRec& a, const SortRec& b) {
@@ -824,17 +827,19 @@ void CrowdSim::Impl::build_grid() {
     budget -= k - q;
   }
   if (budget < 0) std::sort(order.begin(), order.end(), before);
-  for (int k = 0; k < count; ++k) {
-    const int i = order[k].id;
-    const std::uint64_t key = order[k].key;
-    s.sorted_id[k] = i;
-    s.sorted_key[k] = key;
-    s.sorted_pos[k] = pos[i];
-    // The cell back from the key (no second floor per agent).
-    s.sorted_cell_x[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(key) ^ 0x80000000u);
-    s.sorted_cell_y[k] =
-        static_cast<std::int32_t>(static_cast<std::uint32_t>(key >> 32) ^ 0x80000000u);
-  }
+  for_chunks(count, grain, [&](std::size_t begin, std::size_t end) {
+    for (int k = static_cast<int>(begin); k < static_cast<int>(end); ++k) {
+      const int i = order[k].id;
+      const std::uint64_t key = order[k].key;
+      s.sorted_id[k] = i;
+      s.sorted_key[k] = key;
+      s.sorted_pos[k] = pos[i];
+      // The cell back from the key (no second floor per agent).
+      s.sorted_cell_x[k] = static_cast<std::int32_t>(static_cast<std::uint32_t>(key) ^ 0x80000000u);
+      s.sorted_cell_y[k] =
+          static_cast<std::int32_t>(static_cast<std::uint32_t>(key >> 32) ^ 0x80000000u);
+    }
+  });
   // Sentinel: a key above every cell's, so the scans below need no bounds checks.
   s.sorted_key[count] = ~std::uint64_t{0};
   s.cell_end[count] = static_cast<std::uint32_t>(count);
@@ -932,14 +937,16 @@ void CrowdSim::Impl::sync_public() {
   tgt_pub.resize(count);
   group_pub.resize(count);
   squad_pub.resize(count);
-  for (int i = 0; i < count; ++i) {
-    const int a = ext_of[i];
-    pos_pub[a] = pos[i];
-    vel_pub[a] = vel[i];
-    tgt_pub[a] = tgt[i];
-    group_pub[a] = group[i];
-    squad_pub[a] = squad[i];
-  }
+  for_chunks(count, chunk_grain(count), [&](std::size_t begin, std::size_t end) {
+    for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i) {
+      const int a = ext_of[i];
+      pos_pub[a] = pos[i];
+      vel_pub[a] = vel[i];
+      tgt_pub[a] = tgt[i];
+      group_pub[a] = group[i];
+      squad_pub[a] = squad[i];
+    }
+  });
 }
 
 // [SECTION] Obstacles --------------------------------------------------------------------------
@@ -2200,8 +2207,10 @@ void CrowdSim::step(double dt) {
   for (int k = 0; k < sub; ++k) s.substep(h);
   // Targets as of the new time (what the commands want now): the last sub-step placed them.
   const bool have_now = s.ahead_valid && s.ahead_time == s.time;
-  for (int i = 0; i < s.n(); ++i)
-    s.tgt[i] = have_now && s.mode[i] == Impl::kCommand ? s.tgt_ahead[i] : s.target_at(i, s.time);
+  s.for_chunks(s.n(), s.chunk_grain(s.n()), [&](std::size_t begin, std::size_t end) {
+    for (int i = static_cast<int>(begin); i < static_cast<int>(end); ++i)
+      s.tgt[i] = have_now && s.mode[i] == Impl::kCommand ? s.tgt_ahead[i] : s.target_at(i, s.time);
+  });
   s.sync_public();
 }
 
