@@ -2,8 +2,8 @@
 //
 // [SECTION] Helpers (validation, RNG, data scale)
 // [SECTION] Initialisation (weighted greedy k-means++, Lloyd refinement)
-// [SECTION] EM, any dimension (Cholesky per component)
 // [SECTION] EM, 2-D fast path (closed-form 2x2 inverse/determinant, vectorised exp/log)
+// [SECTION] EM, every other dimension (one template: fixed-size 3-D/4-D, dynamic otherwise)
 // [SECTION] Public API (fit_gmm, select_gmm, Gmm methods)
 //
 // The EM loop mirrors scikit-learn 1.2's GaussianMixture so results compare side by side:
@@ -143,10 +143,11 @@ Data prepare(const Eigen::MatrixXd& X, const std::vector<double>& sw) {
 }
 
 /// Makes `cov` symmetric positive definite, adding jitter relative to the data scale if needed.
-/// Returns the Cholesky factor.
-Eigen::LLT<Eigen::MatrixXd> make_pd(Eigen::MatrixXd& cov, double scale2) {
+/// Returns the Cholesky factor. M: Eigen::MatrixXd or a fixed-size matrix.
+template <class M>
+Eigen::LLT<M> make_pd(M& cov, double scale2) {
   cov = 0.5 * (cov + cov.transpose()).eval();
-  Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  Eigen::LLT<M> llt(cov);
   double jitter = 1e-12 * scale2;
   for (int attempt = 0; llt.info() != Eigen::Success && attempt < 40; ++attempt) {
     cov.diagonal().array() += jitter;
@@ -292,67 +293,6 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
   }
   for (double& wj : g.weights) wj /= wsum;
   return g;
-}
-
-// [SECTION] EM, any dimension
-
-/// Workspace for the general path: log densities (n x k).
-void em_general(const Data& d, const GmmParams& p, Gmm& g) {
-  const Eigen::MatrixXd& X = *d.X;
-  const int n = static_cast<int>(X.rows()), dim = static_cast<int>(X.cols()), k = g.k();
-  Eigen::MatrixXd logp(n, k), diff(n, dim);
-  Eigen::ArrayXd lse(n), wr(n);
-
-  auto estep = [&]() -> double {
-    for (int j = 0; j < k; ++j) {
-      Eigen::LLT<Eigen::MatrixXd> llt = make_pd(g.covs[j], d.scale2);
-      Eigen::MatrixXd L = llt.matrixL();
-      double logdet = 2 * L.diagonal().array().log().sum();
-      diff = X.rowwise() - g.means[j].transpose();
-      // Solve L z = diff^T for each sample: z^T = diff L^{-T}.
-      Eigen::MatrixXd z = L.triangularView<Eigen::Lower>().solve(diff.transpose());
-      logp.col(j) = (std::log(g.weights[j]) - 0.5 * (dim * kLog2Pi + logdet) -
-                     0.5 * z.colwise().squaredNorm().transpose().array())
-                        .matrix();
-    }
-    Eigen::VectorXd mx = logp.rowwise().maxCoeff();
-    for (int i = 0; i < n; ++i) {
-      double s = (logp.row(i).array() - mx(i)).exp().sum();
-      lse(i) = mx(i) + std::log(s);
-    }
-    return (d.w * lse).sum() / d.total;
-  };
-  auto mstep = [&]() {
-    for (int j = 0; j < k; ++j) {
-      wr = d.w * (logp.col(j).array() - lse).exp();
-      double nk = wr.sum() + 10 * kEps;
-      g.weights[j] = nk / d.total;
-      if (wr.sum() < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
-      g.means[j] = (X.transpose() * wr.matrix()) / nk;
-      diff = X.rowwise() - g.means[j].transpose();
-      g.covs[j] = (diff.array().colwise() * wr).matrix().transpose() * diff / nk;
-      g.covs[j].diagonal().array() += p.reg_covar;
-    }
-    double ws = 0;
-    for (double wj : g.weights) ws += wj;
-    for (double& wj : g.weights) wj /= ws;
-  };
-
-  double prev = -std::numeric_limits<double>::infinity();
-  g.converged = false;
-  g.iterations = 0;
-  for (int it = 1; it <= p.max_iter; ++it) {
-    double ll = estep();
-    mstep();
-    g.iterations = it;
-    if (std::abs(ll - prev) < p.tol) {
-      g.converged = true;
-      break;
-    }
-    prev = ll;
-  }
-  for (auto& c : g.covs) make_pd(c, d.scale2);
-  g.mean_log_likelihood = estep();
 }
 
 // [SECTION] EM, 2-D fast path
@@ -608,82 +548,222 @@ void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
   g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
 }
 
-// [SECTION] EM, small fixed dimensions (3-D and 4-D: phase-space points)
+// [SECTION] EM, every other dimension (one template: fixed sizes for 3-D and 4-D)
 
-/// The same EM as em_general (same E-step, M-step, stopping rule and regularisation), with
-/// fixed-size Eigen types and the samples in one contiguous row-major array: no allocation
-/// inside the iterations. The phase-space grouping (4-D) runs here.
+/// One component in the form the fused pass uses: log(w N(x)) = cst - 0.5 |li (x - mu)|^2, with
+/// li the inverse of the covariance's lower Cholesky factor (lower triangular).
 template <int D>
-void em_fixed(const Data& d, const GmmParams& p, Gmm& g) {
+struct CompD {
+  Eigen::Matrix<double, D, 1> mu;
+  Eigen::Matrix<double, D, D> li;
+  double cst = 0;
+};
+/// Responsibility-weighted moments of one component about its current mean: sum r, sum r dx and
+/// sum r dx dx^T (dx = x - mean).
+template <int D>
+struct AccD {
+  double n = 0;
+  Eigen::Matrix<double, D, 1> s;
+  Eigen::Matrix<double, D, D> ss;
+};
+
+/// Fused E+M pass over samples [begin, end) of X (column-major): returns sum_i w_i log p(x_i)
+/// (log-sum-exp per sample) and, if `acc`, adds each component's moments. Portable scalar
+/// version, any dimension (D = Eigen::Dynamic: X.cols()); `l` holds k doubles, `x`, `dx` and
+/// `z` are dim-sized scratch vectors.
+template <int D>
+double passd_scalar(const Eigen::MatrixXd& X, const double* w, Eigen::Index begin,
+                    Eigen::Index end, const CompD<D>* c, int k, AccD<D>* acc, double* l,
+                    Eigen::Matrix<double, D, 1>& x, Eigen::Matrix<double, D, 1>& dx,
+                    Eigen::Matrix<double, D, 1>& z) {
+  const Eigen::Index dim = X.cols();
+  double ll = 0;
+  for (Eigen::Index i = begin; i < end; ++i) {
+    for (Eigen::Index q = 0; q < dim; ++q) x(q) = X(i, q);
+    double m = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < k; ++j) {
+      dx = x - c[j].mu;
+      z.noalias() = c[j].li.template triangularView<Eigen::Lower>() * dx;
+      l[j] = c[j].cst - 0.5 * z.squaredNorm();
+      m = std::max(m, l[j]);
+    }
+    double s = 0;
+    for (int j = 0; j < k; ++j) s += (l[j] = std::exp(l[j] - m));
+    ll += w[i] * (m + std::log(s));
+    if (!acc) continue;
+    const double ws = w[i] / s;
+    for (int j = 0; j < k; ++j) {
+      const double r = l[j] * ws;
+      dx = x - c[j].mu;
+      acc[j].n += r;
+      acc[j].s.noalias() += r * dx;
+      acc[j].ss.noalias() += (r * dx) * dx.transpose();
+    }
+  }
+  return ll;
+}
+
+constexpr int kMaxKD = 32;  // the vectorised 3-D/4-D pass handles up to this many components
+
+#ifdef SIM_GMM_AVX2
+/// The fused pass over samples [0, n4) (n4 a multiple of 4) for D = 3 or 4, 4 samples per step
+/// (AVX2 + FMA): the same sums as passd_scalar, the upper triangle of sum r dx dx^T.
+template <int D>
+__attribute__((target("avx2,fma"))) double passd_avx2(const double* const* col, const double* w,
+                                                      Eigen::Index n4, const CompD<D>* c, int k,
+                                                      AccD<D>* acc) {
+  constexpr int kTri = D * (D + 1) / 2, kSums = 1 + D + kTri;
+  __m256d l[kMaxKD];
+  __m256d A[kMaxKD][kSums];
+  for (int j = 0; j < k; ++j)
+    for (int q = 0; q < kSums; ++q) A[j][q] = _mm256_setzero_pd();
+  __m256d ll = _mm256_setzero_pd();
+  const __m256d half = _mm256_set1_pd(-0.5);
+  for (Eigen::Index i = 0; i < n4; i += 4) {
+    __m256d X[D];
+    for (int q = 0; q < D; ++q) X[q] = _mm256_loadu_pd(col[q] + i);
+    const __m256d W = _mm256_loadu_pd(w + i);
+    __m256d m = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+    for (int j = 0; j < k; ++j) {
+      __m256d dx[D];
+      for (int q = 0; q < D; ++q) dx[q] = _mm256_sub_pd(X[q], _mm256_set1_pd(c[j].mu(q)));
+      __m256d qd = _mm256_setzero_pd();
+      for (int r = 0; r < D; ++r) {
+        __m256d z = _mm256_mul_pd(_mm256_set1_pd(c[j].li(r, 0)), dx[0]);
+        for (int q = 1; q <= r; ++q) z = _mm256_fmadd_pd(_mm256_set1_pd(c[j].li(r, q)), dx[q], z);
+        qd = _mm256_fmadd_pd(z, z, qd);
+      }
+      l[j] = _mm256_fmadd_pd(half, qd, _mm256_set1_pd(c[j].cst));
+      m = _mm256_max_pd(m, l[j]);
+    }
+    __m256d s = _mm256_setzero_pd();
+    for (int j = 0; j < k; ++j) {
+      l[j] = exp4(_mm256_sub_pd(l[j], m));
+      s = _mm256_add_pd(s, l[j]);
+    }
+    ll = _mm256_fmadd_pd(W, _mm256_add_pd(m, log4(s)), ll);
+    if (!acc) continue;
+    const __m256d ws = _mm256_div_pd(W, s);
+    for (int j = 0; j < k; ++j) {
+      const __m256d r = _mm256_mul_pd(l[j], ws);
+      __m256d dx[D], rdx[D];
+      for (int q = 0; q < D; ++q) {
+        dx[q] = _mm256_sub_pd(X[q], _mm256_set1_pd(c[j].mu(q)));
+        rdx[q] = _mm256_mul_pd(r, dx[q]);
+      }
+      __m256d* a = A[j];
+      a[0] = _mm256_add_pd(a[0], r);
+      for (int q = 0; q < D; ++q) a[1 + q] = _mm256_add_pd(a[1 + q], rdx[q]);
+      int t = 1 + D;
+      for (int p = 0; p < D; ++p)
+        for (int q = p; q < D; ++q, ++t) a[t] = _mm256_fmadd_pd(rdx[p], dx[q], a[t]);
+    }
+  }
+  if (acc)
+    for (int j = 0; j < k; ++j) {
+      acc[j].n += hsum(A[j][0]);
+      for (int q = 0; q < D; ++q) acc[j].s(q) += hsum(A[j][1 + q]);
+      int t = 1 + D;
+      for (int p = 0; p < D; ++p)
+        for (int q = p; q < D; ++q, ++t) {
+          const double v = hsum(A[j][t]);
+          acc[j].ss(p, q) += v;
+          if (q != p) acc[j].ss(q, p) += v;
+        }
+    }
+  return hsum(ll);
+}
+#endif
+
+/// EM in any dimension but the 2-D fast path's: D = 3 or 4 (fixed-size Eigen types, the
+/// phase-space grouping's 4-D points) or Eigen::Dynamic (X.cols()). One fused pass per iteration
+/// (the E-step of the current parameters and the moments for the M-step together), AVX2 for
+/// D = 3, 4 when the CPU has it, no allocation inside the iterations. Iteration, M-step
+/// (means and centred covariances from the moments about the old mean, + reg_covar), stopping
+/// rule and regularisation as the 2-D path (and scikit-learn).
+template <int D>
+void em_d(const Data& d, const GmmParams& p, Gmm& g) {
   using Vec = Eigen::Matrix<double, D, 1>;
   using Mat = Eigen::Matrix<double, D, D>;
-  const Eigen::MatrixXd& Xd = *d.X;
-  const int n = static_cast<int>(Xd.rows()), k = g.k();
-  std::vector<Vec> x(n);
-  for (int i = 0; i < n; ++i) x[i] = Xd.row(i).transpose();
-  std::vector<double> logp(static_cast<size_t>(n) * k), lse(n);
-  std::vector<Mat> linv(k);
-  std::vector<Vec> mu(k);
-  std::vector<double> cst(k);
+  const Eigen::MatrixXd& X = *d.X;
+  const Eigen::Index n = X.rows();
+  const int dim = static_cast<int>(X.cols()), k = g.k();
+  const double* w = d.w.data();
+  std::vector<CompD<D>> c(k);
+  std::vector<AccD<D>> acc(k);
+  for (int j = 0; j < k; ++j) {
+    c[j].mu = Vec::Zero(dim);
+    c[j].li = Mat::Zero(dim, dim);
+    acc[j].s = Vec::Zero(dim);
+    acc[j].ss = Mat::Zero(dim, dim);
+  }
+  std::vector<double> l(k);
+  Vec x = Vec::Zero(dim), dx = Vec::Zero(dim), z = Vec::Zero(dim);
+  Mat cov = Mat::Zero(dim, dim);
+#ifdef SIM_GMM_AVX2
+  const bool avx = D != Eigen::Dynamic && k <= kMaxKD && cpu_has_avx2_fma();
+#else
+  const bool avx = false;
+#endif
+  const Eigen::Index n4 = avx ? (n / 4) * 4 : 0;
+  const double* col[D == Eigen::Dynamic ? 1 : D] = {};
+  if constexpr (D != Eigen::Dynamic)
+    for (int q = 0; q < D; ++q) col[q] = X.col(q).data();
 
-  auto estep = [&]() -> double {
-    for (int j = 0; j < k; ++j) {
-      Eigen::LLT<Eigen::MatrixXd> llt = make_pd(g.covs[j], d.scale2);
-      const Mat L = llt.matrixL().toDenseMatrix();
-      linv[j] = L.template triangularView<Eigen::Lower>().solve(Mat::Identity());
-      mu[j] = g.means[j];
-      cst[j] = std::log(g.weights[j]) - 0.5 * (D * kLog2Pi + 2 * L.diagonal().array().log().sum());
-    }
-    double tot = 0;
-    for (int i = 0; i < n; ++i) {
-      double* lp = &logp[static_cast<size_t>(i) * k];
-      double mx = -std::numeric_limits<double>::infinity();
-      for (int j = 0; j < k; ++j) {
-        const Vec z = linv[j].template triangularView<Eigen::Lower>() * (x[i] - mu[j]);
-        lp[j] = cst[j] - 0.5 * z.squaredNorm();
-        mx = std::max(mx, lp[j]);
-      }
-      double s = 0;
-      for (int j = 0; j < k; ++j) s += std::exp(lp[j] - mx);
-      lse[i] = mx + std::log(s);
-      tot += d.w[i] * lse[i];
-    }
-    return tot / d.total;
+  auto load = [&](int j) {
+    cov = g.covs[j];
+    const Eigen::LLT<Mat> llt = make_pd(cov, d.scale2);
+    g.covs[j] = cov;
+    c[j].li.setIdentity();
+    llt.matrixL().solveInPlace(c[j].li);
+    c[j].mu = g.means[j];
+    c[j].cst = std::log(g.weights[j]) -
+               0.5 * (dim * kLog2Pi + 2 * llt.matrixLLT().diagonal().array().log().sum());
   };
-  std::vector<double> wr(n);
-  auto mstep = [&]() {
+  auto pass = [&](bool with_acc) {
     for (int j = 0; j < k; ++j) {
-      double sum = 0;
-      Vec m = Vec::Zero();
-      for (int i = 0; i < n; ++i) {
-        wr[i] = d.w[i] * std::exp(logp[static_cast<size_t>(i) * k + j] - lse[i]);
-        sum += wr[i];
-        m += wr[i] * x[i];
-      }
-      const double nk = sum + 10 * kEps;
-      g.weights[j] = nk / d.total;
-      if (sum < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
-      m /= nk;
-      Mat c = Mat::Zero();
-      for (int i = 0; i < n; ++i) {
-        const Vec dx = x[i] - m;
-        c.noalias() += wr[i] * dx * dx.transpose();
-      }
-      c /= nk;
-      c.diagonal().array() += p.reg_covar;
-      g.means[j] = m;
-      g.covs[j] = c;
+      load(j);
+      acc[j].n = 0;
+      acc[j].s.setZero();
+      acc[j].ss.setZero();
     }
-    double ws = 0;
-    for (double wj : g.weights) ws += wj;
-    for (double& wj : g.weights) wj /= ws;
+    AccD<D>* a = with_acc ? acc.data() : nullptr;
+    double ll = 0;
+#ifdef SIM_GMM_AVX2
+    if constexpr (D != Eigen::Dynamic)
+      if (n4 > 0) ll += passd_avx2<D>(col, w, n4, c.data(), k, a);
+#endif
+    ll += passd_scalar<D>(X, w, n4, n, c.data(), k, a, l.data(), x, dx, z);
+    return ll / d.total;
+  };
+  auto mstep = [&]() {
+    double wsum = 0;
+    for (int j = 0; j < k; ++j) {
+      const AccD<D>& a = acc[j];
+      const double nk = a.n + 10 * kEps;
+      g.weights[j] = nk / d.total;
+      wsum += g.weights[j];
+      if (a.n < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
+      // Moments were taken about the old mean mo: with delta = new mean - mo,
+      // sum r (x - mean)(x - mean)^T = ss - delta s^T - s delta^T + n delta delta^T.
+      dx = a.s / nk;
+      cov = a.ss;
+      cov.noalias() -= dx * a.s.transpose();
+      cov.noalias() -= a.s * dx.transpose();
+      cov.noalias() += (a.n * dx) * dx.transpose();
+      cov /= nk;
+      cov.diagonal().array() += p.reg_covar;
+      g.means[j] = c[j].mu + dx;
+      g.covs[j] = cov;
+    }
+    for (double& wj : g.weights) wj /= wsum;
   };
 
   double prev = -std::numeric_limits<double>::infinity();
   g.converged = false;
   g.iterations = 0;
   for (int it = 1; it <= p.max_iter; ++it) {
-    double ll = estep();
+    const double ll = pass(true);
     mstep();
     g.iterations = it;
     if (std::abs(ll - prev) < p.tol) {
@@ -692,8 +772,7 @@ void em_fixed(const Data& d, const GmmParams& p, Gmm& g) {
     }
     prev = ll;
   }
-  for (auto& c : g.covs) make_pd(c, d.scale2);
-  g.mean_log_likelihood = estep();
+  g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
 }
 
 Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) {
@@ -703,11 +782,11 @@ Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) 
   if (g.dim == 2 && g.k() <= kMaxK2)
     em_2d(d, p, g);
   else if (g.dim == 3)
-    em_fixed<3>(d, p, g);
+    em_d<3>(d, p, g);
   else if (g.dim == 4)
-    em_fixed<4>(d, p, g);
+    em_d<4>(d, p, g);
   else
-    em_general(d, p, g);
+    em_d<Eigen::Dynamic>(d, p, g);
   if (!std::isfinite(g.mean_log_likelihood))
     return Status::Error("fit_gmm: the log-likelihood is not finite (data scale out of range?)");
   *out = std::move(g);
