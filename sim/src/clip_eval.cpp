@@ -21,6 +21,9 @@ RealEvalParams default_real_eval_params() {
   p.fit.max_groups = 12;
   p.fit.velocity_time = 8.0;
   p.fit.key_frames = 8;
+  // biwi_eth: people cross the view in 5.6 s (median; 90 % within 7.6 s), so no 8-s window has
+  // 5 people present throughout; 4-s windows have (docs/sim-clips.md).
+  p.fallback_window = 4.0;
   return p;
 }
 
@@ -103,25 +106,13 @@ Status play_motion_on(const ResampledClip& real, const std::vector<Vec2>& vel0,
   return Status::Ok();
 }
 
-Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
-                     const std::function<void(int, int)>& progress) {
-  if (!std::isfinite(params.window) || !(params.window > 0))
-    return Status::Error("evaluate_real: window must be > 0 s, got " +
-                         std::to_string(params.window));
-  if (!std::isfinite(params.stride) || params.stride < 0)
-    return Status::Error("evaluate_real: stride must be >= 0 s");
-  if (!std::isfinite(params.cv_fit_time) || !(params.cv_fit_time > 0) ||
-      !(params.cv_fit_time < params.window))
-    return Status::Error("evaluate_real: cv_fit_time must be in (0, window) s");
-  if (!std::isfinite(params.dt) || !(params.dt > 0) || params.dt > 0.2)
-    return Status::Error("evaluate_real: dt must be in (0, 0.2] s");
-  if (!(params.max_gap >= 0) || params.min_agents < 1 || params.max_windows < 0)
-    return Status::Error("evaluate_real: max_gap >= 0, min_agents >= 1, max_windows >= 0");
-  if (params.window > clip.duration + 1e-9)
-    return Status::Error("evaluate_real: the clip (" + std::to_string(clip.duration) +
-                         " s) is shorter than one window (" + std::to_string(params.window) +
-                         " s)");
+namespace {
+
+/// evaluate_real for windows of params.window s (validated by the caller).
+Status evaluate_windows(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
+                        const std::function<void(int, int)>& progress) {
   *out = RealEvalResult{};
+  out->window = params.window;
   const double stride = params.stride > 0 ? params.stride : params.window;
   const double fdt = frame_step(clip);
   const int E = std::clamp(static_cast<int>(std::lround(params.window / fdt)) + 1, 2, 256);
@@ -241,9 +232,7 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
     out->windows.push_back(rw);
     if (progress) progress(++done, static_cast<int>(starts.size()));
   }
-  if (out->windows.empty())
-    return Status::Error("evaluate_real: no window has at least " +
-                         std::to_string(params.min_agents) + " characters present throughout");
+  if (out->windows.empty()) return Status::Ok();
   std::vector<double> a, b;
   for (const auto& rw : out->windows) {
     out->representation_error += rw.representation_error;
@@ -266,6 +255,49 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
   if (out->orca_error >= 0) out->orca_error /= m;
   out->representation_median = median(a);
   out->constant_velocity_median = median(b);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
+                     const std::function<void(int, int)>& progress) {
+  if (!std::isfinite(params.window) || !(params.window > 0))
+    return Status::Error("evaluate_real: window must be > 0 s, got " +
+                         std::to_string(params.window));
+  if (!std::isfinite(params.stride) || params.stride < 0)
+    return Status::Error("evaluate_real: stride must be >= 0 s");
+  if (!std::isfinite(params.cv_fit_time) || !(params.cv_fit_time > 0) ||
+      !(params.cv_fit_time < params.window))
+    return Status::Error("evaluate_real: cv_fit_time must be in (0, window) s");
+  // The fallback applies only to windows shorter than the requested ones.
+  const bool fallback = params.fallback_window > 0 && params.fallback_window < params.window;
+  if (!std::isfinite(params.fallback_window) || params.fallback_window < 0 ||
+      (fallback && !(params.fallback_window > params.cv_fit_time)))
+    return Status::Error("evaluate_real: fallback_window must be 0 or > cv_fit_time s");
+  if (!std::isfinite(params.dt) || !(params.dt > 0) || params.dt > 0.2)
+    return Status::Error("evaluate_real: dt must be in (0, 0.2] s");
+  if (!(params.max_gap >= 0) || params.min_agents < 1 || params.max_windows < 0)
+    return Status::Error("evaluate_real: max_gap >= 0, min_agents >= 1, max_windows >= 0");
+  if (params.window > clip.duration + 1e-9)
+    return Status::Error("evaluate_real: the clip (" + std::to_string(clip.duration) +
+                         " s) is shorter than one window (" + std::to_string(params.window) +
+                         " s)");
+  if (Status s = evaluate_windows(clip, params, out, progress); !s) return s;
+  if (out->windows.empty() && fallback) {
+    const int skipped = out->windows_skipped;
+    RealEvalParams q = params;
+    q.window = params.fallback_window;
+    if (Status s = evaluate_windows(clip, q, out, progress); !s) return s;
+    out->fallback = true;
+    out->windows_skipped_requested = skipped;
+  }
+  if (out->windows.empty())
+    return Status::Error(
+        "evaluate_real: no window has at least " + std::to_string(params.min_agents) +
+        " characters present throughout (windows of " + std::to_string(params.window) + " s" +
+        (fallback ? " and of " + std::to_string(params.fallback_window) + " s" : std::string()) +
+        ")");
   return Status::Ok();
 }
 

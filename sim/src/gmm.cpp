@@ -572,8 +572,8 @@ struct AccD {
 /// version, any dimension (D = Eigen::Dynamic: X.cols()); `l` holds k doubles, `x`, `dx` and
 /// `z` are dim-sized scratch vectors.
 template <int D>
-double passd_scalar(const Eigen::MatrixXd& X, const double* w, Eigen::Index begin,
-                    Eigen::Index end, const CompD<D>* c, int k, AccD<D>* acc, double* l,
+double passd_scalar(const Eigen::MatrixXd& X, const double* w, Eigen::Index begin, Eigen::Index end,
+                    const CompD<D>* c, int k, AccD<D>* acc, double* l,
                     Eigen::Matrix<double, D, 1>& x, Eigen::Matrix<double, D, 1>& dx,
                     Eigen::Matrix<double, D, 1>& z) {
   const Eigen::Index dim = X.cols();
@@ -775,9 +775,8 @@ void em_d(const Data& d, const GmmParams& p, Gmm& g) {
   g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
 }
 
-Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) {
-  int k = std::min(p.k, std::max(1, d.positive));
-  Gmm g = initialise(d, k, p.reg_covar, seed);
+/// EM from g's parameters, by dimension: the 2-D fast path, or the template.
+Status run_em(const Data& d, const GmmParams& p, Gmm& g) {
   g.total_weight = d.total;
   if (g.dim == 2 && g.k() <= kMaxK2)
     em_2d(d, p, g);
@@ -789,6 +788,13 @@ Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) 
     em_d<Eigen::Dynamic>(d, p, g);
   if (!std::isfinite(g.mean_log_likelihood))
     return Status::Error("fit_gmm: the log-likelihood is not finite (data scale out of range?)");
+  return Status::Ok();
+}
+
+Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) {
+  int k = std::min(p.k, std::max(1, d.positive));
+  Gmm g = initialise(d, k, p.reg_covar, seed);
+  if (Status s = run_em(d, p, g); !s) return s;
   *out = std::move(g);
   return Status::Ok();
 }
@@ -899,6 +905,102 @@ Status fit_gmm(const Eigen::MatrixXd& X, const std::vector<double>& sample_weigh
     }
   }
   *out = std::move(best);
+  return Status::Ok();
+}
+
+Gmm split_widest_component(const Gmm& g, double offset) {
+  assert(g.k() >= 1 && "split_widest_component: the mixture needs a component");
+  // The widest component: largest weight x largest covariance eigenvalue (power iteration; the
+  // covariances are small and PD, so this converges to the top eigenvector or, on a tie, to a
+  // vector of the top eigenspace, either of which is a valid split axis).
+  int w = 0;
+  double best = -1, lambda = 0;
+  Eigen::VectorXd axis = Eigen::VectorXd::Zero(g.dim), v(g.dim), u(g.dim);
+  for (int j = 0; j < g.k(); ++j) {
+    const Eigen::MatrixXd& c = g.covs[j];
+    Eigen::Index q0 = 0;
+    c.diagonal().maxCoeff(&q0);
+    v.setConstant(0.1);
+    v(q0) = 1;
+    v.normalize();
+    double l = 0;
+    for (int it = 0; it < 200; ++it) {
+      u.noalias() = c * v;
+      const double nu = u.norm();
+      if (!(nu > 0)) break;
+      u /= nu;
+      const bool done = std::abs(nu - l) <= 1e-12 * nu;
+      l = nu;
+      v.swap(u);
+      if (done) break;
+    }
+    if (g.weights[j] * l > best) {
+      best = g.weights[j] * l;
+      w = j;
+      axis = v;
+      lambda = std::max(l, 0.0);
+    }
+  }
+  Gmm o = g;
+  const Eigen::VectorXd off = offset * std::sqrt(lambda) * axis;
+  Eigen::MatrixXd cov = g.covs[w];
+  cov.noalias() -= (0.75 * lambda) * axis * axis.transpose();
+  o.weights[w] *= 0.5;
+  o.weights.push_back(o.weights[w]);
+  o.means[w] = g.means[w] - off;
+  o.means.push_back(g.means[w] + off);
+  o.covs[w] = cov;
+  o.covs.push_back(cov);
+  return o;
+}
+
+Status select_gmm_split(const Eigen::MatrixXd& X, const std::vector<double>& sample_weights,
+                        int k_max, const GmmParams& params, Criterion criterion, int patience,
+                        GmmSelection* out, double split_offset) {
+  if (k_max < 1 || patience < 1 || !std::isfinite(split_offset) || !(split_offset > 0) ||
+      split_offset > 2)
+    return Status::Error("select_gmm_split: k_max = " + std::to_string(k_max) +
+                         ", patience = " + std::to_string(patience) +
+                         ", split_offset = " + std::to_string(split_offset) +
+                         "; expected k_max >= 1, patience >= 1, split_offset in (0, 2]");
+  GmmParams p = params;
+  p.k = 1;
+  if (Status s = validate(X, sample_weights, p); !s) return s;
+  Data d = prepare(X, sample_weights);
+  const int kmax = std::min(k_max, std::max(1, d.positive));
+  GmmSelection sel;
+  double best_score = std::numeric_limits<double>::infinity();
+  int best_k = 0;
+  Gmm prev;
+  for (int k = 1; k <= kmax && k - best_k <= patience; ++k) {
+    Gmm g;
+    if (k == 1) {
+      bool have = false;
+      for (int r = 0; r < p.restarts; ++r) {
+        Gmm c;
+        if (!fit_one(d, p, restart_seed(p.seed, r), &c)) continue;
+        if (!have || c.mean_log_likelihood > g.mean_log_likelihood) {
+          g = std::move(c);
+          have = true;
+        }
+      }
+      if (!have) return Status::Error("select_gmm_split: no finite fit for k = 1");
+    } else {
+      g = split_widest_component(prev, split_offset);
+      if (Status s = run_em(d, p, g); !s)
+        return Status::Error("select_gmm_split: k = " + std::to_string(k) + ": " + s.message());
+    }
+    const double score = criterion == Criterion::BIC ? g.bic() : g.aic();
+    sel.ks.push_back(k);
+    sel.scores.push_back(score);
+    if (score < best_score) {
+      best_score = score;
+      best_k = k;
+      sel.best = g;
+    }
+    prev = std::move(g);
+  }
+  *out = std::move(sel);
   return Status::Ok();
 }
 

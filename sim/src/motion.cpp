@@ -452,25 +452,17 @@ std::vector<int> group_characters_phase(const std::vector<std::vector<Vec2>>& lo
   const Eigen::MatrixXd Z = phase_points(local, duration, p);
   GmmParams gp;
   gp.reg_covar = p.group_noise * p.group_noise;
-  gp.restarts = 2;
+  gp.restarts = 1;
   gp.seed = p.seed;
   gp.max_iter = 100;
-  // k = 1, 2, ... by BIC; the sweep stops once three larger k in a row have not lowered it (BIC
+  // k = 1, 2, ... by BIC, each k warm-started from the previous k's mixture with its widest
+  // component split; the sweep stops once three larger k in a row have not lowered the BIC (BIC
   // of a mixture rises steadily past the right count; this bounds the fit's cost).
-  Gmm g;
-  double best_bic = std::numeric_limits<double>::infinity();
-  int best_k = 0;
-  for (int k = 1; k <= std::min(p.max_groups, n) && k - best_k <= 3; ++k) {
-    gp.k = k;
-    Gmm cand;
-    if (!fit_gmm(Z, {}, gp, &cand)) continue;
-    const double b = cand.bic();
-    if (std::isfinite(b) && b < best_bic) {
-      best_bic = b;
-      best_k = k;
-      g = std::move(cand);
-    }
-  }
+  GmmSelection sel;
+  if (!select_gmm_split(Z, {}, std::min(p.max_groups, n), gp, Criterion::BIC, 3, &sel))
+    return labels;
+  const Gmm& g = sel.best;
+  const int best_k = g.k();
   if (best_k == 0) return labels;
   if (g.k() < 2) return labels;
   const Eigen::MatrixXd resp = g.predict_proba(Z);

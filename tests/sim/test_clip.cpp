@@ -275,11 +275,11 @@ TEST_CASE("Real-data check: reconstruction beats constant velocity on every ETH/
   REQUIRE_REAL_DATA(data);
   // The trajectory grouping's figures (mean error / spread) on the sparse scenes: the
   // phase-space grouping must not be worse by more than 10 % (docs/sim-clips.md).
-  const std::vector<std::pair<std::string, double>> files = {{"students001", -1},
-                                                             {"crowds_zara01", 0.035},
-                                                             {"crowds_zara02", 0.044},
-                                                             {"biwi_hotel", 0.005},
-                                                             {"uni_examples", 0.010}};
+  // biwi_eth has no 8-s window with 5 people present throughout: it is evaluated on 4-s windows
+  // (fallback_window) and has no trajectory-grouping figure.
+  const std::vector<std::pair<std::string, double>> files = {
+      {"students001", -1},      {"biwi_eth", -1},      {"crowds_zara01", 0.035},
+      {"crowds_zara02", 0.044}, {"biwi_hotel", 0.005}, {"uni_examples", 0.010}};
   for (const auto& [name, before] : files) {
     const std::string path = data + "/crowd/eth_ucy/" + name + ".txt";
     REQUIRE_REAL_FILE(path);
@@ -291,6 +291,9 @@ TEST_CASE("Real-data check: reconstruction beats constant velocity on every ETH/
     INFO(name << ": " << s.message() << " ours " << r.representation_error << ", constant velocity "
               << r.constant_velocity_error << ", wins " << r.wins << "/" << r.windows.size());
     REQUIRE(s);
+    CHECK(r.window == (name == "biwi_eth" ? 4.0 : 8.0));
+    CHECK(r.fallback == (name == "biwi_eth"));
+    CHECK(r.windows.size() >= 1);
     CHECK(r.representation_error < r.constant_velocity_error);
     if (before > 0) CHECK(r.representation_error <= 1.1 * before);
     // Forecast mode runs on every window and gives finite figures for all three predictors.
@@ -316,6 +319,48 @@ TEST_CASE("Real-data check rejects bad settings and short clips", "[clip]") {
   CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("cv_fit_time"));
   p.cv_fit_time = 0.4;
   CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("no window"));
+  p.window = 1.5;
+  p.fallback_window = 0.3;  // shorter than cv_fit_time
+  CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("fallback_window"));
+}
+
+TEST_CASE("Real-data check falls back to shorter windows only when no window qualifies", "[clip]") {
+  // Synthetic: 6 walkers each in view for 6.5 s (from 2 + 0.1 k s), in a 12-s clip: no 8-s
+  // window has anyone present throughout, the 4-s window [4, 8] has all six.
+  sim::CrowdClip c;
+  c.duration = 12;
+  for (int k = 0; k < 6; ++k) {
+    sim::Track tr;
+    tr.id = k;
+    for (double t = 2 + 0.1 * k; t <= 8.5 + 0.1 * k + 1e-9; t += 0.4) {
+      tr.t.push_back(t);
+      tr.p.push_back({1.3 * t - 2, 0.8 * k});
+    }
+    c.tracks.push_back(tr);
+  }
+  sim::RealEvalParams p = sim::default_real_eval_params();
+  REQUIRE(p.fallback_window == 4.0);
+  sim::RealEvalResult r;
+  const sim::Status s = sim::evaluate_real(c, p, &r);
+  INFO(s.message());
+  REQUIRE(s);
+  CHECK(r.fallback);
+  CHECK(r.window == 4.0);
+  CHECK(r.windows_skipped_requested == 1);
+  REQUIRE(r.windows.size() == 1);
+  CHECK(r.windows[0].t0 == 4.0);
+  CHECK(r.windows[0].agents == 6);
+  // Without the fallback the same clip has no window.
+  p.fallback_window = 0;
+  CHECK_THAT(sim::evaluate_real(c, p, &r).message(), Catch::Contains("no window"));
+  // A clip whose 8-s windows qualify never falls back.
+  sim::CrowdClip d;
+  REQUIRE(content::make_clip("turn_left", 10, 1, &d));
+  p = sim::default_real_eval_params();
+  p.window = std::floor(d.duration);
+  REQUIRE(sim::evaluate_real(d, p, &r));
+  CHECK_FALSE(r.fallback);
+  CHECK(r.window == p.window);
 }
 
 TEST_CASE("Real-data check on a synthetic turn: the feature beats constant velocity", "[clip]") {

@@ -232,6 +232,67 @@ TEST_CASE("GMM model selection", "[gmm]") {
   }
 }
 
+TEST_CASE("GMM sweep by splitting (select_gmm_split)", "[gmm]") {
+  SECTION("Should split the widest component along its long axis") {
+    // One component fitted to two 4-D clusters 8 apart along x: the split puts one new mean on
+    // each side, along x, with half the weight each, PD covariances.
+    Planted two;
+    for (double x : {-4.0, 4.0}) {
+      Eigen::VectorXd m = Eigen::VectorXd::Zero(4);
+      m(0) = x;
+      two.means.push_back(m);
+      two.covs.push_back(Eigen::MatrixXd::Identity(4, 4) * 0.3);
+    }
+    two.weights = {0.5, 0.5};
+    const Eigen::MatrixXd X = sample(two, 600, 5);
+    sim::GmmParams gp;
+    gp.k = 1;
+    sim::Gmm one;
+    REQUIRE(sim::fit_gmm(X, {}, gp, &one));
+    const sim::Gmm s = sim::split_widest_component(one, 0.6);
+    REQUIRE(s.k() == 2);
+    require_valid(s);
+    CHECK(s.weights[0] == Approx(0.5));
+    const Eigen::VectorXd d = s.means[1] - s.means[0];
+    CHECK(std::abs(d(0)) > 0.9 * d.norm());  // along x
+    CHECK(d.norm() == Approx(2 * 0.6 * std::sqrt(one.covs[0](0, 0))).epsilon(0.05));
+  }
+  SECTION("Should find the planted k in 4-D and stop `patience` k after the lowest BIC") {
+    const Eigen::MatrixXd X = sample(planted_nd(4), 1200, 4);
+    sim::GmmParams gp;
+    sim::GmmSelection sel;
+    REQUIRE(sim::select_gmm_split(X, {}, 12, gp, sim::Criterion::BIC, 2, &sel));
+    CHECK(sel.best.k() == 3);
+    require_valid(sel.best);
+    REQUIRE(sel.ks == std::vector<int>{1, 2, 3, 4, 5});
+    CHECK(sel.scores[2] == Approx(sel.best.bic()));
+    // The same model as a full sweep finds (its BIC within 1 %).
+    sim::GmmSelection full;
+    gp.restarts = 2;
+    REQUIRE(sim::select_gmm(X, {}, 1, 5, gp, sim::Criterion::BIC, &full));
+    CHECK(sel.best.bic() == Approx(full.best.bic()).epsilon(0.01));
+  }
+  SECTION("Should clamp k to the sample count and reject bad settings") {
+    Eigen::MatrixXd X(3, 2);
+    X << 0, 0, 5, 5, 10, 0;
+    sim::GmmSelection sel;
+    REQUIRE(sim::select_gmm_split(X, {}, 6, sim::GmmParams(), sim::Criterion::BIC, 3, &sel));
+    CHECK(sel.ks.back() <= 3);
+    require_valid(sel.best);
+    CHECK_THAT(
+        sim::select_gmm_split(X, {}, 0, sim::GmmParams(), sim::Criterion::BIC, 3, &sel).message(),
+        Catch::Contains("k_max"));
+    CHECK_THAT(
+        sim::select_gmm_split(X, {}, 4, sim::GmmParams(), sim::Criterion::BIC, 0, &sel).message(),
+        Catch::Contains("patience"));
+    Eigen::MatrixXd bad = X;
+    bad(1, 1) = std::nan("");
+    CHECK_THAT(
+        sim::select_gmm_split(bad, {}, 4, sim::GmmParams(), sim::Criterion::BIC, 3, &sel).message(),
+        Catch::Contains("sample 1"));
+  }
+}
+
 TEST_CASE("GMM determinism", "[gmm]") {
   SECTION("Should give bit-identical models for the same seed") {
     Eigen::MatrixXd X = sample(planted_2d(), 1000, 1);

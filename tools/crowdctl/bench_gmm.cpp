@@ -8,6 +8,7 @@
 // [SECTION] The benchmark
 // [SECTION] Registration
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -146,6 +148,24 @@ std::vector<double> time_ms(int repeats, F&& f) {
     f();
     t.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return t;
+}
+
+/// Thread CPU time of each of `repeats` runs of f, ms (the machine is shared: wall time includes
+/// waiting for a core, this does not).
+template <class F>
+std::vector<double> cpu_ms(int repeats, F&& f) {
+  auto now = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+  };
+  std::vector<double> t;
+  for (int r = 0; r < repeats; ++r) {
+    const double t0 = now();
+    f();
+    t.push_back(now() - t0);
   }
   return t;
 }
@@ -391,10 +411,27 @@ void run_gmm_bench(const GmmBenchOptions& o) {
     bench_fail(s.message());
   const double p_sweep_ms = median(time_ms(
       o.repeats, [&] { (void)sim::select_gmm(P, {}, 1, 12, pg, sim::Criterion::BIC, &psel); }));
+  // The grouping's own sweep (what fit_crowd_motion runs): k = 1 from k-means++, each larger k
+  // warm-started from the previous one with its widest component split, stopped 3 k after the
+  // lowest BIC; the grouping's settings (max_iter 100).
+  sim::GmmParams gs = pg;
+  gs.max_iter = 100;
+  sim::GmmSelection gsel;
+  auto grouping_sweep = [&] {
+    return sim::select_gmm_split(P, {}, fp.max_groups, gs, sim::Criterion::BIC, 3, &gsel);
+  };
+  if (sim::Status s = grouping_sweep(); !s) bench_fail(s.message());
+  const double p_group_ms = median(time_ms(o.repeats, [&] { (void)grouping_sweep(); }));
+  const double p_group_cpu = median(cpu_ms(o.repeats, [&] { (void)grouping_sweep(); }));
   sim::CrowdMotion pm;
   if (sim::Status s = sim::fit_crowd_motion(pclip, fp, &pm); !s) bench_fail(s.message());
-  const double p_motion_ms =
-      median(time_ms(o.repeats, [&] { (void)sim::fit_crowd_motion(pclip, fp, &pm); }));
+  // Interleaved: wall and thread-CPU runs alternate, so both see the same load.
+  std::vector<double> motion_wall, motion_cpu;
+  for (int r = 0; r < o.repeats; ++r) {
+    motion_wall.push_back(time_ms(1, [&] { (void)sim::fit_crowd_motion(pclip, fp, &pm); })[0]);
+    motion_cpu.push_back(cpu_ms(1, [&] { (void)sim::fit_crowd_motion(pclip, fp, &pm); })[0]);
+  }
+  const double p_motion_ms = median(motion_wall), p_motion_cpu = median(motion_cpu);
   std::string perr, pscript;
   const nlohmann::json pref = run_reference(o, P, pg, 4, 12, progress, &perr, &pscript);
   const bool have_pref = perr.empty();
@@ -406,12 +443,34 @@ void run_gmm_bench(const GmmBenchOptions& o) {
                     {"max_iter", pg.max_iter},
                     {"n_init", 1}};
   ph["motion_fit_ms"] = p_motion_ms;
+  ph["motion_fit_thread_cpu_ms"] = p_motion_cpu;
   ph["motion_fit_groups"] = pm.num_groups();
   ph["motion_fit_target_ms"] = 20;
   ph["fit"] = {{"ours_ms", p_fit_ms}, {"ours_loglik", pfit.mean_log_likelihood}};
   ph["sweep"] = {{"ours_ms", p_sweep_ms},
                  {"ours_loglik", psel.best.mean_log_likelihood},
                  {"ours_best_k", psel.best.k()}};
+  ph["grouping_sweep"] = {{"ours_ms", p_group_ms},
+                          {"ours_thread_cpu_ms", p_group_cpu},
+                          {"ours_ks", gsel.ks},
+                          {"ours_bic", gsel.scores},
+                          {"ours_best_k", gsel.best.k()},
+                          {"ours_best_bic", gsel.best.bic()},
+                          {"ours_loglik", gsel.best.mean_log_likelihood}};
+  if (have_pref) {
+    // Reference: scikit-learn's sweep k = 1..12 on the same points (the sweep line's run).
+    const auto& bics = pref["sweep"]["bic"];
+    double best_bic = std::numeric_limits<double>::infinity();
+    for (const auto& b : bics) best_bic = std::min(best_bic, b.get<double>());
+    const double rms = pref["sweep"]["ms_median"].get<double>();
+    ph["grouping_sweep"]["reference_ms"] = rms;
+    ph["grouping_sweep"]["reference"] =
+        "scikit-learn GaussianMixture k = 1..12 from our k-means++ initial models (the sweep "
+        "line's run), lowest BIC";
+    ph["grouping_sweep"]["ratio"] = p_group_ms / rms;
+    ph["grouping_sweep"]["reference_best_k"] = pref["sweep"]["best_k"];
+    ph["grouping_sweep"]["reference_best_bic"] = best_bic;
+  }
   if (have_pref) {
     for (const char* key : {"fit", "sweep"}) {
       const auto& r = pref[key];
@@ -474,10 +533,21 @@ void run_gmm_bench(const GmmBenchOptions& o) {
   }
   std::printf("                 best K by BIC: ours %d", psel.best.k());
   if (have_pref) std::printf(", reference %d", pref["sweep"]["best_k"].get<int>());
+  std::printf("\n%-16s ours %8.3f ms (thread CPU %.3f ms)", "grouping sweep", p_group_ms,
+              p_group_cpu);
+  if (have_pref)
+    std::printf("  reference (sweep 1..12) %8.3f ms  ratio %.3f",
+                pref["sweep"]["ms_median"].get<double>(),
+                ph["grouping_sweep"]["ratio"].get<double>());
+  std::printf("\n                 split warm starts, k = 1..%d: best K %d, BIC %.2f",
+              gsel.ks.empty() ? 0 : gsel.ks.back(), gsel.best.k(), gsel.best.bic());
+  if (have_pref)
+    std::printf(" (reference best K %d, BIC %.2f)", pref["sweep"]["best_k"].get<int>(),
+                ph["grouping_sweep"]["reference_best_bic"].get<double>());
   std::printf(
-      "\nfit_crowd_motion (phase space, the whole feature): %.3f ms, %d groups (target "
-      "< 20 ms)\n",
-      p_motion_ms, pm.num_groups());
+      "\nfit_crowd_motion (phase space, the whole feature): %.3f ms wall, %.3f ms thread CPU, %d "
+      "groups (target < 20 ms)\n",
+      p_motion_ms, p_motion_cpu, pm.num_groups());
   if (!have_pref) std::printf("phase-space reference unavailable: %s\n", perr.c_str());
   if (have_ref)
     std::printf("reference: %s\n", j["reference"]["implementation"].get<std::string>().c_str());

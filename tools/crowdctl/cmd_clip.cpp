@@ -183,6 +183,12 @@ nlohmann::json eval_json(const sim::RealEvalParams& p, const sim::RealEvalResult
   const double ratio =
       r.constant_velocity_error > 0 ? r.representation_error / r.constant_velocity_error : 0;
   nlohmann::json j;
+  j["window"] = r.window;
+  j["window_fallback"] = r.fallback;
+  if (r.fallback) {
+    j["window_requested"] = p.window;
+    j["windows_skipped_requested"] = r.windows_skipped_requested;
+  }
   j["windows"] = r.windows.size();
   j["windows_skipped"] = r.windows_skipped;
   j["representation_error"] = r.representation_error;
@@ -225,8 +231,13 @@ void print_eval(const std::string& file, const sim::RealEvalParams& p,
   std::printf(
       "%s [%s]: %zu windows of %.1f s (%d skipped: fewer than %d characters present "
       "throughout)\n",
-      file.c_str(), fc ? "forecast" : "reconstruct", r.windows.size(), p.window, r.windows_skipped,
+      file.c_str(), fc ? "forecast" : "reconstruct", r.windows.size(), r.window, r.windows_skipped,
       p.min_agents);
+  if (r.fallback)
+    std::printf(
+        "  SHORTER WINDOWS: none of the %d windows of %.1f s has %d characters present "
+        "throughout, so windows of %.1f s are evaluated (--fallback-window)\n",
+        r.windows_skipped_requested, p.window, p.min_agents, r.window);
   std::printf("%8s %6s %6s %8s %10s %10s %10s %10s%s\n", "t0 [s]", "chars", "groups", "spread",
               "ours", "const-vel", "ours[m]", "cv[m]", fc ? "  orca-goal" : "");
   for (const auto& w : r.windows) {
@@ -249,12 +260,14 @@ void print_eval(const std::string& file, const sim::RealEvalParams& p,
                 r.orca_error, r.wins_orca, r.windows.size());
 }
 
-void run_evaluate(const std::string& file, double window_s, double stride, int max_windows,
-                  int max_groups, const std::string& mode, const std::string& grouping, bool json) {
+void run_evaluate(const std::string& file, double window_s, double fallback_s, double stride,
+                  int max_windows, int max_groups, const std::string& mode,
+                  const std::string& grouping, bool json) {
   sim::CrowdClip clip;
   if (sim::Status s = load_any_clip(file, 100, 1, &clip); !s) fail(s.message());
   sim::RealEvalParams p = sim::default_real_eval_params();
   p.window = window_s;
+  p.fallback_window = fallback_s;
   p.stride = stride;
   p.max_windows = max_windows;
   p.fit.max_groups = max_groups;
@@ -266,6 +279,7 @@ void run_evaluate(const std::string& file, double window_s, double stride, int m
   nlohmann::json j;
   j["file"] = file;
   j["window"] = p.window;
+  j["fallback_window"] = p.fallback_window;
   j["stride"] = p.stride > 0 ? p.stride : p.window;
   j["cv_fit_time"] = p.cv_fit_time;
   j["max_groups"] = p.fit.max_groups;
@@ -341,7 +355,7 @@ void register_clip(CLI::App& app) {
         "constant-velocity baseline, on windows; errors are mean distance / crowd spread at "
         "the window end");
     static std::string file;
-    static double window_s = 8, stride = 0;
+    static double window_s = 8, fallback_s = 4, stride = 0;
     static int max_windows = 0, max_groups = 12;
     static std::string mode = "reconstruct", grouping = "phase";
     static bool json = false;
@@ -349,6 +363,10 @@ void register_clip(CLI::App& app) {
         ->required();
     c->add_option("--window", window_s, "Window length in seconds")
         ->check(cli::Real(0, 3600, "s", true));
+    c->add_option("--fallback-window", fallback_s,
+                  "If no window of --window s has 5 characters present throughout (biwi_eth), "
+                  "evaluate windows of this length instead (said in the output); 0 = never")
+        ->check(cli::Real(0, 3600, "s"));
     c->add_option("--stride", stride, "Seconds between window starts; 0 = --window")
         ->check(cli::Real(0, 3600, "s"));
     c->add_option("--max-windows", max_windows, "Evaluate at most N windows; 0 = all")
@@ -368,7 +386,8 @@ void register_clip(CLI::App& app) {
                 "Print JSON: per mode (reconstruct / forecast) windows, representation_error, "
                 "constant_velocity_error, orca_goal_error (forecast), per-window figures");
     c->callback([] {
-      run_evaluate(file, window_s, stride, max_windows, max_groups, mode, grouping, json);
+      run_evaluate(file, window_s, fallback_s, stride, max_windows, max_groups, mode, grouping,
+                   json);
     });
   }
   register_clip_figures(*clip);

@@ -25,7 +25,12 @@ enum class RealEvalMode {
 /// Settings of the real-data evaluation. Units: seconds, metres.
 struct RealEvalParams {
   RealEvalMode mode = RealEvalMode::kReconstruct;
-  double window = 8.0;       ///< window length, s [> 0]; usually 8
+  double window = 8.0;  ///< window length, s [> 0]; usually 8
+  /// When no window of `window` s has min_agents characters present throughout (people cross
+  /// the view faster than that, as in biwi_eth), windows of this length are evaluated instead,
+  /// s [0 = none; > cv_fit_time; used only if < window]; RealEvalResult::window says which
+  /// length was evaluated.
+  double fallback_window = 0;
   double stride = 0;         ///< s between window starts [>= 0]; 0 = window (no overlap)
   double cv_fit_time = 0.8;  ///< s from the window start used to estimate the baseline's
                              ///< constant velocity [> 0, < window]; usually 0.4-0.8
@@ -60,6 +65,9 @@ struct RealEvalWindow {
 };
 
 struct RealEvalResult {
+  double window = 0;      ///< window length evaluated, s (params.window or its fallback)
+  bool fallback = false;  ///< true if no window of params.window s qualified (see fallback_window)
+  int windows_skipped_requested = 0;  ///< with fallback: the windows of params.window s skipped
   std::vector<RealEvalWindow> windows;
   int windows_skipped = 0;             ///< too few characters present throughout
   double representation_error = 0;     ///< mean over windows
@@ -90,6 +98,8 @@ Status play_motion_on(const ResampledClip& real, const std::vector<Vec2>& vel0,
 /// end, no gap > max_gap), fits the crowd motion on them, puts a CrowdSim crowd at their real
 /// first-frame positions, commands it with the fitted motion, steps it, and compares with the real
 /// positions and with each person continuing the velocity of its first cv_fit_time seconds.
+/// If none of these windows has min_agents characters and params.fallback_window > 0, the same is
+/// done with windows of fallback_window s (result.window, result.fallback).
 /// `progress` (may be empty) is called with (windows done, windows total).
 Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
                      const std::function<void(int, int)>& progress = {});

@@ -72,4 +72,19 @@ struct GmmSelection {
 Status select_gmm(const Eigen::MatrixXd& X, const std::vector<double>& sample_weights, int k_min,
                   int k_max, const GmmParams& params, Criterion criterion, GmmSelection* out);
 
+/// The mixture with its widest component (largest weight x largest covariance eigenvalue
+/// lambda) split in two along that eigenvector: means at +-offset sqrt(lambda) from the old
+/// mean, the variance along the axis reduced to lambda / 4, half the weight each. A warm start
+/// for k + 1 components (select_gmm_split).
+Gmm split_widest_component(const Gmm& g, double offset = 0.6);
+
+/// Greedy sweep k = 1, 2, ...: k = 1 from the k-means++ initialisation (params.restarts), each
+/// larger k by EM from the previous k's fitted model with its widest component split
+/// (split_widest_component, `split_offset`), so each k starts near a fitted model instead of
+/// from scratch. Stops once `patience` larger k in a row have not lowered the criterion, or at
+/// k_max (clamped to the sample count); keeps the lowest. ks/scores list the k tried.
+Status select_gmm_split(const Eigen::MatrixXd& X, const std::vector<double>& sample_weights,
+                        int k_max, const GmmParams& params, Criterion criterion, int patience,
+                        GmmSelection* out, double split_offset = 0.6);
+
 }  // namespace sim
