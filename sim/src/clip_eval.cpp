@@ -108,6 +108,45 @@ Status play_motion_on(const ResampledClip& real, const std::vector<Vec2>& vel0,
 
 namespace {
 
+/// The forecast rule kContinue: each group of `fitted` (in `fit_frame`, the first half's start
+/// frame) continues from its state at the last step, its mean at its velocity over the last
+/// `kv` steps, its covariance held, for `duration` s in `steps` steps, expressed in the frame the
+/// simulator gives the crowd standing at `at_mid` (centroid, RMS spread floored at min_spread).
+CrowdMotion continue_motion(const CrowdMotion& fitted, const CrowdFrame& fit_frame,
+                            const std::vector<Vec2>& at_mid, double min_spread, int kv,
+                            double duration, int steps) {
+  Vec2 c;
+  for (const Vec2& p : at_mid) c += p;
+  c = c / static_cast<double>(at_mid.size());
+  double ss = 0;
+  for (const Vec2& p : at_mid) ss += length_sq(p - c);
+  CrowdFrame mid;
+  mid.centroid = c;
+  mid.spread = std::max(std::sqrt(ss / at_mid.size()), min_spread);
+  const int last = fitted.steps - 1, back = std::clamp(kv, 1, last);
+  const double step_dt = fitted.duration / last;
+  CrowdMotion o;
+  o.steps = steps;
+  o.duration = duration;
+  o.label = fitted.label;
+  const double r = fit_frame.spread / mid.spread;
+  for (const MotionGroup& g : fitted.groups) {
+    const Vec2 m = fit_frame.to_world(g.steps[last].mean);
+    const Vec2 v = (g.steps[last].mean - g.steps[last - back].mean) *
+                   (fit_frame.spread / (back * step_dt));  // world m/s
+    MotionGroup h;
+    h.weight = g.weight;
+    const Mat2& gc = g.steps[last].cov;
+    const Mat2 cov{gc.xx * r * r, gc.xy * r * r, gc.yy * r * r};
+    for (int i = 0; i < steps; ++i) {
+      const double t = duration * i / (steps - 1);
+      h.steps.push_back(Gaussian2{mid.to_local(m + v * t), cov});
+    }
+    o.groups.push_back(std::move(h));
+  }
+  return o;
+}
+
 /// evaluate_real for windows of params.window s (validated by the caller).
 Status evaluate_windows(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
                         const std::function<void(int, int)>& progress) {
@@ -162,6 +201,12 @@ Status evaluate_windows(const CrowdClip& clip, const RealEvalParams& params, Rea
     CrowdMotion motion;
     if (Status s = fit_crowd_motion(fit_clip, fp, &motion); !s)
       return Status::Error("evaluate_real: window at " + std::to_string(t0) + " s: " + s.message());
+    if (forecast && params.forecast == ForecastRule::kContinue) {
+      std::vector<Vec2> at_mid(n);
+      for (int c = 0; c < n; ++c) at_mid[c] = real.pos[c][mid];
+      motion = continue_motion(motion, start_frame(fit_clip), at_mid, params.sim.min_spread, kv,
+                               (E - 1 - mid) * edt, E - mid);
+    }
 
     CrowdSim simu(params.sim);
     std::vector<int> agents(n);

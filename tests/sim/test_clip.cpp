@@ -304,6 +304,14 @@ TEST_CASE("Real-data check: reconstruction beats constant velocity on every ETH/
     CHECK(f.constant_velocity_error > 0);
     CHECK(f.orca_error >= 0);
     for (const auto& w : f.windows) CHECK(std::isfinite(w.orca_error));
+    // Continuing each group at its velocity at the middle frame forecasts better than playing
+    // the first half again, except on biwi_hotel's two windows (docs/sim-clips.md).
+    p.forecast = sim::ForecastRule::kReplay;
+    sim::RealEvalResult replay;
+    REQUIRE(sim::evaluate_real(clip, p, &replay));
+    INFO("forecast: continue " << f.representation_error << ", replay "
+                               << replay.representation_error);
+    if (name != "biwi_hotel") CHECK(f.representation_error < replay.representation_error);
   }
 }
 

@@ -262,12 +262,13 @@ void print_eval(const std::string& file, const sim::RealEvalParams& p,
 
 void run_evaluate(const std::string& file, double window_s, double fallback_s, double stride,
                   int max_windows, int max_groups, const std::string& mode,
-                  const std::string& grouping, bool json) {
+                  const std::string& forecast, const std::string& grouping, bool json) {
   sim::CrowdClip clip;
   if (sim::Status s = load_any_clip(file, 100, 1, &clip); !s) fail(s.message());
   sim::RealEvalParams p = sim::default_real_eval_params();
   p.window = window_s;
   p.fallback_window = fallback_s;
+  p.forecast = forecast == "replay" ? sim::ForecastRule::kReplay : sim::ForecastRule::kContinue;
   p.stride = stride;
   p.max_windows = max_windows;
   p.fit.max_groups = max_groups;
@@ -284,6 +285,7 @@ void run_evaluate(const std::string& file, double window_s, double fallback_s, d
   j["cv_fit_time"] = p.cv_fit_time;
   j["max_groups"] = p.fit.max_groups;
   j["grouping"] = grouping;
+  j["forecast_rule"] = forecast;
   j["velocity_time"] = p.fit.velocity_time;
   for (sim::RealEvalMode m : modes) {
     p.mode = m;
@@ -357,7 +359,7 @@ void register_clip(CLI::App& app) {
     static std::string file;
     static double window_s = 8, fallback_s = 4, stride = 0;
     static int max_windows = 0, max_groups = 12;
-    static std::string mode = "reconstruct", grouping = "phase";
+    static std::string mode = "reconstruct", grouping = "phase", forecast = "continue";
     static bool json = false;
     c->add_option("file", file, "ETH/UCY text file (frame_id ped_id x y) or .json clip")
         ->required();
@@ -378,6 +380,11 @@ void register_clip(CLI::App& app) {
                   "reconstruct (fit the whole window), forecast (fit the first half, predict "
                   "the second) or both")
         ->check(CLI::IsMember({"reconstruct", "forecast", "both"}));
+    c->add_option("--forecast", forecast,
+                  "forecast mode: continue (each group of the first half's motion goes on at "
+                  "its velocity at the middle frame, the default) or replay (the first half's "
+                  "motion played again)")
+        ->check(CLI::IsMember({"continue", "replay"}));
     c->add_option("--grouping", grouping,
                   "phase (position and velocity, the default) or trajectory (the authored "
                   "clips' rule)")
@@ -386,8 +393,8 @@ void register_clip(CLI::App& app) {
                 "Print JSON: per mode (reconstruct / forecast) windows, representation_error, "
                 "constant_velocity_error, orca_goal_error (forecast), per-window figures");
     c->callback([] {
-      run_evaluate(file, window_s, fallback_s, stride, max_windows, max_groups, mode, grouping,
-                   json);
+      run_evaluate(file, window_s, fallback_s, stride, max_windows, max_groups, mode, forecast,
+                   grouping, json);
     });
   }
   register_clip_figures(*clip);

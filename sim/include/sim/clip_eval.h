@@ -22,6 +22,15 @@ enum class RealEvalMode {
   kForecast,
 };
 
+/// What the forecast mode plays on the second half (docs/sim-clips.md).
+enum class ForecastRule {
+  /// Each group of the first half's motion continues from its state at the middle frame: its
+  /// mean at its velocity over the last cv_fit_time, its covariance held.
+  kContinue,
+  /// The first half's motion played again from the middle frame.
+  kReplay,
+};
+
 /// Settings of the real-data evaluation. Units: seconds, metres.
 struct RealEvalParams {
   RealEvalMode mode = RealEvalMode::kReconstruct;
@@ -38,9 +47,10 @@ struct RealEvalParams {
   int min_agents = 5;        ///< windows with fewer characters present throughout are skipped
   int max_windows = 0;       ///< evaluate at most this many windows [>= 0]; 0 = all
   double dt = 1.0 / 30;      ///< simulation step, s [(0, 0.2]]
-  MotionFitParams fit;       ///< crowd-motion fit (steps default to one per 0.4 s frame)
-  CrowdSimDef sim;           ///< simulator settings (defaults for people; see .cpp)
-  CommandParams command;     ///< playback settings (blend_time 0: start on the real motion)
+  ForecastRule forecast = ForecastRule::kContinue;  ///< forecast mode only
+  MotionFitParams fit;    ///< crowd-motion fit (steps default to one per 0.4 s frame)
+  CrowdSimDef sim;        ///< simulator settings (defaults for people; see .cpp)
+  CommandParams command;  ///< playback settings (blend_time 0: start on the real motion)
 };
 
 /// Default settings for ETH/UCY data (documented in docs/sim-clips.md).
