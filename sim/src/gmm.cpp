@@ -559,7 +559,7 @@ struct CompD {
   double cst = 0;
 };
 /// Responsibility-weighted moments of one component about its current mean: sum r, sum r dx and
-/// sum r dx dx^T (dx = x - mean).
+/// the upper triangle of sum r dx dx^T (dx = x - mean).
 template <int D>
 struct AccD {
   double n = 0;
@@ -569,22 +569,27 @@ struct AccD {
 
 /// Fused E+M pass over samples [begin, end) of X (column-major): returns sum_i w_i log p(x_i)
 /// (log-sum-exp per sample) and, if `acc`, adds each component's moments. Portable scalar
-/// version, any dimension (D = Eigen::Dynamic: X.cols()); `l` holds k doubles, `x`, `dx` and
-/// `z` are dim-sized scratch vectors.
+/// version, any dimension (D = Eigen::Dynamic: X.cols()); `l` holds k doubles, `x` and `dx` are
+/// dim-sized scratch vectors.
 template <int D>
 double passd_scalar(const Eigen::MatrixXd& X, const double* w, Eigen::Index begin, Eigen::Index end,
                     const CompD<D>* c, int k, AccD<D>* acc, double* l,
-                    Eigen::Matrix<double, D, 1>& x, Eigen::Matrix<double, D, 1>& dx,
-                    Eigen::Matrix<double, D, 1>& z) {
-  const Eigen::Index dim = X.cols();
+                    Eigen::Matrix<double, D, 1>& x, Eigen::Matrix<double, D, 1>& dx) {
+  // Plain loops over the coordinates (no Eigen expressions: one light instantiation per D).
+  const int dim = static_cast<int>(X.cols());
   double ll = 0;
   for (Eigen::Index i = begin; i < end; ++i) {
-    for (Eigen::Index q = 0; q < dim; ++q) x(q) = X(i, q);
+    for (int q = 0; q < dim; ++q) x(q) = X(i, q);
     double m = -std::numeric_limits<double>::infinity();
     for (int j = 0; j < k; ++j) {
-      dx = x - c[j].mu;
-      z.noalias() = c[j].li.template triangularView<Eigen::Lower>() * dx;
-      l[j] = c[j].cst - 0.5 * z.squaredNorm();
+      for (int q = 0; q < dim; ++q) dx(q) = x(q) - c[j].mu(q);
+      double qd = 0;
+      for (int r = 0; r < dim; ++r) {
+        double z = 0;
+        for (int q = 0; q <= r; ++q) z += c[j].li(r, q) * dx(q);
+        qd += z * z;
+      }
+      l[j] = c[j].cst - 0.5 * qd;
       m = std::max(m, l[j]);
     }
     double s = 0;
@@ -594,10 +599,14 @@ double passd_scalar(const Eigen::MatrixXd& X, const double* w, Eigen::Index begi
     const double ws = w[i] / s;
     for (int j = 0; j < k; ++j) {
       const double r = l[j] * ws;
-      dx = x - c[j].mu;
-      acc[j].n += r;
-      acc[j].s.noalias() += r * dx;
-      acc[j].ss.noalias() += (r * dx) * dx.transpose();
+      AccD<D>& a = acc[j];
+      a.n += r;
+      for (int q = 0; q < dim; ++q) dx(q) = x(q) - c[j].mu(q);
+      for (int p = 0; p < dim; ++p) {
+        const double rd = r * dx(p);
+        a.s(p) += rd;
+        for (int q = p; q < dim; ++q) a.ss(p, q) += rd * dx(q);  // upper triangle
+      }
     }
   }
   return ll;
@@ -665,11 +674,7 @@ __attribute__((target("avx2,fma"))) double passd_avx2(const double* const* col, 
       for (int q = 0; q < D; ++q) acc[j].s(q) += hsum(A[j][1 + q]);
       int t = 1 + D;
       for (int p = 0; p < D; ++p)
-        for (int q = p; q < D; ++q, ++t) {
-          const double v = hsum(A[j][t]);
-          acc[j].ss(p, q) += v;
-          if (q != p) acc[j].ss(q, p) += v;
-        }
+        for (int q = p; q < D; ++q, ++t) acc[j].ss(p, q) += hsum(A[j][t]);
     }
   return hsum(ll);
 }
@@ -698,8 +703,8 @@ void em_d(const Data& d, const GmmParams& p, Gmm& g) {
     acc[j].ss = Mat::Zero(dim, dim);
   }
   std::vector<double> l(k);
-  Vec x = Vec::Zero(dim), dx = Vec::Zero(dim), z = Vec::Zero(dim);
-  Mat cov = Mat::Zero(dim, dim);
+  Vec x = Vec::Zero(dim), dx = Vec::Zero(dim);
+  Mat cov = Mat::Zero(dim, dim), L = Mat::Zero(dim, dim);
 #ifdef SIM_GMM_AVX2
   const bool avx = D != Eigen::Dynamic && k <= kMaxKD && cpu_has_avx2_fma();
 #else
@@ -710,15 +715,49 @@ void em_d(const Data& d, const GmmParams& p, Gmm& g) {
   if constexpr (D != Eigen::Dynamic)
     for (int q = 0; q < D; ++q) col[q] = X.col(q).data();
 
+  // Cholesky factor L of cov (lower); false if a pivot is not positive (as Eigen's LLT).
+  auto cholesky = [&]() {
+    for (int a = 0; a < dim; ++a) {
+      double piv = cov(a, a);
+      for (int q = 0; q < a; ++q) piv -= L(a, q) * L(a, q);
+      if (!(piv > 0)) return false;
+      L(a, a) = std::sqrt(piv);
+      for (int b = a + 1; b < dim; ++b) {
+        double v = cov(b, a);
+        for (int q = 0; q < a; ++q) v -= L(b, q) * L(a, q);
+        L(b, a) = v / L(a, a);
+      }
+    }
+    return true;
+  };
+  // Component j in the pass's form; its covariance made symmetric positive definite first
+  // (jitter relative to the data scale, x10 per attempt, as make_pd).
   auto load = [&](int j) {
-    cov = g.covs[j];
-    const Eigen::LLT<Mat> llt = make_pd(cov, d.scale2);
-    g.covs[j] = cov;
-    c[j].li.setIdentity();
-    llt.matrixL().solveInPlace(c[j].li);
-    c[j].mu = g.means[j];
-    c[j].cst = std::log(g.weights[j]) -
-               0.5 * (dim * kLog2Pi + 2 * llt.matrixLLT().diagonal().array().log().sum());
+    Eigen::MatrixXd& gc = g.covs[j];
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b) cov(a, b) = 0.5 * (gc(a, b) + gc(b, a));
+    double jitter = 1e-12 * d.scale2;
+    for (int attempt = 0; !cholesky() && attempt < 40; ++attempt) {
+      for (int a = 0; a < dim; ++a) cov(a, a) += jitter;
+      jitter *= 10;
+    }
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b) gc(a, b) = cov(a, b);
+    // li = L^-1 (lower triangular), column by column by forward substitution.
+    Mat& li = c[j].li;
+    double logdet_half = 0;
+    for (int a = 0; a < dim; ++a) logdet_half += std::log(L(a, a));
+    for (int cc = 0; cc < dim; ++cc) {
+      for (int r = 0; r < cc; ++r) li(r, cc) = 0;
+      li(cc, cc) = 1 / L(cc, cc);
+      for (int r = cc + 1; r < dim; ++r) {
+        double v = 0;
+        for (int q = cc; q < r; ++q) v += L(r, q) * li(q, cc);
+        li(r, cc) = -v / L(r, r);
+      }
+    }
+    for (int q = 0; q < dim; ++q) c[j].mu(q) = g.means[j](q);
+    c[j].cst = std::log(g.weights[j]) - 0.5 * dim * kLog2Pi - logdet_half;
   };
   auto pass = [&](bool with_acc) {
     for (int j = 0; j < k; ++j) {
@@ -733,7 +772,7 @@ void em_d(const Data& d, const GmmParams& p, Gmm& g) {
     if constexpr (D != Eigen::Dynamic)
       if (n4 > 0) ll += passd_avx2<D>(col, w, n4, c.data(), k, a);
 #endif
-    ll += passd_scalar<D>(X, w, n4, n, c.data(), k, a, l.data(), x, dx, z);
+    ll += passd_scalar<D>(X, w, n4, n, c.data(), k, a, l.data(), x, dx);
     return ll / d.total;
   };
   auto mstep = [&]() {
@@ -746,15 +785,15 @@ void em_d(const Data& d, const GmmParams& p, Gmm& g) {
       if (a.n < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
       // Moments were taken about the old mean mo: with delta = new mean - mo,
       // sum r (x - mean)(x - mean)^T = ss - delta s^T - s delta^T + n delta delta^T.
-      dx = a.s / nk;
-      cov = a.ss;
-      cov.noalias() -= dx * a.s.transpose();
-      cov.noalias() -= a.s * dx.transpose();
-      cov.noalias() += (a.n * dx) * dx.transpose();
-      cov /= nk;
-      cov.diagonal().array() += p.reg_covar;
-      g.means[j] = c[j].mu + dx;
-      g.covs[j] = cov;
+      for (int q = 0; q < dim; ++q) dx(q) = a.s(q) / nk;
+      Eigen::MatrixXd& gc = g.covs[j];
+      for (int pp = 0; pp < dim; ++pp)
+        for (int q = pp; q < dim; ++q) {
+          const double v =
+              (a.ss(pp, q) - dx(pp) * a.s(q) - a.s(pp) * dx(q) + a.n * dx(pp) * dx(q)) / nk;
+          gc(pp, q) = gc(q, pp) = v + (pp == q ? p.reg_covar : 0.0);
+        }
+      for (int q = 0; q < dim; ++q) g.means[j](q) = c[j].mu(q) + dx(q);
     }
     for (double& wj : g.weights) wj /= wsum;
   };
