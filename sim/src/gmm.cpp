@@ -2,8 +2,8 @@
 //
 // [SECTION] Helpers (validation, RNG, data scale)
 // [SECTION] Initialisation (weighted greedy k-means++, Lloyd refinement)
-// [SECTION] EM, any dimension (Cholesky per component)
 // [SECTION] EM, 2-D fast path (closed-form 2x2 inverse/determinant, vectorised exp/log)
+// [SECTION] EM, every other dimension (one template: fixed-size 3-D/4-D, dynamic otherwise)
 // [SECTION] Public API (fit_gmm, select_gmm, Gmm methods)
 //
 // The EM loop mirrors scikit-learn 1.2's GaussianMixture so results compare side by side:
@@ -143,10 +143,11 @@ Data prepare(const Eigen::MatrixXd& X, const std::vector<double>& sw) {
 }
 
 /// Makes `cov` symmetric positive definite, adding jitter relative to the data scale if needed.
-/// Returns the Cholesky factor.
-Eigen::LLT<Eigen::MatrixXd> make_pd(Eigen::MatrixXd& cov, double scale2) {
+/// Returns the Cholesky factor. M: Eigen::MatrixXd or a fixed-size matrix.
+template <class M>
+Eigen::LLT<M> make_pd(M& cov, double scale2) {
   cov = 0.5 * (cov + cov.transpose()).eval();
-  Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  Eigen::LLT<M> llt(cov);
   double jitter = 1e-12 * scale2;
   for (int attempt = 0; llt.info() != Eigen::Success && attempt < 40; ++attempt) {
     cov.diagonal().array() += jitter;
@@ -292,67 +293,6 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
   }
   for (double& wj : g.weights) wj /= wsum;
   return g;
-}
-
-// [SECTION] EM, any dimension
-
-/// Workspace for the general path: log densities (n x k).
-void em_general(const Data& d, const GmmParams& p, Gmm& g) {
-  const Eigen::MatrixXd& X = *d.X;
-  const int n = static_cast<int>(X.rows()), dim = static_cast<int>(X.cols()), k = g.k();
-  Eigen::MatrixXd logp(n, k), diff(n, dim);
-  Eigen::ArrayXd lse(n), wr(n);
-
-  auto estep = [&]() -> double {
-    for (int j = 0; j < k; ++j) {
-      Eigen::LLT<Eigen::MatrixXd> llt = make_pd(g.covs[j], d.scale2);
-      Eigen::MatrixXd L = llt.matrixL();
-      double logdet = 2 * L.diagonal().array().log().sum();
-      diff = X.rowwise() - g.means[j].transpose();
-      // Solve L z = diff^T for each sample: z^T = diff L^{-T}.
-      Eigen::MatrixXd z = L.triangularView<Eigen::Lower>().solve(diff.transpose());
-      logp.col(j) = (std::log(g.weights[j]) - 0.5 * (dim * kLog2Pi + logdet) -
-                     0.5 * z.colwise().squaredNorm().transpose().array())
-                        .matrix();
-    }
-    Eigen::VectorXd mx = logp.rowwise().maxCoeff();
-    for (int i = 0; i < n; ++i) {
-      double s = (logp.row(i).array() - mx(i)).exp().sum();
-      lse(i) = mx(i) + std::log(s);
-    }
-    return (d.w * lse).sum() / d.total;
-  };
-  auto mstep = [&]() {
-    for (int j = 0; j < k; ++j) {
-      wr = d.w * (logp.col(j).array() - lse).exp();
-      double nk = wr.sum() + 10 * kEps;
-      g.weights[j] = nk / d.total;
-      if (wr.sum() < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
-      g.means[j] = (X.transpose() * wr.matrix()) / nk;
-      diff = X.rowwise() - g.means[j].transpose();
-      g.covs[j] = (diff.array().colwise() * wr).matrix().transpose() * diff / nk;
-      g.covs[j].diagonal().array() += p.reg_covar;
-    }
-    double ws = 0;
-    for (double wj : g.weights) ws += wj;
-    for (double& wj : g.weights) wj /= ws;
-  };
-
-  double prev = -std::numeric_limits<double>::infinity();
-  g.converged = false;
-  g.iterations = 0;
-  for (int it = 1; it <= p.max_iter; ++it) {
-    double ll = estep();
-    mstep();
-    g.iterations = it;
-    if (std::abs(ll - prev) < p.tol) {
-      g.converged = true;
-      break;
-    }
-    prev = ll;
-  }
-  for (auto& c : g.covs) make_pd(c, d.scale2);
-  g.mean_log_likelihood = estep();
 }
 
 // [SECTION] EM, 2-D fast path
@@ -608,82 +548,261 @@ void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
   g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
 }
 
-// [SECTION] EM, small fixed dimensions (3-D and 4-D: phase-space points)
+// [SECTION] EM, every other dimension (one template: fixed sizes for 3-D and 4-D)
 
-/// The same EM as em_general (same E-step, M-step, stopping rule and regularisation), with
-/// fixed-size Eigen types and the samples in one contiguous row-major array: no allocation
-/// inside the iterations. The phase-space grouping (4-D) runs here.
+/// One component in the form the fused pass uses: log(w N(x)) = cst - 0.5 |li (x - mu)|^2, with
+/// li the inverse of the covariance's lower Cholesky factor (lower triangular).
 template <int D>
-void em_fixed(const Data& d, const GmmParams& p, Gmm& g) {
+struct CompD {
+  Eigen::Matrix<double, D, 1> mu;
+  Eigen::Matrix<double, D, D> li;
+  double cst = 0;
+};
+/// Responsibility-weighted moments of one component about its current mean: sum r, sum r dx and
+/// the upper triangle of sum r dx dx^T (dx = x - mean).
+template <int D>
+struct AccD {
+  double n = 0;
+  Eigen::Matrix<double, D, 1> s;
+  Eigen::Matrix<double, D, D> ss;
+};
+
+/// Fused E+M pass over samples [begin, end) of X (column-major): returns sum_i w_i log p(x_i)
+/// (log-sum-exp per sample) and, if `acc`, adds each component's moments. Portable scalar
+/// version, any dimension (D = Eigen::Dynamic: X.cols()); `l` holds k doubles, `x` and `dx` are
+/// dim-sized scratch vectors.
+template <int D>
+double passd_scalar(const Eigen::MatrixXd& X, const double* w, Eigen::Index begin, Eigen::Index end,
+                    const CompD<D>* c, int k, AccD<D>* acc, double* l,
+                    Eigen::Matrix<double, D, 1>& x, Eigen::Matrix<double, D, 1>& dx) {
+  // Plain loops over the coordinates (no Eigen expressions: one light instantiation per D).
+  const int dim = static_cast<int>(X.cols());
+  double ll = 0;
+  for (Eigen::Index i = begin; i < end; ++i) {
+    for (int q = 0; q < dim; ++q) x(q) = X(i, q);
+    double m = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < k; ++j) {
+      for (int q = 0; q < dim; ++q) dx(q) = x(q) - c[j].mu(q);
+      double qd = 0;
+      for (int r = 0; r < dim; ++r) {
+        double z = 0;
+        for (int q = 0; q <= r; ++q) z += c[j].li(r, q) * dx(q);
+        qd += z * z;
+      }
+      l[j] = c[j].cst - 0.5 * qd;
+      m = std::max(m, l[j]);
+    }
+    double s = 0;
+    for (int j = 0; j < k; ++j) s += (l[j] = std::exp(l[j] - m));
+    ll += w[i] * (m + std::log(s));
+    if (!acc) continue;
+    const double ws = w[i] / s;
+    for (int j = 0; j < k; ++j) {
+      const double r = l[j] * ws;
+      AccD<D>& a = acc[j];
+      a.n += r;
+      for (int q = 0; q < dim; ++q) dx(q) = x(q) - c[j].mu(q);
+      for (int p = 0; p < dim; ++p) {
+        const double rd = r * dx(p);
+        a.s(p) += rd;
+        for (int q = p; q < dim; ++q) a.ss(p, q) += rd * dx(q);  // upper triangle
+      }
+    }
+  }
+  return ll;
+}
+
+constexpr int kMaxKD = 32;  // the vectorised 3-D/4-D pass handles up to this many components
+
+#ifdef SIM_GMM_AVX2
+/// The fused pass over samples [0, n4) (n4 a multiple of 4) for D = 3 or 4, 4 samples per step
+/// (AVX2 + FMA): the same sums as passd_scalar, the upper triangle of sum r dx dx^T.
+template <int D>
+__attribute__((target("avx2,fma"))) double passd_avx2(const double* const* col, const double* w,
+                                                      Eigen::Index n4, const CompD<D>* c, int k,
+                                                      AccD<D>* acc) {
+  constexpr int kTri = D * (D + 1) / 2, kSums = 1 + D + kTri;
+  __m256d l[kMaxKD];
+  __m256d A[kMaxKD][kSums];
+  for (int j = 0; j < k; ++j)
+    for (int q = 0; q < kSums; ++q) A[j][q] = _mm256_setzero_pd();
+  __m256d ll = _mm256_setzero_pd();
+  const __m256d half = _mm256_set1_pd(-0.5);
+  for (Eigen::Index i = 0; i < n4; i += 4) {
+    __m256d X[D];
+    for (int q = 0; q < D; ++q) X[q] = _mm256_loadu_pd(col[q] + i);
+    const __m256d W = _mm256_loadu_pd(w + i);
+    __m256d m = _mm256_set1_pd(-std::numeric_limits<double>::infinity());
+    for (int j = 0; j < k; ++j) {
+      __m256d dx[D];
+      for (int q = 0; q < D; ++q) dx[q] = _mm256_sub_pd(X[q], _mm256_set1_pd(c[j].mu(q)));
+      __m256d qd = _mm256_setzero_pd();
+      for (int r = 0; r < D; ++r) {
+        __m256d z = _mm256_mul_pd(_mm256_set1_pd(c[j].li(r, 0)), dx[0]);
+        for (int q = 1; q <= r; ++q) z = _mm256_fmadd_pd(_mm256_set1_pd(c[j].li(r, q)), dx[q], z);
+        qd = _mm256_fmadd_pd(z, z, qd);
+      }
+      l[j] = _mm256_fmadd_pd(half, qd, _mm256_set1_pd(c[j].cst));
+      m = _mm256_max_pd(m, l[j]);
+    }
+    __m256d s = _mm256_setzero_pd();
+    for (int j = 0; j < k; ++j) {
+      l[j] = exp4(_mm256_sub_pd(l[j], m));
+      s = _mm256_add_pd(s, l[j]);
+    }
+    ll = _mm256_fmadd_pd(W, _mm256_add_pd(m, log4(s)), ll);
+    if (!acc) continue;
+    const __m256d ws = _mm256_div_pd(W, s);
+    for (int j = 0; j < k; ++j) {
+      const __m256d r = _mm256_mul_pd(l[j], ws);
+      __m256d dx[D], rdx[D];
+      for (int q = 0; q < D; ++q) {
+        dx[q] = _mm256_sub_pd(X[q], _mm256_set1_pd(c[j].mu(q)));
+        rdx[q] = _mm256_mul_pd(r, dx[q]);
+      }
+      __m256d* a = A[j];
+      a[0] = _mm256_add_pd(a[0], r);
+      for (int q = 0; q < D; ++q) a[1 + q] = _mm256_add_pd(a[1 + q], rdx[q]);
+      int t = 1 + D;
+      for (int p = 0; p < D; ++p)
+        for (int q = p; q < D; ++q, ++t) a[t] = _mm256_fmadd_pd(rdx[p], dx[q], a[t]);
+    }
+  }
+  if (acc)
+    for (int j = 0; j < k; ++j) {
+      acc[j].n += hsum(A[j][0]);
+      for (int q = 0; q < D; ++q) acc[j].s(q) += hsum(A[j][1 + q]);
+      int t = 1 + D;
+      for (int p = 0; p < D; ++p)
+        for (int q = p; q < D; ++q, ++t) acc[j].ss(p, q) += hsum(A[j][t]);
+    }
+  return hsum(ll);
+}
+#endif
+
+/// EM in any dimension but the 2-D fast path's: D = 3 or 4 (fixed-size Eigen types, the
+/// phase-space grouping's 4-D points) or Eigen::Dynamic (X.cols()). One fused pass per iteration
+/// (the E-step of the current parameters and the moments for the M-step together), AVX2 for
+/// D = 3, 4 when the CPU has it, no allocation inside the iterations. Iteration, M-step
+/// (means and centred covariances from the moments about the old mean, + reg_covar), stopping
+/// rule and regularisation as the 2-D path (and scikit-learn).
+template <int D>
+void em_d(const Data& d, const GmmParams& p, Gmm& g) {
   using Vec = Eigen::Matrix<double, D, 1>;
   using Mat = Eigen::Matrix<double, D, D>;
-  const Eigen::MatrixXd& Xd = *d.X;
-  const int n = static_cast<int>(Xd.rows()), k = g.k();
-  std::vector<Vec> x(n);
-  for (int i = 0; i < n; ++i) x[i] = Xd.row(i).transpose();
-  std::vector<double> logp(static_cast<size_t>(n) * k), lse(n);
-  std::vector<Mat> linv(k);
-  std::vector<Vec> mu(k);
-  std::vector<double> cst(k);
+  const Eigen::MatrixXd& X = *d.X;
+  const Eigen::Index n = X.rows();
+  const int dim = static_cast<int>(X.cols()), k = g.k();
+  const double* w = d.w.data();
+  std::vector<CompD<D>> c(k);
+  std::vector<AccD<D>> acc(k);
+  for (int j = 0; j < k; ++j) {
+    c[j].mu = Vec::Zero(dim);
+    c[j].li = Mat::Zero(dim, dim);
+    acc[j].s = Vec::Zero(dim);
+    acc[j].ss = Mat::Zero(dim, dim);
+  }
+  std::vector<double> l(k);
+  Vec x = Vec::Zero(dim), dx = Vec::Zero(dim);
+  Mat cov = Mat::Zero(dim, dim), L = Mat::Zero(dim, dim);
+#ifdef SIM_GMM_AVX2
+  const bool avx = D != Eigen::Dynamic && k <= kMaxKD && cpu_has_avx2_fma();
+#else
+  const bool avx = false;
+#endif
+  const Eigen::Index n4 = avx ? (n / 4) * 4 : 0;
+  const double* col[D == Eigen::Dynamic ? 1 : D] = {};
+  if constexpr (D != Eigen::Dynamic)
+    for (int q = 0; q < D; ++q) col[q] = X.col(q).data();
 
-  auto estep = [&]() -> double {
-    for (int j = 0; j < k; ++j) {
-      Eigen::LLT<Eigen::MatrixXd> llt = make_pd(g.covs[j], d.scale2);
-      const Mat L = llt.matrixL().toDenseMatrix();
-      linv[j] = L.template triangularView<Eigen::Lower>().solve(Mat::Identity());
-      mu[j] = g.means[j];
-      cst[j] = std::log(g.weights[j]) - 0.5 * (D * kLog2Pi + 2 * L.diagonal().array().log().sum());
-    }
-    double tot = 0;
-    for (int i = 0; i < n; ++i) {
-      double* lp = &logp[static_cast<size_t>(i) * k];
-      double mx = -std::numeric_limits<double>::infinity();
-      for (int j = 0; j < k; ++j) {
-        const Vec z = linv[j].template triangularView<Eigen::Lower>() * (x[i] - mu[j]);
-        lp[j] = cst[j] - 0.5 * z.squaredNorm();
-        mx = std::max(mx, lp[j]);
+  // Cholesky factor L of cov (lower); false if a pivot is not positive (as Eigen's LLT).
+  auto cholesky = [&]() {
+    for (int a = 0; a < dim; ++a) {
+      double piv = cov(a, a);
+      for (int q = 0; q < a; ++q) piv -= L(a, q) * L(a, q);
+      if (!(piv > 0)) return false;
+      L(a, a) = std::sqrt(piv);
+      for (int b = a + 1; b < dim; ++b) {
+        double v = cov(b, a);
+        for (int q = 0; q < a; ++q) v -= L(b, q) * L(a, q);
+        L(b, a) = v / L(a, a);
       }
-      double s = 0;
-      for (int j = 0; j < k; ++j) s += std::exp(lp[j] - mx);
-      lse[i] = mx + std::log(s);
-      tot += d.w[i] * lse[i];
     }
-    return tot / d.total;
+    return true;
   };
-  std::vector<double> wr(n);
-  auto mstep = [&]() {
-    for (int j = 0; j < k; ++j) {
-      double sum = 0;
-      Vec m = Vec::Zero();
-      for (int i = 0; i < n; ++i) {
-        wr[i] = d.w[i] * std::exp(logp[static_cast<size_t>(i) * k + j] - lse[i]);
-        sum += wr[i];
-        m += wr[i] * x[i];
-      }
-      const double nk = sum + 10 * kEps;
-      g.weights[j] = nk / d.total;
-      if (sum < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
-      m /= nk;
-      Mat c = Mat::Zero();
-      for (int i = 0; i < n; ++i) {
-        const Vec dx = x[i] - m;
-        c.noalias() += wr[i] * dx * dx.transpose();
-      }
-      c /= nk;
-      c.diagonal().array() += p.reg_covar;
-      g.means[j] = m;
-      g.covs[j] = c;
+  // Component j in the pass's form; its covariance made symmetric positive definite first
+  // (jitter relative to the data scale, x10 per attempt, as make_pd).
+  auto load = [&](int j) {
+    Eigen::MatrixXd& gc = g.covs[j];
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b) cov(a, b) = 0.5 * (gc(a, b) + gc(b, a));
+    double jitter = 1e-12 * d.scale2;
+    for (int attempt = 0; !cholesky() && attempt < 40; ++attempt) {
+      for (int a = 0; a < dim; ++a) cov(a, a) += jitter;
+      jitter *= 10;
     }
-    double ws = 0;
-    for (double wj : g.weights) ws += wj;
-    for (double& wj : g.weights) wj /= ws;
+    for (int a = 0; a < dim; ++a)
+      for (int b = 0; b < dim; ++b) gc(a, b) = cov(a, b);
+    // li = L^-1 (lower triangular), column by column by forward substitution.
+    Mat& li = c[j].li;
+    double logdet_half = 0;
+    for (int a = 0; a < dim; ++a) logdet_half += std::log(L(a, a));
+    for (int cc = 0; cc < dim; ++cc) {
+      for (int r = 0; r < cc; ++r) li(r, cc) = 0;
+      li(cc, cc) = 1 / L(cc, cc);
+      for (int r = cc + 1; r < dim; ++r) {
+        double v = 0;
+        for (int q = cc; q < r; ++q) v += L(r, q) * li(q, cc);
+        li(r, cc) = -v / L(r, r);
+      }
+    }
+    for (int q = 0; q < dim; ++q) c[j].mu(q) = g.means[j](q);
+    c[j].cst = std::log(g.weights[j]) - 0.5 * dim * kLog2Pi - logdet_half;
+  };
+  auto pass = [&](bool with_acc) {
+    for (int j = 0; j < k; ++j) {
+      load(j);
+      acc[j].n = 0;
+      acc[j].s.setZero();
+      acc[j].ss.setZero();
+    }
+    AccD<D>* a = with_acc ? acc.data() : nullptr;
+    double ll = 0;
+#ifdef SIM_GMM_AVX2
+    if constexpr (D != Eigen::Dynamic)
+      if (n4 > 0) ll += passd_avx2<D>(col, w, n4, c.data(), k, a);
+#endif
+    ll += passd_scalar<D>(X, w, n4, n, c.data(), k, a, l.data(), x, dx);
+    return ll / d.total;
+  };
+  auto mstep = [&]() {
+    double wsum = 0;
+    for (int j = 0; j < k; ++j) {
+      const AccD<D>& a = acc[j];
+      const double nk = a.n + 10 * kEps;
+      g.weights[j] = nk / d.total;
+      wsum += g.weights[j];
+      if (a.n < 1e-12 * d.total) continue;  // empty component: keep its mean and covariance
+      // Moments were taken about the old mean mo: with delta = new mean - mo,
+      // sum r (x - mean)(x - mean)^T = ss - delta s^T - s delta^T + n delta delta^T.
+      for (int q = 0; q < dim; ++q) dx(q) = a.s(q) / nk;
+      Eigen::MatrixXd& gc = g.covs[j];
+      for (int pp = 0; pp < dim; ++pp)
+        for (int q = pp; q < dim; ++q) {
+          const double v =
+              (a.ss(pp, q) - dx(pp) * a.s(q) - a.s(pp) * dx(q) + a.n * dx(pp) * dx(q)) / nk;
+          gc(pp, q) = gc(q, pp) = v + (pp == q ? p.reg_covar : 0.0);
+        }
+      for (int q = 0; q < dim; ++q) g.means[j](q) = c[j].mu(q) + dx(q);
+    }
+    for (double& wj : g.weights) wj /= wsum;
   };
 
   double prev = -std::numeric_limits<double>::infinity();
   g.converged = false;
   g.iterations = 0;
   for (int it = 1; it <= p.max_iter; ++it) {
-    double ll = estep();
+    const double ll = pass(true);
     mstep();
     g.iterations = it;
     if (std::abs(ll - prev) < p.tol) {
@@ -692,24 +811,29 @@ void em_fixed(const Data& d, const GmmParams& p, Gmm& g) {
     }
     prev = ll;
   }
-  for (auto& c : g.covs) make_pd(c, d.scale2);
-  g.mean_log_likelihood = estep();
+  g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
+}
+
+/// EM from g's parameters, by dimension: the 2-D fast path, or the template.
+Status run_em(const Data& d, const GmmParams& p, Gmm& g) {
+  g.total_weight = d.total;
+  if (g.dim == 2 && g.k() <= kMaxK2)
+    em_2d(d, p, g);
+  else if (g.dim == 3)
+    em_d<3>(d, p, g);
+  else if (g.dim == 4)
+    em_d<4>(d, p, g);
+  else
+    em_d<Eigen::Dynamic>(d, p, g);
+  if (!std::isfinite(g.mean_log_likelihood))
+    return Status::Error("fit_gmm: the log-likelihood is not finite (data scale out of range?)");
+  return Status::Ok();
 }
 
 Status fit_one(const Data& d, const GmmParams& p, std::uint64_t seed, Gmm* out) {
   int k = std::min(p.k, std::max(1, d.positive));
   Gmm g = initialise(d, k, p.reg_covar, seed);
-  g.total_weight = d.total;
-  if (g.dim == 2 && g.k() <= kMaxK2)
-    em_2d(d, p, g);
-  else if (g.dim == 3)
-    em_fixed<3>(d, p, g);
-  else if (g.dim == 4)
-    em_fixed<4>(d, p, g);
-  else
-    em_general(d, p, g);
-  if (!std::isfinite(g.mean_log_likelihood))
-    return Status::Error("fit_gmm: the log-likelihood is not finite (data scale out of range?)");
+  if (Status s = run_em(d, p, g); !s) return s;
   *out = std::move(g);
   return Status::Ok();
 }
@@ -820,6 +944,102 @@ Status fit_gmm(const Eigen::MatrixXd& X, const std::vector<double>& sample_weigh
     }
   }
   *out = std::move(best);
+  return Status::Ok();
+}
+
+Gmm split_widest_component(const Gmm& g, double offset) {
+  assert(g.k() >= 1 && "split_widest_component: the mixture needs a component");
+  // The widest component: largest weight x largest covariance eigenvalue (power iteration; the
+  // covariances are small and PD, so this converges to the top eigenvector or, on a tie, to a
+  // vector of the top eigenspace, either of which is a valid split axis).
+  int w = 0;
+  double best = -1, lambda = 0;
+  Eigen::VectorXd axis = Eigen::VectorXd::Zero(g.dim), v(g.dim), u(g.dim);
+  for (int j = 0; j < g.k(); ++j) {
+    const Eigen::MatrixXd& c = g.covs[j];
+    Eigen::Index q0 = 0;
+    c.diagonal().maxCoeff(&q0);
+    v.setConstant(0.1);
+    v(q0) = 1;
+    v.normalize();
+    double l = 0;
+    for (int it = 0; it < 200; ++it) {
+      u.noalias() = c * v;
+      const double nu = u.norm();
+      if (!(nu > 0)) break;
+      u /= nu;
+      const bool done = std::abs(nu - l) <= 1e-12 * nu;
+      l = nu;
+      v.swap(u);
+      if (done) break;
+    }
+    if (g.weights[j] * l > best) {
+      best = g.weights[j] * l;
+      w = j;
+      axis = v;
+      lambda = std::max(l, 0.0);
+    }
+  }
+  Gmm o = g;
+  const Eigen::VectorXd off = offset * std::sqrt(lambda) * axis;
+  Eigen::MatrixXd cov = g.covs[w];
+  cov.noalias() -= (0.75 * lambda) * axis * axis.transpose();
+  o.weights[w] *= 0.5;
+  o.weights.push_back(o.weights[w]);
+  o.means[w] = g.means[w] - off;
+  o.means.push_back(g.means[w] + off);
+  o.covs[w] = cov;
+  o.covs.push_back(cov);
+  return o;
+}
+
+Status select_gmm_split(const Eigen::MatrixXd& X, const std::vector<double>& sample_weights,
+                        int k_max, const GmmParams& params, Criterion criterion, int patience,
+                        GmmSelection* out, double split_offset) {
+  if (k_max < 1 || patience < 1 || !std::isfinite(split_offset) || !(split_offset > 0) ||
+      split_offset > 2)
+    return Status::Error("select_gmm_split: k_max = " + std::to_string(k_max) +
+                         ", patience = " + std::to_string(patience) +
+                         ", split_offset = " + std::to_string(split_offset) +
+                         "; expected k_max >= 1, patience >= 1, split_offset in (0, 2]");
+  GmmParams p = params;
+  p.k = 1;
+  if (Status s = validate(X, sample_weights, p); !s) return s;
+  Data d = prepare(X, sample_weights);
+  const int kmax = std::min(k_max, std::max(1, d.positive));
+  GmmSelection sel;
+  double best_score = std::numeric_limits<double>::infinity();
+  int best_k = 0;
+  Gmm prev;
+  for (int k = 1; k <= kmax && k - best_k <= patience; ++k) {
+    Gmm g;
+    if (k == 1) {
+      bool have = false;
+      for (int r = 0; r < p.restarts; ++r) {
+        Gmm c;
+        if (!fit_one(d, p, restart_seed(p.seed, r), &c)) continue;
+        if (!have || c.mean_log_likelihood > g.mean_log_likelihood) {
+          g = std::move(c);
+          have = true;
+        }
+      }
+      if (!have) return Status::Error("select_gmm_split: no finite fit for k = 1");
+    } else {
+      g = split_widest_component(prev, split_offset);
+      if (Status s = run_em(d, p, g); !s)
+        return Status::Error("select_gmm_split: k = " + std::to_string(k) + ": " + s.message());
+    }
+    const double score = criterion == Criterion::BIC ? g.bic() : g.aic();
+    sel.ks.push_back(k);
+    sel.scores.push_back(score);
+    if (score < best_score) {
+      best_score = score;
+      best_k = k;
+      sel.best = g;
+    }
+    prev = std::move(g);
+  }
+  *out = std::move(sel);
   return Status::Ok();
 }
 
