@@ -8,6 +8,7 @@
 #include <GL/glcorearb.h>
 #include <SDL.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,6 +35,36 @@ double process_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/// CPU time (s) the process's threads have run so far, by role: the main thread, the crowd
+/// step's worker ("crowd-step"), Mesa llvmpipe's rasteriser threads ("llvmpipe-N") and the rest
+/// (/proc/self/task/*/schedstat: nanoseconds on a CPU). All zero where /proc is unavailable.
+struct ThreadCpu {
+  double main = 0, step = 0, raster = 0, other = 0;
+};
+ThreadCpu thread_cpu() {
+  namespace fs = std::filesystem;
+  ThreadCpu t;
+  std::error_code ec;
+  const std::string self = std::to_string(getpid());
+  for (const fs::directory_entry& d : fs::directory_iterator("/proc/self/task", ec)) {
+    std::ifstream ss(d.path() / "schedstat"), cs(d.path() / "comm");
+    double ns = 0;
+    std::string comm;
+    if (!(ss >> ns)) continue;
+    std::getline(cs, comm);
+    const double sec = ns * 1e-9;
+    if (d.path().filename() == self)
+      t.main += sec;
+    else if (comm == "crowd-step")
+      t.step += sec;
+    else if (comm.rfind("llvmpipe", 0) == 0)
+      t.raster += sec;
+    else
+      t.other += sec;
+  }
+  return t;
 }
 
 double load_average() {
@@ -501,9 +532,10 @@ int run_bench(App& app) {
   std::printf("crowdctl-game --bench: %dx%d, video driver %s, GL renderer %s, load average %.2f\n",
               app.cam.width, app.cam.height, app.video_driver.c_str(), app.gl_renderer.c_str(),
               load_average());
-  std::printf("%7s %-8s %6s %8s %8s %8s %8s %8s %6s %7s | render: %6s %6s %6s %6s\n", "agents",
-              "pipeline", "frames", "input", "control", "sim", "step", "render", "frame", "FPS",
-              "world", "ui", "gpu", "swap");
+  std::printf(
+      "%7s %-8s %6s %8s %8s %8s %8s %8s %6s %7s | render: %6s %6s %6s %6s | cpu: %6s %6s %6s\n",
+      "agents", "pipeline", "frames", "input", "control", "sim", "step", "render", "frame", "FPS",
+      "world", "ui", "gpu", "swap", "main", "worker", "lp");
   // A command that keeps every agent moving: the first 'move' clip of the library, fitted.
   sim::CrowdMotion motion;
   bool have_motion = false;
@@ -552,6 +584,7 @@ int run_bench(App& app) {
       App::RenderTimes rs;
       auto w0 = std::chrono::steady_clock::now();
       const double c0 = process_cpu_s();
+      const ThreadCpu tc0 = thread_cpu();
       const int frames = app.opt.bench_frames;
       for (int i = 0; i < frames; ++i) {
         run_frame(app, kFixedDt);
@@ -571,13 +604,17 @@ int run_bench(App& app) {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
       const double fps = frames / wall;
       const double cpu_ms = (process_cpu_s() - c0) * 1000 / frames;  // all threads (llvmpipe's too)
+      const ThreadCpu tc1 = thread_cpu();
+      const double k = 1000.0 / frames;  // s in total -> ms per frame
+      const ThreadCpu tcpu{(tc1.main - tc0.main) * k, (tc1.step - tc0.step) * k,
+                           (tc1.raster - tc0.raster) * k, (tc1.other - tc0.other) * k};
       const double f = frames;
       std::printf(
           "%7d %-8s %6d %8.3f %8.3f %8.3f %8.3f %8.3f %6.2f %7.1f | render: %6.2f %6.2f %6.2f "
-          "%6.2f\n",
+          "%6.2f | cpu: %6.2f %6.2f %6.2f\n",
           app.world.num_agents(), threaded ? "threaded" : "serial", frames, sum.input / f,
           sum.control / f, sum.sim / f, sum.sim_step / f, sum.render / f, sum.total / f, fps,
-          rs.world / f, rs.ui / f, rs.gpu / f, rs.swap / f);
+          rs.world / f, rs.ui / f, rs.gpu / f, rs.swap / f, tcpu.main, tcpu.step, tcpu.raster);
       out.push_back({{"agents", app.world.num_agents()},
                      {"pipeline", threaded ? "threaded" : "serial"},
                      {"frames", frames},
@@ -593,6 +630,11 @@ int run_bench(App& app) {
                      {"frame_ms", sum.total / f},
                      {"fps", fps},
                      {"cpu_ms_per_frame", cpu_ms},
+                     {"thread_cpu_ms_per_frame",
+                      {{"main", tcpu.main},
+                       {"step_worker", tcpu.step},
+                       {"llvmpipe", tcpu.raster},
+                       {"other", tcpu.other}}},
                      {"load_average_1min", load_average()},
                      {"moving", have_motion},
                      {"width", app.cam.width},
@@ -606,6 +648,7 @@ int run_bench(App& app) {
       "(ms per frame, main thread; sim = main thread's sim phase incl. waiting for the worker;\n"
       " step = the crowd step itself (on the worker when threaded, overlapped with render);\n"
       " render = world + ui + gpu (glFinish: llvmpipe rasterises here) + swap;\n"
+      " cpu = thread CPU per frame: main thread, step worker, llvmpipe's rasteriser threads;\n"
       " load average now %.2f on %u cores)\n",
       load_average(), std::thread::hardware_concurrency());
   if (!app.opt.bench_json.empty()) {

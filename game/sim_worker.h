@@ -7,6 +7,8 @@
 #include <mutex>
 #include <thread>
 
+#include <pthread.h>
+
 namespace game {
 
 class SimWorker {
@@ -25,7 +27,10 @@ class SimWorker {
   /// Runs `job` on the worker. Programmer error to call while a job is in flight: call
   /// wait() first.
   void start(std::function<void()> job) {
-    if (!th_.joinable()) th_ = std::thread([this] { loop(); });
+    if (!th_.joinable()) {
+      th_ = std::thread([this] { loop(); });
+      pthread_setname_np(th_.native_handle(), "crowd-step");  // the bench's per-thread CPU
+    }
     {
       std::lock_guard<std::mutex> lk(m_);
       job_ = std::move(job);
