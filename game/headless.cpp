@@ -602,9 +602,19 @@ int run_bench(App& app) {
       app.sync_sim();
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-      const double fps = frames / wall;
-      const double cpu_ms = (process_cpu_s() - c0) * 1000 / frames;  // all threads (llvmpipe's too)
       const ThreadCpu tc1 = thread_cpu();
+      const double c1 = process_cpu_s();
+      if (threaded && !app.opt.screenshot.empty()) {
+        // --screenshot F.png: one more frame after the timed ones, as F_<agents>.png.
+        std::string shot = app.opt.screenshot;
+        if (shot.size() > 4 && shot.compare(shot.size() - 4, 4, ".png") == 0)
+          shot.resize(shot.size() - 4);
+        app.screenshot_now = shot + "_" + std::to_string(n) + ".png";
+        run_frame(app, kFixedDt);
+        app.sync_sim();
+      }
+      const double fps = frames / wall;
+      const double cpu_ms = (c1 - c0) * 1000 / frames;  // all threads (llvmpipe's too)
       const double k = 1000.0 / frames;  // s in total -> ms per frame
       const ThreadCpu tcpu{(tc1.main - tc0.main) * k, (tc1.step - tc0.step) * k,
                            (tc1.raster - tc0.raster) * k, (tc1.other - tc0.other) * k};
