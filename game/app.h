@@ -111,8 +111,9 @@ struct App {
   int last_step_frame = -1;        ///< frame whose step produced world positions
   int shown_step_frame = -1;       ///< frame whose step produced the positions drawn
   std::vector<sim::Vec2> shown_positions;
-  std::vector<sim::Vec2> shown_targets;  ///< the agents' targets with them (overlay on only)
-  SimWorker sim_worker;                  ///< declared after `world`: joined before it is destroyed
+  std::vector<sim::Vec2> shown_velocities;  ///< with them: the headings drawn when zoomed in
+  std::vector<sim::Vec2> shown_targets;     ///< the agents' targets with them (overlay on only)
+  SimWorker sim_worker;  ///< declared after `world`: joined before it is destroyed
 
   /// Waits for a step in flight and finishes it (objectives). Call before touching the world
   /// outside run_frame (scene load, mode switch, reports).
@@ -153,5 +154,9 @@ control::Recording make_gesture(const std::string& kind, const sim::CrowdFrame& 
 /// Re-maps a recording so it is drawn on `crowd` in the same crowd-local way as it was drawn
 /// on its own meta.crowd, expressed in the pixels of camera `cam` (its mapping becomes cam's).
 void retarget_recording(control::Recording* rec, const sim::CrowdFrame& crowd, const Camera& cam);
+/// A one-finger drag from the centroid of `crowd` to world point `to` (the lift point), as seen
+/// through `cam`, over `dur` seconds from t0 (eased like a hand).
+control::Recording make_drag_to(const sim::CrowdFrame& crowd, sim::Vec2 to, const Camera& cam,
+                                double t0, double dur = 1.0);
 
 }  // namespace game

@@ -94,6 +94,15 @@ void init_imgui(App& app) {
   ImGui::GetStyle().Alpha = 0.94f;
   ImGui_ImplSDL2_InitForOpenGL(app.window, app.gl);
   ImGui_ImplOpenGL3_Init("#version 330 core");
+  // The font atlas sampled nearest instead of bilinear: ImGui draws its pixel font at whole
+  // pixels, so text looks the same, and llvmpipe (software) shades the panels for less. Lines
+  // and borders then anti-alias with geometry, which needs no bilinear texture.
+  ImGui_ImplOpenGL3_CreateDeviceObjects();
+  glBindTexture(GL_TEXTURE_2D, static_cast<GLuint>(reinterpret_cast<intptr_t>(io.Fonts->TexID)));
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glBindTexture(GL_TEXTURE_2D, 0);
+  ImGui::GetStyle().AntiAliasedLinesUseTex = false;
 }
 
 double ms(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
@@ -291,6 +300,7 @@ void run_frame(App& app, double dt) {
     app.play->apply_pending(app.frame);
     if (app.threaded_sim) {
       app.shown_positions = app.world.sim().positions();  // what this frame draws
+      app.shown_velocities = app.world.sim().velocities();
       if (app.nav_overlay) app.shown_targets = app.world.sim().targets();
       app.step_dt = dt;
       app.step_in_flight = true;
@@ -310,6 +320,7 @@ void run_frame(App& app, double dt) {
   }
   if (!app.step_in_flight) {
     app.shown_positions = app.world.sim().positions();
+    app.shown_velocities = app.world.sim().velocities();
     if (app.nav_overlay) app.shown_targets = app.world.sim().targets();
   }
   auto t3 = std::chrono::steady_clock::now();
@@ -424,7 +435,8 @@ void draw_world(App& app) {
   colors.resize(squads.size());
   for (size_t i = 0; i < squads.size(); ++i) colors[i] = squad_color(squads[i]);
   // One instanced draw call for the whole crowd, from the copy of the last finished step.
-  if (app.shown_positions.size() == colors.size()) r.agents(app.shown_positions, colors, radius);
+  if (app.shown_positions.size() == colors.size())
+    r.agents(app.shown_positions, colors, radius, &app.shown_velocities);
   app.play->mark_shown(app.shown_step_frame, app.frame);
   if (app.nav_overlay) app.play->draw_routes(r, app.shown_targets);
   app.play->draw(r, app.clock);

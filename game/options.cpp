@@ -52,7 +52,8 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
   app.add_option("--demo", o->demo,
                  "headless demo: replay the shipped sessions and write screenshots to DIR");
   app.add_flag("--bench", o->bench,
-               "print FPS and the frame-time breakdown at 5,000 and 20,000 agents (--screenshot F.png: also F_5000.png, F_20000.png)");
+               "print FPS and the frame-time breakdown at 5,000 and 20,000 agents (--screenshot "
+               "F.png: also F_5000.png, F_20000.png)");
   app.add_option("--bench-frames", o->bench_frames, "frames per benchmark size")
       ->check(cli::Integer(10, 100000));
   app.add_option("--bench-json", o->bench_json, "also write the benchmark figures as JSON");

@@ -42,27 +42,62 @@ in vec4 v_col;
 out vec4 o_col;
 void main() { o_col = v_col; }
 )";
-// Agents: a unit quad per instance, shaded as a disc with a dark rim (anti-aliased edge).
+// Agents, zoomed in: a unit quad per instance, shaded as a disc with a dark rim (anti-aliased
+// edge) and a light nose towards the agent's heading (i_head: unit vector, or zero standing).
 const char* kAgentVs = R"(#version 330 core
 layout(location = 0) in vec2 a_corner;
 layout(location = 1) in vec2 i_pos;
 layout(location = 2) in vec4 i_col;
+layout(location = 3) in vec2 i_head;
 uniform mat4 u_mvp;
 uniform float u_radius;
 out vec2 v_uv;
 out vec4 v_col;
+out vec2 v_head;
 void main() {
-  v_uv = a_corner; v_col = i_col;
+  v_uv = a_corner; v_col = i_col; v_head = i_head;
   gl_Position = u_mvp * vec4(i_pos + a_corner * u_radius, 0.0, 1.0);
 }
 )";
 const char* kAgentFs = R"(#version 330 core
 in vec2 v_uv;
 in vec4 v_col;
+in vec2 v_head;
 uniform float u_px;   // radius in pixels, for the anti-aliasing width
 out vec4 o_col;
 void main() {
   float r = length(v_uv);
+  float aa = 1.5 / max(u_px, 1.0);
+  float alpha = 1.0 - smoothstep(1.0 - aa, 1.0, r);
+  if (alpha <= 0.0) discard;
+  float rim = smoothstep(0.62, 0.78, r);
+  vec3 c = mix(v_col.rgb, v_col.rgb * 0.35, rim);
+  float nose = 1.0 - smoothstep(0.22, 0.22 + aa, length(v_uv - 0.5 * v_head));
+  c = mix(c, vec3(1.0), 0.75 * nose * step(0.5, dot(v_head, v_head)));
+  o_col = vec4(c, v_col.a * alpha);
+}
+)";
+// Agents, zoomed out (a few pixels each): one point sprite per agent, the same disc and rim
+// without the heading. One vertex instead of six, one primitive instead of two.
+const char* kAgentPointVs = R"(#version 330 core
+layout(location = 1) in vec2 i_pos;
+layout(location = 2) in vec4 i_col;
+uniform mat4 u_mvp;
+uniform float u_px;
+out vec4 v_col;
+void main() {
+  v_col = i_col;
+  gl_Position = u_mvp * vec4(i_pos, 0.0, 1.0);
+  gl_PointSize = 2.0 * u_px;
+}
+)";
+const char* kAgentPointFs = R"(#version 330 core
+in vec4 v_col;
+uniform float u_px;
+out vec4 o_col;
+void main() {
+  vec2 uv = gl_PointCoord * 2.0 - 1.0;
+  float r = length(uv);
   float aa = 1.5 / max(u_px, 1.0);
   float alpha = 1.0 - smoothstep(1.0 - aa, 1.0, r);
   if (alpha <= 0.0) discard;
@@ -114,11 +149,14 @@ unsigned link_program(const char* vs, const char* fs, std::string* error) {
 bool Renderer::init(std::string* error) {
   shape_prog_ = link_program(kShapeVs, kShapeFs, error);
   agent_prog_ = link_program(kAgentVs, kAgentFs, error);
-  if (!shape_prog_ || !agent_prog_) return false;
+  point_prog_ = link_program(kAgentPointVs, kAgentPointFs, error);
+  if (!shape_prog_ || !agent_prog_ || !point_prog_) return false;
   shape_mvp_loc_ = glGetUniformLocation(shape_prog_, "u_mvp");
   agent_mvp_loc_ = glGetUniformLocation(agent_prog_, "u_mvp");
   agent_radius_loc_ = glGetUniformLocation(agent_prog_, "u_radius");
   agent_px_loc_ = glGetUniformLocation(agent_prog_, "u_px");
+  point_mvp_loc_ = glGetUniformLocation(point_prog_, "u_mvp");
+  point_px_loc_ = glGetUniformLocation(point_prog_, "u_px");
 
   glGenVertexArrays(1, &shape_vao_);
   glGenBuffers(1, &shape_vbo_);
@@ -145,6 +183,7 @@ bool Renderer::init(std::string* error) {
   glGenBuffers(1, &quad_vbo_);
   glGenBuffers(1, &inst_pos_vbo_);
   glGenBuffers(1, &inst_col_vbo_);
+  glGenBuffers(1, &inst_head_vbo_);
   glBindVertexArray(agent_vao_);
   glBindBuffer(GL_ARRAY_BUFFER, quad_vbo_);
   glBufferData(GL_ARRAY_BUFFER, sizeof corners, corners, GL_STATIC_DRAW);
@@ -158,18 +197,34 @@ bool Renderer::init(std::string* error) {
   glEnableVertexAttribArray(2);
   glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
   glVertexAttribDivisor(2, 1);
+  glBindBuffer(GL_ARRAY_BUFFER, inst_head_vbo_);
+  glEnableVertexAttribArray(3);
+  glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glVertexAttribDivisor(3, 1);
+  // The same position and colour buffers as plain vertex attributes, for point sprites.
+  glGenVertexArrays(1, &point_vao_);
+  glBindVertexArray(point_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, inst_pos_vbo_);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glBindBuffer(GL_ARRAY_BUFFER, inst_col_vbo_);
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 4, GL_UNSIGNED_BYTE, GL_TRUE, 0, nullptr);
   glBindVertexArray(0);
+  glEnable(GL_PROGRAM_POINT_SIZE);  // gl_PointSize from the point sprites' vertex shader
   return true;
 }
 
 void Renderer::shutdown() {
   if (shape_prog_) glDeleteProgram(shape_prog_);
   if (agent_prog_) glDeleteProgram(agent_prog_);
-  GLuint bufs[] = {shape_vbo_, quad_vbo_, inst_pos_vbo_, inst_col_vbo_, static_vbo_};
-  glDeleteBuffers(5, bufs);
-  GLuint vaos[] = {shape_vao_, agent_vao_, static_vao_};
-  glDeleteVertexArrays(3, vaos);
-  shape_prog_ = agent_prog_ = 0;
+  if (point_prog_) glDeleteProgram(point_prog_);
+  GLuint bufs[] = {shape_vbo_,    quad_vbo_,      inst_pos_vbo_,
+                   inst_col_vbo_, inst_head_vbo_, static_vbo_};
+  glDeleteBuffers(6, bufs);
+  GLuint vaos[] = {shape_vao_, agent_vao_, static_vao_, point_vao_};
+  glDeleteVertexArrays(4, vaos);
+  shape_prog_ = agent_prog_ = point_prog_ = 0;
 }
 
 void Renderer::begin(const Camera& cam) {
@@ -342,20 +397,29 @@ void Renderer::draw_static() {
 
 // [SECTION] Renderer: instanced agents
 void Renderer::agents(const std::vector<sim::Vec2>& positions, const std::vector<Rgba>& colors,
-                      double radius_m) {
+                      double radius_m, const std::vector<sim::Vec2>* velocities) {
   // Programmer error: one colour per agent. Fix the caller to fill `colors` in step.
   if (positions.empty() || colors.size() != positions.size()) return;
   const size_t n = positions.size();
+  const float r_px = static_cast<float>(radius_m / m_per_px_);
+  last_agents_sprites_ = r_px < kSpriteMaxRadiusPx;
+  const bool heads = !last_agents_sprites_ && velocities && velocities->size() == n;
   inst_pos_.resize(n * 2);
   for (size_t i = 0; i < n; ++i) {
     inst_pos_[2 * i] = static_cast<float>(positions[i].x);
     inst_pos_[2 * i + 1] = static_cast<float>(positions[i].y);
   }
-  glUseProgram(agent_prog_);
-  glUniformMatrix4fv(agent_mvp_loc_, 1, GL_FALSE, mvp_);
-  glUniform1f(agent_radius_loc_, static_cast<float>(radius_m));
-  glUniform1f(agent_px_loc_, static_cast<float>(radius_m / m_per_px_));
-  glBindVertexArray(agent_vao_);
+  if (!last_agents_sprites_) {
+    // Headings (zoomed in only): the unit velocity, zero below 0.05 m/s (standing: no nose).
+    inst_head_.assign(n * 2, 0.0f);
+    for (size_t i = 0; heads && i < n; ++i) {
+      const sim::Vec2 v = (*velocities)[i];
+      const double l = sim::length(v);
+      if (!(l > 0.05) || !std::isfinite(l)) continue;
+      inst_head_[2 * i] = static_cast<float>(v.x / l);
+      inst_head_[2 * i + 1] = static_cast<float>(v.y / l);
+    }
+  }
   bool colours_changed = true;
   if (n > inst_capacity_) {
     // Grow the instance buffers (with room, so a slowly growing crowd does not reallocate).
@@ -366,6 +430,9 @@ void Renderer::agents(const std::vector<sim::Vec2>& positions, const std::vector
     glBindBuffer(GL_ARRAY_BUFFER, inst_col_vbo_);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst_capacity_ * sizeof(Rgba)), nullptr,
                  GL_DYNAMIC_DRAW);
+    glBindBuffer(GL_ARRAY_BUFFER, inst_head_vbo_);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst_capacity_ * 2 * sizeof(float)),
+                 nullptr, GL_DYNAMIC_DRAW);
   } else {
     colours_changed = inst_col_.size() != n ||
                       std::memcmp(inst_col_.data(), colors.data(), n * sizeof(Rgba)) != 0;
@@ -378,7 +445,23 @@ void Renderer::agents(const std::vector<sim::Vec2>& positions, const std::vector
     glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(n * sizeof(Rgba)), colors.data());
     inst_col_ = colors;
   }
-  glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(n));
+  if (last_agents_sprites_) {
+    glUseProgram(point_prog_);
+    glUniformMatrix4fv(point_mvp_loc_, 1, GL_FALSE, mvp_);
+    glUniform1f(point_px_loc_, r_px);
+    glBindVertexArray(point_vao_);
+    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(n));
+  } else {
+    glBindBuffer(GL_ARRAY_BUFFER, inst_head_vbo_);
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(n * 2 * sizeof(float)),
+                    inst_head_.data());
+    glUseProgram(agent_prog_);
+    glUniformMatrix4fv(agent_mvp_loc_, 1, GL_FALSE, mvp_);
+    glUniform1f(agent_radius_loc_, static_cast<float>(radius_m));
+    glUniform1f(agent_px_loc_, r_px);
+    glBindVertexArray(agent_vao_);
+    glDrawArraysInstanced(GL_TRIANGLES, 0, 6, static_cast<GLsizei>(n));
+  }
   ++draw_calls_;
   glBindVertexArray(0);
 }

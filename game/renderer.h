@@ -54,10 +54,17 @@ class Renderer {
   /// Draws the static geometry (one draw call).
   void draw_static();
 
-  /// The crowd: one instanced draw call. colors.size() == positions.size(). Buffers keep
-  /// their size between frames (no reallocation); colours are uploaded only when changed.
+  /// The crowd: one draw call. colors.size() == positions.size(). Buffers keep their size
+  /// between frames (no reallocation); colours are uploaded only when changed. Level of detail:
+  /// agents smaller than kSpriteMaxRadiusPx on screen are point sprites (one vertex each);
+  /// larger ones instanced quads with a nose towards their heading (from `velocities`, if
+  /// given with one per agent).
   void agents(const std::vector<sim::Vec2>& positions, const std::vector<Rgba>& colors,
-              double radius_m);
+              double radius_m, const std::vector<sim::Vec2>* velocities = nullptr);
+  /// Radius on screen, pixels, below which agents are drawn as point sprites.
+  static constexpr float kSpriteMaxRadiusPx = 6.0f;
+  /// Whether the last agents() call drew point sprites (else quads with headings).
+  bool last_agents_sprites() const { return last_agents_sprites_; }
 
   int draw_calls() const { return draw_calls_; }
 
@@ -68,15 +75,19 @@ class Renderer {
   };
   std::vector<Vertex> tris_;
   std::vector<float> inst_pos_;
-  std::vector<Rgba> inst_col_;  // colours last uploaded
-  size_t inst_capacity_ = 0;    // agents the instance buffers hold
+  std::vector<float> inst_head_;  // unit headings (quads only)
+  std::vector<Rgba> inst_col_;    // colours last uploaded
+  size_t inst_capacity_ = 0;      // agents the instance buffers hold
   unsigned static_vao_ = 0, static_vbo_ = 0;
   int static_count_ = 0;
   std::string static_key_;
   unsigned shape_prog_ = 0, agent_prog_ = 0;
   unsigned shape_vao_ = 0, shape_vbo_ = 0;
   unsigned agent_vao_ = 0, quad_vbo_ = 0, inst_pos_vbo_ = 0, inst_col_vbo_ = 0;
+  unsigned inst_head_vbo_ = 0, point_prog_ = 0, point_vao_ = 0;
   int shape_mvp_loc_ = -1, agent_mvp_loc_ = -1, agent_radius_loc_ = -1, agent_px_loc_ = -1;
+  int point_mvp_loc_ = -1, point_px_loc_ = -1;
+  bool last_agents_sprites_ = false;
   float mvp_[16] = {};
   double m_per_px_ = 0.1;
   int vp_w_ = 0, vp_h_ = 0;

@@ -2,12 +2,12 @@
 // renders the previous state (see docs/game.md "Frame pipeline"). The main thread hands it
 // one job at a time and waits for it before touching the world again.
 #pragma once
+#include <pthread.h>
+
 #include <condition_variable>
 #include <functional>
 #include <mutex>
 #include <thread>
-
-#include <pthread.h>
 
 namespace game {
 

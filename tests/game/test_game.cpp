@@ -247,6 +247,67 @@ TEST_CASE("the headless screenshot is not blank and shows the crowd", "[game]") 
   CHECK(crowd > 1000);
 }
 
+namespace {
+/// Pixels of a screenshot near the crowd's colour (squad 0, (66, 135, 245)) and near its nose
+/// colour (mix(body, white, 0.75) = (207, 225, 252)), with the mean x of each.
+struct CrowdPixels {
+  long body = 0, nose = 0;
+  double body_x = 0, nose_x = 0;
+};
+CrowdPixels crowd_pixels(const std::string& png) {
+  CrowdPixels c;
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load(png.c_str(), &w, &h, &n, 3);
+  REQUIRE(px != nullptr);
+  for (int i = 0; i < w * h; ++i) {
+    const int r = px[3 * i], g = px[3 * i + 1], b = px[3 * i + 2];
+    if (std::abs(r - 66) < 12 && std::abs(g - 135) < 12 && std::abs(b - 245) < 12) {
+      ++c.body;
+      c.body_x += i % w;
+    }
+    if (std::abs(r - 207) < 14 && std::abs(g - 225) < 14 && std::abs(b - 252) < 14) {
+      ++c.nose;
+      c.nose_x += i % w;
+    }
+  }
+  stbi_image_free(px);
+  if (c.body) c.body_x /= c.body;
+  if (c.nose) c.nose_x /= c.nose;
+  return c;
+}
+}  // namespace
+
+TEST_CASE("zoomed in, each character shows its heading; zoomed out the crowd stays visible",
+          "[game]") {
+  // Zoomed in (radius > 6 px): discs with a light nose towards the walking direction, none
+  // while standing. Zoomed out (2-3 px): point sprites, the crowd's colour still plain.
+  const std::string rec = synthetic_recording("move_e_10m", "one_finger", "drag_e.touch.jsonl");
+  auto shot = [&](const std::string& name, const std::string& args) {
+    const std::string png = (tmp_dir() / (name + ".png")).string();
+    const int rc = run_game("--headless --scene open_field --agents 300 --db " + q(default_db()) +
+                                " --screenshot " + q(png) + " " + args,
+                            (tmp_dir() / (name + ".log")).string());
+    INFO(slurp((tmp_dir() / (name + ".log")).string()));
+    REQUIRE(rc == 0);
+    return crowd_pixels(png);
+  };
+  const CrowdPixels standing = shot("zoom_standing", "--frames 5 --zoom 4");
+  const CrowdPixels walking = shot("zoom_walking", "--frames 330 --zoom 4 --replay " + q(rec));
+  const CrowdPixels far = shot("zoom_far", "--frames 330 --replay " + q(rec));
+  INFO("standing body " << standing.body << " nose " << standing.nose << "; walking body "
+                        << walking.body << " nose " << walking.nose << " at x " << walking.nose_x
+                        << " body at x " << walking.body_x << "; far body " << far.body << " nose "
+                        << far.nose);
+  CHECK(standing.body > 5000);
+  CHECK(standing.nose < 50);
+  CHECK(walking.body > 5000);
+  CHECK(walking.nose > 2000);
+  // Walking east: the noses sit on the east side of the discs.
+  CHECK(walking.nose_x > walking.body_x + 1.0);
+  CHECK(far.body > 1000);
+  CHECK(far.nose < 50);
+}
+
 TEST_CASE("designer mode saves a drawn gesture to the database and the index uses it", "[game]") {
   std::string db = (tmp_dir() / "designer.db").string();
   fs::copy_file(default_db(), db, fs::copy_options::overwrite_existing);
