@@ -112,6 +112,13 @@ control::Recording make_gesture(const std::string& kind, const sim::CrowdFrame& 
   return rec;
 }
 
+control::Recording make_drag_to(const sim::CrowdFrame& crowd, sim::Vec2 to, const Camera& cam,
+                                double t0, double dur) {
+  control::Recording rec = blank(cam, crowd);
+  strokes(&rec, {cam.to_screen(crowd.centroid)}, {cam.to_screen(to)}, t0, dur);
+  return rec;
+}
+
 void retarget_recording(control::Recording* rec, const sim::CrowdFrame& crowd, const Camera& cam) {
   control::RecordingMeta& m = rec->meta;
   // 1. Into this window's pixels: uniform scale, centred (no distortion of another aspect).

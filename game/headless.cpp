@@ -458,12 +458,13 @@ int run_demo(App& app) {
                  ec.message().c_str());
     return 1;
   }
-  // One replayed gesture per scene: a drag towards the goal (the split scene gets a spread).
+  // One replayed gesture per scene: a drag towards the goal (the split scene gets a spread;
+  // the canyon a drag from the crowd to the far side's centre, run until the crowd is there).
   struct Step {
     std::string scene, kind;
   };
   const std::vector<Step> steps = {{"open_field", "drag_e"},
-                                   {"canyon", "drag_e"},
+                                   {"canyon", "drag_goal"},
                                    {"forest", "drag_e"},
                                    {"two_gates", "split"},
                                    {"u_wall", "drag_e"}};
@@ -472,9 +473,17 @@ int run_demo(App& app) {
     if (!content::find_scene(st.scene)) continue;
     if (!app.load_scene(st.scene, app.opt.agents)) continue;
     app.set_mode(Mode::Play);
-    control::Recording rec =
-        make_gesture(st.kind, app.world.frame_of(app.world.agents_of({})), app.cam, 0.0);
-    app.replay.set(std::move(rec));
+    const sim::CrowdFrame crowd = app.world.frame_of(app.world.agents_of({}));
+    const content::Scene& scene = app.world.scene();
+    const bool to_goal =
+        st.kind == "drag_goal" && !scene.objectives.empty() && !scene.objectives[0].zones.empty();
+    sim::Vec2 goal;
+    if (to_goal) {  // the centre of the first objective's first zone
+      const std::vector<sim::Vec2>& poly = scene.zones[scene.objectives[0].zones[0]].polygon;
+      for (const sim::Vec2& p : poly) goal += p * (1.0 / poly.size());
+    }
+    app.replay.set(to_goal ? make_drag_to(crowd, goal, app.cam, 0.0)
+                           : make_gesture(st.kind, crowd, app.cam, 0.0));
     // The game clock runs on across scenes (touch streams need non-decreasing time).
     const double t_begin = app.clock;
     start_replay(app, 0.5);
@@ -482,12 +491,21 @@ int run_demo(App& app) {
     const double t_end = app.replay.end_time();
     const int f0 = app.frame;
     const int f_draw = f0 + static_cast<int>((0.5 + 0.75 * (t_end - t_begin - 0.5)) / kFixedDt);
-    const int f_after = f0 + static_cast<int>((t_end - t_begin + 6.0) / kFixedDt);
+    // A drag to the goal runs until the objective is met (at most its time limit), so the
+    // "after" screenshot shows the crowd there; other gestures 6 s past their end.
+    const double after_s = to_goal ? scene.objectives[0].time_limit : 6.0;
+    const int f_after = f0 + static_cast<int>((t_end - t_begin + after_s) / kFixedDt);
     const std::string base = app.opt.demo + "/demo_" + st.scene;
     while (app.frame < f_after) {
       if (app.frame == f_draw) app.screenshot_now = base + "_drawing.png";
-      if (app.frame == f_after - 1) app.screenshot_now = base + "_after.png";
+      bool last = app.frame == f_after - 1;
+      if (to_goal && app.frame > f_draw) {
+        app.sync_sim();  // the objectives of the last step
+        last = last || app.world.objective() > 0;
+      }
+      if (last) app.screenshot_now = base + "_after.png";
       run_frame(app, kFixedDt);
+      if (last) break;
     }
     written += 2;
     const auto& log = app.play->log();
@@ -497,6 +515,9 @@ int run_demo(App& app) {
         log.empty() ? "" : log.back().label.c_str(), log.empty() ? 0.0 : log.back().confidence,
         base.c_str());
     app.sync_sim();
+    if (to_goal)
+      std::printf("demo: %-10s objective %s after %.1f s of game time\n", st.scene.c_str(),
+                  app.world.objective() > 0 ? "met" : "not met", app.clock - t_begin);
     write_report(app, base + ".json");
     app.replay.set(control::Recording());
   }
@@ -615,7 +636,7 @@ int run_bench(App& app) {
       }
       const double fps = frames / wall;
       const double cpu_ms = (c1 - c0) * 1000 / frames;  // all threads (llvmpipe's too)
-      const double k = 1000.0 / frames;  // s in total -> ms per frame
+      const double k = 1000.0 / frames;                 // s in total -> ms per frame
       const ThreadCpu tcpu{(tc1.main - tc0.main) * k, (tc1.step - tc0.step) * k,
                            (tc1.raster - tc0.raster) * k, (tc1.other - tc0.other) * k};
       const double f = frames;
