@@ -277,7 +277,7 @@ CrowdPixels crowd_pixels(const std::string& png) {
 }
 }  // namespace
 
-TEST_CASE("zoomed in, each character shows its heading; zoomed out the crowd stays visible",
+TEST_CASE("zoomed in every character shows its heading and zoomed out the crowd stays plain",
           "[game]") {
   // Zoomed in (radius > 6 px): discs with a light nose towards the walking direction, none
   // while standing. Zoomed out (2-3 px): point sprites, the crowd's colour still plain.
