@@ -8,6 +8,7 @@
 #include <GL/glcorearb.h>
 #include <SDL.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -34,6 +35,36 @@ double process_cpu_s() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/// CPU time (s) the process's threads have run so far, by role: the main thread, the crowd
+/// step's worker ("crowd-step"), Mesa llvmpipe's rasteriser threads ("llvmpipe-N") and the rest
+/// (/proc/self/task/*/schedstat: nanoseconds on a CPU). All zero where /proc is unavailable.
+struct ThreadCpu {
+  double main = 0, step = 0, raster = 0, other = 0;
+};
+ThreadCpu thread_cpu() {
+  namespace fs = std::filesystem;
+  ThreadCpu t;
+  std::error_code ec;
+  const std::string self = std::to_string(getpid());
+  for (const fs::directory_entry& d : fs::directory_iterator("/proc/self/task", ec)) {
+    std::ifstream ss(d.path() / "schedstat"), cs(d.path() / "comm");
+    double ns = 0;
+    std::string comm;
+    if (!(ss >> ns)) continue;
+    std::getline(cs, comm);
+    const double sec = ns * 1e-9;
+    if (d.path().filename() == self)
+      t.main += sec;
+    else if (comm == "crowd-step")
+      t.step += sec;
+    else if (comm.rfind("llvmpipe", 0) == 0)
+      t.raster += sec;
+    else
+      t.other += sec;
+  }
+  return t;
 }
 
 double load_average() {
@@ -427,12 +458,13 @@ int run_demo(App& app) {
                  ec.message().c_str());
     return 1;
   }
-  // One replayed gesture per scene: a drag towards the goal (the split scene gets a spread).
+  // One replayed gesture per scene: a drag towards the goal (the split scene gets a spread;
+  // the canyon a drag from the crowd to the far side's centre, run until the crowd is there).
   struct Step {
     std::string scene, kind;
   };
   const std::vector<Step> steps = {{"open_field", "drag_e"},
-                                   {"canyon", "drag_e"},
+                                   {"canyon", "drag_goal"},
                                    {"forest", "drag_e"},
                                    {"two_gates", "split"},
                                    {"u_wall", "drag_e"}};
@@ -441,9 +473,17 @@ int run_demo(App& app) {
     if (!content::find_scene(st.scene)) continue;
     if (!app.load_scene(st.scene, app.opt.agents)) continue;
     app.set_mode(Mode::Play);
-    control::Recording rec =
-        make_gesture(st.kind, app.world.frame_of(app.world.agents_of({})), app.cam, 0.0);
-    app.replay.set(std::move(rec));
+    const sim::CrowdFrame crowd = app.world.frame_of(app.world.agents_of({}));
+    const content::Scene& scene = app.world.scene();
+    const bool to_goal =
+        st.kind == "drag_goal" && !scene.objectives.empty() && !scene.objectives[0].zones.empty();
+    sim::Vec2 goal;
+    if (to_goal) {  // the centre of the first objective's first zone
+      const std::vector<sim::Vec2>& poly = scene.zones[scene.objectives[0].zones[0]].polygon;
+      for (const sim::Vec2& p : poly) goal += p * (1.0 / poly.size());
+    }
+    app.replay.set(to_goal ? make_drag_to(crowd, goal, app.cam, 0.0)
+                           : make_gesture(st.kind, crowd, app.cam, 0.0));
     // The game clock runs on across scenes (touch streams need non-decreasing time).
     const double t_begin = app.clock;
     start_replay(app, 0.5);
@@ -451,12 +491,21 @@ int run_demo(App& app) {
     const double t_end = app.replay.end_time();
     const int f0 = app.frame;
     const int f_draw = f0 + static_cast<int>((0.5 + 0.75 * (t_end - t_begin - 0.5)) / kFixedDt);
-    const int f_after = f0 + static_cast<int>((t_end - t_begin + 6.0) / kFixedDt);
+    // A drag to the goal runs until the objective is met (at most its time limit), so the
+    // "after" screenshot shows the crowd there; other gestures 6 s past their end.
+    const double after_s = to_goal ? scene.objectives[0].time_limit : 6.0;
+    const int f_after = f0 + static_cast<int>((t_end - t_begin + after_s) / kFixedDt);
     const std::string base = app.opt.demo + "/demo_" + st.scene;
     while (app.frame < f_after) {
       if (app.frame == f_draw) app.screenshot_now = base + "_drawing.png";
-      if (app.frame == f_after - 1) app.screenshot_now = base + "_after.png";
+      bool last = app.frame == f_after - 1;
+      if (to_goal && app.frame > f_draw) {
+        app.sync_sim();  // the objectives of the last step
+        last = last || app.world.objective() > 0;
+      }
+      if (last) app.screenshot_now = base + "_after.png";
       run_frame(app, kFixedDt);
+      if (last) break;
     }
     written += 2;
     const auto& log = app.play->log();
@@ -466,6 +515,9 @@ int run_demo(App& app) {
         log.empty() ? "" : log.back().label.c_str(), log.empty() ? 0.0 : log.back().confidence,
         base.c_str());
     app.sync_sim();
+    if (to_goal)
+      std::printf("demo: %-10s objective %s after %.1f s of game time\n", st.scene.c_str(),
+                  app.world.objective() > 0 ? "met" : "not met", app.clock - t_begin);
     write_report(app, base + ".json");
     app.replay.set(control::Recording());
   }
@@ -501,9 +553,10 @@ int run_bench(App& app) {
   std::printf("crowdctl-game --bench: %dx%d, video driver %s, GL renderer %s, load average %.2f\n",
               app.cam.width, app.cam.height, app.video_driver.c_str(), app.gl_renderer.c_str(),
               load_average());
-  std::printf("%7s %-8s %6s %8s %8s %8s %8s %8s %6s %7s | render: %6s %6s %6s %6s\n", "agents",
-              "pipeline", "frames", "input", "control", "sim", "step", "render", "frame", "FPS",
-              "world", "ui", "gpu", "swap");
+  std::printf(
+      "%7s %-8s %6s %8s %8s %8s %8s %8s %6s %7s | render: %6s %6s %6s %6s | cpu: %6s %6s %6s\n",
+      "agents", "pipeline", "frames", "input", "control", "sim", "step", "render", "frame", "FPS",
+      "world", "ui", "gpu", "swap", "main", "worker", "lp");
   // A command that keeps every agent moving: the first 'move' clip of the library, fitted.
   sim::CrowdMotion motion;
   bool have_motion = false;
@@ -552,6 +605,7 @@ int run_bench(App& app) {
       App::RenderTimes rs;
       auto w0 = std::chrono::steady_clock::now();
       const double c0 = process_cpu_s();
+      const ThreadCpu tc0 = thread_cpu();
       const int frames = app.opt.bench_frames;
       for (int i = 0; i < frames; ++i) {
         run_frame(app, kFixedDt);
@@ -569,15 +623,29 @@ int run_bench(App& app) {
       app.sync_sim();
       const double wall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+      const ThreadCpu tc1 = thread_cpu();
+      const double c1 = process_cpu_s();
+      if (threaded && !app.opt.screenshot.empty()) {
+        // --screenshot F.png: one more frame after the timed ones, as F_<agents>.png.
+        std::string shot = app.opt.screenshot;
+        if (shot.size() > 4 && shot.compare(shot.size() - 4, 4, ".png") == 0)
+          shot.resize(shot.size() - 4);
+        app.screenshot_now = shot + "_" + std::to_string(n) + ".png";
+        run_frame(app, kFixedDt);
+        app.sync_sim();
+      }
       const double fps = frames / wall;
-      const double cpu_ms = (process_cpu_s() - c0) * 1000 / frames;  // all threads (llvmpipe's too)
+      const double cpu_ms = (c1 - c0) * 1000 / frames;  // all threads (llvmpipe's too)
+      const double k = 1000.0 / frames;                 // s in total -> ms per frame
+      const ThreadCpu tcpu{(tc1.main - tc0.main) * k, (tc1.step - tc0.step) * k,
+                           (tc1.raster - tc0.raster) * k, (tc1.other - tc0.other) * k};
       const double f = frames;
       std::printf(
           "%7d %-8s %6d %8.3f %8.3f %8.3f %8.3f %8.3f %6.2f %7.1f | render: %6.2f %6.2f %6.2f "
-          "%6.2f\n",
+          "%6.2f | cpu: %6.2f %6.2f %6.2f\n",
           app.world.num_agents(), threaded ? "threaded" : "serial", frames, sum.input / f,
           sum.control / f, sum.sim / f, sum.sim_step / f, sum.render / f, sum.total / f, fps,
-          rs.world / f, rs.ui / f, rs.gpu / f, rs.swap / f);
+          rs.world / f, rs.ui / f, rs.gpu / f, rs.swap / f, tcpu.main, tcpu.step, tcpu.raster);
       out.push_back({{"agents", app.world.num_agents()},
                      {"pipeline", threaded ? "threaded" : "serial"},
                      {"frames", frames},
@@ -593,6 +661,11 @@ int run_bench(App& app) {
                      {"frame_ms", sum.total / f},
                      {"fps", fps},
                      {"cpu_ms_per_frame", cpu_ms},
+                     {"thread_cpu_ms_per_frame",
+                      {{"main", tcpu.main},
+                       {"step_worker", tcpu.step},
+                       {"llvmpipe", tcpu.raster},
+                       {"other", tcpu.other}}},
                      {"load_average_1min", load_average()},
                      {"moving", have_motion},
                      {"width", app.cam.width},
@@ -606,6 +679,7 @@ int run_bench(App& app) {
       "(ms per frame, main thread; sim = main thread's sim phase incl. waiting for the worker;\n"
       " step = the crowd step itself (on the worker when threaded, overlapped with render);\n"
       " render = world + ui + gpu (glFinish: llvmpipe rasterises here) + swap;\n"
+      " cpu = thread CPU per frame: main thread, step worker, llvmpipe's rasteriser threads;\n"
       " load average now %.2f on %u cores)\n",
       load_average(), std::thread::hardware_concurrency());
   if (!app.opt.bench_json.empty()) {
