@@ -386,7 +386,8 @@ struct CrowdSim::Impl {
   std::vector<Vec2> nav_anchor;           // where the agent was when it last made progress
   std::vector<double> nav_anchor_t;       // ... and when, s
   std::vector<std::vector<Vec2>> nav_wp;  // its own remaining way (reversed: back() is next)
-  std::vector<double> nav_wp_until;       // the own way is dropped after this time, s
+  std::vector<double> nav_plan_t;         // when it last planned its own way, s
+  std::vector<std::uint8_t> nav_tries;    // re-plans since it last made progress
   bool nav_pref(int i, Vec2 target, double cap, bool may_plan, Vec2* p);
   // Agents whose preferred velocity waits for a route query (compute_pref), per chunk.
   struct DeferredPref {
@@ -653,28 +654,75 @@ Vec2 CrowdSim::Impl::target_at(int i, double t) const {
   return x;
 }
 
-// A routed agent that made no progress for stuck_time re-plans its own way to its target on
-// the mesh and walks it (at cruise speed) until it reaches it or stuck_time * 2 passes. The
-// mesh's queries run one at a time: without may_plan (compute_pref's parallel part), an agent
-// that would query it returns false having changed nothing but what a second call with
-// may_plan does again (its anchor, a dropped way), and is finished later on one thread.
+// A routed agent that made no progress toward its target for stuck_time, with a wall (not only
+// other agents) on the straight way, re-plans its own way to its target on the mesh and walks
+// it (at cruise speed, corner by corner). Progress is distance gained the way the agent wants
+// to go (toward its own way's next corner, else along the command's pull), so sliding or
+// jittering along a wall face is not progress. The own way is kept until the straight way to
+// the (moving) target is open or the target is reached, and re-planned from where the agent
+// is every stuck_time while it is followed; a re-plan after no progress since the previous one
+// goes round the other side of what is in the way (the shorter side may be where a stream of
+// agents never lets it in). The mesh's queries run one at a time: without may_plan
+// (compute_pref's parallel part), an agent that follows its own way or would query the mesh
+// returns false having changed nothing but what a second call with may_plan does again (its
+// anchor), and is finished later on one thread.
+namespace {
+constexpr double kNavProgress = 0.5;  // m gained the way the agent wants to go: progress
+constexpr int kNavOpenEvery = 8;      // an own way's straight-way test: every 8th sub-step
+}  // namespace
+
 bool CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, bool may_plan, Vec2* p) {
-  if (length_sq(pos[i] - nav_anchor[i]) > 0.25) {
+  std::vector<Vec2>& wp = nav_wp[i];
+  const bool near = length_sq(target - pos[i]) <= 1.0;
+  // An agent on its own way queries the mesh (is the straight way open yet?) every
+  // kNavOpenEvery sub-steps, staggered by index, and when a re-plan is due.
+  const bool check_open =
+      !wp.empty() && (near || (step_count + static_cast<std::uint64_t>(i)) % kNavOpenEvery == 0 ||
+                      time - nav_plan_t[i] >= def.stuck_time);
+  if (check_open && !may_plan) return false;
+  const Vec2 want = wp.empty() ? *p : wp.back() - pos[i];
+  const double want_l = length(want);
+  if (near || (want_l > 1e-9 && dot(pos[i] - nav_anchor[i], want) > kNavProgress * want_l)) {
     nav_anchor[i] = pos[i];
     nav_anchor_t[i] = time;
+    nav_tries[i] = 0;
   }
-  std::vector<Vec2>& wp = nav_wp[i];
-  if (!wp.empty() && (time > nav_wp_until[i] || length_sq(target - pos[i]) < 1.0)) wp.clear();
-  if (wp.empty() && time - nav_anchor_t[i] > def.stuck_time && length_sq(target - pos[i]) > 1.0) {
+  if (check_open && (near || nav->straight_walkable(pos[i], target))) {
+    wp.clear();  // the command's own velocity takes over
+    return true;
+  }
+  const bool stalled = time - nav_anchor_t[i] > def.stuck_time;
+  const bool due = (stalled || !wp.empty()) && time - nav_plan_t[i] >= def.stuck_time;
+  if (due && !near) {
     if (!may_plan) return false;
-    nav_anchor_t[i] = time;
-    // Held up by other agents only (the straight way is open): waiting is right.
+    // No progress since the previous re-plan: try the other side this time.
+    const bool flip = nav_anchor_t[i] <= nav_plan_t[i] && (nav_tries[i] & 1);
+    nav_plan_t[i] = time;
+    if (stalled) nav_tries[i] = static_cast<std::uint8_t>(std::min(nav_tries[i] + 1, 255));
     NavRoute r;
+    // Held up by other agents only (the straight way is open): waiting is right.
     if (!nav->straight_walkable(pos[i], target) && nav->route(pos[i], target, &r) &&
         r.points.size() > 2) {
       ++replans;
-      wp.assign(r.points.rbegin(), r.points.rend() - 1);  // without the start
-      nav_wp_until[i] = time + 2 * def.stuck_time;
+      std::vector<Vec2> way = std::move(r.points);
+      if (flip) {
+        // The first corner mirrored across the line to the target, if that way round exists
+        // and is not much longer.
+        const Vec2 d = target - pos[i];
+        const double dl = length(d);
+        const Vec2 n = dl > 1e-9 ? Vec2(-d.y, d.x) / dl : Vec2(0, 0);
+        const double lat = dot(way[1] - pos[i], n);
+        NavRoute a, b;
+        if (std::fabs(lat) > 0.1 && nav->route(pos[i], way[1] - n * (2 * lat), &a) &&
+            a.points.size() >= 2 && nav->route(a.points.back(), target, &b) &&
+            a.length + b.length < 3 * r.length) {
+          way = std::move(a.points);
+          way.insert(way.end(), b.points.begin() + 1, b.points.end());
+        }
+      }
+      wp.assign(way.rbegin(), way.rend() - 1);  // without the start
+    } else {
+      wp.clear();
     }
   }
   while (wp.size() > 1 && length_sq(wp.back() - pos[i]) < 0.16) wp.pop_back();
@@ -702,7 +750,8 @@ void CrowdSim::Impl::compute_pref(double dt) {
     nav_anchor = pos;
     nav_anchor_t.assign(count, time);
     nav_wp.assign(count, {});
-    nav_wp_until.assign(count, 0.0);
+    nav_plan_t.assign(count, -1e9);
+    nav_tries.assign(count, 0);
   }
   const double goal_speed =
       def.goal_speed >= 0 ? std::min(def.goal_speed, def.max_speed) : def.max_speed;
@@ -888,7 +937,8 @@ void CrowdSim::Impl::reorder() {
   move_all(nav_anchor);
   move_all(nav_anchor_t);
   move_all(nav_wp);
-  move_all(nav_wp_until);
+  move_all(nav_plan_t);
+  move_all(nav_tries);
   move_all(tgt_ahead);
   move_all(pref);
   move_all(new_vel);
@@ -2182,6 +2232,12 @@ Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& 
       const int g = assign[k];
       s.mode[a] = Impl::kCommand;
       s.rec[a] = ri;
+      if (static_cast<int>(s.nav_wp.size()) > a) {  // a new command: no own way of the last
+        s.nav_wp[a].clear();
+        s.nav_anchor[a] = s.pos[a];
+        s.nav_anchor_t[a] = s.time;
+        s.nav_tries[a] = 0;
+      }
       s.group[a] = g;
       s.offset[a] = x[k] - rr.groups[g].mean[0];
       // eval at t0 == x[k]; the blend absorbs the gap to the previous target.

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <vector>
 
+#include "content/scenes.h"
 #include "sim/crowd.h"
 #include "sim/nav.h"
 
@@ -234,6 +235,44 @@ TEST_CASE("route: an agent stuck in a pocket facing its target re-plans and gets
   for (int k = 0; k < 60 * 60; ++k) sim.step(1.0 / 60);
   CHECK(sim.replans() > 0);
   CHECK(sim.positions()[trapped].x > 1.5);  // out of the pocket, through the gap
+}
+
+TEST_CASE("route: a routed crowd of 500 in the U of u_wall all leave the U") {
+  // The scene's crowd inside the U (open west, closed east), one move to an ellipse filling
+  // the goal east of the closed end (as bench sim --scene u_wall does): the group's route leads
+  // out west and round an arm (about 57 m). Agents pressed against the inner face of the
+  // closed end, sliding along it, must count as making no progress, re-plan, and keep their
+  // own way out until the straight way to their target is open, not fall back to the wall.
+  const content::Scene* scene = content::find_scene("u_wall");
+  REQUIRE(scene != nullptr);
+  const std::vector<Obstacle>& obs = scene->obstacles;
+  sim::CrowdSimDef def;
+  CrowdSim sim(def);
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, scene->world_min, scene->world_max));
+  for (const Vec2& p : content::spawn_positions(*scene, 500, 1)) sim.add_agent(p);
+  CrowdMotion m = move_to(sim, {25, 0}, 40);
+  // The end formation: a uniform ellipse of 250 m^2 (2 agents per m^2) in the 18 x 22 m goal,
+  // semi-axes 8.07 and 9.87 m; covariances in the frame's units (move_to's spread).
+  Vec2 c{0, 0};
+  for (const Vec2& p : sim.positions()) c += p;
+  c = c / 500.0;
+  double ss = 0;
+  for (const Vec2& p : sim.positions()) ss += length_sq(p - c);
+  const double s2 = std::max(ss / 500, 1.0);
+  m.groups[0].steps[1].cov = {8.07 * 8.07 / 4 / s2, 0, 9.87 * 9.87 / 4 / s2};
+  REQUIRE(sim.command(all_agents(sim), m, CommandParams()));
+  REQUIRE(sim.last_routes()[0].routed);
+  // The route plays in about 48 s; 150 s is ample for the last of them.
+  for (int k = 0; k < 60 * 150; ++k) sim.step(1.0 / 60);
+  int in_u = 0, in_goal = 0;
+  for (const Vec2& p : sim.positions()) {
+    in_u += p.x > -12 && p.x < 6 && std::fabs(p.y) < 10;
+    in_goal += p.x > 16 && p.x < 34 && std::fabs(p.y) < 11;
+  }
+  INFO(in_u << " agents in the U, " << in_goal << " in the goal");
+  CHECK(in_u == 0);
+  CHECK(in_goal >= 490);
 }
 
 TEST_CASE(
