@@ -51,9 +51,10 @@ struct CrowdSimDef {
   double route_speed = 0.75;  ///< a routed group's frame travels its route at this fraction of
                               ///< max_speed at least (longer than the clip's own timing when
                               ///< the route is long) (0, 1]
-  double stuck_time = 2.0;    ///< s: a routed agent that moved < 0.5 m for this long while its
-                              ///< target is > 1 m away behind a wall re-plans its own way on
-                              ///< the mesh [> 0]
+  double stuck_time = 2.0;    ///< s: a routed agent that gained < 0.5 m the way it wants to go
+                              ///< for this long while its target is > 1 m away behind a wall
+                              ///< re-plans its own way on the mesh, and re-plans it this often
+                              ///< while it follows it [> 0]
   int reorder_min_agents = 2048;  ///< crowds of at least this many agents are kept in spatial
                                   ///< order in memory (re-sorted by grid cell every 32 steps;
                                   ///< public ids do not change) [>= 2]; smaller crowds fit in
@@ -113,8 +114,8 @@ class CrowdSim {
   const std::shared_ptr<const NavMesh>& navmesh() const;
   /// Routes of the latest command, one per motion group (empty before any command).
   const std::vector<GroupRouteInfo>& last_routes() const;
-  /// How many times agents re-planned their own way (stuck with a wall, not only other
-  /// agents, between them and their target) since construction.
+  /// How many own ways agents planned since construction (stuck with a wall, not only other
+  /// agents, between them and their target; and every stuck_time while following one).
   long replans() const;
 
   /// Sets one agent's current velocity (m/s, capped at max_speed; non-finite ignored), e.g. to
