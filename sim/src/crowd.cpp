@@ -726,6 +726,9 @@ bool CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, bool may_plan, Vec
     }
   }
   while (wp.size() > 1 && length_sq(wp.back() - pos[i]) < 0.16) wp.pop_back();
+  if (wp.size() > 2 && time - nav_anchor_t[i] > def.stuck_time &&
+      length_sq(wp.back() - pos[i]) < 1.0)
+    wp.pop_back();       // stalled within 1 m of its next corner: it aims past it, with the stream
   if (wp.size() <= 1) {  // only the target itself left: the command's own velocity
     wp.clear();
     return true;
