@@ -4,7 +4,7 @@ file(GLOB SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(sim STATIC ${SIM_SOURCES})
 target_include_directories(sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(sim PRIVATE ${LEMON_INCLUDE_DIRS})
-target_link_libraries(sim PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json ${LEMON_LIBRARIES})
+target_link_libraries(sim PUBLIC Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json ${LEMON_LIBRARIES})
 # Navigation meshes (sim/nav.h): Recast builds them, Detour queries them (Debian librecast-dev).
 # Their headers stay private to sim/src; the public API is sim's own.
 find_path(RECAST_INCLUDE_DIR Recast.h PATH_SUFFIXES recastnavigation REQUIRED)
