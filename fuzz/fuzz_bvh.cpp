@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   mocap::Motion m;
   mocap::BvhOptions opt;
   opt.max_frames = 2000;
-  const mocap::Status st =
+  const sim::Status st =
       mocap::parse_bvh(std::string_view(reinterpret_cast<const char*>(data), size), &m, opt);
   if (!st) {
     if (st.message().empty()) std::abort();  // errors must say something

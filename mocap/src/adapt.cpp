@@ -60,27 +60,29 @@ Eigen::Matrix3d fit_rotation(const std::vector<Vec3>& v, const std::vector<Vec3>
 
 }  // namespace
 
-Status target_bone_scales(const Skeleton& s, const std::vector<Pose>& poses,
-                          const std::vector<double>& target_lengths, std::vector<double>& out) {
+sim::Status target_bone_scales(const Skeleton& s, const std::vector<Pose>& poses,
+                               const std::vector<double>& target_lengths,
+                               std::vector<double>& out) {
   out.clear();
   if (target_lengths.size() != s.bones.size())
-    return Status::Error("target skeleton: " + std::to_string(target_lengths.size()) +
-                         " bone lengths for a skeleton of " + std::to_string(s.bones.size()) +
-                         " bones");
-  if (poses.empty()) return Status::Error("target skeleton: the motion has no frames");
+    return sim::Status::Error("target skeleton: " + std::to_string(target_lengths.size()) +
+                              " bone lengths for a skeleton of " + std::to_string(s.bones.size()) +
+                              " bones");
+  if (poses.empty()) return sim::Status::Error("target skeleton: the motion has no frames");
   for (size_t b = 0; b < s.bones.size(); ++b) {
     std::vector<double> len;
     for (const Pose& p : poses) len.push_back((p[s.bones[b][1]] - p[s.bones[b][0]]).norm());
     const double med = median_of(len);
     const std::string name = s.joints[s.bones[b][0]] + "-" + s.joints[s.bones[b][1]];
     if (!(target_lengths[b] > 0) || !std::isfinite(target_lengths[b]))
-      return Status::Error("target skeleton: bone " + name + " has length " +
-                           std::to_string(target_lengths[b]) + " m (expected > 0)");
+      return sim::Status::Error("target skeleton: bone " + name + " has length " +
+                                std::to_string(target_lengths[b]) + " m (expected > 0)");
     if (!(med > 1e-6))
-      return Status::Error("bone " + name + " has zero length in the motion; it cannot be scaled");
+      return sim::Status::Error("bone " + name +
+                                " has zero length in the motion; it cannot be scaled");
     out.push_back(target_lengths[b] / med);
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 std::vector<double> bvh_rest_bone_lengths(const mocap::Skeleton& bvh, double unit_to_metre,
@@ -115,22 +117,24 @@ std::vector<std::array<int, 2>> bvh_rigid_pairs(const mocap::Skeleton& bvh, cons
   return out;
 }
 
-Status adapted_bvh(const mocap::Motion& original, const Skeleton& s, const std::vector<int>& joints,
-                   const std::vector<Pose>& poses, const std::vector<double>& bone_scale,
-                   mocap::Motion& out, double* max_error_m) {
+sim::Status adapted_bvh(const mocap::Motion& original, const Skeleton& s,
+                        const std::vector<int>& joints, const std::vector<Pose>& poses,
+                        const std::vector<double>& bone_scale, mocap::Motion& out,
+                        double* max_error_m) {
   const mocap::Skeleton& bs = original.skeleton;
   const int n = bs.size();
   if (joints.size() != s.joints.size() || joints.empty())
-    return Status::Error(original.source + ": joint map does not match the pair skeleton");
+    return sim::Status::Error(original.source + ": joint map does not match the pair skeleton");
   if (joints[0] != 0 || bs.joints[0].parent != -1)
-    return Status::Error(original.source + ": BVH output needs the pelvis (" +
-                         (joints[0] >= 0 && joints[0] < n ? bs.joints[joints[0]].name : "?") +
-                         ") to be the BVH root");
+    return sim::Status::Error(original.source + ": BVH output needs the pelvis (" +
+                              (joints[0] >= 0 && joints[0] < n ? bs.joints[joints[0]].name : "?") +
+                              ") to be the BVH root");
   if (static_cast<int>(poses.size()) > original.num_frames)
-    return Status::Error(original.source + ": " + std::to_string(poses.size()) +
-                         " adapted frames for a motion of " + std::to_string(original.num_frames));
+    return sim::Status::Error(original.source + ": " + std::to_string(poses.size()) +
+                              " adapted frames for a motion of " +
+                              std::to_string(original.num_frames));
   if (bone_scale.size() != s.bones.size())
-    return Status::Error(original.source + ": bone scales do not match the skeleton's bones");
+    return sim::Status::Error(original.source + ": bone scales do not match the skeleton's bones");
   std::vector<int> mapped(n, -1);
   for (size_t k = 0; k < joints.size(); ++k) mapped[joints[k]] = static_cast<int>(k);
   std::vector<int> bone_of(s.joints.size(), -1);  // bone ending at each pair joint
@@ -228,8 +232,8 @@ Status adapted_bvh(const mocap::Motion& original, const Skeleton& s, const std::
     }
     for (int k = 0; k < bs.num_channels; ++k)
       if (!std::isfinite(vals[k]))
-        return Status::Error(original.source + ": frame " + std::to_string(f) +
-                             ": non-finite channel in the adapted BVH");
+        return sim::Status::Error(original.source + ": frame " + std::to_string(f) +
+                                  ": non-finite channel in the adapted BVH");
   }
   if (max_error_m) {
     double err = 0;
@@ -241,29 +245,29 @@ Status adapted_bvh(const mocap::Motion& original, const Skeleton& s, const std::
     }
     *max_error_m = err;
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
-Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& out,
-                          std::vector<std::string>& warnings) {
+sim::Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& out,
+                               std::vector<std::string>& warnings) {
   out = BvhPairInput{};
   const std::string both = a.source + " + " + b.source;
-  if (a.num_frames < 1) return Status::Error(a.source + ": no frames");
-  if (b.num_frames < 1) return Status::Error(b.source + ": no frames");
+  if (a.num_frames < 1) return sim::Status::Error(a.source + ": no frames");
+  if (b.num_frames < 1) return sim::Status::Error(b.source + ": no frames");
   if (std::abs(a.fps() - b.fps()) > 1e-6 * std::max(a.fps(), b.fps())) {
     char buf[200];
     std::snprintf(buf, sizeof buf,
                   ": frame rates differ (%.6g Hz vs %.6g Hz); adaptation writes one BVH per "
                   "person with its own frames, so both must have the same rate (resample one)",
                   a.fps(), b.fps());
-    return Status::Error(both + buf);
+    return sim::Status::Error(both + buf);
   }
   if (a.num_frames != b.num_frames)
-    return Status::Error(both + ": frame counts differ (" + std::to_string(a.num_frames) + " vs " +
-                         std::to_string(b.num_frames) +
-                         "); adaptation needs the two people frame by frame (cut both to the "
-                         "same frames)");
-  Status s = pair_from_bvh(a, b, out.pair, warnings);
+    return sim::Status::Error(both + ": frame counts differ (" + std::to_string(a.num_frames) +
+                              " vs " + std::to_string(b.num_frames) +
+                              "); adaptation needs the two people frame by frame (cut both to the "
+                              "same frames)");
+  sim::Status s = pair_from_bvh(a, b, out.pair, warnings);
   if (!s) return s;
   s = bvh_pair_skeleton(a.skeleton, b.skeleton, a.source, b.source, out.pair.skeleton, out.joints_a,
                         out.joints_b);
@@ -272,31 +276,31 @@ Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& out,
     const mocap::Motion& m = who ? b : a;
     const int root = who ? out.joints_b[0] : out.joints_a[0];
     if (root != 0 || m.skeleton.joints[0].parent != -1)
-      return Status::Error(m.source + ": the pelvis (" + m.skeleton.joints[root].name +
-                           ") must be the BVH root for adaptation (the root position is "
-                           "rewritten from it)");
+      return sim::Status::Error(m.source + ": the pelvis (" + m.skeleton.joints[root].name +
+                                ") must be the BVH root for adaptation (the root position is "
+                                "rewritten from it)");
   }
   out.a = std::move(a);
   out.b = std::move(b);
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
-Status load_bvh_pair_for_adapt(const std::string& path_a, const std::string& path_b,
-                               BvhPairInput& out, std::vector<std::string>& warnings) {
+sim::Status load_bvh_pair_for_adapt(const std::string& path_a, const std::string& path_b,
+                                    BvhPairInput& out, std::vector<std::string>& warnings) {
   mocap::Motion a, b;
-  Status s = load_bvh(path_a, &a);
+  sim::Status s = load_bvh(path_a, &a);
   if (!s) return s;
   s = load_bvh(path_b, &b);
   if (!s) return s;
   return bvh_pair_for_adapt(std::move(a), std::move(b), out, warnings);
 }
 
-Status target_skeleton_scales(const BvhPairInput& in, bool person_b, const mocap::Motion& target,
-                              std::vector<double>& out) {
+sim::Status target_skeleton_scales(const BvhPairInput& in, bool person_b,
+                                   const mocap::Motion& target, std::vector<double>& out) {
   const mocap::Motion& src = person_b ? in.b : in.a;
   Skeleton st;
   std::vector<int> js, jt;
-  Status s =
+  sim::Status s =
       bvh_pair_skeleton(src.skeleton, target.skeleton, src.source, target.source, st, js, jt);
   if (!s) return s;
   const Skeleton& sk = in.pair.skeleton;
@@ -304,8 +308,8 @@ Status target_skeleton_scales(const BvhPairInput& in, bool person_b, const mocap
   for (size_t k = 0; k < sk.joints.size(); ++k) {
     const int t = st.joint_index(sk.joints[k]);
     if (t < 0)
-      return Status::Error(target.source + ": the target skeleton has no joint for the " +
-                           sk.joints[k] + " (the motion's skeleton uses it)");
+      return sim::Status::Error(target.source + ": the target skeleton has no joint for the " +
+                                sk.joints[k] + " (the motion's skeleton uses it)");
     map[k] = jt[t];
   }
   const std::vector<double> len =

@@ -13,12 +13,12 @@ bool AdaptEvalReport::goals_met() const {
          contact_rows_met == contact_rows && !rows.empty();
 }
 
-Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEvalOptions& o,
-                           AdaptEvalReport& report) {
+sim::Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEvalOptions& o,
+                                AdaptEvalReport& report) {
   report = AdaptEvalReport{};
   report.options = &o;
-  if (db.empty()) return Status::Error("adaptation evaluation: no segments");
-  if (o.scales.empty()) return Status::Error("adaptation evaluation: no scales");
+  if (db.empty()) return sim::Status::Error("adaptation evaluation: no segments");
+  if (o.scales.empty()) return sim::Status::Error("adaptation evaluation: no scales");
   const auto t0 = std::chrono::steady_clock::now();
   ClipIndex index;
   for (const auto& s : db) index.add(segment_clip(s, o.clip, o.threads));
@@ -30,9 +30,10 @@ Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEv
       ao.a = ao.b = BodyTarget{};
       (o.scale_person_b ? ao.b : ao.a).scale = scale;
       AdaptResult r;
-      Status s = adapt_interaction(seg.motion, ao, r);
+      sim::Status s = adapt_interaction(seg.motion, ao, r);
       if (!s)
-        return Status::Error(seg.id + " at scale " + std::to_string(scale) + ": " + s.message());
+        return sim::Status::Error(seg.id + " at scale " + std::to_string(scale) + ": " +
+                                  s.message());
       AdaptEvalRow row;
       row.id = seg.id;
       row.cls = seg.ann.class_name;
@@ -71,7 +72,7 @@ Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEv
   }
   report.precision_at_1 = static_cast<double>(hits) / report.rows.size();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap::interaction

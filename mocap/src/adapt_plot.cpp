@@ -44,10 +44,11 @@ Placement placement(const Pose& a, const Pose& b) {
 
 }  // namespace
 
-Status write_adapt_png(const std::string& path, const PairMotion& original, const AdaptResult& r,
-                       const AdaptMetrics& mt, const std::string& title, int width, int height) {
+sim::Status write_adapt_png(const std::string& path, const PairMotion& original,
+                            const AdaptResult& r, const AdaptMetrics& mt, const std::string& title,
+                            int width, int height) {
   const int nf = original.frames();
-  if (nf < 1) return Status::Error("adaptation figure: no frames");
+  if (nf < 1) return sim::Status::Error("adaptation figure: no frames");
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   cairo_t* cr = cairo_create(surf);
   cairo_set_source_rgb(cr, 1, 1, 1);
@@ -166,7 +167,7 @@ Status write_adapt_png(const std::string& path, const PairMotion& original, cons
        "adapted",
        11);
   cairo_destroy(cr);
-  Status st = write_png_atomic(surf, path);
+  sim::Status st = write_png_atomic(surf, path);
   cairo_surface_destroy(surf);
   return st;
 }

@@ -157,29 +157,30 @@ struct FrameProblem {
 
 }  // namespace
 
-Status validate(const AdaptOptions& o, const Skeleton& s) {
+sim::Status validate(const AdaptOptions& o, const Skeleton& s) {
   const BodyTarget* t[2] = {&o.a, &o.b};
   for (int p = 0; p < 2; ++p) {
     const std::string who = p ? "person B" : "person A";
     if (!in_range(t[p]->scale, 0, 5, true))
-      return Status::Error(who + " scale " + num(t[p]->scale) + " is out of range (0, 5]");
+      return sim::Status::Error(who + " scale " + num(t[p]->scale) + " is out of range (0, 5]");
     if (!t[p]->bone_scale.empty()) {
       if (t[p]->bone_scale.size() != s.bones.size())
-        return Status::Error(who + ": " + std::to_string(t[p]->bone_scale.size()) +
-                             " bone scales for a skeleton of " + std::to_string(s.bones.size()) +
-                             " bones");
+        return sim::Status::Error(who + ": " + std::to_string(t[p]->bone_scale.size()) +
+                                  " bone scales for a skeleton of " +
+                                  std::to_string(s.bones.size()) + " bones");
       for (size_t b = 0; b < s.bones.size(); ++b)
         if (!in_range(t[p]->bone_scale[b], 0, 5, true))
-          return Status::Error(who + ": scale of bone " + s.joints[s.bones[b][0]] + "-" +
-                               s.joints[s.bones[b][1]] + " is " + num(t[p]->bone_scale[b]) +
-                               ", out of range (0, 5]");
+          return sim::Status::Error(who + ": scale of bone " + s.joints[s.bones[b][0]] + "-" +
+                                    s.joints[s.bones[b][1]] + " is " + num(t[p]->bone_scale[b]) +
+                                    ", out of range (0, 5]");
     }
   }
   for (const auto& rp : o.rigid_pairs)
     if (rp[0] < 0 || rp[1] < 0 || rp[0] >= static_cast<int>(s.joints.size()) ||
         rp[1] >= static_cast<int>(s.joints.size()) || rp[0] == rp[1])
-      return Status::Error("rigid pair (" + std::to_string(rp[0]) + ", " + std::to_string(rp[1]) +
-                           ") is not two different joints of the skeleton");
+      return sim::Status::Error("rigid pair (" + std::to_string(rp[0]) + ", " +
+                                std::to_string(rp[1]) +
+                                ") is not two different joints of the skeleton");
   struct R {
     const char* name;
     double v, lo, hi;
@@ -201,21 +202,21 @@ Status validate(const AdaptOptions& o, const Skeleton& s) {
   };
   for (const R& r : ranges)
     if (!in_range(r.v, r.lo, r.hi, r.open))
-      return Status::Error(std::string("adaptation option ") + r.name + " = " + num(r.v) +
-                           " is out of range " + (r.open ? "(" : "[") + num(r.lo) + ", " +
-                           num(r.hi) + "]");
+      return sim::Status::Error(std::string("adaptation option ") + r.name + " = " + num(r.v) +
+                                " is out of range " + (r.open ? "(" : "[") + num(r.lo) + ", " +
+                                num(r.hi) + "]");
   if (o.max_iterations < 1 || o.max_iterations > 1000)
-    return Status::Error("adaptation option max_iterations = " + std::to_string(o.max_iterations) +
-                         " is out of range [1, 1000]");
+    return sim::Status::Error("adaptation option max_iterations = " +
+                              std::to_string(o.max_iterations) + " is out of range [1, 1000]");
   if (o.mesh.samples_per_bone < 0 || o.mesh.samples_per_bone > 16)
-    return Status::Error("adaptation option samples_per_bone = " +
-                         std::to_string(o.mesh.samples_per_bone) + " is out of range [0, 16]");
-  return Status::Ok();
+    return sim::Status::Error("adaptation option samples_per_bone = " +
+                              std::to_string(o.mesh.samples_per_bone) + " is out of range [0, 16]");
+  return sim::Status::Ok();
 }
 
-Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult& out) {
+sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult& out) {
   out = AdaptResult{};
-  Status st = validate(m);
+  sim::Status st = validate(m);
   if (!st) return st;
   const Skeleton& sk = m.skeleton;
   st = validate(o, sk);
@@ -223,24 +224,25 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
   const int nj = static_cast<int>(sk.joints.size());
   const int nb = static_cast<int>(sk.bones.size());
   const int nf = m.frames();
-  if (nj < 2) return Status::Error(m.source + ": the skeleton needs at least 2 joints");
-  if (nf < 1) return Status::Error(m.source + ": no frames to adapt");
+  if (nj < 2) return sim::Status::Error(m.source + ": the skeleton needs at least 2 joints");
+  if (nf < 1) return sim::Status::Error(m.source + ": no frames to adapt");
   // The bones must form a tree rooted at joint 0, parents listed before their children.
   {
     std::vector<char> reached(nj, 0);
     reached[0] = 1;
     for (const auto& b : sk.bones) {
       if (b[0] < 0 || b[0] >= nj || b[1] <= 0 || b[1] >= nj || !reached[b[0]] || reached[b[1]])
-        return Status::Error("skeleton " + sk.name +
-                             ": the bones must form a tree rooted at joint 0 with parents listed "
-                             "before children (bone " +
-                             std::to_string(b[0]) + "-" + std::to_string(b[1]) + ")");
+        return sim::Status::Error(
+            "skeleton " + sk.name +
+            ": the bones must form a tree rooted at joint 0 with parents listed "
+            "before children (bone " +
+            std::to_string(b[0]) + "-" + std::to_string(b[1]) + ")");
       reached[b[1]] = 1;
     }
     for (int j = 0; j < nj; ++j)
       if (!reached[j])
-        return Status::Error("skeleton " + sk.name + ": joint " + sk.joints[j] +
-                             " is not connected to the root by bones");
+        return sim::Status::Error("skeleton " + sk.name + ": joint " + sk.joints[j] +
+                                  " is not connected to the root by bones");
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<Pose>* orig[2] = {&m.a, &m.b};
@@ -459,12 +461,12 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
       const Eigen::VectorXd grad = J.transpose() * rv;
       ldlt.compute(H);
       if (ldlt.info() != Eigen::Success)
-        return Status::Error(m.source + ": frame " + std::to_string(f) +
-                             ": the Gauss-Newton system could not be factorised");
+        return sim::Status::Error(m.source + ": frame " + std::to_string(f) +
+                                  ": the Gauss-Newton system could not be factorised");
       Eigen::VectorXd dx = -ldlt.solve(grad);
       if (!dx.allFinite())
-        return Status::Error(m.source + ": frame " + std::to_string(f) +
-                             ": non-finite Gauss-Newton step");
+        return sim::Status::Error(m.source + ": frame " + std::to_string(f) +
+                                  ": non-finite Gauss-Newton step");
       // Backtracking: halve the step until the energy does not grow.
       double alpha = 1;
       Eigen::VectorXd xn = x + dx;
@@ -508,8 +510,8 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
       }
       for (int j = 0; j < nj; ++j)
         if (!po[j].allFinite())
-          return Status::Error(m.source + ": frame " + std::to_string(f) +
-                               ": the adapted pose is not finite");
+          return sim::Status::Error(m.source + ": frame " + std::to_string(f) +
+                                    ": the adapted pose is not finite");
     }
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -525,7 +527,7 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
                   " Gauss-Newton iterations (largest step still >= " + num(o.tolerance) +
                   " m; the best iterate is kept, bone lengths are exact): frames " + list;
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap::interaction

@@ -367,20 +367,20 @@ int frames_of(double seconds, double fps, int n) {
   return f > n + 1.0 ? n + 1 : static_cast<int>(f);
 }
 
-Status check_range(const char* field, double v, double lo, double hi, const char* unit,
-                   bool allow_auto) {
-  if (allow_auto && v < 0 && std::isfinite(v)) return Status::Ok();
-  if (std::isfinite(v) && v >= lo && v <= hi) return Status::Ok();
+sim::Status check_range(const char* field, double v, double lo, double hi, const char* unit,
+                        bool allow_auto) {
+  if (allow_auto && v < 0 && std::isfinite(v)) return sim::Status::Ok();
+  if (std::isfinite(v) && v >= lo && v <= hi) return sim::Status::Ok();
   char buf[256];
   std::snprintf(buf, sizeof buf, "%s = %g%s%s is outside [%g, %g]%s%s%s", field, v,
                 *unit ? " " : "", unit, lo, hi, *unit ? " " : "", unit,
                 allow_auto ? " (or < 0 for the default)" : "");
-  return Status::Error(buf);
+  return sim::Status::Error(buf);
 }
 
 }  // namespace
 
-Status validate_boxing_options(const BoxingOptions& o) {
+sim::Status validate_boxing_options(const BoxingOptions& o) {
   const struct {
     const char* field;
     double v, lo, hi;
@@ -399,26 +399,26 @@ Status validate_boxing_options(const BoxingOptions& o) {
       {"action_threshold", o.action_threshold, 0, 1e4, "m", true},
   };
   for (const auto& c : checks)
-    if (Status s = check_range(c.field, c.v, c.lo, c.hi, c.unit, c.allow_auto); !s) return s;
+    if (sim::Status s = check_range(c.field, c.v, c.lo, c.hi, c.unit, c.allow_auto); !s) return s;
   if (o.up_axis < 0 || o.up_axis > 2)
-    return Status::Error("up_axis = " + std::to_string(o.up_axis) +
-                         " must be 0 (X), 1 (Y) or 2 (Z)");
+    return sim::Status::Error("up_axis = " + std::to_string(o.up_axis) +
+                              " must be 0 (X), 1 (Y) or 2 (Z)");
   if (o.min_edge_members < 1 || o.min_edge_members > 1000000)
-    return Status::Error("min_edge_members = " + std::to_string(o.min_edge_members) +
-                         " is outside [1, 1000000]");
-  return Status::Ok();
+    return sim::Status::Error("min_edge_members = " + std::to_string(o.min_edge_members) +
+                              " is outside [1, 1000000]");
+  return sim::Status::Ok();
 }
 
-Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* out) {
+sim::Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* out) {
   *out = BoxingAnalysis();
   const auto t_all = Clock::now();
-  if (Status s = validate_boxing_options(o); !s)
-    return Status::Error("boxing options: " + s.message());
+  if (sim::Status s = validate_boxing_options(o); !s)
+    return sim::Status::Error("boxing options: " + s.message());
   if (m.num_frames < 3)
-    return Status::Error(m.source + ": boxing analysis needs at least 3 frames, found " +
-                         std::to_string(m.num_frames));
-  if (Status s = find_joint_roles(m.skeleton, &out->roles, o.roles); !s)
-    return Status::Error(m.source + ": " + s.message());
+    return sim::Status::Error(m.source + ": boxing analysis needs at least 3 frames, found " +
+                              std::to_string(m.num_frames));
+  if (sim::Status s = find_joint_roles(m.skeleton, &out->roles, o.roles); !s)
+    return sim::Status::Error(m.source + ": " + s.message());
   const Skeleton& sk = m.skeleton;
   const JointRoles& roles = out->roles;
   out->posture_model = PostureModel::build(sk, roles);
@@ -715,7 +715,7 @@ Status analyze_boxing(const Motion& m, const BoxingOptions& o, BoxingAnalysis* o
   }
   out->times.groups = seconds_since(t0);
   out->times.total = seconds_since(t_all);
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap

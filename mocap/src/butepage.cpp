@@ -44,22 +44,22 @@ std::string where(const std::string& name, int line) {
   return name + ":" + std::to_string(line);
 }
 
-Status read_file(const std::string& path, std::string& text) {
+sim::Status read_file(const std::string& path, std::string& text) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
-    return Status::Error(path + ": file not found (expected a Butepage person file)");
+    return sim::Status::Error(path + ": file not found (expected a Butepage person file)");
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open for reading");
+  if (!in) return sim::Status::Error(path + ": cannot open for reading");
   std::ostringstream ss;
   ss << in.rdbuf();
   text = ss.str();
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace
 
-Status parse_butepage_person(std::string_view text, const std::string& name, ButepagePerson& out,
-                             std::vector<std::string>& warnings) {
+sim::Status parse_butepage_person(std::string_view text, const std::string& name,
+                                  ButepagePerson& out, std::vector<std::string>& warnings) {
   out = ButepagePerson{};
   std::vector<std::string_view> tok;
   tok.reserve(kFields + 4);
@@ -77,10 +77,10 @@ Status parse_butepage_person(std::string_view text, const std::string& name, But
       // A short last line is a record cut mid-write: skipped with a warning. Anywhere else it
       // is an error: skipping it would pair every later frame with the partner's next one.
       if (text.find_first_not_of(" \t\r\n", pos) != std::string_view::npos)
-        return Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +
-                             " fields, expected " + std::to_string(kFields) +
-                             " (dt 8 x1 y1 z1 ... x8 y8 z8); a short line is accepted only at "
-                             "the end of the file (a cut record)");
+        return sim::Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +
+                                  " fields, expected " + std::to_string(kFields) +
+                                  " (dt 8 x1 y1 z1 ... x8 y8 z8); a short line is accepted only at "
+                                  "the end of the file (a cut record)");
       ++out.skipped_lines;
       warnings.push_back(where(name, line_no) + ": truncated line skipped (" +
                          std::to_string(tok.size()) + " of " + std::to_string(kFields) +
@@ -88,37 +88,38 @@ Status parse_butepage_person(std::string_view text, const std::string& name, But
       continue;
     }
     if (tok.size() > static_cast<size_t>(kFields))
-      return Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +
-                           " fields, expected " + std::to_string(kFields) +
-                           " (dt 8 x1 y1 z1 ... x8 y8 z8)");
+      return sim::Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +
+                                " fields, expected " + std::to_string(kFields) +
+                                " (dt 8 x1 y1 z1 ... x8 y8 z8)");
     double dt = 0;
     if (!parse_double(tok[0], dt))
-      return Status::Error(where(name, line_no) + ": field 1 (dt) is not a number: '" +
-                           std::string(tok[0]) + "'");
+      return sim::Status::Error(where(name, line_no) + ": field 1 (dt) is not a number: '" +
+                                std::string(tok[0]) + "'");
     if (!std::isfinite(dt) || dt < 0 || dt > 3600)
-      return Status::Error(where(name, line_no) + ": field 1 (dt) must be a finite number of " +
-                           "seconds in [0, 3600], got '" + std::string(tok[0]) + "'");
+      return sim::Status::Error(where(name, line_no) +
+                                ": field 1 (dt) must be a finite number of " +
+                                "seconds in [0, 3600], got '" + std::string(tok[0]) + "'");
     int count = 0;
     if (!parse_int(tok[1], count) || count != kJoints)
-      return Status::Error(where(name, line_no) + ": field 2 (joint count) must be 8, got '" +
-                           std::string(tok[1]) + "'");
+      return sim::Status::Error(where(name, line_no) + ": field 2 (joint count) must be 8, got '" +
+                                std::string(tok[1]) + "'");
     Pose pose(kJoints);
     for (int j = 0; j < kJoints; ++j) {
       for (int c = 0; c < 3; ++c) {
         const int f = 2 + 3 * j + c;
         double v = 0;
         if (!parse_double(tok[f], v))
-          return Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) +
-                               " (joint " + std::to_string(j + 1) + " " + "xyz"[c] +
-                               ") is not a number: '" + std::string(tok[f]) + "'");
+          return sim::Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) +
+                                    " (joint " + std::to_string(j + 1) + " " + "xyz"[c] +
+                                    ") is not a number: '" + std::string(tok[f]) + "'");
         if (!std::isfinite(v))
-          return Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) +
-                               " (joint " + std::to_string(j + 1) + " " + "xyz"[c] + ") is " +
-                               std::string(tok[f]) + ", expected a finite position");
+          return sim::Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) +
+                                    " (joint " + std::to_string(j + 1) + " " + "xyz"[c] + ") is " +
+                                    std::string(tok[f]) + ", expected a finite position");
         if (std::abs(v) > 1e7)
-          return Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) + " = " +
-                               std::string(tok[f]) +
-                               " mm is outside +-10 km; expected millimetres");
+          return sim::Status::Error(where(name, line_no) + ": field " + std::to_string(f + 1) +
+                                    " = " + std::string(tok[f]) +
+                                    " mm is outside +-10 km; expected millimetres");
         pose[j][c] = v * 1e-3;  // mm -> m
       }
     }
@@ -126,21 +127,21 @@ Status parse_butepage_person(std::string_view text, const std::string& name, But
     out.dt.push_back(dt);
   }
   if (out.poses.empty())
-    return Status::Error(name + ": no complete frame (expected lines `dt 8 x1 y1 z1 ... z8`)");
-  return Status::Ok();
+    return sim::Status::Error(name + ": no complete frame (expected lines `dt 8 x1 y1 z1 ... z8`)");
+  return sim::Status::Ok();
 }
 
-Status load_butepage_recording(const std::string& user1, const std::string& user2, PairMotion& out,
-                               std::vector<std::string>& warnings) {
+sim::Status load_butepage_recording(const std::string& user1, const std::string& user2,
+                                    PairMotion& out, std::vector<std::string>& warnings) {
   out = PairMotion{};
   ButepagePerson p[2];
   const std::string* paths[2] = {&user1, &user2};
   for (int u = 0; u < 2; ++u) {
     std::string text;
-    Status s = read_file(*paths[u], text);
+    sim::Status s = read_file(*paths[u], text);
     if (!s)
-      return Status::Error(s.message() + " (person " + std::to_string(u + 1) +
-                           " of the recording is missing)");
+      return sim::Status::Error(s.message() + " (person " + std::to_string(u + 1) +
+                                " of the recording is missing)");
     s = parse_butepage_person(text, *paths[u], p[u], warnings);
     if (!s) return s;
   }
@@ -165,7 +166,7 @@ Status load_butepage_recording(const std::string& user1, const std::string& user
   out.a = std::move(p[0].poses);
   out.b = std::move(p[1].poses);
   out.source = user1 + " + " + user2;
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 std::string butepage_class_name(char cls) {
@@ -183,8 +184,8 @@ std::string butepage_class_name(char cls) {
   }
 }
 
-Status parse_butepage_annotations(std::string_view text, const std::string& name,
-                                  std::vector<ButepageAnnotation>& out) {
+sim::Status parse_butepage_annotations(std::string_view text, const std::string& name,
+                                       std::vector<ButepageAnnotation>& out) {
   out.clear();
   std::vector<std::string_view> tok;
   size_t pos = 0;
@@ -198,41 +199,42 @@ Status parse_butepage_annotations(std::string_view text, const std::string& name
     tokenize(line, tok);
     if (tok.empty() || tok[0][0] == '#') continue;
     if (tok.size() != 6)
-      return Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +
-                           " fields, expected 6 (class pair rec start stop leader)");
+      return sim::Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +
+                                " fields, expected 6 (class pair rec start stop leader)");
     ButepageAnnotation a;
     a.line = line_no;
     if (tok[0].size() != 1 || butepage_class_name(tok[0][0]).empty())
-      return Status::Error(where(name, line_no) + ": class '" + std::string(tok[0]) +
-                           "' unknown (expected w, s, r or p)");
+      return sim::Status::Error(where(name, line_no) + ": class '" + std::string(tok[0]) +
+                                "' unknown (expected w, s, r or p)");
     a.cls = tok[0][0];
     a.class_name = butepage_class_name(a.cls);
     int* fields[5] = {&a.pair, &a.rec, &a.start, &a.stop, &a.leader};
     const char* names[5] = {"pair", "rec", "start", "stop", "leader"};
     for (int i = 0; i < 5; ++i)
       if (!parse_int(tok[i + 1], *fields[i]) || *fields[i] < 0)
-        return Status::Error(where(name, line_no) + ": " + names[i] +
-                             " must be an integer >= 0, got '" + std::string(tok[i + 1]) + "'");
+        return sim::Status::Error(where(name, line_no) + ": " + names[i] +
+                                  " must be an integer >= 0, got '" + std::string(tok[i + 1]) +
+                                  "'");
     if (a.leader > 1)
-      return Status::Error(where(name, line_no) + ": leader must be 0 or 1, got " +
-                           std::to_string(a.leader));
+      return sim::Status::Error(where(name, line_no) + ": leader must be 0 or 1, got " +
+                                std::to_string(a.leader));
     if (a.stop < a.start)
-      return Status::Error(where(name, line_no) + ": stop " + std::to_string(a.stop) +
-                           " is before start " + std::to_string(a.start));
+      return sim::Status::Error(where(name, line_no) + ": stop " + std::to_string(a.stop) +
+                                " is before start " + std::to_string(a.start));
     out.push_back(a);
   }
-  if (out.empty()) return Status::Error(name + ": no annotation lines");
-  return Status::Ok();
+  if (out.empty()) return sim::Status::Error(name + ": no annotation lines");
+  return sim::Status::Ok();
 }
 
-Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment>& out,
-                             std::vector<std::string>& warnings) {
+sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment>& out,
+                                  std::vector<std::string>& warnings) {
   out.clear();
   namespace fs = std::filesystem;
   const std::string ann_path = (fs::path(dir) / "annotation.txt").string();
   std::string text;
-  Status s = read_file(ann_path, text);
-  if (!s) return Status::Error(s.message() + " (a Butepage directory needs annotation.txt)");
+  sim::Status s = read_file(ann_path, text);
+  if (!s) return sim::Status::Error(s.message() + " (a Butepage directory needs annotation.txt)");
   std::vector<ButepageAnnotation> anns;
   s = parse_butepage_annotations(text, ann_path, anns);
   if (!s) return s;
@@ -246,16 +248,16 @@ Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment
       const std::string base = (fs::path(dir) / rec_id).string();
       s = load_butepage_recording(base + "_user_1.txt", base + "_user_2.txt", m, warnings);
       if (!s)
-        return Status::Error(s.message() + " (needed by " + ann_path + ":" +
-                             std::to_string(a.line) + ")");
+        return sim::Status::Error(s.message() + " (needed by " + ann_path + ":" +
+                                  std::to_string(a.line) + ")");
       it = cache.emplace(rec_id, std::move(m)).first;
     }
     const PairMotion& m = it->second;
     int stop = a.stop;
     if (a.start >= m.frames())
-      return Status::Error(ann_path + ":" + std::to_string(a.line) + ": start frame " +
-                           std::to_string(a.start) + " is beyond " + rec_id + " (" +
-                           std::to_string(m.frames()) + " frames)");
+      return sim::Status::Error(ann_path + ":" + std::to_string(a.line) + ": start frame " +
+                                std::to_string(a.start) + " is beyond " + rec_id + " (" +
+                                std::to_string(m.frames()) + " frames)");
     if (stop >= m.frames()) {
       warnings.push_back(ann_path + ":" + std::to_string(a.line) + ": stop " +
                          std::to_string(stop) + " clamped to the last frame " +
@@ -269,7 +271,7 @@ Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment
     seg.motion.source = rec_id + " [" + std::to_string(a.start) + "," + std::to_string(stop) + "]";
     out.push_back(std::move(seg));
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap::interaction

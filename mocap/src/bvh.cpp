@@ -212,8 +212,8 @@ class Parser {
  public:
   Parser(std::string_view source, const std::vector<Token>& toks) : src_(source), t_(toks) {}
 
-  Status error(int line, const std::string& what) const {
-    return Status::Error(std::string(src_) + ":" + std::to_string(line) + ": " + what);
+  sim::Status error(int line, const std::string& what) const {
+    return sim::Status::Error(std::string(src_) + ":" + std::to_string(line) + ": " + what);
   }
   int line() const { return pos_ < t_.size() ? t_[pos_].line : (t_.empty() ? 1 : t_.back().line); }
   bool done() const { return pos_ >= t_.size(); }
@@ -221,28 +221,28 @@ class Parser {
   std::string_view next() { return done() ? std::string_view() : t_[pos_++].text; }
   size_t pos() const { return pos_; }
 
-  Status expect(std::string_view word) {
+  sim::Status expect(std::string_view word) {
     if (done()) return error(line(), "expected '" + std::string(word) + "', found end of file");
     if (!iequals(peek(), word))
       return error(line(), "expected '" + std::string(word) + "', found " + quote(peek()));
     ++pos_;
-    return Status::Ok();
+    return sim::Status::Ok();
   }
 
   /// A number with |v| <= kMaxBvhMagnitude; the message names `what` and the range.
-  Status number(double* v, const char* what) {
+  sim::Status number(double* v, const char* what) {
     if (done()) return error(line(), std::string("expected ") + what + ", found end of file");
     const int ln = line();
     std::string_view tok = next();
     if (!parse_double(tok, v) || std::fabs(*v) > kMaxBvhMagnitude)
       return error(ln, std::string("expected ") + what +
                            " (a finite number in [-1e6, 1e6]), found " + quote(tok));
-    return Status::Ok();
+    return sim::Status::Ok();
   }
 
   /// HIERARCHY ... up to (not including) MOTION.
-  Status hierarchy(Skeleton* sk) {
-    if (Status s = expect("HIERARCHY"); !s) return s;
+  sim::Status hierarchy(Skeleton* sk) {
+    if (sim::Status s = expect("HIERARCHY"); !s) return s;
     if (done() || !(iequals(peek(), "ROOT")))
       return error(line(), "expected 'ROOT', found " +
                                (done() ? std::string("end of file") : quote(peek())));
@@ -271,7 +271,7 @@ class Parser {
         }
         j.parent = stack.empty() ? -1 : stack.back();
         if (sk->size() >= kMaxJoints) return error(ln, "more than 100000 joints");
-        if (Status s = joint_body_start(&j, sk); !s) return s;
+        if (sim::Status s = joint_body_start(&j, sk); !s) return s;
         sk->joints.push_back(std::move(j));
         stack.push_back(sk->size() - 1);
         continue;
@@ -279,18 +279,18 @@ class Parser {
       if (iequals(w, "End")) {
         const int ln = line();
         next();
-        if (Status s = expect("Site"); !s) return s;
+        if (sim::Status s = expect("Site"); !s) return s;
         if (stack.empty()) return error(ln, "'End Site' outside any joint");
-        if (Status s = expect("{"); !s) return s;
+        if (sim::Status s = expect("{"); !s) return s;
         Joint j;
         j.parent = stack.back();
         j.name = sk->joints[j.parent].name + "_End";
         j.end_site = true;
         j.first_channel = sk->num_channels;
-        if (Status s = expect("OFFSET"); !s) return s;
+        if (sim::Status s = expect("OFFSET"); !s) return s;
         for (int k = 0; k < 3; ++k)
-          if (Status s = number(&j.offset[k], "an OFFSET value"); !s) return s;
-        if (Status s = expect("}"); !s) return s;
+          if (sim::Status s = number(&j.offset[k], "an OFFSET value"); !s) return s;
+        if (sim::Status s = expect("}"); !s) return s;
         if (sk->size() >= kMaxJoints) return error(ln, "more than 100000 joints");
         sk->joints.push_back(std::move(j));
         continue;
@@ -308,21 +308,21 @@ class Parser {
                                "' before " +
                                (done() ? std::string("end of file") : std::string("'MOTION'")));
     if (sk->joints.empty()) return error(line(), "no joints in HIERARCHY");
-    return Status::Ok();
+    return sim::Status::Ok();
   }
 
   /// "{ OFFSET x y z CHANNELS n names..." of a ROOT/JOINT.
-  Status joint_body_start(Joint* j, Skeleton* sk) {
-    if (Status s = expect("{"); !s) return s;
-    if (Status s = expect("OFFSET"); !s) return s;
+  sim::Status joint_body_start(Joint* j, Skeleton* sk) {
+    if (sim::Status s = expect("{"); !s) return s;
+    if (sim::Status s = expect("OFFSET"); !s) return s;
     for (int k = 0; k < 3; ++k)
-      if (Status s = number(&j->offset[k], "an OFFSET value"); !s) return s;
+      if (sim::Status s = number(&j->offset[k], "an OFFSET value"); !s) return s;
     j->first_channel = sk->num_channels;
     if (!done() && iequals(peek(), "CHANNELS")) {
       next();
       const int ln = line();
       double n = 0;
-      if (Status s = number(&n, "a channel count"); !s) return s;
+      if (sim::Status s = number(&n, "a channel count"); !s) return s;
       if (n != std::floor(n) || n < 0 || n > 6)
         return error(ln, "expected a channel count 0..6, found " + std::to_string(n));
       for (int k = 0; k < static_cast<int>(n); ++k) {
@@ -348,7 +348,7 @@ class Parser {
       }
       sk->num_channels += static_cast<int>(n);
     }
-    return Status::Ok();
+    return sim::Status::Ok();
   }
 
  private:
@@ -359,8 +359,8 @@ class Parser {
 
 }  // namespace
 
-Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
-                 std::string_view source) {
+sim::Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
+                      std::string_view source) {
   *out = Motion();
   out->source = std::string(source);
   const std::vector<std::string_view> lines = split_lines(text);
@@ -374,8 +374,8 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
       motion_line = i;
       toks.push_back(lt[0]);
       if (lt.size() > 1)
-        return Status::Error(std::string(source) + ":" + std::to_string(i + 1) +
-                             ": expected nothing after 'MOTION', found " + quote(lt[1].text));
+        return sim::Status::Error(std::string(source) + ":" + std::to_string(i + 1) +
+                                  ": expected nothing after 'MOTION', found " + quote(lt[1].text));
       break;
     }
     toks.insert(toks.end(), lt.begin(), lt.end());
@@ -383,12 +383,13 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
   Parser p(source, toks);
   if (p.done()) return p.error(1, "expected 'HIERARCHY', found an empty file");
   Skeleton& sk = out->skeleton;
-  if (Status s = p.hierarchy(&sk); !s) return s;
+  if (sim::Status s = p.hierarchy(&sk); !s) return s;
   if (motion_line >= lines.size())
     return p.error(p.line(), "expected 'MOTION' after the HIERARCHY, found end of file");
 
   auto err = [&](size_t line_idx, const std::string& what) {
-    return Status::Error(std::string(source) + ":" + std::to_string(line_idx + 1) + ": " + what);
+    return sim::Status::Error(std::string(source) + ":" + std::to_string(line_idx + 1) + ": " +
+                              what);
   };
   // Frames: N / Frame Time: t (allow extra spaces/tabs, "Frames:N").
   size_t li = motion_line + 1;
@@ -505,7 +506,7 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
     std::string msg = std::string(source) + ": header 'Frames: " + std::to_string(declared_n) +
                       "' but the motion section has " + std::to_string(frames) +
                       " complete frame lines";
-    if (options.strict_frame_count) return Status::Error(msg + " (strict frame count)");
+    if (options.strict_frame_count) return sim::Status::Error(msg + " (strict frame count)");
     if (static_cast<size_t>(frames) > declared_n)
       msg += "; all " + std::to_string(frames) + " loaded";
     else
@@ -527,18 +528,18 @@ Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options,
     out->units = options.units;
   }
   out->unit_to_metre = units_to_metre(out->units);
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
-Status load_bvh(const std::string& path, Motion* out, const BvhOptions& options) {
+sim::Status load_bvh(const std::string& path, Motion* out, const BvhOptions& options) {
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     *out = Motion();
-    return Status::Error(path + ": cannot open file for reading");
+    return sim::Status::Error(path + ": cannot open file for reading");
   }
   std::ostringstream ss;
   ss << f.rdbuf();
-  if (f.bad()) return Status::Error(path + ": read error");
+  if (f.bad()) return sim::Status::Error(path + ": read error");
   const std::string text = ss.str();
   return parse_bvh(text, out, options, path);
 }
@@ -674,7 +675,7 @@ Positions compute_positions(const Motion& m) {
 
 // [SECTION] Joint roles
 
-Status find_joint_roles(const Skeleton& sk, JointRoles* roles, const RoleNames& ov) {
+sim::Status find_joint_roles(const Skeleton& sk, JointRoles* roles, const RoleNames& ov) {
   *roles = JointRoles();
   struct Conv {
     const char* name;
@@ -710,17 +711,18 @@ Status find_joint_roles(const Skeleton& sk, JointRoles* roles, const RoleNames& 
        {"Head", "head"}},
   };
   auto pick = [&](const std::string& o, const std::vector<std::string>& names, int* out,
-                  const char* role, bool* used_override) -> Status {
+                  const char* role, bool* used_override) -> sim::Status {
     if (!o.empty()) {
       *out = sk.find_loose(o);
       if (*out < 0)
-        return Status::Error("joint role " + std::string(role) + ": no joint named '" + o + "'");
+        return sim::Status::Error("joint role " + std::string(role) + ": no joint named '" + o +
+                                  "'");
       *used_override = true;
-      return Status::Ok();
+      return sim::Status::Ok();
     }
     for (const auto& n : names)
-      if ((*out = sk.find_loose(n)) >= 0) return Status::Ok();
-    return Status::Ok();
+      if ((*out = sk.find_loose(n)) >= 0) return sim::Status::Ok();
+    return sim::Status::Ok();
   };
   // Score each convention by how many roles it finds; take the best.
   int best_score = -1;
@@ -737,7 +739,7 @@ Status find_joint_roles(const Skeleton& sk, JointRoles* roles, const RoleNames& 
           std::tuple{&ov.left_hand, &c.lhand, &r.left_hand, "left_hand"},
           std::tuple{&ov.right_hand, &c.rhand, &r.right_hand, "right_hand"},
           std::tuple{&ov.head, &c.head, &r.head, "head"}}) {
-      if (Status s = pick(*o, *names, out, role, &used); !s) return s;
+      if (sim::Status s = pick(*o, *names, out, role, &used); !s) return s;
     }
     int score = 0;
     for (int v : {r.pelvis, r.left_foot, r.right_foot, r.left_toe, r.right_toe, r.left_hand,
@@ -764,9 +766,9 @@ Status find_joint_roles(const Skeleton& sk, JointRoles* roles, const RoleNames& 
   if (best.left_foot < 0) missing += " left_foot (tried LeftFoot, Foot_L, LeftAnkle)";
   if (best.right_foot < 0) missing += " right_foot (tried RightFoot, Foot_R, RightAnkle)";
   if (!missing.empty())
-    return Status::Error("skeleton conventions: could not find joint role(s):" + missing +
-                         "; name them explicitly (e.g. --pelvis, --left-foot)");
-  return Status::Ok();
+    return sim::Status::Error("skeleton conventions: could not find joint role(s):" + missing +
+                              "; name them explicitly (e.g. --pelvis, --left-foot)");
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap

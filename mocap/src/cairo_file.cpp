@@ -14,23 +14,24 @@ cairo_status_t append(void* closure, const unsigned char* data, unsigned int len
   return CAIRO_STATUS_SUCCESS;
 }
 
-Status write_bytes(const std::string& path, const std::string& bytes) {
-  if (sim::Status s = sim::write_file_atomic(path, bytes); !s) return Status::Error(s.message());
-  return Status::Ok();
+sim::Status write_bytes(const std::string& path, const std::string& bytes) {
+  if (sim::Status s = sim::write_file_atomic(path, bytes); !s)
+    return sim::Status::Error(s.message());
+  return sim::Status::Ok();
 }
 
 }  // namespace
 
-Status write_png_atomic(cairo_surface_t* surface, const std::string& path) {
+sim::Status write_png_atomic(cairo_surface_t* surface, const std::string& path) {
   std::string bytes;
   const cairo_status_t st = cairo_surface_write_to_png_stream(surface, append, &bytes);
   if (st != CAIRO_STATUS_SUCCESS)
-    return Status::Error(path + ": cannot encode PNG (" + cairo_status_to_string(st) + ")");
+    return sim::Status::Error(path + ": cannot encode PNG (" + cairo_status_to_string(st) + ")");
   return write_bytes(path, bytes);
 }
 
-Status write_svg_atomic(const std::string& path, int w, int h,
-                        const std::function<void(cairo_t*)>& paint) {
+sim::Status write_svg_atomic(const std::string& path, int w, int h,
+                             const std::function<void(cairo_t*)>& paint) {
   std::string bytes;
   cairo_surface_t* sv = cairo_svg_surface_create_for_stream(append, &bytes, w, h);
   cairo_t* cr = cairo_create(sv);
@@ -40,7 +41,7 @@ Status write_svg_atomic(const std::string& path, int w, int h,
   const cairo_status_t st = cairo_surface_status(sv);
   cairo_surface_destroy(sv);
   if (st != CAIRO_STATUS_SUCCESS)
-    return Status::Error(path + ": cannot encode SVG (" + cairo_status_to_string(st) + ")");
+    return sim::Status::Error(path + ": cannot encode SVG (" + cairo_status_to_string(st) + ")");
   return write_bytes(path, bytes);
 }
 

@@ -12,10 +12,10 @@
 namespace mocap {
 
 /// Encodes `surface` as PNG and writes it to `path` atomically.
-Status write_png_atomic(cairo_surface_t* surface, const std::string& path);
+sim::Status write_png_atomic(cairo_surface_t* surface, const std::string& path);
 
 /// Paints `paint` on a `w` x `h` SVG surface and writes it to `path` atomically.
-Status write_svg_atomic(const std::string& path, int w, int h,
-                        const std::function<void(cairo_t*)>& paint);
+sim::Status write_svg_atomic(const std::string& path, int w, int h,
+                             const std::function<void(cairo_t*)>& paint);
 
 }  // namespace mocap

@@ -51,11 +51,12 @@ bool pot_available() {
   return std::system("/usr/bin/python3 -c 'import ot' >/dev/null 2>&1") == 0;
 }
 
-Status run_pot(const std::string& script, const std::vector<EmdProblem>& problems, int repeat,
-               std::vector<double>& values, std::vector<double>& seconds) {
+sim::Status run_pot(const std::string& script, const std::vector<EmdProblem>& problems, int repeat,
+                    std::vector<double>& values, std::vector<double>& seconds) {
   values.clear();
   seconds.clear();
-  if (script.empty()) return Status::Error("bench/emd_pot.py not found (run from the source tree)");
+  if (script.empty())
+    return sim::Status::Error("bench/emd_pot.py not found (run from the source tree)");
   const auto tmp = std::filesystem::temp_directory_path() /
                    ("crowdctl_emd_" + std::to_string(std::random_device{}()) + ".txt");
   {
@@ -71,12 +72,12 @@ Status run_pot(const std::string& script, const std::vector<EmdProblem>& problem
       for (double v : p.cost) out << v << " ";
       out << "\n";
     }
-    if (!out) return Status::Error(tmp.string() + ": cannot write the problem file");
+    if (!out) return sim::Status::Error(tmp.string() + ": cannot write the problem file");
   }
   const std::string cmd =
       "/usr/bin/python3 '" + script + "' '" + tmp.string() + "' --repeat " + std::to_string(repeat);
   FILE* f = popen(cmd.c_str(), "r");
-  if (!f) return Status::Error("cannot run: " + cmd);
+  if (!f) return sim::Status::Error("cannot run: " + cmd);
   std::string text;
   char buf[4096];
   size_t k;
@@ -84,15 +85,15 @@ Status run_pot(const std::string& script, const std::vector<EmdProblem>& problem
   const int rc = pclose(f);
   std::filesystem::remove(tmp);
   if (rc != 0)
-    return Status::Error("POT reference failed (" + cmd + "): exit " + std::to_string(rc) +
-                         " (needs /usr/bin/python3 with python3-pot)");
+    return sim::Status::Error("POT reference failed (" + cmd + "): exit " + std::to_string(rc) +
+                              " (needs /usr/bin/python3 with python3-pot)");
   std::istringstream in(text);
   double v, t;
   while (in >> v >> t) values.push_back(v), seconds.push_back(t);
   if (values.size() != problems.size())
-    return Status::Error("POT reference printed " + std::to_string(values.size()) + " values for " +
-                         std::to_string(problems.size()) + " problems");
-  return Status::Ok();
+    return sim::Status::Error("POT reference printed " + std::to_string(values.size()) +
+                              " values for " + std::to_string(problems.size()) + " problems");
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap::interaction

@@ -29,17 +29,17 @@ using Painter = std::function<void(cairo_t*)>;
 
 /// Renders `paint` to a PNG and (if svg_path is non-empty) an SVG of the same size, each
 /// written atomically (cairo_file.h).
-Status render(const std::string& png_path, const std::string& svg_path, int w, int h,
-              const Painter& paint) {
+sim::Status render(const std::string& png_path, const std::string& svg_path, int w, int h,
+                   const Painter& paint) {
   cairo_surface_t* s = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, w, h);
   cairo_t* cr = cairo_create(s);
   paint(cr);
   cairo_destroy(cr);
-  Status st = write_png_atomic(s, png_path);
+  sim::Status st = write_png_atomic(s, png_path);
   cairo_surface_destroy(s);
   if (!st) return st;
   if (!svg_path.empty()) return write_svg_atomic(svg_path, w, h, paint);
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 void text(cairo_t* cr, double x, double y, const std::string& s, double size, bool center = false,
@@ -433,9 +433,10 @@ std::string figure_title(const Motion& m) {
   return name;
 }
 
-Status write_boxing_figures(const std::vector<const Motion*>& motions,
-                            const std::vector<const BoxingAnalysis*>& analyses,
-                            const std::vector<std::string>& stems, std::vector<FigurePaths>* out) {
+sim::Status write_boxing_figures(const std::vector<const Motion*>& motions,
+                                 const std::vector<const BoxingAnalysis*>& analyses,
+                                 const std::vector<std::string>& stems,
+                                 std::vector<FigurePaths>* out) {
   out->assign(stems.size(), FigurePaths());
   // Takes with the same skeleton share one PCA layout.
   const std::vector<std::vector<P2>> layouts = fat_node_layouts(motions, analyses);
@@ -450,21 +451,21 @@ Status write_boxing_figures(const std::vector<const Motion*>& motions,
     f.action_graph_svg = stems[i] + "_action_graph.svg";
     f.signals_png = stems[i] + "_signals.png";
     const FatGraphLayout fg = fat_graph_figure_layout(m, a, layouts[i], name);
-    if (Status s = render(f.fat_graph_png, f.fat_graph_svg, kFatGraphW, kFatGraphH,
-                          [&](cairo_t* cr) { draw_fat_graph(cr, m, a, fg); });
+    if (sim::Status s = render(f.fat_graph_png, f.fat_graph_svg, kFatGraphW, kFatGraphH,
+                               [&](cairo_t* cr) { draw_fat_graph(cr, m, a, fg); });
         !s)
       return s;
     const ActionGraphLayout ag = action_graph_figure_layout(m, a, name);
-    if (Status s = render(f.action_graph_png, f.action_graph_svg, kActionGraphW, kActionGraphH,
-                          [&](cairo_t* cr) { draw_action_graph(cr, a, ag); });
+    if (sim::Status s = render(f.action_graph_png, f.action_graph_svg, kActionGraphW, kActionGraphH,
+                               [&](cairo_t* cr) { draw_action_graph(cr, a, ag); });
         !s)
       return s;
-    if (Status s = render(f.signals_png, "", 1600, 560,
-                          [&](cairo_t* cr) { draw_signals(cr, 1600, 560, m, a, name); });
+    if (sim::Status s = render(f.signals_png, "", 1600, 560,
+                               [&](cairo_t* cr) { draw_signals(cr, 1600, 560, m, a, name); });
         !s)
       return s;
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap

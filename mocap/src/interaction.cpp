@@ -30,8 +30,8 @@ const char* body_part_name(BodyPart p) {
   }
 }
 
-bool parse_part_mask(const std::string& text, uint32_t& mask, std::string& error) {
-  mask = 0;
+sim::Status parse_part_mask(const std::string& text, uint32_t* out) {
+  uint32_t mask = 0;
   std::stringstream ss(text);
   std::string item;
   while (std::getline(ss, item, ',')) {
@@ -55,18 +55,16 @@ bool parse_part_mask(const std::string& text, uint32_t& mask, std::string& error
         }
       }
       if (!found) {
-        error = "unknown body part '" + item +
-                "' (expected torso, head, right_arm, left_arm, right_hand, left_hand, "
-                "right_leg, left_leg, hands, arms, legs or all)";
-        return false;
+        return sim::Status::Error(
+            "unknown body part '" + item +
+            "' (expected torso, head, right_arm, left_arm, right_hand, left_hand, "
+            "right_leg, left_leg, hands, arms, legs or all)");
       }
     }
   }
-  if (mask == 0) {
-    error = "empty body-part list";
-    return false;
-  }
-  return true;
+  if (mask == 0) return sim::Status::Error("empty body-part list");
+  *out = mask;
+  return sim::Status::Ok();
 }
 
 int Skeleton::joint_index(const std::string& n) const {
@@ -90,28 +88,28 @@ const Skeleton& butepage_skeleton() {
   return s;
 }
 
-Status validate(const PairMotion& m) {
+sim::Status validate(const PairMotion& m) {
   if (m.a.size() != m.b.size())
-    return Status::Error(m.source + ": person A has " + std::to_string(m.a.size()) +
-                         " frames, person B " + std::to_string(m.b.size()));
+    return sim::Status::Error(m.source + ": person A has " + std::to_string(m.a.size()) +
+                              " frames, person B " + std::to_string(m.b.size()));
   if (!(m.fps > 0) || !std::isfinite(m.fps))
-    return Status::Error(m.source + ": frame rate must be > 0, got " + std::to_string(m.fps));
+    return sim::Status::Error(m.source + ": frame rate must be > 0, got " + std::to_string(m.fps));
   const size_t nj = m.skeleton.joints.size();
   for (size_t f = 0; f < m.a.size(); ++f) {
     for (int who = 0; who < 2; ++who) {
       const Pose& p = who == 0 ? m.a[f] : m.b[f];
       if (p.size() != nj)
-        return Status::Error(m.source + ": frame " + std::to_string(f) + " person " +
-                             (who ? "B" : "A") + " has " + std::to_string(p.size()) +
-                             " joints, skeleton has " + std::to_string(nj));
+        return sim::Status::Error(m.source + ": frame " + std::to_string(f) + " person " +
+                                  (who ? "B" : "A") + " has " + std::to_string(p.size()) +
+                                  " joints, skeleton has " + std::to_string(nj));
       for (size_t j = 0; j < nj; ++j)
         if (!p[j].allFinite())
-          return Status::Error(m.source + ": frame " + std::to_string(f) + " person " +
-                               (who ? "B" : "A") + " joint " + m.skeleton.joints[j] +
-                               " is not finite");
+          return sim::Status::Error(m.source + ": frame " + std::to_string(f) + " person " +
+                                    (who ? "B" : "A") + " joint " + m.skeleton.joints[j] +
+                                    " is not finite");
     }
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 PairMotion resample(const PairMotion& m, double fps) {

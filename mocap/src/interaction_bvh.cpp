@@ -157,19 +157,19 @@ std::vector<Pose> resample_poses(const std::vector<Pose>& in, double from, doubl
 
 }  // namespace
 
-Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
-                         const std::string& name_a, const std::string& name_b, Skeleton& out,
-                         std::vector<int>& joints_a, std::vector<int>& joints_b) {
+sim::Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
+                              const std::string& name_a, const std::string& name_b, Skeleton& out,
+                              std::vector<int>& joints_a, std::vector<int>& joints_b) {
   const auto& table = role_table();
   const std::vector<int> ra = find_roles(a), rb = find_roles(b);
   for (size_t r = 0; r < table.size(); ++r) {
     if (!table[r].required) continue;
     if (ra[r] < 0)
-      return Status::Error(name_a + ": no joint for the " + std::string(table[r].name) +
-                           " (tried " + names_tried(table[r]) + ")");
+      return sim::Status::Error(name_a + ": no joint for the " + std::string(table[r].name) +
+                                " (tried " + names_tried(table[r]) + ")");
     if (rb[r] < 0)
-      return Status::Error(name_b + ": no joint for the " + std::string(table[r].name) +
-                           " (tried " + names_tried(table[r]) + ")");
+      return sim::Status::Error(name_b + ": no joint for the " + std::string(table[r].name) +
+                                " (tried " + names_tried(table[r]) + ")");
   }
   // Roles found in both files; a parent that is missing is replaced by its nearest kept
   // ancestor so the bones stay connected.
@@ -189,18 +189,20 @@ Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
     while (p >= 0 && index[p] < 0) p = table[p].parent;
     if (p >= 0) out.bones.push_back({index[p], index[r]});
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
-Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion& out,
-                     std::vector<std::string>& warnings) {
-  if (a.num_frames < 1) return Status::Error(a.source + ": no frames");
-  if (b.num_frames < 1) return Status::Error(b.source + ": no frames");
+sim::Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion& out,
+                          std::vector<std::string>& warnings) {
+  if (a.num_frames < 1) return sim::Status::Error(a.source + ": no frames");
+  if (b.num_frames < 1) return sim::Status::Error(b.source + ": no frames");
   if (!(a.frame_time > 0) || !(b.frame_time > 0))
-    return Status::Error((a.frame_time > 0 ? b.source : a.source) + ": frame time must be > 0");
+    return sim::Status::Error((a.frame_time > 0 ? b.source : a.source) +
+                              ": frame time must be > 0");
   std::vector<int> ja, jb;
   out = PairMotion{};
-  Status s = bvh_pair_skeleton(a.skeleton, b.skeleton, a.source, b.source, out.skeleton, ja, jb);
+  sim::Status s =
+      bvh_pair_skeleton(a.skeleton, b.skeleton, a.source, b.source, out.skeleton, ja, jb);
   if (!s) return s;
   out.fps = a.fps();
   out.source = a.source + " + " + b.source;
@@ -227,10 +229,10 @@ Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion&
   return validate(out);
 }
 
-Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion& out,
-                     std::vector<std::string>& warnings) {
+sim::Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion& out,
+                          std::vector<std::string>& warnings) {
   mocap::Motion a, b;
-  Status s = load_bvh(path_a, &a);
+  sim::Status s = load_bvh(path_a, &a);
   if (!s) return s;
   s = load_bvh(path_b, &b);
   if (!s) return s;

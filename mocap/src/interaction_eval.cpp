@@ -7,22 +7,11 @@
 #include <cstdio>
 #include <mutex>
 #include <numeric>
-#include <thread>
+
+#include "parallel_each.h"
 
 namespace mocap::interaction {
 namespace {
-template <class F>
-void parallel_for(int n, int threads, F&& f) {
-  threads = std::max(1, std::min(threads, n));
-  std::atomic<int> next{0};
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
-      for (int i = next++; i < n; i = next++) f(i);
-    });
-  for (auto& t : pool) t.join();
-}
-
 Vec3 pair_centre(const Pose& a, const Pose& b) {
   Vec3 c = Vec3::Zero();
   for (const Vec3& p : a) c += p;
@@ -105,36 +94,38 @@ Clip segment_clip(const ButepageSegment& s, const ClipOptions& o, int threads) {
   return make_clip(s.motion, s.id, s.ann.class_name, s.ann.leader, o, threads);
 }
 
-Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
-                          const std::vector<ButepageSegment>* queries, const EvalOptions& o,
-                          EvalReport& report) {
+sim::Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
+                               const std::vector<ButepageSegment>* queries, const EvalOptions& o,
+                               EvalReport& report) {
   const auto t0 = std::chrono::steady_clock::now();
   report = EvalReport{};
-  if (db.size() < 2 && !queries) return Status::Error("need at least 2 annotated segments");
+  if (db.size() < 2 && !queries) return sim::Status::Error("need at least 2 annotated segments");
   const bool loo = queries == nullptr;
   const std::vector<ButepageSegment>& qs = loo ? db : *queries;
-  if (qs.empty()) return Status::Error("no query segments");
+  if (qs.empty()) return sim::Status::Error("no query segments");
   const int nd = static_cast<int>(db.size()), nq = static_cast<int>(qs.size());
   for (const auto& s : db) {
-    Status st = validate(s.motion);
+    sim::Status st = validate(s.motion);
     if (!st) return st;
   }
   for (const auto& s : qs) {
-    Status st = validate(s.motion);
+    sim::Status st = validate(s.motion);
     if (!st) return st;
   }
+  sim::ThreadPool pool(detail::pool_threads(o.threads));
+  using detail::parallel_each;
   std::vector<Clip> dclips(nd), qclips;
-  parallel_for(nd, o.threads, [&](int i) { dclips[i] = segment_clip(db[i], o.clip); });
+  parallel_each(pool, nd, [&](int i) { dclips[i] = segment_clip(db[i], o.clip); });
   if (!loo) {
     qclips.resize(nq);
-    parallel_for(nq, o.threads, [&](int i) { qclips[i] = segment_clip(qs[i], o.clip); });
+    parallel_each(pool, nq, [&](int i) { qclips[i] = segment_clip(qs[i], o.clip); });
   }
   const std::vector<Clip>& qc = loo ? dclips : qclips;
   std::vector<PreparedClip> dprep(nd), qprep;
-  parallel_for(nd, o.threads, [&](int i) { dprep[i] = prepare_clip(dclips[i], o.distance.frame); });
+  parallel_each(pool, nd, [&](int i) { dprep[i] = prepare_clip(dclips[i], o.distance.frame); });
   if (!loo) {
     qprep.resize(nq);
-    parallel_for(nq, o.threads, [&](int i) { qprep[i] = prepare_clip(qc[i], o.distance.frame); });
+    parallel_each(pool, nq, [&](int i) { qprep[i] = prepare_clip(qc[i], o.distance.frame); });
   }
   const std::vector<PreparedClip>& qp = loo ? dprep : qprep;
 
@@ -155,7 +146,7 @@ Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
     std::atomic<int> done{0};
     std::mutex io;
     const int total = static_cast<int>(pairs.size());
-    parallel_for(total, o.threads, [&](int k) {
+    parallel_each(pool, total, [&](int k) {
       const auto [q, d] = pairs[k];
       const double v = f(q, d);
       D[q][d] = v;
@@ -193,7 +184,7 @@ Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
     }
   }
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap::interaction

@@ -27,9 +27,9 @@ const Rgb kPalette[] = {{0.12, 0.47, 0.71}, {1.0, 0.5, 0.05},  {0.17, 0.63, 0.17
                         {0.84, 0.15, 0.16}, {0.58, 0.4, 0.74}, {0.55, 0.34, 0.29},
                         {0.89, 0.47, 0.76}, {0.5, 0.5, 0.5}};
 
-Status finish(cairo_surface_t* surf, cairo_t* cr, const std::string& path) {
+sim::Status finish(cairo_surface_t* surf, cairo_t* cr, const std::string& path) {
   cairo_destroy(cr);
-  Status st = write_png_atomic(surf, path);  // complete or absent (cairo_file.h)
+  sim::Status st = write_png_atomic(surf, path);  // complete or absent (cairo_file.h)
   cairo_surface_destroy(surf);
   return st;
 }
@@ -42,11 +42,11 @@ void text(cairo_t* cr, double x, double y, const std::string& s, double size = 1
 
 }  // namespace
 
-Status write_breakdown_png(const std::string& path, const PairMotion& m, int frame,
-                           const FrameMesh& mesh, const PartBreakdown& b, const std::string& title,
-                           int width, int height) {
+sim::Status write_breakdown_png(const std::string& path, const PairMotion& m, int frame,
+                                const FrameMesh& mesh, const PartBreakdown& b,
+                                const std::string& title, int width, int height) {
   if (frame < 0 || frame >= m.frames())
-    return Status::Error("breakdown figure: frame " + std::to_string(frame) + " out of range");
+    return sim::Status::Error("breakdown figure: frame " + std::to_string(frame) + " out of range");
   Pose ca, cb;
   canonical_frame(m.a[frame], m.b[frame], ca, cb);
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
@@ -144,9 +144,10 @@ Status write_breakdown_png(const std::string& path, const PairMotion& m, int fra
   return finish(surf, cr, path);
 }
 
-Status write_map_png(const std::string& path, const Eigen::MatrixXd& xy,
-                     const std::vector<std::string>& labels, const std::vector<std::string>& names,
-                     const std::string& title, int width, int height) {
+sim::Status write_map_png(const std::string& path, const Eigen::MatrixXd& xy,
+                          const std::vector<std::string>& labels,
+                          const std::vector<std::string>& names, const std::string& title,
+                          int width, int height) {
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   cairo_t* cr = cairo_create(surf);
   cairo_set_source_rgb(cr, 1, 1, 1);
@@ -186,9 +187,9 @@ Status write_map_png(const std::string& path, const Eigen::MatrixXd& xy,
   return finish(surf, cr, path);
 }
 
-Status write_matrix_png(const std::string& path, const std::vector<std::vector<double>>& d,
-                        const std::vector<std::string>& labels, const std::string& title,
-                        int cell) {
+sim::Status write_matrix_png(const std::string& path, const std::vector<std::vector<double>>& d,
+                             const std::vector<std::string>& labels, const std::string& title,
+                             int cell) {
   const int n = static_cast<int>(d.size());
   const int margin = 80, w = margin + n * cell + 20, h = margin + n * cell + 20;
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);

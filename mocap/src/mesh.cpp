@@ -2,11 +2,11 @@
 #include "mocap/mesh.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <limits>
-#include <thread>
+
+#include "parallel_each.h"
 
 namespace mocap::interaction {
 
@@ -91,19 +91,9 @@ FrameMesh build_frame_mesh(const Pose& a, const Pose& b, const Skeleton& s, cons
 
 std::vector<FrameMesh> build_meshes(const PairMotion& m, const MeshOptions& o, int threads) {
   std::vector<FrameMesh> out(m.frames());
-  threads = std::max(1, std::min(threads, m.frames()));
-  std::atomic<int> next{0};
-  auto work = [&] {
-    for (int f = next++; f < m.frames(); f = next++)
-      out[f] = build_frame_mesh(m.a[f], m.b[f], m.skeleton, o);
-  };
-  if (threads == 1) {
-    work();
-  } else {
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(work);
-    for (auto& t : pool) t.join();
-  }
+  sim::ThreadPool pool(detail::pool_threads(std::min(threads, m.frames())));
+  detail::parallel_each(pool, m.frames(),
+                        [&](int f) { out[f] = build_frame_mesh(m.a[f], m.b[f], m.skeleton, o); });
   return out;
 }
 

@@ -5,7 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <thread>
+
+#include "parallel_each.h"
 
 namespace mocap::interaction {
 namespace {
@@ -19,21 +20,6 @@ std::vector<int> orders_for(const Clip& q, const Clip& c, PersonOrder order) {
   return {0, 1};
 }
 
-template <class F>
-void parallel_for(int n, int threads, F&& f) {
-  threads = std::max(1, std::min(threads, n));
-  if (threads == 1) {
-    for (int i = 0; i < n; ++i) f(i);
-    return;
-  }
-  std::atomic<int> next{0};
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
-      for (int i = next++; i < n; i = next++) f(i);
-    });
-  for (auto& t : pool) t.join();
-}
 }  // namespace
 
 Clip make_clip(const PairMotion& m, const std::string& id, const std::string& cls, int leader,
@@ -173,9 +159,10 @@ std::vector<SubsequenceMatch> find_in_recording(const Clip& query, const Clip& r
   const int n = static_cast<int>(pq.sig[0].size()), m = static_cast<int>(pr.sig[0].size());
   std::vector<SubsequenceMatch> best;
   double best_cost = kInf;
+  sim::ThreadPool pool(detail::pool_threads(threads));
   for (int s : orders_for(query, recording, o.order)) {
     std::vector<double> C(static_cast<size_t>(n) * m);
-    parallel_for(n, threads, [&](int i) {
+    detail::parallel_each(pool, n, [&](int i) {
       for (int j = 0; j < m; ++j)
         C[static_cast<size_t>(i) * m + j] = frame_distance(pq.sig[0][i], pr.sig[s][j], o.frame);
     });
@@ -200,8 +187,9 @@ const std::vector<PreparedClip>& ClipIndex::prepared(const FrameDistanceOptions&
   for (auto& [opt, v] : cache_)
     if (opt == o) return v;
   std::vector<PreparedClip> v(clips_.size());
-  parallel_for(static_cast<int>(clips_.size()), 2,
-               [&](int i) { v[i] = prepare_clip(clips_[i], o); });
+  sim::ThreadPool pool(2);
+  detail::parallel_each(pool, static_cast<int>(clips_.size()),
+                        [&](int i) { v[i] = prepare_clip(clips_[i], o); });
   cache_.emplace_back(o, std::move(v));
   return cache_.back().second;
 }
@@ -225,8 +213,9 @@ std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, St
   st.candidates = static_cast<int>(cand.size());
   t0 = now();
   std::vector<double> lb(clips_.size(), 0.0);
+  sim::ThreadPool pool(detail::pool_threads(opt.threads));
   if (opt.use_lower_bounds) {
-    parallel_for(static_cast<int>(cand.size()), opt.threads, [&](int k) {
+    detail::parallel_each(pool, static_cast<int>(cand.size()), [&](int k) {
       lb[cand[k]] = clip_lower_bound(q, pq, clips_[cand[k]], prep[cand[k]], opt.distance);
     });
     // Ties by index, so the evaluation order (and so the result) does not depend on the sort.
@@ -241,7 +230,7 @@ std::vector<ClipIndex::Hit> ClipIndex::query(const Clip& q, const Query& opt, St
   double threshold = kInf;
   std::atomic<int> evaluated{0}, pruned{0};
   std::atomic<int64_t> emds{0}, matrices{0};
-  parallel_for(static_cast<int>(cand.size()), opt.threads, [&](int idx) {
+  detail::parallel_each(pool, static_cast<int>(cand.size()), [&](int idx) {
     const int i = cand[idx];
     double thr;
     {

@@ -161,14 +161,14 @@ TEST_CASE("Adaptation: bad scales and options are rejected with the field and ra
     mi::AdaptOptions o;
     o.b.scale = bad;
     mi::AdaptResult r;
-    const mocap::Status s = mi::adapt_interaction(m, o, r);
+    const sim::Status s = mi::adapt_interaction(m, o, r);
     REQUIRE_FALSE(s);
     CHECK_THAT(s.message(), Catch::Contains("person B scale") && Catch::Contains("(0, 5]"));
   }
   mi::AdaptOptions o;
   o.a.bone_scale = {1.0, 1.0};
   mi::AdaptResult r;
-  mocap::Status s = mi::adapt_interaction(m, o, r);
+  sim::Status s = mi::adapt_interaction(m, o, r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("2 bone scales") && Catch::Contains("7 bones"));
   o = {};
@@ -188,7 +188,7 @@ TEST_CASE("Adaptation: mismatched people and broken skeletons are named", "[adap
   mi::PairMotion m = handshake(10);
   m.b.pop_back();
   mi::AdaptResult r;
-  mocap::Status s = mi::adapt_interaction(m, {}, r);
+  sim::Status s = mi::adapt_interaction(m, {}, r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("person A has 10 frames, person B 9"));
   m = handshake(10);
@@ -228,7 +228,7 @@ TEST_CASE("Adaptation: BVH pairs with different rates or lengths, or no head, ar
   CHECK(in.pair.skeleton.joints.size() == 16);
   mocap::Motion c = b;
   c.frame_time = 1.0 / 60;
-  mocap::Status s = mi::bvh_pair_for_adapt(a, c, in, w);
+  sim::Status s = mi::bvh_pair_for_adapt(a, c, in, w);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("frame rates differ") && Catch::Contains("60 Hz"));
   c = b;
@@ -319,7 +319,7 @@ TEST_CASE("Adaptation: a target skeleton gives person A its bone lengths", "[ada
   for (double s : scales) CHECK(s == Approx(1.15).epsilon(0.02));
   for (auto& j : target.skeleton.joints)
     if (j.name == "LeftHand") j.name = "LeftPaw";
-  const mocap::Status s = mi::target_skeleton_scales(in, false, target, scales);
+  const sim::Status s = mi::target_skeleton_scales(in, false, target, scales);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("target.bvh") && Catch::Contains("left_hand"));
 }

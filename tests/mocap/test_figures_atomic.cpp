@@ -39,7 +39,7 @@ int write_limited(const std::string& path, rlim_t limit_bytes) {
     std::vector<std::vector<double>> d(30, std::vector<double>(30));
     for (int i = 0; i < 30; ++i)
       for (int j = 0; j < 30; ++j) d[i][j] = (i * 7 + j * 13) % 17;
-    mocap::Status s = mi::write_matrix_png(path, d, std::vector<std::string>(30, "x"), "test");
+    sim::Status s = mi::write_matrix_png(path, d, std::vector<std::string>(30, "x"), "test");
     _exit(s ? 0 : (s.message().find(path) != std::string::npos ? 1 : 2));
   }
   int status = 0;

@@ -723,7 +723,7 @@ int main(int argc, char** argv) {
   }
 
   std::vector<bv::Take> takes;
-  if (mocap::Status s = bv::load_takes(o.files, mocap::BoxingOptions(), &takes); !s) {
+  if (sim::Status s = bv::load_takes(o.files, mocap::BoxingOptions(), &takes); !s) {
     std::fprintf(stderr, "crowdctl-boxing-viewer: %s\n", s.message().c_str());
     return 1;
   }

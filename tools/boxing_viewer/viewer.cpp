@@ -17,20 +17,20 @@
 namespace boxing_viewer {
 // [SECTION] Takes
 
-mocap::Status load_takes(const std::vector<std::string>& files, const mocap::BoxingOptions& options,
-                         std::vector<Take>* out) {
+sim::Status load_takes(const std::vector<std::string>& files, const mocap::BoxingOptions& options,
+                       std::vector<Take>* out) {
   out->clear();
   out->resize(files.size());
   for (size_t i = 0; i < files.size(); ++i) {
     Take& t = (*out)[i];
     t.file = files[i];
     std::fprintf(stderr, "[%zu/%zu] %s: loading\n", i + 1, files.size(), files[i].c_str());
-    if (mocap::Status s = mocap::load_bvh(files[i], &t.motion); !s) return s;
+    if (sim::Status s = mocap::load_bvh(files[i], &t.motion); !s) return s;
     for (const auto& w : t.motion.warnings) std::fprintf(stderr, "  warning: %s\n", w.c_str());
     std::fprintf(stderr, "[%zu/%zu] %s: analysing %d frames\n", i + 1, files.size(),
                  files[i].c_str(), t.motion.num_frames);
-    if (mocap::Status s = mocap::analyze_boxing(t.motion, options, &t.analysis); !s)
-      return mocap::Status::Error(files[i] + ": " + s.message());
+    if (sim::Status s = mocap::analyze_boxing(t.motion, options, &t.analysis); !s)
+      return sim::Status::Error(files[i] + ": " + s.message());
     t.positions = mocap::compute_positions(t.motion);
   }
   // One shared PCA layout per skeleton (identical joint names), as write_boxing_figures.
@@ -42,7 +42,7 @@ mocap::Status load_takes(const std::vector<std::string>& files, const mocap::Box
   }
   std::vector<std::vector<P2>> layouts = mocap::fat_node_layouts(motions, analyses);
   for (size_t i = 0; i < out->size(); ++i) (*out)[i].layout = std::move(layouts[i]);
-  return mocap::Status::Ok();
+  return sim::Status::Ok();
 }
 
 // [SECTION] Graph geometry

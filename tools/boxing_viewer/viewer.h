@@ -34,8 +34,8 @@ struct Take {
 /// Loads each file and runs mocap::analyze_boxing with `options` (the defaults are those of
 /// `crowdctl boxing analyze`), then lays out the Fat Nodes as mocap's figures do. Errors name
 /// the file. Progress on stderr.
-mocap::Status load_takes(const std::vector<std::string>& files, const mocap::BoxingOptions& options,
-                         std::vector<Take>* out);
+sim::Status load_takes(const std::vector<std::string>& files, const mocap::BoxingOptions& options,
+                       std::vector<Take>* out);
 
 // [SECTION] Graph geometry
 

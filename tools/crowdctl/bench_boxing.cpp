@@ -41,12 +41,12 @@ int run_bench_boxing(const std::string& file_in, const std::string& data, int re
   for (int r = 0; r < reps; ++r) {
     std::cerr << "\rrun " << r + 1 << "/" << reps << std::flush;
     auto t0 = Clock::now();
-    if (mocap::Status s = mocap::load_bvh(file, &m); !s) {
+    if (sim::Status s = mocap::load_bvh(file, &m); !s) {
       std::cerr << "\ncrowdctl bench boxing: " << s.message() << "\n";
       return 1;
     }
     const double load = std::chrono::duration<double>(Clock::now() - t0).count();
-    if (mocap::Status s = mocap::analyze_boxing(m, {}, &a); !s) {
+    if (sim::Status s = mocap::analyze_boxing(m, {}, &a); !s) {
       std::cerr << "\ncrowdctl bench boxing: " << s.message() << "\n";
       return 1;
     }
@@ -63,7 +63,7 @@ int run_bench_boxing(const std::string& file_in, const std::string& data, int re
       std::vector<mocap::FigurePaths> fp;
       const std::string stem =
           (std::filesystem::temp_directory_path() / "crowdctl_bench_boxing").string();
-      if (mocap::Status s = mocap::write_boxing_figures({&m}, {&a}, {stem}, &fp); !s) {
+      if (sim::Status s = mocap::write_boxing_figures({&m}, {&a}, {stem}, &fp); !s) {
         std::cerr << "\ncrowdctl bench boxing: " << s.message() << "\n";
         return 1;
       }

@@ -10,7 +10,6 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <thread>
 
 #include "commands.h"
 #include "mocap/adapt.h"
@@ -19,6 +18,7 @@
 #include "mocap/interaction_eval.h"
 #include "mocap/retrieval.h"
 #include "mocap/synth_bvh.h"
+#include "sim/parallel.h"
 
 namespace crowdctl {
 namespace mi = mocap::interaction;
@@ -156,7 +156,7 @@ nlohmann::json emd_section(bool json, const std::vector<mi::EmdProblem>& probs,
   }
   std::vector<double> ref, ref_t;
   const std::string script = mi::find_emd_pot_script();
-  mocap::Status s = mi::run_pot(script, probs, 5, ref, ref_t);
+  sim::Status s = mi::run_pot(script, probs, 5, ref, ref_t);
   if (s) {
     for (double t : ref_t) pot_sum += t;
     for (size_t k = 0; k < probs.size(); ++k)
@@ -221,7 +221,7 @@ nlohmann::json adapt_section(bool json) {
   b.source = "synthetic_b";
   mi::BvhPairInput in;
   std::vector<std::string> warnings;
-  mocap::Status s = mi::bvh_pair_for_adapt(a, b, in, warnings);
+  sim::Status s = mi::bvh_pair_for_adapt(a, b, in, warnings);
   if (!s) {
     std::cerr << "bench interaction: adapt: " << s.message() << "\n";
     return {{"error", s.message()}};
@@ -440,7 +440,7 @@ void register_bench_interaction(CLI::App& bench) {
   c->add_option("--threads", threads, "worker threads (0 = all cores)")
       ->check(cli::Integer(0, 256));
   c->callback([] {
-    const int t = threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency());
+    const int t = threads > 0 ? threads : static_cast<int>(sim::hardware_threads());
     std::exit(run_bench(json, problems, clips, frames, t));
   });
 }

@@ -138,7 +138,7 @@ nlohmann::json report(const std::string& file, const mocap::Motion& m,
 
 int run_analyze(const BoxingArgs& args) {
   namespace fs = std::filesystem;
-  if (mocap::Status s = mocap::validate_boxing_options(args.opt); !s) {  // before any loading
+  if (sim::Status s = mocap::validate_boxing_options(args.opt); !s) {  // before any loading
     std::cerr << "crowdctl boxing: " << s.message() << "\n";
     return 2;
   }
@@ -164,12 +164,12 @@ int run_analyze(const BoxingArgs& args) {
   std::vector<mocap::BoxingAnalysis> analyses(args.files.size());
   for (size_t i = 0; i < args.files.size(); ++i) {
     std::cerr << "[" << i + 1 << "/" << args.files.size() << "] " << args.files[i] << "\n";
-    if (mocap::Status s = mocap::load_bvh(args.files[i], &motions[i], bo); !s) {
+    if (sim::Status s = mocap::load_bvh(args.files[i], &motions[i], bo); !s) {
       std::cerr << "crowdctl boxing: " << s.message() << "\n";
       return 1;
     }
     for (const auto& w : motions[i].warnings) std::cerr << "  warning: " << w << "\n";
-    if (mocap::Status s = mocap::analyze_boxing(motions[i], args.opt, &analyses[i]); !s) {
+    if (sim::Status s = mocap::analyze_boxing(motions[i], args.opt, &analyses[i]); !s) {
       std::cerr << "crowdctl boxing: " << s.message() << "\n";
       return 1;
     }
@@ -200,7 +200,7 @@ int run_analyze(const BoxingArgs& args) {
           return 1;
         }
     }
-    if (mocap::Status s = mocap::write_boxing_figures(mp, ap, stems, &figs); !s) {
+    if (sim::Status s = mocap::write_boxing_figures(mp, ap, stems, &figs); !s) {
       std::cerr << "crowdctl boxing: " << s.message() << "\n";
       return 1;
     }

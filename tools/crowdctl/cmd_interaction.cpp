@@ -12,13 +12,13 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "commands.h"
 #include "mocap/butepage.h"
 #include "mocap/interaction_eval.h"
 #include "mocap/interaction_plot.h"
 #include "mocap/mds.h"
+#include "sim/parallel.h"
 
 namespace crowdctl {
 namespace mi = mocap::interaction;
@@ -78,15 +78,14 @@ bool to_options(const Common& c, mi::ClipOptions& clip, mi::ClipDistanceOptions&
   dist.frame.length_scale = c.length_scale;
   dist.frame.position_weight = c.position_weight;
   dist.frame.direction_weight = c.direction_weight;
-  std::string err;
-  if (!mi::parse_part_mask(c.parts, dist.frame.part_mask, err)) {
-    std::cerr << "crowdctl interaction: --parts: " << err << "\n";
+  if (sim::Status s = mi::parse_part_mask(c.parts, &dist.frame.part_mask); !s) {
+    std::cerr << "crowdctl interaction: --parts: " << s.message() << "\n";
     return false;
   }
   dist.order = c.order == "recorded" ? mi::PersonOrder::AsRecorded
                : c.order == "leader" ? mi::PersonOrder::MatchLeader
                                      : mi::PersonOrder::MinOverOrder;
-  threads = c.threads > 0 ? c.threads : std::max(1u, std::thread::hardware_concurrency());
+  threads = c.threads > 0 ? c.threads : static_cast<int>(sim::hardware_threads());
   return true;
 }
 
@@ -103,7 +102,7 @@ bool load(const std::string& dir, std::vector<mi::ButepageSegment>& segs, bool v
     return false;
   }
   std::vector<std::string> warnings;
-  mocap::Status s = mi::load_butepage_dataset(dir, segs, warnings);
+  sim::Status s = mi::load_butepage_dataset(dir, segs, warnings);
   for (const auto& w : warnings)
     if (verbose) std::cerr << "warning: " << w << "\n";
   if (!s) {
@@ -139,7 +138,7 @@ bool bvh_clip(const std::vector<std::string>& files, const mi::ClipOptions& co, 
   }
   mi::PairMotion m;
   std::vector<std::string> warnings;
-  mocap::Status s = mi::load_bvh_pair(files[0], files[1], m, warnings);
+  sim::Status s = mi::load_bvh_pair(files[0], files[1], m, warnings);
   for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
   if (!s) {
     std::cerr << "crowdctl interaction: " << s.message() << "\n";
@@ -161,7 +160,7 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
   if (!load(data_dir(c), db)) return 1;
   if (!queries.empty() && !load(queries, qs)) return 1;
   mi::EvalReport r;
-  mocap::Status s = mi::evaluate_retrieval(db, queries.empty() ? nullptr : &qs, eo, r);
+  sim::Status s = mi::evaluate_retrieval(db, queries.empty() ? nullptr : &qs, eo, r);
   if (!s) {
     std::cerr << "crowdctl interaction eval: " << s.message() << "\n";
     return 1;
@@ -175,7 +174,7 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
         names.push_back(db[i].ann.class_name.substr(0, 1) + std::to_string(db[i].ann.pair) +
                         std::to_string(db[i].ann.rec));
       if (!fig.map_png.empty()) {
-        mocap::Status ps =
+        sim::Status ps =
             mi::write_map_png(fig.map_png, mi::classical_mds(sq, 2), r.db_labels, names,
                               "MDS map of interaction-mesh EMD distances (" +
                                   std::to_string(db.size()) + " Butepage segments)");
@@ -196,7 +195,7 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
           labels.push_back(r.db_labels[order[i]]);
           for (size_t j = 0; j < order.size(); ++j) m[i][j] = sq[order[i]][order[j]];
         }
-        mocap::Status ps = mi::write_matrix_png(fig.matrix_png, m, labels, "interaction-mesh EMD");
+        sim::Status ps = mi::write_matrix_png(fig.matrix_png, m, labels, "interaction-mesh EMD");
         if (!ps) {
           std::cerr << "crowdctl interaction eval: " << ps.message() << "\n";
           figure_failed = true;
@@ -289,8 +288,8 @@ int run_explain(const Common& c, const std::string& qid, const std::string& tid,
   }
   if (!png.empty()) {
     const int f = q.motion.frames() / 2;
-    mocap::Status s = mi::write_breakdown_png(png, q.motion, f, q.meshes[f], b,
-                                              "distance breakdown: " + q.id + " vs " + t.id);
+    sim::Status s = mi::write_breakdown_png(png, q.motion, f, q.meshes[f], b,
+                                            "distance breakdown: " + q.id + " vs " + t.id);
     if (!s) {
       std::cerr << s.message() << "\n";
       return 1;
@@ -374,8 +373,8 @@ int run_find(const Common& c, const std::string& qid, const std::vector<std::str
   if (!rec.empty()) {
     mi::PairMotion m;
     std::vector<std::string> w;
-    mocap::Status s = mi::load_butepage_recording(dir + "/" + rec + "_user_1.txt",
-                                                  dir + "/" + rec + "_user_2.txt", m, w);
+    sim::Status s = mi::load_butepage_recording(dir + "/" + rec + "_user_1.txt",
+                                                dir + "/" + rec + "_user_2.txt", m, w);
     if (!s) {
       std::cerr << "crowdctl interaction find: " << s.message() << "\n";
       return 1;

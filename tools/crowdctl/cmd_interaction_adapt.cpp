@@ -7,11 +7,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numeric>
-#include <thread>
 
 #include "commands.h"
 #include "mocap/adapt_eval.h"
 #include "sim/file_io.h"
+#include "sim/parallel.h"
 
 namespace crowdctl {
 namespace mi = mocap::interaction;
@@ -90,7 +90,7 @@ int run_adapt(const AdaptArgs& a) {
   std::string name;
   std::vector<std::string> warnings;
   if (!a.bvh.empty()) {
-    mocap::Status s = mi::load_bvh_pair_for_adapt(a.bvh[0], a.bvh[1], in, warnings);
+    sim::Status s = mi::load_bvh_pair_for_adapt(a.bvh[0], a.bvh[1], in, warnings);
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     if (!s) return fail(s.message());
     for (int who = 0; who < 2; ++who) {
@@ -117,7 +117,7 @@ int run_adapt(const AdaptArgs& a) {
     }
     if (dir.empty()) return fail("no data directory (pass --data DIR or set CROWDCTL_REAL_DATA)");
     std::vector<mi::ButepageSegment> segs;
-    mocap::Status s = mi::load_butepage_dataset(dir, segs, warnings);
+    sim::Status s = mi::load_butepage_dataset(dir, segs, warnings);
     if (!s) return fail(s.message());
     int idx = -1;
     for (size_t i = 0; i < segs.size(); ++i)
@@ -131,7 +131,7 @@ int run_adapt(const AdaptArgs& a) {
     for (char& c : name)
       if (c == '/') c = '_';
   }
-  mocap::Status s = mi::validate(ao, motion.skeleton);
+  sim::Status s = mi::validate(ao, motion.skeleton);
   if (!s) return fail(s.message());
   mi::AdaptResult r;
   s = mi::adapt_interaction(motion, ao, r);
@@ -236,7 +236,7 @@ int run_adapt_eval(const std::string& data, const std::vector<double>& scales, b
   }
   std::vector<mi::ButepageSegment> segs;
   std::vector<std::string> warnings;
-  mocap::Status s = mi::load_butepage_dataset(dir, segs, warnings);
+  sim::Status s = mi::load_butepage_dataset(dir, segs, warnings);
   if (!s) {
     std::cerr << "crowdctl interaction adapt-eval: " << s.message() << "\n";
     return 1;
@@ -244,7 +244,7 @@ int run_adapt_eval(const std::string& data, const std::vector<double>& scales, b
   mi::AdaptEvalOptions o;
   o.scales = scales;
   o.scale_person_b = person_b;
-  o.threads = std::max(1u, std::min(2u, std::thread::hardware_concurrency()));
+  o.threads = static_cast<int>(std::min<std::size_t>(2, sim::hardware_threads()));
   for (double v : scales)
     if (!(v > 0 && v <= 5)) {
       std::cerr << "crowdctl interaction adapt-eval: scale " << v << " is out of range (0, 5]\n";

@@ -59,7 +59,7 @@ struct AdaptOptions {
 
 /// Checks ranges of the options against the skeleton (bone_scale sizes, rigid pairs); the
 /// message names the field and the expected range.
-Status validate(const AdaptOptions& o, const Skeleton& s);
+sim::Status validate(const AdaptOptions& o, const Skeleton& s);
 
 struct AdaptResult {
   PairMotion motion;    ///< adapted
@@ -79,12 +79,12 @@ struct AdaptResult {
 /// skeleton whose bones are not a tree rooted at joint 0 (parents listed before children).
 /// Non-converged frames are not an error: they are listed in `non_converged` and `message`.
 /// The output never holds NaN (checked; a non-finite iterate is an error naming the frame).
-Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult& out);
+sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult& out);
 
 /// Per-bone scales taking the bones of `s` (lengths: medians over `poses`) to the lengths of
 /// a target skeleton's bones (`target_lengths`, m, Skeleton::bones order, each > 0).
-Status target_bone_scales(const Skeleton& s, const std::vector<Pose>& poses,
-                          const std::vector<double>& target_lengths, std::vector<double>& out);
+sim::Status target_bone_scales(const Skeleton& s, const std::vector<Pose>& poses,
+                               const std::vector<double>& target_lengths, std::vector<double>& out);
 
 /// Bone lengths (m) of the BVH-pair skeleton `s` in the rest pose of a BVH skeleton
 /// (`joints`: BVH joint per pair joint, from bvh_pair_skeleton).
@@ -102,9 +102,10 @@ std::vector<std::array<int, 2>> bvh_rigid_pairs(const mocap::Skeleton& bvh, cons
 /// mapped descendants; unmapped joints in between keep their local rotations where they can).
 /// `max_error_m` receives the largest distance between the mapped joints of the result and
 /// `poses`. Errors: the pelvis (pair joint 0) is not the BVH root, a frame-count mismatch.
-Status adapted_bvh(const mocap::Motion& original, const Skeleton& s, const std::vector<int>& joints,
-                   const std::vector<Pose>& poses, const std::vector<double>& bone_scale,
-                   mocap::Motion& out, double* max_error_m = nullptr);
+sim::Status adapted_bvh(const mocap::Motion& original, const Skeleton& s,
+                        const std::vector<int>& joints, const std::vector<Pose>& poses,
+                        const std::vector<double>& bone_scale, mocap::Motion& out,
+                        double* max_error_m = nullptr);
 
 /// A BVH pair kept with its files' motions, for adaptation (the output is a BVH per person, so
 /// unlike load_bvh_pair nothing is resampled or truncated).
@@ -117,16 +118,16 @@ struct BvhPairInput {
 /// A BVH pair for adaptation from two motions. Errors (naming both files): different frame
 /// rates or frame counts, a missing pelvis/head/hand (bvh_pair_skeleton's message), a pelvis
 /// that is not the BVH root.
-Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& out,
-                          std::vector<std::string>& warnings);
+sim::Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& out,
+                               std::vector<std::string>& warnings);
 /// Loads both files (mocap::load_bvh), then bvh_pair_for_adapt.
-Status load_bvh_pair_for_adapt(const std::string& path_a, const std::string& path_b,
-                               BvhPairInput& out, std::vector<std::string>& warnings);
+sim::Status load_bvh_pair_for_adapt(const std::string& path_a, const std::string& path_b,
+                                    BvhPairInput& out, std::vector<std::string>& warnings);
 
 /// Per-bone scales of person A (or B) of a BVH pair that give it the bone lengths of a target
 /// skeleton BVH file's rest pose. Errors: the target lacks a joint of the pair skeleton (named).
-Status target_skeleton_scales(const BvhPairInput& in, bool person_b, const mocap::Motion& target,
-                              std::vector<double>& out);
+sim::Status target_skeleton_scales(const BvhPairInput& in, bool person_b,
+                                   const mocap::Motion& target, std::vector<double>& out);
 
 // [SECTION] Metrics
 
@@ -157,8 +158,8 @@ AdaptMetrics adapt_metrics(const PairMotion& original, const AdaptResult& r, con
 /// Figure: before (baseline, grey) and after (adapted, colour) skeletons at key frames, side
 /// view in the canonical frame, and the critical distances over time (reference, baseline,
 /// adapted). PNG via cairo.
-Status write_adapt_png(const std::string& path, const PairMotion& original, const AdaptResult& r,
-                       const AdaptMetrics& mt, const std::string& title, int width = 1100,
-                       int height = 720);
+sim::Status write_adapt_png(const std::string& path, const PairMotion& original,
+                            const AdaptResult& r, const AdaptMetrics& mt, const std::string& title,
+                            int width = 1100, int height = 720);
 
 }  // namespace mocap::interaction

@@ -48,7 +48,7 @@ struct AdaptEvalReport {
   const AdaptEvalOptions* options = nullptr;
 };
 
-Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEvalOptions& o,
-                           AdaptEvalReport& report);
+sim::Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEvalOptions& o,
+                                AdaptEvalReport& report);
 
 }  // namespace mocap::interaction

@@ -73,7 +73,7 @@ inline constexpr double kMaxBoxingDuration = 60.0;
 
 /// Checks every option against its range (NaN and inf are refused); the message names the
 /// field, its value and the range.
-Status validate_boxing_options(const BoxingOptions& o);
+sim::Status validate_boxing_options(const BoxingOptions& o);
 
 /// Options with every derived (< 0) value resolved for a take (fps, span in metres).
 struct ResolvedOptions {
@@ -251,7 +251,7 @@ StrategyIndex strategy_index(const Eigen::MatrixXi& counts);
 // [SECTION] The whole analysis
 
 /// Runs every stage on one take. Errors: no pelvis/feet found, fewer than 3 frames.
-Status analyze_boxing(const Motion& motion, const BoxingOptions& options, BoxingAnalysis* out);
+sim::Status analyze_boxing(const Motion& motion, const BoxingOptions& options, BoxingAnalysis* out);
 
 /// Effective-joint trajectory of frames [start, end] (see ActionTrajectory).
 ActionTrajectory action_trajectory(const Positions& pos, const PostureModel& pm, int pelvis,

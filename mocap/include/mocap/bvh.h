@@ -1,13 +1,14 @@
 // bvh.h - BVH motion-capture files: skeleton, motion channels, loader, forward kinematics,
 // and skeleton conventions (which joints are the pelvis, feet, hands) found by name.
 //
-// [SECTION] Status (the library's error value)
 // [SECTION] Skeleton
 // [SECTION] Motion and loading
 // [SECTION] Forward kinematics
 // [SECTION] Skeleton conventions (joint roles)
 //
 // Conventions used everywhere in mocap/:
+// - Operations that read outside input return sim::Status (sim/status.h), the one error value
+//   of all the libraries.
 // - Angles in the file are degrees; rotation channels compose in the order listed, each an
 //   intrinsic rotation about the joint's local axis: "Zrotation Xrotation Yrotation" gives
 //   R = Rz * Rx * Ry, and a child point p maps to the parent frame as t + R * p.
@@ -25,26 +26,9 @@
 #include <utility>
 #include <vector>
 
+#include "sim/status.h"
+
 namespace mocap {
-
-// [SECTION] Status
-
-/// Result of an operation that can fail on user data. Usually checked with `if (!s) ...`.
-/// The message names the file/line or field and what was expected, ready to show a user.
-class Status {
- public:
-  Status() = default;
-  static Status Ok() { return Status(); }
-  static Status Error(std::string message) { return Status(std::move(message), false); }
-  bool ok() const { return ok_; }
-  explicit operator bool() const { return ok_; }
-  const std::string& message() const { return message_; }
-
- private:
-  Status(std::string m, bool ok) : ok_(ok), message_(std::move(m)) {}
-  bool ok_ = true;
-  std::string message_;
-};
 
 // [SECTION] Skeleton
 
@@ -120,13 +104,13 @@ double units_to_metre(Units u);
 /// Copes with: any channel order, 0-6 channels per joint, End Sites, tabs, CRLF/CR line ends,
 /// scientific notation, "-0", a leading '+', a motion section with more or fewer frame lines
 /// than `Frames:` declares (warning; extra complete lines are kept, missing ones truncate),
-/// a truncated last line (dropped with a warning). Rejects (Status error naming the line and
+/// a truncated last line (dropped with a warning). Rejects (sim::Status error naming the line and
 /// what was expected): unknown keywords, unbalanced braces, bad numbers, NaN/inf, a
 /// non-positive frame time, a frame line with the wrong number of values before the last.
-Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options = {},
-                 std::string_view source = "<memory>");
+sim::Status parse_bvh(std::string_view text, Motion* out, const BvhOptions& options = {},
+                      std::string_view source = "<memory>");
 /// Reads and parses a file (see parse_bvh). Error if it cannot be read.
-Status load_bvh(const std::string& path, Motion* out, const BvhOptions& options = {});
+sim::Status load_bvh(const std::string& path, Motion* out, const BvhOptions& options = {});
 /// Writes BVH text (channels as given, %.6g), readable by parse_bvh. Units are not written.
 std::string write_bvh(const Motion& motion);
 
@@ -183,7 +167,7 @@ struct RoleNames {
 /// (right side: Right*, *_R). A missing toe falls back to the foot's first child / end site.
 /// Fails (error naming the role and the names tried) if the pelvis or a foot is not found;
 /// `overrides` names any role explicitly.
-Status find_joint_roles(const Skeleton& skeleton, JointRoles* roles,
-                        const RoleNames& overrides = {});
+sim::Status find_joint_roles(const Skeleton& skeleton, JointRoles* roles,
+                             const RoleNames& overrides = {});
 
 }  // namespace mocap

@@ -48,8 +48,9 @@ ActionGraphLayout action_graph_figure_layout(const Motion& m, const BoxingAnalys
 /// Writes the figures of each take to `<stem>_fat_graph.{png,svg}`,
 /// `<stem>_action_graph.{png,svg}`, `<stem>_signals.png`. Takes whose skeletons have the same
 /// joint names share one PCA layout. Errors name the file that could not be written.
-Status write_boxing_figures(const std::vector<const Motion*>& motions,
-                            const std::vector<const BoxingAnalysis*>& analyses,
-                            const std::vector<std::string>& stems, std::vector<FigurePaths>* out);
+sim::Status write_boxing_figures(const std::vector<const Motion*>& motions,
+                                 const std::vector<const BoxingAnalysis*>& analyses,
+                                 const std::vector<std::string>& stems,
+                                 std::vector<FigurePaths>* out);
 
 }  // namespace mocap

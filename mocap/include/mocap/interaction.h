@@ -1,11 +1,10 @@
-// interaction.h - two-person motion: skeleton definitions, pair motions, status values.
+// interaction.h - two-person motion: skeleton definitions and pair motions.
 //
-// The interaction-retrieval pipeline (issue 6) works on *pair motions*: two people, the same
+// The interaction-retrieval pipeline works on *pair motions*: two people, the same
 // skeleton, the same frame count, positions in metres with +Y up. Loaders (butepage.h, the BVH
 // pair loader) produce them; mesh.h turns each frame into an interaction mesh; emd.h compares
 // two frames; retrieval.h aggregates over time (dtw.h) and searches a collection.
 //
-// [SECTION] Status
 // [SECTION] Skeletons and body parts
 // [SECTION] Pair motions
 // [SECTION] BVH pairs
@@ -20,12 +19,6 @@
 #include "mocap/bvh.h"
 
 namespace mocap::interaction {
-
-// [SECTION] Status
-
-/// The library's error value (mocap/bvh.h): `if (!s)` means failure; message() names the file,
-/// line or field and what was expected.
-using mocap::Status;
 
 // [SECTION] Skeletons and body parts
 
@@ -52,8 +45,9 @@ inline constexpr uint32_t part_bit(BodyPart p) {
 /// Lower-case name ("torso", "right_hand", ...).
 const char* body_part_name(BodyPart p);
 /// Parses a comma-separated list of part names ("hands", "arms" and "all" are accepted as
-/// groups) into a mask; false with `error` set on an unknown name.
-bool parse_part_mask(const std::string& text, uint32_t& mask, std::string& error);
+/// groups) into `*out`. Errors: an unknown name (named, with the accepted ones), an empty list;
+/// `*out` is then left unchanged.
+sim::Status parse_part_mask(const std::string& text, uint32_t* out);
 
 /// Joints, bones and body-part labels of one person.
 struct Skeleton {
@@ -88,7 +82,7 @@ struct PairMotion {
 
 /// Checks sizes (a and b same frame count, each pose skeleton-sized) and that every coordinate
 /// is finite; the message names the frame and person.
-Status validate(const PairMotion& m);
+sim::Status validate(const PairMotion& m);
 
 /// Linear resampling to `fps` [> 0] by time (frame f at f / m.fps seconds).
 PairMotion resample(const PairMotion& m, double fps);
@@ -108,18 +102,18 @@ PairMotion swapped(const PairMotion& m);
 /// both hands are required (error naming the file and the names tried); others are kept if
 /// both files have them. Bones join each joint to its nearest kept ancestor. joints_a/_b give
 /// the BVH joint index of each kept joint in a and in b.
-Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
-                         const std::string& name_a, const std::string& name_b, Skeleton& out,
-                         std::vector<int>& joints_a, std::vector<int>& joints_b);
+sim::Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
+                              const std::string& name_a, const std::string& name_b, Skeleton& out,
+                              std::vector<int>& joints_a, std::vector<int>& joints_b);
 
 /// A pair motion from two BVH motions (A = a, B = b) by forward kinematics (metres, the files'
 /// axes: +Y up as usual for BVH). If the frame rates differ, b is resampled (linear) to a's
 /// rate with a warning; different frame counts are truncated to the shorter with a warning.
-Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion& out,
-                     std::vector<std::string>& warnings);
+sim::Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion& out,
+                          std::vector<std::string>& warnings);
 
 /// Loads two BVH files (mocap::load_bvh: errors name the file and line) into a pair motion.
-Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion& out,
-                     std::vector<std::string>& warnings);
+sim::Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion& out,
+                          std::vector<std::string>& warnings);
 
 }  // namespace mocap::interaction
