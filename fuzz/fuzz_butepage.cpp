@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   mi::ButepagePerson p;
   std::vector<std::string> warnings;
-  if (mi::parse_butepage_person(text, "fuzz.txt", p, warnings)) {
+  if (mi::parse_butepage_person(text, "fuzz.txt", &p, &warnings)) {
     if (p.poses.empty() || p.poses.size() != p.dt.size()) std::abort();
     for (const auto& pose : p.poses) {
       if (pose.size() != 8) std::abort();
@@ -22,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
   }
   std::vector<mi::ButepageAnnotation> ann;
-  if (mi::parse_butepage_annotations(text, "annotation.txt", ann)) {
+  if (mi::parse_butepage_annotations(text, "annotation.txt", &ann)) {
     for (const auto& a : ann)
       if (a.stop < a.start || a.class_name.empty()) std::abort();
   }

@@ -24,7 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!mocap::parse_bvh(ta, &a, bo, "a.bvh") || !mocap::parse_bvh(tb, &b, bo, "b.bvh")) return 0;
   mi::PairMotion m;
   std::vector<std::string> warnings;
-  if (!mi::pair_from_bvh(a, b, m, warnings)) return 0;
+  if (!mi::pair_from_bvh(a, b, &m, &warnings)) return 0;
   if (m.a.size() != m.b.size() || m.frames() > 500) std::abort();
   const size_t joints = m.skeleton.joints.size();
   for (int f = 0; f < m.frames(); ++f) {

@@ -62,8 +62,8 @@ Eigen::Matrix3d fit_rotation(const std::vector<Vec3>& v, const std::vector<Vec3>
 
 sim::Status target_bone_scales(const Skeleton& s, const std::vector<Pose>& poses,
                                const std::vector<double>& target_lengths,
-                               std::vector<double>& out) {
-  out.clear();
+                               std::vector<double>* out) {
+  out->clear();
   if (target_lengths.size() != s.bones.size())
     return sim::Status::Error("target skeleton: " + std::to_string(target_lengths.size()) +
                               " bone lengths for a skeleton of " + std::to_string(s.bones.size()) +
@@ -80,7 +80,7 @@ sim::Status target_bone_scales(const Skeleton& s, const std::vector<Pose>& poses
     if (!(med > 1e-6))
       return sim::Status::Error("bone " + name +
                                 " has zero length in the motion; it cannot be scaled");
-    out.push_back(target_lengths[b] / med);
+    out->push_back(target_lengths[b] / med);
   }
   return sim::Status::Ok();
 }
@@ -119,7 +119,7 @@ std::vector<std::array<int, 2>> bvh_rigid_pairs(const mocap::Skeleton& bvh, cons
 
 sim::Status adapted_bvh(const mocap::Motion& original, const Skeleton& s,
                         const std::vector<int>& joints, const std::vector<Pose>& poses,
-                        const std::vector<double>& bone_scale, mocap::Motion& out,
+                        const std::vector<double>& bone_scale, mocap::Motion* out,
                         double* max_error_m) {
   const mocap::Skeleton& bs = original.skeleton;
   const int n = bs.size();
@@ -166,19 +166,19 @@ sim::Status adapted_bvh(const mocap::Motion& original, const Skeleton& s,
       if (a >= 0 && bone_of[mapped[a]] >= 0) oscale[j] = bone_scale[bone_of[mapped[a]]];
     }
   }
-  out = original;
-  out.num_frames = static_cast<int>(poses.size());
-  out.values.assign(static_cast<size_t>(out.num_frames) * bs.num_channels, 0.0);
-  out.warnings.clear();
-  for (int j = 1; j < n; ++j) out.skeleton.joints[j].offset *= oscale[j];
+  *out = original;
+  out->num_frames = static_cast<int>(poses.size());
+  out->values.assign(static_cast<size_t>(out->num_frames) * bs.num_channels, 0.0);
+  out->warnings.clear();
+  for (int j = 1; j < n; ++j) out->skeleton.joints[j].offset *= oscale[j];
   const double u = original.unit_to_metre;
   std::vector<Eigen::Vector3d> Xo;
   std::vector<Eigen::Matrix3d> Wo;
   std::vector<Vec3> Xs(n), Xn(n);
   std::vector<Eigen::Matrix3d> Wn(n), D(n);
-  for (int f = 0; f < out.num_frames; ++f) {
+  for (int f = 0; f < out->num_frames; ++f) {
     const double* in = original.frame(f);
-    double* vals = out.frame(f);
+    double* vals = out->frame(f);
     std::copy(in, in + bs.num_channels, vals);
     forward_kinematics(bs, in, u, &Xo, &Wo);
     for (int j = 0; j < n; ++j) {
@@ -238,8 +238,8 @@ sim::Status adapted_bvh(const mocap::Motion& original, const Skeleton& s,
   if (max_error_m) {
     double err = 0;
     std::vector<Eigen::Vector3d> X;
-    for (int f = 0; f < out.num_frames; ++f) {
-      forward_kinematics(out.skeleton, out.frame(f), u, &X);
+    for (int f = 0; f < out->num_frames; ++f) {
+      forward_kinematics(out->skeleton, out->frame(f), u, &X);
       for (size_t k = 0; k < joints.size(); ++k)
         err = std::max(err, (X[joints[k]] - poses[f][k]).norm());
     }
@@ -248,9 +248,9 @@ sim::Status adapted_bvh(const mocap::Motion& original, const Skeleton& s,
   return sim::Status::Ok();
 }
 
-sim::Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& out,
-                               std::vector<std::string>& warnings) {
-  out = BvhPairInput{};
+sim::Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput* out,
+                               std::vector<std::string>* warnings) {
+  *out = BvhPairInput{};
   const std::string both = a.source + " + " + b.source;
   if (a.num_frames < 1) return sim::Status::Error(a.source + ": no frames");
   if (b.num_frames < 1) return sim::Status::Error(b.source + ": no frames");
@@ -267,26 +267,26 @@ sim::Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& o
                               " vs " + std::to_string(b.num_frames) +
                               "); adaptation needs the two people frame by frame (cut both to the "
                               "same frames)");
-  sim::Status s = pair_from_bvh(a, b, out.pair, warnings);
+  sim::Status s = pair_from_bvh(a, b, &out->pair, warnings);
   if (!s) return s;
-  s = bvh_pair_skeleton(a.skeleton, b.skeleton, a.source, b.source, out.pair.skeleton, out.joints_a,
-                        out.joints_b);
+  s = bvh_pair_skeleton(a.skeleton, b.skeleton, a.source, b.source, &out->pair.skeleton,
+                        &out->joints_a, &out->joints_b);
   if (!s) return s;
   for (int who = 0; who < 2; ++who) {
     const mocap::Motion& m = who ? b : a;
-    const int root = who ? out.joints_b[0] : out.joints_a[0];
+    const int root = who ? out->joints_b[0] : out->joints_a[0];
     if (root != 0 || m.skeleton.joints[0].parent != -1)
       return sim::Status::Error(m.source + ": the pelvis (" + m.skeleton.joints[root].name +
                                 ") must be the BVH root for adaptation (the root position is "
                                 "rewritten from it)");
   }
-  out.a = std::move(a);
-  out.b = std::move(b);
+  out->a = std::move(a);
+  out->b = std::move(b);
   return sim::Status::Ok();
 }
 
 sim::Status load_bvh_pair_for_adapt(const std::string& path_a, const std::string& path_b,
-                                    BvhPairInput& out, std::vector<std::string>& warnings) {
+                                    BvhPairInput* out, std::vector<std::string>* warnings) {
   mocap::Motion a, b;
   sim::Status s = load_bvh(path_a, &a);
   if (!s) return s;
@@ -296,12 +296,12 @@ sim::Status load_bvh_pair_for_adapt(const std::string& path_a, const std::string
 }
 
 sim::Status target_skeleton_scales(const BvhPairInput& in, bool person_b,
-                                   const mocap::Motion& target, std::vector<double>& out) {
+                                   const mocap::Motion& target, std::vector<double>* out) {
   const mocap::Motion& src = person_b ? in.b : in.a;
   Skeleton st;
   std::vector<int> js, jt;
   sim::Status s =
-      bvh_pair_skeleton(src.skeleton, target.skeleton, src.source, target.source, st, js, jt);
+      bvh_pair_skeleton(src.skeleton, target.skeleton, src.source, target.source, &st, &js, &jt);
   if (!s) return s;
   const Skeleton& sk = in.pair.skeleton;
   std::vector<int> map(sk.joints.size(), -1);
@@ -383,8 +383,8 @@ AdaptMetrics adapt_metrics(const PairMotion& original, const AdaptResult& r, con
   auto min_dist = [&](const Pose& a, const Pose& b, double scale) {
     std::vector<Vec3> pa, pb;
     std::vector<BodyPart> la, lb;
-    sample_points(a, sk, o.mesh, pa, la);
-    sample_points(b, sk, o.mesh, pb, lb);
+    sample_points(a, sk, o.mesh, &pa, &la);
+    sample_points(b, sk, o.mesh, &pb, &lb);
     double d = std::numeric_limits<double>::infinity();
     for (const Vec3& x : pa)
       for (const Vec3& y : pb) d = std::min(d, (x - y).norm());

@@ -14,9 +14,9 @@ bool AdaptEvalReport::goals_met() const {
 }
 
 sim::Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEvalOptions& o,
-                                AdaptEvalReport& report) {
-  report = AdaptEvalReport{};
-  report.options = &o;
+                                AdaptEvalReport* report) {
+  *report = AdaptEvalReport{};
+  report->options = &o;
   if (db.empty()) return sim::Status::Error("adaptation evaluation: no segments");
   if (o.scales.empty()) return sim::Status::Error("adaptation evaluation: no scales");
   const auto t0 = std::chrono::steady_clock::now();
@@ -30,7 +30,7 @@ sim::Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const Ad
       ao.a = ao.b = BodyTarget{};
       (o.scale_person_b ? ao.b : ao.a).scale = scale;
       AdaptResult r;
-      sim::Status s = adapt_interaction(seg.motion, ao, r);
+      sim::Status s = adapt_interaction(seg.motion, ao, &r);
       if (!s)
         return sim::Status::Error(seg.id + " at scale " + std::to_string(scale) + ": " +
                                   s.message());
@@ -61,17 +61,17 @@ sim::Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const Ad
         row.retrieved_cls = db[found[0].index].ann.class_name;
       }
       hits += row.retrieved_cls == row.cls;
-      report.max_bone_error_mm = std::max(report.max_bone_error_mm, row.metrics.bone_error_mm[1]);
-      report.contact_rows += row.contact_goal_applies;
-      report.contact_rows_met += row.contact_goal_applies && row.contact_goal_met;
-      report.non_converged_frames += row.non_converged;
-      report.frames += row.frames;
-      report.solve_seconds += row.seconds;
-      report.rows.push_back(std::move(row));
+      report->max_bone_error_mm = std::max(report->max_bone_error_mm, row.metrics.bone_error_mm[1]);
+      report->contact_rows += row.contact_goal_applies;
+      report->contact_rows_met += row.contact_goal_applies && row.contact_goal_met;
+      report->non_converged_frames += row.non_converged;
+      report->frames += row.frames;
+      report->solve_seconds += row.seconds;
+      report->rows.push_back(std::move(row));
     }
   }
-  report.precision_at_1 = static_cast<double>(hits) / report.rows.size();
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report->precision_at_1 = static_cast<double>(hits) / report->rows.size();
+  report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sim::Status::Ok();
 }
 

@@ -214,8 +214,8 @@ sim::Status validate(const AdaptOptions& o, const Skeleton& s) {
   return sim::Status::Ok();
 }
 
-sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult& out) {
-  out = AdaptResult{};
+sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult* out) {
+  *out = AdaptResult{};
   sim::Status st = validate(m);
   if (!st) return st;
   const Skeleton& sk = m.skeleton;
@@ -262,20 +262,20 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
       num_l += scl[p][b] * med;
       den_l += med;
     }
-    out.size[p] = den_l > 1e-9 ? num_l / den_l : tgt[p]->scale;
-    out.bone_length[p].assign(nf, std::vector<double>(nb));
+    out->size[p] = den_l > 1e-9 ? num_l / den_l : tgt[p]->scale;
+    out->bone_length[p].assign(nf, std::vector<double>(nb));
     for (int f = 0; f < nf; ++f)
       for (int b = 0; b < nb; ++b)
-        out.bone_length[p][f][b] =
+        out->bone_length[p][f][b] =
             scl[p][b] * ((*orig[p])[f][sk.bones[b][1]] - (*orig[p])[f][sk.bones[b][0]]).norm();
   }
-  const double mean_size = 0.5 * (out.size[0] + out.size[1]);
+  const double mean_size = 0.5 * (out->size[0] + out->size[1]);
 
   // Baseline: each person rebuilt along its bones with the scaled bone vectors (about its root).
-  out.baseline = m;
-  out.baseline.source = m.source + " (baseline: scaled about each root)";
+  out->baseline = m;
+  out->baseline.source = m.source + " (baseline: scaled about each root)";
   for (int p = 0; p < 2; ++p) {
-    std::vector<Pose>& g = p ? out.baseline.b : out.baseline.a;
+    std::vector<Pose>& g = p ? out->baseline.b : out->baseline.a;
     for (int f = 0; f < nf; ++f)
       for (int b = 0; b < nb; ++b) {
         const int pa = sk.bones[b][0], ch = sk.bones[b][1];
@@ -300,11 +300,11 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
       for (int f = 0; f < nf; ++f)
         for (const Vec3& v : (*orig[p])[f]) fl = std::min(fl, v.y());
     }
-    out.floor_y[p] = fl;
+    out->floor_y[p] = fl;
   }
   auto root_target = [&](int p, int f) {
     Vec3 r = (*orig[p])[f][0];
-    r.y() = out.floor_y[p] + out.size[p] * (r.y() - out.floor_y[p]);
+    r.y() = out->floor_y[p] + out->size[p] * (r.y() - out->floor_y[p]);
     return r;
   };
 
@@ -328,9 +328,9 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
     }
   };
 
-  out.motion = m;
-  out.motion.source = m.source + " (adapted)";
-  out.iterations.assign(nf, 0);
+  out->motion = m;
+  out->motion.source = m.source + " (adapted)";
+  out->iterations.assign(nf, 0);
   std::vector<std::vector<int>> nbr;  // mesh neighbours per point
   std::vector<Vec3> q, q_mesh;
   Eigen::VectorXd x(6 * nj), x_prev(6 * nj), g(6 * nj), g_prev(6 * nj);
@@ -357,7 +357,7 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
         nbr[e[1]].push_back(e[0]);
       }
       q_mesh = q;
-      ++out.remeshes;
+      ++out->remeshes;
     }
     // Laplacian rows with inverse-distance weights; targets scaled per edge.
     fp.lap_coef.assign(np, {});
@@ -387,7 +387,7 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
         const int j = nbr[i][k];
         const double wk = w[k] / wsum;
         const bool ja = j < npp;
-        const double s = ia == ja ? out.size[ia ? 0 : 1] : mean_size;
+        const double s = ia == ja ? out->size[ia ? 0 : 1] : mean_size;
         delta += wk * s * (q[i] - q[j]);
         add(j, -wi * wk);
       }
@@ -403,11 +403,11 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
         const int i = sk.bones[b][0], j = sk.bones[b][1];
         Vec3 dir = po[j] - po[i];
         dir = dir.norm() > 1e-12 ? Vec3(dir.normalized()) : Vec3(0, 1, 0);
-        fp.dists.push_back({i + off, j + off, out.bone_length[p][f][b], sb, dir});
+        fp.dists.push_back({i + off, j + off, out->bone_length[p][f][b], sb, dir});
       }
       for (const auto& rp : o.rigid_pairs) {
         Vec3 dir = po[rp[1]] - po[rp[0]];
-        const double len = dir.norm() * out.size[p];
+        const double len = dir.norm() * out->size[p];
         dir = dir.norm() > 1e-12 ? Vec3(dir.normalized()) : Vec3(0, 1, 0);
         fp.dists.push_back({rp[0] + off, rp[1] + off, len, sb, dir});
       }
@@ -428,8 +428,8 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
     // Warm start: the previous solution moved like the baseline; frame 0 starts from the
     // baseline with each root at its target height.
     for (int j = 0; j < nj; ++j) {
-      g.segment<3>(3 * j) = out.baseline.a[f][j];
-      g.segment<3>(3 * (nj + j)) = out.baseline.b[f][j];
+      g.segment<3>(3 * j) = out->baseline.a[f][j];
+      g.segment<3>(3 * (nj + j)) = out->baseline.b[f][j];
     }
     if (f == 0) {
       x = g;
@@ -492,13 +492,13 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
         break;
       }
     }
-    out.iterations[f] = it;
-    if (!converged) out.non_converged.push_back(f);
+    out->iterations[f] = it;
+    if (!converged) out->non_converged.push_back(f);
     x_prev = x;
     g_prev = g;
     // Exact bone lengths: each child placed along its solved direction from its placed parent.
     for (int p = 0; p < 2; ++p) {
-      Pose& po = p ? out.motion.b[f] : out.motion.a[f];
+      Pose& po = p ? out->motion.b[f] : out->motion.a[f];
       const int off = p ? nj : 0;
       for (int j = 0; j < nj; ++j) po[j] = x.segment<3>(3 * (off + j));
       for (int b = 0; b < nb; ++b) {
@@ -506,7 +506,7 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
         Vec3 d = x.segment<3>(3 * (off + j)) - x.segment<3>(3 * (off + i));
         if (!(d.norm() > 1e-12)) d = (*orig[p])[f][j] - (*orig[p])[f][i];
         const double n = d.norm();
-        po[j] = po[i] + (n > 1e-12 ? out.bone_length[p][f][b] / n : 0.0) * d;
+        po[j] = po[i] + (n > 1e-12 ? out->bone_length[p][f][b] / n : 0.0) * d;
       }
       for (int j = 0; j < nj; ++j)
         if (!po[j].allFinite())
@@ -514,18 +514,18 @@ sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptR
                                     ": the adapted pose is not finite");
     }
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!out.non_converged.empty()) {
+  out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!out->non_converged.empty()) {
     std::string list;
-    for (size_t k = 0; k < out.non_converged.size() && k < 20; ++k)
-      list += (k ? ", " : "") + std::to_string(out.non_converged[k]);
-    if (out.non_converged.size() > 20)
-      list += ", ... (" + std::to_string(out.non_converged.size()) + " in all)";
-    out.message = m.source + ": " + std::to_string(out.non_converged.size()) + " of " +
-                  std::to_string(nf) + " frames did not converge in " +
-                  std::to_string(o.max_iterations) +
-                  " Gauss-Newton iterations (largest step still >= " + num(o.tolerance) +
-                  " m; the best iterate is kept, bone lengths are exact): frames " + list;
+    for (size_t k = 0; k < out->non_converged.size() && k < 20; ++k)
+      list += (k ? ", " : "") + std::to_string(out->non_converged[k]);
+    if (out->non_converged.size() > 20)
+      list += ", ... (" + std::to_string(out->non_converged.size()) + " in all)";
+    out->message = m.source + ": " + std::to_string(out->non_converged.size()) + " of " +
+                   std::to_string(nf) + " frames did not converge in " +
+                   std::to_string(o.max_iterations) +
+                   " Gauss-Newton iterations (largest step still >= " + num(o.tolerance) +
+                   " m; the best iterate is kept, bone lengths are exact): frames " + list;
   }
   return sim::Status::Ok();
 }

@@ -59,8 +59,8 @@ sim::Status read_file(const std::string& path, std::string& text) {
 }  // namespace
 
 sim::Status parse_butepage_person(std::string_view text, const std::string& name,
-                                  ButepagePerson& out, std::vector<std::string>& warnings) {
-  out = ButepagePerson{};
+                                  ButepagePerson* out, std::vector<std::string>* warnings) {
+  *out = ButepagePerson{};
   std::vector<std::string_view> tok;
   tok.reserve(kFields + 4);
   size_t pos = 0;
@@ -81,10 +81,10 @@ sim::Status parse_butepage_person(std::string_view text, const std::string& name
                                   " fields, expected " + std::to_string(kFields) +
                                   " (dt 8 x1 y1 z1 ... x8 y8 z8); a short line is accepted only at "
                                   "the end of the file (a cut record)");
-      ++out.skipped_lines;
-      warnings.push_back(where(name, line_no) + ": truncated line skipped (" +
-                         std::to_string(tok.size()) + " of " + std::to_string(kFields) +
-                         " fields)");
+      ++out->skipped_lines;
+      warnings->push_back(where(name, line_no) + ": truncated line skipped (" +
+                          std::to_string(tok.size()) + " of " + std::to_string(kFields) +
+                          " fields)");
       continue;
     }
     if (tok.size() > static_cast<size_t>(kFields))
@@ -123,17 +123,17 @@ sim::Status parse_butepage_person(std::string_view text, const std::string& name
         pose[j][c] = v * 1e-3;  // mm -> m
       }
     }
-    out.poses.push_back(std::move(pose));
-    out.dt.push_back(dt);
+    out->poses.push_back(std::move(pose));
+    out->dt.push_back(dt);
   }
-  if (out.poses.empty())
+  if (out->poses.empty())
     return sim::Status::Error(name + ": no complete frame (expected lines `dt 8 x1 y1 z1 ... z8`)");
   return sim::Status::Ok();
 }
 
 sim::Status load_butepage_recording(const std::string& user1, const std::string& user2,
-                                    PairMotion& out, std::vector<std::string>& warnings) {
-  out = PairMotion{};
+                                    PairMotion* out, std::vector<std::string>* warnings) {
+  *out = PairMotion{};
   ButepagePerson p[2];
   const std::string* paths[2] = {&user1, &user2};
   for (int u = 0; u < 2; ++u) {
@@ -142,14 +142,14 @@ sim::Status load_butepage_recording(const std::string& user1, const std::string&
     if (!s)
       return sim::Status::Error(s.message() + " (person " + std::to_string(u + 1) +
                                 " of the recording is missing)");
-    s = parse_butepage_person(text, *paths[u], p[u], warnings);
+    s = parse_butepage_person(text, *paths[u], &p[u], warnings);
     if (!s) return s;
   }
   size_t n = std::min(p[0].poses.size(), p[1].poses.size());
   if (p[0].poses.size() != p[1].poses.size())
-    warnings.push_back(user1 + ": " + std::to_string(p[0].poses.size()) + " frames but " + user2 +
-                       " has " + std::to_string(p[1].poses.size()) + "; truncated both to " +
-                       std::to_string(n));
+    warnings->push_back(user1 + ": " + std::to_string(p[0].poses.size()) + " frames but " + user2 +
+                        " has " + std::to_string(p[1].poses.size()) + "; truncated both to " +
+                        std::to_string(n));
   p[0].poses.resize(n);
   p[1].poses.resize(n);
   std::vector<double> dts;
@@ -161,11 +161,11 @@ sim::Status load_butepage_recording(const std::string& user1, const std::string&
     const double med = dts[dts.size() / 2];
     if (med > 1e-4 && med < 10) fps = 1.0 / med;
   }
-  out.skeleton = butepage_skeleton();
-  out.fps = fps;
-  out.a = std::move(p[0].poses);
-  out.b = std::move(p[1].poses);
-  out.source = user1 + " + " + user2;
+  out->skeleton = butepage_skeleton();
+  out->fps = fps;
+  out->a = std::move(p[0].poses);
+  out->b = std::move(p[1].poses);
+  out->source = user1 + " + " + user2;
   return sim::Status::Ok();
 }
 
@@ -185,8 +185,8 @@ std::string butepage_class_name(char cls) {
 }
 
 sim::Status parse_butepage_annotations(std::string_view text, const std::string& name,
-                                       std::vector<ButepageAnnotation>& out) {
-  out.clear();
+                                       std::vector<ButepageAnnotation>* out) {
+  out->clear();
   std::vector<std::string_view> tok;
   size_t pos = 0;
   int line_no = 0;
@@ -221,22 +221,22 @@ sim::Status parse_butepage_annotations(std::string_view text, const std::string&
     if (a.stop < a.start)
       return sim::Status::Error(where(name, line_no) + ": stop " + std::to_string(a.stop) +
                                 " is before start " + std::to_string(a.start));
-    out.push_back(a);
+    out->push_back(a);
   }
-  if (out.empty()) return sim::Status::Error(name + ": no annotation lines");
+  if (out->empty()) return sim::Status::Error(name + ": no annotation lines");
   return sim::Status::Ok();
 }
 
-sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment>& out,
-                                  std::vector<std::string>& warnings) {
-  out.clear();
+sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment>* out,
+                                  std::vector<std::string>* warnings) {
+  out->clear();
   namespace fs = std::filesystem;
   const std::string ann_path = (fs::path(dir) / "annotation.txt").string();
   std::string text;
   sim::Status s = read_file(ann_path, text);
   if (!s) return sim::Status::Error(s.message() + " (a Butepage directory needs annotation.txt)");
   std::vector<ButepageAnnotation> anns;
-  s = parse_butepage_annotations(text, ann_path, anns);
+  s = parse_butepage_annotations(text, ann_path, &anns);
   if (!s) return s;
   std::map<std::string, PairMotion> cache;
   for (const ButepageAnnotation& a : anns) {
@@ -246,7 +246,7 @@ sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSe
     if (it == cache.end()) {
       PairMotion m;
       const std::string base = (fs::path(dir) / rec_id).string();
-      s = load_butepage_recording(base + "_user_1.txt", base + "_user_2.txt", m, warnings);
+      s = load_butepage_recording(base + "_user_1.txt", base + "_user_2.txt", &m, warnings);
       if (!s)
         return sim::Status::Error(s.message() + " (needed by " + ann_path + ":" +
                                   std::to_string(a.line) + ")");
@@ -259,9 +259,9 @@ sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSe
                                 std::to_string(a.start) + " is beyond " + rec_id + " (" +
                                 std::to_string(m.frames()) + " frames)");
     if (stop >= m.frames()) {
-      warnings.push_back(ann_path + ":" + std::to_string(a.line) + ": stop " +
-                         std::to_string(stop) + " clamped to the last frame " +
-                         std::to_string(m.frames() - 1) + " of " + rec_id);
+      warnings->push_back(ann_path + ":" + std::to_string(a.line) + ": stop " +
+                          std::to_string(stop) + " clamped to the last frame " +
+                          std::to_string(m.frames() - 1) + " of " + rec_id);
       stop = m.frames() - 1;
     }
     ButepageSegment seg;
@@ -269,7 +269,7 @@ sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSe
     seg.id = rec_id;
     seg.motion = slice(m, a.start, stop + 1);
     seg.motion.source = rec_id + " [" + std::to_string(a.start) + "," + std::to_string(stop) + "]";
-    out.push_back(std::move(seg));
+    out->push_back(std::move(seg));
   }
   return sim::Status::Ok();
 }

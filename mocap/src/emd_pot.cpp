@@ -52,9 +52,9 @@ bool pot_available() {
 }
 
 sim::Status run_pot(const std::string& script, const std::vector<EmdProblem>& problems, int repeat,
-                    std::vector<double>& values, std::vector<double>& seconds) {
-  values.clear();
-  seconds.clear();
+                    std::vector<double>* values, std::vector<double>* seconds) {
+  values->clear();
+  seconds->clear();
   if (script.empty())
     return sim::Status::Error("bench/emd_pot.py not found (run from the source tree)");
   const auto tmp = std::filesystem::temp_directory_path() /
@@ -89,9 +89,9 @@ sim::Status run_pot(const std::string& script, const std::vector<EmdProblem>& pr
                               " (needs /usr/bin/python3 with python3-pot)");
   std::istringstream in(text);
   double v, t;
-  while (in >> v >> t) values.push_back(v), seconds.push_back(t);
-  if (values.size() != problems.size())
-    return sim::Status::Error("POT reference printed " + std::to_string(values.size()) +
+  while (in >> v >> t) values->push_back(v), seconds->push_back(t);
+  if (values->size() != problems.size())
+    return sim::Status::Error("POT reference printed " + std::to_string(values->size()) +
                               " values for " + std::to_string(problems.size()) + " problems");
   return sim::Status::Ok();
 }

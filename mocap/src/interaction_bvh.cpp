@@ -158,8 +158,8 @@ std::vector<Pose> resample_poses(const std::vector<Pose>& in, double from, doubl
 }  // namespace
 
 sim::Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
-                              const std::string& name_a, const std::string& name_b, Skeleton& out,
-                              std::vector<int>& joints_a, std::vector<int>& joints_b) {
+                              const std::string& name_a, const std::string& name_b, Skeleton* out,
+                              std::vector<int>* joints_a, std::vector<int>* joints_b) {
   const auto& table = role_table();
   const std::vector<int> ra = find_roles(a), rb = find_roles(b);
   for (size_t r = 0; r < table.size(); ++r) {
@@ -173,64 +173,65 @@ sim::Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b
   }
   // Roles found in both files; a parent that is missing is replaced by its nearest kept
   // ancestor so the bones stay connected.
-  out = Skeleton{};
-  out.name = "bvh_pair";
-  joints_a.clear();
-  joints_b.clear();
+  *out = Skeleton{};
+  out->name = "bvh_pair";
+  joints_a->clear();
+  joints_b->clear();
   std::vector<int> index(table.size(), -1);
   for (size_t r = 0; r < table.size(); ++r) {
     if (ra[r] < 0 || rb[r] < 0) continue;
-    index[r] = static_cast<int>(out.joints.size());
-    out.joints.push_back(table[r].name);
-    out.part.push_back(table[r].part);
-    joints_a.push_back(ra[r]);
-    joints_b.push_back(rb[r]);
+    index[r] = static_cast<int>(out->joints.size());
+    out->joints.push_back(table[r].name);
+    out->part.push_back(table[r].part);
+    joints_a->push_back(ra[r]);
+    joints_b->push_back(rb[r]);
     int p = table[r].parent;
     while (p >= 0 && index[p] < 0) p = table[p].parent;
-    if (p >= 0) out.bones.push_back({index[p], index[r]});
+    if (p >= 0) out->bones.push_back({index[p], index[r]});
   }
   return sim::Status::Ok();
 }
 
-sim::Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion& out,
-                          std::vector<std::string>& warnings) {
+sim::Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion* out,
+                          std::vector<std::string>* warnings) {
   if (a.num_frames < 1) return sim::Status::Error(a.source + ": no frames");
   if (b.num_frames < 1) return sim::Status::Error(b.source + ": no frames");
   if (!(a.frame_time > 0) || !(b.frame_time > 0))
     return sim::Status::Error((a.frame_time > 0 ? b.source : a.source) +
                               ": frame time must be > 0");
   std::vector<int> ja, jb;
-  out = PairMotion{};
+  *out = PairMotion{};
   sim::Status s =
-      bvh_pair_skeleton(a.skeleton, b.skeleton, a.source, b.source, out.skeleton, ja, jb);
+      bvh_pair_skeleton(a.skeleton, b.skeleton, a.source, b.source, &out->skeleton, &ja, &jb);
   if (!s) return s;
-  out.fps = a.fps();
-  out.source = a.source + " + " + b.source;
-  out.a = role_poses(a, ja);
+  out->fps = a.fps();
+  out->source = a.source + " + " + b.source;
+  out->a = role_poses(a, ja);
   std::vector<Pose> pb = role_poses(b, jb);
   if (std::abs(a.fps() - b.fps()) > 1e-6 * a.fps()) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "%.4g Hz resampled to %.4g Hz (the first person's rate)",
                   b.fps(), a.fps());
-    warnings.push_back(b.source + ": " + buf);
-    pb = resample_poses(pb, b.fps(), a.fps(), out.a.size());
+    warnings->push_back(b.source + ": " + buf);
+    pb = resample_poses(pb, b.fps(), a.fps(), out->a.size());
   }
-  out.b = std::move(pb);
-  if (out.a.size() != out.b.size()) {
-    const size_t n = std::min(out.a.size(), out.b.size());
-    warnings.push_back(out.source + ": " + std::to_string(out.a.size()) + " vs " +
-                       std::to_string(out.b.size()) + " frames; truncated to " + std::to_string(n));
-    out.a.resize(n);
-    out.b.resize(n);
+  out->b = std::move(pb);
+  if (out->a.size() != out->b.size()) {
+    const size_t n = std::min(out->a.size(), out->b.size());
+    warnings->push_back(out->source + ": " + std::to_string(out->a.size()) + " vs " +
+                        std::to_string(out->b.size()) + " frames; truncated to " +
+                        std::to_string(n));
+    out->a.resize(n);
+    out->b.resize(n);
   }
   // (the BVH loader's warnings already name the file)
-  warnings.insert(warnings.end(), a.warnings.begin(), a.warnings.end());
-  warnings.insert(warnings.end(), b.warnings.begin(), b.warnings.end());
-  return validate(out);
+  warnings->insert(warnings->end(), a.warnings.begin(), a.warnings.end());
+  warnings->insert(warnings->end(), b.warnings.begin(), b.warnings.end());
+  return validate(*out);
 }
 
-sim::Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion& out,
-                          std::vector<std::string>& warnings) {
+sim::Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion* out,
+                          std::vector<std::string>* warnings) {
   mocap::Motion a, b;
   sim::Status s = load_bvh(path_a, &a);
   if (!s) return s;

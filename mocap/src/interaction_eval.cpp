@@ -96,9 +96,9 @@ Clip segment_clip(const ButepageSegment& s, const ClipOptions& o, int threads) {
 
 sim::Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
                                const std::vector<ButepageSegment>* queries, const EvalOptions& o,
-                               EvalReport& report) {
+                               EvalReport* report) {
   const auto t0 = std::chrono::steady_clock::now();
-  report = EvalReport{};
+  *report = EvalReport{};
   if (db.size() < 2 && !queries) return sim::Status::Error("need at least 2 annotated segments");
   const bool loo = queries == nullptr;
   const std::vector<ButepageSegment>& qs = loo ? db : *queries;
@@ -130,9 +130,9 @@ sim::Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
   const std::vector<PreparedClip>& qp = loo ? dprep : qprep;
 
   for (const auto& s : db)
-    report.db_ids.push_back(s.id), report.db_labels.push_back(s.ann.class_name);
+    report->db_ids.push_back(s.id), report->db_labels.push_back(s.ann.class_name);
   for (const auto& s : qs)
-    report.query_ids.push_back(s.id), report.query_labels.push_back(s.ann.class_name);
+    report->query_ids.push_back(s.id), report->query_labels.push_back(s.ann.class_name);
   std::vector<int> self(nq, -1);
   if (loo) std::iota(self.begin(), self.end(), 0);
 
@@ -159,11 +159,11 @@ sim::Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
     });
     return D;
   };
-  report.distances = run("interaction-mesh EMD", [&](int q, int d) {
+  report->distances = run("interaction-mesh EMD", [&](int q, int d) {
     return clip_distance(qc[q], qp[q], dclips[d], dprep[d], o.distance);
   });
-  report.ours = score_retrieval(report.distances, report.query_labels, report.db_labels, self);
-  report.ours.name = "interaction_mesh_emd";
+  report->ours = score_retrieval(report->distances, report->query_labels, report->db_labels, self);
+  report->ours.name = "interaction_mesh_emd";
   if (o.baselines) {
     using FeatFn = std::vector<Eigen::VectorXd> (*)(const PairMotion&);
     const std::pair<const char*, FeatFn> bl[2] = {
@@ -178,12 +178,12 @@ sim::Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
       }
       const auto& fqq = loo ? fd : fq;
       auto D = run(name, [&](int q, int d) { return feature_dtw(fqq[q], fd[d], o.distance.dtw); });
-      RetrievalScores s = score_retrieval(D, report.query_labels, report.db_labels, self);
+      RetrievalScores s = score_retrieval(D, report->query_labels, report->db_labels, self);
       s.name = name;
-      report.baselines.push_back(s);
+      report->baselines.push_back(s);
     }
   }
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sim::Status::Ok();
 }
 

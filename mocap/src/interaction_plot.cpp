@@ -48,7 +48,7 @@ sim::Status write_breakdown_png(const std::string& path, const PairMotion& m, in
   if (frame < 0 || frame >= m.frames())
     return sim::Status::Error("breakdown figure: frame " + std::to_string(frame) + " out of range");
   Pose ca, cb;
-  canonical_frame(m.a[frame], m.b[frame], ca, cb);
+  canonical_frame(m.a[frame], m.b[frame], &ca, &cb);
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   cairo_t* cr = cairo_create(surf);
   cairo_set_source_rgb(cr, 1, 1, 1);

@@ -10,7 +10,7 @@
 
 namespace mocap::interaction {
 
-void canonical_frame(const Pose& a, const Pose& b, Pose& ca, Pose& cb) {
+void canonical_frame(const Pose& a, const Pose& b, Pose* ca, Pose* cb) {
   Vec3 centre = Vec3::Zero(), ma = Vec3::Zero(), mb = Vec3::Zero();
   for (const Vec3& p : a) ma += p;
   for (const Vec3& p : b) mb += p;
@@ -28,20 +28,20 @@ void canonical_frame(const Pose& a, const Pose& b, Pose& ca, Pose& cb) {
     const Vec3 q = p - centre;
     return Vec3(c * q.x() + s * q.z(), q.y(), -s * q.x() + c * q.z());
   };
-  ca.resize(a.size());
-  cb.resize(b.size());
-  for (size_t i = 0; i < a.size(); ++i) ca[i] = tf(a[i]);
-  for (size_t i = 0; i < b.size(); ++i) cb[i] = tf(b[i]);
+  ca->resize(a.size());
+  cb->resize(b.size());
+  for (size_t i = 0; i < a.size(); ++i) (*ca)[i] = tf(a[i]);
+  for (size_t i = 0; i < b.size(); ++i) (*cb)[i] = tf(b[i]);
 }
 
-void sample_points(const Pose& p, const Skeleton& s, const MeshOptions& o, std::vector<Vec3>& pts,
-                   std::vector<BodyPart>& parts) {
+void sample_points(const Pose& p, const Skeleton& s, const MeshOptions& o, std::vector<Vec3>* pts,
+                   std::vector<BodyPart>* parts) {
   assert(p.size() == s.joints.size() && "pose size must match the skeleton's joint count");
-  pts.clear();
-  parts.clear();
+  pts->clear();
+  parts->clear();
   for (size_t j = 0; j < p.size(); ++j) {
-    pts.push_back(p[j]);
-    parts.push_back(s.part[j]);
+    pts->push_back(p[j]);
+    parts->push_back(s.part[j]);
   }
   const int k = std::clamp(o.samples_per_bone, 0, 16);
   for (size_t bi = 0; bi < s.bones.size(); ++bi) {
@@ -49,8 +49,8 @@ void sample_points(const Pose& p, const Skeleton& s, const MeshOptions& o, std::
     const Vec3& p1 = p[s.bones[bi][1]];
     for (int i = 1; i <= k; ++i) {
       const double t = static_cast<double>(i) / (k + 1);
-      pts.push_back((1 - t) * p0 + t * p1);
-      parts.push_back(s.bone_part(static_cast<int>(bi)));
+      pts->push_back((1 - t) * p0 + t * p1);
+      parts->push_back(s.bone_part(static_cast<int>(bi)));
     }
   }
 }
@@ -59,11 +59,11 @@ FrameMesh build_frame_mesh(const Pose& a, const Pose& b, const Skeleton& s, cons
   FrameMesh mesh;
   if (a.empty() || b.empty()) return mesh;
   Pose ca, cb;
-  canonical_frame(a, b, ca, cb);
+  canonical_frame(a, b, &ca, &cb);
   std::vector<Vec3> pa, pb;
   std::vector<BodyPart> la, lb;
-  sample_points(ca, s, o, pa, la);
-  sample_points(cb, s, o, pb, lb);
+  sample_points(ca, s, o, &pa, &la);
+  sample_points(cb, s, o, &pb, &lb);
   const int na = static_cast<int>(pa.size());
   std::vector<Vec3> all = pa;
   all.insert(all.end(), pb.begin(), pb.end());

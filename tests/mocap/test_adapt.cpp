@@ -99,7 +99,7 @@ TEST_CASE(
     mi::AdaptOptions o;
     o.a.scale = scale;
     mi::AdaptResult r;
-    REQUIRE(mi::adapt_interaction(m, o, r));
+    REQUIRE(mi::adapt_interaction(m, o, &r));
     CHECK(r.non_converged.empty());
     REQUIRE(all_finite(r.motion));
     CHECK(max_bone_error(m, r) < 1e-9);
@@ -123,7 +123,7 @@ TEST_CASE("Adaptation: scale 1 leaves the motion as it was, and the output is sm
   const mi::PairMotion m = handshake();
   mi::AdaptOptions o;
   mi::AdaptResult r;
-  REQUIRE(mi::adapt_interaction(m, o, r));
+  REQUIRE(mi::adapt_interaction(m, o, &r));
   double dev = 0;
   for (int f = 0; f < m.frames(); ++f)
     for (int j = 0; j < 8; ++j) {
@@ -132,7 +132,7 @@ TEST_CASE("Adaptation: scale 1 leaves the motion as it was, and the output is sm
     }
   CHECK(dev < 1e-4);
   o.a.scale = 0.8;
-  REQUIRE(mi::adapt_interaction(m, o, r));
+  REQUIRE(mi::adapt_interaction(m, o, &r));
   const mi::AdaptMetrics mt = mi::adapt_metrics(m, r, o);
   // Jerk of the adapted motion stays of the order of the original's (no frame-to-frame noise).
   CHECK(mt.jerk[2] < 2 * mt.jerk[0] + 1.0);
@@ -146,7 +146,7 @@ TEST_CASE("Adaptation: a per-bone scale changes only that bone's length", "[adap
   o.b.bone_scale.assign(m.skeleton.bones.size(), 1.0);
   o.b.bone_scale[5] = 1.3;  // right forearm (elbow - hand)
   mi::AdaptResult r;
-  REQUIRE(mi::adapt_interaction(m, o, r));
+  REQUIRE(mi::adapt_interaction(m, o, &r));
   for (int f = 0; f < m.frames(); ++f) {
     const double orig = (m.b[f][6] - m.b[f][4]).norm();
     CHECK((r.motion.b[f][6] - r.motion.b[f][4]).norm() == Approx(1.3 * orig).margin(1e-9));
@@ -161,25 +161,25 @@ TEST_CASE("Adaptation: bad scales and options are rejected with the field and ra
     mi::AdaptOptions o;
     o.b.scale = bad;
     mi::AdaptResult r;
-    const sim::Status s = mi::adapt_interaction(m, o, r);
+    const sim::Status s = mi::adapt_interaction(m, o, &r);
     REQUIRE_FALSE(s);
     CHECK_THAT(s.message(), Catch::Contains("person B scale") && Catch::Contains("(0, 5]"));
   }
   mi::AdaptOptions o;
   o.a.bone_scale = {1.0, 1.0};
   mi::AdaptResult r;
-  sim::Status s = mi::adapt_interaction(m, o, r);
+  sim::Status s = mi::adapt_interaction(m, o, &r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("2 bone scales") && Catch::Contains("7 bones"));
   o = {};
   o.a.bone_scale.assign(7, 1.0);
   o.a.bone_scale[3] = 6;
-  s = mi::adapt_interaction(m, o, r);
+  s = mi::adapt_interaction(m, o, &r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("r_shoulder-r_elbow"));
   o = {};
   o.tolerance = 0;
-  s = mi::adapt_interaction(m, o, r);
+  s = mi::adapt_interaction(m, o, &r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("tolerance"));
 }
@@ -188,17 +188,17 @@ TEST_CASE("Adaptation: mismatched people and broken skeletons are named", "[adap
   mi::PairMotion m = handshake(10);
   m.b.pop_back();
   mi::AdaptResult r;
-  sim::Status s = mi::adapt_interaction(m, {}, r);
+  sim::Status s = mi::adapt_interaction(m, {}, &r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("person A has 10 frames, person B 9"));
   m = handshake(10);
   m.a[4][6].x() = std::nan("");
-  s = mi::adapt_interaction(m, {}, r);
+  s = mi::adapt_interaction(m, {}, &r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("frame 4") && Catch::Contains("r_hand"));
   m = handshake(10);
   m.skeleton.bones.erase(m.skeleton.bones.begin() + 1);  // torso - r_shoulder: arm detached
-  s = mi::adapt_interaction(m, {}, r);
+  s = mi::adapt_interaction(m, {}, &r);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("tree rooted at joint 0"));
 }
@@ -210,7 +210,7 @@ TEST_CASE("Adaptation: frames that do not converge are named, output stays finit
   o.max_iterations = 1;
   o.tolerance = 1e-12;
   mi::AdaptResult r;
-  REQUIRE(mi::adapt_interaction(m, o, r));
+  REQUIRE(mi::adapt_interaction(m, o, &r));
   REQUIRE_FALSE(r.non_converged.empty());
   CHECK(r.non_converged[0] == 0);
   CHECK_THAT(r.message, Catch::Contains("did not converge") && Catch::Contains("frames 0"));
@@ -224,23 +224,23 @@ TEST_CASE("Adaptation: BVH pairs with different rates or lengths, or no head, ar
   boxing_pair(a, b);
   mi::BvhPairInput in;
   std::vector<std::string> w;
-  REQUIRE(mi::bvh_pair_for_adapt(a, b, in, w));
+  REQUIRE(mi::bvh_pair_for_adapt(a, b, &in, &w));
   CHECK(in.pair.skeleton.joints.size() == 16);
   mocap::Motion c = b;
   c.frame_time = 1.0 / 60;
-  sim::Status s = mi::bvh_pair_for_adapt(a, c, in, w);
+  sim::Status s = mi::bvh_pair_for_adapt(a, c, &in, &w);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("frame rates differ") && Catch::Contains("60 Hz"));
   c = b;
   c.num_frames -= 5;
   c.values.resize(static_cast<size_t>(c.num_frames) * c.skeleton.num_channels);
-  s = mi::bvh_pair_for_adapt(a, c, in, w);
+  s = mi::bvh_pair_for_adapt(a, c, &in, &w);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("frame counts differ"));
   c = b;
   for (auto& j : c.skeleton.joints)
     if (j.name == "Head") j.name = "Skull";
-  s = mi::bvh_pair_for_adapt(a, c, in, w);
+  s = mi::bvh_pair_for_adapt(a, c, &in, &w);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("synthetic_b.bvh") && Catch::Contains("head"));
 }
@@ -253,13 +253,13 @@ TEST_CASE(
   boxing_pair(a, b);
   mi::BvhPairInput in;
   std::vector<std::string> w;
-  REQUIRE(mi::bvh_pair_for_adapt(a, b, in, w));
+  REQUIRE(mi::bvh_pair_for_adapt(a, b, &in, &w));
   mi::AdaptOptions o;
   o.a.scale = 0.8;
   o.rigid_pairs = mi::bvh_rigid_pairs(in.a.skeleton, in.pair.skeleton, in.joints_a);
   CHECK_FALSE(o.rigid_pairs.empty());  // the two hips hang off the pelvis
   mi::AdaptResult r;
-  REQUIRE(mi::adapt_interaction(in.pair, o, r));
+  REQUIRE(mi::adapt_interaction(in.pair, o, &r));
   CHECK(r.non_converged.empty());
   for (int who = 0; who < 2; ++who) {
     const mocap::Motion& src = who ? in.b : in.a;
@@ -267,7 +267,7 @@ TEST_CASE(
     mocap::Motion out;
     double err = 1;
     REQUIRE(mi::adapted_bvh(src, in.pair.skeleton, who ? in.joints_b : in.joints_a,
-                            who ? r.motion.b : r.motion.a, scales, out, &err));
+                            who ? r.motion.b : r.motion.a, scales, &out, &err));
     // The BVH is stiffer than the solved points (fixed offsets round the CMU clavicles, whose
     // joints are not solved for): the shoulders follow within centimetres, the rest closer.
     INFO("person " << who << ": largest joint error " << err * 1000 << " mm");
@@ -309,17 +309,17 @@ TEST_CASE("Adaptation: a target skeleton gives person A its bone lengths", "[ada
   boxing_pair(a, b);
   mi::BvhPairInput in;
   std::vector<std::string> w;
-  REQUIRE(mi::bvh_pair_for_adapt(a, b, in, w));
+  REQUIRE(mi::bvh_pair_for_adapt(a, b, &in, &w));
   mocap::Motion target = a;
   target.source = "target.bvh";
   for (auto& j : target.skeleton.joints) j.offset *= 1.15;
   std::vector<double> scales;
-  REQUIRE(mi::target_skeleton_scales(in, false, target, scales));
+  REQUIRE(mi::target_skeleton_scales(in, false, target, &scales));
   REQUIRE(scales.size() == in.pair.skeleton.bones.size());
   for (double s : scales) CHECK(s == Approx(1.15).epsilon(0.02));
   for (auto& j : target.skeleton.joints)
     if (j.name == "LeftHand") j.name = "LeftPaw";
-  const sim::Status s = mi::target_skeleton_scales(in, false, target, scales);
+  const sim::Status s = mi::target_skeleton_scales(in, false, target, &scales);
   REQUIRE_FALSE(s);
   CHECK_THAT(s.message(), Catch::Contains("target.bvh") && Catch::Contains("left_hand"));
 }
@@ -331,11 +331,11 @@ TEST_CASE("Real data: adapted two-person recordings keep contacts, bone lengths 
   REQUIRE_REAL_FILE(dir + "/annotation.txt");
   std::vector<mi::ButepageSegment> segs;
   std::vector<std::string> w;
-  REQUIRE(mi::load_butepage_dataset(dir, segs, w));
+  REQUIRE(mi::load_butepage_dataset(dir, &segs, &w));
   REQUIRE(segs.size() == 24);
   mi::AdaptEvalOptions o;
   mi::AdaptEvalReport rep;
-  REQUIRE(mi::evaluate_adaptation(segs, o, rep));
+  REQUIRE(mi::evaluate_adaptation(segs, o, &rep));
   REQUIRE(rep.rows.size() == 72);
   for (const auto& r : rep.rows) {
     INFO(r.id << " x" << r.scale << ": worst critical-pair error baseline "

@@ -101,7 +101,7 @@ TEST_CASE("EMD is symmetric and matches POT's ot.emd2 and LEMON to 1e-9 relative
     return;
   }
   std::vector<double> ref, secs;
-  auto s = mi::run_pot(mi::find_emd_pot_script(CROWDCTL_SOURCE_DIR), probs, 1, ref, secs);
+  auto s = mi::run_pot(mi::find_emd_pot_script(CROWDCTL_SOURCE_DIR), probs, 1, &ref, &secs);
   INFO(s.message());
   REQUIRE(s);
   double worst = 0;

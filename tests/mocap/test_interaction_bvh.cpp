@@ -74,7 +74,7 @@ mi::PairMotion pair(const std::string& ta, const std::string& tb, std::vector<st
   REQUIRE(mocap::parse_bvh(ta, &a, {}, "a.bvh"));
   REQUIRE(mocap::parse_bvh(tb, &b, {}, "b.bvh"));
   mi::PairMotion m;
-  const auto s = mi::pair_from_bvh(a, b, m, w);
+  const auto s = mi::pair_from_bvh(a, b, &m, &w);
   INFO(s.message());
   REQUIRE(s);
   return m;
@@ -130,12 +130,12 @@ TEST_CASE("BVH pairs reject a person without a head, naming the file and the nam
   REQUIRE(mocap::parse_bvh(small_bvh(5, 30, 0, 1, 0, false), &b, {}, "nohead.bvh"));
   mi::PairMotion m;
   std::vector<std::string> w;
-  const auto s = mi::pair_from_bvh(a, b, m, w);
+  const auto s = mi::pair_from_bvh(a, b, &m, &w);
   REQUIRE_FALSE(s);
   CHECK(s.message().find("nohead.bvh") != std::string::npos);
   CHECK(s.message().find("head") != std::string::npos);
   // A missing file and a NaN value are the BVH loader's errors, naming the file.
-  CHECK(mi::load_bvh_pair("/nonexistent/a.bvh", "/nonexistent/b.bvh", m, w)
+  CHECK(mi::load_bvh_pair("/nonexistent/a.bvh", "/nonexistent/b.bvh", &m, &w)
             .message()
             .find("/nonexistent/a.bvh") != std::string::npos);
   std::string bad = small_bvh(3, 30, 0, 1, 0);
@@ -182,7 +182,7 @@ TEST_CASE("Real data: two boxing BVH files (different rates and skeletons) as a 
   std::vector<std::string> w;
   const auto s =
       mi::load_bvh_pair(root + "/boxing/assimp_boxing_toes/Boxing_Toes.bvh",
-                        root + "/boxing/bandai_namco_ds1/dataset-1_punch_normal_001.bvh", m, w);
+                        root + "/boxing/bandai_namco_ds1/dataset-1_punch_normal_001.bvh", &m, &w);
   INFO(s.message());
   REQUIRE(s);
   CHECK(m.skeleton.joints.size() == 16);

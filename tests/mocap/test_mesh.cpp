@@ -96,7 +96,7 @@ TEST_CASE("Points are sampled along bones with their body parts", "[mesh]") {
   std::vector<mi::BodyPart> parts;
   mi::MeshOptions o;
   o.samples_per_bone = 2;
-  mi::sample_points(p, sk, o, pts, parts);
+  mi::sample_points(p, sk, o, &pts, &parts);
   CHECK(pts.size() == 8 + 2 * sk.bones.size());
   // Bone 5 is r_elbow -> r_hand; its samples are at 1/3 and 2/3 and labelled right hand.
   CHECK(pts[8 + 2 * 5].x() == Approx(1.0 / 3));

@@ -13,7 +13,7 @@ TEST_CASE("Real data: interaction-mesh EMD retrieval leads the baselines on mAP"
   REQUIRE_REAL_DATA(root);
   std::vector<mi::ButepageSegment> segs;
   std::vector<std::string> w;
-  auto s = mi::load_butepage_dataset(root + "/interaction/butepage_hh", segs, w);
+  auto s = mi::load_butepage_dataset(root + "/interaction/butepage_hh", &segs, &w);
   INFO(s.message());
   REQUIRE(s);
   REQUIRE(segs.size() == 24);
@@ -21,7 +21,7 @@ TEST_CASE("Real data: interaction-mesh EMD retrieval leads the baselines on mAP"
   o.clip.fps = 3.0;  // key frames every 1/3 s: the default of `crowdctl interaction eval`
   o.progress = false;
   mi::EvalReport r;
-  s = mi::evaluate_retrieval(segs, nullptr, o, r);
+  s = mi::evaluate_retrieval(segs, nullptr, o, &r);
   INFO(s.message());
   REQUIRE(s);
   std::printf(

@@ -81,7 +81,7 @@ std::vector<mi::PairMotion> real_recordings(const std::string& dir) {
                                  std::to_string(rec) + "_user_";
         mi::PairMotion m;
         std::vector<std::string> w;
-        if (!mi::load_butepage_recording(base + "1.txt", base + "2.txt", m, w)) continue;
+        if (!mi::load_butepage_recording(base + "1.txt", base + "2.txt", &m, &w)) continue;
         if (m.frames() < 30) continue;  // too short to make windows from (none in butepage_hh)
         m.source = cls;
         out.push_back(std::move(m));
@@ -156,7 +156,7 @@ nlohmann::json emd_section(bool json, const std::vector<mi::EmdProblem>& probs,
   }
   std::vector<double> ref, ref_t;
   const std::string script = mi::find_emd_pot_script();
-  sim::Status s = mi::run_pot(script, probs, 5, ref, ref_t);
+  sim::Status s = mi::run_pot(script, probs, 5, &ref, &ref_t);
   if (s) {
     for (double t : ref_t) pot_sum += t;
     for (size_t k = 0; k < probs.size(); ++k)
@@ -221,7 +221,7 @@ nlohmann::json adapt_section(bool json) {
   b.source = "synthetic_b";
   mi::BvhPairInput in;
   std::vector<std::string> warnings;
-  sim::Status s = mi::bvh_pair_for_adapt(a, b, in, warnings);
+  sim::Status s = mi::bvh_pair_for_adapt(a, b, &in, &warnings);
   if (!s) {
     std::cerr << "bench interaction: adapt: " << s.message() << "\n";
     return {{"error", s.message()}};
@@ -233,7 +233,7 @@ nlohmann::json adapt_section(bool json) {
   double best = 1e9, best_cpu = 1e9, iters = 0;
   for (int rep = 0; rep < 3; ++rep) {
     const std::clock_t c0 = std::clock();
-    s = mi::adapt_interaction(in.pair, o, r);
+    s = mi::adapt_interaction(in.pair, o, &r);
     const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     if (!s) return {{"error", s.message()}};
     best = std::min(best, r.seconds);
@@ -278,7 +278,7 @@ int run_bench(bool json, int problems, int clips, int frames, int threads) {
   if (!root.empty()) {
     std::vector<mi::ButepageSegment> segs;
     std::vector<std::string> w;
-    if (mi::load_butepage_dataset(root + "/interaction/butepage_hh", segs, w)) {
+    if (mi::load_butepage_dataset(root + "/interaction/butepage_hh", &segs, &w)) {
       mi::ClipOptions co;
       mi::ClipDistanceOptions cd;
       const mi::Clip a = mi::segment_clip(segs[0], co), b = mi::segment_clip(segs[8], co);

@@ -102,7 +102,7 @@ bool load(const std::string& dir, std::vector<mi::ButepageSegment>& segs, bool v
     return false;
   }
   std::vector<std::string> warnings;
-  sim::Status s = mi::load_butepage_dataset(dir, segs, warnings);
+  sim::Status s = mi::load_butepage_dataset(dir, &segs, &warnings);
   for (const auto& w : warnings)
     if (verbose) std::cerr << "warning: " << w << "\n";
   if (!s) {
@@ -138,7 +138,7 @@ bool bvh_clip(const std::vector<std::string>& files, const mi::ClipOptions& co, 
   }
   mi::PairMotion m;
   std::vector<std::string> warnings;
-  sim::Status s = mi::load_bvh_pair(files[0], files[1], m, warnings);
+  sim::Status s = mi::load_bvh_pair(files[0], files[1], &m, &warnings);
   for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
   if (!s) {
     std::cerr << "crowdctl interaction: " << s.message() << "\n";
@@ -160,7 +160,7 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
   if (!load(data_dir(c), db)) return 1;
   if (!queries.empty() && !load(queries, qs)) return 1;
   mi::EvalReport r;
-  sim::Status s = mi::evaluate_retrieval(db, queries.empty() ? nullptr : &qs, eo, r);
+  sim::Status s = mi::evaluate_retrieval(db, queries.empty() ? nullptr : &qs, eo, &r);
   if (!s) {
     std::cerr << "crowdctl interaction eval: " << s.message() << "\n";
     return 1;
@@ -374,7 +374,7 @@ int run_find(const Common& c, const std::string& qid, const std::vector<std::str
     mi::PairMotion m;
     std::vector<std::string> w;
     sim::Status s = mi::load_butepage_recording(dir + "/" + rec + "_user_1.txt",
-                                                dir + "/" + rec + "_user_2.txt", m, w);
+                                                dir + "/" + rec + "_user_2.txt", &m, &w);
     if (!s) {
       std::cerr << "crowdctl interaction find: " << s.message() << "\n";
       return 1;

@@ -90,7 +90,7 @@ int run_adapt(const AdaptArgs& a) {
   std::string name;
   std::vector<std::string> warnings;
   if (!a.bvh.empty()) {
-    sim::Status s = mi::load_bvh_pair_for_adapt(a.bvh[0], a.bvh[1], in, warnings);
+    sim::Status s = mi::load_bvh_pair_for_adapt(a.bvh[0], a.bvh[1], &in, &warnings);
     for (const auto& w : warnings) std::cerr << "warning: " << w << "\n";
     if (!s) return fail(s.message());
     for (int who = 0; who < 2; ++who) {
@@ -99,7 +99,7 @@ int run_adapt(const AdaptArgs& a) {
       mocap::Motion t;
       s = mocap::load_bvh(file, &t);
       if (!s) return fail(s.message());
-      s = mi::target_skeleton_scales(in, who == 1, t, who ? ao.b.bone_scale : ao.a.bone_scale);
+      s = mi::target_skeleton_scales(in, who == 1, t, who ? &ao.b.bone_scale : &ao.a.bone_scale);
       if (!s) return fail(s.message());
     }
     ao.rigid_pairs = mi::bvh_rigid_pairs(in.a.skeleton, in.pair.skeleton, in.joints_a);
@@ -117,7 +117,7 @@ int run_adapt(const AdaptArgs& a) {
     }
     if (dir.empty()) return fail("no data directory (pass --data DIR or set CROWDCTL_REAL_DATA)");
     std::vector<mi::ButepageSegment> segs;
-    sim::Status s = mi::load_butepage_dataset(dir, segs, warnings);
+    sim::Status s = mi::load_butepage_dataset(dir, &segs, &warnings);
     if (!s) return fail(s.message());
     int idx = -1;
     for (size_t i = 0; i < segs.size(); ++i)
@@ -134,7 +134,7 @@ int run_adapt(const AdaptArgs& a) {
   sim::Status s = mi::validate(ao, motion.skeleton);
   if (!s) return fail(s.message());
   mi::AdaptResult r;
-  s = mi::adapt_interaction(motion, ao, r);
+  s = mi::adapt_interaction(motion, ao, &r);
   if (!s) return fail(s.message());
   if (!r.message.empty()) std::cerr << "warning: " << r.message << "\n";
   const mi::AdaptMetrics mt = mi::adapt_metrics(motion, r, ao);
@@ -153,7 +153,7 @@ int run_adapt(const AdaptArgs& a) {
       mocap::Motion bm;
       double err = 0;
       s = mi::adapted_bvh(src, motion.skeleton, who ? in.joints_b : in.joints_a,
-                          who ? r.motion.b : r.motion.a, scales, bm, &err);
+                          who ? r.motion.b : r.motion.a, scales, &bm, &err);
       if (!s) return fail(s.message());
       bvh_error = std::max(bvh_error, err);
       const std::string file =
@@ -236,7 +236,7 @@ int run_adapt_eval(const std::string& data, const std::vector<double>& scales, b
   }
   std::vector<mi::ButepageSegment> segs;
   std::vector<std::string> warnings;
-  sim::Status s = mi::load_butepage_dataset(dir, segs, warnings);
+  sim::Status s = mi::load_butepage_dataset(dir, &segs, &warnings);
   if (!s) {
     std::cerr << "crowdctl interaction adapt-eval: " << s.message() << "\n";
     return 1;
@@ -251,7 +251,7 @@ int run_adapt_eval(const std::string& data, const std::vector<double>& scales, b
       return 2;
     }
   mi::AdaptEvalReport rep;
-  s = mi::evaluate_adaptation(segs, o, rep);
+  s = mi::evaluate_adaptation(segs, o, &rep);
   if (!s) {
     std::cerr << "crowdctl interaction adapt-eval: " << s.message() << "\n";
     return 1;

@@ -79,12 +79,12 @@ struct AdaptResult {
 /// skeleton whose bones are not a tree rooted at joint 0 (parents listed before children).
 /// Non-converged frames are not an error: they are listed in `non_converged` and `message`.
 /// The output never holds NaN (checked; a non-finite iterate is an error naming the frame).
-sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult& out);
+sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult* out);
 
 /// Per-bone scales taking the bones of `s` (lengths: medians over `poses`) to the lengths of
 /// a target skeleton's bones (`target_lengths`, m, Skeleton::bones order, each > 0).
 sim::Status target_bone_scales(const Skeleton& s, const std::vector<Pose>& poses,
-                               const std::vector<double>& target_lengths, std::vector<double>& out);
+                               const std::vector<double>& target_lengths, std::vector<double>* out);
 
 /// Bone lengths (m) of the BVH-pair skeleton `s` in the rest pose of a BVH skeleton
 /// (`joints`: BVH joint per pair joint, from bvh_pair_skeleton).
@@ -104,7 +104,7 @@ std::vector<std::array<int, 2>> bvh_rigid_pairs(const mocap::Skeleton& bvh, cons
 /// `poses`. Errors: the pelvis (pair joint 0) is not the BVH root, a frame-count mismatch.
 sim::Status adapted_bvh(const mocap::Motion& original, const Skeleton& s,
                         const std::vector<int>& joints, const std::vector<Pose>& poses,
-                        const std::vector<double>& bone_scale, mocap::Motion& out,
+                        const std::vector<double>& bone_scale, mocap::Motion* out,
                         double* max_error_m = nullptr);
 
 /// A BVH pair kept with its files' motions, for adaptation (the output is a BVH per person, so
@@ -118,16 +118,16 @@ struct BvhPairInput {
 /// A BVH pair for adaptation from two motions. Errors (naming both files): different frame
 /// rates or frame counts, a missing pelvis/head/hand (bvh_pair_skeleton's message), a pelvis
 /// that is not the BVH root.
-sim::Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput& out,
-                               std::vector<std::string>& warnings);
+sim::Status bvh_pair_for_adapt(mocap::Motion a, mocap::Motion b, BvhPairInput* out,
+                               std::vector<std::string>* warnings);
 /// Loads both files (mocap::load_bvh), then bvh_pair_for_adapt.
 sim::Status load_bvh_pair_for_adapt(const std::string& path_a, const std::string& path_b,
-                                    BvhPairInput& out, std::vector<std::string>& warnings);
+                                    BvhPairInput* out, std::vector<std::string>* warnings);
 
 /// Per-bone scales of person A (or B) of a BVH pair that give it the bone lengths of a target
 /// skeleton BVH file's rest pose. Errors: the target lacks a joint of the pair skeleton (named).
 sim::Status target_skeleton_scales(const BvhPairInput& in, bool person_b,
-                                   const mocap::Motion& target, std::vector<double>& out);
+                                   const mocap::Motion& target, std::vector<double>* out);
 
 // [SECTION] Metrics
 

@@ -49,6 +49,6 @@ struct AdaptEvalReport {
 };
 
 sim::Status evaluate_adaptation(const std::vector<ButepageSegment>& db, const AdaptEvalOptions& o,
-                                AdaptEvalReport& report);
+                                AdaptEvalReport* report);
 
 }  // namespace mocap::interaction

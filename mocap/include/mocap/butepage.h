@@ -29,12 +29,12 @@ struct ButepagePerson {
 
 /// Parses one person file's text; `name` is used in messages. Warnings are appended.
 sim::Status parse_butepage_person(std::string_view text, const std::string& name,
-                                  ButepagePerson& out, std::vector<std::string>& warnings);
+                                  ButepagePerson* out, std::vector<std::string>* warnings);
 
 /// Loads `user1` and `user2` (the two files of one recording) into a pair motion (A = user 1).
 /// fps is 1 / median(dt).
 sim::Status load_butepage_recording(const std::string& user1, const std::string& user2,
-                                    PairMotion& out, std::vector<std::string>& warnings);
+                                    PairMotion* out, std::vector<std::string>* warnings);
 
 /// One line of annotation.txt.
 struct ButepageAnnotation {
@@ -48,7 +48,7 @@ struct ButepageAnnotation {
 
 /// Parses annotation text. Blank lines and lines starting with '#' are ignored.
 sim::Status parse_butepage_annotations(std::string_view text, const std::string& name,
-                                       std::vector<ButepageAnnotation>& out);
+                                       std::vector<ButepageAnnotation>* out);
 
 /// Class folder name for an annotation letter ("waving" for 'w'); empty if unknown.
 std::string butepage_class_name(char cls);
@@ -62,7 +62,7 @@ struct ButepageSegment {
 
 /// Loads every annotated segment of a data set directory. Recordings are read once each.
 /// A stop beyond the recording is clamped with a warning; an empty range is an error.
-sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment>& out,
-                                  std::vector<std::string>& warnings);
+sim::Status load_butepage_dataset(const std::string& dir, std::vector<ButepageSegment>* out,
+                                  std::vector<std::string>* warnings);
 
 }  // namespace mocap::interaction

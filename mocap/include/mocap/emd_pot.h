@@ -26,6 +26,6 @@ bool pot_available();
 /// Runs POT on the problems: values[i] = ot.emd2 value, seconds[i] = best-of-`repeat` time of
 /// one solve. Error if python/POT/script is missing or the output cannot be parsed.
 sim::Status run_pot(const std::string& script, const std::vector<EmdProblem>& problems, int repeat,
-                    std::vector<double>& values, std::vector<double>& seconds);
+                    std::vector<double>* values, std::vector<double>* seconds);
 
 }  // namespace mocap::interaction

@@ -103,17 +103,17 @@ PairMotion swapped(const PairMotion& m);
 /// both files have them. Bones join each joint to its nearest kept ancestor. joints_a/_b give
 /// the BVH joint index of each kept joint in a and in b.
 sim::Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b,
-                              const std::string& name_a, const std::string& name_b, Skeleton& out,
-                              std::vector<int>& joints_a, std::vector<int>& joints_b);
+                              const std::string& name_a, const std::string& name_b, Skeleton* out,
+                              std::vector<int>* joints_a, std::vector<int>* joints_b);
 
 /// A pair motion from two BVH motions (A = a, B = b) by forward kinematics (metres, the files'
 /// axes: +Y up as usual for BVH). If the frame rates differ, b is resampled (linear) to a's
 /// rate with a warning; different frame counts are truncated to the shorter with a warning.
-sim::Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion& out,
-                          std::vector<std::string>& warnings);
+sim::Status pair_from_bvh(const mocap::Motion& a, const mocap::Motion& b, PairMotion* out,
+                          std::vector<std::string>* warnings);
 
 /// Loads two BVH files (mocap::load_bvh: errors name the file and line) into a pair motion.
-sim::Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion& out,
-                          std::vector<std::string>& warnings);
+sim::Status load_bvh_pair(const std::string& path_a, const std::string& path_b, PairMotion* out,
+                          std::vector<std::string>* warnings);
 
 }  // namespace mocap::interaction

@@ -54,7 +54,7 @@ struct EvalReport {
 /// Evaluates retrieval of `queries` against `db` (leave-one-out within db if queries is null).
 sim::Status evaluate_retrieval(const std::vector<ButepageSegment>& db,
                                const std::vector<ButepageSegment>* queries, const EvalOptions& o,
-                               EvalReport& report);
+                               EvalReport* report);
 
 /// Clip of an annotated segment (class label, leader as annotated).
 Clip segment_clip(const ButepageSegment& s, const ClipOptions& o, int threads = 1);

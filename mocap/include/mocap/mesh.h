@@ -41,11 +41,11 @@ struct FrameMesh {
 };
 
 /// Canonical placement of a frame (see the file comment): returns the transformed poses.
-void canonical_frame(const Pose& a, const Pose& b, Pose& ca, Pose& cb);
+void canonical_frame(const Pose& a, const Pose& b, Pose* ca, Pose* cb);
 
 /// Points of one person: joints then `samples_per_bone` points inside each bone, with parts.
-void sample_points(const Pose& p, const Skeleton& s, const MeshOptions& o, std::vector<Vec3>& pts,
-                   std::vector<BodyPart>& parts);
+void sample_points(const Pose& p, const Skeleton& s, const MeshOptions& o, std::vector<Vec3>* pts,
+                   std::vector<BodyPart>* parts);
 
 /// The interaction mesh of one frame (canonicalised inside). Always has at least one edge when
 /// both poses are non-empty: if the triangulation gives no A-B edge (all points coincide), the
