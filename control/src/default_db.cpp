@@ -8,6 +8,7 @@
 #include "content/library.h"
 #include "control/query.h"
 #include "control/synth.h"
+#include "param_check.h"
 
 namespace control {
 
@@ -20,8 +21,14 @@ Status build_default_database(Database& db, const DefaultBuildParams& params,
   if (Status s = db.counts(nullptr, nullptr, &existing, nullptr, nullptr); !s) return s;
   if (existing > 0)
     return Status::Error(db.path() + ": not empty; the default build needs a new file");
-  const int per_style = std::clamp(params.gestures_per_style, 1, 1000);
-  const int agents = std::clamp(params.agents, 2, 2000);
+  if (Status s = detail::ParamCheck("DefaultBuildParams")
+                     .in("gestures_per_style", params.gestures_per_style, 1, 1000, "[1, 1000]")
+                     .in("agents", params.agents, 2, 2000, "[2, 2000]")
+                     .status();
+      !s)
+    return s;
+  const int per_style = params.gestures_per_style;
+  const int agents = params.agents;
   std::vector<const DesignerStyle*> styles;
   if (params.styles.empty()) {
     for (const auto& s : designer_styles()) styles.push_back(&s);

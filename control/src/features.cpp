@@ -39,7 +39,10 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
+
+#include "param_check.h"
 
 namespace control {
 
@@ -191,8 +194,24 @@ constexpr double kMinSize = 1e-4;    // local units: floor of the gesture size (
 
 // [SECTION] extract_features
 
+Status validate(const FeatureParams& p) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  return detail::ParamCheck("FeatureParams")
+      .in("steps", p.steps, 2, 128, "[2, 128]")
+      .in("substeps", p.substeps, 1, 16, "[1, 16]")
+      .in("w_translation", p.w_translation, 0, kMax, "[>= 0]")
+      .in("w_rotation", p.w_rotation, 0, kMax, "[>= 0]")
+      .in("w_scaling", p.w_scaling, 0, kMax, "[>= 0]")
+      .in("w_orbit", p.w_orbit, 0, kMax, "[>= 0]")
+      .in("w_obb", p.w_obb, 0, kMax, "[>= 0]")
+      .in("w_start", p.w_start, 0, kMax, "[>= 0]")
+      .in("w_fingers", p.w_fingers, 0, kMax, "[>= 0]")
+      .status();
+}
+
 FeatureLayout feature_layout(const FeatureParams& p) {
-  const int T = std::clamp(p.steps, 2, 128);
+  assert(validate(p).ok() && "feature_layout: FeatureParams out of range (see validate())");
+  const int T = p.steps;
   FeatureLayout L;
   int at = 0;
   auto add = [&](const char* name, int n, double w) {
@@ -212,8 +231,9 @@ FeatureLayout feature_layout(const FeatureParams& p) {
 }
 
 Status extract_features(const Gesture& g, const FeatureParams& params, std::vector<float>* out) {
-  const int T = std::clamp(params.steps, 2, 128);
-  const int sub = std::clamp(params.substeps, 1, 16);
+  if (Status s = validate(params); !s) return s;
+  const int T = params.steps;
+  const int sub = params.substeps;
   std::vector<const FingerTrack*> tracks;
   double D = 0;
   for (const FingerTrack& tr : g.tracks) {

@@ -12,7 +12,10 @@
 #include <cassert>
 #include <cmath>
 #include <flann/flann.hpp>
+#include <limits>
 #include <random>
+
+#include "param_check.h"
 
 namespace control {
 
@@ -127,9 +130,22 @@ KnnIndex::~KnnIndex() = default;
 KnnIndex::KnnIndex(KnnIndex&&) noexcept = default;
 KnnIndex& KnnIndex::operator=(KnnIndex&&) noexcept = default;
 
+sim::Status validate(const KnnIndexParams& p) {
+  constexpr int kMax = std::numeric_limits<int>::max();
+  return detail::ParamCheck("KnnIndexParams")
+      .in("approx_threshold", p.approx_threshold, 1, kMax, "[>= 1]")
+      .in("pca_dims", p.pca_dims, 0, kMax, "[1, dim]; 0 = no PCA")
+      .in("trees", p.trees, 1, 16, "[1, 16]")
+      .in("checks", p.checks, 1, kMax, "[>= 1]")
+      .in("rerank_factor", p.rerank_factor, 1, kMax, "[>= 1]")
+      .in("leaf_size", p.leaf_size, 1, kMax, "[>= 1]")
+      .status();
+}
+
 void KnnIndex::set_search_params(int checks, int rerank_factor) {
-  impl_->params.checks = std::max(1, checks);
-  impl_->params.rerank_factor = std::max(1, rerank_factor);
+  assert(checks >= 1 && rerank_factor >= 1 && "set_search_params: both must be >= 1");
+  impl_->params.checks = checks;
+  impl_->params.rerank_factor = rerank_factor;
 }
 const KnnIndexParams& KnnIndex::params() const {
   return impl_->params;
@@ -172,6 +188,7 @@ void KnnIndex::build(const float* data, int n, int dim, const KnnIndexParams& pa
   auto impl = std::make_unique<Impl>();
   impl->params = params;
   impl->n = n;
+  assert(validate(params).ok() && "KnnIndex::build: KnnIndexParams out of range (see validate())");
   impl->dim = dim;
   impl->data.assign(data, data + static_cast<std::size_t>(n) * dim);
   KnnMethod m = params.method;
@@ -183,7 +200,7 @@ void KnnIndex::build(const float* data, int n, int dim, const KnnIndexParams& pa
     flann::Matrix<float> mat(impl->data.data(), static_cast<std::size_t>(n),
                              static_cast<std::size_t>(dim));
     impl->index = std::make_unique<flann::Index<flann::L2<float>>>(
-        mat, flann::KDTreeSingleIndexParams(std::max(1, params.leaf_size)));
+        mat, flann::KDTreeSingleIndexParams(params.leaf_size));
     impl->index->buildIndex();
   } else if (m == KnnMethod::Approximate) {
     int p = params.pca_dims <= 0 ? dim : std::min(params.pca_dims, dim);
@@ -225,7 +242,7 @@ void KnnIndex::build(const float* data, int n, int dim, const KnnIndexParams& pa
     flann::Matrix<float> mat(impl->projected.data(), static_cast<std::size_t>(n),
                              static_cast<std::size_t>(p));
     impl->index = std::make_unique<flann::Index<flann::L2<float>>>(
-        mat, flann::KDTreeIndexParams(std::clamp(params.trees, 1, 16)));
+        mat, flann::KDTreeIndexParams(params.trees));
     impl->index->buildIndex();
   }
   impl_ = std::move(impl);
@@ -259,7 +276,7 @@ void KnnIndex::search(const float* q, int k, std::vector<KnnHit>* out, int exclu
     return;
   }
   // Approximate: candidates in PCA space, re-ranked exactly.
-  int cand = std::min(m.n, want * std::max(1, m.params.rerank_factor));
+  int cand = std::min(m.n, want * m.params.rerank_factor);
   std::vector<float> pq(static_cast<std::size_t>(m.pdim));
   m.project(q, pq.data());
   std::vector<int> ind(static_cast<std::size_t>(cand));
@@ -267,7 +284,7 @@ void KnnIndex::search(const float* q, int k, std::vector<KnnHit>* out, int exclu
   flann::Matrix<int> mi(ind.data(), 1, static_cast<std::size_t>(cand));
   flann::Matrix<float> md(dst.data(), 1, static_cast<std::size_t>(cand));
   flann::Matrix<float> mq(pq.data(), 1, static_cast<std::size_t>(m.pdim));
-  flann::SearchParams sp(std::max(1, m.params.checks));
+  flann::SearchParams sp(m.params.checks);
   sp.sorted = false;
   int found = m.index->knnSearch(mq, mi, md, static_cast<std::size_t>(cand), sp);
   TopK top(k);

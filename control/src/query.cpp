@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+
+#include "param_check.h"
 
 namespace control {
 
@@ -49,14 +52,26 @@ Status QueryEngine::load(const Database& db, const QueryParams& params) {
   return build(std::move(set), params);
 }
 
+Status validate(const QueryParams& p) {
+  constexpr double kMax = std::numeric_limits<double>::max();
+  constexpr double kPositive = std::numeric_limits<double>::min();
+  return detail::ParamCheck("QueryParams")
+      .in("k", p.k, 1, 64, "[1, 64]")
+      .in("percentile", p.percentile, 0.5, 1, "[0.5, 1]")
+      .in("threshold_factor", p.threshold_factor, kPositive, kMax, "[> 0]")
+      .in("weight_softening", p.weight_softening, kPositive, kMax, "[> 0]")
+      .in("min_confidence", p.min_confidence, 0, 1, "[0, 1]")
+      .in("calibration_samples", p.calibration_samples, 10, std::numeric_limits<int>::max(),
+          "[>= 10]")
+      .nested(validate(p.features))
+      .nested(validate(p.knn))
+      .nested(validate(p.stream))
+      .status();
+}
+
 Status QueryEngine::build(ExampleSet set, const QueryParams& params) {
+  if (Status s = validate(params); !s) return s;
   params_ = params;
-  params_.k = std::clamp(params_.k, 1, 64);
-  if (!(params_.percentile >= 0.5 && params_.percentile <= 1)) params_.percentile = 0.95;
-  if (!(params_.threshold_factor > 0) || !std::isfinite(params_.threshold_factor))
-    params_.threshold_factor = 1.5;
-  if (!(params_.weight_softening > 0) || !std::isfinite(params_.weight_softening))
-    params_.weight_softening = 0.05;
   set_ = std::move(set);
   const int n = static_cast<int>(set_.examples.size());
   int dim = n ? static_cast<int>(set_.examples[0].features.size()) : 0;
@@ -156,7 +171,7 @@ void QueryEngine::calibrate_confidence() {
   if (!several) return;  // one designer: nothing is held out; confidence = score
   const int dim = index_.dim();
   const int samples = std::min(n, 600);
-  const int want = std::clamp(params_.k, 1, 64);
+  const int want = params_.k;
   std::vector<std::pair<double, int>> rows;  // (score, right)
   std::vector<KnnHit> hits, kept;
   std::vector<QueryNeighbour> nbs;

@@ -10,10 +10,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "control/mmg.h"
 #include "control/query.h"
+#include "param_check.h"
 #include "sim/crowd.h"
 
 namespace control {
@@ -153,7 +155,14 @@ bool outcome_matches(const std::string& intent, double direction_deg, bool answe
 
 Status simulate_motion(const sim::CrowdMotion& motion, const sim::CrowdFrame& frame,
                        const RealHandsParams& p, std::vector<Vec2>* start, std::vector<Vec2>* end) {
-  const int n = std::clamp(p.agents, 2, 2000);
+  if (Status s =
+          detail::ParamCheck("RealHandsParams")
+              .in("agents", p.agents, 2, 2000, "[2, 2000]")
+              .in("sim_dt", p.sim_dt, std::numeric_limits<double>::min(), 0.25, "(0, 0.25] s")
+              .status();
+      !s)
+    return s;
+  const int n = p.agents;
   if (!(frame.spread > 0) || !std::isfinite(frame.spread))
     return Status::Error("simulate_motion: crowd spread must be > 0 m");
   // Sunflower (Vogel) disc: uniform density, radius R has RMS distance R / sqrt(2).
@@ -169,7 +178,7 @@ Status simulate_motion(const sim::CrowdMotion& motion, const sim::CrowdFrame& fr
   for (int i = 0; i < n; ++i) all[i] = crowd.add_agent(pts[i]);
   *start = crowd.positions();
   if (Status s = crowd.command(all, motion, sim::CommandParams()); !s) return s;
-  const double dt = std::clamp(p.sim_dt, 1e-3, 0.25);
+  const double dt = p.sim_dt;
   const double cap = p.max_sim_time > 0 ? p.max_sim_time : 120;
   for (double t = 0; t < cap && crowd.busy(); t += dt) crowd.step(dt);
   *end = crowd.positions();

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "control/touch.h"
+#include "param_check.h"
 
 namespace control {
 
@@ -26,14 +27,20 @@ Vec2 world_to_screen(const RecordingMeta& meta, Vec2 w) {
 
 // [SECTION] TouchStream
 
+Status validate(const TouchStreamParams& p) {
+  return detail::ParamCheck("TouchStreamParams")
+      .at_least("grace", p.grace, 0, "[>= 0] s")
+      .in("max_points_per_track", p.max_points_per_track, 16, 1e6, "[16, 1e6]")
+      .in("max_active_fingers", p.max_active_fingers, 1, 64, "[1, 64]")
+      .in("max_tracks", p.max_tracks, 1, 1024, "[1, 1024]")
+      .status();
+}
+
 TouchStream::TouchStream(ScreenToWorld to_world, const sim::CrowdFrame& crowd,
                          const TouchStreamParams& params)
     : to_world_(std::move(to_world)), crowd_(crowd), gesture_crowd_(crowd), params_(params) {
   assert(to_world_ && "TouchStream needs a screen->world mapping (e.g. screen_to_world of a meta)");
-  params_.max_points_per_track = std::clamp(params_.max_points_per_track, 16, 1000000);
-  params_.max_active_fingers = std::clamp(params_.max_active_fingers, 1, 64);
-  params_.max_tracks = std::clamp(params_.max_tracks, 1, 1024);
-  if (!(params_.grace >= 0)) params_.grace = 0.15;  // NaN or negative: back to the default
+  assert(validate(params_).ok() && "TouchStream: TouchStreamParams out of range (see validate())");
   if (!(crowd_.spread > 0) || !std::isfinite(crowd_.spread)) crowd_.spread = 1;
 }
 

@@ -28,6 +28,11 @@ struct FeatureParams {
   // weight 0: it is never searched, only read by placement (placement.h).
 };
 
+/// Checks every field against its documented range; the error names the field, its value and
+/// the range ("FeatureParams.steps = 1, expected [2, 128]"). extract_features rejects with it;
+/// feature_layout asserts it (README, Conventions).
+Status validate(const FeatureParams& p);
+
 /// Names of the feature groups, with [begin, end) index ranges in the vector.
 struct FeatureLayout {
   struct Group {

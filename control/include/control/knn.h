@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/status.h"
+
 namespace control {
 
 enum class KnnMethod {
@@ -35,6 +37,10 @@ struct KnnIndexParams {
   std::uint64_t seed = 1;
 };
 
+/// Checks every field against its documented range (pca_dims only >= 0: dim is known at build);
+/// the error names the field, its value and the range. KnnIndex::build asserts it.
+sim::Status validate(const KnnIndexParams& p);
+
 struct KnnHit {
   int index = 0;       ///< row in the data the index was built on
   float distance = 0;  ///< Euclidean distance
@@ -58,7 +64,7 @@ class KnnIndex {
   void search(const float* q, int k, std::vector<KnnHit>* out, int exclude = -1) const;
 
   /// Changes the approximate index's search-time settings (no rebuild): leaves checked and
-  /// candidates per wanted neighbour (both clamped to >= 1). No effect on exact methods.
+  /// candidates per wanted neighbour (both >= 1, asserted). No effect on exact methods.
   void set_search_params(int checks, int rerank_factor);
   const KnnIndexParams& params() const;
 

@@ -39,6 +39,11 @@ struct QueryParams {
   PlacementParams placement;  ///< where and how much (answer() and answer_recording() only)
 };
 
+/// Checks every field, the nested features, knn and stream settings included, against its
+/// documented range; the error names the field ("QueryParams.k = 0, expected [1, 64]").
+/// QueryEngine::build rejects with it.
+Status validate(const QueryParams& p);
+
 enum class AnswerStatus { Accepted, Unknown };
 const char* answer_status_name(AnswerStatus s);
 

@@ -93,6 +93,10 @@ struct TouchStreamParams {
   int max_tracks = 64;  ///< tracks per gesture; later fingers are ignored (counted) [1, 1024]
 };
 
+/// Checks every field against its documented range; the error names the field, its value and
+/// the range. TouchStream's constructor asserts it (README, Conventions).
+Status validate(const TouchStreamParams& p);
+
 /// Turns a raw event stream into gestures. A gesture starts at the first finger down and
 /// ends `grace` seconds after all fingers are up (or at finish()). Robust to dt = 0,
 /// duplicate points, finger ids reused after Up, a Move without Down (finger appearing),
