@@ -22,6 +22,7 @@
 
 #include "app.h"
 #include "content/library.h"
+#include "gl_window.h"
 #include "headless.h"
 #include "screenshot.h"
 
@@ -31,33 +32,9 @@ namespace game {
 namespace {
 
 bool try_create_window(App& app, std::string* error) {
-  if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_EVENTS | SDL_INIT_TIMER) != 0) {
-    *error = std::string("SDL_Init: ") + SDL_GetError();
+  if (!cli::open_gl_window("crowdctl - gesture crowd control", app.opt.width, app.opt.height,
+                           !app.opt.headless, 0, &app.window, &app.gl, error))
     return false;
-  }
-  SDL_GL_SetAttribute(SDL_GL_CONTEXT_PROFILE_MASK, SDL_GL_CONTEXT_PROFILE_CORE);
-  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MAJOR_VERSION, 3);
-  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MINOR_VERSION, 3);
-  SDL_GL_SetAttribute(SDL_GL_DOUBLEBUFFER, 1);
-  SDL_GL_SetAttribute(SDL_GL_DEPTH_SIZE, 0);
-  Uint32 flags = SDL_WINDOW_OPENGL | SDL_WINDOW_ALLOW_HIGHDPI;
-  if (!app.opt.headless) flags |= SDL_WINDOW_RESIZABLE;
-  app.window = SDL_CreateWindow("crowdctl - gesture crowd control", SDL_WINDOWPOS_CENTERED,
-                                SDL_WINDOWPOS_CENTERED, app.opt.width, app.opt.height, flags);
-  if (!app.window) {
-    *error = std::string("SDL_CreateWindow: ") + SDL_GetError();
-    SDL_Quit();
-    return false;
-  }
-  app.gl = SDL_GL_CreateContext(app.window);
-  if (!app.gl) {
-    *error = std::string("SDL_GL_CreateContext (OpenGL 3.3 core): ") + SDL_GetError();
-    SDL_DestroyWindow(app.window);
-    app.window = nullptr;
-    SDL_Quit();
-    return false;
-  }
-  SDL_GL_MakeCurrent(app.window, app.gl);
   SDL_GL_SetSwapInterval(app.opt.vsync ? 1 : 0);
   app.video_driver = SDL_GetCurrentVideoDriver() ? SDL_GetCurrentVideoDriver() : "?";
   const char* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));

@@ -133,21 +133,9 @@ class MmgSax : public nlohmann::json_sax<json> {
       case Ctx::Strokes:
         f.bucket->pts.push_back(Pt{kNaN, kNaN, kNaN, 0});
         return push(Ctx::FlatPoint, f.bucket);
-      case Ctx::Stroke:
-        f.bucket->pts.push_back(Pt{kNaN, kNaN, kNaN, f.stroke});
-        return push(Ctx::StrokePoint, f.bucket);
-      case Ctx::FlatPoint:
-      case Ctx::StrokePoint:
-        set_field(f, kNaN, false, 0);
-        return push(Ctx::Skip);
-      case Ctx::PointArray:
-        ++f.count;
-        return push(Ctx::Skip);
-      case Ctx::Skip:
-        ++f.depth;
-        return true;
+      default:  // inside a stroke, a point or a skipped value
+        return open_nested(f, false);
     }
-    return true;
   }
   bool key(string_t& k) override {
     if (stack_.back().ctx != Ctx::Skip) key_ = k;
@@ -184,21 +172,9 @@ class MmgSax : public nlohmann::json_sax<json> {
         stack_.push_back(s);
         return true;
       }
-      case Ctx::Stroke:
-        f.bucket->pts.push_back(Pt{kNaN, kNaN, kNaN, f.stroke});
-        return push(Ctx::PointArray, f.bucket);
-      case Ctx::FlatPoint:
-      case Ctx::StrokePoint:
-        set_field(f, kNaN, false, 0);
-        return push(Ctx::Skip);
-      case Ctx::PointArray:
-        ++f.count;
-        return push(Ctx::Skip);
-      case Ctx::Skip:
-        ++f.depth;
-        return true;
+      default:  // inside a stroke, a point or a skipped value
+        return open_nested(f, true);
     }
-    return true;
   }
   bool end_array() override {
     Frame& f = stack_.back();
@@ -228,6 +204,26 @@ class MmgSax : public nlohmann::json_sax<json> {
   };
   std::vector<Frame> stack_{Frame{Ctx::Root}};
   std::string key_;
+
+  // An object or array opened inside a stroke (a point: {x, y, t} or [x, y, t]), a point (it
+  // voids the field being read, or in [x, y, t] counts as an element) or a skipped value.
+  bool open_nested(Frame& f, bool array) {
+    switch (f.ctx) {
+      case Ctx::Stroke:
+        f.bucket->pts.push_back(Pt{kNaN, kNaN, kNaN, f.stroke});
+        return push(array ? Ctx::PointArray : Ctx::StrokePoint, f.bucket);
+      case Ctx::FlatPoint:
+      case Ctx::StrokePoint:
+        set_field(f, kNaN, false, 0);
+        return push(Ctx::Skip);
+      case Ctx::PointArray:
+        ++f.count;
+        return push(Ctx::Skip);
+      default:  // Ctx::Skip
+        ++f.depth;
+        return true;
+    }
+  }
 
   bool push(Ctx c, Bucket* b = nullptr) {
     stack_.push_back(Frame{c, b});

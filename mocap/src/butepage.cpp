@@ -40,6 +40,33 @@ bool parse_int(std::string_view s, int& v) {
   return r.ec == std::errc() && r.ptr == s.data() + s.size();
 }
 
+// The lines of a text, numbered from 1, each split into blank-separated tokens.
+class LineReader {
+ public:
+  explicit LineReader(std::string_view text) : text_(text) {}
+  /// The next line's tokens into *tok; false at the end of the text.
+  bool next(std::vector<std::string_view>* tok) {
+    if (pos_ >= text_.size()) return false;
+    const size_t nl = text_.find('\n', pos_);
+    const bool last = nl == std::string_view::npos;
+    const std::string_view line = text_.substr(pos_, last ? std::string_view::npos : nl - pos_);
+    pos_ = last ? text_.size() : nl + 1;
+    ++line_no_;
+    tokenize(line, *tok);
+    return true;
+  }
+  int line_no() const { return line_no_; }
+  /// Whether only blanks follow the current line.
+  bool only_blanks_after() const {
+    return text_.find_first_not_of(" \t\r\n", pos_) == std::string_view::npos;
+  }
+
+ private:
+  std::string_view text_;
+  size_t pos_ = 0;
+  int line_no_ = 0;
+};
+
 std::string where(const std::string& name, int line) {
   return name + ":" + std::to_string(line);
 }
@@ -63,20 +90,14 @@ sim::Status parse_butepage_person(std::string_view text, const std::string& name
   *out = ButepagePerson{};
   std::vector<std::string_view> tok;
   tok.reserve(kFields + 4);
-  size_t pos = 0;
-  int line_no = 0;
-  while (pos < text.size()) {
-    size_t nl = text.find('\n', pos);
-    const bool last = nl == std::string_view::npos;
-    std::string_view line = text.substr(pos, last ? std::string_view::npos : nl - pos);
-    pos = last ? text.size() : nl + 1;
-    ++line_no;
-    tokenize(line, tok);
+  LineReader lines(text);
+  while (lines.next(&tok)) {
+    const int line_no = lines.line_no();
     if (tok.empty()) continue;
     if (tok.size() < static_cast<size_t>(kFields)) {
       // A short last line is a record cut mid-write: skipped with a warning. Anywhere else it
       // is an error: skipping it would pair every later frame with the partner's next one.
-      if (text.find_first_not_of(" \t\r\n", pos) != std::string_view::npos)
+      if (!lines.only_blanks_after())
         return sim::Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +
                                   " fields, expected " + std::to_string(kFields) +
                                   " (dt 8 x1 y1 z1 ... x8 y8 z8); a short line is accepted only at "
@@ -188,15 +209,9 @@ sim::Status parse_butepage_annotations(std::string_view text, const std::string&
                                        std::vector<ButepageAnnotation>* out) {
   out->clear();
   std::vector<std::string_view> tok;
-  size_t pos = 0;
-  int line_no = 0;
-  while (pos < text.size()) {
-    size_t nl = text.find('\n', pos);
-    const bool last = nl == std::string_view::npos;
-    std::string_view line = text.substr(pos, last ? std::string_view::npos : nl - pos);
-    pos = last ? text.size() : nl + 1;
-    ++line_no;
-    tokenize(line, tok);
+  LineReader lines(text);
+  while (lines.next(&tok)) {
+    const int line_no = lines.line_no();
     if (tok.empty() || tok[0][0] == '#') continue;
     if (tok.size() != 6)
       return sim::Status::Error(where(name, line_no) + ": " + std::to_string(tok.size()) +

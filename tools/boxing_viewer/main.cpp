@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "cli_numbers.h"
+#include "gl_window.h"
 #include "sim/file_io.h"
 #include "viewer.h"
 
@@ -54,32 +55,9 @@ SDL_Window* g_window = nullptr;
 SDL_GLContext g_gl = nullptr;
 
 bool try_window(const Options& o, std::string* err) {
-  if (SDL_Init(SDL_INIT_VIDEO | SDL_INIT_EVENTS | SDL_INIT_TIMER) != 0) {
-    *err = std::string("SDL_Init: ") + SDL_GetError();
+  if (!cli::open_gl_window("crowdctl boxing viewer", o.width, o.height, !o.headless, -1, &g_window,
+                           &g_gl, err))
     return false;
-  }
-  SDL_GL_SetAttribute(SDL_GL_CONTEXT_PROFILE_MASK, SDL_GL_CONTEXT_PROFILE_CORE);
-  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MAJOR_VERSION, 3);
-  SDL_GL_SetAttribute(SDL_GL_CONTEXT_MINOR_VERSION, 3);
-  SDL_GL_SetAttribute(SDL_GL_DOUBLEBUFFER, 1);
-  Uint32 flags = SDL_WINDOW_OPENGL | SDL_WINDOW_ALLOW_HIGHDPI;
-  if (!o.headless) flags |= SDL_WINDOW_RESIZABLE;
-  g_window = SDL_CreateWindow("crowdctl boxing viewer", SDL_WINDOWPOS_CENTERED,
-                              SDL_WINDOWPOS_CENTERED, o.width, o.height, flags);
-  if (!g_window) {
-    *err = std::string("SDL_CreateWindow: ") + SDL_GetError();
-    SDL_Quit();
-    return false;
-  }
-  g_gl = SDL_GL_CreateContext(g_window);
-  if (!g_gl) {
-    *err = std::string("SDL_GL_CreateContext (OpenGL 3.3 core): ") + SDL_GetError();
-    SDL_DestroyWindow(g_window);
-    g_window = nullptr;
-    SDL_Quit();
-    return false;
-  }
-  SDL_GL_MakeCurrent(g_window, g_gl);
   SDL_GL_SetSwapInterval(o.headless ? 0 : 1);
   return true;
 }
