@@ -47,10 +47,9 @@ bool DesignerTool::select_clip(const std::string& name) {
 bool DesignerTool::select_scene_crowd(const content::Scene& scene, const std::string& name,
                                       int agents) {
   sim::CrowdClip c;
-  std::string err;
   scene_agents_ = std::clamp(agents, 10, 5000);
-  if (!make_scene_crowd_clip(scene, name, scene_agents_, 1, &c, &err)) {
-    status_ = err;
+  if (sim::Status s = make_scene_crowd_clip(scene, name, scene_agents_, 1, &c); !s) {
+    status_ = s.message();
     return false;
   }
   scene_ = &scene;
@@ -85,18 +84,14 @@ void DesignerTool::refit() {
   }
 }
 
-bool make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_name, int agents,
-                           unsigned seed, sim::CrowdClip* out, std::string* error) {
+sim::Status make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_name,
+                                  int agents, unsigned seed, sim::CrowdClip* out) {
   sim::CrowdClip src;
-  if (!content::make_clip(clip_name, 80, 1, &src)) {
-    *error = "unknown clip '" + clip_name + "'";
-    return false;
-  }
+  if (!content::make_clip(clip_name, 80, 1, &src))
+    return sim::Status::Error("unknown clip '" + clip_name + "'");
   sim::CrowdMotion motion;
-  if (sim::Status s = sim::fit_crowd_motion(src, sim::MotionFitParams(), &motion); !s) {
-    *error = "clip '" + clip_name + "': " + s.message();
-    return false;
-  }
+  if (sim::Status s = sim::fit_crowd_motion(src, sim::MotionFitParams(), &motion); !s)
+    return sim::Status::Error("clip '" + clip_name + "': " + s.message());
   sim::CrowdSimDef def;
   def.seed = seed;
   sim::CrowdSim cs(def);
@@ -104,10 +99,8 @@ bool make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_
   for (const sim::Vec2& p : content::spawn_positions(scene, agents, seed)) cs.add_agent(p);
   std::vector<int> all(cs.num_agents());
   for (int i = 0; i < cs.num_agents(); ++i) all[i] = i;
-  if (sim::Status s = cs.command(all, motion, sim::CommandParams()); !s) {
-    *error = "scene " + scene.name + ": " + s.message();
-    return false;
-  }
+  if (sim::Status s = cs.command(all, motion, sim::CommandParams()); !s)
+    return sim::Status::Error("scene " + scene.name + ": " + s.message());
   sim::CrowdClip c;
   c.name = scene.name + "_crowd_" + clip_name;
   c.label = src.label;
@@ -130,7 +123,7 @@ bool make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_
   }
   c.duration = steps * dt;
   *out = std::move(c);
-  return true;
+  return sim::Status::Ok();
 }
 
 std::vector<sim::Vec2> DesignerTool::positions_at(double t) const {

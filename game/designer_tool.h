@@ -76,8 +76,9 @@ class DesignerTool {
 
 /// A clip of `scene`'s crowd (spawn positions for `agents`, the scene's obstacles) following
 /// the fitted motion of library clip `clip_name` in sim::CrowdSim, sampled at 30 Hz for the
-/// clip's duration plus 1 s. Label and motion type are the library clip's. false + message.
-bool make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_name, int agents,
-                           unsigned seed, sim::CrowdClip* out, std::string* error);
+/// clip's duration plus 1 s. Label and motion type are the library clip's. Errors: an unknown
+/// clip name (named), a clip whose motion cannot be fitted or commanded.
+sim::Status make_scene_crowd_clip(const content::Scene& scene, const std::string& clip_name,
+                                  int agents, unsigned seed, sim::CrowdClip* out);
 
 }  // namespace game

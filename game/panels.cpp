@@ -105,10 +105,13 @@ void gesture_panel(App& app, const PanelLayout& l) {
   remember_window_rect(&app.ui_rects);
   ImGui::PushItemWidth(ImGui::GetContentRegionAvail().x * 0.5f);  // room for the labels
   control::QueryParams& p = app.store.params();
-  ImGui::SliderInt("K", &p.k, 1, 16);
+  // AlwaysClamp: a value typed in (Ctrl+click) stays in the slider's range, which is inside
+  // QueryParams' ranges (QueryEngine::build rejects values outside them).
+  ImGui::SliderInt("K", &p.k, 1, 16, "%d", ImGuiSliderFlags_AlwaysClamp);
   bool k_done = ImGui::IsItemDeactivatedAfterEdit();
   float f = static_cast<float>(p.threshold_factor);
-  if (ImGui::SliderFloat("threshold factor", &f, 0.2f, 5.0f, "%.2f")) p.threshold_factor = f;
+  if (ImGui::SliderFloat("threshold factor", &f, 0.2f, 5.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp))
+    p.threshold_factor = f;
   bool t_done = ImGui::IsItemDeactivatedAfterEdit();
   if (k_done || t_done) app.store.reload();
   ImGui::PopItemWidth();
