@@ -47,7 +47,7 @@ void check_partition(const std::vector<Range>& r, std::size_t count, std::size_t
 
 }  // namespace
 
-TEST_CASE("parallel_for covers [0, count) once in chunks of at least grain", "[parallel]") {
+TEST_CASE("parallel_for covers 0 to count once, in chunks of at least grain", "[parallel]") {
   for (std::size_t count : {0u, 1u, 7u, 64u, 1000u, 1001u})
     for (std::size_t grain : {1u, 3u, 64u, 5000u}) {
       INFO("count " << count << " grain " << grain);
