@@ -21,6 +21,9 @@ RealEvalParams default_real_eval_params() {
   p.fit.max_groups = 12;
   p.fit.velocity_time = 8.0;
   p.fit.key_frames = 8;
+  // biwi_eth: people cross the view in 5.6 s (median; 90 % within 7.6 s), so no 8-s window has
+  // 5 people present throughout; 4-s windows have (docs/sim-clips.md).
+  p.fallback_window = 4.0;
   return p;
 }
 
@@ -103,25 +106,52 @@ Status play_motion_on(const ResampledClip& real, const std::vector<Vec2>& vel0,
   return Status::Ok();
 }
 
-Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
-                     const std::function<void(int, int)>& progress) {
-  if (!std::isfinite(params.window) || !(params.window > 0))
-    return Status::Error("evaluate_real: window must be > 0 s, got " +
-                         std::to_string(params.window));
-  if (!std::isfinite(params.stride) || params.stride < 0)
-    return Status::Error("evaluate_real: stride must be >= 0 s");
-  if (!std::isfinite(params.cv_fit_time) || !(params.cv_fit_time > 0) ||
-      !(params.cv_fit_time < params.window))
-    return Status::Error("evaluate_real: cv_fit_time must be in (0, window) s");
-  if (!std::isfinite(params.dt) || !(params.dt > 0) || params.dt > 0.2)
-    return Status::Error("evaluate_real: dt must be in (0, 0.2] s");
-  if (!(params.max_gap >= 0) || params.min_agents < 1 || params.max_windows < 0)
-    return Status::Error("evaluate_real: max_gap >= 0, min_agents >= 1, max_windows >= 0");
-  if (params.window > clip.duration + 1e-9)
-    return Status::Error("evaluate_real: the clip (" + std::to_string(clip.duration) +
-                         " s) is shorter than one window (" + std::to_string(params.window) +
-                         " s)");
+namespace {
+
+/// The forecast rule kContinue: each group of `fitted` (in `fit_frame`, the first half's start
+/// frame) continues from its state at the last step, its mean at its velocity over the last
+/// `kv` steps, its covariance held, for `duration` s in `steps` steps, expressed in the frame the
+/// simulator gives the crowd standing at `at_mid` (centroid, RMS spread floored at min_spread).
+CrowdMotion continue_motion(const CrowdMotion& fitted, const CrowdFrame& fit_frame,
+                            const std::vector<Vec2>& at_mid, double min_spread, int kv,
+                            double duration, int steps) {
+  Vec2 c;
+  for (const Vec2& p : at_mid) c += p;
+  c = c / static_cast<double>(at_mid.size());
+  double ss = 0;
+  for (const Vec2& p : at_mid) ss += length_sq(p - c);
+  CrowdFrame mid;
+  mid.centroid = c;
+  mid.spread = std::max(std::sqrt(ss / at_mid.size()), min_spread);
+  const int last = fitted.steps - 1, back = std::clamp(kv, 1, last);
+  const double step_dt = fitted.duration / last;
+  CrowdMotion o;
+  o.steps = steps;
+  o.duration = duration;
+  o.label = fitted.label;
+  const double r = fit_frame.spread / mid.spread;
+  for (const MotionGroup& g : fitted.groups) {
+    const Vec2 m = fit_frame.to_world(g.steps[last].mean);
+    const Vec2 v = (g.steps[last].mean - g.steps[last - back].mean) *
+                   (fit_frame.spread / (back * step_dt));  // world m/s
+    MotionGroup h;
+    h.weight = g.weight;
+    const Mat2& gc = g.steps[last].cov;
+    const Mat2 cov{gc.xx * r * r, gc.xy * r * r, gc.yy * r * r};
+    for (int i = 0; i < steps; ++i) {
+      const double t = duration * i / (steps - 1);
+      h.steps.push_back(Gaussian2{mid.to_local(m + v * t), cov});
+    }
+    o.groups.push_back(std::move(h));
+  }
+  return o;
+}
+
+/// evaluate_real for windows of params.window s (validated by the caller).
+Status evaluate_windows(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
+                        const std::function<void(int, int)>& progress) {
   *out = RealEvalResult{};
+  out->window = params.window;
   const double stride = params.stride > 0 ? params.stride : params.window;
   const double fdt = frame_step(clip);
   const int E = std::clamp(static_cast<int>(std::lround(params.window / fdt)) + 1, 2, 256);
@@ -171,6 +201,12 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
     CrowdMotion motion;
     if (Status s = fit_crowd_motion(fit_clip, fp, &motion); !s)
       return Status::Error("evaluate_real: window at " + std::to_string(t0) + " s: " + s.message());
+    if (forecast && params.forecast == ForecastRule::kContinue) {
+      std::vector<Vec2> at_mid(n);
+      for (int c = 0; c < n; ++c) at_mid[c] = real.pos[c][mid];
+      motion = continue_motion(motion, start_frame(fit_clip), at_mid, params.sim.min_spread, kv,
+                               (E - 1 - mid) * edt, E - mid);
+    }
 
     CrowdSim simu(params.sim);
     std::vector<int> agents(n);
@@ -241,9 +277,7 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
     out->windows.push_back(rw);
     if (progress) progress(++done, static_cast<int>(starts.size()));
   }
-  if (out->windows.empty())
-    return Status::Error("evaluate_real: no window has at least " +
-                         std::to_string(params.min_agents) + " characters present throughout");
+  if (out->windows.empty()) return Status::Ok();
   std::vector<double> a, b;
   for (const auto& rw : out->windows) {
     out->representation_error += rw.representation_error;
@@ -266,6 +300,49 @@ Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEv
   if (out->orca_error >= 0) out->orca_error /= m;
   out->representation_median = median(a);
   out->constant_velocity_median = median(b);
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
+                     const std::function<void(int, int)>& progress) {
+  if (!std::isfinite(params.window) || !(params.window > 0))
+    return Status::Error("evaluate_real: window must be > 0 s, got " +
+                         std::to_string(params.window));
+  if (!std::isfinite(params.stride) || params.stride < 0)
+    return Status::Error("evaluate_real: stride must be >= 0 s");
+  if (!std::isfinite(params.cv_fit_time) || !(params.cv_fit_time > 0) ||
+      !(params.cv_fit_time < params.window))
+    return Status::Error("evaluate_real: cv_fit_time must be in (0, window) s");
+  // The fallback applies only to windows shorter than the requested ones.
+  const bool fallback = params.fallback_window > 0 && params.fallback_window < params.window;
+  if (!std::isfinite(params.fallback_window) || params.fallback_window < 0 ||
+      (fallback && !(params.fallback_window > params.cv_fit_time)))
+    return Status::Error("evaluate_real: fallback_window must be 0 or > cv_fit_time s");
+  if (!std::isfinite(params.dt) || !(params.dt > 0) || params.dt > 0.2)
+    return Status::Error("evaluate_real: dt must be in (0, 0.2] s");
+  if (!(params.max_gap >= 0) || params.min_agents < 1 || params.max_windows < 0)
+    return Status::Error("evaluate_real: max_gap >= 0, min_agents >= 1, max_windows >= 0");
+  if (params.window > clip.duration + 1e-9)
+    return Status::Error("evaluate_real: the clip (" + std::to_string(clip.duration) +
+                         " s) is shorter than one window (" + std::to_string(params.window) +
+                         " s)");
+  if (Status s = evaluate_windows(clip, params, out, progress); !s) return s;
+  if (out->windows.empty() && fallback) {
+    const int skipped = out->windows_skipped;
+    RealEvalParams q = params;
+    q.window = params.fallback_window;
+    if (Status s = evaluate_windows(clip, q, out, progress); !s) return s;
+    out->fallback = true;
+    out->windows_skipped_requested = skipped;
+  }
+  if (out->windows.empty())
+    return Status::Error(
+        "evaluate_real: no window has at least " + std::to_string(params.min_agents) +
+        " characters present throughout (windows of " + std::to_string(params.window) + " s" +
+        (fallback ? " and of " + std::to_string(params.fallback_window) + " s" : std::string()) +
+        ")");
   return Status::Ok();
 }
 

@@ -87,11 +87,14 @@ struct ThreadPool::Impl {
   std::mutex call_mutex;  // one loop at a time per pool
   std::mutex mutex;       // guards the fields below
   std::condition_variable wake, finished;
-  Job* job = nullptr;
+  Job* job = nullptr;  // the current loop, or null between loops
   std::uint64_t generation = 0;
-  std::size_t active = 0;  // workers that have not yet left the current job
+  std::size_t active = 0;  // workers inside the current job
   bool stop = false;
 
+  // A worker joins a loop only while it is still posted: one that wakes late (a busy machine
+  // did not schedule it) finds it gone and waits for the next, so the caller never waits for a
+  // thread that has not started (the caller runs every chunk left over itself).
   void worker() {
     std::uint64_t seen = 0;
     for (;;) {
@@ -100,6 +103,8 @@ struct ThreadPool::Impl {
       if (stop) return;
       seen = generation;
       Job* j = job;
+      if (j == nullptr) continue;
+      ++active;
       lock.unlock();
       j->run();
       lock.lock();
@@ -144,15 +149,15 @@ void ThreadPool::parallel_for(std::size_t count, std::size_t grain,
   {
     std::lock_guard<std::mutex> lock(impl_->mutex);
     impl_->job = &job;
-    impl_->active = impl_->workers.size();
     ++impl_->generation;
   }
   impl_->wake.notify_all();
   job.run();
   {
+    // Every chunk has been taken; withdraw the loop, then wait for the workers still in it.
     std::unique_lock<std::mutex> lock(impl_->mutex);
-    impl_->finished.wait(lock, [&] { return impl_->active == 0; });
     impl_->job = nullptr;
+    impl_->finished.wait(lock, [&] { return impl_->active == 0; });
   }
   job.rethrow();
 }

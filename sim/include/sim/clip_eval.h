@@ -22,10 +22,24 @@ enum class RealEvalMode {
   kForecast,
 };
 
+/// What the forecast mode plays on the second half (docs/sim-clips.md).
+enum class ForecastRule {
+  /// Each group of the first half's motion continues from its state at the middle frame: its
+  /// mean at its velocity over the last cv_fit_time, its covariance held.
+  kContinue,
+  /// The first half's motion played again from the middle frame.
+  kReplay,
+};
+
 /// Settings of the real-data evaluation. Units: seconds, metres.
 struct RealEvalParams {
   RealEvalMode mode = RealEvalMode::kReconstruct;
-  double window = 8.0;       ///< window length, s [> 0]; usually 8
+  double window = 8.0;  ///< window length, s [> 0]; usually 8
+  /// When no window of `window` s has min_agents characters present throughout (people cross
+  /// the view faster than that, as in biwi_eth), windows of this length are evaluated instead,
+  /// s [0 = none; > cv_fit_time; used only if < window]; RealEvalResult::window says which
+  /// length was evaluated.
+  double fallback_window = 0;
   double stride = 0;         ///< s between window starts [>= 0]; 0 = window (no overlap)
   double cv_fit_time = 0.8;  ///< s from the window start used to estimate the baseline's
                              ///< constant velocity [> 0, < window]; usually 0.4-0.8
@@ -33,9 +47,10 @@ struct RealEvalParams {
   int min_agents = 5;        ///< windows with fewer characters present throughout are skipped
   int max_windows = 0;       ///< evaluate at most this many windows [>= 0]; 0 = all
   double dt = 1.0 / 30;      ///< simulation step, s [(0, 0.2]]
-  MotionFitParams fit;       ///< crowd-motion fit (steps default to one per 0.4 s frame)
-  CrowdSimDef sim;           ///< simulator settings (defaults for people; see .cpp)
-  CommandParams command;     ///< playback settings (blend_time 0: start on the real motion)
+  ForecastRule forecast = ForecastRule::kContinue;  ///< forecast mode only
+  MotionFitParams fit;    ///< crowd-motion fit (steps default to one per 0.4 s frame)
+  CrowdSimDef sim;        ///< simulator settings (defaults for people; see .cpp)
+  CommandParams command;  ///< playback settings (blend_time 0: start on the real motion)
 };
 
 /// Default settings for ETH/UCY data (documented in docs/sim-clips.md).
@@ -60,6 +75,9 @@ struct RealEvalWindow {
 };
 
 struct RealEvalResult {
+  double window = 0;      ///< window length evaluated, s (params.window or its fallback)
+  bool fallback = false;  ///< true if no window of params.window s qualified (see fallback_window)
+  int windows_skipped_requested = 0;  ///< with fallback: the windows of params.window s skipped
   std::vector<RealEvalWindow> windows;
   int windows_skipped = 0;             ///< too few characters present throughout
   double representation_error = 0;     ///< mean over windows
@@ -90,6 +108,8 @@ Status play_motion_on(const ResampledClip& real, const std::vector<Vec2>& vel0,
 /// end, no gap > max_gap), fits the crowd motion on them, puts a CrowdSim crowd at their real
 /// first-frame positions, commands it with the fitted motion, steps it, and compares with the real
 /// positions and with each person continuing the velocity of its first cv_fit_time seconds.
+/// If none of these windows has min_agents characters and params.fallback_window > 0, the same is
+/// done with windows of fallback_window s (result.window, result.fallback).
 /// `progress` (may be empty) is called with (windows done, windows total).
 Status evaluate_real(const CrowdClip& clip, const RealEvalParams& params, RealEvalResult* out,
                      const std::function<void(int, int)>& progress = {});
