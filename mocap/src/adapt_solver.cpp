@@ -157,29 +157,30 @@ struct FrameProblem {
 
 }  // namespace
 
-Status validate(const AdaptOptions& o, const Skeleton& s) {
+sim::Status validate(const AdaptOptions& o, const Skeleton& s) {
   const BodyTarget* t[2] = {&o.a, &o.b};
   for (int p = 0; p < 2; ++p) {
     const std::string who = p ? "person B" : "person A";
     if (!in_range(t[p]->scale, 0, 5, true))
-      return Status::Error(who + " scale " + num(t[p]->scale) + " is out of range (0, 5]");
+      return sim::Status::Error(who + " scale " + num(t[p]->scale) + " is out of range (0, 5]");
     if (!t[p]->bone_scale.empty()) {
       if (t[p]->bone_scale.size() != s.bones.size())
-        return Status::Error(who + ": " + std::to_string(t[p]->bone_scale.size()) +
-                             " bone scales for a skeleton of " + std::to_string(s.bones.size()) +
-                             " bones");
+        return sim::Status::Error(who + ": " + std::to_string(t[p]->bone_scale.size()) +
+                                  " bone scales for a skeleton of " +
+                                  std::to_string(s.bones.size()) + " bones");
       for (size_t b = 0; b < s.bones.size(); ++b)
         if (!in_range(t[p]->bone_scale[b], 0, 5, true))
-          return Status::Error(who + ": scale of bone " + s.joints[s.bones[b][0]] + "-" +
-                               s.joints[s.bones[b][1]] + " is " + num(t[p]->bone_scale[b]) +
-                               ", out of range (0, 5]");
+          return sim::Status::Error(who + ": scale of bone " + s.joints[s.bones[b][0]] + "-" +
+                                    s.joints[s.bones[b][1]] + " is " + num(t[p]->bone_scale[b]) +
+                                    ", out of range (0, 5]");
     }
   }
   for (const auto& rp : o.rigid_pairs)
     if (rp[0] < 0 || rp[1] < 0 || rp[0] >= static_cast<int>(s.joints.size()) ||
         rp[1] >= static_cast<int>(s.joints.size()) || rp[0] == rp[1])
-      return Status::Error("rigid pair (" + std::to_string(rp[0]) + ", " + std::to_string(rp[1]) +
-                           ") is not two different joints of the skeleton");
+      return sim::Status::Error("rigid pair (" + std::to_string(rp[0]) + ", " +
+                                std::to_string(rp[1]) +
+                                ") is not two different joints of the skeleton");
   struct R {
     const char* name;
     double v, lo, hi;
@@ -201,21 +202,21 @@ Status validate(const AdaptOptions& o, const Skeleton& s) {
   };
   for (const R& r : ranges)
     if (!in_range(r.v, r.lo, r.hi, r.open))
-      return Status::Error(std::string("adaptation option ") + r.name + " = " + num(r.v) +
-                           " is out of range " + (r.open ? "(" : "[") + num(r.lo) + ", " +
-                           num(r.hi) + "]");
+      return sim::Status::Error(std::string("adaptation option ") + r.name + " = " + num(r.v) +
+                                " is out of range " + (r.open ? "(" : "[") + num(r.lo) + ", " +
+                                num(r.hi) + "]");
   if (o.max_iterations < 1 || o.max_iterations > 1000)
-    return Status::Error("adaptation option max_iterations = " + std::to_string(o.max_iterations) +
-                         " is out of range [1, 1000]");
+    return sim::Status::Error("adaptation option max_iterations = " +
+                              std::to_string(o.max_iterations) + " is out of range [1, 1000]");
   if (o.mesh.samples_per_bone < 0 || o.mesh.samples_per_bone > 16)
-    return Status::Error("adaptation option samples_per_bone = " +
-                         std::to_string(o.mesh.samples_per_bone) + " is out of range [0, 16]");
-  return Status::Ok();
+    return sim::Status::Error("adaptation option samples_per_bone = " +
+                              std::to_string(o.mesh.samples_per_bone) + " is out of range [0, 16]");
+  return sim::Status::Ok();
 }
 
-Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult& out) {
-  out = AdaptResult{};
-  Status st = validate(m);
+sim::Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult* out) {
+  *out = AdaptResult{};
+  sim::Status st = validate(m);
   if (!st) return st;
   const Skeleton& sk = m.skeleton;
   st = validate(o, sk);
@@ -223,24 +224,25 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
   const int nj = static_cast<int>(sk.joints.size());
   const int nb = static_cast<int>(sk.bones.size());
   const int nf = m.frames();
-  if (nj < 2) return Status::Error(m.source + ": the skeleton needs at least 2 joints");
-  if (nf < 1) return Status::Error(m.source + ": no frames to adapt");
+  if (nj < 2) return sim::Status::Error(m.source + ": the skeleton needs at least 2 joints");
+  if (nf < 1) return sim::Status::Error(m.source + ": no frames to adapt");
   // The bones must form a tree rooted at joint 0, parents listed before their children.
   {
     std::vector<char> reached(nj, 0);
     reached[0] = 1;
     for (const auto& b : sk.bones) {
       if (b[0] < 0 || b[0] >= nj || b[1] <= 0 || b[1] >= nj || !reached[b[0]] || reached[b[1]])
-        return Status::Error("skeleton " + sk.name +
-                             ": the bones must form a tree rooted at joint 0 with parents listed "
-                             "before children (bone " +
-                             std::to_string(b[0]) + "-" + std::to_string(b[1]) + ")");
+        return sim::Status::Error(
+            "skeleton " + sk.name +
+            ": the bones must form a tree rooted at joint 0 with parents listed "
+            "before children (bone " +
+            std::to_string(b[0]) + "-" + std::to_string(b[1]) + ")");
       reached[b[1]] = 1;
     }
     for (int j = 0; j < nj; ++j)
       if (!reached[j])
-        return Status::Error("skeleton " + sk.name + ": joint " + sk.joints[j] +
-                             " is not connected to the root by bones");
+        return sim::Status::Error("skeleton " + sk.name + ": joint " + sk.joints[j] +
+                                  " is not connected to the root by bones");
   }
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<Pose>* orig[2] = {&m.a, &m.b};
@@ -260,20 +262,20 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
       num_l += scl[p][b] * med;
       den_l += med;
     }
-    out.size[p] = den_l > 1e-9 ? num_l / den_l : tgt[p]->scale;
-    out.bone_length[p].assign(nf, std::vector<double>(nb));
+    out->size[p] = den_l > 1e-9 ? num_l / den_l : tgt[p]->scale;
+    out->bone_length[p].assign(nf, std::vector<double>(nb));
     for (int f = 0; f < nf; ++f)
       for (int b = 0; b < nb; ++b)
-        out.bone_length[p][f][b] =
+        out->bone_length[p][f][b] =
             scl[p][b] * ((*orig[p])[f][sk.bones[b][1]] - (*orig[p])[f][sk.bones[b][0]]).norm();
   }
-  const double mean_size = 0.5 * (out.size[0] + out.size[1]);
+  const double mean_size = 0.5 * (out->size[0] + out->size[1]);
 
   // Baseline: each person rebuilt along its bones with the scaled bone vectors (about its root).
-  out.baseline = m;
-  out.baseline.source = m.source + " (baseline: scaled about each root)";
+  out->baseline = m;
+  out->baseline.source = m.source + " (baseline: scaled about each root)";
   for (int p = 0; p < 2; ++p) {
-    std::vector<Pose>& g = p ? out.baseline.b : out.baseline.a;
+    std::vector<Pose>& g = p ? out->baseline.b : out->baseline.a;
     for (int f = 0; f < nf; ++f)
       for (int b = 0; b < nb; ++b) {
         const int pa = sk.bones[b][0], ch = sk.bones[b][1];
@@ -298,11 +300,11 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
       for (int f = 0; f < nf; ++f)
         for (const Vec3& v : (*orig[p])[f]) fl = std::min(fl, v.y());
     }
-    out.floor_y[p] = fl;
+    out->floor_y[p] = fl;
   }
   auto root_target = [&](int p, int f) {
     Vec3 r = (*orig[p])[f][0];
-    r.y() = out.floor_y[p] + out.size[p] * (r.y() - out.floor_y[p]);
+    r.y() = out->floor_y[p] + out->size[p] * (r.y() - out->floor_y[p]);
     return r;
   };
 
@@ -326,9 +328,9 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
     }
   };
 
-  out.motion = m;
-  out.motion.source = m.source + " (adapted)";
-  out.iterations.assign(nf, 0);
+  out->motion = m;
+  out->motion.source = m.source + " (adapted)";
+  out->iterations.assign(nf, 0);
   std::vector<std::vector<int>> nbr;  // mesh neighbours per point
   std::vector<Vec3> q, q_mesh;
   Eigen::VectorXd x(6 * nj), x_prev(6 * nj), g(6 * nj), g_prev(6 * nj);
@@ -355,7 +357,7 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
         nbr[e[1]].push_back(e[0]);
       }
       q_mesh = q;
-      ++out.remeshes;
+      ++out->remeshes;
     }
     // Laplacian rows with inverse-distance weights; targets scaled per edge.
     fp.lap_coef.assign(np, {});
@@ -385,7 +387,7 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
         const int j = nbr[i][k];
         const double wk = w[k] / wsum;
         const bool ja = j < npp;
-        const double s = ia == ja ? out.size[ia ? 0 : 1] : mean_size;
+        const double s = ia == ja ? out->size[ia ? 0 : 1] : mean_size;
         delta += wk * s * (q[i] - q[j]);
         add(j, -wi * wk);
       }
@@ -401,11 +403,11 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
         const int i = sk.bones[b][0], j = sk.bones[b][1];
         Vec3 dir = po[j] - po[i];
         dir = dir.norm() > 1e-12 ? Vec3(dir.normalized()) : Vec3(0, 1, 0);
-        fp.dists.push_back({i + off, j + off, out.bone_length[p][f][b], sb, dir});
+        fp.dists.push_back({i + off, j + off, out->bone_length[p][f][b], sb, dir});
       }
       for (const auto& rp : o.rigid_pairs) {
         Vec3 dir = po[rp[1]] - po[rp[0]];
-        const double len = dir.norm() * out.size[p];
+        const double len = dir.norm() * out->size[p];
         dir = dir.norm() > 1e-12 ? Vec3(dir.normalized()) : Vec3(0, 1, 0);
         fp.dists.push_back({rp[0] + off, rp[1] + off, len, sb, dir});
       }
@@ -426,8 +428,8 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
     // Warm start: the previous solution moved like the baseline; frame 0 starts from the
     // baseline with each root at its target height.
     for (int j = 0; j < nj; ++j) {
-      g.segment<3>(3 * j) = out.baseline.a[f][j];
-      g.segment<3>(3 * (nj + j)) = out.baseline.b[f][j];
+      g.segment<3>(3 * j) = out->baseline.a[f][j];
+      g.segment<3>(3 * (nj + j)) = out->baseline.b[f][j];
     }
     if (f == 0) {
       x = g;
@@ -459,12 +461,12 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
       const Eigen::VectorXd grad = J.transpose() * rv;
       ldlt.compute(H);
       if (ldlt.info() != Eigen::Success)
-        return Status::Error(m.source + ": frame " + std::to_string(f) +
-                             ": the Gauss-Newton system could not be factorised");
+        return sim::Status::Error(m.source + ": frame " + std::to_string(f) +
+                                  ": the Gauss-Newton system could not be factorised");
       Eigen::VectorXd dx = -ldlt.solve(grad);
       if (!dx.allFinite())
-        return Status::Error(m.source + ": frame " + std::to_string(f) +
-                             ": non-finite Gauss-Newton step");
+        return sim::Status::Error(m.source + ": frame " + std::to_string(f) +
+                                  ": non-finite Gauss-Newton step");
       // Backtracking: halve the step until the energy does not grow.
       double alpha = 1;
       Eigen::VectorXd xn = x + dx;
@@ -490,13 +492,13 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
         break;
       }
     }
-    out.iterations[f] = it;
-    if (!converged) out.non_converged.push_back(f);
+    out->iterations[f] = it;
+    if (!converged) out->non_converged.push_back(f);
     x_prev = x;
     g_prev = g;
     // Exact bone lengths: each child placed along its solved direction from its placed parent.
     for (int p = 0; p < 2; ++p) {
-      Pose& po = p ? out.motion.b[f] : out.motion.a[f];
+      Pose& po = p ? out->motion.b[f] : out->motion.a[f];
       const int off = p ? nj : 0;
       for (int j = 0; j < nj; ++j) po[j] = x.segment<3>(3 * (off + j));
       for (int b = 0; b < nb; ++b) {
@@ -504,28 +506,28 @@ Status adapt_interaction(const PairMotion& m, const AdaptOptions& o, AdaptResult
         Vec3 d = x.segment<3>(3 * (off + j)) - x.segment<3>(3 * (off + i));
         if (!(d.norm() > 1e-12)) d = (*orig[p])[f][j] - (*orig[p])[f][i];
         const double n = d.norm();
-        po[j] = po[i] + (n > 1e-12 ? out.bone_length[p][f][b] / n : 0.0) * d;
+        po[j] = po[i] + (n > 1e-12 ? out->bone_length[p][f][b] / n : 0.0) * d;
       }
       for (int j = 0; j < nj; ++j)
         if (!po[j].allFinite())
-          return Status::Error(m.source + ": frame " + std::to_string(f) +
-                               ": the adapted pose is not finite");
+          return sim::Status::Error(m.source + ": frame " + std::to_string(f) +
+                                    ": the adapted pose is not finite");
     }
   }
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!out.non_converged.empty()) {
+  out->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!out->non_converged.empty()) {
     std::string list;
-    for (size_t k = 0; k < out.non_converged.size() && k < 20; ++k)
-      list += (k ? ", " : "") + std::to_string(out.non_converged[k]);
-    if (out.non_converged.size() > 20)
-      list += ", ... (" + std::to_string(out.non_converged.size()) + " in all)";
-    out.message = m.source + ": " + std::to_string(out.non_converged.size()) + " of " +
-                  std::to_string(nf) + " frames did not converge in " +
-                  std::to_string(o.max_iterations) +
-                  " Gauss-Newton iterations (largest step still >= " + num(o.tolerance) +
-                  " m; the best iterate is kept, bone lengths are exact): frames " + list;
+    for (size_t k = 0; k < out->non_converged.size() && k < 20; ++k)
+      list += (k ? ", " : "") + std::to_string(out->non_converged[k]);
+    if (out->non_converged.size() > 20)
+      list += ", ... (" + std::to_string(out->non_converged.size()) + " in all)";
+    out->message = m.source + ": " + std::to_string(out->non_converged.size()) + " of " +
+                   std::to_string(nf) + " frames did not converge in " +
+                   std::to_string(o.max_iterations) +
+                   " Gauss-Newton iterations (largest step still >= " + num(o.tolerance) +
+                   " m; the best iterate is kept, bone lengths are exact): frames " + list;
   }
-  return Status::Ok();
+  return sim::Status::Ok();
 }
 
 }  // namespace mocap::interaction
