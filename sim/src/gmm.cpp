@@ -295,6 +295,28 @@ Gmm initialise(const Data& d, int k, double reg, std::uint64_t seed) {
   return g;
 }
 
+/// The EM loop shared by every dimension: `pass(accumulate)` returns the mean log-likelihood
+/// under the current parameters (and, with accumulate, gathers the M-step's moments); `mstep()`
+/// updates g from them. Stops when the log-likelihood changes by less than p.tol or after
+/// p.max_iter iterations; the last pass sets g.mean_log_likelihood.
+template <class Pass, class MStep>
+void em_iterate(const GmmParams& p, Gmm& g, Pass& pass, MStep& mstep) {
+  double prev = -std::numeric_limits<double>::infinity();
+  g.converged = false;
+  g.iterations = 0;
+  for (int it = 1; it <= p.max_iter; ++it) {
+    const double ll = pass(true);
+    mstep();
+    g.iterations = it;
+    if (std::abs(ll - prev) < p.tol) {
+      g.converged = true;
+      break;
+    }
+    prev = ll;
+  }
+  g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
+}
+
 // [SECTION] EM, 2-D fast path
 
 /// One component in the form the 2-D kernels use: log(w N(x)) = cst - 0.5 q(dx, dy) with
@@ -307,6 +329,17 @@ struct Acc2 {
   double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
 };
 constexpr int kMaxK2 = 32;  // the fused 2-D kernels handle up to this many components
+
+/// The E-step's log-sum-exp for one sample: turns the k log-densities l[j] (their maximum m)
+/// into exp(l[j] - m), adds the sample's weighted log-likelihood w (m + log sum) to *ll and
+/// returns the sum (w / sum makes l[j] the weighted responsibilities). Shared by the 2-D and
+/// D-dim scalar passes; exp_and_loglik4 is its AVX2 form.
+inline double exp_and_loglik(double* l, int k, double m, double w, double* ll) {
+  double s = 0;
+  for (int j = 0; j < k; ++j) s += (l[j] = std::exp(l[j] - m));
+  *ll += w * (m + std::log(s));
+  return s;
+}
 
 /// Fused E+M pass over samples [begin, end): returns sum_i w_i log p(x_i) (log-sum-exp per
 /// sample, so far outliers never underflow) and, if `acc`, adds each component's
@@ -322,9 +355,7 @@ double pass2_scalar(const double* x, const double* y, const double* w, Eigen::In
       l[j] = c[j].cst - 0.5 * (c[j].ia * dx * dx + c[j].ib2 * dx * dy + c[j].ic * dy * dy);
       m = std::max(m, l[j]);
     }
-    double s = 0;
-    for (int j = 0; j < k; ++j) s += (l[j] = std::exp(l[j] - m));
-    ll += w[i] * (m + std::log(s));
+    const double s = exp_and_loglik(l, k, m, w[i], &ll);
     if (!acc) continue;
     const double ws = w[i] / s;
     for (int j = 0; j < k; ++j) {
@@ -403,6 +434,20 @@ __attribute__((target("avx2,fma"))) inline double hsum(__m256d v) {
   return (t[0] + t[1]) + (t[2] + t[3]);
 }
 
+/// The E-step's log-sum-exp for 4 samples: turns the k log-densities l[j] (their maximum m) into
+/// exp(l[j] - m), adds the samples' weighted log-likelihood W (m + log sum) to *ll and returns
+/// the sum (W / sum makes l[j] the weighted responsibilities). Shared by the 2-D and D-dim passes.
+__attribute__((target("avx2,fma"))) inline __m256d exp_and_loglik4(__m256d* l, int k, __m256d m,
+                                                                   __m256d W, __m256d* ll) {
+  __m256d s = _mm256_setzero_pd();
+  for (int j = 0; j < k; ++j) {
+    l[j] = exp4(_mm256_sub_pd(l[j], m));
+    s = _mm256_add_pd(s, l[j]);
+  }
+  *ll = _mm256_fmadd_pd(W, _mm256_add_pd(m, log4(s)), *ll);
+  return s;
+}
+
 /// The fused pass over samples [0, n4) (n4 a multiple of 4), 4 samples per step (AVX2 + FMA).
 __attribute__((target("avx2,fma"))) double pass2_avx2(const double* x, const double* y,
                                                       const double* w, Eigen::Index n4,
@@ -426,12 +471,7 @@ __attribute__((target("avx2,fma"))) double pass2_avx2(const double* x, const dou
       l[j] = _mm256_fmadd_pd(half, q, _mm256_set1_pd(c[j].cst));
       m = _mm256_max_pd(m, l[j]);
     }
-    __m256d s = _mm256_setzero_pd();
-    for (int j = 0; j < k; ++j) {
-      l[j] = exp4(_mm256_sub_pd(l[j], m));
-      s = _mm256_add_pd(s, l[j]);
-    }
-    ll = _mm256_fmadd_pd(W, _mm256_add_pd(m, log4(s)), ll);
+    const __m256d s = exp_and_loglik4(l, k, m, W, &ll);
     if (!acc) continue;
     const __m256d ws = _mm256_div_pd(W, s);
     for (int j = 0; j < k; ++j) {
@@ -532,20 +572,7 @@ void em_2d(const Data& d, const GmmParams& p, Gmm& g) {
     for (double& wj : g.weights) wj /= wsum;
   };
 
-  double prev = -std::numeric_limits<double>::infinity();
-  g.converged = false;
-  g.iterations = 0;
-  for (int it = 1; it <= p.max_iter; ++it) {
-    const double ll = pass(true);
-    mstep();
-    g.iterations = it;
-    if (std::abs(ll - prev) < p.tol) {
-      g.converged = true;
-      break;
-    }
-    prev = ll;
-  }
-  g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
+  em_iterate(p, g, pass, mstep);
 }
 
 // [SECTION] EM, every other dimension (one template: fixed sizes for 3-D and 4-D)
@@ -592,9 +619,7 @@ double passd_scalar(const Eigen::MatrixXd& X, const double* w, Eigen::Index begi
       l[j] = c[j].cst - 0.5 * qd;
       m = std::max(m, l[j]);
     }
-    double s = 0;
-    for (int j = 0; j < k; ++j) s += (l[j] = std::exp(l[j] - m));
-    ll += w[i] * (m + std::log(s));
+    const double s = exp_and_loglik(l, k, m, w[i], &ll);
     if (!acc) continue;
     const double ws = w[i] / s;
     for (int j = 0; j < k; ++j) {
@@ -645,12 +670,7 @@ __attribute__((target("avx2,fma"))) double passd_avx2(const double* const* col, 
       l[j] = _mm256_fmadd_pd(half, qd, _mm256_set1_pd(c[j].cst));
       m = _mm256_max_pd(m, l[j]);
     }
-    __m256d s = _mm256_setzero_pd();
-    for (int j = 0; j < k; ++j) {
-      l[j] = exp4(_mm256_sub_pd(l[j], m));
-      s = _mm256_add_pd(s, l[j]);
-    }
-    ll = _mm256_fmadd_pd(W, _mm256_add_pd(m, log4(s)), ll);
+    const __m256d s = exp_and_loglik4(l, k, m, W, &ll);
     if (!acc) continue;
     const __m256d ws = _mm256_div_pd(W, s);
     for (int j = 0; j < k; ++j) {
@@ -798,20 +818,7 @@ void em_d(const Data& d, const GmmParams& p, Gmm& g) {
     for (double& wj : g.weights) wj /= wsum;
   };
 
-  double prev = -std::numeric_limits<double>::infinity();
-  g.converged = false;
-  g.iterations = 0;
-  for (int it = 1; it <= p.max_iter; ++it) {
-    const double ll = pass(true);
-    mstep();
-    g.iterations = it;
-    if (std::abs(ll - prev) < p.tol) {
-      g.converged = true;
-      break;
-    }
-    prev = ll;
-  }
-  g.mean_log_likelihood = pass(false);  // also makes the final covariances PD (load())
+  em_iterate(p, g, pass, mstep);
 }
 
 /// EM from g's parameters, by dimension: the 2-D fast path, or the template.
