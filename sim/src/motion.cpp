@@ -520,6 +520,37 @@ CrowdFrame start_frame(const CrowdClip& clip) {
   return frame_of(pts);
 }
 
+namespace {
+
+// The characters present at the start (completed over the clip), resampled to `steps` and
+// expressed in the crowd frame of their start positions. `index[c]` is character c's index in
+// the clip; `total` is the clip's character count.
+struct LocalTrajectories {
+  std::vector<std::vector<Vec2>> local;  // [character][step], crowd frame, metres
+  std::vector<int> index;
+  size_t total = 0;
+};
+
+Status local_trajectories(const CrowdClip& clip, int steps, const char* caller,
+                          LocalTrajectories* out) {
+  if (Status s = validate_clip(clip); !s) return s;
+  const ResampledClip r = resample(clip, steps);
+  Completed comp = complete(r);
+  if (comp.pos.empty()) return Status::Error(std::string(caller) + ": no character present");
+  std::vector<Vec2> start;
+  for (const auto& p : comp.pos) start.push_back(p[0]);
+  const CrowdFrame frame = frame_of(start);
+  const int n = static_cast<int>(comp.pos.size());
+  out->local.assign(n, std::vector<Vec2>(steps));
+  for (int c = 0; c < n; ++c)
+    for (int i = 0; i < steps; ++i) out->local[c][i] = frame.to_local(comp.pos[c][i]);
+  out->index = std::move(comp.index);
+  out->total = r.pos.size();
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status phase_space_points(const CrowdClip& clip, const MotionFitParams& params,
                           std::vector<double>* points, int* characters) {
   if (params.steps < 2 || params.steps > 256 || params.key_frames < 2 ||
@@ -528,18 +559,10 @@ Status phase_space_points(const CrowdClip& clip, const MotionFitParams& params,
     return Status::Error(
         "phase_space_points: steps 2..256, key_frames >= 2, velocity_time "
         "0.1..60 s expected");
-  if (Status s = validate_clip(clip); !s) return s;
-  ResampledClip r = resample(clip, params.steps);
-  Completed comp = complete(r);
-  if (comp.pos.empty()) return Status::Error("phase_space_points: no character present");
-  std::vector<Vec2> start;
-  for (const auto& p : comp.pos) start.push_back(p[0]);
-  const CrowdFrame frame = frame_of(start);
-  const int n = static_cast<int>(comp.pos.size());
-  std::vector<std::vector<Vec2>> local(n, std::vector<Vec2>(params.steps));
-  for (int c = 0; c < n; ++c)
-    for (int i = 0; i < params.steps; ++i) local[c][i] = frame.to_local(comp.pos[c][i]);
-  const Eigen::MatrixXd Z = phase_points(local, clip.duration, params);
+  LocalTrajectories t;
+  if (Status s = local_trajectories(clip, params.steps, "phase_space_points", &t); !s) return s;
+  const int n = static_cast<int>(t.local.size());
+  const Eigen::MatrixXd Z = phase_points(t.local, clip.duration, params);
   points->resize(static_cast<size_t>(Z.rows()) * 4);
   for (Eigen::Index i = 0; i < Z.rows(); ++i)
     for (int j = 0; j < 4; ++j) (*points)[static_cast<size_t>(i) * 4 + j] = Z(i, j);
@@ -572,18 +595,10 @@ Status fit_crowd_motion(const CrowdClip& clip, const MotionFitParams& params, Cr
       !std::isfinite(params.gap_ratio) || params.gap_ratio < 0)
     return Status::Error(
         "fit_crowd_motion: group_noise must be > 0, min_group_separation and gap_ratio >= 0");
-  if (Status s = validate_clip(clip); !s) return s;
-
-  ResampledClip r = resample(clip, params.steps);
-  Completed comp = complete(r);
-  if (comp.pos.empty()) return Status::Error("fit_crowd_motion: no character present");
-  std::vector<Vec2> start;
-  for (const auto& p : comp.pos) start.push_back(p[0]);
-  const CrowdFrame frame = frame_of(start);
-  const int n = static_cast<int>(comp.pos.size()), steps = params.steps;
-  std::vector<std::vector<Vec2>> local(n, std::vector<Vec2>(steps));
-  for (int c = 0; c < n; ++c)
-    for (int i = 0; i < steps; ++i) local[c][i] = frame.to_local(comp.pos[c][i]);
+  LocalTrajectories t;
+  if (Status s = local_trajectories(clip, params.steps, "fit_crowd_motion", &t); !s) return s;
+  const std::vector<std::vector<Vec2>>& local = t.local;
+  const int n = static_cast<int>(local.size()), steps = params.steps;
 
   std::vector<int> lab = params.grouping == MotionGrouping::kPhaseSpace
                              ? group_characters_phase(local, clip.duration, params)
@@ -661,8 +676,8 @@ Status fit_crowd_motion(const CrowdClip& clip, const MotionFitParams& params, Cr
   for (int i = 0; i < G; ++i) m.groups.push_back(std::move(groups[order[i]]));
   if (!m.valid()) return Status::Error("fit_crowd_motion: internal error, invalid motion");
   if (assignment) {
-    assignment->assign(r.pos.size(), -1);
-    for (int c = 0; c < n; ++c) (*assignment)[comp.index[c]] = rank[lab[c]];
+    assignment->assign(t.total, -1);
+    for (int c = 0; c < n; ++c) (*assignment)[t.index[c]] = rank[lab[c]];
   }
   *out = std::move(m);
   return Status::Ok();
