@@ -31,6 +31,18 @@ inline double det(Vec2 a, Vec2 b) {
 inline Vec2 perp_left(Vec2 v) {
   return {-v.y, v.x};
 }
+// Unit directions of the two tangents from an agent at `rel` (relative to a vertex, |rel|^2 =
+// dist_sq > radius_sq) to the disc of `radius` about that vertex: the left leg and the right leg
+// of the velocity obstacle of an obstacle vertex (van den Berg, Guy, Lin and Manocha,
+// "Reciprocal n-body collision avoidance", ISRR 2009; their RVO2 library).
+inline Vec2 left_tangent(Vec2 rel, double dist_sq, double radius, double radius_sq) {
+  const double leg = std::sqrt(dist_sq - radius_sq);
+  return Vec2(rel.x * leg - rel.y * radius, rel.x * radius + rel.y * leg) / dist_sq;
+}
+inline Vec2 right_tangent(Vec2 rel, double dist_sq, double radius, double radius_sq) {
+  const double leg = std::sqrt(dist_sq - radius_sq);
+  return Vec2(rel.x * leg + rel.y * radius, -rel.x * radius + rel.y * leg) / dist_sq;
+}
 }  // namespace
 
 // [SECTION] Linear programs ------------------------------------------------------------------
@@ -433,29 +445,21 @@ int obstacle_orca_lines(const std::vector<ObstacleVertex>& verts, const int* edg
     if (s < 0 && dist_sq_line <= radius_sq) {
       if (!o1->convex) continue;
       o2 = o1;
-      const double leg1 = std::sqrt(dist_sq1 - radius_sq);
-      left_leg = Vec2(rel1.x * leg1 - rel1.y * radius, rel1.x * radius + rel1.y * leg1) / dist_sq1;
-      right_leg =
-          Vec2(rel1.x * leg1 + rel1.y * radius, -rel1.x * radius + rel1.y * leg1) / dist_sq1;
+      left_leg = left_tangent(rel1, dist_sq1, radius, radius_sq);
+      right_leg = right_tangent(rel1, dist_sq1, radius, radius_sq);
     } else if (s > 1 && dist_sq_line <= radius_sq) {
       if (!o2->convex) continue;
       o1 = o2;
-      const double leg2 = std::sqrt(dist_sq2 - radius_sq);
-      left_leg = Vec2(rel2.x * leg2 - rel2.y * radius, rel2.x * radius + rel2.y * leg2) / dist_sq2;
-      right_leg =
-          Vec2(rel2.x * leg2 + rel2.y * radius, -rel2.x * radius + rel2.y * leg2) / dist_sq2;
+      left_leg = left_tangent(rel2, dist_sq2, radius, radius_sq);
+      right_leg = right_tangent(rel2, dist_sq2, radius, radius_sq);
     } else {
       if (o1->convex) {
-        const double leg1 = std::sqrt(dist_sq1 - radius_sq);
-        left_leg =
-            Vec2(rel1.x * leg1 - rel1.y * radius, rel1.x * radius + rel1.y * leg1) / dist_sq1;
+        left_leg = left_tangent(rel1, dist_sq1, radius, radius_sq);
       } else {
         left_leg = o1->unit_dir * -1.0;  // left leg extends the cut-off line
       }
       if (o2->convex) {
-        const double leg2 = std::sqrt(dist_sq2 - radius_sq);
-        right_leg =
-            Vec2(rel2.x * leg2 + rel2.y * radius, -rel2.x * radius + rel2.y * leg2) / dist_sq2;
+        right_leg = right_tangent(rel2, dist_sq2, radius, radius_sq);
       } else {
         right_leg = o1->unit_dir;  // right leg extends the cut-off line
       }
