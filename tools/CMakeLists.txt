@@ -12,7 +12,7 @@ list(FILTER CROWDCTL_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(crowdctl_commands STATIC ${CROWDCTL_SOURCES})
 target_include_directories(crowdctl_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/crowdctl
   PRIVATE ${LEMON_INCLUDE_DIRS})
-target_link_libraries(crowdctl_commands PUBLIC sim content control_lab control mocap crowdctl_cli CLI11::CLI11
+target_link_libraries(crowdctl_commands PUBLIC sim content control_lab control mocap_lab mocap crowdctl_cli CLI11::CLI11
   nlohmann_json::nlohmann_json PkgConfig::CAIRO Threads::Threads)
 add_executable(crowdctl ${CMAKE_CURRENT_SOURCE_DIR}/crowdctl/main.cpp)
 target_link_libraries(crowdctl PRIVATE crowdctl_commands)

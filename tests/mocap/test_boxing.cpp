@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "mocap/boxing.h"
-#include "mocap/figures.h"
 #include "mocap/synth_bvh.h"
+#include "mocap_lab/figures.h"
 #include "real_data.h"
 
 using mocap::SynthKind;

@@ -5,7 +5,7 @@
 #include <random>
 
 #include "mocap/emd.h"
-#include "mocap/emd_pot.h"
+#include "mocap_lab/emd_pot.h"
 
 namespace mi = mocap::interaction;
 

@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "mocap/boxing.h"
-#include "mocap/figures.h"
 #include "mocap/graph_layout.h"
 #include "mocap/synth_bvh.h"
+#include "mocap_lab/figures.h"
 #include "real_data.h"
 
 using mocap::PlacedLabel;

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "mocap/interaction_plot.h"
+#include "mocap_lab/interaction_plot.h"
 
 namespace fs = std::filesystem;
 namespace mi = mocap::interaction;

@@ -1,7 +1,8 @@
 // viewer.cpp - see viewer.h.
 //
 // The layout, relaxation and greedy bending are mocap/graph_layout.h's, which the cairo figures
-// (mocap/src/figures.cpp) use too, so the viewer shows the same picture as the Fat Graph figure.
+// (mocap/lab/src/figures.cpp) use too, so the viewer shows the same picture as the Fat Graph
+// figure.
 // [SECTION] Takes
 // [SECTION] Graph geometry
 // [SECTION] Selection and playback

@@ -1,8 +1,8 @@
 // viewer.h - the boxing viewer's model, free of SDL/OpenGL/ImGui: takes (BVH + mocap's boxing
 // analysis with the defaults of `crowdctl boxing analyze`), the Fat Graph layout and edge
-// curves (the same 2-D PCA layout, relaxation and greedy bending as mocap's cairo figures: both
-// call mocap/graph_layout.h), the action-graph layout, hit tests, the selection and the playback
-// of an edge's members.
+// curves (the same 2-D PCA layout, relaxation and greedy bending as mocap_lab's cairo figures:
+// both call mocap/graph_layout.h), the action-graph layout, hit tests, the selection and the
+// playback of an edge's members.
 //
 // [SECTION] Takes
 // [SECTION] Graph geometry (figure space: the cairo figure's 1100 x 900 canvas)
@@ -39,7 +39,7 @@ sim::Status load_takes(const std::vector<std::string>& files, const mocap::Boxin
 
 // [SECTION] Graph geometry
 
-constexpr double kFigW = 1100, kFigH = 900;  ///< figure canvas (px), as mocap/figures.cpp
+constexpr double kFigW = 1100, kFigH = 900;  ///< figure canvas (px), as mocap/lab/src/figures.cpp
 
 using EdgeCurve = mocap::FatEdgeCurve;
 using FatGraphGeometry = mocap::FatGraphLayout;

@@ -12,7 +12,7 @@
 #include "commands.h"
 #include "mocap/boxing.h"
 #include "mocap/bvh.h"
-#include "mocap/figures.h"
+#include "mocap_lab/figures.h"
 
 namespace crowdctl {
 namespace {

@@ -14,10 +14,10 @@
 #include "commands.h"
 #include "mocap/adapt.h"
 #include "mocap/butepage.h"
-#include "mocap/emd_pot.h"
 #include "mocap/interaction_eval.h"
 #include "mocap/retrieval.h"
 #include "mocap/synth_bvh.h"
+#include "mocap_lab/emd_pot.h"
 #include "sim/parallel.h"
 
 namespace crowdctl {

@@ -10,7 +10,7 @@
 #include "commands.h"
 #include "mocap/boxing.h"
 #include "mocap/bvh.h"
-#include "mocap/figures.h"
+#include "mocap_lab/figures.h"
 #include "sim/file_io.h"
 
 namespace crowdctl {

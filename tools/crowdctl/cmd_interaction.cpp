@@ -16,8 +16,8 @@
 #include "commands.h"
 #include "mocap/butepage.h"
 #include "mocap/interaction_eval.h"
-#include "mocap/interaction_plot.h"
 #include "mocap/mds.h"
+#include "mocap_lab/interaction_plot.h"
 #include "sim/parallel.h"
 
 namespace crowdctl {

@@ -10,6 +10,7 @@
 
 #include "commands.h"
 #include "mocap/adapt_eval.h"
+#include "mocap_lab/adapt_plot.h"
 #include "sim/file_io.h"
 #include "sim/parallel.h"
 

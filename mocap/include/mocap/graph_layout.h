@@ -1,6 +1,6 @@
 // graph_layout.h - the geometry of the boxing skill-graph pictures (no drawing): shared by
-// mocap's cairo figures (figures.h) and the interactive boxing viewer (tools/boxing_viewer), so
-// both show the same picture.
+// mocap_lab's cairo figures (mocap_lab/figures.h) and the interactive boxing viewer
+// (tools/boxing_viewer), so both show the same picture.
 //
 // - Fat Graph: Fat Nodes at a 2-D PCA of their mean postures (one PCA shared by every take with
 //   the same skeleton), spread apart and clamped to [-1, 1]^2, mapped to the figure canvas; Fat

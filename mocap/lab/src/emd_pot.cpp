@@ -1,5 +1,5 @@
 // emd_pot.cpp - POT reference runner (see emd_pot.h).
-#include "mocap/emd_pot.h"
+#include "mocap_lab/emd_pot.h"
 
 #include <cstdio>
 #include <cstdlib>

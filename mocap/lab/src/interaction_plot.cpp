@@ -1,5 +1,5 @@
 // interaction_plot.cpp - cairo PNG figures (see interaction_plot.h).
-#include "mocap/interaction_plot.h"
+#include "mocap_lab/interaction_plot.h"
 
 #include <cairo.h>
 

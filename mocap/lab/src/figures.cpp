@@ -5,7 +5,7 @@
 // [SECTION] Action-based graph
 // [SECTION] Signals
 // [SECTION] Entry point
-#include "mocap/figures.h"
+#include "mocap_lab/figures.h"
 
 #include <cairo.h>
 

@@ -1,5 +1,7 @@
-// adapt_plot.cpp - the adaptation figure (adapt.h: write_adapt_png): key frames before/after
+// adapt_plot.cpp - the adaptation figure (see adapt_plot.h): key frames before/after
 // and the critical inter-person distances over time.
+#include "mocap_lab/adapt_plot.h"
+
 #include <cairo.h>
 
 #include <algorithm>
@@ -7,7 +9,6 @@
 #include <cstdio>
 
 #include "cairo_file.h"
-#include "mocap/adapt.h"
 
 namespace mocap::interaction {
 namespace {
