@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "mocap/boxing.h"
 
@@ -11,6 +13,41 @@ namespace mocap {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kMaxIterations = 30;
+
+/// Assigns each of the `n` items to the nearest of `k` centres by `d(i, c)` (the first centre on
+/// ties). Returns the item furthest from its centre among those further than `threshold` (-1 if
+/// none); *changed (optional) tells whether any assignment changed.
+template <class Dist>
+int assign_nearest(int n, int k, const Dist& d, double threshold, std::vector<int>* assign,
+                   bool* changed = nullptr) {
+  int worst = -1;
+  double worst_d = -1;
+  for (int i = 0; i < n; ++i) {
+    int b = 0;
+    double bd = kInf;
+    for (int c = 0; c < k; ++c) {
+      const double v = d(i, c);
+      if (v < bd) bd = v, b = c;
+    }
+    if (changed && (*assign)[i] != b) *changed = true;
+    (*assign)[i] = b;
+    if (bd > threshold && bd > worst_d) worst_d = bd, worst = i;
+  }
+  return worst;
+}
+
+/// Drops the centres no item is assigned to and renumbers the assignment in order of first use.
+template <class T>
+std::vector<T> drop_empty_clusters(const std::vector<T>& centres, std::vector<int>* assign) {
+  std::vector<int> remap(centres.size(), -1);
+  std::vector<T> kept;
+  for (int& a : *assign) {
+    if (remap[a] < 0) remap[a] = static_cast<int>(kept.size()), kept.push_back(centres[a]);
+    a = remap[a];
+  }
+  return kept;
+}
+
 }  // namespace
 
 std::vector<int> grow_kmedoids(const Eigen::MatrixXd& dist, double threshold,
@@ -33,18 +70,11 @@ std::vector<int> grow_kmedoids(const Eigen::MatrixXd& dist, double threshold,
     }
     medoids.push_back(best);
   }
+  auto to_medoid = [&](int i, int c) { return dist(i, medoids[c]); };
   while (true) {
     // Lloyd-style alternation.
     for (int it = 0; it < kMaxIterations; ++it) {
-      for (int i = 0; i < n; ++i) {
-        int b = 0;
-        double bd = kInf;
-        for (int c = 0; c < static_cast<int>(medoids.size()); ++c) {
-          const double d = dist(i, medoids[c]);
-          if (d < bd) bd = d, b = c;
-        }
-        assign[i] = b;
-      }
+      assign_nearest(n, static_cast<int>(medoids.size()), to_medoid, kInf, &assign);
       bool changed = false;
       for (int c = 0; c < static_cast<int>(medoids.size()); ++c) {
         int best = medoids[c];
@@ -61,27 +91,13 @@ std::vector<int> grow_kmedoids(const Eigen::MatrixXd& dist, double threshold,
       if (!changed) break;
     }
     // Reassign once more to the final medoids, then check the threshold.
-    int worst = -1;
-    double worst_d = -1;
-    for (int i = 0; i < n; ++i) {
-      int b = 0;
-      double bd = kInf;
-      for (int c = 0; c < static_cast<int>(medoids.size()); ++c)
-        if (dist(i, medoids[c]) < bd) bd = dist(i, medoids[c]), b = c;
-      assign[i] = b;
-      if (bd > threshold && bd > worst_d) worst_d = bd, worst = i;
-    }
+    const int worst =
+        assign_nearest(n, static_cast<int>(medoids.size()), to_medoid, threshold, &assign);
     if (worst < 0 || static_cast<int>(medoids.size()) >= n) break;
     if (std::find(medoids.begin(), medoids.end(), worst) != medoids.end()) break;  // cannot happen
     medoids.push_back(worst);
   }
-  // Drop empty clusters and renumber.
-  std::vector<int> remap(medoids.size(), -1);
-  std::vector<int> kept;
-  for (int i = 0; i < n; ++i)
-    if (remap[assign[i]] < 0)
-      remap[assign[i]] = static_cast<int>(kept.size()), kept.push_back(medoids[assign[i]]);
-  for (int i = 0; i < n; ++i) assign[i] = remap[assign[i]];
+  const std::vector<int> kept = drop_empty_clusters(medoids, &assign);
   if (medoids_out) *medoids_out = kept;
   return assign;
 }
@@ -100,21 +116,11 @@ std::vector<int> grow_kmeans_postures(const std::vector<Posture>& items, double 
     for (const auto& p : items) all.push_back(&p);
     means.push_back(mean_posture(all));
   }
-  std::vector<double> dmin(n);
+  auto to_mean = [&](int i, int c) { return posture_distance(items[i], means[c]); };
   while (true) {
     for (int it = 0; it < kMaxIterations; ++it) {
       bool changed = false;
-      for (int i = 0; i < n; ++i) {
-        int b = 0;
-        double bd = kInf;
-        for (int c = 0; c < static_cast<int>(means.size()); ++c) {
-          const double d = posture_distance(items[i], means[c]);
-          if (d < bd) bd = d, b = c;
-        }
-        if (assign[i] != b) changed = true;
-        assign[i] = b;
-        dmin[i] = bd;
-      }
+      assign_nearest(n, static_cast<int>(means.size()), to_mean, kInf, &assign, &changed);
       if (!changed && it > 0) break;
       for (int c = 0; c < static_cast<int>(means.size()); ++c) {
         std::vector<const Posture*> m;
@@ -124,28 +130,13 @@ std::vector<int> grow_kmeans_postures(const std::vector<Posture>& items, double 
       }
     }
     // Final assignment against the final means.
-    int worst = -1;
-    double worst_d = -1;
-    for (int i = 0; i < n; ++i) {
-      int b = 0;
-      double bd = kInf;
-      for (int c = 0; c < static_cast<int>(means.size()); ++c) {
-        const double d = posture_distance(items[i], means[c]);
-        if (d < bd) bd = d, b = c;
-      }
-      assign[i] = b;
-      if (bd > threshold && bd > worst_d) worst_d = bd, worst = i;
-    }
+    const int worst =
+        assign_nearest(n, static_cast<int>(means.size()), to_mean, threshold, &assign);
     if (worst < 0 || static_cast<int>(means.size()) >= n) break;
     means.push_back(items[worst]);
   }
-  std::vector<int> remap(means.size(), -1);
-  std::vector<Posture> kept;
-  for (int i = 0; i < n; ++i)
-    if (remap[assign[i]] < 0)
-      remap[assign[i]] = static_cast<int>(kept.size()), kept.push_back(means[assign[i]]);
-  for (int i = 0; i < n; ++i) assign[i] = remap[assign[i]];
-  if (means_out) *means_out = kept;
+  std::vector<Posture> kept = drop_empty_clusters(means, &assign);
+  if (means_out) *means_out = std::move(kept);
   return assign;
 }
 
