@@ -1,8 +1,12 @@
 // interaction_bvh.cpp - two-person input from a pair of BVH files (see interaction.h:
 // bvh_pair_skeleton, pair_from_bvh, load_bvh_pair).
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <string>
+#include <utility>
 
 #include "mocap/interaction.h"
 
@@ -13,15 +17,43 @@ namespace {
 // none) and the BVH joint names tried for it in order (matched with Skeleton::find_loose, which
 // ignores case, '_', '-', ' ' and prefixes like "mixamorig:").
 struct RoleDef {
-  const char* name;
+  std::string name;
   BodyPart part;
   int parent;
-  std::vector<const char*> names;
+  std::vector<std::string> names;
   bool required;
 };
 
-const std::vector<RoleDef>& role_table() {
-  static const std::vector<RoleDef> t = {
+/// The left-side twin of a right-side name: a "right_", "Right", "R_" or "r" (before a capital)
+/// prefix or an "_R" suffix becomes the left one.
+std::string left_of(std::string s) {
+  static const char* const kPrefixes[][2] = {{"right_", "left_"}, {"Right", "Left"}, {"R_", "L_"}};
+  for (const auto& p : kPrefixes)
+    if (s.rfind(p[0], 0) == 0) return s.replace(0, std::strlen(p[0]), p[1]);
+  if (s.size() > 2 && s.compare(s.size() - 2, 2, "_R") == 0)
+    s.back() = 'L';
+  else if (s.size() > 1 && s[0] == 'r' && std::isupper(static_cast<unsigned char>(s[1])))
+    s[0] = 'l';
+  return s;
+}
+
+BodyPart left_part(BodyPart p) {
+  switch (p) {
+    case BodyPart::RightArm:
+      return BodyPart::LeftArm;
+    case BodyPart::RightHand:
+      return BodyPart::LeftHand;
+    case BodyPart::RightLeg:
+      return BodyPart::LeftLeg;
+    default:
+      return p;
+  }
+}
+
+// The roles in order: torso and head, the right arm then its left twin, the right leg then its
+// left twin (a twin's names, part and in-limb parents mirror the right side's).
+std::vector<RoleDef> make_role_table() {
+  std::vector<RoleDef> t = {
       {"pelvis", BodyPart::Torso, -1, {"Hips", "Pelvis", "Hip", "Root", "joint_Root"}, true},
       {"chest",
        BodyPart::Torso,
@@ -30,75 +62,67 @@ const std::vector<RoleDef>& role_table() {
        false},
       {"neck", BodyPart::Head, 1, {"Neck", "Neck1", "UpperNeck"}, false},
       {"head", BodyPart::Head, 2, {"Head"}, true},
+  };
+  const int chest = 1, pelvis = 0;
+  // Each limb: shoulder/hip (parent: chest/pelvis), elbow/knee, hand/foot, chained in order.
+  const std::vector<RoleDef> right_arm = {
       {"right_shoulder",
        BodyPart::RightArm,
-       1,
+       chest,
        {"RightArm", "RightUpperArm", "UpperArm_R", "Arm_R", "RightShoulder", "Shoulder_R", "rShldr",
         "R_Shoulder"},
        false},
       {"right_elbow",
        BodyPart::RightArm,
-       4,
+       0,
        {"RightForeArm", "RightLowerArm", "LowerArm_R", "ForeArm_R", "RightElbow", "Elbow_R",
         "rForeArm", "R_Elbow"},
        false},
       {"right_hand",
        BodyPart::RightHand,
-       5,
+       1,
        {"RightHand", "Hand_R", "RightWrist", "Wrist_R", "rHand", "R_Wrist", "R_Hand"},
        true},
-      {"left_shoulder",
-       BodyPart::LeftArm,
-       1,
-       {"LeftArm", "LeftUpperArm", "UpperArm_L", "Arm_L", "LeftShoulder", "Shoulder_L", "lShldr",
-        "L_Shoulder"},
-       false},
-      {"left_elbow",
-       BodyPart::LeftArm,
-       7,
-       {"LeftForeArm", "LeftLowerArm", "LowerArm_L", "ForeArm_L", "LeftElbow", "Elbow_L",
-        "lForeArm", "L_Elbow"},
-       false},
-      {"left_hand",
-       BodyPart::LeftHand,
-       8,
-       {"LeftHand", "Hand_L", "LeftWrist", "Wrist_L", "lHand", "L_Wrist", "L_Hand"},
-       true},
+  };
+  const std::vector<RoleDef> right_leg = {
       {"right_hip",
        BodyPart::RightLeg,
-       0,
+       pelvis,
        {"RightUpLeg", "RightUpperLeg", "UpperLeg_R", "UpLeg_R", "RightThigh", "Thigh_R", "RightHip",
         "rThigh", "R_Hip"},
        false},
       {"right_knee",
        BodyPart::RightLeg,
-       10,
+       0,
        {"RightLeg", "RightLowerLeg", "LowerLeg_R", "Leg_R", "RightKnee", "Knee_R", "RightShin",
         "rShin", "R_Knee"},
        false},
       {"right_foot",
        BodyPart::RightLeg,
-       11,
+       1,
        {"RightFoot", "Foot_R", "RightAnkle", "Ankle_R", "rFoot", "R_Ankle"},
        false},
-      {"left_hip",
-       BodyPart::LeftLeg,
-       0,
-       {"LeftUpLeg", "LeftUpperLeg", "UpperLeg_L", "UpLeg_L", "LeftThigh", "Thigh_L", "LeftHip",
-        "lThigh", "L_Hip"},
-       false},
-      {"left_knee",
-       BodyPart::LeftLeg,
-       13,
-       {"LeftLeg", "LeftLowerLeg", "LowerLeg_L", "Leg_L", "LeftKnee", "Knee_L", "LeftShin", "lShin",
-        "L_Knee"},
-       false},
-      {"left_foot",
-       BodyPart::LeftLeg,
-       14,
-       {"LeftFoot", "Foot_L", "LeftAnkle", "Ankle_L", "lFoot", "L_Ankle"},
-       false},
   };
+  for (const std::vector<RoleDef>* limb : {&right_arm, &right_leg}) {
+    for (bool left : {false, true}) {
+      const int first = static_cast<int>(t.size());
+      for (size_t k = 0; k < limb->size(); ++k) {
+        RoleDef r = (*limb)[k];
+        if (k > 0) r.parent = first + static_cast<int>(k) - 1;  // the previous joint of the limb
+        if (left) {
+          r.name = left_of(r.name);
+          r.part = left_part(r.part);
+          for (std::string& n : r.names) n = left_of(n);
+        }
+        t.push_back(std::move(r));
+      }
+    }
+  }
+  return t;
+}
+
+const std::vector<RoleDef>& role_table() {
+  static const std::vector<RoleDef> t = make_role_table();
   return t;
 }
 
@@ -107,7 +131,7 @@ std::vector<int> find_roles(const mocap::Skeleton& s) {
   std::vector<int> out;
   for (const RoleDef& r : role_table()) {
     int idx = -1;
-    for (const char* n : r.names)
+    for (const std::string& n : r.names)
       if ((idx = s.find_loose(n)) >= 0) break;
     out.push_back(idx);
   }
@@ -116,7 +140,7 @@ std::vector<int> find_roles(const mocap::Skeleton& s) {
 
 std::string names_tried(const RoleDef& r) {
   std::string s;
-  for (const char* n : r.names) {
+  for (const std::string& n : r.names) {
     if (!s.empty()) s += ", ";
     s += n;
   }
@@ -165,11 +189,11 @@ sim::Status bvh_pair_skeleton(const mocap::Skeleton& a, const mocap::Skeleton& b
   for (size_t r = 0; r < table.size(); ++r) {
     if (!table[r].required) continue;
     if (ra[r] < 0)
-      return sim::Status::Error(name_a + ": no joint for the " + std::string(table[r].name) +
-                                " (tried " + names_tried(table[r]) + ")");
+      return sim::Status::Error(name_a + ": no joint for the " + table[r].name + " (tried " +
+                                names_tried(table[r]) + ")");
     if (rb[r] < 0)
-      return sim::Status::Error(name_b + ": no joint for the " + std::string(table[r].name) +
-                                " (tried " + names_tried(table[r]) + ")");
+      return sim::Status::Error(name_b + ": no joint for the " + table[r].name + " (tried " +
+                                names_tried(table[r]) + ")");
   }
   // Roles found in both files; a parent that is missing is replaced by its nearest kept
   // ancestor so the bones stay connected.
