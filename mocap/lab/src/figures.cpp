@@ -397,6 +397,12 @@ void draw_signals(cairo_t* cr, int W, int H, const Motion& m, const BoxingAnalys
   text(cr, 16, 48, buf, 11);
 }
 
+/// The caption lines of a graph figure: its title, then what the graph shows.
+std::vector<PlacedLabel> graph_captions(const std::string& title, const std::string& caption) {
+  return {caption_label(title, 16, true, 16, 28, cairo_measure),
+          caption_label(caption, 11, false, 16, 48, cairo_measure)};
+}
+
 }  // namespace
 
 // [SECTION] Entry point
@@ -405,11 +411,8 @@ FatGraphLayout fat_graph_figure_layout(const Motion& m, const BoxingAnalysis& a,
                                        const std::vector<Point2>& layout, const std::string& title,
                                        int* unplaced) {
   FatGraphLayout g = fat_graph_layout(a, layout, kFatGraphW, kFatGraphH);
-  const std::vector<PlacedLabel> captions = {
-      caption_label(title, 16, true, 16, 28, cairo_measure),
-      caption_label(fat_caption(a), 11, false, 16, 48, cairo_measure)};
-  const int bad =
-      fat_graph_labels(m.skeleton, a, captions, kFatGraphW, kFatGraphH, cairo_measure, &g);
+  const int bad = fat_graph_labels(m.skeleton, a, graph_captions(title, fat_caption(a)), kFatGraphW,
+                                   kFatGraphH, cairo_measure, &g);
   if (unplaced) *unplaced = bad;
   return g;
 }
@@ -417,11 +420,8 @@ FatGraphLayout fat_graph_figure_layout(const Motion& m, const BoxingAnalysis& a,
 ActionGraphLayout action_graph_figure_layout(const Motion& m, const BoxingAnalysis& a,
                                              const std::string& title, int* unplaced) {
   ActionGraphLayout g = action_graph_layout(a, kActionGraphW, kActionGraphH);
-  const std::vector<PlacedLabel> captions = {
-      caption_label(title, 16, true, 16, 28, cairo_measure),
-      caption_label(action_caption(a), 11, false, 16, 48, cairo_measure)};
-  const int bad =
-      action_graph_labels(m.skeleton, a, captions, kActionGraphW, kActionGraphH, cairo_measure, &g);
+  const int bad = action_graph_labels(m.skeleton, a, graph_captions(title, action_caption(a)),
+                                      kActionGraphW, kActionGraphH, cairo_measure, &g);
   if (unplaced) *unplaced = bad;
   return g;
 }
