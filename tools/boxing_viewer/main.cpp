@@ -149,6 +149,16 @@ constexpr ImGuiButtonFlags kCanvasButtons = ImGuiButtonFlags_MouseButtonLeft |
                                             ImGuiButtonFlags_MouseButtonRight |
                                             ImGuiButtonFlags_MouseButtonMiddle;
 
+/// Claims the rest of the window (at least 50 x 50 px) as a canvas: an invisible button `id`
+/// taking `buttons`; *pos is its top-left corner on the screen, *size its size.
+void canvas_area(const char* id, ImGuiButtonFlags buttons, ImVec2* pos, ImVec2* size) {
+  *pos = ImGui::GetCursorScreenPos();
+  *size = ImGui::GetContentRegionAvail();
+  size->x = std::max(size->x, 50.f);
+  size->y = std::max(size->y, 50.f);
+  ImGui::InvisibleButton(id, *size, buttons);
+}
+
 /// Draws a label inside the canvas [lo, hi]. `at` is where its top-left corner goes; one that
 /// would run off the right side goes to the left of `flip_x` instead (edge labels, beside
 /// their curve), and anything still outside is shifted in, so no label is cut off.
@@ -196,10 +206,8 @@ void fat_graph_canvas(bv::Viewer& v) {
   const bv::Take& t = v.take();
   const mocap::BoxingAnalysis& a = t.analysis;
   const bv::FatGraphGeometry& g = v.fat_geometry();
-  ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
-  size.x = std::max(size.x, 50.f);
-  size.y = std::max(size.y, 50.f);
-  ImGui::InvisibleButton("fat_canvas", size, kCanvasButtons);
+  ImVec2 pos, size;
+  canvas_area("fat_canvas", kCanvasButtons, &pos, &size);
   // Fit the drawing's bounding box (nodes, curves, labels) rather than the whole figure page.
   double x0 = 1e18, y0 = 1e18, x1 = -1e18, y1 = -1e18;
   auto grow = [&](bv::P2 p, double r) {
@@ -374,10 +382,8 @@ void action_graph_canvas(bv::Viewer& v) {
   const bv::Take& t = v.take();
   const mocap::BoxingAnalysis& a = t.analysis;
   const bv::ActionGraphGeometry& g = v.action_geometry();
-  ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
-  size.x = std::max(size.x, 50.f);
-  size.y = std::max(size.y, 50.f);
-  ImGui::InvisibleButton("act_canvas", size, kCanvasButtons);
+  ImVec2 pos, size;
+  canvas_area("act_canvas", kCanvasButtons, &pos, &size);
   Xform X = fit(pos, size, bv::kActW, bv::kActH);
   apply_view(v.action_view, pos, size, &X);
   ImDrawList* dl = ImGui::GetWindowDrawList();
@@ -442,10 +448,8 @@ struct SkeletonView {
 void skeleton_canvas(bv::Viewer& v, SkeletonView& sv) {
   const bv::Take& t = v.take();
   const mocap::BoxingAnalysis& a = t.analysis;
-  ImVec2 pos = ImGui::GetCursorScreenPos(), size = ImGui::GetContentRegionAvail();
-  size.x = std::max(size.x, 50.f);
-  size.y = std::max(size.y, 50.f);
-  ImGui::InvisibleButton("skel_canvas", size);
+  ImVec2 pos, size;
+  canvas_area("skel_canvas", 0, &pos, &size);
   if (ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Left)) {
     sv.yaw += ImGui::GetIO().MouseDelta.x * 0.01f;
     sv.pitch = std::clamp(sv.pitch + ImGui::GetIO().MouseDelta.y * 0.01f, -1.2f, 1.2f);
