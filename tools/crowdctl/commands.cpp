@@ -2,17 +2,9 @@
 // the option-parsing fuzz target.
 #include "commands.h"
 
-#include <cstdlib>
-#include <filesystem>
+#include "bench.h"  // register_bench (bench/src)
 
 namespace crowdctl {
-
-std::string default_real_data_dir() {
-  if (const char* env = std::getenv("CROWDCTL_REAL_DATA"); env && *env) return env;
-  std::error_code ec;
-  if (std::filesystem::is_directory("../shared/data", ec)) return "../shared/data";
-  return "";
-}
 
 void register_all(CLI::App& app) {
   app.require_subcommand(1);

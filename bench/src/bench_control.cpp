@@ -19,7 +19,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "commands.h"
+#include "bench.h"
 #include "content/library.h"
 #include "control/database.h"
 #include "control/default_db.h"

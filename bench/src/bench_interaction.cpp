@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "commands.h"
+#include "bench.h"
 #include "mocap/adapt.h"
 #include "mocap/butepage.h"
 #include "mocap/emd_pot.h"

@@ -25,8 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "bench.h"
 #include "bench_scene.h"
-#include "commands.h"
 #include "content/circle_scenario.h"
 #include "sim/crowd.h"
 

@@ -25,7 +25,7 @@
 #include <random>
 #include <sstream>
 
-#include "commands.h"
+#include "bench.h"
 #include "sim/file_io.h"
 #include "sim/gmm.h"
 #include "sim/motion.h"

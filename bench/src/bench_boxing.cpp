@@ -9,7 +9,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "bench.h"
 #include "mocap/boxing.h"
 #include "mocap/bvh.h"
 #include "mocap/figures.h"
