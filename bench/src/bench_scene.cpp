@@ -13,11 +13,8 @@
 // movement", SFPE Handbook of Fire Protection Engineering, 3rd ed., 2002).
 #include "bench_scene.h"
 
-#include <DetourCrowd.h>
-#include <DetourNavMesh.h>
-#include <DetourNavMeshQuery.h>
+#include <DetourAlloc.h>
 #include <cairo.h>
-#include <time.h>
 
 #include <algorithm>
 #include <array>
@@ -36,6 +33,7 @@
 #include <vector>
 
 #include "content/scenes.h"
+#include "crowd_bench.h"
 #include "sim/crowd.h"
 #include "sim/file_io.h"
 #include "sim/nav.h"
@@ -49,19 +47,6 @@ constexpr double kSpecificFlow = 1.3;  // persons / (m s), see the file comment
 constexpr double kStuckTime = 5;       // s
 constexpr double kStuckMove = 0.5;     // m
 constexpr double kRestDist = 3.0;      // m from its end target: at rest, not stuck
-
-double cpu_ms() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-// CPU time of the whole process (every thread): with --threads > 1 the step's work is spread
-// over threads, so the calling thread's CPU time is only its share.
-double process_cpu_ms() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 content::Scene scaled(const content::Scene& s, double k) {
   content::Scene o = s;
@@ -179,38 +164,25 @@ Plan make_plan(const content::Scene& s, const content::Objective& o, const std::
   return p;
 }
 
-struct Metrics {
-  std::string engine;
-  int agents = 0, steps = 0;
+// One engine's run of the scene: the figures of both crowd benchmarks (EngineRun) and those of
+// this one.
+struct Metrics : EngineRun {
+  Metrics() { min_distance = std::numeric_limits<double>::infinity(); }
   double sim_time = 0;
   double time_to_objective = -1;  // s; -1 = not met
   double final_in_zones = 0;      // fraction of agents in the objective's zones at the end
-  double min_distance = std::numeric_limits<double>::infinity();
-  bool overlap_failure = false;
-  int stuck_agents = 0;  // agents that were stuck for > 5 s at some point (not queued)
+  int stuck_agents = 0;           // agents that were stuck for > 5 s at some point (not queued)
   double stuck_max_s = 0;
   // The same without the queue rule (every agent still for > 5 s outside the zones and away
   // from its target counts, waiting in a flowing queue or not).
   int still_agents = 0;
   double still_max_s = 0;
-  double mean_ms = 0, median_ms = 0, p95_ms = 0, cpu_mean_ms = 0;
   double process_cpu_mean_ms = -1;  // every thread's CPU time per step (crowdsim only)
   int threads = 1;                  // CrowdSimDef::threads (crowdsim only)
   long replans = 0;
   std::vector<Vec2> outside;                    // final positions of the agents outside the zones
   std::vector<std::array<double, 3>> stuck_at;  // x, y, t where each stuck agent was first seen
-  std::string note;
 };
-
-void finish_timing(std::vector<double>& ms, const std::vector<double>& cpu, Metrics* m) {
-  m->steps = static_cast<int>(ms.size());
-  if (ms.empty()) return;
-  m->mean_ms = std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size();
-  m->cpu_mean_ms = std::accumulate(cpu.begin(), cpu.end(), 0.0) / cpu.size();
-  std::sort(ms.begin(), ms.end());
-  m->median_ms = ms[ms.size() / 2];
-  m->p95_ms = ms[std::min(ms.size() - 1, static_cast<size_t>(0.95 * ms.size()))];
-}
 
 // The narrowest point of each group's route (its pass), and who has gone through it: an agent
 // that stands still before a pass that its group is flowing through is waiting its turn in a
@@ -336,28 +308,20 @@ struct Tracker {
     m->outside = outside;
     m->stuck_agents = static_cast<int>(std::count(stuck.begin(), stuck.end(), 1));
     m->still_agents = static_cast<int>(std::count(still_.begin(), still_.end(), 1));
-    m->overlap_failure = m->min_distance < 2 * radius - 0.01 * radius;
+    m->set_min_distance(m->min_distance, radius);
   }
 };
 
 nlohmann::json to_json(const Metrics& m) {
-  nlohmann::json j = {{"engine", m.engine},
-                      {"agents", m.agents},
-                      {"steps", m.steps},
-                      {"sim_time_s", m.sim_time},
-                      {"final_in_zones", m.final_in_zones},
-                      {"min_distance", m.min_distance},
-                      {"overlap_failure", m.overlap_failure},
-                      {"stuck_agents_over_5s", m.stuck_agents},
-                      {"longest_stuck_s", m.stuck_max_s},
-                      {"still_agents_over_5s_incl_queued", m.still_agents},
-                      {"longest_still_s_incl_queued", m.still_max_s},
-                      {"mean_ms", m.mean_ms},
-                      {"median_ms", m.median_ms},
-                      {"p95_ms", m.p95_ms},
-                      {"cpu_mean_ms", m.cpu_mean_ms}};
+  nlohmann::json j = to_json(static_cast<const EngineRun&>(m));
+  j["sim_time_s"] = m.sim_time;
+  j["final_in_zones"] = m.final_in_zones;
   j["time_to_objective_s"] =
       m.time_to_objective >= 0 ? nlohmann::json(m.time_to_objective) : nlohmann::json(nullptr);
+  j["stuck_agents_over_5s"] = m.stuck_agents;
+  j["longest_stuck_s"] = m.stuck_max_s;
+  j["still_agents_over_5s_incl_queued"] = m.still_agents;
+  j["longest_still_s_incl_queued"] = m.still_max_s;
   if (m.engine == "crowdsim") {
     j["replans"] = m.replans;
     j["threads"] = m.threads;
@@ -367,7 +331,6 @@ nlohmann::json to_json(const Metrics& m) {
   for (const Vec2& p : m.outside) out.push_back({p.x, p.y});
   j["outside_final_positions"] = out;
   j["stuck_first_seen_xyt"] = m.stuck_at;
-  if (!m.note.empty()) j["note"] = m.note;
   return j;
 }
 
@@ -432,11 +395,10 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
   }
   *cmd_info = {{"command_ms", cmd_ms}, {"groups", groups}};
   Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m, passes, {}};
-  std::vector<double> ms, cpu;
+  StepTimes times;
   double process_cpu = 0;
   const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
-  ms.reserve(max_steps);
-  cpu.reserve(max_steps);
+  times.reserve(max_steps);
   m.threads = cs.def().threads;
   double play = 0;
   for (const sim::GroupRouteInfo& r : cs.last_routes()) play = std::max(play, r.duration);
@@ -446,11 +408,8 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
       snaps->push_back(cs.positions());
       ++next_snap;
     }
-    const double q0 = cpu_ms(), pq0 = process_cpu_ms();
-    const auto t0 = Clock::now();
-    cs.step(o.dt);
-    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    cpu.push_back(cpu_ms() - q0);
+    const double pq0 = process_cpu_ms();
+    times.time([&] { cs.step(o.dt); });
     process_cpu += process_cpu_ms() - pq0;
     if (!o.quiet && (k + 1) % 3000 == 0)
       std::fprintf(stderr, "  crowdsim: %.0f s simulated, %.1f %% in zones\n", cs.time(),
@@ -460,8 +419,8 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
   tr.done(cs.positions());
   m.sim_time = cs.time();
   m.replans = cs.replans();
-  finish_timing(ms, cpu, &m);
-  if (!ms.empty()) m.process_cpu_mean_ms = process_cpu / static_cast<double>(ms.size());
+  m.set_times(times);
+  if (m.steps > 0) m.process_cpu_mean_ms = process_cpu / m.steps;
   return m;
 }
 
@@ -475,67 +434,34 @@ Metrics run_detour(const content::Scene& s, const content::Objective& obj, const
   std::vector<unsigned char> tile = mesh.detour_tile_data();
   unsigned char* data = static_cast<unsigned char*>(dtAlloc(tile.size(), DT_ALLOC_PERM));
   std::copy(tile.begin(), tile.end(), data);
-  dtNavMesh* nav = dtAllocNavMesh();
-  if (dtStatusFailed(nav->init(data, static_cast<int>(tile.size()), DT_TILE_FREE_DATA))) {
-    m.note = "dtNavMesh::init failed";
-    dtFreeNavMesh(nav);
+  DetourRun crowd;
+  const DetourRun::Agent agent{def.radius, def.max_speed,
+                               std::isfinite(def.max_accel) ? def.max_accel : 1e6,
+                               def.neighbor_dist};
+  if (std::string e = crowd.init(data, static_cast<int>(tile.size()), n, agent); !e.empty()) {
+    m.note = e;
     return m;
   }
-  dtCrowd* crowd = dtAllocCrowd();
-  crowd->init(n, static_cast<float>(def.radius), nav);
-  dtObstacleAvoidanceParams oap = *crowd->getObstacleAvoidanceParams(0);
-  oap.velBias = 0.5f;
-  oap.adaptiveDivs = 7;
-  oap.adaptiveRings = 3;
-  oap.adaptiveDepth = 3;
-  crowd->setObstacleAvoidanceParams(3, &oap);
-  dtCrowdAgentParams ap{};
-  ap.radius = static_cast<float>(def.radius);
-  ap.height = 2.0f;
-  ap.maxAcceleration = static_cast<float>(std::isfinite(def.max_accel) ? def.max_accel : 1e6);
-  ap.maxSpeed = static_cast<float>(def.max_speed);
-  ap.collisionQueryRange = static_cast<float>(def.neighbor_dist);
-  ap.pathOptimizationRange = 30.0f;
-  ap.separationWeight = 2.0f;
-  ap.updateFlags = DT_CROWD_ANTICIPATE_TURNS | DT_CROWD_OBSTACLE_AVOIDANCE | DT_CROWD_SEPARATION |
-                   DT_CROWD_OPTIMIZE_VIS | DT_CROWD_OPTIMIZE_TOPO;
-  ap.obstacleAvoidanceType = 3;
-  const dtNavMeshQuery* q = crowd->getNavMeshQuery();
-  const float ext[3] = {2, 4, 2};
   int added = 0;
   std::vector<int> idx(n, -1);
   for (int i = 0; i < n; ++i) {
-    const float p[3] = {static_cast<float>(spawn[i].x), 0, static_cast<float>(spawn[i].y)};
-    idx[i] = crowd->addAgent(p, &ap);
-    if (idx[i] < 0) continue;
-    ++added;
-    const float t[3] = {static_cast<float>(targets[i].x), 0, static_cast<float>(targets[i].y)};
-    dtPolyRef ref = 0;
-    float near[3];
-    q->findNearestPoly(t, ext, crowd->getFilter(0), &ref, near);
-    if (ref) crowd->requestMoveTarget(idx[i], ref, near);
+    idx[i] = crowd.add(spawn[i], targets[i]);
+    if (idx[i] >= 0) ++added;
   }
   m.note = "DetourCrowd " + std::to_string(added) + " agents: its own corridor following, " +
            "adaptive sampled avoidance (type 3), cruises at maxSpeed " +
            std::to_string(def.max_speed).substr(0, 4) +
            " m/s, the same per-agent end targets as crowdsim";
   Tracker tr{s, obj, o, def.radius, targets, {}, {}, {}, &m, passes, {}};
-  std::vector<double> ms, cpu;
+  StepTimes times;
   std::vector<Vec2> pos(n);
   const int max_steps = static_cast<int>(std::ceil(o.max_time / o.dt));
   double t = 0;
   for (int k = 0; k < max_steps; ++k) {
-    const double q0 = cpu_ms();
-    const auto t0 = Clock::now();
-    crowd->update(static_cast<float>(o.dt), nullptr);
-    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-    cpu.push_back(cpu_ms() - q0);
+    times.time([&] { crowd.step(o.dt); });
     t += o.dt;
-    for (int i = 0; i < n; ++i) {
-      if (idx[i] < 0) continue;
-      const dtCrowdAgent* ag = crowd->getAgent(idx[i]);
-      pos[i] = {ag->npos[0], ag->npos[2]};
-    }
+    for (int i = 0; i < n; ++i)
+      if (idx[i] >= 0) pos[i] = crowd.position(idx[i]);
     if (!o.quiet && (k + 1) % 3000 == 0)
       std::fprintf(stderr, "  detourcrowd: %.0f s simulated, %.1f %% in zones\n", t,
                    100 * m.final_in_zones);
@@ -543,9 +469,7 @@ Metrics run_detour(const content::Scene& s, const content::Objective& obj, const
   }
   tr.done(pos);
   m.sim_time = t;
-  finish_timing(ms, cpu, &m);
-  dtFreeCrowd(crowd);
-  dtFreeNavMesh(nav);
+  m.set_times(times);
   return m;
 }
 
@@ -593,10 +517,10 @@ nlohmann::json time_ten_groups(const content::Scene& s, const content::Objective
     for (int k = 0; k < 7; ++k) {
       // As in play, the command comes between steps (the step is not timed).
       cs.step(1.0 / 60);
-      const double t0 = cpu_ms(), p0 = process_cpu_ms();
+      const double t0 = thread_cpu_ms(), p0 = process_cpu_ms();
       const auto w0 = Clock::now();
       cs.command(all, m, sim::CommandParams());
-      t.push_back(cpu_ms() - t0);
+      t.push_back(thread_cpu_ms() - t0);
       pt.push_back(process_cpu_ms() - p0);
       wt.push_back(std::chrono::duration<double, std::milli>(Clock::now() - w0).count());
     }

@@ -6,13 +6,9 @@
 // The scenario (placement, goals, settings, hash, pinned results) is defined once in
 // content/circle_scenario.h, shared with the tests.
 #include <DetourCrowd.h>
-#include <DetourNavMesh.h>
 #include <DetourNavMeshBuilder.h>
-#include <DetourNavMeshQuery.h>
-#include <time.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -28,33 +24,21 @@
 #include "bench.h"
 #include "bench_scene.h"
 #include "content/circle_scenario.h"
+#include "crowd_bench.h"
 #include "sim/crowd.h"
 
 namespace crowdctl {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-// CPU time of this thread, ms: robust when the machine is shared (wall time is also reported).
-double thread_cpu_ms() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-struct RunStats {
-  std::string engine;
-  int agents = 0;
-  int steps = 0;
+// One engine's run of the circle scenario: the figures of both crowd benchmarks (EngineRun)
+// and those of this one.
+struct RunStats : EngineRun {
   int steps_until_arrived = -1;  // -1: not all arrived within the steps run
-  double mean_ms = 0, median_ms = 0, p95_ms = 0, max_ms = 0, worst_window_ms = 0;
-  double cpu_mean_ms = 0, cpu_median_ms = 0, cpu_p95_ms = 0, cpu_worst_window_ms = 0;
-  double min_distance = 0;
+  double max_ms = 0, worst_window_ms = 0;
+  double cpu_median_ms = 0, cpu_p95_ms = 0, cpu_worst_window_ms = 0;
   double radius = 1.5;
-  bool overlap_failure = false;
   double vmhwm_mb = 0;
   double rss_delta_mb = 0;
-  std::string note;
   // Repeats of the same (deterministic) run: each one's wall / cpu mean; the figures above are
   // those of the repeat with the median wall mean.
   std::vector<double> repeat_mean_ms, repeat_cpu_mean_ms;
@@ -76,33 +60,45 @@ double proc_status_mb(const char* key) {
   return 0;
 }
 
-void fill_timing(std::vector<double>& ms, RunStats* r);
-void fill_cpu(std::vector<double>& cpu, RunStats* r) {
-  RunStats t;
-  fill_timing(cpu, &t);
-  r->cpu_mean_ms = t.mean_ms;
-  r->cpu_median_ms = t.median_ms;
-  r->cpu_p95_ms = t.p95_ms;
-  r->cpu_worst_window_ms = t.worst_window_ms;
-}
-void fill_timing(std::vector<double>& ms, RunStats* r) {
-  r->steps = static_cast<int>(ms.size());
-  if (ms.empty()) return;
-  r->mean_ms = std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size();
-  // Worst 100-step window (mean); whole run if shorter.
-  const size_t w = std::min<size_t>(100, ms.size());
-  double sum = std::accumulate(ms.begin(), ms.begin() + w, 0.0), worst = sum;
-  for (size_t i = w; i < ms.size(); ++i) {
-    sum += ms[i] - ms[i - w];
-    worst = std::max(worst, sum);
+// The circle scenario on one engine: steps it until every agent arrived or max_steps, timing
+// each step (wall and this thread's CPU); outside the timed region, the closest two agents
+// (grid) and arrival. Engine: step(dt), positions(), all_arrived().
+template <class Engine>
+void run_circle(Engine& engine, int max_steps, double dt, bool progress, RunStats* r) {
+  StepTimes times;
+  times.reserve(max_steps);
+  double min_d = std::numeric_limits<double>::infinity();
+  for (int s = 0; s < max_steps; ++s) {
+    times.time([&] { engine.step(dt); });
+    min_d = std::min(min_d, sim::min_pair_distance(engine.positions(), 4 * r->radius));
+    if (progress && (s + 1) % 500 == 0) {
+      std::fprintf(
+          stderr, "  %s %d agents: step %d, mean %.3f ms\n", r->engine.c_str(), r->agents, s + 1,
+          std::accumulate(times.wall_ms.begin(), times.wall_ms.end(), 0.0) / times.wall_ms.size());
+    }
+    if (engine.all_arrived()) {
+      r->steps_until_arrived = s + 1;
+      break;
+    }
   }
-  r->worst_window_ms = worst / w;
-  std::vector<double> s = ms;
-  std::sort(s.begin(), s.end());
-  r->median_ms = s[s.size() / 2];
-  r->p95_ms = s[std::min(s.size() - 1, static_cast<size_t>(0.95 * s.size()))];
-  r->max_ms = s.back();
+  r->set_times(times);
+  const TimeSummary wall = summarize(times.wall_ms), cpu = summarize(times.cpu_ms);
+  r->max_ms = wall.max;
+  r->worst_window_ms = wall.worst_window;
+  r->cpu_median_ms = cpu.median;
+  r->cpu_p95_ms = cpu.p95;
+  r->cpu_worst_window_ms = cpu.worst_window;
+  r->set_min_distance(min_d, r->radius);
+  r->vmhwm_mb = proc_status_mb("VmHWM");
 }
+
+// content::CircleRun as an engine of run_circle.
+struct OursCircle {
+  content::CircleRun run;
+  void step(double dt) { run.step(dt); }
+  const std::vector<sim::Vec2>& positions() const { return run.sim().positions(); }
+  bool all_arrived() const { return run.all_arrived(); }
+};
 
 RunStats run_ours(int n, int max_steps, double dt, bool progress) {
   RunStats r;
@@ -110,39 +106,11 @@ RunStats run_ours(int n, int max_steps, double dt, bool progress) {
   r.agents = n;
   r.dt = dt;
   const double rss0 = proc_status_mb("VmRSS");
-  content::CircleRun run(n);
-  const sim::CrowdSim& sim = run.sim();
-  r.radius = sim.def().radius;
-  std::vector<double> ms, cpu;
-  ms.reserve(max_steps);
-  cpu.reserve(max_steps);
-  double min_d = std::numeric_limits<double>::infinity();
-  for (int s = 0; s < max_steps; ++s) {
-    const double c0 = thread_cpu_ms();
-    const auto t0 = Clock::now();
-    run.step(dt);
-    const auto t1 = Clock::now();
-    cpu.push_back(thread_cpu_ms() - c0);
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    // Outside the timed region: minimum distance (grid) and arrival.
-    min_d = std::min(min_d, sim::min_pair_distance(sim.positions(), 4 * r.radius));
-    const bool all = run.all_arrived();
-    if (progress && (s + 1) % 500 == 0) {
-      std::fprintf(stderr, "  crowdsim %d agents: step %d, mean %.3f ms\n", n, s + 1,
-                   std::accumulate(ms.begin(), ms.end(), 0.0) / ms.size());
-    }
-    if (all) {
-      r.steps_until_arrived = s + 1;
-      break;
-    }
-  }
-  fill_timing(ms, &r);
-  fill_cpu(cpu, &r);
-  r.min_distance = min_d;
-  r.overlap_failure = min_d < 2 * r.radius - 0.01 * r.radius;  // overlap > 1 % of the radius
-  r.vmhwm_mb = proc_status_mb("VmHWM");
+  OursCircle ours{content::CircleRun(n)};
+  r.radius = ours.run.sim().def().radius;
+  run_circle(ours, max_steps, dt, progress, &r);
   r.rss_delta_mb = proc_status_mb("VmRSS") - rss0;
-  r.position_hash = content::position_hash(sim.positions());
+  r.position_hash = content::position_hash(ours.positions());
   if (dt == content::kCircleDt)
     r.pinned = content::find_pinned_circle(n, r.steps, r.steps_until_arrived >= 0);
   return r;
@@ -188,6 +156,24 @@ unsigned char* build_flat_navmesh(float half, int* size) {
   return data;
 }
 
+// DetourCrowd on the circle scenario's flat mesh, as an engine of run_circle: each agent
+// heads for the antipode of its start and has arrived within one radius of it.
+struct DetourCircle {
+  DetourRun crowd;
+  std::vector<sim::Vec2> goals, pos;
+  bool arrived = false;
+  void step(double dt) {
+    crowd.step(dt);
+    arrived = true;
+    for (size_t i = 0; i < pos.size(); ++i) {
+      pos[i] = crowd.position(static_cast<int>(i));
+      arrived = arrived && sim::length_sq(pos[i] - goals[i]) <= 1.5 * 1.5;
+    }
+  }
+  const std::vector<sim::Vec2>& positions() const { return pos; }
+  bool all_arrived() const { return arrived; }
+};
+
 RunStats run_detour(int n, int max_steps, double dt) {
   RunStats r;
   r.engine = "detourcrowd";
@@ -199,105 +185,34 @@ RunStats run_detour(int n, int max_steps, double dt) {
     r.note = "dtCreateNavMeshData failed";
     return r;
   }
-  dtNavMesh* nav = dtAllocNavMesh();
-  if (dtStatusFailed(nav->init(data, size, DT_TILE_FREE_DATA))) {
-    r.note = "dtNavMesh::init failed";
-    dtFreeNavMesh(nav);
+  DetourCircle det;
+  // Like RVO2: effectively no acceleration limit, neighbours within 15 m.
+  if (std::string e = det.crowd.init(data, size, n, DetourRun::Agent{1.5, 2, 1e6, 15});
+      !e.empty()) {
+    r.note = e;
     return r;
   }
-  dtCrowd* crowd = dtAllocCrowd();
-  crowd->init(n, 1.5f, nav);
-  dtCrowdAgentParams ap{};
-  ap.radius = 1.5f;
-  ap.height = 2.0f;
-  ap.maxAcceleration = 1e6f;  // effectively none, like RVO2
-  ap.maxSpeed = 2.0f;
-  ap.collisionQueryRange = 15.0f;
-  ap.pathOptimizationRange = 30.0f;
-  ap.separationWeight = 2.0f;
-  ap.updateFlags = DT_CROWD_ANTICIPATE_TURNS | DT_CROWD_OBSTACLE_AVOIDANCE | DT_CROWD_SEPARATION |
-                   DT_CROWD_OPTIMIZE_VIS | DT_CROWD_OPTIMIZE_TOPO;
-  ap.obstacleAvoidanceType = 3;  // the demo's "high quality" adaptive sampling
-  ap.queryFilterType = 0;
-  // The Recast demo's settings for type 3.
-  dtObstacleAvoidanceParams oap = *crowd->getObstacleAvoidanceParams(0);
-  oap.velBias = 0.5f;
-  oap.adaptiveDivs = 7;
-  oap.adaptiveRings = 3;
-  oap.adaptiveDepth = 3;
-  crowd->setObstacleAvoidanceParams(3, &oap);
-  const dtNavMeshQuery* navq = crowd->getNavMeshQuery();
-  const float ext[3] = {2, 4, 2};
-  std::vector<sim::Vec2> goals(n);
   int added = 0;
   for (int i = 0; i < n; ++i) {
     const sim::Vec2 start = content::circle_start(n, i);
-    const float pos[3] = {static_cast<float>(start.x), 0, static_cast<float>(start.y)};
-    goals[i] = {-pos[0], -pos[2]};
-    const int idx = crowd->addAgent(pos, &ap);
-    if (idx < 0) continue;
-    ++added;
-    const float tgt[3] = {-pos[0], 0, -pos[2]};
-    dtPolyRef ref = 0;
-    float nearest[3];
-    navq->findNearestPoly(tgt, ext, crowd->getFilter(0), &ref, nearest);
-    crowd->requestMoveTarget(idx, ref, nearest);
+    const float x = static_cast<float>(start.x), y = static_cast<float>(start.y);
+    det.goals.push_back({-x, -y});
+    if (det.crowd.add({x, y}, det.goals.back()) >= 0) ++added;
   }
+  det.pos.resize(n);
   if (added != n) r.note = "only " + std::to_string(added) + " agents added";
-  std::vector<double> ms, cpu;
-  std::vector<sim::Vec2> pos(n);
-  double min_d = std::numeric_limits<double>::infinity();
-  for (int s = 0; s < max_steps; ++s) {
-    const double c0 = thread_cpu_ms();
-    const auto t0 = Clock::now();
-    crowd->update(static_cast<float>(dt), nullptr);
-    const auto t1 = Clock::now();
-    cpu.push_back(thread_cpu_ms() - c0);
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    bool all = true;
-    for (int i = 0; i < n; ++i) {
-      const dtCrowdAgent* ag = crowd->getAgent(i);
-      pos[i] = {ag->npos[0], ag->npos[2]};
-      all = all && sim::length_sq(pos[i] - goals[i]) <= 1.5 * 1.5;
-    }
-    min_d = std::min(min_d, sim::min_pair_distance(pos, 6.0));
-    if (all) {
-      r.steps_until_arrived = s + 1;
-      break;
-    }
-  }
-  fill_timing(ms, &r);
-  fill_cpu(cpu, &r);
-  r.min_distance = min_d;
-  r.overlap_failure = min_d < 2 * r.radius - 0.01 * r.radius;  // overlap > 1 % of the radius
-  r.vmhwm_mb = proc_status_mb("VmHWM");
+  run_circle(det, max_steps, dt, false, &r);
   if (r.note.empty())
     r.note = "DetourCrowd: sampled velocity-obstacle avoidance (adaptive, type 3), at most " +
              std::to_string(DT_CROWDAGENT_MAX_NEIGHBOURS) +
              " neighbours, cruises at maxSpeed 2 (no preferred speed 1), separation on";
-  dtFreeCrowd(crowd);
-  dtFreeNavMesh(nav);
   return r;
 }
 
 nlohmann::json to_json(const RunStats& r) {
-  nlohmann::json j = {{"engine", r.engine},
-                      {"agents", r.agents},
-                      {"steps", r.steps},
-                      {"mean_ms", r.mean_ms},
-                      {"median_ms", r.median_ms},
-                      {"p95_ms", r.p95_ms},
-                      {"max_ms", r.max_ms},
-                      {"worst_window_ms", r.worst_window_ms},
-                      {"cpu_mean_ms", r.cpu_mean_ms},
-                      {"cpu_median_ms", r.cpu_median_ms},
-                      {"cpu_p95_ms", r.cpu_p95_ms},
-                      {"cpu_worst_window_ms", r.cpu_worst_window_ms},
-                      {"min_distance", r.min_distance},
-                      {"radius", r.radius},
-                      {"overlap_failure", r.overlap_failure},
-                      {"vmhwm_mb", r.vmhwm_mb},
-                      {"rss_delta_mb", r.rss_delta_mb}};
+  nlohmann::json j = to_json(static_cast<const EngineRun&>(r));
+  j["max_ms"] = r.max_ms;
+  j["worst_window_ms"] = r.worst_window_ms;
   if (r.engine == "crowdsim") {
     j["position_hash"] = content::hash_hex(r.position_hash);  // FNV-1a over the final positions
     // Whether the run is a pinned one (content::pinned_circles) and has its bits.
@@ -308,6 +223,9 @@ nlohmann::json to_json(const RunStats& r) {
       j["pinned_hash"] = nullptr;
     }
   }
+  j["cpu_median_ms"] = r.cpu_median_ms;
+  j["cpu_p95_ms"] = r.cpu_p95_ms;
+  j["cpu_worst_window_ms"] = r.cpu_worst_window_ms;
   if (!r.repeat_mean_ms.empty()) {
     j["repeats"] = r.repeat_mean_ms.size();
     j["repeat_mean_ms"] = r.repeat_mean_ms;
@@ -319,7 +237,9 @@ nlohmann::json to_json(const RunStats& r) {
   } else {
     j["steps_until_arrived"] = nullptr;
   }
-  if (!r.note.empty()) j["note"] = r.note;
+  j["radius"] = r.radius;
+  j["vmhwm_mb"] = r.vmhwm_mb;
+  j["rss_delta_mb"] = r.rss_delta_mb;
   return j;
 }
 
