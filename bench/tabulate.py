@@ -1,16 +1,20 @@
 #!/usr/bin/env python3
 """Tabulates the benchmark runs recorded in bench/results/*.json (python3, standard library).
 
-Usage: python3 bench/tabulate.py [FILE.json ...] [--kind circle|scene|other]
+Usage: python3 bench/tabulate.py [FILE.json ...] [--kind circle|scene|game|other]
 
-One row per run: when it ran, the machine, the commit and the run's main figures. Two kinds of
-file are read:
+One row per run: when it ran, the machine, the commit and the run's main figures. These files
+are read:
   * records of scripts/bench_record.sh: {"machine", "commit", "dirty", "date", "command",
     "result"}, where "result" is what `crowdctl bench <kind> --json` printed;
   * the files `crowdctl bench sim --scene ...` writes itself (scene_<name>_<agents>..._<time>.json),
-    which carry no machine or commit: those columns read "-" and the time comes from the name.
-A file that is not JSON, or not an object, is reported on stderr (naming the file and what was
-expected) and skipped; the exit status is then 1.
+    which carry no machine or commit: those columns read "-" and the time comes from the name;
+  * the game's frame-time benchmark (`crowdctl-game --bench --bench-json FILE`): {"bench":
+    "game", "machine", "commit", "dirty", "date", "command", "rows"}, one row per crowd size and
+    frame pipeline; also the bare list of rows that older builds of the game wrote, and either
+    form under a record's "result".
+A file that is not JSON, or not an object or a list of game rows, is reported on stderr (naming
+the file and what was expected) and skipped; the exit status is then 1.
 """
 import glob
 import json
@@ -34,17 +38,22 @@ def fmt(x, digits=4):
 
 def machine_of(rec):
     m = rec.get("machine")
+    if isinstance(m, str):
+        return m
     if not isinstance(m, dict):
         return "-"
     cpu = re.sub(r"\s+", " ", str(m.get("cpu", "?")))
     load = m.get("load_average")
-    load = f", load {load[0]:.1f}" if isinstance(load, list) and load else ""
+    if isinstance(load, list):
+        load = load[0] if load else None
+    load = f", load {load:.1f}" if isinstance(load, (int, float)) else ""
     return f"{m.get('host', '?')} ({cpu}, {m.get('cores', '?')} cores{load})"
 
 
 def date_of(rec, path):
+    """The run's UTC time as 20261217T080744Z (ISO 8601 dates are written the same way)."""
     if isinstance(rec.get("date"), str):
-        return rec["date"]
+        return rec["date"].replace("-", "").replace(":", "")
     found = re.search(r"(\d{8}T\d{6}Z)", os.path.basename(path))
     return found.group(1) if found else "-"
 
@@ -89,6 +98,18 @@ def scene_row(result):
     return "; ".join(cells)
 
 
+def game_rows(result):
+    """`crowdctl-game --bench`: frames per second and frame time per crowd size and pipeline."""
+    cells = []
+    for r in result.get("rows", []):
+        if not isinstance(r, dict):
+            continue
+        cells.append(f"{r.get('agents')} agents {r.get('pipeline')}: {fmt(r.get('fps'))} FPS, "
+                     f"frame {fmt(r.get('frame_ms'))} ms (step {fmt(r.get('sim_step_ms'))}, "
+                     f"render {fmt(r.get('render_ms'))})")
+    return "; ".join(cells) or "no rows"
+
+
 def other_row(result):
     """Any other bench: its numbers and flags, top level and one level down (fit.ratio)."""
     cells = []
@@ -106,7 +127,14 @@ def kind_of(result):
         return "circle"
     if "scene" in result and "crowdsim" in result:
         return "scene"
+    if result.get("bench") == "game" or isinstance(result.get("rows"), list):
+        return "game"
     return "other"
+
+
+def is_game_rows(x):
+    """The bare list of rows an older `crowdctl-game --bench-json` wrote."""
+    return isinstance(x, list) and all(isinstance(r, dict) and "pipeline" in r for r in x)
 
 
 def main(argv):
@@ -114,8 +142,8 @@ def main(argv):
     i = 0
     while i < len(argv):
         if argv[i] == "--kind":
-            if i + 1 >= len(argv) or argv[i + 1] not in ("circle", "scene", "other"):
-                print("tabulate.py: --kind takes circle, scene or other", file=sys.stderr)
+            if i + 1 >= len(argv) or argv[i + 1] not in ("circle", "scene", "game", "other"):
+                print("tabulate.py: --kind takes circle, scene, game or other", file=sys.stderr)
                 return 2
             want = argv[i + 1]
             i += 2
@@ -134,15 +162,23 @@ def main(argv):
             print(f"tabulate.py: {path}: expected a JSON benchmark record ({e})", file=sys.stderr)
             status = 1
             continue
+        if is_game_rows(rec):
+            rec = {"bench": "game", "rows": rec}
         if not isinstance(rec, dict):
-            print(f"tabulate.py: {path}: expected a JSON object at the top", file=sys.stderr)
+            print(f"tabulate.py: {path}: expected a JSON object at the top (or a list of game "
+                  "benchmark rows)", file=sys.stderr)
             status = 1
             continue
-        result = rec.get("result") if isinstance(rec.get("result"), dict) else rec
+        result = rec.get("result")
+        if is_game_rows(result):
+            result = {"bench": "game", "rows": result}
+        if not isinstance(result, dict):
+            result = rec
         kind = kind_of(result)
         if want and kind != want:
             continue
-        figures = {"circle": circle_rows, "scene": scene_row, "other": other_row}[kind](result)
+        figures = {"circle": circle_rows, "scene": scene_row, "game": game_rows,
+                   "other": other_row}[kind](result)
         commit = rec.get("commit", "-")
         if rec.get("dirty"):
             commit += " (local changes)"

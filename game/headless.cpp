@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <string>
 #include <thread>
 
 #include "content/library.h"
@@ -77,6 +78,49 @@ std::string iso_now() {
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
   return buf;
+}
+
+/// The machine a benchmark ran on, as scripts/bench_record.sh records it: host name, CPU model
+/// (/proc/cpuinfo), cores and the load averages over 1, 5 and 15 minutes.
+nlohmann::json machine_json() {
+  char host[256] = {};
+  if (gethostname(host, sizeof host - 1) != 0) host[0] = 0;
+  std::string cpu = "unknown";
+  std::ifstream info("/proc/cpuinfo");
+  for (std::string line; std::getline(info, line);) {
+    if (line.rfind("model name", 0) != 0) continue;
+    const size_t v = line.find_first_not_of(" \t", line.find(':') + 1);
+    if (v != std::string::npos) cpu = line.substr(v);
+    break;
+  }
+  double load[3] = {-1, -1, -1};
+  if (getloadavg(load, 3) != 3) load[0] = load[1] = load[2] = -1;
+  return {{"host", host},
+          {"cpu", cpu},
+          {"cores", std::thread::hardware_concurrency()},
+          {"load_average", {load[0], load[1], load[2]}}};
+}
+
+/// The first line a shell command prints ("" if it cannot run or prints nothing).
+std::string first_line_of(const std::string& command) {
+  FILE* p = popen(command.c_str(), "r");
+  if (!p) return "";
+  char buf[256] = {};
+  std::string line = std::fgets(buf, sizeof buf, p) ? buf : "";
+  pclose(p);
+  while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) line.pop_back();
+  return line;
+}
+
+/// The commit of the source tree this binary was built from (CROWDCTL_SOURCE_DIR, 12 hex
+/// digits) and whether the tree has local changes to tracked files, as bench_record.sh records
+/// them; "unknown" (and no changes) where that tree is not a git checkout.
+std::string source_commit(bool* dirty) {
+  const std::string git = std::string("git -C '") + CROWDCTL_SOURCE_DIR + "' ";
+  const std::string commit = first_line_of(git + "rev-parse --short=12 HEAD 2>/dev/null");
+  *dirty = !commit.empty() &&
+           !first_line_of(git + "status --porcelain --untracked-files=no 2>/dev/null").empty();
+  return commit.empty() ? "unknown" : commit;
 }
 
 void start_recording(App& app) {
@@ -683,7 +727,13 @@ int run_bench(App& app) {
       " load average now %.2f on %u cores)\n",
       load_average(), std::thread::hardware_concurrency());
   if (!app.opt.bench_json.empty()) {
-    if (sim::Status s = sim::write_file_atomic(app.opt.bench_json, out.dump(2) + "\n"); !s) {
+    // One record per run, in the form of bench/results' other files (bench/tabulate.py).
+    bool dirty = false;
+    const std::string commit = source_commit(&dirty);
+    const json record = {
+        {"bench", "game"},   {"machine", machine_json()},  {"commit", commit}, {"dirty", dirty},
+        {"date", iso_now()}, {"command", app.opt.command}, {"rows", out}};
+    if (sim::Status s = sim::write_file_atomic(app.opt.bench_json, record.dump(2) + "\n"); !s) {
       std::fprintf(stderr, "crowdctl-game: --bench-json: %s\n", s.message().c_str());
       return 1;
     }

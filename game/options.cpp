@@ -23,6 +23,7 @@ bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
                  "crowd size [" + std::to_string(kMinAgents) + ", " + std::to_string(kMaxAgents) +
                      "]; default: the scene's")
       ->check(cli::Integer(kMinAgents, kMaxAgents));
+  o->command.assign(argv, argv + argc);
   app.add_option("--db", o->db, "example database (SQLite; `crowdctl db build --out FILE`)");
   app.add_flag("--create-db", o->create_db,
                "create the --db file if it does not exist (an empty database for designer mode)");

@@ -1,6 +1,7 @@
 // options.h - command line of crowdctl-game (CLI11). See docs/game.md.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "control/query.h"
 
@@ -30,6 +31,7 @@ struct Options {
   bool bench = false;                ///< frame-time benchmark at 5,000 and 20,000 agents
   int bench_frames = 300;            ///< frames per benchmark size [>= 10]
   std::string bench_json;            ///< also write the benchmark figures as JSON here
+  std::vector<std::string> command;  ///< argv as given (the benchmark record keeps it)
   std::string designer;              ///< start in designer mode under this designer name
   std::string clip;                  ///< designer mode: library clip to show
   bool scene_crowd = false;          ///< designer mode: --scene's crowd performs --clip
