@@ -322,7 +322,7 @@ Status evaluate_real_hands(const std::string& dir, const std::vector<RealHandsCa
 // [SECTION] database examples for the baselines
 
 Status load_eval_examples(const Database& db, std::vector<EvalExample>* out,
-                          std::map<std::int64_t, sim::CrowdMotion>* motions) {
+                          std::map<std::int64_t, sim::CrowdMotion>* motions, int* skipped) {
   std::vector<DesignerRow> designers;
   std::vector<ClipRow> clips;
   std::vector<RecordingRow> recs;
@@ -338,8 +338,12 @@ Status load_eval_examples(const Database& db, std::vector<EvalExample>* out,
     for (auto& [id, m] : set.motions) (*motions)[id] = m;
   const MotionFitter fit = standard_motion_fitter();
   out->clear();
+  if (skipped) *skipped = 0;
   for (const auto& r : recs) {
-    if (r.clip_id == 0 || !cmap.count(r.clip_id) || !dmap.count(r.designer_id)) continue;
+    if (r.clip_id == 0 || !cmap.count(r.clip_id) || !dmap.count(r.designer_id)) {
+      if (skipped) ++*skipped;
+      continue;
+    }
     if (!motions->count(r.clip_id)) {
       sim::CrowdClip clip;
       if (Status s = db.get_clip(r.clip_id, &clip); !s) return s;

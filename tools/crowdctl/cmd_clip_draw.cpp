@@ -98,6 +98,20 @@ void path_ellipse(cairo_t* cr, const View& v, sim::Vec2 m, const sim::Mat2& cov,
   cairo_restore(cr);
 }
 
+// A filled arrow head at tip pointing away from `from`: sides length_px long at half_angle
+// (radians) to the shaft.
+void arrow_head(cairo_t* cr, const View& v, sim::Vec2 from, sim::Vec2 tip, double length_px,
+                double half_angle) {
+  const double a = std::atan2(-(tip.y - from.y), tip.x - from.x);  // screen y points down
+  const double x = v.px(tip.x), y = v.py(tip.y);
+  cairo_new_path(cr);
+  cairo_move_to(cr, x, y);
+  for (const double side : {a - half_angle, a + half_angle})
+    cairo_line_to(cr, x - length_px * std::cos(side), y - length_px * std::sin(side));
+  cairo_close_path(cr);
+  cairo_fill(cr);
+}
+
 void draw_obstacles(cairo_t* cr, const View& v, const std::vector<sim::Obstacle>& obs) {
   for (const auto& o : obs) {
     if (o.vertices.empty()) continue;
@@ -251,14 +265,7 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
     cairo_move_to(cr, v.px(p0.x), v.py(p0.y));
     cairo_line_to(cr, v.px(p1.x), v.py(p1.y));
     cairo_stroke(cr);
-    const double a = std::atan2(-(p1.y - p0.y), p1.x - p0.x);
-    const double x = v.px(p1.x), y = v.py(p1.y), L = 9;
-    cairo_new_path(cr);
-    cairo_move_to(cr, x, y);
-    cairo_line_to(cr, x - L * std::cos(a - 0.5), y - L * std::sin(a - 0.5));
-    cairo_line_to(cr, x - L * std::cos(a + 0.5), y - L * std::sin(a + 0.5));
-    cairo_close_path(cr);
-    cairo_fill(cr);
+    arrow_head(cr, v, p0, p1, 9, 0.5);
   }
   // Covariance ellipses over time (2 sigma) and the group mean paths.
   for (int g = 0; g < m.num_groups(); ++g) {
@@ -291,17 +298,7 @@ void draw_clip_figure(cairo_t* cr, double W, double H, const sim::CrowdClip& cli
         p0 = frame.to_world(steps[i].mean);
         if (sim::length(p1 - p0) * v.sx > 4) break;
       }
-      const sim::Vec2 d = p1 - p0;
-      if (sim::length(d) * v.sx > 1) {
-        const double a = std::atan2(-d.y, d.x);
-        const double x = v.px(p1.x), y = v.py(p1.y), L = 12;
-        cairo_new_path(cr);
-        cairo_move_to(cr, x, y);
-        cairo_line_to(cr, x - L * std::cos(a - 0.4), y - L * std::sin(a - 0.4));
-        cairo_line_to(cr, x - L * std::cos(a + 0.4), y - L * std::sin(a + 0.4));
-        cairo_close_path(cr);
-        cairo_fill(cr);
-      }
+      if (sim::length(p1 - p0) * v.sx > 1) arrow_head(cr, v, p0, p1, 12, 0.4);
     }
   }
 

@@ -15,6 +15,7 @@
 #include "control/database.h"
 #include "control/eval.h"
 #include "control/query.h"
+#include "control/realhands.h"
 #include "control/synth.h"
 
 namespace crowdctl {
@@ -36,54 +37,16 @@ struct EvalOptions {
 // Examples and the motions they point at (kept alive together).
 struct Corpus {
   std::vector<control::EvalExample> examples;
-  std::map<std::int64_t, std::unique_ptr<sim::CrowdMotion>> motions;
+  std::map<std::int64_t, sim::CrowdMotion> motions;
   std::string source;
 };
 
 sim::Status load_db(const EvalOptions& o, Corpus* c) {
   control::Database db;
   if (auto s = control::Database::open(o.db, control::OpenMode::ReadOnly, &db); !s) return s;
-  std::vector<control::DesignerRow> designers;
-  std::vector<control::ClipRow> clips;
-  std::vector<control::RecordingRow> recs;
-  if (auto s = db.list_designers(&designers); !s) return s;
-  if (auto s = db.list_clips(&clips); !s) return s;
-  if (auto s = db.list_recordings(&recs, true); !s) return s;
-  std::map<std::int64_t, const control::DesignerRow*> dmap;
-  for (const auto& d : designers) dmap[d.id] = &d;
-  std::map<std::int64_t, const control::ClipRow*> cmap;
-  for (const auto& cl : clips) cmap[cl.id] = &cl;
   // Stored motions (any feature version), else fitted now.
-  control::ExampleSet set;
-  if (auto s = db.load_examples(control::kFeatureVersion, control::kMotionFitVersion, &set); s)
-    for (auto& [id, m] : set.motions) c->motions[id] = std::make_unique<sim::CrowdMotion>(m);
-  const control::MotionFitter fit = control::standard_motion_fitter();
-  int skipped = 0;
-  for (const auto& r : recs) {
-    if (r.clip_id == 0 || !cmap.count(r.clip_id) || !dmap.count(r.designer_id)) {
-      ++skipped;  // a play-session recording without a clip: nothing to evaluate against
-      continue;
-    }
-    if (!c->motions.count(r.clip_id)) {
-      sim::CrowdClip clip;
-      if (auto s = db.get_clip(r.clip_id, &clip); !s) return s;
-      auto m = std::make_unique<sim::CrowdMotion>();
-      if (auto s = fit(clip, m.get()); !s)
-        return sim::Status::Error("clip " + clip.name + ": " + s.message());
-      c->motions[r.clip_id] = std::move(m);
-    }
-    control::EvalExample e;
-    if (auto s = control::parse_recording(r.jsonl, o.db + ": recording " + std::to_string(r.id),
-                                          &e.recording);
-        !s)
-      return s;
-    e.designer = dmap[r.designer_id]->name;
-    e.synthetic = dmap[r.designer_id]->synthetic;
-    e.label = cmap[r.clip_id]->label;
-    e.clip_id = r.clip_id;
-    e.motion = c->motions[r.clip_id].get();
-    c->examples.push_back(std::move(e));
-  }
+  int skipped = 0;  // play-session recordings without a clip: nothing to evaluate against
+  if (auto s = control::load_eval_examples(db, &c->examples, &c->motions, &skipped); !s) return s;
   if (skipped && !o.quiet)
     std::cerr << "db eval: " << skipped << " recordings without a clip skipped\n";
   c->source = o.db;
@@ -98,12 +61,9 @@ sim::Status make_synthetic(const EvalOptions& o, Corpus* c) {
     sim::CrowdClip clip;
     if (!content::make_clip(lib[ci].name, o.agents, o.seed + ci, &clip))
       return sim::Status::Error("content::make_clip failed for " + lib[ci].name);
-    auto m = std::make_unique<sim::CrowdMotion>();
-    if (auto s = fit(clip, m.get()); !s)
-      return sim::Status::Error(lib[ci].name + ": " + s.message());
     ++cid;
-    const sim::CrowdMotion* mp = m.get();
-    c->motions[cid] = std::move(m);
+    sim::CrowdMotion* mp = &c->motions[cid];
+    if (auto s = fit(clip, mp); !s) return sim::Status::Error(lib[ci].name + ": " + s.message());
     const auto& styles = control::designer_styles();
     for (size_t si = 0; si < styles.size(); ++si) {
       const std::uint64_t seed = o.seed * 1000003ull + ci * 7919ull + si * 104729ull;

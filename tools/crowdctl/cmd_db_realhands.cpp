@@ -107,6 +107,22 @@ bool goal_met(const control::RealHandsReport& r, bool with_mmg) {
   return ok && r.errors == 0;
 }
 
+// One row per key (intent, device) of tallies by zoom: "correct/n" at each zoom; the key in a
+// column `width` wide.
+void print_per_zoom(const char* what,
+                    const std::map<double, std::map<std::string, control::Tally>>& by_zoom,
+                    int width) {
+  std::printf("  per %s (correct/n at each zoom):\n", what);
+  std::map<std::string, std::string> rows;
+  for (const auto& [z, m] : by_zoom)
+    for (const auto& [k, v] : m) {
+      char b[48];
+      std::snprintf(b, sizeof b, "  %5s: %2d/%-2d", zkey(z).c_str(), v.correct, v.n);
+      rows[k] += b;
+    }
+  for (const auto& [k, v] : rows) std::printf("    %-*s%s\n", width, k.c_str(), v.c_str());
+}
+
 void print_table(const control::RealHandsReport& r, bool with_mmg) {
   std::printf("\n%s\n", r.recogniser.c_str());
   std::printf("  %-6s %14s %14s %14s\n", "zoom", "commands", "none", "robustness");
@@ -121,24 +137,8 @@ void print_table(const control::RealHandsReport& r, bool with_mmg) {
     std::printf("  %-6s %14s %14s %14s\n", zkey(z).c_str(), cell(r.command, z).c_str(),
                 cell(r.none, z).c_str(), cell(r.robustness, z).c_str());
   }
-  std::printf("  per intent (correct/n at each zoom):\n");
-  std::map<std::string, std::string> rows;
-  for (const auto& [z, m] : r.per_intent)
-    for (const auto& [k, v] : m) {
-      char b[48];
-      std::snprintf(b, sizeof b, "  %5s: %2d/%-2d", zkey(z).c_str(), v.correct, v.n);
-      rows[k] += b;
-    }
-  for (const auto& [k, v] : rows) std::printf("    %-12s%s\n", k.c_str(), v.c_str());
-  std::printf("  per device (correct/n at each zoom):\n");
-  rows.clear();
-  for (const auto& [z, m] : r.per_device)
-    for (const auto& [k, v] : m) {
-      char b[48];
-      std::snprintf(b, sizeof b, "  %5s: %2d/%-2d", zkey(z).c_str(), v.correct, v.n);
-      rows[k] += b;
-    }
-  for (const auto& [k, v] : rows) std::printf("    %-44s%s\n", k.c_str(), v.c_str());
+  print_per_zoom("intent", r.per_intent, 12);
+  print_per_zoom("device", r.per_device, 44);
   if (!r.per_confidence.empty()) {
     std::printf("  what the player is told, answered command and none gestures, all zooms:\n");
     for (const auto& [k, v] : r.per_confidence) {

@@ -229,32 +229,49 @@ int run_eval(const Common& c, const std::string& queries, bool json, const Figur
   return figure_failed ? 1 : 0;
 }
 
-int run_explain(const Common& c, const std::string& qid, const std::string& tid,
-                const std::vector<std::string>& qbvh, const std::vector<std::string>& tbvh,
-                const std::string& png, bool json) {
+// What `explain` and `find` share: the options, and the annotated segments when a clip is
+// named by segment id. Each of their two clips (the query, and the target or the recording
+// `other` names) is given as a segment id or as a BVH pair, exactly one of the two.
+struct TwoClips {
   mi::ClipOptions co;
   mi::ClipDistanceOptions cd;
   int threads = 1;
-  if (!to_options(c, co, cd, threads)) return 2;
-  if (qid.empty() == qbvh.empty() || tid.empty() == tbvh.empty()) {
-    std::cerr << "crowdctl interaction explain: give --query or --query-bvh, and --target or "
-                 "--target-bvh\n";
-    return 2;
-  }
+  std::string dir;  // the real-data directory
   std::vector<mi::ButepageSegment> segs;
-  if ((!qid.empty() || !tid.empty()) && !load(data_dir(c), segs, false)) return 1;
   // A clip from an annotated segment id, or else from a BVH pair; 0 or the exit code.
-  auto get_clip = [&](const std::string& id, const std::vector<std::string>& bvh, mi::Clip& out) {
+  int get_clip(const std::string& id, const std::vector<std::string>& bvh, mi::Clip& out) const {
     if (id.empty()) return bvh_clip(bvh, co, threads, out) ? 0 : 1;
     const int i = find_segment(segs, id);
     if (i < 0) return 2;
     out = mi::segment_clip(segs[i], co, threads);
     out.id = segs[i].id;
     return 0;
-  };
+  }
+};
+// 0 or the exit code.
+int setup_two_clips(const Common& c, const char* command, const char* other, const std::string& qid,
+                    const std::vector<std::string>& qbvh, const std::string& oid,
+                    const std::vector<std::string>& obvh, TwoClips* t) {
+  if (!to_options(c, t->co, t->cd, t->threads)) return 2;
+  if (qid.empty() == qbvh.empty() || oid.empty() == obvh.empty()) {
+    std::cerr << "crowdctl interaction " << command << ": give --query or --query-bvh, and "
+              << other << " or " << other << "-bvh\n";
+    return 2;
+  }
+  t->dir = data_dir(c);
+  if ((!qid.empty() || !oid.empty()) && !load(t->dir, t->segs, false)) return 1;
+  return 0;
+}
+
+int run_explain(const Common& c, const std::string& qid, const std::string& tid,
+                const std::vector<std::string>& qbvh, const std::vector<std::string>& tbvh,
+                const std::string& png, bool json) {
+  TwoClips two;
+  if (int rc = setup_two_clips(c, "explain", "--target", qid, qbvh, tid, tbvh, &two)) return rc;
+  const mi::ClipDistanceOptions& cd = two.cd;
   mi::Clip q, t;
-  if (int rc = get_clip(qid, qbvh, q)) return rc;
-  if (int rc = get_clip(tid, tbvh, t)) return rc;
+  if (int rc = two.get_clip(qid, qbvh, q)) return rc;
+  if (int rc = two.get_clip(tid, tbvh, t)) return rc;
   if (q.meshes.empty() || t.meshes.empty()) {
     std::cerr << "crowdctl interaction explain: a clip has no frames\n";
     return 1;
@@ -347,27 +364,13 @@ int run_query(const Common& c, const std::string& qid, const std::vector<std::st
 
 int run_find(const Common& c, const std::string& qid, const std::vector<std::string>& qbvh,
              const std::string& rec, const std::vector<std::string>& rbvh, int k) {
-  mi::ClipOptions co;
-  mi::ClipDistanceOptions cd;
-  int threads = 1;
-  if (!to_options(c, co, cd, threads)) return 2;
-  if (qid.empty() == qbvh.empty() || rec.empty() == rbvh.empty()) {
-    std::cerr << "crowdctl interaction find: give --query or --query-bvh, and --recording or "
-                 "--recording-bvh\n";
-    return 2;
-  }
-  std::vector<mi::ButepageSegment> segs;
-  const std::string dir = data_dir(c);
-  if ((!qid.empty() || !rec.empty()) && !load(dir, segs, false)) return 1;
+  TwoClips two;
+  if (int rc = setup_two_clips(c, "find", "--recording", qid, qbvh, rec, rbvh, &two)) return rc;
+  const mi::ClipOptions& co = two.co;
+  const int threads = two.threads;
+  const std::string& dir = two.dir;
   mi::Clip q;
-  if (!qid.empty()) {
-    const int qi = find_segment(segs, qid);
-    if (qi < 0) return 2;
-    q = mi::segment_clip(segs[qi], co, threads);
-    q.id = segs[qi].id;
-  } else if (!bvh_clip(qbvh, co, threads, q)) {
-    return 1;
-  }
+  if (int rc = two.get_clip(qid, qbvh, q)) return rc;
   mi::Clip r;
   double file_fps = 30;
   if (!rec.empty()) {
@@ -390,7 +393,7 @@ int run_find(const Common& c, const std::string& qid, const std::vector<std::str
     std::cerr << "crowdctl interaction find: a clip has no frames\n";
     return 1;
   }
-  const auto found = mi::find_in_recording(q, r, cd, k, threads);
+  const auto found = mi::find_in_recording(q, r, two.cd, k, threads);
   const double scale = file_fps / co.fps;  // processed frames -> file frames
   for (const auto& f : found)
     std::printf("%s: frames %d..%d of %s (cost %.4f)\n", q.id.c_str(),

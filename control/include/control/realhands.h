@@ -136,8 +136,10 @@ std::string real_hands_device(const std::string& relative_file, const std::strin
 
 /// Examples of a database for training the baseline recognisers (`db eval`'s examples: every
 /// recording with a clip, with its clip's stored motion, fitted now if missing). `motions`
-/// owns the motions the examples point at.
+/// owns the motions the examples point at; `skipped` (if given) counts the recordings without
+/// a clip (play sessions), which are left out.
 Status load_eval_examples(const Database& db, std::vector<EvalExample>* out,
-                          std::map<std::int64_t, sim::CrowdMotion>* motions);
+                          std::map<std::int64_t, sim::CrowdMotion>* motions,
+                          int* skipped = nullptr);
 
 }  // namespace control
