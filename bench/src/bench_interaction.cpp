@@ -205,18 +205,7 @@ nlohmann::json adapt_section(bool json) {
   mocap::Motion a = mocap::make_synthetic_take(script, so).motion;
   so.seed = 5;
   mocap::Motion b = mocap::make_synthetic_take(script, so).motion;
-  const int n = std::min({a.num_frames, b.num_frames, 300});
-  for (mocap::Motion* m : {&a, &b}) {
-    m->num_frames = n;
-    m->values.resize(static_cast<size_t>(n) * m->skeleton.num_channels);
-  }
-  const mocap::Joint& root = b.skeleton.joints[0];
-  for (int f = 0; f < n; ++f)
-    for (size_t c = 0; c < root.channels.size(); ++c) {
-      double& v = b.frame(f)[root.first_channel + c];
-      if (root.channels[c] == mocap::Channel::kXpos) v += 120;
-      if (root.channels[c] == mocap::Channel::kYrot) v += 180;
-    }
+  mocap::make_facing_pair(&a, &b, 300);
   a.source = "synthetic_a";
   b.source = "synthetic_b";
   mi::BvhPairInput in;

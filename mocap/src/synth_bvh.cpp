@@ -1,6 +1,7 @@
 // synth_bvh.cpp - synthetic boxing takes with planted actions (see synth_bvh.h).
 #include "mocap/synth_bvh.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -299,6 +300,21 @@ SynthTake make_synthetic_take(const std::vector<SynthKind>& script, const SynthO
     take.planted.push_back(p);
   }
   return take;
+}
+
+void make_facing_pair(Motion* a, Motion* b, int max_frames) {
+  const int n = std::min({a->num_frames, b->num_frames, max_frames});
+  for (Motion* m : {a, b}) {
+    m->num_frames = n;
+    m->values.resize(static_cast<size_t>(n) * m->skeleton.num_channels);
+  }
+  const Joint& root = b->skeleton.joints[0];
+  for (int f = 0; f < n; ++f)
+    for (size_t c = 0; c < root.channels.size(); ++c) {
+      double& v = b->frame(f)[root.first_channel + c];
+      if (root.channels[c] == Channel::kXpos) v += 120;
+      if (root.channels[c] == Channel::kYrot) v += 180;
+    }
 }
 
 }  // namespace mocap

@@ -72,20 +72,9 @@ void boxing_pair(mocap::Motion& a, mocap::Motion& b, int seed = 1) {
           .motion;
   o.seed = seed + 7;
   b = mocap::make_synthetic_take({mocap::SynthKind::kCombo, mocap::SynthKind::kJabLeft}, o).motion;
-  const int n = std::min(a.num_frames, b.num_frames);
-  for (mocap::Motion* m : {&a, &b}) {
-    m->num_frames = n;
-    m->values.resize(static_cast<size_t>(n) * m->skeleton.num_channels);
-  }
+  mocap::make_facing_pair(&a, &b);
   a.source = "synthetic_a.bvh";
   b.source = "synthetic_b.bvh";
-  const mocap::Joint& root = b.skeleton.joints[0];
-  for (int f = 0; f < n; ++f)
-    for (size_t c = 0; c < root.channels.size(); ++c) {
-      double& v = b.frame(f)[root.first_channel + c];
-      if (root.channels[c] == mocap::Channel::kXpos) v += 120;
-      if (root.channels[c] == mocap::Channel::kYrot) v += 180;
-    }
 }
 
 }  // namespace

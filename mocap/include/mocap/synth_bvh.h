@@ -54,4 +54,9 @@ struct SynthTake {
 SynthTake make_synthetic_take(const std::vector<SynthKind>& script,
                               const SynthOptions& options = {});
 
+/// Two takes as the two people of an interaction: both cut to the shorter one's frames (and
+/// to max_frames), b's root moved 120 units (cm: 1.2 m) along +X and turned 180 degrees about
+/// Y, so the two stand facing each other.
+void make_facing_pair(Motion* a, Motion* b, int max_frames = 1 << 30);
+
 }  // namespace mocap
