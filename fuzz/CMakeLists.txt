@@ -9,8 +9,8 @@ foreach(src ${FUZZ_SOURCES})
 endforeach()
 
 # The option-parsing targets link their program's command line: crowdctl's subcommands
-# (tools/crowdctl, callbacks removed in the target) and the game's options parser alone (no
-# SDL: game/options.cpp needs only CLI11 and sim/file_io.h).
+# (tools/crowdctl and bench/src, callbacks removed in the target) and the game's options parser
+# alone (no SDL: game/options.cpp needs only CLI11 and sim/file_io.h).
 if(TARGET fuzz_options_crowdctl)
   target_link_libraries(fuzz_options_crowdctl PRIVATE crowdctl_commands)
 endif()
