@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "control/database.h"
+#include "control_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace control;
@@ -59,10 +60,7 @@ Recording writer_recording(int n) {
 }  // namespace
 
 TEST_CASE("A writer killed at random moments never loses a saved recording", "[crash]") {
-  fs::path dir = fs::temp_directory_path() / ("crowdctl_test_crash_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string path = (dir / "crash.db").string();
-  for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(path + suffix);
+  const std::string path = control_test::fresh_db_path("crowdctl_test_crash_", "crash.db");
   std::mt19937 rng(12345);
   std::uniform_int_distribution<int> delay_us(0, 60000);
   std::set<std::int64_t> reported;

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "control/database.h"
+#include "control_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace control;
@@ -16,13 +17,7 @@ using namespace control;
 namespace {
 
 std::string temp_path(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("crowdctl_test_db_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  fs::path p = dir / name;
-  fs::remove(p);
-  fs::remove(p.string() + "-wal");
-  fs::remove(p.string() + "-shm");
-  return p.string();
+  return control_test::fresh_db_path("crowdctl_test_db_", name);
 }
 
 std::string read_bytes(const std::string& path) {
@@ -63,15 +58,8 @@ sim::CrowdClip small_clip(const std::string& name, const std::string& label, dou
 }
 
 Recording small_recording(const std::string& designer, const std::string& clip, double x0) {
-  Recording r;
-  r.meta.designer = designer;
-  r.meta.clip = clip;
-  r.meta.created = "2026-12-12T10:00:00Z";
-  r.meta.source = "test";
+  Recording r = control_test::drag_recording(designer, clip, x0);
   r.meta.crowd.spread = 2;
-  r.events.push_back({TouchType::Down, 0, 0.0, x0, 300});
-  for (int i = 1; i < 10; ++i) r.events.push_back({TouchType::Move, 0, 0.02 * i, x0 + 10 * i, 300});
-  r.events.push_back({TouchType::Up, 0, 0.2, x0 + 100, 300});
   return r;
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "control/database.h"
+#include "control_test_util.h"
 
 namespace fs = std::filesystem;
 using namespace control;
@@ -20,11 +21,7 @@ using namespace control;
 namespace {
 
 std::string temp_db(const std::string& name) {
-  fs::path dir = fs::temp_directory_path() / ("crowdctl_dbrel_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::string p = (dir / name).string();
-  for (const char* s : {"", "-wal", "-shm"}) fs::remove(p + s);
-  return p;
+  return control_test::fresh_db_path("crowdctl_dbrel_", name);
 }
 
 sim::CrowdClip line_clip(const std::string& name) {
@@ -44,17 +41,7 @@ sim::CrowdClip line_clip(const std::string& name) {
   return c;
 }
 
-Recording drag(const std::string& designer, const std::string& clip, double x0) {
-  Recording r;
-  r.meta.designer = designer;
-  r.meta.clip = clip;
-  r.meta.created = "2026-12-12T10:00:00Z";
-  r.meta.source = "test";
-  r.events.push_back({TouchType::Down, 0, 0.0, x0, 300});
-  for (int i = 1; i < 10; ++i) r.events.push_back({TouchType::Move, 0, 0.02 * i, x0 + 10 * i, 300});
-  r.events.push_back({TouchType::Up, 0, 0.2, x0 + 100, 300});
-  return r;
-}
+using control_test::drag_recording;
 
 /// Refuses recordings without a finite sample, like the real featurizer; one number a row.
 Status sample_featurizer(const Recording& r, std::vector<float>* out) {
@@ -89,11 +76,11 @@ std::string exported_with_bad_rows(int* good_recordings) {
   sim::CrowdClip hollow = line_clip("hollow");
   hollow.tracks.clear();
   REQUIRE(db.add_clip(hollow, &id));  // an older program stored such clips
-  for (int i = 0; i < 3; ++i) REQUIRE(db.add_recording(drag("ana", "c1", 100 + i), &id));
-  Recording empty = drag("bob", "c1", 0);
+  for (int i = 0; i < 3; ++i) REQUIRE(db.add_recording(drag_recording("ana", "c1", 100 + i), &id));
+  Recording empty = drag_recording("bob", "c1", 0);
   empty.events.clear();  // only the session line
   REQUIRE(db.add_recording(empty, &id));
-  REQUIRE(db.add_recording(drag("ana", "hollow", 50), &id));
+  REQUIRE(db.add_recording(drag_recording("ana", "hollow", 50), &id));
   *good_recordings = 3;
   std::string text;
   REQUIRE(db.export_jsonl(&text));
@@ -108,7 +95,7 @@ TEST_CASE("A re-imported export's recordings are left out as duplicates unless a
   REQUIRE(Database::open(temp_db("dup_src.db"), OpenMode::Create, &src));
   std::int64_t id = 0;
   REQUIRE(src.add_clip(line_clip("c1"), &id));
-  for (int i = 0; i < 3; ++i) REQUIRE(src.add_recording(drag("ana", "c1", 100 + i), &id));
+  for (int i = 0; i < 3; ++i) REQUIRE(src.add_recording(drag_recording("ana", "c1", 100 + i), &id));
   std::string text;
   REQUIRE(src.export_jsonl(&text));
   Database db;
@@ -130,8 +117,9 @@ TEST_CASE("A re-imported export's recordings are left out as duplicates unless a
     Database two;
     REQUIRE(Database::open(temp_db("dup_two.db"), OpenMode::Create, &two));
     REQUIRE(two.add_clip(line_clip("c1"), &id));
-    REQUIRE(two.add_recording(drag("bob", "c1", 7), &id));
-    REQUIRE(two.add_recording(drag("bob", "c1", 7), &id));  // stored twice (an older import)
+    REQUIRE(two.add_recording(drag_recording("bob", "c1", 7), &id));
+    REQUIRE(
+        two.add_recording(drag_recording("bob", "c1", 7), &id));  // stored twice (an older import)
     std::string text2;
     REQUIRE(two.export_jsonl(&text2));
     Database fresh;
@@ -229,11 +217,11 @@ TEST_CASE("Rebuild skips and lists stored rows it cannot rebuild, the others are
   sim::CrowdClip hollow = line_clip("hollow");
   hollow.tracks.clear();
   REQUIRE(db.add_clip(hollow, &hollow_id));
-  for (int i = 0; i < 3; ++i) REQUIRE(db.add_recording(drag("ana", "c1", 100 + i), &id));
-  Recording empty = drag("bob", "c1", 0);
+  for (int i = 0; i < 3; ++i) REQUIRE(db.add_recording(drag_recording("ana", "c1", 100 + i), &id));
+  Recording empty = drag_recording("bob", "c1", 0);
   empty.events.clear();
   REQUIRE(db.add_recording(empty, &bad));
-  REQUIRE(db.add_recording(drag("ana", "hollow", 7), &id));
+  REQUIRE(db.add_recording(drag_recording("ana", "hollow", 7), &id));
   std::vector<std::string> skipped;
   std::int64_t rebuilt = 0;
   REQUIRE(db.rebuild_motions(track_fitter, 1, false, nullptr, &skipped));
@@ -261,7 +249,7 @@ TEST_CASE("Processes creating the same new database at once share one schema", "
   const std::string path = temp_db("race.db");
   const int kProcs = 6;
   for (int round = 0; round < 3; ++round) {
-    for (const char* s : {"", "-wal", "-shm"}) fs::remove(path + s);
+    control_test::remove_database_files(path);
     int go[2];
     REQUIRE(pipe(go) == 0);
     std::vector<pid_t> kids;
@@ -279,7 +267,7 @@ TEST_CASE("Processes creating the same new database at once share one schema", "
           _exit(3);
         }
         std::int64_t id = 0;
-        _exit(db.add_recording(drag("p" + std::to_string(k), "", k), &id) ? 0 : 4);
+        _exit(db.add_recording(drag_recording("p" + std::to_string(k), "", k), &id) ? 0 : 4);
       }
       kids.push_back(pid);
     }
@@ -306,7 +294,7 @@ TEST_CASE("A database in a directory the process cannot write opens read-only", 
     Database db;
     REQUIRE(Database::open(path, OpenMode::Create, &db));
     std::int64_t id = 0;
-    REQUIRE(db.add_recording(drag("ana", "", 1), &id));
+    REQUIRE(db.add_recording(drag_recording("ana", "", 1), &id));
   }
   REQUIRE_FALSE(fs::exists(path + "-wal"));  // the last close checkpointed it
   const fs::path dir = fs::path(path).parent_path();

@@ -14,7 +14,9 @@
 #include "control/placement.h"
 #include "control/query.h"
 #include "control/synth.h"
+#include "control_test_util.h"
 #include "real_data.h"
+#include "touch_util.h"
 
 namespace fs = std::filesystem;
 using namespace control;
@@ -41,13 +43,7 @@ struct Fixture {
   Database db;
   QueryEngine engine;
   Fixture() {
-    fs::path dir =
-        fs::temp_directory_path() / ("crowdctl_test_query_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
-    path = (dir / "small.db").string();
-    fs::remove(path);
-    fs::remove(path + "-wal");
-    fs::remove(path + "-shm");
+    path = control_test::fresh_db_path("crowdctl_test_query_", "small.db");
     REQUIRE(Database::open(path, OpenMode::Create, &db));
     DefaultBuildParams p;
     p.styles = kStyles;
@@ -72,12 +68,7 @@ Fixture& fixture() {
 
 /// A gesture nobody draws for a crowd command: a fast zigzag scribble far from the crowd.
 Recording scribble() {
-  Recording r;
-  r.meta.designer = "test";
-  r.meta.source = "test";
-  r.meta.world_per_px = 0.05;
-  r.meta.world_origin = {-32, 18};
-  r.meta.crowd.spread = 2;
+  Recording r = test_util::centred_recording(2);
   double t = 0;
   r.events.push_back({TouchType::Down, 0, t, 1200, 50});
   for (int i = 1; i < 120; ++i) {
@@ -207,13 +198,7 @@ TEST_CASE(
     const double a = dir * M_PI / 4;
     const Vec2 out_dir(std::cos(a), -std::sin(a));  // screen: y down
     for (int kind = 0; kind < 2; ++kind) {
-      Recording r;
-      r.meta.designer = "test";
-      r.meta.source = "test";
-      r.meta.world_per_px = 0.05;
-      r.meta.world_origin = {-32, 18};
-      r.meta.crowd.centroid = {0, 0};
-      r.meta.crowd.spread = 2.5;
+      Recording r = test_util::centred_recording(2.5);
       const Vec2 side = Vec2(-out_dir.y, out_dir.x);
       const Vec2 start = Vec2(640, 360) + (kind == 0 ? side : out_dir) * 115.0;
       const Vec2 end = start + out_dir * 300.0;
@@ -300,10 +285,8 @@ TEST_CASE("Real MMG symbols are queried against the synthetic database and repor
   // tuned on synthetic data only (`crowdctl db calibrate`).
   fs::path p =
       fs::temp_directory_path() / ("crowdctl_test_mmg_" + std::to_string(::getpid()) + ".db");
-  for (const char* s : {"", "-wal", "-shm"}) fs::remove(p.string() + s);
   Database db;
-  REQUIRE(Database::open(p.string(), OpenMode::Create, &db));
-  REQUIRE(build_default_database(db, DefaultBuildParams()));
+  control_test::build_fresh_default_database(p.string(), DefaultBuildParams(), &db);
   QueryEngine engine;
   REQUIRE(engine.load(db));
   int files = 0, unknown = 0, errors = 0;
@@ -350,7 +333,7 @@ TEST_CASE("A bulk-loaded default build equals a normal one and ends in WAL mode"
   std::vector<std::vector<RecordingRow>> rows(2);
   for (int bulk = 0; bulk < 2; ++bulk) {
     std::string path = (dir / (bulk ? "bulk.db" : "normal.db")).string();
-    for (const char* x : {"", "-wal", "-shm"}) fs::remove(path + x);
+    control_test::remove_database_files(path);
     {
       Database db;
       REQUIRE(Database::open(path, OpenMode::Create, &db));

@@ -11,12 +11,25 @@
 #include "control/default_db.h"
 #include "control/query.h"
 #include "control/realhands.h"
+#include "control_test_util.h"
 #include "real_data.h"
 
 using namespace control;
 namespace fs = std::filesystem;
 
 namespace {
+
+// The query engine as the evaluation's recogniser: its answer to a recording.
+auto engine_recogniser(const QueryEngine& engine) {
+  return [&engine](const Recording& rec, EvalAnswer* a) {
+    QueryAnswer q;
+    if (Status s = engine.answer_recording(rec, &q); !s) return s;
+    a->rejected = q.status != AnswerStatus::Accepted;
+    a->label = q.label;
+    a->motion = q.motion;
+    return Status::Ok();
+  };
+}
 
 fs::path temp_dir(const char* name) {
   fs::path d = fs::temp_directory_path() /
@@ -255,24 +268,15 @@ TEST_CASE(
   CHECK(cases.size() == 58);
   // A small default build (two designer styles): enough for a smoke run of the pipeline.
   fs::path dbp = fs::temp_directory_path() / ("crowdctl_rh_" + std::to_string(::getpid()) + ".db");
-  for (const char* x : {"", "-wal", "-shm"}) fs::remove(dbp.string() + x);
   Database db;
-  REQUIRE(Database::open(dbp.string(), OpenMode::Create, &db));
   DefaultBuildParams bp;
   bp.styles = {"one_finger", "two_fingers"};
   bp.gestures_per_style = 1;
-  REQUIRE(build_default_database(db, bp));
+  control_test::build_fresh_default_database(dbp.string(), bp, &db);
   QueryEngine engine;
   REQUIRE(engine.load(db));
   RealHandsReport rep;
-  auto ours = [&](const Recording& rec, EvalAnswer* a) {
-    QueryAnswer q;
-    if (Status s = engine.answer_recording(rec, &q); !s) return s;
-    a->rejected = q.status != AnswerStatus::Accepted;
-    a->label = q.label;
-    a->motion = q.motion;
-    return Status::Ok();
-  };
+  const auto ours = engine_recogniser(engine);
   REQUIRE(evaluate_real_hands(set.string(), cases, "", ours, RealHandsParams(), &rep));
   CHECK(rep.errors == 0);
   for (double z : {0.5, 1.0, 2.0}) {
@@ -283,7 +287,7 @@ TEST_CASE(
                            << rep.none[z].n);
   }
   db.close();
-  for (const char* x : {"", "-wal", "-shm"}) fs::remove(dbp.string() + x);
+  control_test::remove_database_files(dbp.string());
 }
 
 // The goal of the real-hands evaluation, on the default database (needs CROWDCTL_REAL_DATA).
@@ -300,20 +304,11 @@ TEST_CASE(
   REQUIRE(load_real_hands_labels(set.string(), &cases));
   fs::path dbp =
       fs::temp_directory_path() / ("crowdctl_rh_goal_" + std::to_string(::getpid()) + ".db");
-  for (const char* x : {"", "-wal", "-shm"}) fs::remove(dbp.string() + x);
   Database db;
-  REQUIRE(Database::open(dbp.string(), OpenMode::Create, &db));
-  REQUIRE(build_default_database(db, DefaultBuildParams()));
+  control_test::build_fresh_default_database(dbp.string(), DefaultBuildParams(), &db);
   QueryEngine engine;
   REQUIRE(engine.load(db));
-  auto ours = [&](const Recording& rec, EvalAnswer* a) {
-    QueryAnswer q;
-    if (Status s = engine.answer_recording(rec, &q); !s) return s;
-    a->rejected = q.status != AnswerStatus::Accepted;
-    a->label = q.label;
-    a->motion = q.motion;
-    return Status::Ok();
-  };
+  const auto ours = engine_recogniser(engine);
   RealHandsReport rep;
   REQUIRE(evaluate_real_hands(set.string(), cases, mmg.string(), ours, RealHandsParams(), &rep));
   CHECK(rep.errors == 0);
@@ -328,5 +323,5 @@ TEST_CASE(
   CHECK(rep.mmg_files == 480);
   CHECK(rep.mmg_rejection() >= 0.9);
   db.close();
-  for (const char* x : {"", "-wal", "-shm"}) fs::remove(dbp.string() + x);
+  control_test::remove_database_files(dbp.string());
 }
