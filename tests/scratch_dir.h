@@ -28,6 +28,13 @@ struct ScratchDir {
   ScratchDir& operator=(const ScratchDir&) = delete;
 };
 
+/// The path of `name` in the test process's scratch directory (`crowdctl_test_<pid>`, one a
+/// process, shared by the test files of a binary).
+inline std::string scratch(const std::string& name) {
+  static ScratchDir dir("crowdctl_test_");
+  return (dir.path / name).string();
+}
+
 /// The whole file as bytes ("" if it cannot be read).
 inline std::string read_file(const std::string& path) {
   std::ifstream f(path, std::ios::binary);

@@ -17,6 +17,7 @@
 #include "control/default_db.h"
 #include "control/query.h"
 #include "control/touch.h"
+#include "program_run.h"
 #include "scratch_dir.h"
 
 namespace game_test {
@@ -49,20 +50,23 @@ inline const std::string& default_db() {
   return path;
 }
 
-inline std::string q(const std::string& s) {
-  return "'" + s + "'";
-}
+using test_util::q;
 
 inline std::string slurp(const std::string& path) {
   return test_util::read_file(path);
 }
 
+/// Runs shell command `cmd` with stdout and stderr in `log`; returns its exit code. The
+/// programs here are GUI programs, in whose Mesa/libdbus LeakSanitizer reports leaks, so
+/// leaks are not checked.
+inline int run_logged(const std::string& cmd, const std::string& log) {
+  const std::string full = "ASAN_OPTIONS=detect_leaks=0 " + cmd + " > '" + log + "' 2>&1";
+  return test_util::exit_code(std::system(full.c_str()));
+}
+
 /// Runs the game with `args`; returns its exit code (output in `log`).
 inline int run_game(const std::string& args, const std::string& log) {
-  std::string cmd =
-      "ASAN_OPTIONS=detect_leaks=0 '" + game_binary() + "' " + args + " > '" + log + "' 2>&1";
-  int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  return run_logged(q(game_binary()) + " " + args, log);
 }
 
 inline json read_report(const std::string& path) {

@@ -18,6 +18,7 @@
 #include <sstream>
 #include <string>
 
+#include "game_test_util.h"
 #include "real_data.h"
 
 namespace fs = std::filesystem;
@@ -26,29 +27,16 @@ using nlohmann::json;
 namespace {
 
 const std::string kViewer = CROWDCTL_BINARY_DIR "/tools/boxing_viewer/crowdctl-boxing-viewer";
-const std::string kCrowdctl = CROWDCTL_BINARY_DIR "/tools/crowdctl";
 
+/// A scratch directory per test process, removed at exit (kept with CROWDCTL_KEEP_TEST_FILES).
 fs::path scratch() {
-  static fs::path p = [] {
-    fs::path d = fs::temp_directory_path() / ("crowdctl_viewer_test_" + std::to_string(getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return p;
+  static test_util::ScratchDir dir("crowdctl_viewer_test_");
+  return dir.path;
 }
 
-int run(const std::string& cmd, const std::string& log) {
-  std::string c = "ASAN_OPTIONS=detect_leaks=0 " + cmd + " > '" + log + "' 2>&1";
-  int rc = std::system(c.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+using game_test::run_logged;
+using game_test::slurp;
+using test_util::kCrowdctl;
 
 /// `crowdctl boxing analyze FILE --json --no-figures`, parsed (the first take).
 json analysis_of(const std::string& bvh) {
@@ -73,8 +61,8 @@ json run_viewer(const std::string& bvh, const std::string& args, const std::stri
   REQUIRE(fs::exists(kViewer));
   const std::string report = (scratch() / (name + ".json")).string();
   const std::string log = (scratch() / (name + ".log")).string();
-  const int rc =
-      run("'" + kViewer + "' '" + bvh + "' --headless " + args + " --report '" + report + "'", log);
+  const int rc = run_logged(
+      "'" + kViewer + "' '" + bvh + "' --headless " + args + " --report '" + report + "'", log);
   INFO(slurp(log));
   REQUIRE(rc == 0);
   std::ifstream f(report);
@@ -128,7 +116,8 @@ TEST_CASE("boxing viewer: selecting a Fat Node highlights exactly its edges and 
   CHECK(r["frames_shown"].empty());  // no edge selected: nothing plays
   // An id outside the graph is refused, naming the option.
   const std::string log = (scratch() / "badnode.log").string();
-  CHECK(run("'" + kViewer + "' '" + bvh + "' --headless --frames 2 --select-node 999", log) == 1);
+  CHECK(run_logged("'" + kViewer + "' '" + bvh + "' --headless --frames 2 --select-node 999",
+                   log) == 1);
   CHECK(slurp(log).find("--select-node 999") != std::string::npos);
 
   // The screenshot is the window (1280 x 720), not blank: the white graph canvas with
@@ -214,9 +203,9 @@ TEST_CASE("boxing viewer: an unreadable take is refused naming the file, --help 
          "Zposition\n}\nMOTION\nFrames: x\n";
   }
   const std::string log = (scratch() / "bad.log").string();
-  CHECK(run("'" + kViewer + "' '" + bad + "' --headless --frames 2", log) == 1);
+  CHECK(run_logged("'" + kViewer + "' '" + bad + "' --headless --frames 2", log) == 1);
   CHECK(slurp(log).find("bad.bvh") != std::string::npos);
-  CHECK(run("'" + kViewer + "' --help", log) == 0);
+  CHECK(run_logged("'" + kViewer + "' --help", log) == 0);
   CHECK(slurp(log).find("--select-edge") != std::string::npos);
 }
 
@@ -274,6 +263,6 @@ TEST_CASE("boxing viewer: the Fat Graph fits its canvas and --zoom scales it abo
   CHECK(fit["landmarks_drawn"].get<size_t>() >= fit["takes"][0]["fat_edges"].get<size_t>());
   // Out of range: refused with the range.
   const std::string log = (scratch() / "zoom_bad.log").string();
-  CHECK(run("'" + kViewer + "' '" + bvh + "' --headless --frames 2 --zoom 9", log) != 0);
+  CHECK(run_logged("'" + kViewer + "' '" + bvh + "' --headless --frames 2 --zoom 9", log) != 0);
   CHECK(slurp(log).find("--zoom") != std::string::npos);
 }

@@ -23,6 +23,8 @@
 #include "control/default_db.h"
 #include "control/query.h"
 #include "control/synth.h"
+#include "game_test_util.h"
+#include "touch_util.h"
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STBI_ONLY_PNG
@@ -33,61 +35,17 @@ using nlohmann::json;
 
 namespace {
 
-const std::string kGame = CROWDCTL_BINARY_DIR "/game/crowdctl-game";
+using game_test::default_db;
+using game_test::q;
+using game_test::read_report;
+using game_test::run_game;
+using game_test::slurp;
 
 /// A scratch directory per test process, removed at exit (kept if CROWDCTL_KEEP_TEST_FILES
 /// is set, to look at the screenshots, reports and logs).
-struct ScratchDir {
-  fs::path path;
-  ScratchDir() {
-    path = fs::temp_directory_path() / ("crowdctl_game_test_" + std::to_string(getpid()));
-    fs::create_directories(path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    if (!std::getenv("CROWDCTL_KEEP_TEST_FILES")) fs::remove_all(path, ec);
-  }
-};
-
 fs::path tmp_dir() {
-  static ScratchDir dir;
+  static test_util::ScratchDir dir("crowdctl_game_test_");
   return dir.path;
-}
-
-/// The default database, built once.
-const std::string& default_db() {
-  static std::string path = [] {
-    std::string p = (tmp_dir() / "default.db").string();
-    control::Database db;
-    REQUIRE(control::Database::open(p, control::OpenMode::Create, &db));
-    control::DefaultBuildParams params;
-    sim::Status s = control::build_default_database(db, params);
-    INFO(s.message());
-    REQUIRE(s);
-    return p;
-  }();
-  return path;
-}
-
-/// Runs the game; returns its exit code. Output goes to `log` (stdout + stderr).
-int run_game(const std::string& args, const std::string& log) {
-  // GUI subprocess: LeakSanitizer reports leaks inside Mesa/libdbus, so leaks are not checked.
-  std::string cmd = "ASAN_OPTIONS=detect_leaks=0 '" + kGame + "' " + args + " > '" + log + "' 2>&1";
-  int rc = std::system(cmd.c_str());
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream f(path);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-
-json read_report(const std::string& path) {
-  std::ifstream f(path);
-  REQUIRE(f.good());
-  return json::parse(f);
 }
 
 /// A synthetic designer's gesture for library clip `clip` (style by name), saved as JSONL.
@@ -106,24 +64,12 @@ std::string synthetic_recording(const std::string& clip_name, const std::string&
 
 /// Three fingers zig-zagging at random far from the crowd for 2.5 s: no command looks so.
 std::string scribble_recording(const std::string& file) {
-  control::Recording rec;
-  rec.meta.designer = "test";
-  rec.meta.source = "test";
-  rec.meta.world_per_px = 0.05;
-  rec.meta.world_origin = {-32, 18};
-  rec.meta.crowd.centroid = {0, 0};
-  rec.meta.crowd.spread = 2;
+  control::Recording rec = test_util::centred_recording(2);
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-1, 1);
   std::vector<sim::Vec2> p = {{1100, 120}, {1140, 160}, {1080, 170}};
   auto add = [&](control::TouchType type, int f, double t) {
-    control::TouchEvent e;
-    e.type = type;
-    e.finger = f;
-    e.t = t;
-    e.x = p[f].x;
-    e.y = p[f].y;
-    rec.events.push_back(e);
+    game_test::add_event(&rec, type, f, t, p[f]);
   };
   for (int f = 0; f < 3; ++f) add(control::TouchType::Down, f, 0);
   for (int i = 1; i <= 150; ++i)
@@ -136,10 +82,6 @@ std::string scribble_recording(const std::string& file) {
   std::string path = (tmp_dir() / file).string();
   REQUIRE(control::save_recording(path, rec));
   return path;
-}
-
-std::string q(const std::string& s) {
-  return "'" + s + "'";
 }
 
 }  // namespace
@@ -471,13 +413,7 @@ TEST_CASE("after a split, a gesture starting on one squad commands that squad al
   const double t0 = frames1 / 60.0;
   const double px = 12.0 / rec.meta.world_per_px;  // 12 m north, in pixels
   auto add = [&](control::TouchType type, double t, sim::Vec2 p) {
-    control::TouchEvent e;
-    e.type = type;
-    e.finger = 77;
-    e.t = t;
-    e.x = p.x;
-    e.y = p.y;
-    rec.events.push_back(e);
+    game_test::add_event(&rec, type, 77, t, p);
   };
   add(control::TouchType::Down, t0, start);
   for (int i = 1; i <= 48; ++i) {
@@ -683,14 +619,7 @@ TEST_CASE("after two splits, a gesture enclosing two squads commands those two t
   const sim::Vec2 fa{cw.x - 1.0, ymid - h}, fb{cm.x + std::min(1.0, 0.3 * (ce.x - cm.x)), ymid - h};
   const double t0 = f2 / 60.0;
   auto add = [&](control::TouchType type, int finger, double t, sim::Vec2 w) {
-    control::TouchEvent e;
-    e.type = type;
-    e.finger = finger;
-    e.t = t;
-    sim::Vec2 p = control::world_to_screen(rec.meta, w);
-    e.x = p.x;
-    e.y = p.y;
-    rec.events.push_back(e);
+    game_test::add_event(&rec, type, finger, t, control::world_to_screen(rec.meta, w));
   };
   add(control::TouchType::Down, 201, t0, fa);
   add(control::TouchType::Down, 202, t0 + 0.02, fb);

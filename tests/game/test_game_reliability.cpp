@@ -22,18 +22,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kGameBin = CROWDCTL_BINARY_DIR "/game/crowdctl-game";
-const std::string kShipped = CROWDCTL_SOURCE_DIR "/game/replays/drag_east.touch.jsonl";
-
-std::string scratch(const std::string& name) {
-  static test_util::ScratchDir dir("crowdctl_game_rel_");
-  return (dir.path / name).string();
-}
-
+using test_util::q;
 using test_util::read_file;
-std::string slurp(const std::string& path) {
-  return read_file(path);
-}
+using test_util::scratch;
+
+const std::string kShipped = CROWDCTL_SOURCE_DIR "/game/replays/drag_east.touch.jsonl";
 
 struct Run {
   int code = -1;
@@ -45,19 +38,13 @@ struct Run {
 Run game(const std::string& args, int limit_s = 120) {
   static int n = 0;
   const std::string log = scratch("game" + std::to_string(++n) + ".log");
-  const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 timeout " + std::to_string(limit_s) + " '" +
-                          kGameBin + "' " + args + " > '" + log + "' 2>&1";
   auto t0 = std::chrono::steady_clock::now();
-  int rc = std::system(cmd.c_str());
   Run r;
+  r.code = game_test::run_logged(
+      "timeout " + std::to_string(limit_s) + " " + q(game_test::game_binary()) + " " + args, log);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  r.log = slurp(log);
+  r.log = read_file(log);
   return r;
-}
-
-std::string q(const std::string& s) {
-  return "'" + s + "'";
 }
 
 }  // namespace
@@ -66,7 +53,7 @@ TEST_CASE("a --record onto the file being replayed is refused and the file is ke
           "[game][severe]") {
   const std::string replay = scratch("mine.touch.jsonl");
   fs::copy_file(kShipped, replay, fs::copy_options::overwrite_existing);
-  const std::string before = slurp(replay);
+  const std::string before = read_file(replay);
   REQUIRE(before.size() > 1000);
   const std::string link = scratch("mine_link.touch.jsonl");
   fs::remove(link);
@@ -77,14 +64,14 @@ TEST_CASE("a --record onto the file being replayed is refused and the file is ke
     CHECK(r.code != 0);
     CHECK(r.log.find("--record") != std::string::npos);
     CHECK(r.log.find("refusing to overwrite an input") != std::string::npos);
-    CHECK(slurp(replay) == before);
+    CHECK(read_file(replay) == before);
   }
   SECTION("Should refuse a report or screenshot onto the replay as well") {
     for (const char* opt : {"--report", "--screenshot"}) {
       Run r = game("--headless --frames 30 --replay " + q(replay) + " " + opt + " " + q(replay));
       INFO(opt << ":\n" << r.log);
       CHECK(r.code != 0);
-      CHECK(slurp(replay) == before);
+      CHECK(read_file(replay) == before);
     }
   }
 }
@@ -148,9 +135,9 @@ TEST_CASE("the boxing viewer refuses a NaN or out-of-range speed with the range"
     const std::string cmd = "ASAN_OPTIONS=detect_leaks=0 timeout 30 '" + viewer + "' '" + kShipped +
                             "' --speed " + bad + " > '" + log + "' 2>&1";
     int rc = std::system(cmd.c_str());
-    INFO("--speed " << bad << ": " << slurp(log));
+    INFO("--speed " << bad << ": " << read_file(log));
     CHECK((WIFEXITED(rc) && WEXITSTATUS(rc) != 0));
-    CHECK(slurp(log).find("[0.05, 4]") != std::string::npos);
+    CHECK(read_file(log).find("[0.05, 4]") != std::string::npos);
   }
 }
 

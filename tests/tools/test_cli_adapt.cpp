@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "program_run.h"
 #include "real_data.h"
 #include "scratch_dir.h"
 
@@ -18,29 +19,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kCrowdctl = CROWDCTL_BINARY_DIR "/tools/crowdctl";
-
-std::string scratch(const std::string& name) {
-  static test_util::ScratchDir dir("crowdctl_adapt_cli_test_");
-  return (dir.path / name).string();
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using namespace test_util;
 
 Run adapt(const std::string& args) {
-  static int n = 0;
-  const std::string base = scratch("run" + std::to_string(++n));
-  const std::string cmd = "'" + kCrowdctl + "' interaction adapt " + args + " > '" + base +
-                          ".out' 2> '" + base + ".err'";
-  const int rc = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  r.out = test_util::read_file(base + ".out");
-  r.err = test_util::read_file(base + ".err");
-  return r;
+  return run_in_scratch(q(kCrowdctl) + " interaction adapt " + args);
 }
 
 }  // namespace

@@ -23,48 +23,18 @@
 #include "control/synth.h"
 #include "mocap/bvh.h"
 #include "mocap/synth_bvh.h"
+#include "program_run.h"
 #include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kCrowdctl = CROWDCTL_BINARY_DIR "/tools/crowdctl";
-
-std::string scratch(const std::string& name) {
-  static test_util::ScratchDir dir("crowdctl_cli_test_");
-  return (dir.path / name).string();
-}
-
-using test_util::read_file;
-std::string slurp(const std::string& path) {
-  return read_file(path);
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-  double seconds = 0;
-};
+using namespace test_util;
 
 /// Runs crowdctl with `args` (a shell-quoted string); stdout and stderr apart.
 Run crowdctl(const std::string& args) {
-  static int n = 0;
-  const std::string base = scratch("run" + std::to_string(++n));
-  const std::string cmd =
-      "'" + kCrowdctl + "' " + args + " > '" + base + ".out' 2> '" + base + ".err'";
-  auto t0 = std::chrono::steady_clock::now();
-  int rc = std::system(cmd.c_str());
-  Run r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  r.out = slurp(base + ".out");
-  r.err = slurp(base + ".err");
-  return r;
-}
-
-std::string q(const std::string& s) {
-  return "'" + s + "'";
+  return run_in_scratch(q(kCrowdctl) + " " + args);
 }
 
 /// `text` without its last line (an export's end line).
@@ -112,7 +82,7 @@ control::Recording session_only(const std::string& clip) {
 
 TEST_CASE("db export refuses an output that is its own database", "[cli][severe]") {
   const std::string db = small_db("self_export.db");
-  const std::string before = slurp(db);
+  const std::string before = read_file(db);
   SECTION("Should refuse the same path") {
     Run r = crowdctl("db export --db " + q(db) + " --out " + q(db));
     CHECK(r.code != 0);
@@ -134,7 +104,7 @@ TEST_CASE("db export refuses an output that is its own database", "[cli][severe]
       CHECK(r.err.find("refusing to overwrite an input") != std::string::npos);
     }
   }
-  CHECK(slurp(db) == before);
+  CHECK(read_file(db) == before);
   CHECK(recordings_in(db) == 4);
 }
 
@@ -145,7 +115,7 @@ TEST_CASE("db export writes a complete file that imports back, and a cut one is 
   Run e = crowdctl("db export --db " + q(db) + " --out " + q(out));
   INFO(e.err);
   REQUIRE(e.code == 0);
-  const std::string text = slurp(out);
+  const std::string text = read_file(out);
   CHECK(
       text.find("{\"clips\":1,\"designers\":1,\"motions\":0,\"recordings\":3,\"type\":\"end\"}") !=
       std::string::npos);
@@ -174,7 +144,7 @@ TEST_CASE("db import rejects recordings and clips that cannot be rebuilt, keepin
   const std::string src = small_db("import_src.db", 3);
   const std::string exported = scratch("import_src.jsonl");
   REQUIRE(crowdctl("db export --db " + q(src) + " --out " + q(exported)).code == 0);
-  std::string text = slurp(exported);
+  std::string text = read_file(exported);
   // Drop the end line, append the bad rows, and a new end line counting them.
   REQUIRE(text.find("\"type\":\"end\"", text.rfind('\n', text.size() - 2)) != std::string::npos);
   text = without_last_line(text);
@@ -350,10 +320,10 @@ TEST_CASE("an export that cannot be completed (disk full, killed) leaves the pre
                             "' db export --db '" + db + "' --out '" + out + "'\" 2> '" +
                             scratch("full.err") + "'";
     int rc = std::system(cmd.c_str());
-    INFO(cmd << "\n" << slurp(scratch("full.err")));
+    INFO(cmd << "\n" << read_file(scratch("full.err")));
     CHECK(!(WIFEXITED(rc) && WEXITSTATUS(rc) == 0));
-    CHECK(slurp(out) == "previous export\n");
-    if (*trap) CHECK(slurp(scratch("full.err")).find("write failed") != std::string::npos);
+    CHECK(read_file(out) == "previous export\n");
+    if (*trap) CHECK(read_file(scratch("full.err")).find("write failed") != std::string::npos);
   }
 }
 
@@ -374,7 +344,7 @@ TEST_CASE("concurrent and killed db builds never leave a mixed, half or missing 
   }
   SECTION("Should keep the old database when a --force build is killed") {
     REQUIRE(crowdctl("db build --force --max-recordings 20 --out " + q(out)).code == 0);
-    const std::string before = slurp(out);
+    const std::string before = read_file(out);
     pid_t pid = fork();
     REQUIRE(pid >= 0);
     if (pid == 0) {
@@ -387,7 +357,7 @@ TEST_CASE("concurrent and killed db builds never leave a mixed, half or missing 
     int status = 0;
     ::waitpid(pid, &status, 0);
     CHECK(WIFSIGNALED(status));
-    CHECK(slurp(out) == before);
+    CHECK(read_file(out) == before);
     CHECK(recordings_in(out) == 20);
   }
 }
@@ -398,19 +368,11 @@ namespace {
 /// ignored a write past the limit fails with EFBIG. Returns the exit code; stderr in `err`.
 int crowdctl_limited(const std::string& args, int kib, std::string* err) {
   const std::string errf = scratch("limited.err");
-  const std::string cmd = "sh -c \"trap '' XFSZ; ulimit -f " + std::to_string(kib) + "; exec '" +
-                          kCrowdctl + "' " + args + "\" > /dev/null 2> '" + errf + "'";
+  const std::string cmd =
+      on_full_disk(q(kCrowdctl) + " " + args, kib) + " > /dev/null 2> '" + errf + "'";
   int rc = std::system(cmd.c_str());
-  *err = slurp(errf);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-/// Names of the files in `dir` (a temporary file left behind shows up here).
-std::vector<std::string> files_in(const std::string& dir) {
-  std::vector<std::string> v;
-  for (const auto& e : fs::directory_iterator(dir)) v.push_back(e.path().filename().string());
-  std::sort(v.begin(), v.end());
-  return v;
+  *err = read_file(errf);
+  return test_util::exit_code(rc);
 }
 
 std::string synthetic_bvh(const std::string& name) {
@@ -435,7 +397,7 @@ TEST_CASE("boxing figures are complete or keep the previous file, and never repl
   const std::vector<std::string> names = files_in(dir);
   REQUIRE(names.size() == 6);  // five figures and boxing_report.json
   const std::string png = dir + "/figs_fat_graph.png";
-  REQUIRE(slurp(png).compare(1, 3, "PNG") == 0);
+  REQUIRE(read_file(png).compare(1, 3, "PNG") == 0);
   SECTION("Should keep every previous figure when the disk fills up") {
     for (const std::string& n : names) {
       std::ofstream f(dir + "/" + n);
@@ -446,18 +408,18 @@ TEST_CASE("boxing figures are complete or keep the previous file, and never repl
     INFO(err);
     CHECK(code == 1);
     CHECK(err.find("figs_fat_graph.png") != std::string::npos);
-    for (const std::string& n : names) CHECK(slurp(dir + "/" + n) == "previous " + n + "\n");
+    for (const std::string& n : names) CHECK(read_file(dir + "/" + n) == "previous " + n + "\n");
     CHECK(files_in(dir) == names);  // no temporary file left behind
   }
   SECTION("Should refuse a figure path that is another input") {
     const std::string other = dir + "/figs_fat_graph.png";
     fs::copy_file(bvh, other, fs::copy_options::overwrite_existing);  // a BVH under that name
-    const std::string before = slurp(other);
+    const std::string before = read_file(other);
     Run r = crowdctl("boxing analyze " + q(bvh) + " " + q(other) + " --out " + q(dir));
     INFO(r.err);
     CHECK(r.code == 1);
     CHECK(r.err.find("refusing to overwrite an input") != std::string::npos);
-    CHECK(slurp(other) == before);
+    CHECK(read_file(other) == before);
   }
   SECTION("Should refuse two takes whose figures would overwrite each other") {
     fs::create_directories(scratch("figs_b"));
@@ -487,7 +449,7 @@ TEST_CASE("db query --png: a figure that cannot be written is an error, never a 
   INFO(ok.err);
   REQUIRE(ok.code == 0);
   const std::string png = dir + "/png_probe.touch.png";
-  REQUIRE(slurp(png).compare(1, 3, "PNG") == 0);
+  REQUIRE(read_file(png).compare(1, 3, "PNG") == 0);
   // A directory where the PNG goes: the figure is written to its temporary file, the rename
   // fails (a file-size limit cannot stand in here: SQLite's -shm of the database it reads
   // needs room). The run says so and exits 1, leaving no temporary file behind.
@@ -529,7 +491,7 @@ TEST_CASE("db import: a re-imported export adds nothing, and a failed import lea
     const std::string cut = scratch("dup_cut.jsonl");
     {
       std::ofstream f(cut);
-      f << without_last_line(slurp(exported));  // no end line: a cut export imports nothing
+      f << without_last_line(read_file(exported));  // no end line: a cut export imports nothing
     }
     const std::string fresh = scratch("never_created.db");
     for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(fresh + suffix);

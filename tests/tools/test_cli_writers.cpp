@@ -18,64 +18,29 @@
 #include <string>
 #include <vector>
 
+#include "program_run.h"
 #include "scratch_dir.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kCrowdctl = CROWDCTL_BINARY_DIR "/tools/crowdctl";
-
-std::string scratch(const std::string& name) {
-  static test_util::ScratchDir dir("crowdctl_writers_test_");
-  return (dir.path / name).string();
-}
-
-using test_util::read_file;
-std::string slurp(const std::string& path) {
-  return read_file(path);
-}
+using namespace test_util;
 
 void put(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);
   f << text;
 }
 
-std::string q(const std::string& s) {
-  return "'" + s + "'";
-}
-
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
-
 /// Runs crowdctl with `args` (shell-quoted); with `limit_kib` > 0 under that file-size limit
 /// with SIGXFSZ ignored (a full disk: writes past the limit fail with EFBIG).
 Run crowdctl(const std::string& args, int limit_kib = 0) {
-  static int n = 0;
-  const std::string base = scratch("run" + std::to_string(++n));
-  std::string inner = "exec '" + kCrowdctl + "' " + args;
-  if (limit_kib > 0) inner = "trap '' XFSZ; ulimit -f " + std::to_string(limit_kib) + "; " + inner;
-  // The inner command goes to sh -c in double quotes (args only use single quotes).
-  const std::string cmd = "sh -c \"" + inner + "\" > '" + base + ".out' 2> '" + base + ".err'";
-  const int rc = std::system(cmd.c_str());
-  Run r;
-  r.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  r.out = slurp(base + ".out");
-  r.err = slurp(base + ".err");
-  return r;
-}
-
-std::vector<std::string> files_in(const std::string& dir) {
-  std::vector<std::string> v;
-  for (const auto& e : fs::directory_iterator(dir)) v.push_back(e.path().filename().string());
-  std::sort(v.begin(), v.end());
-  return v;
+  const std::string cmd = q(kCrowdctl) + " " + args;
+  return run_in_scratch(limit_kib > 0 ? on_full_disk(cmd, limit_kib) : cmd);
 }
 
 bool is_png(const std::string& path) {
-  const std::string s = slurp(path);
+  const std::string s = read_file(path);
   return s.size() > 8 && s.compare(1, 3, "PNG") == 0;
 }
 
@@ -102,7 +67,7 @@ TEST_CASE("clip play writes complete frames or keeps the previous ones", "[cli][
     INFO(r.err);
     CHECK(r.code == 1);
     CHECK(r.err.find("frame_0000.png: cannot write PNG") != std::string::npos);
-    for (const auto& n : names) CHECK(slurp(dir + "/" + n) == "previous " + n);
+    for (const auto& n : names) CHECK(read_file(dir + "/" + n) == "previous " + n);
     CHECK(files_in(dir) == names);  // no temporary file left behind
   }
   SECTION("Should refuse an output directory that is an existing file, keeping the file") {
@@ -112,7 +77,7 @@ TEST_CASE("clip play writes complete frames or keeps the previous ones", "[cli][
     INFO(r.err);
     CHECK(r.code == 1);
     CHECK(r.err.find("play_is_a_file: cannot create directory") != std::string::npos);
-    CHECK(slurp(file) == "the user's file\n");
+    CHECK(read_file(file) == "the user's file\n");
   }
   SECTION("Should refuse a directory that cannot be created, before writing anything") {
     const std::string file = scratch("play_parent_file");
@@ -123,7 +88,7 @@ TEST_CASE("clip play writes complete frames or keeps the previous ones", "[cli][
       CHECK(r.code == 1);
       CHECK(r.err.find(bad + ": cannot create directory") != std::string::npos);
     }
-    CHECK(slurp(file) == "x");
+    CHECK(read_file(file) == "x");
   }
   SECTION("Should refuse a frame path that is a directory, leaving it as it was") {
     const std::string other = scratch("play_dir_frame");
@@ -149,7 +114,7 @@ TEST_CASE("clip play writes complete frames or keeps the previous ones", "[cli][
     INFO(r.err);
     CHECK(r.code == 1);
     CHECK(r.err.find("play_readonly") != std::string::npos);
-    CHECK(slurp(ro + "/frame_0000.png") == "previous");
+    CHECK(read_file(ro + "/frame_0000.png") == "previous");
   }
 }
 
@@ -164,7 +129,7 @@ TEST_CASE("bench sim --scene writes a complete figure and JSON or keeps the prev
   CHECK(is_png(fig));  // ~140 KB
   const std::vector<std::string> written = files_in(dir);
   REQUIRE(written.size() == 1);
-  CHECK(slurp(dir + "/" + written[0]).find("\"scenario\": \"scene\"") != std::string::npos);
+  CHECK(read_file(dir + "/" + written[0]).find("\"scenario\": \"scene\"") != std::string::npos);
 
   SECTION("Should keep the previous figure when the disk fills up") {
     put(fig, "previous figure");
@@ -172,7 +137,7 @@ TEST_CASE("bench sim --scene writes a complete figure and JSON or keeps the prev
     INFO(r.err);
     CHECK(r.code == 1);
     CHECK(r.err.find("scene_fig.png: cannot write PNG") != std::string::npos);
-    CHECK(slurp(fig) == "previous figure");
+    CHECK(read_file(fig) == "previous figure");
     for (const std::string& n : files_in(scratch("")))  // no temporary file beside it
       CHECK((n == "scene_fig.png" || n.find("scene_fig.png") == std::string::npos));
   }
@@ -185,7 +150,7 @@ TEST_CASE("bench sim --scene writes a complete figure and JSON or keeps the prev
     CHECK(r.code == 1);
     CHECK(r.err.find("write failed") != std::string::npos);
     CHECK(files_in(full) == std::vector<std::string>{"previous.json"});
-    CHECK(slurp(full + "/previous.json") == "{}\n");
+    CHECK(read_file(full + "/previous.json") == "{}\n");
   }
   SECTION("Should refuse outputs it cannot write before the run, keeping the user's file") {
     const std::string file = scratch("scene_user_file");
@@ -205,7 +170,7 @@ TEST_CASE("bench sim --scene writes a complete figure and JSON or keeps the prev
       CHECK(r.code == 1);
       CHECK(r.err.find(c.expected) != std::string::npos);
       CHECK(r.out.empty());  // refused before the run, which prints its figures
-      CHECK(slurp(file) == "the user's file\n");
+      CHECK(read_file(file) == "the user's file\n");
     }
     CHECK(files_in(dir) == written);
   }
