@@ -5,17 +5,12 @@
 #include <set>
 
 #include "content/library.h"
+#include "polygon_util.h"
 #include "sim/clip.h"
 
+using test_util::inside;
+
 namespace {
-bool inside(sim::Vec2 p, const std::vector<sim::Vec2>& poly) {
-  bool in = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const auto a = poly[i], b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
-  }
-  return in;
-}
 double min_pair_distance(const std::vector<sim::Vec2>& p) {
   double m = 1e18;
   for (size_t i = 0; i < p.size(); ++i)

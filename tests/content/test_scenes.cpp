@@ -4,23 +4,11 @@
 #include <set>
 
 #include "content/scenes.h"
+#include "polygon_util.h"
 #include "sim/nav.h"
 
-namespace {
-bool inside(sim::Vec2 p, const std::vector<sim::Vec2>& poly) {
-  bool in = false;
-  for (size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const auto a = poly[i], b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x) in = !in;
-  }
-  return in;
-}
-double signed_area(const std::vector<sim::Vec2>& v) {
-  double a = 0;
-  for (size_t i = 0; i < v.size(); ++i) a += sim::cross(v[i], v[(i + 1) % v.size()]);
-  return a / 2;
-}
-}  // namespace
+using test_util::inside;
+using test_util::signed_area;
 
 TEST_CASE("The six scenes exist and are well formed", "[scenes]") {
   std::set<std::string> names;

@@ -148,22 +148,21 @@ TEST_CASE("JSON clips round-trip and are validated", "[clip]") {
     CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":-1,"
                              "\"tracks\":[]}"),
                Catch::Contains("duration"));
-    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
-                             "\"tracks\":[{\"id\":1,\"t\":[0,0.5],\"p\":[[0,0],[1,null]]}]}"),
-               Catch::Contains("tracks[0].p[1]"));
-    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
-                             "\"tracks\":[{\"id\":1,\"t\":[0.5,0.2],\"p\":[[0,0],[1,1]]}]}"),
-               Catch::Contains("increasing"));
-    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
-                             "\"tracks\":[{\"id\":1,\"t\":[0],\"p\":[[0,0]]},"
-                             "{\"id\":1,\"t\":[0],\"p\":[[0,0]]}]}"),
+    // A well-formed head of a one-second clip; each case spoils the rest.
+    const std::string clip1 = "{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,";
+    CHECK_THAT(
+        json_error_of(clip1 + "\"tracks\":[{\"id\":1,\"t\":[0,0.5],\"p\":[[0,0],[1,null]]}]}"),
+        Catch::Contains("tracks[0].p[1]"));
+    CHECK_THAT(
+        json_error_of(clip1 + "\"tracks\":[{\"id\":1,\"t\":[0.5,0.2],\"p\":[[0,0],[1,1]]}]}"),
+        Catch::Contains("increasing"));
+    CHECK_THAT(json_error_of(clip1 + "\"tracks\":[{\"id\":1,\"t\":[0],\"p\":[[0,0]]},"
+                                     "{\"id\":1,\"t\":[0],\"p\":[[0,0]]}]}"),
                Catch::Contains("duplicate"));
-    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
-                             "\"tracks\":[],\"obstacles\":[{\"vertices\":[[0,0],[1,1]]}]}"),
+    CHECK_THAT(json_error_of(clip1 + "\"tracks\":[],\"obstacles\":[{\"vertices\":[[0,0],[1,1]]}]}"),
                Catch::Contains("obstacles[0]"));
-    CHECK_THAT(json_error_of("{\"format\":\"crowdclip\",\"version\":1,\"duration\":1,"
-                             "\"tracks\":[],\"obstacles\":[{\"vertices\":"
-                             "[[0,0],[2,2],[2,0],[0,1]]}]}"),
+    CHECK_THAT(json_error_of(clip1 + "\"tracks\":[],\"obstacles\":[{\"vertices\":"
+                                     "[[0,0],[2,2],[2,0],[0,1]]}]}"),
                Catch::Contains("self-intersecting"));
   }
 }

@@ -17,6 +17,7 @@
 #include "../../sim/src/crowd_internal.h"  // white-box: batched vs reference half-planes
 #include "content/circle_scenario.h"
 #include "sim/crowd.h"
+#include "sim_test_util.h"
 
 using sim::CommandParams;
 using sim::CrowdMotion;
@@ -26,6 +27,8 @@ using sim::Gaussian2;
 using sim::Mat2;
 using sim::Obstacle;
 using sim::Vec2;
+
+using sim_test::add_block;
 
 namespace {
 
@@ -50,16 +53,6 @@ Gaussian2 gauss(Vec2 mean, double var) {
   g.mean = mean;
   g.cov = Mat2{var, 0, var};
   return g;
-}
-
-// Agents on a square lattice, `spacing` apart, centred at `c`.
-std::vector<int> add_block(CrowdSim& sim, int side, double spacing, Vec2 c) {
-  std::vector<int> ids;
-  for (int y = 0; y < side; ++y)
-    for (int x = 0; x < side; ++x)
-      ids.push_back(sim.add_agent(
-          c + Vec2((x - (side - 1) / 2.0) * spacing, (y - (side - 1) / 2.0) * spacing)));
-  return ids;
 }
 
 Vec2 centroid(const std::vector<Vec2>& p, const std::vector<int>& ids) {

@@ -85,6 +85,25 @@ void require_valid(const sim::Gmm& g) {
   REQUIRE(std::isfinite(g.aic()));
 }
 
+// A 3-component fit of `X` with `gp` otherwise.
+sim::Gmm fit3(const Eigen::MatrixXd& X, sim::GmmParams gp = sim::GmmParams()) {
+  gp.k = 3;
+  sim::Gmm g;
+  REQUIRE(sim::fit_gmm(X, {}, gp, &g));
+  return g;
+}
+
+// `g` has each planted component of `p`: the nearest fitted mean within `mean_tol`, its
+// covariance within `cov_tol` (Frobenius norm), its weight within 0.03.
+void check_recovers(const sim::Gmm& g, const Planted& p, double mean_tol, double cov_tol) {
+  for (int j = 0; j < 3; ++j) {
+    int f = nearest(g, p.means[j]);
+    CHECK((g.means[f] - p.means[j]).norm() < mean_tol);
+    CHECK((g.covs[f] - p.covs[j]).norm() < cov_tol);
+    CHECK(g.weights[f] == Approx(p.weights[j]).margin(0.03));
+  }
+}
+
 }  // namespace
 
 TEST_CASE("GMM fitting recovers planted mixtures", "[gmm]") {
@@ -92,44 +111,27 @@ TEST_CASE("GMM fitting recovers planted mixtures", "[gmm]") {
     Planted p = planted_2d();
     Eigen::MatrixXd X = sample(p, 6000, 7);
     sim::GmmParams gp;
-    gp.k = 3;
     gp.restarts = 3;
-    sim::Gmm g;
-    REQUIRE(sim::fit_gmm(X, {}, gp, &g));
+    const sim::Gmm g = fit3(X, gp);
     REQUIRE(g.k() == 3);
     REQUIRE(g.dim == 2);
     require_valid(g);
-    for (int j = 0; j < 3; ++j) {
-      int f = nearest(g, p.means[j]);
-      CHECK((g.means[f] - p.means[j]).norm() < 0.1);
-      CHECK((g.covs[f] - p.covs[j]).norm() < 0.15);
-      CHECK(g.weights[f] == Approx(p.weights[j]).margin(0.03));
-    }
+    check_recovers(g, p, 0.1, 0.15);
   }
   SECTION("Should recover a planted 5-D mixture (general dimension path)") {
     Planted p = planted_nd(5);
     Eigen::MatrixXd X = sample(p, 3000, 11);
     sim::GmmParams gp;
-    gp.k = 3;
     gp.restarts = 2;
-    sim::Gmm g;
-    REQUIRE(sim::fit_gmm(X, {}, gp, &g));
+    const sim::Gmm g = fit3(X, gp);
     REQUIRE(g.dim == 5);
     require_valid(g);
-    for (int j = 0; j < 3; ++j) {
-      int f = nearest(g, p.means[j]);
-      CHECK((g.means[f] - p.means[j]).norm() < 0.15);
-      CHECK((g.covs[f] - p.covs[j]).norm() < 0.25);
-      CHECK(g.weights[f] == Approx(p.weights[j]).margin(0.03));
-    }
+    check_recovers(g, p, 0.15, 0.25);
   }
   SECTION("Should report a mean log-likelihood equal to the mean of score_samples") {
     Planted p = planted_2d();
     Eigen::MatrixXd X = sample(p, 2000, 3);
-    sim::GmmParams gp;
-    gp.k = 3;
-    sim::Gmm g;
-    REQUIRE(sim::fit_gmm(X, {}, gp, &g));
+    const sim::Gmm g = fit3(X);
     CHECK(g.score_samples(X).mean() == Approx(g.mean_log_likelihood).epsilon(1e-10));
     Eigen::MatrixXd r = g.predict_proba(X);
     CHECK((r.rowwise().sum().array() - 1.0).abs().maxCoeff() < 1e-12);
@@ -140,10 +142,7 @@ TEST_CASE("GMM fitting recovers planted mixtures", "[gmm]") {
   SECTION("Should count parameters and compute BIC/AIC from the total log-likelihood") {
     Planted p = planted_2d();
     Eigen::MatrixXd X = sample(p, 500, 5);
-    sim::GmmParams gp;
-    gp.k = 3;
-    sim::Gmm g;
-    REQUIRE(sim::fit_gmm(X, {}, gp, &g));
+    const sim::Gmm g = fit3(X);
     CHECK(g.num_parameters() == 2 + 6 + 9);
     const double ll = g.mean_log_likelihood * 500;
     CHECK(g.bic() == Approx(-2 * ll + 17 * std::log(500.0)));

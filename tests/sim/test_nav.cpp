@@ -7,6 +7,7 @@
 
 #include "sim/crowd.h"
 #include "sim/nav.h"
+#include "sim_test_util.h"
 
 using sim::NavBuildReport;
 using sim::NavMesh;
@@ -15,16 +16,10 @@ using sim::NavRoute;
 using sim::Obstacle;
 using sim::Vec2;
 
+using sim_test::rect;
+using sim_test::wall_with_gap;
+
 namespace {
-
-Obstacle rect(double x0, double y0, double x1, double y1) {
-  return Obstacle{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
-}
-
-// A 40 x 20 world with a wall at x in [-1, 1] across it, leaving a gap of `gap` m at y = 0.
-std::vector<Obstacle> wall_with_gap(double gap) {
-  return {rect(-1, gap / 2, 1, 10), rect(-1, -10, 1, -gap / 2)};
-}
 
 bool crosses_wall_outside_gap(const std::vector<Vec2>& pts, double gap) {
   for (size_t k = 0; k + 1 < pts.size(); ++k) {

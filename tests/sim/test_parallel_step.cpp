@@ -10,11 +10,14 @@
 #include "content/circle_scenario.h"
 #include "sim/crowd.h"
 #include "sim/nav.h"
+#include "sim_test_util.h"
 
 using sim::CrowdSim;
 using sim::CrowdSimDef;
 using sim::Obstacle;
 using sim::Vec2;
+
+using sim_test::rect;
 
 namespace {
 
@@ -29,10 +32,6 @@ std::uint64_t circle_hash(int agents, int steps, int threads) {
   }
   for (int k = 0; k < steps; ++k) sim.step(content::kCircleDt);
   return content::position_hash(sim.positions());
-}
-
-Obstacle rect(double x0, double y0, double x1, double y1) {
-  return Obstacle{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
 }
 
 struct RoutedRun {

@@ -12,6 +12,7 @@
 #include "content/scenes.h"
 #include "sim/crowd.h"
 #include "sim/nav.h"
+#include "sim_test_util.h"
 
 using sim::CommandParams;
 using sim::CrowdMotion;
@@ -20,25 +21,11 @@ using sim::NavMesh;
 using sim::Obstacle;
 using sim::Vec2;
 
+using sim_test::add_block;
+using sim_test::rect;
+using sim_test::wall_with_gap;
+
 namespace {
-
-Obstacle rect(double x0, double y0, double x1, double y1) {
-  return Obstacle{{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}};
-}
-
-// A wall across x in [-1, 1] of a 40 x 20 world with a gap of `gap` m at y = 0.
-std::vector<Obstacle> wall_with_gap(double gap) {
-  return {rect(-1, gap / 2, 1, 10), rect(-1, -10, 1, -gap / 2)};
-}
-
-std::vector<int> add_block(CrowdSim& sim, int side, double spacing, Vec2 c) {
-  std::vector<int> ids;
-  for (int y = 0; y < side; ++y)
-    for (int x = 0; x < side; ++x)
-      ids.push_back(sim.add_agent(
-          c + Vec2((x - (side - 1) / 2.0) * spacing, (y - (side - 1) / 2.0) * spacing)));
-  return ids;
-}
 
 // A one-group move of the agents' frame to `dest` (world), formation unchanged.
 CrowdMotion move_to(const CrowdSim& sim, Vec2 dest, double duration) {
@@ -72,6 +59,19 @@ std::vector<int> all_agents(const CrowdSim& sim) {
   return a;
 }
 
+// `sim` among `obs`, with a navigation mesh over the 40 x 20 world, and a `side` x `side`
+// block of agents 0.8 m apart centred at `c`.
+void block_among(CrowdSim& sim, const std::vector<Obstacle>& obs, int side, Vec2 c) {
+  sim.set_obstacles(obs);
+  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
+  add_block(sim, side, 0.8, c);
+}
+
+// Steps `sim` for `seconds` of simulated time at 60 Hz.
+void run_for(CrowdSim& sim, int seconds) {
+  for (int k = 0; k < 60 * seconds; ++k) sim.step(1.0 / 60);
+}
+
 int count_past_wall(const CrowdSim& sim) {
   int n = 0;
   for (const Vec2& p : sim.positions()) n += p.x > 1.5;
@@ -89,7 +89,7 @@ TEST_CASE("route: with a mesh, a block commanded across a wall goes round throug
     if (with_mesh) sim.set_navmesh(mesh(obs, {-20, -15}, {20, 15}));
     add_block(sim, 6, 0.8, {-10, 6});
     REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 6}, 10), CommandParams()));
-    for (int k = 0; k < 60 * 60; ++k) sim.step(1.0 / 60);
+    run_for(sim, 60);
     return count_past_wall(sim);
   };
   CHECK(run(true) >= 34);  // of 36
@@ -99,9 +99,7 @@ TEST_CASE("route: with a mesh, a block commanded across a wall goes round throug
 TEST_CASE("route: the latest command reports its route, longer than the straight way") {
   const auto obs = wall_with_gap(3);
   CrowdSim sim;
-  sim.set_obstacles(obs);
-  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
-  add_block(sim, 6, 0.8, {-10, 5});
+  block_among(sim, obs, 6, {-10, 5});
   REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 5}, 10), CommandParams()));
   REQUIRE(sim.last_routes().size() == 1);
   const sim::GroupRouteInfo& r = sim.last_routes()[0];
@@ -115,9 +113,7 @@ TEST_CASE("route: the latest command reports its route, longer than the straight
 TEST_CASE("route: no agent's target ever lies inside the wall while the block squeezes through") {
   const auto obs = wall_with_gap(3);
   CrowdSim sim;
-  sim.set_obstacles(obs);
-  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
-  add_block(sim, 6, 0.8, {-10, 5});
+  block_among(sim, obs, 6, {-10, 5});
   REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 5}, 10), CommandParams()));
   int inside = 0, in_gap = 0;
   for (int k = 0; k < 60 * 40; ++k) {
@@ -134,12 +130,10 @@ TEST_CASE("route: no agent's target ever lies inside the wall while the block sq
 TEST_CASE("route: agents keep their order across the formation through the gap") {
   const auto obs = wall_with_gap(4);
   CrowdSim sim;
-  sim.set_obstacles(obs);
-  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
-  add_block(sim, 6, 0.8, {-10, 5});
+  block_among(sim, obs, 6, {-10, 5});
   const std::vector<Vec2> start = sim.positions();
   REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 5}, 10), CommandParams()));
-  for (int k = 0; k < 60 * 50; ++k) sim.step(1.0 / 60);
+  run_for(sim, 50);
   // Spearman rank correlation of y (across the direction of travel) before and after.
   auto ranks = [](std::vector<double> v) {
     std::vector<int> idx(v.size());
@@ -165,14 +159,12 @@ TEST_CASE("route: agents keep their order across the formation through the gap")
 TEST_CASE("route: a destination inside an obstacle goes next to it, and the route says so") {
   const std::vector<Obstacle> obs = {rect(5, -3, 9, 3)};
   CrowdSim sim;
-  sim.set_obstacles(obs);
-  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
-  add_block(sim, 4, 0.8, {-10, 0});
+  block_among(sim, obs, 4, {-10, 0});
   REQUIRE(sim.command(all_agents(sim), move_to(sim, {7, 0}, 10), CommandParams()));
   const sim::GroupRouteInfo& r = sim.last_routes()[0];
   CHECK(r.route.end_moved);
   CHECK(r.note.find("not walkable") != std::string::npos);
-  for (int k = 0; k < 60 * 30; ++k) sim.step(1.0 / 60);
+  run_for(sim, 30);
   for (const Vec2& p : sim.positions()) {
     CHECK(is_finite(p));
     CHECK_FALSE(sim::point_in_obstacle(obs[0], p));
@@ -187,14 +179,12 @@ TEST_CASE("route: a destination inside an obstacle goes next to it, and the rout
 TEST_CASE("route: a destination on another island is reported and the crowd waits at the wall") {
   const std::vector<Obstacle> obs = {rect(-1, -10, 1, 10)};
   CrowdSim sim;
-  sim.set_obstacles(obs);
-  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
-  add_block(sim, 4, 0.8, {-10, 0});
+  block_among(sim, obs, 4, {-10, 0});
   REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 0}, 10), CommandParams()));
   const sim::GroupRouteInfo& r = sim.last_routes()[0];
   CHECK_FALSE(r.route.reachable);
   CHECK(r.note.find("cannot reach") != std::string::npos);
-  for (int k = 0; k < 60 * 30; ++k) sim.step(1.0 / 60);
+  run_for(sim, 30);
   for (const Vec2& p : sim.positions()) {
     CHECK(is_finite(p));
     CHECK(p.x < -1);
@@ -210,7 +200,7 @@ TEST_CASE("route: a free straight way plays exactly as without a mesh") {
     add_block(sim, 4, 0.8, {-10, 0});
     REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 0}, 10), CommandParams()));
     if (with_mesh) CHECK_FALSE(sim.last_routes()[0].routed);
-    for (int k = 0; k < 60 * 12; ++k) sim.step(1.0 / 60);
+    run_for(sim, 12);
     return sim.positions();
   };
   CHECK(run(true) == run(false));
@@ -226,13 +216,11 @@ TEST_CASE("route: an agent stuck in a pocket facing its target re-plans and gets
   sim::CrowdSimDef def;
   def.stuck_time = 1.0;
   CrowdSim sim(def);
-  sim.set_obstacles(obs);
-  sim.set_navmesh(mesh(obs, {-20, -10}, {20, 10}));
-  add_block(sim, 4, 0.8, {-10, -3});
+  block_among(sim, obs, 4, {-10, -3});
   const int trapped = sim.add_agent({-9.2, 4.5});
   REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, -2}, 10), CommandParams()));
   REQUIRE(sim.last_routes()[0].routed);
-  for (int k = 0; k < 60 * 60; ++k) sim.step(1.0 / 60);
+  run_for(sim, 60);
   CHECK(sim.replans() > 0);
   CHECK(sim.positions()[trapped].x > 1.5);  // out of the pocket, through the gap
 }
@@ -264,7 +252,7 @@ TEST_CASE("route: a routed crowd of 500 in the U of u_wall all leave the U") {
   REQUIRE(sim.command(all_agents(sim), m, CommandParams()));
   REQUIRE(sim.last_routes()[0].routed);
   // The route plays in about 48 s; 150 s is ample for the last of them.
-  for (int k = 0; k < 60 * 150; ++k) sim.step(1.0 / 60);
+  run_for(sim, 150);
   int in_u = 0, in_goal = 0;
   for (const Vec2& p : sim.positions()) {
     in_u += p.x > -12 && p.x < 6 && std::fabs(p.y) < 10;
