@@ -88,6 +88,15 @@ void boxing_pair(mocap::Motion& a, mocap::Motion& b, int seed = 1) {
     }
 }
 
+// boxing_pair(a, b) as the adaptation's input.
+mi::BvhPairInput boxing_pair_input(mocap::Motion& a, mocap::Motion& b) {
+  boxing_pair(a, b);
+  mi::BvhPairInput in;
+  std::vector<std::string> w;
+  REQUIRE(mi::bvh_pair_for_adapt(a, b, &in, &w));
+  return in;
+}
+
 }  // namespace
 
 TEST_CASE(
@@ -221,10 +230,8 @@ TEST_CASE("Adaptation: frames that do not converge are named, output stays finit
 TEST_CASE("Adaptation: BVH pairs with different rates or lengths, or no head, are refused",
           "[adapt]") {
   mocap::Motion a, b;
-  boxing_pair(a, b);
-  mi::BvhPairInput in;
+  mi::BvhPairInput in = boxing_pair_input(a, b);
   std::vector<std::string> w;
-  REQUIRE(mi::bvh_pair_for_adapt(a, b, &in, &w));
   CHECK(in.pair.skeleton.joints.size() == 16);
   mocap::Motion c = b;
   c.frame_time = 1.0 / 60;
@@ -250,10 +257,7 @@ TEST_CASE(
     "solved positions",
     "[adapt]") {
   mocap::Motion a, b;
-  boxing_pair(a, b);
-  mi::BvhPairInput in;
-  std::vector<std::string> w;
-  REQUIRE(mi::bvh_pair_for_adapt(a, b, &in, &w));
+  const mi::BvhPairInput in = boxing_pair_input(a, b);
   mi::AdaptOptions o;
   o.a.scale = 0.8;
   o.rigid_pairs = mi::bvh_rigid_pairs(in.a.skeleton, in.pair.skeleton, in.joints_a);
@@ -306,10 +310,7 @@ TEST_CASE(
 
 TEST_CASE("Adaptation: a target skeleton gives person A its bone lengths", "[adapt]") {
   mocap::Motion a, b;
-  boxing_pair(a, b);
-  mi::BvhPairInput in;
-  std::vector<std::string> w;
-  REQUIRE(mi::bvh_pair_for_adapt(a, b, &in, &w));
+  const mi::BvhPairInput in = boxing_pair_input(a, b);
   mocap::Motion target = a;
   target.source = "target.bvh";
   for (auto& j : target.skeleton.joints) j.offset *= 1.15;
