@@ -877,6 +877,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
   j["scenario"] = "scene";
   j["scene"] = s.name;
   j["scale"] = o.scale;
+  j["seed"] = o.seed;
   j["navigation"] = o.nav;
   j["objective"] = obj.text;
   j["dt"] = o.dt;

@@ -445,6 +445,9 @@ void register_bench_sim(CLI::App& bench) {
                   "scene mode: threads of the crowdsim step (CrowdSimDef::threads; 0 = one per "
                   "core; default 1); the same results for every count")
       ->check(cli::Integer(0, 64));
+  cmd->add_option("--seed", o->scene.seed,
+                  "scene mode: seed of the spawn positions and of the crowdsim run "
+                  "(CrowdSimDef::seed; default 1)");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o, cmd]() {
     if (!o->scene.scene.empty()) {
