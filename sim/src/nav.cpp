@@ -627,6 +627,20 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
     return t > 1.0f ? cap : static_cast<double>(t) * cap;
   };
   double s0 = 0;  // arc length at the start of segment k
+  // The corridor's half-widths at arc length `at`, point p, on a segment of direction t.
+  auto sample = [&](double at, Vec2 p, Vec2 t) {
+    CorridorSample c;
+    c.s = at;
+    c.p = p;
+    c.normal = {-t.y, t.x};
+    Vec2 q;
+    const dtPolyRef ref = s.nearest(dq, c.p, &q, 1.0, 0.05);
+    if (ref) {
+      c.left = ray(ref, q, c.normal);
+      c.right = ray(ref, q, c.normal * -1.0);
+    }
+    return c;
+  };
   double next = 0;
   for (size_t k = 0; k + 1 < line.size(); ++k) {
     const Vec2 a = line[k], b = line[k + 1];
@@ -635,33 +649,11 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
     const Vec2 t = (b - a) / len;
     const bool last = k + 2 == line.size();
     while (next <= s0 + len + (last ? 1e-9 : -1e-12)) {
-      CorridorSample c;
-      c.s = next;
-      c.p = a + t * (next - s0);
-      c.normal = {-t.y, t.x};
-      Vec2 q;
-      const dtPolyRef ref = s.nearest(dq, c.p, &q, 1.0, 0.05);
-      if (ref) {
-        c.left = ray(ref, q, c.normal);
-        c.right = ray(ref, q, c.normal * -1.0);
-      }
-      out.push_back(c);
+      out.push_back(sample(next, a + t * (next - s0), t));
       next += step;
     }
     s0 += len;
-    if (last && (out.empty() || out.back().s < s0 - 1e-9)) {
-      CorridorSample c;
-      c.s = s0;
-      c.p = b;
-      c.normal = {-t.y, t.x};
-      Vec2 q;
-      const dtPolyRef ref = s.nearest(dq, c.p, &q, 1.0, 0.05);
-      if (ref) {
-        c.left = ray(ref, q, c.normal);
-        c.right = ray(ref, q, c.normal * -1.0);
-      }
-      out.push_back(c);
-    }
+    if (last && (out.empty() || out.back().s < s0 - 1e-9)) out.push_back(sample(s0, b, t));
   }
   return out;
 }
