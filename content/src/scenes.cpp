@@ -9,6 +9,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 
 namespace content {
 namespace {
@@ -73,70 +74,17 @@ bool clear_of(Vec2 p, const std::vector<Obstacle>& obstacles, double clearance) 
 
 // [SECTION] Scene definitions
 
-Scene open_field() {
-  Scene s;
-  s.name = "open_field";
-  s.title = "Open field (tutorial)";
-  s.tutorial =
-      "Move: drag one finger from the crowd to where it should go.\n"
-      "Spread out: three or more fingers in the middle of the crowd, opened out like a hand; "
-      "close it up: three or more fingers closing in.\n"
-      "Split: two fingers on the crowd's two halves, pulled apart out past its edge.\n"
-      "Reach the green zone, then the blue one, then split the crowd to hold both at once.";
-  s.world_min = {-40, -30};
-  s.world_max = {40, 30};
-  s.obstacles = {ngon({-5, 12}, 1.5, 7), ngon({8, -14}, 2.0, 6, 0.3), ngon({-20, -10}, 1.2, 5)};
-  // Zones hold 500 people at 2 per m^2 with room to spare: 306 m^2 and 308 m^2.
-  s.zones = {{"east meadow", rect_poly(20, -9, 37, 9)}, {"north hill", rect_poly(-11, 15, 11, 29)}};
-  s.objectives = {
-      {"Move 80 % of the crowd into the east meadow", {0}, 0.8, false, 90},
-      {"Now move them to the north hill", {1}, 0.8, false, 90},
-      {"Split the crowd: hold the meadow and the hill at once (40 % each)", {0, 1}, 0.8, true, 120},
-  };
-  s.spawn_center = {-22, 0};
-  s.spawn_radius = 6;
-  s.default_agents = 120;
-  return s;
+/// The obstacle mirrored about the x axis (its vertices reversed, so it stays CCW).
+Obstacle mirrored(const Obstacle& o) {
+  Obstacle m;
+  for (auto it = o.vertices.rbegin(); it != o.vertices.rend(); ++it)
+    m.vertices.push_back({it->x, -it->y});
+  return m;
 }
 
-Scene canyon() {
-  Scene s;
-  s.name = "canyon";
-  s.title = "Canyon: the narrow pass";
-  s.tutorial =
-      "The only way through is a 4 m pass.\n"
-      "Drag the crowd (one finger, starting on it) to the far side: it finds the pass, files "
-      "through it and spreads out again.";
-  s.world_min = {-50, -25};
-  s.world_max = {50, 25};
-  // Canyon walls: two long rock masses leave a corridor that narrows to a 4 m pass at x = 0.
-  s.obstacles = {
-      Obstacle{{{-30, 6}, {-10, 6}, {-4, 2}, {4, 2}, {10, 6}, {30, 6}, {30, 25}, {-30, 25}}},
-      Obstacle{
-          {{-30, -25}, {30, -25}, {30, -6}, {10, -6}, {4, -2}, {-4, -2}, {-10, -6}, {-30, -6}}},
-      ngon({18, 0}, 1.0, 6),  // a boulder past the pass
-  };
-  // 390 m^2: room for 500 people at 2 per m^2, past the end of the walls (x = 30).
-  s.zones = {{"far side", rect_poly(33, -13, 48, 13)}};
-  s.objectives = {{"Get 80 % of the crowd through the pass to the far side", {0}, 0.8, false, 150}};
-  s.spawn_center = {-40, 0};
-  s.spawn_radius = 6;
-  s.default_agents = 150;
-  return s;
-}
-
-Scene forest() {
-  Scene s;
-  s.name = "forest";
-  s.title = "Forest";
-  s.tutorial =
-      "Many trees: drag the crowd (one finger, starting on it) along the paths, or split it "
-      "round the thickets (two fingers on its halves, pulled apart past its edge), or spread it "
-      "out (three or more fingers opened out).\n"
-      "Reach the clearing on the east side.";
-  s.world_min = {-50, -30};
-  s.world_max = {50, 30};
-  // Trees on a jittered grid between x = -25 and 25, leaving paths of ~2-4 m.
+/// Trees on a jittered grid between x = -25 and 25, leaving paths of ~2-4 m.
+std::vector<Obstacle> forest_trees() {
+  std::vector<Obstacle> trees;
   unsigned k = 0;
   for (int gx = 0; gx < 11; ++gx)
     for (int gy = 0; gy < 12; ++gy, ++k) {
@@ -144,93 +92,124 @@ Scene forest() {
       const double y = -27.5 + gy * 5 + (noise(k, 2) - 0.5) * 2.4;
       if (noise(k, 3) < 0.2) continue;  // clearings
       const double r = 0.5 + 0.7 * noise(k, 4);
-      s.obstacles.push_back(ngon({x, y}, r, 8, noise(k, 5)));
+      trees.push_back(ngon({x, y}, r, 8, noise(k, 5)));
     }
-  // 416 m^2 east of the last trees (x < 28): room for 500 people at 2 per m^2.
-  s.zones = {{"clearing", rect_poly(32, -13, 48, 13)}};
-  s.objectives = {
-      {"Lead 80 % of the crowd through the forest to the clearing", {0}, 0.8, false, 150}};
-  s.spawn_center = {-40, 0};
+  return trees;
+}
+
+/// One scene: the text, the world bounds, what stands in it, the zones and objectives, and
+/// where (a disc of 6 m) and how many the crowd starts.
+Scene scene(const char* name, const char* title, const char* tutorial, Vec2 world_min,
+            Vec2 world_max, std::vector<Obstacle> obstacles, std::vector<Zone> zones,
+            std::vector<Objective> objectives, Vec2 spawn_center, int default_agents) {
+  Scene s{name,
+          title,
+          tutorial,
+          world_min,
+          world_max,
+          std::move(obstacles),
+          std::move(zones),
+          std::move(objectives),
+          spawn_center};
   s.spawn_radius = 6;
-  s.default_agents = 200;
+  s.default_agents = default_agents;
   return s;
 }
 
-Scene two_gates() {
-  Scene s;
-  s.name = "two_gates";
-  s.title = "Two gates";
-  s.tutorial =
-      "A wall with two gates. Two flags lie behind it, one behind each gate.\n"
-      "Split the crowd north and south: two fingers on its upper and lower halves, pulled apart "
-      "past its edge. Then drag each squad (start on it) through its gate to its flag.";
-  s.world_min = {-45, -30};
-  s.world_max = {45, 30};
-  // A wall at x in [0, 2] with gates of 5 m at y = +-15.
-  s.obstacles = {rect(0, 17.5, 2, 30), rect(0, -12.5, 2, 12.5), rect(0, -30, 2, -17.5)};
-  // Each flag 360 m^2, centred on its gate's line (y = +-15): room for half of 500 people at
-  // 2 per m^2 and more; 12 m of open ground between them.
-  s.zones = {{"flag A", rect_poly(16, 6, 36, 24)}, {"flag B", rect_poly(16, -24, 36, -6)}};
-  s.objectives = {{"Hold both flags at once: 40 % of the crowd at each", {0, 1}, 0.8, true, 180}};
-  s.spawn_center = {-25, 0};
-  s.spawn_radius = 6;
-  s.default_agents = 200;
-  return s;
-}
-
-Scene u_wall() {
-  Scene s;
-  s.name = "u_wall";
-  s.title = "The long wall";
-  s.tutorial =
-      "The crowd stands inside a U of wall that is open to the west; the goal lies east, "
-      "behind the U's closed end.\n"
-      "Drag the crowd (one finger, starting on it) to the goal: it walks out of the U and round "
-      "the wall's end.";
-  s.world_min = {-35, -25};
-  s.world_max = {38, 25};
-  // A U of wall 2 m thick: the closed end at x in [6, 8], arms from x = -12 along y = +-(10..12).
-  // The straight way east is blocked; the shortest way round is about 57 m (the straight line 26).
-  s.obstacles = {
-      Obstacle{
-          {{-12, -12}, {8, -12}, {8, 12}, {-12, 12}, {-12, 10}, {6, 10}, {6, -10}, {-12, -10}}},
+// Each zone holds 500 people at 2 per m^2 (two_gates: each flag half of them) with room to
+// spare; its area is given beside it.
+std::vector<Scene> all_scenes() {
+  const Obstacle canyon_wall{
+      {{-30, 6}, {-10, 6}, {-4, 2}, {4, 2}, {10, 6}, {30, 6}, {30, 25}, {-30, 25}}};
+  return {
+      scene("open_field", "Open field (tutorial)",
+            "Move: drag one finger from the crowd to where it should go.\n"
+            "Spread out: three or more fingers in the middle of the crowd, opened out like a "
+            "hand; close it up: three or more fingers closing in.\n"
+            "Split: two fingers on the crowd's two halves, pulled apart out past its edge.\n"
+            "Reach the green zone, then the blue one, then split the crowd to hold both at once.",
+            {-40, -30}, {40, 30},
+            {ngon({-5, 12}, 1.5, 7), ngon({8, -14}, 2.0, 6, 0.3), ngon({-20, -10}, 1.2, 5)},
+            {{"east meadow", rect_poly(20, -9, 37, 9)},    // 306 m^2
+             {"north hill", rect_poly(-11, 15, 11, 29)}},  // 308 m^2
+            {{"Move 80 % of the crowd into the east meadow", {0}, 0.8, false, 90},
+             {"Now move them to the north hill", {1}, 0.8, false, 90},
+             {"Split the crowd: hold the meadow and the hill at once (40 % each)",
+              {0, 1},
+              0.8,
+              true,
+              120}},
+            {-22, 0}, 120),
+      // Canyon walls: two long rock masses leave a corridor that narrows to a 4 m pass at
+      // x = 0; a boulder past the pass; the zone lies past the end of the walls (x = 30).
+      scene("canyon", "Canyon: the narrow pass",
+            "The only way through is a 4 m pass.\n"
+            "Drag the crowd (one finger, starting on it) to the far side: it finds the pass, "
+            "files through it and spreads out again.",
+            {-50, -25}, {50, 25}, {canyon_wall, mirrored(canyon_wall), ngon({18, 0}, 1.0, 6)},
+            {{"far side", rect_poly(33, -13, 48, 13)}},  // 390 m^2
+            {{"Get 80 % of the crowd through the pass to the far side", {0}, 0.8, false, 150}},
+            {-40, 0}, 150),
+      scene("forest", "Forest",
+            "Many trees: drag the crowd (one finger, starting on it) along the paths, or split "
+            "it round the thickets (two fingers on its halves, pulled apart past its edge), or "
+            "spread it out (three or more fingers opened out).\n"
+            "Reach the clearing on the east side.",
+            {-50, -30}, {50, 30}, forest_trees(),
+            {{"clearing", rect_poly(32, -13, 48, 13)}},  // 416 m^2, east of the trees (x < 28)
+            {{"Lead 80 % of the crowd through the forest to the clearing", {0}, 0.8, false, 150}},
+            {-40, 0}, 200),
+      // A wall at x in [0, 2] with gates of 5 m at y = +-15; each flag centred on its gate's
+      // line, 12 m of open ground between them.
+      scene("two_gates", "Two gates",
+            "A wall with two gates. Two flags lie behind it, one behind each gate.\n"
+            "Split the crowd north and south: two fingers on its upper and lower halves, pulled "
+            "apart past its edge. Then drag each squad (start on it) through its gate to its flag.",
+            {-45, -30}, {45, 30},
+            {rect(0, 17.5, 2, 30), rect(0, -12.5, 2, 12.5), rect(0, -30, 2, -17.5)},
+            {{"flag A", rect_poly(16, 6, 36, 24)},     // 360 m^2
+             {"flag B", rect_poly(16, -24, 36, -6)}},  // 360 m^2
+            {{"Hold both flags at once: 40 % of the crowd at each", {0, 1}, 0.8, true, 180}},
+            {-25, 0}, 200),
+      // A U of wall 2 m thick: the closed end at x in [6, 8], arms from x = -12 along
+      // y = +-(10..12). The straight way east is blocked; the shortest way round is about 57 m
+      // (the straight line 26).
+      scene("u_wall", "The long wall",
+            "The crowd stands inside a U of wall that is open to the west; the goal lies east, "
+            "behind the U's closed end.\n"
+            "Drag the crowd (one finger, starting on it) to the goal: it walks out of the U and "
+            "round the wall's end.",
+            {-35, -25}, {38, 25},
+            {Obstacle{{{-12, -12},
+                       {8, -12},
+                       {8, 12},
+                       {-12, 12},
+                       {-12, 10},
+                       {6, 10},
+                       {6, -10},
+                       {-12, -10}}}},
+            {{"goal", rect_poly(16, -11, 34, 11)}},  // 396 m^2
+            {{"Get 80 % of the crowd out of the U and round the wall to the goal",
+              {0},
+              0.8,
+              false,
+              150}},
+            {-2, 0}, 150),
+      // The wall at x in [10, 12] spans the whole world: the walkable area has two islands.
+      scene("far_bank", "The far bank",
+            "A wall runs from edge to edge of the map: the far (east) bank cannot be reached.\n"
+            "A drag across the wall is answered \"cannot get there\" and the crowd walks to the "
+            "nearest point it can reach. Lead the crowd to the meadow on this side.",
+            {-40, -25}, {40, 25}, {rect(10, -25, 12, 25), ngon({-8, 12}, 1.5, 7)},
+            {{"meadow", rect_poly(-14, -22, 6, -6)}},  // 320 m^2
+            {{"Lead 80 % of the crowd to the meadow", {0}, 0.8, false, 90}}, {-25, 5}, 100),
   };
-  // 396 m^2: room for 500 people at 2 per m^2.
-  s.zones = {{"goal", rect_poly(16, -11, 34, 11)}};
-  s.objectives = {
-      {"Get 80 % of the crowd out of the U and round the wall to the goal", {0}, 0.8, false, 150}};
-  s.spawn_center = {-2, 0};
-  s.spawn_radius = 6;
-  s.default_agents = 150;
-  return s;
-}
-
-Scene far_bank() {
-  Scene s;
-  s.name = "far_bank";
-  s.title = "The far bank";
-  s.tutorial =
-      "A wall runs from edge to edge of the map: the far (east) bank cannot be reached.\n"
-      "A drag across the wall is answered \"cannot get there\" and the crowd walks to the "
-      "nearest point it can reach. Lead the crowd to the meadow on this side.";
-  s.world_min = {-40, -25};
-  s.world_max = {40, 25};
-  // The wall at x in [10, 12] spans the whole world: the walkable area has two islands.
-  s.obstacles = {rect(10, -25, 12, 25), ngon({-8, 12}, 1.5, 7)};
-  // 320 m^2: room for 500 people at 2 per m^2.
-  s.zones = {{"meadow", rect_poly(-14, -22, 6, -6)}};
-  s.objectives = {{"Lead 80 % of the crowd to the meadow", {0}, 0.8, false, 90}};
-  s.spawn_center = {-25, 5};
-  s.spawn_radius = 6;
-  s.default_agents = 100;
-  return s;
 }
 
 }  // namespace
 
 const std::vector<Scene>& scenes() {
-  static const std::vector<Scene> s = {open_field(), canyon(), forest(),
-                                       two_gates(),  u_wall(), far_bank()};
+  static const std::vector<Scene> s = all_scenes();
   return s;
 }
 
