@@ -129,6 +129,21 @@ OrientedBox min_area_box(const std::vector<Vec2>& pts) {
 
 // [SECTION] sampling tracks, the finger set's step
 
+std::vector<const FingerTrack*> valid_tracks(const Gesture& g, double* duration) {
+  std::vector<const FingerTrack*> tracks;
+  *duration = 0;
+  for (const FingerTrack& tr : g.tracks) {
+    if (tr.t.empty() || tr.t.size() != tr.p.size()) continue;
+    bool ok = true;
+    for (size_t i = 0; i < tr.t.size() && ok; ++i)
+      ok = std::isfinite(tr.t[i]) && is_finite(tr.p[i]) && (i == 0 || tr.t[i] >= tr.t[i - 1]);
+    if (!ok) continue;
+    tracks.push_back(&tr);
+    *duration = std::max(*duration, tr.t.back());
+  }
+  return tracks;
+}
+
 FingerSetStep finger_set_step(const std::vector<Vec2>& prev, const std::vector<char>& prev_ok,
                               const std::vector<Vec2>& cur, const std::vector<char>& cur_ok,
                               double turn_min_radius) {
@@ -234,17 +249,8 @@ Status extract_features(const Gesture& g, const FeatureParams& params, std::vect
   if (Status s = validate(params); !s) return s;
   const int T = params.steps;
   const int sub = params.substeps;
-  std::vector<const FingerTrack*> tracks;
   double D = 0;
-  for (const FingerTrack& tr : g.tracks) {
-    if (tr.t.empty() || tr.t.size() != tr.p.size()) continue;
-    bool ok = true;
-    for (size_t i = 0; i < tr.t.size() && ok; ++i)
-      ok = std::isfinite(tr.t[i]) && is_finite(tr.p[i]) && (i == 0 || tr.t[i] >= tr.t[i - 1]);
-    if (!ok) continue;  // a malformed track (not from a TouchStream): skip it
-    tracks.push_back(&tr);
-    D = std::max(D, tr.t.back());
-  }
+  const std::vector<const FingerTrack*> tracks = valid_tracks(g, &D);
   if (tracks.empty()) return Status::Error("gesture has no valid touch sample");
   const FeatureLayout L = feature_layout(params);
   out->assign(static_cast<size_t>(L.dim), 0.0f);

@@ -23,17 +23,8 @@ Status measure_placement(const Gesture& g, const PlacementParams& params, Gestur
                          int samples) {
   *out = GesturePlacement();
   samples = std::clamp(samples, 2, 1024);
-  std::vector<const FingerTrack*> tracks;
   double D = 0;
-  for (const FingerTrack& tr : g.tracks) {
-    if (tr.t.empty() || tr.t.size() != tr.p.size()) continue;
-    bool ok = true;
-    for (size_t i = 0; i < tr.t.size() && ok; ++i)
-      ok = std::isfinite(tr.t[i]) && is_finite(tr.p[i]) && (i == 0 || tr.t[i] >= tr.t[i - 1]);
-    if (!ok) continue;
-    tracks.push_back(&tr);
-    D = std::max(D, tr.t.back());
-  }
+  const std::vector<const FingerTrack*> tracks = valid_tracks(g, &D);
   if (tracks.empty()) return Status::Error("gesture has no valid touch sample");
   const size_t n = tracks.size();
   const double mm_per_local = g.px_per_local > 0 && g.px_per_mm > 0

@@ -60,6 +60,12 @@ OrientedBox min_area_box(const std::vector<Vec2>& pts);
 /// at t.
 bool sample_track(const FingerTrack& tr, double t, Vec2* p);
 
+/// The well-formed tracks of a gesture (times finite and non-decreasing, positions finite,
+/// as many as times; a malformed track, not from a TouchStream, is skipped) and, in
+/// `duration`, the latest time among them (0 if none). The features and the placement read
+/// the same tracks.
+std::vector<const FingerTrack*> valid_tracks(const Gesture& g, double* duration);
+
 /// The finger set's motion between two grid times, over the fingers down at both (`ok`
 /// flags): the rule the features and the placement share, so a finger landing late or lifting
 /// early moves, spreads or turns nothing.
