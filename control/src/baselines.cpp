@@ -345,32 +345,46 @@ std::vector<Vec2> unflatten(const std::vector<float>& f) {
   return v;
 }
 
-class DollarP : public TemplateKnn {
+/// A template recogniser over one point sequence per recording: `points` resamples the
+/// gesture to n points, `distance` compares two sequences of n points (any value >= bound
+/// once the distance is known to exceed bound; HUGE_VAL as bound asks for the distance).
+struct PointMethod {
+  const char* name;
+  std::vector<Vec2> (*points)(const Gesture& g, int n);
+  double (*distance)(const std::vector<Vec2>& a, const std::vector<Vec2>& b, int n, double bound);
+};
+
+class PointKnn : public TemplateKnn {
  public:
-  DollarP(KnnParams kp, int points) : TemplateKnn("dollar_p", kp, false), n_(points) {}
+  PointKnn(PointMethod m, KnnParams kp, int points)
+      : TemplateKnn(m.name, kp, false), m_(m), n_(points) {}
 
  protected:
   bool represent(const Recording& rec, std::vector<float>* out) const override {
     Gesture g;
     if (!recording_to_gesture(rec, &g)) return false;
-    *out = flatten(dollar_p_cloud(g, n_));
+    *out = flatten(m_.points(g, n_));
     return !out->empty();
   }
   double distance(const std::vector<float>& a, const std::vector<float>& b) const override {
-    return dollar_p_distance(unflatten(a), unflatten(b));
+    return m_.distance(unflatten(a), unflatten(b), n_, HUGE_VAL);
   }
   double distance_bounded(const std::vector<float>& a, const std::vector<float>& b,
                           double bound) const override {
-    return dollar_p_bounded(unflatten(a), unflatten(b), bound);
+    return m_.distance(unflatten(a), unflatten(b), n_, bound);
   }
 
  private:
+  PointMethod m_;
   int n_;
 };
 }  // namespace
 
 std::unique_ptr<Recognizer> make_dollar_p(const KnnParams& kp, int points) {
-  return std::make_unique<DollarP>(kp, points);
+  const PointMethod m{"dollar_p", dollar_p_cloud,
+                      [](const std::vector<Vec2>& a, const std::vector<Vec2>& b, int,
+                         double bound) { return dollar_p_bounded(a, b, bound); }};
+  return std::make_unique<PointKnn>(m, kp, points);
 }
 
 // [SECTION] DTW
@@ -440,29 +454,13 @@ double dtw_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b, int 
   return plen[m] > 0 ? prev[m] / plen[m] : HUGE_VAL;
 }
 
-namespace {
-class CentroidDtw : public TemplateKnn {
- public:
-  CentroidDtw(KnnParams kp, int points) : TemplateKnn("centroid_dtw", kp, false), n_(points) {}
-
- protected:
-  bool represent(const Recording& rec, std::vector<float>* out) const override {
-    Gesture g;
-    if (!recording_to_gesture(rec, &g)) return false;
-    *out = flatten(centroid_trajectory(g, n_));
-    return !out->empty();
-  }
-  double distance(const std::vector<float>& a, const std::vector<float>& b) const override {
-    return dtw_distance(unflatten(a), unflatten(b), std::max(2, n_ / 4));
-  }
-
- private:
-  int n_;
-};
-}  // namespace
-
 std::unique_ptr<Recognizer> make_centroid_dtw(const KnnParams& kp, int points) {
-  return std::make_unique<CentroidDtw>(kp, points);
+  // DTW runs in full whatever the bound (no early abandoning), its band a quarter of the points.
+  const PointMethod m{"centroid_dtw", centroid_trajectory,
+                      [](const std::vector<Vec2>& a, const std::vector<Vec2>& b, int n, double) {
+                        return dtw_distance(a, b, std::max(2, n / 4));
+                      }};
+  return std::make_unique<PointKnn>(m, kp, points);
 }
 
 }  // namespace control
