@@ -735,58 +735,71 @@ Status delete_where(sqlite3* db, const char* sql, std::int64_t id, const char* w
   if (any) *any = sqlite3_changes(db) > 0;
   return s;
 }
+
+/// `out` = the rows of `st`, each made by `read(st)`; an error is named `what`.
+template <class Row, class Read>
+Status read_rows(Stmt& st, sqlite3* db, const char* what, std::vector<Row>* out, Read read) {
+  out->clear();
+  if (Status p = st.prepared(what); !p) return p;
+  int rc;
+  while ((rc = st.step()) == SQLITE_ROW) out->push_back(read(st));
+  if (rc != SQLITE_DONE) return Status::Error(std::string(what) + ": " + sqlite3_errmsg(db));
+  return Status::Ok();
+}
+
+/// One statement of a cascade: the DELETE (?1 = the id) and what its error calls it.
+struct Deletion {
+  const char* sql;
+  const char* what;
+};
+
+/// Runs `steps` in order, stopping at the first error; the last step deletes the row itself
+/// and, when it deletes nothing, the answer is "no <noun> with id <id>".
+Status delete_cascade(sqlite3* db, std::int64_t id, const std::string& noun,
+                      const std::vector<Deletion>& steps) {
+  bool any = false;
+  Status s = Status::Ok();
+  for (size_t i = 0; i < steps.size() && s; ++i)
+    s = delete_where(db, steps[i].sql, id, steps[i].what, i + 1 == steps.size() ? &any : nullptr);
+  if (s && !any) return Status::Error("no " + noun + " with id " + std::to_string(id));
+  return s;
+}
+
+/// Deletes the <noun> `id` (a clip or a designer: table <noun>s), the recordings that name it
+/// (<noun>_id) with their features and, with `motions`, the motions fitted to it.
+Status delete_with_recordings(sqlite3* db, std::int64_t id, const std::string& noun, bool motions) {
+  const std::string owned = " WHERE " + noun + "_id = ?1";
+  const std::string features =
+      "DELETE FROM features WHERE recording_id IN (SELECT id FROM recordings" + owned + ")";
+  const std::string recordings = "DELETE FROM recordings" + owned;
+  const std::string fitted = "DELETE FROM motions" + owned;
+  const std::string row = "DELETE FROM " + noun + "s WHERE id = ?1";
+  const std::string what = "delete " + noun;
+  std::vector<Deletion> steps = {{features.c_str(), "delete features"},
+                                 {recordings.c_str(), "delete recordings"}};
+  if (motions) steps.push_back({fitted.c_str(), "delete motions"});
+  steps.push_back({row.c_str(), what.c_str()});
+  return delete_cascade(db, id, noun, steps);
+}
 }  // namespace
 
 Status Database::delete_recording(std::int64_t id) {
   if (!is_open()) return Status::Error("database not open");
   return impl_->txn([&] {
-    bool any = false;
-    Status s = delete_where(impl_->db, "DELETE FROM features WHERE recording_id = ?1", id,
-                            "delete features", nullptr);
-    if (s)
-      s = delete_where(impl_->db, "DELETE FROM recordings WHERE id = ?1", id, "delete recording",
-                       &any);
-    if (s && !any) return Status::Error("no recording with id " + std::to_string(id));
-    return s;
+    return delete_cascade(impl_->db, id, "recording",
+                          {{"DELETE FROM features WHERE recording_id = ?1", "delete features"},
+                           {"DELETE FROM recordings WHERE id = ?1", "delete recording"}});
   });
 }
 
 Status Database::delete_clip(std::int64_t id) {
   if (!is_open()) return Status::Error("database not open");
-  return impl_->txn([&] {
-    bool any = false;
-    sqlite3* db = impl_->db;
-    Status s = delete_where(db,
-                            "DELETE FROM features WHERE recording_id IN "
-                            "(SELECT id FROM recordings WHERE clip_id = ?1)",
-                            id, "delete features", nullptr);
-    if (s)
-      s = delete_where(db, "DELETE FROM recordings WHERE clip_id = ?1", id, "delete recordings",
-                       nullptr);
-    if (s)
-      s = delete_where(db, "DELETE FROM motions WHERE clip_id = ?1", id, "delete motions", nullptr);
-    if (s) s = delete_where(db, "DELETE FROM clips WHERE id = ?1", id, "delete clip", &any);
-    if (s && !any) return Status::Error("no clip with id " + std::to_string(id));
-    return s;
-  });
+  return impl_->txn([&] { return delete_with_recordings(impl_->db, id, "clip", true); });
 }
 
 Status Database::delete_designer(std::int64_t id) {
   if (!is_open()) return Status::Error("database not open");
-  return impl_->txn([&] {
-    bool any = false;
-    sqlite3* db = impl_->db;
-    Status s = delete_where(db,
-                            "DELETE FROM features WHERE recording_id IN "
-                            "(SELECT id FROM recordings WHERE designer_id = ?1)",
-                            id, "delete features", nullptr);
-    if (s)
-      s = delete_where(db, "DELETE FROM recordings WHERE designer_id = ?1", id, "delete recordings",
-                       nullptr);
-    if (s) s = delete_where(db, "DELETE FROM designers WHERE id = ?1", id, "delete designer", &any);
-    if (s && !any) return Status::Error("no designer with id " + std::to_string(id));
-    return s;
-  });
+  return impl_->txn([&] { return delete_with_recordings(impl_->db, id, "designer", false); });
 }
 
 Status Database::set_motion(std::int64_t clip_id, const sim::CrowdMotion& m, int fit_version) {
@@ -808,67 +821,36 @@ Status Database::set_motion(std::int64_t clip_id, const sim::CrowdMotion& m, int
 
 Status Database::list_designers(std::vector<DesignerRow>* out) const {
   if (!is_open()) return Status::Error("database not open");
-  out->clear();
   Stmt st(impl_->db, "SELECT id, name, synthetic, priority FROM designers ORDER BY id");
-  if (Status p = st.prepared("list designers"); !p) return p;
-  int rc;
-  while ((rc = st.step()) == SQLITE_ROW) {
-    DesignerRow r;
-    r.id = st.i64(0);
-    r.name = st.text(1);
-    r.synthetic = st.i64(2) != 0;
-    r.priority = st.f64(3);
-    out->push_back(std::move(r));
-  }
-  if (rc != SQLITE_DONE)
-    return Status::Error(std::string("list designers: ") + sqlite3_errmsg(impl_->db));
-  return Status::Ok();
+  return read_rows(st, impl_->db, "list designers", out, [](Stmt& r) {
+    return DesignerRow{r.i64(0), r.text(1), r.i64(2) != 0, r.f64(3)};
+  });
 }
 
 Status Database::list_clips(std::vector<ClipRow>* out) const {
   if (!is_open()) return Status::Error("database not open");
-  out->clear();
   Stmt st(impl_->db, "SELECT id, name, label, provenance, clip_json FROM clips ORDER BY id");
-  if (Status p = st.prepared("list clips"); !p) return p;
-  int rc;
-  while ((rc = st.step()) == SQLITE_ROW) {
-    ClipRow r;
-    r.id = st.i64(0);
-    r.name = st.text(1);
-    r.label = st.text(2);
-    r.provenance = st.text(3);
-    r.clip_json = st.text(4);
-    out->push_back(std::move(r));
-  }
-  if (rc != SQLITE_DONE)
-    return Status::Error(std::string("list clips: ") + sqlite3_errmsg(impl_->db));
-  return Status::Ok();
+  return read_rows(st, impl_->db, "list clips", out, [](Stmt& r) {
+    return ClipRow{r.i64(0), r.text(1), r.text(2), r.text(3), r.text(4)};
+  });
 }
 
 Status Database::list_recordings(std::vector<RecordingRow>* out, bool with_events) const {
   if (!is_open()) return Status::Error("database not open");
-  out->clear();
   Stmt st(impl_->db, with_events ? "SELECT id, designer_id, clip_id, created, screen_w, screen_h, "
                                    "screen_dpi, jsonl FROM recordings ORDER BY id"
                                  : "SELECT id, designer_id, clip_id, created, screen_w, screen_h, "
                                    "screen_dpi FROM recordings ORDER BY id");
-  if (Status p = st.prepared("list recordings"); !p) return p;
-  int rc;
-  while ((rc = st.step()) == SQLITE_ROW) {
-    RecordingRow r;
-    r.id = st.i64(0);
-    r.designer_id = st.i64(1);
-    r.clip_id = st.is_null(2) ? 0 : st.i64(2);
-    r.created = st.text(3);
-    r.screen_w = st.f64(4);
-    r.screen_h = st.f64(5);
-    r.screen_dpi = st.f64(6);
-    if (with_events) r.jsonl = st.text(7);
-    out->push_back(std::move(r));
-  }
-  if (rc != SQLITE_DONE)
-    return Status::Error(std::string("list recordings: ") + sqlite3_errmsg(impl_->db));
-  return Status::Ok();
+  return read_rows(st, impl_->db, "list recordings", out, [&](Stmt& r) {
+    return RecordingRow{r.i64(0),
+                        r.i64(1),
+                        r.is_null(2) ? 0 : r.i64(2),
+                        r.text(3),
+                        r.f64(4),
+                        r.f64(5),
+                        r.f64(6),
+                        with_events ? r.text(7) : std::string()};
+  });
 }
 
 Status Database::get_recording(std::int64_t id, Recording* out) const {
