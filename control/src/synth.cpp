@@ -81,73 +81,41 @@ double min_jerk(double u) {
 
 // [SECTION] styles
 
+namespace {
+/// The style with its per-gesture size and direction jitter, sample period jitter and
+/// repeated-timestamp probability set.
+DesignerStyle jittered(DesignerStyle s, double size, double angle, double timing, double repeat) {
+  s.size_jitter = size;
+  s.angle_jitter = angle;
+  s.timing_jitter = timing;
+  s.repeat_prob = repeat;
+  return s;
+}
+/// The style on a screen of w x h device pixels at `dpi`.
+DesignerStyle on_screen(DesignerStyle s, double w, double h, double dpi) {
+  s.screen_w = w;
+  s.screen_h = h;
+  s.screen_dpi = dpi;
+  return s;
+}
+}  // namespace
+
 const std::vector<DesignerStyle>& designer_styles() {
-  static const std::vector<DesignerStyle> styles = [] {
-    std::vector<DesignerStyle> v;
-    DesignerStyle base;
-    auto add = [&](const char* name, const std::function<void(DesignerStyle&)>& f) {
-      DesignerStyle s = base;
-      s.name = name;
-      f(s);
-      v.push_back(s);
-    };
-    add("one_finger", [](DesignerStyle& s) { s.fingers = 1; });
-    add("two_fingers", [](DesignerStyle& s) { s.fingers = 2; });
-    add("whole_hand", [](DesignerStyle& s) { s.fingers = 5; });  // 4 or 5 per gesture
-    add("two_hands", [](DesignerStyle& s) {
-      s.hands = 2;
-      s.fingers = 3;
-    });
-    add("fast", [](DesignerStyle& s) {
-      s.fingers = 2;
-      s.speed = 2.2;
-      s.sample_hz = 120;
-      s.overshoot = 0.05;
-    });
-    add("slow", [](DesignerStyle& s) {
-      s.fingers = 1;
-      s.speed = 0.45;
-      s.noise_px = 0.8;
-      s.wobble = 0.03;
-    });
-    add("precise", [](DesignerStyle& s) {
-      s.fingers = 2;
-      s.noise_px = 0.2;
-      s.size_jitter = 0.02;
-      s.angle_jitter = 0.02;
-      s.timing_jitter = 0.05;
-      s.repeat_prob = 0.0;
-    });
-    add("sloppy", [](DesignerStyle& s) {
-      s.fingers = 3;
-      s.noise_px = 3.0;
-      s.wobble = 0.12;
-      s.overshoot = 0.15;
-      s.size_jitter = 0.15;
-      s.angle_jitter = 0.15;
-      s.timing_jitter = 0.3;
-      s.repeat_prob = 0.2;
-    });
-    add("left_handed", [](DesignerStyle& s) {
-      s.fingers = 3;
-      s.mirrored = true;
-    });
-    add("phone", [](DesignerStyle& s) {
-      s.fingers = 2;
-      s.screen_w = 1080;
-      s.screen_h = 1920;
-      s.screen_dpi = 420;
-      s.sample_hz = 120;
-    });
-    add("tablet_hidpi", [](DesignerStyle& s) {
-      s.fingers = 4;
-      s.screen_w = 2048;
-      s.screen_h = 1536;
-      s.screen_dpi = 264;
-      s.sample_hz = 60;
-    });
-    return v;
-  }();
+  // Each style keeps DesignerStyle's defaults but where it says.
+  static const std::vector<DesignerStyle> styles = {
+      {.name = "one_finger", .fingers = 1},
+      {.name = "two_fingers", .fingers = 2},
+      {.name = "whole_hand", .fingers = 5},  // 4 or 5 per gesture
+      {.name = "two_hands", .fingers = 3, .hands = 2},
+      {.name = "fast", .fingers = 2, .speed = 2.2, .overshoot = 0.05, .sample_hz = 120},
+      {.name = "slow", .fingers = 1, .speed = 0.45, .noise_px = 0.8, .wobble = 0.03},
+      jittered({.name = "precise", .fingers = 2, .noise_px = 0.2}, 0.02, 0.02, 0.05, 0.0),
+      jittered({.name = "sloppy", .fingers = 3, .noise_px = 3.0, .wobble = 0.12, .overshoot = 0.15},
+               0.15, 0.15, 0.3, 0.2),
+      {.name = "left_handed", .fingers = 3, .mirrored = true},
+      on_screen({.name = "phone", .fingers = 2, .sample_hz = 120}, 1080, 1920, 420),
+      on_screen({.name = "tablet_hidpi", .fingers = 4, .sample_hz = 60}, 2048, 1536, 264),
+  };
   return styles;
 }
 
