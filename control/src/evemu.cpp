@@ -297,6 +297,15 @@ Status parse_evemu(const std::string& text, const std::string& source_name, Reco
     }
   };
 
+  // One coordinate of a slot's position: the value, its "seen" flag, the largest seen.
+  auto set_position = [&](double* coord, bool* has, double* obs_max, long long value) {
+    *coord = static_cast<double>(value);
+    *has = true;
+    *obs_max = std::max(*obs_max, *coord);
+    any_pos = true;
+    pending = true;
+  };
+
   std::istringstream in(text);
   std::string line;
   while (std::getline(in, line)) {
@@ -385,18 +394,10 @@ Status parse_evemu(const std::string& text, const std::string& source_name, Reco
         break;
       }
       case kMtPosX:
-        slots[slot].x = static_cast<double>(value);
-        slots[slot].has_x = true;
-        obs_max_x = std::max(obs_max_x, static_cast<double>(value));
-        any_pos = true;
-        pending = true;
+        set_position(&slots[slot].x, &slots[slot].has_x, &obs_max_x, value);
         break;
       case kMtPosY:
-        slots[slot].y = static_cast<double>(value);
-        slots[slot].has_y = true;
-        obs_max_y = std::max(obs_max_y, static_cast<double>(value));
-        any_pos = true;
-        pending = true;
+        set_position(&slots[slot].y, &slots[slot].has_y, &obs_max_y, value);
         break;
       default:
         ++ignored;

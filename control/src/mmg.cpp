@@ -108,11 +108,7 @@ class MmgSax : public nlohmann::json_sax<json> {
         return push(Ctx::Top);
       case Ctx::Top:
         clear_top_field();
-        if (key_ == "strokes") {
-          top_strokes.reset();
-          top_strokes.fail("\"strokes\" must be an array");
-          return push(Ctx::Skip);
-        }
+        if (key_ == "strokes") return open_strokes(&top_strokes, false);
         if (key_ == "paths") {
           paths_present = paths_is_object = true;
           devices.clear();
@@ -125,10 +121,7 @@ class MmgSax : public nlohmann::json_sax<json> {
         devices.back().second.has_strokes = false;
         return push(Ctx::Device, &devices.back().second);
       case Ctx::Device:
-        if (key_ == "strokes") {
-          f.bucket->reset();
-          f.bucket->fail("\"strokes\" must be an array");
-        }
+        if (key_ == "strokes") return open_strokes(f.bucket, false);
         return push(Ctx::Skip);
       case Ctx::Strokes:
         f.bucket->pts.push_back(Pt{kNaN, kNaN, kNaN, 0});
@@ -151,20 +144,14 @@ class MmgSax : public nlohmann::json_sax<json> {
         return push(Ctx::Skip);
       case Ctx::Top:
         clear_top_field();
-        if (key_ == "strokes") {
-          top_strokes.reset();
-          return push(Ctx::Strokes, &top_strokes);
-        }
+        if (key_ == "strokes") return open_strokes(&top_strokes, true);
         if (key_ == "paths") paths_present = true, paths_is_object = false, devices.clear();
         return push(Ctx::Skip);
       case Ctx::Paths:
         drop_device(key_);
         return push(Ctx::Skip);
       case Ctx::Device:
-        if (key_ == "strokes") {
-          f.bucket->reset();
-          return push(Ctx::Strokes, f.bucket);
-        }
+        if (key_ == "strokes") return open_strokes(f.bucket, true);
         return push(Ctx::Skip);
       case Ctx::Strokes: {
         Frame s{Ctx::Stroke, f.bucket};
@@ -225,6 +212,14 @@ class MmgSax : public nlohmann::json_sax<json> {
     }
   }
 
+  /// A "strokes" value: an array is read as the strokes of `b`; anything else leaves `b`
+  /// empty with the error.
+  bool open_strokes(Bucket* b, bool array) {
+    b->reset();
+    if (array) return push(Ctx::Strokes, b);
+    b->fail("\"strokes\" must be an array");
+    return push(Ctx::Skip);
+  }
   bool push(Ctx c, Bucket* b = nullptr) {
     stack_.push_back(Frame{c, b});
     return true;
