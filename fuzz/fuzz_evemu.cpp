@@ -10,6 +10,7 @@
 #include "control/evemu.h"
 #include "control/features.h"
 #include "control/touch.h"
+#include "fuzz_touch_common.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size > (1 << 16)) return 0;  // keep runs fast; the parser is line based
@@ -34,14 +35,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (down < 0) std::abort();  // an Up always follows its Down
   }
   if (down != 0) std::abort();  // every finger is lifted by the end
-  control::TouchStreamParams p;
-  p.max_points_per_track = 64;
-  for (const control::Gesture& g : control::recording_to_gestures(rec, p)) {
-    std::vector<float> f;
-    if (control::extract_features(g, control::FeatureParams(), &f))
-      for (float v : f)
-        if (!std::isfinite(v)) std::abort();
-  }
+  fuzz_touch::check_gesture_features(rec);
   control::Recording back;
   if (!control::parse_recording(control::recording_to_jsonl(rec), "fuzz-roundtrip", &back))
     std::abort();

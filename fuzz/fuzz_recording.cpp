@@ -10,16 +10,10 @@
 #include "control/features.h"
 #include "control/mmg.h"
 #include "control/touch.h"
+#include "fuzz_touch_common.h"
 
 static void check_downstream(const control::Recording& rec) {
-  control::TouchStreamParams p;
-  p.max_points_per_track = 64;
-  for (const control::Gesture& g : control::recording_to_gestures(rec, p)) {
-    std::vector<float> f;
-    if (control::extract_features(g, control::FeatureParams(), &f))
-      for (float v : f)
-        if (!std::isfinite(v)) std::abort();
-  }
+  fuzz_touch::check_gesture_features(rec);
   control::Gesture g;
   if (control::recording_to_gesture(rec, &g)) {
     std::vector<float> f;
