@@ -47,6 +47,17 @@ void dock_next(const PixelRect& r, bool bottom, float max_h) {
                                       ImVec2(r.x1 - r.x0, std::max(40.f, max_h)));
 }
 
+/// The "all objectives done" line when the scene is won (and null); else the objective being
+/// played (null if the scene has none).
+const content::Objective* won_line_or_objective(const World& w) {
+  if (w.won()) {
+    ImGui::TextColored(ImVec4(0.4f, 1, 0.4f, 1), "All objectives done! Score %.0f", w.score());
+    return nullptr;
+  }
+  const auto& objs = w.scene().objectives;
+  return objs.empty() ? nullptr : &objs[w.objective()];
+}
+
 void game_panel(App& app, const PanelLayout& l) {
   const float help = app.show_help ? PanelLayout::kHelpHeight + PanelLayout::kMargin : 0;
   dock_next(l.left, false, l.left.y1 - l.left.y0 - help);
@@ -75,13 +86,10 @@ void game_panel(App& app, const PanelLayout& l) {
     ImGui::Checkbox("navigation overlay (N)", &app.nav_overlay);
     ImGui::Separator();
     const World& w = app.world;
-    const auto& objs = w.scene().objectives;
-    if (w.won()) {
-      ImGui::TextColored(ImVec4(0.4f, 1, 0.4f, 1), "All objectives done! Score %.0f", w.score());
-    } else if (!objs.empty()) {
-      const content::Objective& o = objs[w.objective()];
-      ImGui::TextWrapped("Objective %d/%zu: %s", w.objective() + 1, objs.size(), o.text.c_str());
-      double left = o.time_limit - w.objective_time();
+    const size_t objectives = w.scene().objectives.size();
+    if (const content::Objective* o = won_line_or_objective(w)) {
+      ImGui::TextWrapped("Objective %d/%zu: %s", w.objective() + 1, objectives, o->text.c_str());
+      double left = o->time_limit - w.objective_time();
       if (w.failed())
         ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "Time is up - Restart to try again");
       else
@@ -210,14 +218,11 @@ void strip_panel(App& app, const PanelLayout& l) {
     ImGui::TextUnformatted("Designer mode (Tab = play)");
   } else {
     const World& w = app.world;
-    const auto& objs = w.scene().objectives;
-    if (w.won()) {
-      ImGui::TextColored(ImVec4(0.4f, 1, 0.4f, 1), "All objectives done! Score %.0f", w.score());
-    } else if (!objs.empty()) {
-      const content::Objective& o = objs[w.objective()];
-      const double left = std::max(0.0, o.time_limit - w.objective_time());
+    const size_t objectives = w.scene().objectives.size();
+    if (const content::Objective* o = won_line_or_objective(w)) {
+      const double left = std::max(0.0, o->time_limit - w.objective_time());
       ImGui::Text("%d/%zu: %s  |  %s%d:%02d  |  %.0f %%  |  score %.0f", w.objective() + 1,
-                  objs.size(), o.text.c_str(), w.failed() ? "time up (R) " : "", int(left) / 60,
+                  objectives, o->text.c_str(), w.failed() ? "time up (R) " : "", int(left) / 60,
                   int(left) % 60, 100 * std::min(1.0, w.progress()), w.score());
     }
   }

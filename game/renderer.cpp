@@ -106,20 +106,28 @@ void main() {
 }
 )";
 
+/// `object` (a shader or a program) if its `status` (compile or link) is set; else 0, the
+/// object deleted and `error` = `what` + the info log. The getters and the deleter are the
+/// shader's or the program's.
+template <class GetStatus, class GetLog, class Delete>
+unsigned built(GLuint object, GLenum status, GetStatus get_status, GetLog get_log, Delete del,
+               const char* what, std::string* error) {
+  GLint ok = 0;
+  get_status(object, status, &ok);
+  if (ok) return object;
+  char log[1024];
+  get_log(object, sizeof log, nullptr, log);
+  *error = std::string(what) + log;
+  del(object);
+  return 0;
+}
+
 unsigned compile(GLenum type, const char* src, std::string* error) {
   GLuint s = glCreateShader(type);
   glShaderSource(s, 1, &src, nullptr);
   glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[1024];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    *error = std::string("shader compile failed: ") + log;
-    glDeleteShader(s);
-    return 0;
-  }
-  return s;
+  return built(s, GL_COMPILE_STATUS, glGetShaderiv, glGetShaderInfoLog, glDeleteShader,
+               "shader compile failed: ", error);
 }
 
 unsigned link_program(const char* vs, const char* fs, std::string* error) {
@@ -133,16 +141,21 @@ unsigned link_program(const char* vs, const char* fs, std::string* error) {
   glLinkProgram(p);
   glDeleteShader(v);
   glDeleteShader(f);
-  GLint ok = 0;
-  glGetProgramiv(p, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[1024];
-    glGetProgramInfoLog(p, sizeof log, nullptr, log);
-    *error = std::string("shader link failed: ") + log;
-    glDeleteProgram(p);
-    return 0;
-  }
-  return p;
+  return built(p, GL_LINK_STATUS, glGetProgramiv, glGetProgramInfoLog, glDeleteProgram,
+               "shader link failed: ", error);
+}
+/// A vertex array over a new buffer of vertices of `stride` bytes (attribute 0: two floats of
+/// position, 1: four bytes of colour at `colour_offset`); left bound.
+void vertex_array(GLuint* vao, GLuint* vbo, GLsizei stride, std::size_t colour_offset) {
+  glGenVertexArrays(1, vao);
+  glGenBuffers(1, vbo);
+  glBindVertexArray(*vao);
+  glBindBuffer(GL_ARRAY_BUFFER, *vbo);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, stride,
+                        reinterpret_cast<void*>(colour_offset));
 }
 }  // namespace
 
@@ -158,25 +171,8 @@ bool Renderer::init(std::string* error) {
   point_mvp_loc_ = glGetUniformLocation(point_prog_, "u_mvp");
   point_px_loc_ = glGetUniformLocation(point_prog_, "u_px");
 
-  glGenVertexArrays(1, &shape_vao_);
-  glGenBuffers(1, &shape_vbo_);
-  glBindVertexArray(shape_vao_);
-  glBindBuffer(GL_ARRAY_BUFFER, shape_vbo_);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
-                        reinterpret_cast<void*>(offsetof(Vertex, c)));
-
-  glGenVertexArrays(1, &static_vao_);
-  glGenBuffers(1, &static_vbo_);
-  glBindVertexArray(static_vao_);
-  glBindBuffer(GL_ARRAY_BUFFER, static_vbo_);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 4, GL_UNSIGNED_BYTE, GL_TRUE, sizeof(Vertex),
-                        reinterpret_cast<void*>(offsetof(Vertex, c)));
+  vertex_array(&shape_vao_, &shape_vbo_, sizeof(Vertex), offsetof(Vertex, c));
+  vertex_array(&static_vao_, &static_vbo_, sizeof(Vertex), offsetof(Vertex, c));
 
   const float corners[] = {-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1};
   glGenVertexArrays(1, &agent_vao_);
