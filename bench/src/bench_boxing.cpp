@@ -9,10 +9,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "commands.h"
+#include "bench.h"
 #include "mocap/boxing.h"
 #include "mocap/bvh.h"
-#include "mocap/figures.h"
+#include "mocap_lab/figures.h"
 
 namespace crowdctl {
 namespace {
