@@ -28,13 +28,7 @@ control::Recording blank(const Camera& cam, const sim::CrowdFrame& crowd) {
 }
 
 void add(control::Recording* rec, control::TouchType type, int finger, double t, sim::Vec2 px) {
-  control::TouchEvent e;
-  e.type = type;
-  e.finger = finger;
-  e.t = t;
-  e.x = px.x;
-  e.y = px.y;
-  rec->events.push_back(e);
+  rec->events.push_back(control::TouchEvent{type, finger, t, px.x, px.y});
 }
 
 /// Fingers moving along straight lines from a[i] to b[i] over `dur` seconds at 60 Hz.

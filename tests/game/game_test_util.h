@@ -100,13 +100,7 @@ inline control::Recording aimed_recording(const json& report) {
 
 inline void add_event(control::Recording* rec, control::TouchType type, int finger, double t,
                       sim::Vec2 px) {
-  control::TouchEvent e;
-  e.type = type;
-  e.finger = finger;
-  e.t = t;
-  e.x = px.x;
-  e.y = px.y;
-  rec->events.push_back(e);
+  rec->events.push_back(control::TouchEvent{type, finger, t, px.x, px.y});
 }
 
 /// Fingers moving from a[i] to b[i] (window pixels) over `dur` s at 60 Hz, eased in and out
