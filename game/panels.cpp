@@ -132,11 +132,12 @@ void gesture_panel(App& app, const PanelLayout& l) {
   } else {
     const GestureLogEntry& e = log.back();
     if (e.status == "accepted")
-      ImGui::Text("last: %s  confidence %.2f", e.label.c_str(), e.confidence);
+      ImGui::Text("last: %s  confidence %.2f", e.answer.label.c_str(), e.answer.confidence);
     else
       ImGui::TextColored(ImVec4(1, 0.5f, 0.4f, 1), "last: %s gesture", e.status.c_str());
-    ImGui::TextWrapped("nearest %.3f / T %.3f, %d finger(s), %d agents%s", e.nearest_distance,
-                       e.threshold, e.fingers, e.agents, e.squads.empty() ? " (all)" : "");
+    ImGui::TextWrapped("nearest %.3f / T %.3f, %d finger(s), %d agents%s",
+                       e.answer.nearest_distance, e.answer.threshold, e.fingers, e.agents,
+                       e.squads.empty() ? " (all)" : "");
     ImGui::Text("answer %.2f ms, live preview %.2f ms", app.play->answer_ms(),
                 app.play->preview_ms());
     if (ImGui::BeginTable("nb", 4, ImGuiTableFlags_RowBg | ImGuiTableFlags_Borders)) {
@@ -145,7 +146,7 @@ void gesture_panel(App& app, const PanelLayout& l) {
       ImGui::TableSetupColumn("dist");
       ImGui::TableSetupColumn("weight");
       ImGui::TableHeadersRow();
-      for (const auto& n : e.neighbours) {
+      for (const auto& n : e.answer.neighbours) {
         ImGui::TableNextRow();
         ImGui::TableSetColumnIndex(0);
         ImGui::Text("#%lld%s", static_cast<long long>(n.recording_id), n.synthetic ? " syn" : "");

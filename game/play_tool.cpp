@@ -82,17 +82,6 @@ void PlayTool::finish_gesture(CapturedGesture cg, int frame) {
     a = control::QueryAnswer();
   } else {
     e.status = control::answer_status_name(a.status);
-    e.label = a.label;
-    e.guess = a.guess;
-    e.reason = a.reason;
-    e.placement = a.placement;
-    e.applied = a.applied;
-    e.confidence = a.confidence;
-    e.runner_up = a.runner_up;
-    e.route = a.route;
-    e.nearest_distance = a.nearest_distance;
-    e.threshold = a.threshold;
-    e.neighbours = a.neighbours;
     if (!store_->ready()) e.message = store_->last_error();
   }
   last_ = a;
@@ -100,9 +89,11 @@ void PlayTool::finish_gesture(CapturedGesture cg, int frame) {
   last_t_ = cg.t_end;
   last_frame_ = fr;
   preview_.reset();
-  log_.push_back(e);
   if (s && a.status == control::AnswerStatus::Accepted && a.motion.valid() && !agents.empty())
-    pending_ = Pending{std::move(agents), a.motion, log_.size() - 1, squads};
+    pending_ = Pending{std::move(agents), std::move(a.motion), log_.size(), squads};
+  e.answer = std::move(a);
+  e.answer.motion = sim::CrowdMotion();
+  log_.push_back(std::move(e));
 }
 
 void PlayTool::reset() {
@@ -328,8 +319,8 @@ std::string label_words(const std::string& label) {
 
 std::string certainty_words(const GestureLogEntry& e) {
   if (e.status != "accepted") return "";
-  if (e.route) return "as drawn";
-  return control::confidence_words(e.confidence);
+  if (e.answer.route) return "as drawn";
+  return control::confidence_words(e.answer.confidence);
 }
 
 std::string PlayTool::banner(double t, bool* bad) const {
@@ -348,25 +339,25 @@ std::string PlayTool::banner(double t, bool* bad) const {
   char buf[256];
   if (e.status == "accepted") {
     const std::string sure = certainty_words(e);
-    if (e.route)
+    if (e.answer.route)
       std::snprintf(buf, sizeof buf, "move along your drag - like no example, walked as drawn");
-    else if (sure == "not sure" && !e.runner_up.empty())
+    else if (sure == "not sure" && !e.answer.runner_up.empty())
       std::snprintf(buf, sizeof buf, "%s - not sure: looked like %s or %s",
-                    label_words(e.label).c_str(), label_words(e.label).c_str(),
-                    label_words(e.runner_up).c_str());
+                    label_words(e.answer.label).c_str(), label_words(e.answer.label).c_str(),
+                    label_words(e.answer.runner_up).c_str());
     else
-      std::snprintf(buf, sizeof buf, "%s - %s", label_words(e.label).c_str(), sure.c_str());
+      std::snprintf(buf, sizeof buf, "%s - %s", label_words(e.answer.label).c_str(), sure.c_str());
   } else if (e.status == "unknown") {
     *bad = true;
-    if (e.reason == "tap")
+    if (e.answer.reason == "tap")
       std::snprintf(buf, sizeof buf,
                     "A tap says nothing - drag from the crowd to move it (see Controls)");
     else if (!store_->ready())
       std::snprintf(buf, sizeof buf, "Not understood (%s) - the crowd does not move",
                     store_->last_error().c_str());
-    else if (!e.guess.empty())
+    else if (!e.answer.guess.empty())
       std::snprintf(buf, sizeof buf, "Not understood - the crowd does not move (closest: %s)",
-                    label_words(e.guess).c_str());
+                    label_words(e.answer.guess).c_str());
     else
       std::snprintf(buf, sizeof buf, "Not understood - the crowd does not move");
   } else {

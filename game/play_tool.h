@@ -27,15 +27,9 @@ struct GestureLogEntry {
   std::vector<int> squads;        ///< squads commanded (empty = whole crowd)
   int agents = 0;
   std::string status;  ///< "accepted", "unknown", or "error"
-  std::string label;
-  std::string guess;   ///< the nearest examples' label even when unknown
-  std::string reason;  ///< why unknown: "tap" (the fingers did not travel), "far", "empty"
-  control::GesturePlacement placement;  ///< read from the gesture (crowd-local, start frame)
-  control::PlacementApplied applied;    ///< what the placement changed in the motion
-  double confidence = 0, nearest_distance = 0, threshold = 0;
-  std::string runner_up;  ///< the answer's second label by weight share ("" if none)
-  bool route = false;     ///< accepted as a route: walked as drawn, like no example
-  std::vector<control::QueryNeighbour> neighbours;
+  /// The query's answer as the store gave it (default-constructed on "error"), without its
+  /// motion: that goes to the crowd as the command; the log keeps what was decided.
+  control::QueryAnswer answer;
   std::string message;  ///< error text or note
   int groups = 0;       ///< groups of the executed motion
   /// The command's route per motion group (sim::CrowdSim::last_routes after it): the way
