@@ -1,4 +1,5 @@
 // Dense, multi-directional crowds: phase-space grouping, velocity-aware assignment.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
@@ -13,8 +14,8 @@ using sim::Vec2;
 
 namespace {
 // n characters on an interleaved lattice (0.8 m apart), alternately walking east and west at
-// 1.3 m/s for `dur` seconds, sampled every 0.4 s, with a small deterministic wobble.
-CrowdClip counter_flow(int n, double dur) {
+// `speed` m/s for `dur` seconds, sampled every 0.4 s, with a small deterministic wobble.
+CrowdClip counter_flow(int n, double dur, double speed = 1.3) {
   CrowdClip c;
   c.name = c.label = "counter_flow";
   c.duration = dur;
@@ -23,7 +24,7 @@ CrowdClip counter_flow(int n, double dur) {
     sim::Track tr;
     tr.id = k;
     const Vec2 p0{0.8 * (k % side), 0.8 * (k / side)};
-    const double vx = (k % 2 == 0 ? 1.3 : -1.3) * (1 + 0.03 * std::sin(k * 1.7));
+    const double vx = (k % 2 == 0 ? speed : -speed) * (1 + 0.03 * std::sin(k * 1.7));
     for (double t = 0; t <= dur + 1e-9; t += 0.4) {
       tr.t.push_back(t);
       tr.p.push_back({p0.x + vx * t, p0.y + 0.05 * std::sin(0.9 * t + k)});
@@ -31,6 +32,16 @@ CrowdClip counter_flow(int n, double dur) {
     c.tracks.push_back(tr);
   }
   return c;
+}
+// The largest eastward and westward travel (end mean x - start mean x) of a motion's groups.
+void flow_travel(const CrowdMotion& m, double* east, double* west) {
+  *east = 0;
+  *west = 0;
+  for (const auto& g : m.groups) {
+    const double dx = g.steps.back().mean.x - g.steps.front().mean.x;
+    *east = std::max(*east, dx);
+    *west = std::min(*west, dx);
+  }
 }
 sim::MotionFitParams phase_params() {
   sim::MotionFitParams p;
@@ -86,6 +97,53 @@ TEST_CASE("Phase-space grouping separates counter-flows that start side by side"
     p = phase_params();
     p.key_frames = 1;
     CHECK_THAT(sim::fit_crowd_motion(clip, p, &m).message(), Catch::Contains("key_frames"));
+  }
+}
+
+TEST_CASE("Phase-space motions interpolate into a valid motion that keeps both flows",
+          "[motion][dense]") {
+  // Three counter-flows of different sizes and speeds, as a KNN answer would blend them.
+  CrowdMotion a, b, c;
+  REQUIRE(sim::fit_crowd_motion(counter_flow(40, 8.0), phase_params(), &a));
+  REQUIRE(sim::fit_crowd_motion(counter_flow(30, 8.0, 0.9), phase_params(), &b));
+  REQUIRE(sim::fit_crowd_motion(counter_flow(50, 8.0, 1.6), phase_params(), &c));
+  double ae, aw, be, bw;
+  flow_travel(a, &ae, &aw);
+  flow_travel(b, &be, &bw);
+  REQUIRE(ae > 1.0);
+  REQUIRE(bw < -1.0);
+  auto check_valid = [](const CrowdMotion& o) {
+    REQUIRE(o.valid());
+    for (const auto& g : o.groups)
+      for (const auto& st : g.steps) {
+        CHECK(std::isfinite(st.mean.x));
+        CHECK(std::isfinite(st.mean.y));
+        CHECK((st.cov.xx > 0 && st.cov.det() > 0));
+      }
+  };
+  SECTION("Should lie between two motions and keep an eastward and a westward group") {
+    CrowdMotion o;
+    REQUIRE(sim::interpolate_motions({&a, &b}, {0.5, 0.5}, &o));
+    check_valid(o);
+    const double dab = sim::motion_distance(a, b);
+    CHECK(sim::motion_distance(o, a) < dab);
+    CHECK(sim::motion_distance(o, b) < dab);
+    // Matching an eastward group of one with a westward group of the other would cancel
+    // the travel: both flows keep at least half of the slower motion's.
+    double oe, ow;
+    flow_travel(o, &oe, &ow);
+    CHECK(oe > 0.5 * std::min(ae, be));
+    CHECK(ow < 0.5 * std::max(aw, bw));
+  }
+  SECTION("Should blend three motions into one that still separates the flows") {
+    CrowdMotion o;
+    REQUIRE(sim::interpolate_motions({&a, &b, &c}, {0.5, 0.2, 0.3}, &o));
+    check_valid(o);
+    CHECK(o.num_groups() >= 2);
+    double oe, ow;
+    flow_travel(o, &oe, &ow);
+    CHECK(oe > 0.5 * std::min(ae, be));
+    CHECK(ow < 0.5 * std::max(aw, bw));
   }
 }
 
