@@ -678,6 +678,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
   const content::Objective& obj = s.objectives[0];
   sim::CrowdSimDef def;
   def.seed = o.seed;
+  if (o.route_speed > 0) def.route_speed = o.route_speed;
   auto nav = std::make_shared<sim::NavMesh>();
   sim::NavMeshDef nd;
   nd.agent_radius = def.radius;
@@ -802,6 +803,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
   j["scene"] = s.name;
   j["scale"] = o.scale;
   j["seed"] = o.seed;
+  j["route_speed"] = def.route_speed;
   j["navigation"] = o.nav;
   j["objective"] = obj.text;
   j["dt"] = o.dt;

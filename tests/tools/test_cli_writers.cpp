@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -115,6 +116,32 @@ TEST_CASE("clip play writes complete frames or keeps the previous ones", "[cli][
     CHECK(r.code == 1);
     CHECK(r.err.find("play_readonly") != std::string::npos);
     CHECK(read_file(ro + "/frame_0000.png") == "previous");
+  }
+}
+
+TEST_CASE("bench sim --scene runs and records the route pace it is given", "[cli][writers]") {
+  auto run = [](const std::string& extra) {
+    const std::string dir = scratch("scene_pace");
+    fs::remove_all(dir);
+    Run r = crowdctl(kScene + " --out-dir " + q(dir) + extra);
+    INFO(r.err);
+    REQUIRE(r.code == 0);
+    const std::vector<std::string> written = files_in(dir);
+    REQUIRE(written.size() == 1);
+    return nlohmann::json::parse(read_file(dir + "/" + written[0]));
+  };
+  const nlohmann::json def = run("");
+  const nlohmann::json fast = run(" --route-speed 0.95");
+  CHECK(def["route_speed"].get<double>() == 0.75);  // CrowdSimDef's default
+  CHECK(fast["route_speed"].get<double>() == 0.95);
+  // The command is timed at that pace, so the bound (route length / cruise + the pass's
+  // throughput) is shorter.
+  CHECK(fast["bound_s"].get<double>() < def["bound_s"].get<double>());
+  for (const char* bad : {"0", "1.5", "nan", "-0.5"}) {
+    Run r = crowdctl(kScene + " --out-dir '' --route-speed " + bad);
+    INFO(bad << ": " << r.err);
+    CHECK(r.code != 0);
+    CHECK(r.err.find("--route-speed") != std::string::npos);
   }
 }
 
