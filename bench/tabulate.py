@@ -1,7 +1,11 @@
 #!/usr/bin/env python3
-"""Tabulates the benchmark runs recorded in bench/results/*.json (python3, standard library).
+"""Tabulates the benchmark runs recorded under bench/results/ (python3, standard library).
 
-Usage: python3 bench/tabulate.py [FILE.json ...] [--kind circle|scene|game|other]
+Usage: python3 bench/tabulate.py [FILE.json | DIR ...] [--kind circle|scene|game|ab|other]
+
+Without FILE or DIR: every *.json below bench/results/, subfolders included (a subfolder holds
+one set of runs, e.g. the two arms of an A/B or one parameter value of a sweep; the file
+column gives the path below bench/results/). A DIR argument: every *.json below it.
 
 One row per run: when it ran, the machine, the commit and the run's main figures. These files
 are read:
@@ -9,6 +13,8 @@ are read:
     "result"}, where "result" is what `crowdctl bench <kind> --json` printed;
   * the files `crowdctl bench sim --scene ...` writes itself (scene_<name>_<agents>..._<time>.json),
     which carry no machine or commit: those columns read "-" and the time comes from the name;
+  * the interleaved A/B records of bench/ab_sim.py: {"bench": "ab_sim", "a", "b", "pairs",
+    "median_ratio", "hashes_identical", "machine", "date"};
   * the game's frame-time benchmark (`crowdctl-game --bench --bench-json FILE`): {"bench":
     "game", "machine", "commit", "dirty", "date", "command", "rows"}, one row per crowd size and
     frame pipeline; also the bare list of rows that older builds of the game wrote, and either
@@ -23,6 +29,14 @@ import re
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+RESULTS = os.path.join(ROOT, "bench", "results")
+KINDS = ("circle", "scene", "game", "ab", "other")
+
+
+def shown_path(path):
+    """The path below bench/results/ (the file's set and name), else the file's name."""
+    rel = os.path.relpath(os.path.abspath(path), RESULTS)
+    return os.path.basename(path) if rel.startswith("..") else rel
 
 
 def fmt(x, digits=4):
@@ -86,6 +100,10 @@ def scene_row(result):
     """`crowdctl bench sim --scene`: crowdsim against DetourCrowd on one scene."""
     cells = [f"{result.get('scene')} x{fmt(result.get('scale'), 3)}",
              "navmesh" if result.get("navigation") else "no navmesh"]
+    if "seed" in result:
+        cells.append(f"seed {result['seed']}")
+    if "route_speed" in result:
+        cells.append(f"route_speed {fmt(result['route_speed'], 3)}")
     for key in ("crowdsim", "detourcrowd"):
         e = result.get(key)
         if not isinstance(e, dict):
@@ -94,8 +112,24 @@ def scene_row(result):
                      f"(median {fmt(e.get('median_ms'))}), objective at "
                      f"{fmt(e.get('time_to_objective_s'))} s, in zones "
                      f"{fmt(e.get('final_in_zones'), 3)}, overlap "
-                     f"{fmt(e.get('overlap_failure'))}")
+                     f"{fmt(e.get('overlap_failure'))}"
+                     + (f", stuck > 5 s {e['stuck_agents_over_5s']}"
+                        if "stuck_agents_over_5s" in e else ""))
     return "; ".join(cells)
+
+
+def ab_row(result):
+    """bench/ab_sim.py: build B against build A, interleaved, on the circle."""
+    a = result.get("a") if isinstance(result.get("a"), dict) else {}
+    b = result.get("b") if isinstance(result.get("b"), dict) else {}
+    ratios = [p.get("ratio") for p in result.get("pairs", []) if isinstance(p, dict)]
+    ratios = [r for r in ratios if isinstance(r, (int, float))]
+    spread = f" ({fmt(min(ratios))}-{fmt(max(ratios))})" if ratios else ""
+    same = result.get("hashes_identical")
+    return (f"{b.get('label', 'B')} / {a.get('label', 'A')}, {result.get('agents')} agents, "
+            f"{len(ratios)} pairs: median pair ratio {fmt(result.get('median_ratio'))}{spread} "
+            f"of thread CPU per step; position hashes "
+            f"{'identical' if same else 'DIFFER' if same is False else '-'}")
 
 
 def game_rows(result):
@@ -125,6 +159,8 @@ def other_row(result):
 def kind_of(result):
     if result.get("scenario") == "rvo2_circle":
         return "circle"
+    if result.get("bench") == "ab_sim":
+        return "ab"
     if "scene" in result and "crowdsim" in result:
         return "scene"
     if result.get("bench") == "game" or isinstance(result.get("rows"), list):
@@ -142,16 +178,19 @@ def main(argv):
     i = 0
     while i < len(argv):
         if argv[i] == "--kind":
-            if i + 1 >= len(argv) or argv[i + 1] not in ("circle", "scene", "game", "other"):
-                print("tabulate.py: --kind takes circle, scene, game or other", file=sys.stderr)
+            if i + 1 >= len(argv) or argv[i + 1] not in KINDS:
+                print("tabulate.py: --kind takes " + ", ".join(KINDS), file=sys.stderr)
                 return 2
             want = argv[i + 1]
             i += 2
             continue
-        files.append(argv[i])
+        if os.path.isdir(argv[i]):
+            files += sorted(glob.glob(os.path.join(argv[i], "**", "*.json"), recursive=True))
+        else:
+            files.append(argv[i])
         i += 1
     if not files:
-        files = sorted(glob.glob(os.path.join(ROOT, "bench", "results", "*.json")))
+        files = sorted(glob.glob(os.path.join(RESULTS, "**", "*.json"), recursive=True))
     status = 0
     rows = []
     for path in files:
@@ -177,13 +216,13 @@ def main(argv):
         kind = kind_of(result)
         if want and kind != want:
             continue
-        figures = {"circle": circle_rows, "scene": scene_row, "game": game_rows,
+        figures = {"circle": circle_rows, "scene": scene_row, "game": game_rows, "ab": ab_row,
                    "other": other_row}[kind](result)
         commit = rec.get("commit", "-")
         if rec.get("dirty"):
             commit += " (local changes)"
         rows.append((date_of(rec, path), kind, machine_of(rec), commit,
-                     os.path.basename(path), figures))
+                     shown_path(path), figures))
     rows.sort()
     print("| date (UTC) | kind | machine | commit | file | figures |")
     print("|---|---|---|---|---|---|")
