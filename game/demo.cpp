@@ -73,16 +73,16 @@ control::Recording make_gesture(const std::string& kind, const sim::CrowdFrame& 
     retarget_recording(&syn, crowd, cam);
     return syn;
   }
-  if (kind == "split" && synthetic("split2_x", 1, &syn)) {
+  if (kind == "split" && synthetic("split2_y", 1, &syn)) {  // north and south, as two gates asks
     retarget_recording(&syn, crowd, cam);
     return syn;
   }
   if (kind == "drag_e" || kind == "drag_n") {
     sim::Vec2 d = kind == "drag_e" ? sim::Vec2(3 * r, 0) : sim::Vec2(0, -3 * r);
     strokes(&rec, {c}, {c + d}, t0, 0.8);
-  } else if (kind == "split") {
-    strokes(&rec, {c - sim::Vec2(0.3 * r, 0), c + sim::Vec2(0.3 * r, 0)},
-            {c - sim::Vec2(2.5 * r, 0), c + sim::Vec2(2.5 * r, 0)}, t0, 0.7);
+  } else if (kind == "split") {  // screen y points down: the fingers part north and south
+    strokes(&rec, {c - sim::Vec2(0, 0.3 * r), c + sim::Vec2(0, 0.3 * r)},
+            {c - sim::Vec2(0, 2.5 * r), c + sim::Vec2(0, 2.5 * r)}, t0, 0.7);
   } else {  // scribble: three fingers zig-zagging far from the crowd, unlike any command
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> u(-1, 1);

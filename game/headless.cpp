@@ -504,7 +504,7 @@ int run_demo(App& app) {
                  ec.message().c_str());
     return 1;
   }
-  // One replayed gesture per scene: a drag towards the goal (the split scene gets a spread;
+  // One replayed gesture per scene: a drag towards the goal (two gates gets a north-south split;
   // the canyon a drag from the crowd to the far side's centre, run until the crowd is there).
   struct Step {
     std::string scene, kind;

@@ -688,3 +688,36 @@ TEST_CASE("the threaded frame pipeline gives the same outcome as the serial one"
   CHECK(r[0]["centroid_end"] == r[1]["centroid_end"]);  // bit for bit: same steps
   CHECK(r[0]["objective"] == r[1]["objective"]);
 }
+
+TEST_CASE("the headless demo plays every scene, meets the canyon and splits two gates north-south",
+          "[game][demo]") {
+  // The README's main command without a display runs this demo: one replayed gesture per scene
+  // and a screenshot while drawing and after. Each gesture must be understood, and the two
+  // gates' split must leave one squad in front of each gate as the scene's text asks.
+  const fs::path dir = tmp_dir() / "demo";
+  fs::remove_all(dir);
+  const std::string log = (tmp_dir() / "demo.log").string();
+  const int rc = run_game("--db " + q(default_db()) + " --demo " + q(dir.string()), log);
+  INFO(slurp(log));
+  REQUIRE(rc == 0);
+  int pngs = 0;
+  for (const auto& e : fs::directory_iterator(dir)) pngs += e.path().extension() == ".png";
+  CHECK(pngs == 11);
+  for (const std::string scene : {"open_field", "canyon", "forest", "two_gates", "u_wall"}) {
+    INFO(scene);
+    const json r = read_report((dir / ("demo_" + scene + ".json")).string());
+    CHECK(r["positions_finite"].get<bool>());
+    REQUIRE(!r["gestures"].empty());
+    CHECK(r["gestures"].back()["status"] == "accepted");
+  }
+  CHECK(read_report((dir / "demo_canyon.json").string())["objective"]["won"].get<bool>());
+  const json gates = read_report((dir / "demo_two_gates.json").string());
+  const json& squads = gates["squads_end"];
+  REQUIRE(squads.size() == 2);
+  const double y0 = squads[0]["centroid"][1].get<double>(),
+               y1 = squads[1]["centroid"][1].get<double>();
+  CHECK(std::min(y0, y1) < -5.0);  // the gates are at y = -15 and 15 m, the crowd starts at 0
+  CHECK(std::max(y0, y1) > 5.0);
+  CHECK(std::abs(squads[0]["agents"].get<int>() - squads[1]["agents"].get<int>()) <=
+        gates["agents"].get<int>() / 5);
+}
