@@ -504,16 +504,18 @@ int run_demo(App& app) {
                  ec.message().c_str());
     return 1;
   }
-  // One replayed gesture per scene: a drag towards the goal (two gates gets a north-south split;
-  // the canyon a drag from the crowd to the far side's centre, run until the crowd is there).
+  // One replayed gesture per scene: a drag east on the open field, a north-south split on two
+  // gates, and on the canyon, forest and u_wall a drag from the crowd to the centre of the
+  // objective's zone, run until the crowd is there (the routed way through the pass, the
+  // trees, and out of the U round the wall's end).
   struct Step {
     std::string scene, kind;
   };
   const std::vector<Step> steps = {{"open_field", "drag_e"},
                                    {"canyon", "drag_goal"},
-                                   {"forest", "drag_e"},
+                                   {"forest", "drag_goal"},
                                    {"two_gates", "split"},
-                                   {"u_wall", "drag_e"}};
+                                   {"u_wall", "drag_goal"}};
   int written = 0;
   for (const Step& st : steps) {
     if (!content::find_scene(st.scene)) continue;

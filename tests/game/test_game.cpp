@@ -689,11 +689,14 @@ TEST_CASE("the threaded frame pipeline gives the same outcome as the serial one"
   CHECK(r[0]["objective"] == r[1]["objective"]);
 }
 
-TEST_CASE("the headless demo plays every scene, meets the canyon and splits two gates north-south",
-          "[game][demo]") {
+TEST_CASE("the headless demo plays every scene, meets the routed objectives, splits two gates",
+          "[game][demo][release]") {
   // The README's main command without a display runs this demo: one replayed gesture per scene
-  // and a screenshot while drawing and after. Each gesture must be understood, and the two
-  // gates' split must leave one squad in front of each gate as the scene's text asks.
+  // and a screenshot while drawing and after. Each gesture must be understood, the drags to
+  // the canyon's, forest's and u_wall's goals must get the crowd there, and the two gates'
+  // split must leave one squad in front of each gate as the scene's text asks. (Release only:
+  // minutes of game time rendered frame by frame; the sanitizer build runs the same replay,
+  // routing and objective code in the scene tests.)
   const fs::path dir = tmp_dir() / "demo";
   fs::remove_all(dir);
   const std::string log = (tmp_dir() / "demo.log").string();
@@ -710,7 +713,11 @@ TEST_CASE("the headless demo plays every scene, meets the canyon and splits two 
     REQUIRE(!r["gestures"].empty());
     CHECK(r["gestures"].back()["status"] == "accepted");
   }
-  CHECK(read_report((dir / "demo_canyon.json").string())["objective"]["won"].get<bool>());
+  for (const std::string scene : {"canyon", "forest", "u_wall"}) {
+    INFO(scene);
+    CHECK(
+        read_report((dir / ("demo_" + scene + ".json")).string())["objective"]["won"].get<bool>());
+  }
   const json gates = read_report((dir / "demo_two_gates.json").string());
   const json& squads = gates["squads_end"];
   REQUIRE(squads.size() == 2);
