@@ -19,10 +19,11 @@ import argparse
 import datetime
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
+
+from machine import machine
 
 
 def run(binary, agents):
@@ -42,17 +43,6 @@ def run(binary, agents):
         sys.exit(f"ab_sim: {binary}'s bench sim has no cpu_mean_ms (too old for this script)")
     return {"cpu_mean_ms": r["cpu_mean_ms"], "mean_ms": r["mean_ms"], "steps": r["steps"],
             "position_hash": r["position_hash"]}
-
-
-def cpu_name():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
 
 
 def main():
@@ -92,8 +82,7 @@ def main():
           f"position hashes {'identical: ' + hashes.pop() if same else 'DIFFER: ' + str(hashes)}")
     if o.out:
         rec = {"bench": "ab_sim", "agents": o.agents,
-               "machine": {"host": platform.node(), "cpu": cpu_name(),
-                           "cores": os.cpu_count()},
+               "machine": machine(),
                "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
                "a": {"label": o.a_label, "binary": o.a}, "b": {"label": o.b_label, "binary": o.b},
                "pairs": pairs, "median_ratio": med, "hashes_identical": same}

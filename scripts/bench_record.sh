@@ -37,27 +37,19 @@ dirty=false
 [ -n "$(git -C "$root" status --porcelain --untracked-files=no)" ] && dirty=true
 stamp=$(date -u +%Y%m%dT%H%M%SZ)
 path="$out_dir/${kind}_${commit}_${stamp}.json"
-/usr/bin/env python3 - "$tmp" "$path" "$commit" "$dirty" "$stamp" "$exe" "$@" <<'PY'
-import json, os, platform, sys
-src, path, commit, dirty, stamp, exe, *args = sys.argv[1:]
+/usr/bin/env python3 - "$root" "$tmp" "$path" "$commit" "$dirty" "$stamp" "$exe" "$@" <<'PY'
+import json, os, sys
+root, src, path, commit, dirty, stamp, exe, *args = sys.argv[1:]
+sys.path.insert(0, os.path.join(root, "bench"))
+from machine import machine
 with open(src) as f:
     try:
         result = json.load(f)
     except json.JSONDecodeError as e:
         sys.exit(f"bench_record.sh: crowdctl bench {' '.join(args)} --json printed no JSON "
                  f"(line {e.lineno}: {e.msg})")
-cpu = "unknown"
-try:
-    with open("/proc/cpuinfo") as f:
-        for line in f:
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-except OSError:
-    pass
 record = {
-    "machine": {"host": platform.node(), "cpu": cpu, "cores": os.cpu_count(),
-                "load_average": list(os.getloadavg())},
+    "machine": machine(),
     "commit": commit,
     "dirty": dirty == "true",
     "date": stamp,
