@@ -678,7 +678,7 @@ int run_scene_bench(const SceneBenchOpts& o) {
   const content::Objective& obj = s.objectives[0];
   sim::CrowdSimDef def;
   def.seed = o.seed;
-  if (o.route_speed > 0) def.route_speed = o.route_speed;
+  def.route_speed = o.route_speed;
   auto nav = std::make_shared<sim::NavMesh>();
   sim::NavMeshDef nd;
   nd.agent_radius = def.radius;

@@ -3,6 +3,8 @@
 #pragma once
 #include <string>
 
+#include "sim/crowd.h"
+
 namespace crowdctl {
 
 struct SceneBenchOpts {
@@ -21,8 +23,8 @@ struct SceneBenchOpts {
   bool quiet = false;
   unsigned seed = 1;
   int threads = 1;  ///< CrowdSimDef::threads of the crowdsim run [0, 64]; 0 = one per core
-  /// CrowdSimDef::route_speed of the crowdsim run (0, 1]; <= 0 = the simulator's default
-  double route_speed = 0;
+  /// CrowdSimDef::route_speed of the crowdsim run [0.05, 1] (default: the simulator's)
+  double route_speed = sim::CrowdSimDef().route_speed;
 };
 
 /// Runs the scene benchmark; returns the process exit code (0 ok, 1 bad input or failure).

@@ -370,7 +370,8 @@ void register_bench_sim(CLI::App& bench) {
                   "(CrowdSimDef::seed; default 1)");
   cmd->add_option("--route-speed", o->scene.route_speed,
                   "scene mode: CrowdSimDef::route_speed, the fraction of max_speed a routed "
-                  "group's frame travels at most, also the command's pace (default 0.75)")
+                  "group's frame travels at most, also the command's pace")
+      ->capture_default_str()
       ->check(cli::Real(0.05, 1.0));
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr");
   cmd->callback([o, cmd]() {
