@@ -72,14 +72,11 @@ nlohmann::json to_json(const EngineRun& r) {
 }
 
 std::string DetourRun::init(unsigned char* tile, int size, int max_agents, const Agent& agent) {
-  radius_ = agent.radius;
-  max_speed_ = agent.max_speed;
-  max_accel_ = agent.max_accel;
-  query_range_ = agent.query_range;
+  agent_ = agent;
   nav_ = dtAllocNavMesh();
   if (dtStatusFailed(nav_->init(tile, size, DT_TILE_FREE_DATA))) return "dtNavMesh::init failed";
   crowd_ = dtAllocCrowd();
-  crowd_->init(max_agents, static_cast<float>(radius_), nav_);
+  crowd_->init(max_agents, static_cast<float>(agent_.radius), nav_);
   // The Recast demo's settings for type 3.
   dtObstacleAvoidanceParams oap = *crowd_->getObstacleAvoidanceParams(0);
   oap.velBias = 0.5f;
@@ -97,11 +94,11 @@ DetourRun::~DetourRun() {
 
 int DetourRun::add(sim::Vec2 start, sim::Vec2 target) {
   dtCrowdAgentParams ap{};
-  ap.radius = static_cast<float>(radius_);
+  ap.radius = static_cast<float>(agent_.radius);
   ap.height = 2.0f;
-  ap.maxAcceleration = static_cast<float>(max_accel_);
-  ap.maxSpeed = static_cast<float>(max_speed_);
-  ap.collisionQueryRange = static_cast<float>(query_range_);
+  ap.maxAcceleration = static_cast<float>(agent_.max_accel);
+  ap.maxSpeed = static_cast<float>(agent_.max_speed);
+  ap.collisionQueryRange = static_cast<float>(agent_.query_range);
   ap.pathOptimizationRange = 30.0f;
   ap.separationWeight = 2.0f;
   ap.updateFlags = DT_CROWD_ANTICIPATE_TURNS | DT_CROWD_OBSTACLE_AVOIDANCE | DT_CROWD_SEPARATION |

@@ -89,7 +89,7 @@ class DetourRun {
  private:
   dtNavMesh* nav_ = nullptr;
   dtCrowd* crowd_ = nullptr;
-  double radius_ = 1.5, max_speed_ = 2, max_accel_ = 1e6, query_range_ = 15;
+  Agent agent_;
 };
 
 }  // namespace crowdctl
