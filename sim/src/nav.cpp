@@ -152,6 +152,8 @@ struct NavMesh::Impl {
   std::vector<unsigned char> tile_copy;
   std::vector<int> island;  // island index per polygon (index within the single tile)
   Vec2 wmin, wmax;
+  std::vector<NavPost> posts;
+  std::unique_ptr<NavMesh> walls;  // the mesh without the posts (null when there are none)
 
   ~Impl() { clear(); }
   void clear() {
@@ -162,6 +164,8 @@ struct NavMesh::Impl {
     nav = nullptr;
     tile_copy.clear();
     island.clear();
+    posts.clear();
+    walls.reset();
     report = NavBuildReport();
   }
   static void to3(Vec2 p, float* o) {
@@ -329,6 +333,8 @@ Status NavMesh::build(const std::vector<Obstacle>& obstacles, Vec2 world_min, Ve
     return fail("max_cells must be in [1e4, 5e7]");
   if (def.max_path_polys < 16 || def.max_path_polys > 65535)
     return fail("max_path_polys must be in [16, 65535]");
+  if (!(def.post_size >= 0 && def.post_size <= 50))
+    return fail("post_size must be in [0, 50] m, got " + fmt(def.post_size));
   std::vector<std::pair<int, int>> overlaps;
   if (Status st = check_obstacles(obstacles, &overlaps); !st) return fail(st.message());
   s.def = def;
@@ -429,6 +435,34 @@ Status NavMesh::build(const std::vector<Obstacle>& obstacles, Vec2 world_min, Ve
   }
   s.filter.setIncludeFlags(kWalkFlag);
   s.filter.setExcludeFlags(0);
+
+  // Posts, and the mesh of the walls alone for the room between walls.
+  std::vector<Obstacle> walls;
+  for (const Obstacle& o : obstacles) {
+    bool finite = true;
+    const std::vector<Vec2> v = clean_vertices(o, &finite);
+    NavPost post;
+    for (const Vec2& q : v) post.centre += q;
+    if (!v.empty()) post.centre = post.centre / static_cast<double>(v.size());
+    for (const Vec2& q : v) post.radius = std::max(post.radius, length(q - post.centre));
+    if (v.size() >= 3 && 2 * post.radius <= def.post_size) {
+      s.posts.push_back(post);
+    } else {
+      walls.push_back(o);
+    }
+  }
+  if (!s.posts.empty()) {
+    NavMeshDef wdef = def;
+    wdef.post_size = 0;
+    wdef.cell_size = cs;
+    s.walls = std::make_unique<NavMesh>();
+    if (Status st = s.walls->build(walls, world_min, world_max, wdef); !st) {
+      rep.warnings.push_back("the mesh without the posts failed (" + st.message() +
+                             "); formations squeeze between posts instead of spreading round");
+      s.walls.reset();
+      s.posts.clear();
+    }
+  }
 
   // Islands: connected components over polygon links; areas from the polygons.
   const dtMeshTile* tile = static_cast<const dtNavMesh*>(s.nav)->getTile(0);
@@ -656,6 +690,15 @@ std::vector<CorridorSample> NavMesh::corridor(const std::vector<Vec2>& line, dou
     if (last && (out.empty() || out.back().s < s0 - 1e-9)) out.push_back(sample(s0, b, t));
   }
   return out;
+}
+
+std::vector<CorridorSample> NavMesh::wall_corridor(const std::vector<Vec2>& line, double step,
+                                                   double cap) const {
+  return impl_->walls ? impl_->walls->corridor(line, step, cap) : corridor(line, step, cap);
+}
+
+const std::vector<NavPost>& NavMesh::posts() const {
+  return impl_->posts;
 }
 
 std::vector<std::vector<Vec2>> NavMesh::polygons() const {

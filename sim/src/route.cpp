@@ -53,6 +53,48 @@ std::vector<double> min_then_mean(const std::vector<double>& v, int half_min, in
   return out;
 }
 
+// Lanes round posts. The room between walls comes from the mesh without the posts (the
+// formation's squeeze and shift are computed from it as in a scene without posts); each post
+// near a sample (its circle, widened by the agent radius, up to kPostAhead m ahead of the
+// sample's cross line or kPostBehind * ds behind it) blocks the band it covers across the
+// route, widened by the agent radius twice (centres, then the targets' margin): the formation
+// parts 2 m before a post and closes up just after it. At a sample with posts the formation's
+// window is the span about its axis, within the walls, whose free length is the formation's width
+// there: it widens by what the posts take, so the crowd's density stays as it was, and splits into
+// the lanes between the posts. Only where the walls leave less room is it squeezed.
+constexpr double kPostAhead = 2.0;   // m: a post's band starts this far before its circle
+constexpr double kPostBehind = 1.0;  // x ds: ... and ends this far after it (a sample
+                                     // apart: a target between two samples never meets it)
+
+// The bands (lateral, left +, sorted) that the posts near sample k block within [wlo, whi].
+void post_bands(const std::vector<NavPost>& posts, const GroupRoute& r, int k, double radius,
+                double wlo, double whi, std::vector<std::pair<double, double>>* bands) {
+  bands->clear();
+  const Vec2 t = r.t[k], nrm{-t.y, t.x};
+  for (const NavPost& p : posts) {
+    const Vec2 d = p.centre - r.p[k];
+    const double a = dot(d, t);  // how far the post is ahead of the sample, m
+    if (a >= p.radius + radius + kPostAhead || -a >= p.radius + radius + kPostBehind * r.ds)
+      continue;
+    const double c = dot(d, nrm), half = p.radius + 2 * radius;
+    if (c + half > wlo && c - half < whi) bands->push_back({c - half, c + half});
+  }
+  std::sort(bands->begin(), bands->end());
+}
+
+// [wlo, whi] minus the bands.
+void free_intervals(const std::vector<std::pair<double, double>>& bands, double wlo, double whi,
+                    std::vector<std::pair<double, double>>* out) {
+  out->clear();
+  double at = wlo;
+  for (const auto& [b0, b1] : bands) {
+    if (b0 > at) out->push_back({at, std::min(b0, whi)});
+    at = std::max(at, b1);
+    if (at >= whi) break;
+  }
+  if (at < whi) out->push_back({at, whi});
+}
+
 }  // namespace
 
 std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const RouteInput& in,
@@ -74,6 +116,7 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
   auto r = std::make_shared<GroupRoute>();
   r->length = len;
   r->end = route.points.back();
+  const bool with_posts = !nav.posts().empty();
   const int n = static_cast<int>(std::ceil(len / kSampleStep)) + 1;
   r->ds = len / (n - 1);
   std::vector<double> cum(route.points.size(), 0.0);
@@ -100,7 +143,10 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
   r->half_width = across;
 
   // Free room across the route, then the squeeze (and shift) that fits the formation in it.
-  const std::vector<CorridorSample> cs = nav.corridor(route.points, r->ds, 2 * across + 1);
+  // With posts: the room between the walls (the posts come in as lanes below).
+  const std::vector<CorridorSample> cs =
+      with_posts ? nav.wall_corridor(route.points, r->ds, 2 * across + 1)
+                 : nav.corridor(route.points, r->ds, 2 * across + 1);
   std::vector<double> left(n, 0.0), right(n, 0.0);
   std::vector<char> have(n, 0);
   for (const CorridorSample& c : cs) {
@@ -127,6 +173,36 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
     const double lo = -right[k] + margin + c * across, hi = left[k] - margin - c * across;
     sh[k] = lo <= hi ? std::clamp(0.0, lo, hi) : 0.5 * (lo + hi);
   }
+  // Posts near the route: the samples they touch, and the narrowest free width for bodies
+  // summed over the lanes between them.
+  std::vector<NavPost> posts;
+  std::vector<char> post_at(n, 0);
+  std::vector<std::pair<double, double>> bands, lanes;
+  if (with_posts) {
+    Vec2 lo = route.points.front(), hi = lo;
+    for (const Vec2& q : route.points) {
+      lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)};
+      hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
+    }
+    for (const NavPost& p : nav.posts()) {
+      const double m = 2 * across + 1 + p.radius + 2 * in.agent_radius + r->ds;
+      if (p.centre.x >= lo.x - m && p.centre.x <= hi.x + m && p.centre.y >= lo.y - m &&
+          p.centre.y <= hi.y + m)
+        posts.push_back(p);
+    }
+    narrowest = 1e300;
+    for (int k = 0; k < n; ++k) {
+      const double room = left[k] + right[k];
+      const double margin = std::min(in.agent_radius, 0.25 * room);
+      post_bands(posts, *r, k, in.agent_radius, -right[k] + margin, left[k] - margin, &bands);
+      post_at[k] = !bands.empty();
+      squeezed = squeezed || post_at[k];
+      free_intervals(bands, -right[k] + margin, left[k] - margin, &lanes);
+      double bodies = 0;
+      for (const auto& [a, b] : lanes) bodies += b - a + 2 * margin;
+      narrowest = std::min(narrowest, bodies);
+    }
+  }
   r->min_width = narrowest;
   *route_out = route;
   const bool straight = route.points.size() == 2;
@@ -143,6 +219,58 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
       m[k] = sum / cnt;
     }
     r->shift = std::move(m);
+  }
+  if (with_posts) {
+    r->lanes = true;
+    r->lane_first.assign(1, 0);
+    r->lane_free.assign(n, 0.0);
+    for (int k = 0; k < n; ++k) {
+      const double c = r->squeeze[k], mid = r->shift[k];
+      if (!post_at[k]) {  // the formation as without posts
+        r->lane_lo.push_back(mid - c * across);
+        r->lane_hi.push_back(mid + c * across);
+        r->lane_free[k] = 2 * c * across;
+        r->lane_first.push_back(static_cast<int>(r->lane_lo.size()));
+        continue;
+      }
+      const double room = left[k] + right[k];
+      const double margin = std::min(in.agent_radius, 0.25 * room);
+      const double wlo = -right[k] + margin, whi = left[k] - margin;
+      post_bands(posts, *r, k, in.agent_radius, wlo, whi, &bands);
+      free_intervals(bands, wlo, whi, &lanes);
+      // The window [mid - w, mid + w] whose free length is the formation's width 2 c across.
+      auto free_in = [&](double w) {
+        double f = 0;
+        for (const auto& [a, b] : lanes)
+          f += std::max(0.0, std::min(b, mid + w) - std::max(a, mid - w));
+        return f;
+      };
+      const double want = 2 * c * across;
+      double w = std::max(std::fabs(wlo - mid), std::fabs(whi - mid));
+      if (free_in(w) > want) {
+        double a = 0, b = w;
+        for (int it = 0; it < 40; ++it) {
+          const double m = 0.5 * (a + b);
+          (free_in(m) >= want ? b : a) = m;
+        }
+        w = b;
+      }
+      double f = 0;
+      for (const auto& [a, b] : lanes) {
+        const double x0 = std::max(a, mid - w), x1 = std::min(b, mid + w);
+        if (x1 <= x0) continue;
+        r->lane_lo.push_back(x0);
+        r->lane_hi.push_back(x1);
+        f += x1 - x0;
+      }
+      if (static_cast<int>(r->lane_lo.size()) == r->lane_first.back()) {  // posts everywhere
+        r->lane_lo.push_back(mid);
+        r->lane_hi.push_back(mid);
+      }
+      r->lane_first.push_back(static_cast<int>(r->lane_lo.size()));
+      r->lane_free[k] = f;
+      r->squeeze[k] = std::clamp(f / (2 * across), kMinSqueeze, 1.0);
+    }
   }
   // Stretch of a formation centred at s: the inverse of the tightest squeeze its body meets.
   const int ha = std::max(1, static_cast<int>(std::lround(along / r->ds)));

@@ -31,6 +31,13 @@ struct GroupRoute {
   double half_width = 0;         // formation half-width across t0, m
   double end_blend = 0;          // m before the end over which the end formation takes over
   double min_width = 0;          // narrowest corridor for bodies along the route, m
+  // Lanes (a scene with posts): per sample k the free intervals across the route of the
+  // formation's window, lane_lo/hi[lane_first[k] .. lane_first[k + 1]) (lateral, left +, m),
+  // free length lane_free[k]. An agent at `across` sits at free length
+  // (across + half_width) / (2 half_width) * lane_free[k] from the window's right end.
+  bool lanes = false;
+  std::vector<int> lane_first;
+  std::vector<double> lane_lo, lane_hi, lane_free;
 };
 
 struct RouteInput {
@@ -65,6 +72,19 @@ inline double route_sample(const GroupRoute& r, const std::vector<double>& v, do
   const double u = x - k;
   return v[k] * (1 - u) + v[k + 1] * u;
 }
+/// Lateral place (left +) of the formation's `across` at sample k of a route with lanes.
+inline double lane_place(const GroupRoute& r, int k, double across) {
+  const int b = r.lane_first[k], e = r.lane_first[k + 1];
+  const double hw = std::max(r.half_width, 1e-9);
+  double l = (across + hw) / (2 * hw) * r.lane_free[k];
+  if (l <= 0 || b == e) return (b == e ? 0.0 : r.lane_lo[b]) + l;
+  for (int j = b; j < e; ++j) {
+    const double len = r.lane_hi[j] - r.lane_lo[j];
+    if (l <= len || j + 1 == e) return r.lane_lo[j] + l;
+    l -= len;
+  }
+  return 0;
+}
 /// Target of an agent whose formation offset (after the motion's affine map) is `f`, with the
 /// group at pose `q` (from route_pose). Inline: the crowd step places every routed agent's
 /// target with it.
@@ -89,7 +109,16 @@ inline Vec2 route_place(const GroupRoute& r, const RoutePose& q, Vec2 f) {
     t = l > 1e-12 ? t / l : r.t[k];
   }
   const Vec2 nrm{-t.y, t.x};
-  Vec2 at = p + nrm * (route_sample(r, r.shift, x) + across * route_sample(r, r.squeeze, x));
+  double lat;
+  if (r.lanes) {
+    const double xc = std::clamp(x, 0.0, static_cast<double>(n - 1));
+    const int k = std::min(static_cast<int>(xc), n - 2);
+    const double u = xc - k;
+    lat = lane_place(r, k, across) * (1 - u) + lane_place(r, k + 1, across) * u;
+  } else {
+    lat = route_sample(r, r.shift, x) + across * route_sample(r, r.squeeze, x);
+  }
+  Vec2 at = p + nrm * lat;
   const double beta = q.end_weight;
   if (beta > 0) at = at * (1 - beta) + (r.end + f) * beta;
   return at;

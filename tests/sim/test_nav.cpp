@@ -188,3 +188,36 @@ TEST_CASE("nav: a concave obstacle (a U) is blocked inside, open in its mouth") 
   CHECK(r.reachable);
   CHECK(r.length > 9 + 2 * 3);
 }
+
+TEST_CASE("nav: small obstacles are posts: the wall corridor looks past them, corridor stops") {
+  // A post of radius 1 on the route, a long wall to its north.
+  std::vector<Obstacle> obs = {rect(-10, 6, 10, 8)};
+  Obstacle post;
+  for (int k = 0; k < 8; ++k)
+    post.vertices.push_back({std::cos(k * 0.785398) + 2, std::sin(k * 0.785398) + 2});
+  obs.push_back(post);
+  NavMesh nav;
+  REQUIRE(nav.build(obs, {-20, -10}, {20, 10}));
+  REQUIRE(nav.posts().size() == 1);
+  CHECK(nav.posts()[0].centre.x == Approx(2));
+  CHECK(nav.posts()[0].centre.y == Approx(2));
+  CHECK(nav.posts()[0].radius == Approx(1));
+  // Across x = 2, from y = 0 northward: the post at y = 1 .. 3 (centres stop 0.3 m before
+  // it), the wall at y = 6.
+  const auto full = nav.corridor({{2, 0}, {2.5, 0}}, 0.5, 30);
+  const auto walls = nav.wall_corridor({{2, 0}, {2.5, 0}}, 0.5, 30);
+  REQUIRE(full.size() == walls.size());
+  CHECK(full[0].left == Approx(0.7).margin(0.2));
+  CHECK(walls[0].left == Approx(5.7).margin(0.2));
+  CHECK(walls[0].right == Approx(full[0].right).margin(1e-6));  // nothing south but the edge
+
+  sim::NavMeshDef no_posts;
+  no_posts.post_size = 0;
+  REQUIRE(nav.build(obs, {-20, -10}, {20, 10}, no_posts));
+  CHECK(nav.posts().empty());
+  CHECK(nav.wall_corridor({{2, 0}, {2.5, 0}}, 0.5, 30)[0].left == Approx(0.7).margin(0.2));
+  no_posts.post_size = -1;
+  const sim::Status bad = nav.build(obs, {-20, -10}, {20, 10}, no_posts);
+  CHECK_FALSE(bad);
+  CHECK(bad.message().find("post_size") != std::string::npos);
+}

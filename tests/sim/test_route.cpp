@@ -294,3 +294,95 @@ TEST_CASE(
   for (size_t i = 0; i < a.size(); ++i) differ += std::memcmp(&a[i], &b[i], sizeof(Vec2)) != 0;
   CHECK(differ == 0);
 }
+
+namespace {
+// A grove: four columns of posts (8-gons of radius 0.6 to 0.9), 6 m apart along x and 5 m
+// across, every other column shifted by 2.5 m; open ground on both sides of it.
+std::vector<Obstacle> grove() {
+  std::vector<Obstacle> obs;
+  for (int cx = 0; cx < 4; ++cx)
+    for (int cy = -3; cy <= 3; ++cy) {
+      const Vec2 c{-6.0 + 6 * cx, 5.0 * cy + (cx % 2) * 2.5};
+      const double r = 0.6 + 0.1 * ((cx + cy + 3) % 4);
+      Obstacle o;
+      for (int k = 0; k < 8; ++k)
+        o.vertices.push_back(c + Vec2(std::cos(k * 0.785398), std::sin(k * 0.785398)) * r);
+      obs.push_back(o);
+    }
+  return obs;
+}
+}  // namespace
+
+TEST_CASE(
+    "route: a block spreads round posts in lanes: no agent in a post, order kept, "
+    "sooner than filing between them") {
+  const std::vector<Obstacle> obs = grove();
+  struct Run {
+    double min_width = 0, t80 = 1e9;
+    int target_in_post = 0, body_in_post = 0, past = 0;
+    double rho = 0;
+  };
+  auto run = [&](double post_size) {
+    sim::NavMeshDef nd;
+    nd.post_size = post_size;
+    auto nav = std::make_shared<NavMesh>();
+    REQUIRE(nav->build(obs, {-30, -20}, {30, 20}, nd));
+    CHECK(nav->posts().size() == (post_size > 0 ? obs.size() : 0u));
+    CrowdSim sim;
+    sim.set_obstacles(obs);
+    sim.set_navmesh(nav);
+    add_block(sim, 10, 0.8, {-18, 0});
+    const std::vector<Vec2> start = sim.positions();
+    REQUIRE(sim.command(all_agents(sim), move_to(sim, {20, 0}, 10), CommandParams()));
+    REQUIRE(sim.last_routes().size() == 1);
+    Run out;
+    out.min_width = sim.last_routes()[0].min_width;
+    for (int k = 0; k < 60 * 60; ++k) {
+      sim.step(1.0 / 60);
+      for (int i = 0; i < sim.num_agents(); ++i)
+        for (const Obstacle& o : obs) {
+          out.target_in_post += sim::point_in_obstacle(o, sim.targets()[i]);
+          out.body_in_post += sim::point_in_obstacle(o, sim.positions()[i]);
+        }
+      int past = 0;
+      for (const Vec2& p : sim.positions()) past += p.x > 14;
+      if (past >= 80 && out.t80 > 1e8) out.t80 = (k + 1) / 60.0;
+    }
+    for (const Vec2& p : sim.positions()) out.past += p.x > 14;
+    // Spearman rank correlation of y before and after (the block keeps its order).
+    auto ranks = [](const std::vector<double>& v) {
+      std::vector<int> idx(v.size());
+      std::iota(idx.begin(), idx.end(), 0);
+      std::sort(idx.begin(), idx.end(), [&](int a, int b) { return v[a] < v[b]; });
+      std::vector<double> r(v.size());
+      for (size_t k = 0; k < idx.size(); ++k) r[idx[k]] = static_cast<double>(k);
+      return r;
+    };
+    std::vector<double> y0, y1;
+    for (int i = 0; i < sim.num_agents(); ++i) {
+      y0.push_back(start[i].y + 1e-6 * start[i].x);
+      y1.push_back(sim.positions()[i].y);
+    }
+    const std::vector<double> r0 = ranks(y0), r1 = ranks(y1);
+    double d2 = 0;
+    for (size_t k = 0; k < r0.size(); ++k) d2 += (r0[k] - r1[k]) * (r0[k] - r1[k]);
+    const double n = static_cast<double>(r0.size());
+    out.rho = 1 - 6 * d2 / (n * (n * n - 1));
+    return out;
+  };
+  const Run lanes = run(3.0), walls = run(0.0);
+  INFO("lanes: min width " << lanes.min_width << " m, 80 % past at " << lanes.t80
+                           << " s, targets in posts " << lanes.target_in_post
+                           << " (agent-steps), bodies in posts " << lanes.body_in_post
+                           << ", rank corr " << lanes.rho);
+  INFO("posts as walls: min width " << walls.min_width << " m, 80 % past at " << walls.t80 << " s");
+  // Where the lanes regroup (a post's band appears or the free length changes) a target can
+  // cross a post between two samples; the body goes round it.
+  CHECK(lanes.body_in_post == 0);
+  CHECK(lanes.target_in_post < 0.01 * 100 * 3600);
+  CHECK(lanes.past >= 98);
+  CHECK(lanes.rho > 0.8);
+  // The lanes together are wider than the gap between two posts the column files through.
+  CHECK(lanes.min_width > 2 * walls.min_width);
+  CHECK(lanes.t80 < walls.t80 - 2);
+}

@@ -25,6 +25,16 @@ struct NavMeshDef {
                               ///< (coarsened so that the grid has at most max_cells cells)
   int max_cells = 4000000;    ///< largest rasterisation grid, cells [1e4, 5e7]
   int max_path_polys = 2048;  ///< longest polygon corridor a route may use [16, 65535]
+  /// Obstacles whose bounding circle (about their vertices' mean) is at most this wide are
+  /// posts (trees, pillars) that a crowd flows round: a routed formation spreads round them
+  /// in lanes instead of filing into a column between them. m [0, 50]; 0 = no posts.
+  double post_size = 3.0;
+};
+
+/// A post's bounding circle (see NavMeshDef::post_size).
+struct NavPost {
+  Vec2 centre;        ///< mean of the obstacle's vertices
+  double radius = 0;  ///< farthest vertex from the centre, m
 };
 
 /// What a build found (besides errors).
@@ -97,6 +107,12 @@ class NavMesh {
   /// rays to both sides, each capped at `cap` m. step [> 0], cap [> 0].
   std::vector<CorridorSample> corridor(const std::vector<Vec2>& polyline, double step,
                                        double cap) const;
+  /// corridor() on the mesh without the posts: the free room between walls alone. The same
+  /// as corridor() when the scene has no posts.
+  std::vector<CorridorSample> wall_corridor(const std::vector<Vec2>& polyline, double step,
+                                            double cap) const;
+  /// The posts of the last build (obstacles no wider than def().post_size), in obstacle order.
+  const std::vector<NavPost>& posts() const;
 
   /// The mesh's polygons as world polylines (for drawing).
   std::vector<std::vector<Vec2>> polygons() const;
