@@ -8,6 +8,7 @@ namespace {
 constexpr std::int64_t kMouseDev = -1;  // emulated fingers' device id
 constexpr std::int64_t kLeft = 1, kRightA = 2, kRightB = 3, kPinBase = 100;
 constexpr double kMirrorHalfGap = 24;  // px: half distance between the mirrored fingers
+constexpr double kAxisPx = 6;          // px: a right drag's first move that lays its pair
 
 bool over_ui(float x, float y, bool ui_wants_mouse, const std::vector<PixelRect>& rects) {
   if (ui_wants_mouse) return true;
@@ -64,8 +65,15 @@ void InputMapper::release_all(double t, std::vector<control::TouchEvent>* out) {
     const auto [x, y] = position_of(k);
     emit(control::TouchType::Up, k, t, x, y, out);
   }
-  left_ = right_ = middle_ = false;
+  left_ = right_ = middle_ = right_pending_ = false;
   pins_ = 0;
+}
+
+void InputMapper::lay_pair(double t, std::vector<control::TouchEvent>* out) {
+  const double ax = axis_x_ * kMirrorHalfGap, ay = axis_y_ * kMirrorHalfGap;
+  emit(control::TouchType::Down, {kMouseDev, kRightA}, t, press_x_ + ax, press_y_ + ay, out);
+  emit(control::TouchType::Down, {kMouseDev, kRightB}, t, press_x_ - ax, press_y_ - ay, out);
+  right_pending_ = false;
 }
 
 bool InputMapper::handle(const SDL_Event& e, double t, bool ui_wants_mouse,
@@ -116,8 +124,11 @@ bool InputMapper::handle(const SDL_Event& e, double t, bool ui_wants_mouse,
         right_ctrl_ = (mod & KMOD_CTRL) != 0;
         press_x_ = x;
         press_y_ = y;
-        emit(TouchType::Down, {kMouseDev, kRightA}, t, x + kMirrorHalfGap, y, out);
-        emit(TouchType::Down, {kMouseDev, kRightB}, t, x - kMirrorHalfGap, y, out);
+        axis_x_ = 1;
+        axis_y_ = 0;
+        right_pending_ = true;
+        // Side by side across the screen at once; a plain right drag waits for its direction.
+        if (right_ctrl_ || (mod & KMOD_SHIFT)) lay_pair(t, out);
         return true;
       }
       return false;
@@ -130,15 +141,24 @@ bool InputMapper::handle(const SDL_Event& e, double t, bool ui_wants_mouse,
       last_my_ = y;
       if (left_) emit(TouchType::Move, {kMouseDev, kLeft}, t, x, y, out);
       if (right_) {
-        double dx = x - press_x_, dy = y - press_y_;
-        emit(TouchType::Move, {kMouseDev, kRightA}, t, press_x_ + kMirrorHalfGap + dx,
-             press_y_ + dy, out);
-        if (right_ctrl_)
-          emit(TouchType::Move, {kMouseDev, kRightB}, t, press_x_ - kMirrorHalfGap + dx,
-               press_y_ + dy, out);
-        else
-          emit(TouchType::Move, {kMouseDev, kRightB}, t, press_x_ - kMirrorHalfGap - dx,
-               press_y_ - dy, out);
+        const double dx = x - press_x_, dy = y - press_y_;
+        const double d = std::hypot(dx, dy);
+        if (right_pending_ && d >= kAxisPx) {
+          axis_x_ = dx / d;
+          axis_y_ = dy / d;
+          lay_pair(t, out);
+        }
+        if (!right_pending_) {
+          const double ax = axis_x_ * kMirrorHalfGap, ay = axis_y_ * kMirrorHalfGap;
+          emit(TouchType::Move, {kMouseDev, kRightA}, t, press_x_ + ax + dx, press_y_ + ay + dy,
+               out);
+          if (right_ctrl_)
+            emit(TouchType::Move, {kMouseDev, kRightB}, t, press_x_ - ax + dx, press_y_ - ay + dy,
+                 out);
+          else
+            emit(TouchType::Move, {kMouseDev, kRightB}, t, press_x_ - ax - dx, press_y_ - ay - dy,
+                 out);
+        }
       }
       return left_ || right_ || middle_;
     }
@@ -152,6 +172,7 @@ bool InputMapper::handle(const SDL_Event& e, double t, bool ui_wants_mouse,
       }
       if ((e.button.button == SDL_BUTTON_LEFT && left_) ||
           (e.button.button == SDL_BUTTON_RIGHT && right_)) {
+        if (right_ && right_pending_) lay_pair(t, out);  // a click: the pair taps across
         left_ = right_ = false;
         release_mouse_fingers(t, out);  // the drag ends: its fingers and the pins lift
         return true;

@@ -5,8 +5,11 @@
 // recordings arrive as pushed SDL finger events with touchId == kReplayTouchId.
 // Mouse emulation (documented on screen by the help panel):
 //   left drag            one finger
-//   right drag           two fingers mirrored about the press point (drag along the pair to
-//                        spread/pinch, across it to rotate): split, expand, contract, rotate
+//   right drag           two fingers mirrored about the press point, the pair laid along the
+//                        drag's first 6 px (so any drag pulls them apart: split or spread in
+//                        its direction; curving the drag rotates the pair)
+//   Shift + right drag   the same pair laid across the screen at the press (drag along x to
+//                        spread/pinch, along y to rotate)
 //   Ctrl + right drag    two fingers side by side moving together
 //   Shift + left click   pins an extra finger there (held until the next drag ends; Esc drops)
 //   middle drag / WASD / arrows: pan; wheel: zoom (never touches)
@@ -55,6 +58,8 @@ class InputMapper {
   void emit(control::TouchType type, Key key, double t, double x, double y,
             std::vector<control::TouchEvent>* out);
   void release_mouse_fingers(double t, std::vector<control::TouchEvent>* out);
+  // Puts the right drag's two fingers down about the press point along the axis.
+  void lay_pair(double t, std::vector<control::TouchEvent>* out);
   /// Last position of a finger that is down (window pixels); the mouse's if unknown.
   std::pair<double, double> position_of(Key key) const;
 
@@ -62,6 +67,10 @@ class InputMapper {
   std::map<Key, std::pair<double, double>> last_pos_;  // where each finger is now, pixels
   std::int64_t next_id_ = 1;
   bool left_ = false, right_ = false, right_ctrl_ = false, middle_ = false;
+  // A right drag's pair goes down once the drag has a direction (right_pending_ until then),
+  // laid along (axis_x_, axis_y_).
+  bool right_pending_ = false;
+  double axis_x_ = 1, axis_y_ = 0;
   double press_x_ = 0, press_y_ = 0, last_mx_ = 0, last_my_ = 0;
   int pins_ = 0;
 };

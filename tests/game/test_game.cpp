@@ -500,6 +500,46 @@ TEST_CASE("mouse emulation: left drag is one finger, right drag two mirrored fin
   }
 }
 
+TEST_CASE("mouse emulation: a right drag down splits the crowd north and south", "[game]") {
+  // Two gates: the crowd at (-25, 0); the mouse goes down from its centre by 8 m.
+  control::Recording m;
+  m.meta.source = "test";
+  m.meta.world_per_px = 0.05;
+  m.meta.world_origin = {-57, 18};  // world (-25, 0) at pixel (640, 360)
+  m.meta.crowd.centroid = {-25, 0};
+  m.meta.crowd.spread = 2;
+  for (int i = 0; i <= 60; ++i) {
+    control::TouchEvent e;
+    e.type = i == 0 ? control::TouchType::Down : control::TouchType::Move;
+    const double u = i / 60.0;
+    e.t = 1.0 * u;
+    e.x = 640;
+    e.y = 360 + 160 * u * u * (3 - 2 * u);
+    m.events.push_back(e);
+  }
+  m.events.push_back(m.events.back());
+  m.events.back().type = control::TouchType::Up;
+  const std::string rec = (tmp_dir() / "mouse_split_ns.touch.jsonl").string();
+  REQUIRE(control::save_recording(rec, m));
+  const std::string report = (tmp_dir() / "mouse_split_ns.json").string();
+  REQUIRE(run_game("--headless --frames 700 --scene two_gates --db " + q(default_db()) +
+                       " --replay " + q(rec) + " --replay-mouse right --report " + q(report),
+                   (tmp_dir() / "mouse_split_ns.log").string()) == 0);
+  const json r = read_report(report);
+  REQUIRE(r["gestures"].size() == 1);
+  INFO(r["gestures"][0].dump(2));
+  CHECK(r["gestures"][0]["fingers"] == 2);
+  CHECK(r["gestures"][0]["status"] == "accepted");
+  CHECK(r["gestures"][0]["label"] == "split2_y");
+  REQUIRE(r["squads_end"].size() == 2);
+  const json& a = r["squads_end"][0]["centroid"];
+  const json& b = r["squads_end"][1]["centroid"];
+  const double dx = a[0].get<double>() - b[0].get<double>();
+  const double dy = a[1].get<double>() - b[1].get<double>();
+  CHECK(std::fabs(dy) > 6);
+  CHECK(std::fabs(dy) > 2 * std::fabs(dx));
+}
+
 TEST_CASE("designer mode: a scene's crowd performs a clip and the gesture is saved for it",
           "[game]") {
   std::string db = (tmp_dir() / "scene_crowd.db").string();
