@@ -7,11 +7,13 @@
 namespace sim::detail {
 namespace {
 
-constexpr double kSampleStep = 1.5;   // m between corridor samples (a pass is longer)
-constexpr double kSmooth = 2.0;       // m: window of the squeeze / shift smoothing
-constexpr double kTangentHalf = 1.5;  // m: half-window of the smoothed tangent
-constexpr double kMinSqueeze = 0.02;  // a formation is never squeezed below this factor
-constexpr double kMaxStretch = 8.0;   // ... nor stretched beyond this
+constexpr double kSampleStep = 1.5;    // m between corridor samples (a pass is longer)
+constexpr double kSmooth = 2.0;        // m: window of the squeeze / shift smoothing
+constexpr double kTangentHalf = 1.5;   // m: half-window of the smoothed tangent
+constexpr double kMinSqueeze = 0.02;   // a formation is never squeezed below this factor
+constexpr double kMaxStretch = 8.0;    // ... nor stretched beyond this
+constexpr double kSqueezeAhead = 4.5;  // m: a squeeze reaches this far back up the route
+constexpr double kStretchSlope = 0.8;  // largest change of the stretch per along half-extent
 
 double smoothstep(double x) {
   x = std::clamp(x, 0.0, 1.0);
@@ -33,13 +35,16 @@ Vec2 point_at(const std::vector<Vec2>& pts, const std::vector<double>& cum, doub
   return len > 0 ? pts[a] + (pts[k] - pts[a]) * ((s - cum[a]) / len) : pts[a];
 }
 
-// Moving window minimum then moving average, both over +-half samples.
-std::vector<double> min_then_mean(const std::vector<double>& v, int half_min, int half_mean) {
+// Moving window minimum (over half_min samples behind and ahead_min ahead; ahead_min < 0: as
+// many as behind) then moving average over +-half_mean samples.
+std::vector<double> min_then_mean(const std::vector<double>& v, int half_min, int half_mean,
+                                  int ahead_min = -1) {
   const int n = static_cast<int>(v.size());
+  if (ahead_min < 0) ahead_min = half_min;
   std::vector<double> m(n), out(n);
   for (int k = 0; k < n; ++k) {
     double x = v[k];
-    for (int j = std::max(0, k - half_min); j <= std::min(n - 1, k + half_min); ++j)
+    for (int j = std::max(0, k - half_min); j <= std::min(n - 1, k + ahead_min); ++j)
       x = std::min(x, v[j]);
     m[k] = x;
   }
@@ -209,7 +214,8 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
   if (straight && !squeezed && !route.end_moved && route.reachable) return nullptr;
 
   const int hs = std::max(1, static_cast<int>(std::lround(kSmooth / r->ds)));
-  r->squeeze = min_then_mean(sq, hs, hs);
+  r->squeeze =
+      min_then_mean(sq, hs, hs, std::max(1, static_cast<int>(std::lround(kSqueezeAhead / r->ds))));
   {
     std::vector<double> m(n);
     for (int k = 0; k < n; ++k) {
@@ -280,6 +286,14 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
     const std::vector<double> mins = min_then_mean(inv, ha, std::max(1, ha / 2));
     r->stretch.resize(n);
     for (int k = 0; k < n; ++k) r->stretch[k] = std::clamp(1.0 / mins[k], 1.0, kMaxStretch);
+    // The stretch changes by at most kStretchSlope per along half-extent of the centre's
+    // travel (raised, never lowered, to meet that): an agent's arc length s_c + along * k
+    // then gains at least 1 - kStretchSlope of what the centre gains, so no target stands
+    // still or walks back while the column forms or re-forms.
+    const double delta = kStretchSlope * r->ds / along;
+    for (int k = 1; k < n; ++k) r->stretch[k] = std::max(r->stretch[k], r->stretch[k - 1] - delta);
+    for (int k = n - 2; k >= 0; --k)
+      r->stretch[k] = std::max(r->stretch[k], r->stretch[k + 1] - delta);
   }
   r->end_blend = std::min(len, std::max(2.0, along));
 

@@ -9,6 +9,7 @@
 #include <numeric>
 #include <vector>
 
+#include "../../sim/src/route.h"  // white-box: the group route's squeeze and stretch
 #include "content/scenes.h"
 #include "sim/crowd.h"
 #include "sim/nav.h"
@@ -385,4 +386,35 @@ TEST_CASE(
   // The lanes together are wider than the gap between two posts the column files through.
   CHECK(lanes.min_width > 2 * walls.min_width);
   CHECK(lanes.t80 < walls.t80 - 2);
+}
+
+TEST_CASE("route: the squeeze starts 4.5 m before a gap and the stretch changes gradually") {
+  // White-box: the group route of a 10 x 10 block (7.2 m wide) through the 3 m gap.
+  NavMesh nav;
+  REQUIRE(nav.build(wall_with_gap(3), {-20, -10}, {20, 10}));
+  sim::detail::RouteInput in;
+  in.start = {-12, 0};
+  in.end = {12, 0};
+  in.mean_track = {in.start, in.end};
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j) in.offsets.push_back({(i - 4.5) * 0.8, (j - 4.5) * 0.8});
+  sim::NavRoute route;
+  std::string note;
+  const auto r = sim::detail::plan_group_route(nav, in, &route, &note);
+  REQUIRE(r != nullptr);
+  // The wall's west face is at x = -1 (the route runs along y = 0): the formation narrows from
+  // 4.5 m before it (the windowed minimum), less the 1.5 m of the smoothing mean after it.
+  double first_squeezed_x = 1e9, max_stretch = 0, max_step = 0;
+  const double along = 4.5 * 0.8;  // the block's along half-extent, m
+  for (size_t k = 0; k < r->p.size(); ++k) {
+    if (r->squeeze[k] < 0.99) first_squeezed_x = std::min(first_squeezed_x, r->p[k].x);
+    max_stretch = std::max(max_stretch, r->stretch[k]);
+    if (k > 0) max_step = std::max(max_step, std::fabs(r->stretch[k] - r->stretch[k - 1]));
+  }
+  INFO("first squeezed sample at x = " << first_squeezed_x << ", max stretch " << max_stretch
+                                       << ", largest stretch change per sample " << max_step);
+  CHECK(first_squeezed_x < -1 - 4.5 + 1.5 + 0.1);
+  CHECK(max_stretch > 2);  // a column forms
+  // At most 0.8 per along half-extent of travel: a tail agent keeps at least 20 % of the pace.
+  CHECK(max_step <= 0.8 * r->ds / along + 1e-9);
 }
