@@ -113,6 +113,11 @@ struct App {
   std::vector<sim::Vec2> shown_positions;
   std::vector<sim::Vec2> shown_velocities;  ///< with them: the headings drawn when zoomed in
   std::vector<sim::Vec2> shown_targets;     ///< the agents' targets with them (overlay on only)
+  /// Each agent's squad with them: the render phase (crowd colours, the panels' squad and agent
+  /// counts) reads these copies, never the world, which the worker's step writes meanwhile
+  /// (sim::CrowdSim::step rewrites its public arrays, squads() included, and its reordering
+  /// reallocates the agents' arrays that num_agents() reads).
+  std::vector<int> shown_squads;
   SimWorker sim_worker;  ///< declared after `world`: joined before it is destroyed
 
   /// Waits for a step in flight and finishes it (objectives). Call before touching the world

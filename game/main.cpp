@@ -199,6 +199,17 @@ void App::set_mode(Mode m) {
 }
 
 // [SECTION] One frame
+namespace {
+/// The state the render phase draws, copied from the world while no step is in flight.
+void copy_shown(App& app) {
+  const sim::CrowdSim& sim = app.world.sim();
+  app.shown_positions = sim.positions();
+  app.shown_velocities = sim.velocities();
+  app.shown_squads = sim.squads();
+  if (app.nav_overlay) app.shown_targets = sim.targets();
+}
+}  // namespace
+
 /// Runs one frame of `dt` seconds of game time.
 void run_frame(App& app, double dt) {
   auto t0 = std::chrono::steady_clock::now();
@@ -276,9 +287,7 @@ void run_frame(App& app, double dt) {
   if (app.mode == Mode::Play && !app.paused) {
     app.play->apply_pending(app.frame);
     if (app.threaded_sim) {
-      app.shown_positions = app.world.sim().positions();  // what this frame draws
-      app.shown_velocities = app.world.sim().velocities();
-      if (app.nav_overlay) app.shown_targets = app.world.sim().targets();
+      copy_shown(app);  // what this frame draws
       app.step_dt = dt;
       app.step_in_flight = true;
       App* a = &app;
@@ -295,11 +304,7 @@ void run_frame(App& app, double dt) {
     }
     app.last_step_frame = app.frame;
   }
-  if (!app.step_in_flight) {
-    app.shown_positions = app.world.sim().positions();
-    app.shown_velocities = app.world.sim().velocities();
-    if (app.nav_overlay) app.shown_targets = app.world.sim().targets();
-  }
+  if (!app.step_in_flight) copy_shown(app);
   auto t3 = std::chrono::steady_clock::now();
 
   // --- render ---
@@ -407,8 +412,7 @@ void draw_world(App& app) {
     }
     r.flush();
   }
-  const sim::CrowdSim& sim = app.world.sim();
-  const std::vector<int>& squads = sim.squads();  // never written by a step
+  const std::vector<int>& squads = app.shown_squads;  // with the positions: not the world's
   colors.resize(squads.size());
   for (size_t i = 0; i < squads.size(); ++i) colors[i] = squad_color(squads[i]);
   // One instanced draw call for the whole crowd, from the copy of the last finished step.

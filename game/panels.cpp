@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <set>
+#include <vector>
 
 #include "app.h"
 #include "content/scenes.h"
@@ -99,7 +101,21 @@ void game_panel(App& app, const PanelLayout& l) {
       else
         ImGui::Text("time left %d:%02d", int(left) / 60, int(left) % 60);
       ImGui::ProgressBar(static_cast<float>(std::min(1.0, w.progress())), ImVec2(-1, 0));
-      ImGui::Text("score %.0f   squads %zu", w.score(), w.squad_ids().size());
+      // The squads drawn (the world's may be being stepped on the worker).
+      // Distinct ids: a flag per small id, a set for any other.
+      std::vector<char> seen;
+      std::set<int> other;
+      size_t squads = 0;
+      for (int q : app.shown_squads) {
+        if (q < 0 || q >= 65536) {
+          other.insert(q);
+          continue;
+        }
+        if (static_cast<size_t>(q) >= seen.size()) seen.resize(q + 1, 0);
+        squads += !seen[q];
+        seen[q] = 1;
+      }
+      ImGui::Text("score %.0f   squads %zu", w.score(), squads + other.size());
     }
     if (!w.scene().tutorial.empty()) ImGui::TextWrapped("%s", w.scene().tutorial.c_str());
   }
@@ -187,8 +203,8 @@ void stats_panel(App& app, const PanelLayout& l) {
     ImGui::PopStyleColor();
   }
   const FrameTimes& t = app.avg;
-  ImGui::Text("frame %.2f ms (%.0f FPS)  agents %d", t.total, t.total > 0 ? 1000 / t.total : 0,
-              app.mode == Mode::Play ? app.world.num_agents() : 0);
+  ImGui::Text("frame %.2f ms (%.0f FPS)  agents %zu", t.total, t.total > 0 ? 1000 / t.total : 0,
+              app.mode == Mode::Play ? app.shown_positions.size() : size_t{0});
   ImGui::Text("input %.2f control %.2f sim %.2f render %.2f", t.input, t.control, t.sim, t.render);
   ImGui::Text("crowd step %.2f ms (%s)", t.sim_step,
               app.threaded_sim ? "worker thread" : "main thread");
