@@ -16,7 +16,8 @@ namespace game {
 bool parse_options(int argc, char** argv, Options* o, int* exit_code) {
   CLI::App app{
       "crowdctl-game: command a crowd by drawing multi-finger gestures (mouse: left = one "
-      "finger, right-drag = two mirrored fingers laid along the drag, Shift+click pins a finger). See docs/game.md."};
+      "finger, right-drag = two mirrored fingers laid along the drag, Shift+click pins a finger). "
+      "See docs/game.md."};
   app.add_option("--scene", o->scene,
                  "scene: open_field, canyon, forest, two_gates, u_wall, far_bank");
   app.add_option("--agents", o->agents,
