@@ -73,6 +73,29 @@ void run_for(CrowdSim& sim, int seconds) {
   for (int k = 0; k < 60 * seconds; ++k) sim.step(1.0 / 60);
 }
 
+// Spearman rank correlation of the agents' y (across an eastward way) at `start` and now;
+// ties at the start broken by x.
+double across_rank_correlation(const std::vector<Vec2>& start, const CrowdSim& sim) {
+  auto ranks = [](const std::vector<double>& v) {
+    std::vector<int> idx(v.size());
+    std::iota(idx.begin(), idx.end(), 0);
+    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return v[a] < v[b]; });
+    std::vector<double> r(v.size());
+    for (size_t k = 0; k < idx.size(); ++k) r[idx[k]] = static_cast<double>(k);
+    return r;
+  };
+  std::vector<double> y0, y1;
+  for (int i = 0; i < sim.num_agents(); ++i) {
+    y0.push_back(start[i].y + 1e-6 * start[i].x);
+    y1.push_back(sim.positions()[i].y);
+  }
+  const std::vector<double> r0 = ranks(y0), r1 = ranks(y1);
+  double d2 = 0;
+  for (size_t k = 0; k < r0.size(); ++k) d2 += (r0[k] - r1[k]) * (r0[k] - r1[k]);
+  const double n = static_cast<double>(r0.size());
+  return 1 - 6 * d2 / (n * (n * n - 1));
+}
+
 int count_past_wall(const CrowdSim& sim) {
   int n = 0;
   for (const Vec2& p : sim.positions()) n += p.x > 1.5;
@@ -135,25 +158,8 @@ TEST_CASE("route: agents keep their order across the formation through the gap")
   const std::vector<Vec2> start = sim.positions();
   REQUIRE(sim.command(all_agents(sim), move_to(sim, {10, 5}, 10), CommandParams()));
   run_for(sim, 50);
-  // Spearman rank correlation of y (across the direction of travel) before and after.
-  auto ranks = [](std::vector<double> v) {
-    std::vector<int> idx(v.size());
-    std::iota(idx.begin(), idx.end(), 0);
-    std::sort(idx.begin(), idx.end(), [&](int a, int b) { return v[a] < v[b]; });
-    std::vector<double> r(v.size());
-    for (size_t k = 0; k < idx.size(); ++k) r[idx[k]] = static_cast<double>(k);
-    return r;
-  };
-  std::vector<double> y0, y1;
-  for (int i = 0; i < sim.num_agents(); ++i) {
-    y0.push_back(start[i].y + 1e-6 * start[i].x);  // ties broken by x
-    y1.push_back(sim.positions()[i].y);
-  }
-  const std::vector<double> r0 = ranks(y0), r1 = ranks(y1);
-  double d2 = 0;
-  for (size_t k = 0; k < r0.size(); ++k) d2 += (r0[k] - r1[k]) * (r0[k] - r1[k]);
-  const double n = static_cast<double>(r0.size());
-  const double rho = 1 - 6 * d2 / (n * (n * n - 1));
+  // The across order before and after.
+  const double rho = across_rank_correlation(start, sim);
   CHECK(rho > 0.8);
 }
 
@@ -350,25 +356,7 @@ TEST_CASE(
       if (past >= 80 && out.t80 > 1e8) out.t80 = (k + 1) / 60.0;
     }
     for (const Vec2& p : sim.positions()) out.past += p.x > 14;
-    // Spearman rank correlation of y before and after (the block keeps its order).
-    auto ranks = [](const std::vector<double>& v) {
-      std::vector<int> idx(v.size());
-      std::iota(idx.begin(), idx.end(), 0);
-      std::sort(idx.begin(), idx.end(), [&](int a, int b) { return v[a] < v[b]; });
-      std::vector<double> r(v.size());
-      for (size_t k = 0; k < idx.size(); ++k) r[idx[k]] = static_cast<double>(k);
-      return r;
-    };
-    std::vector<double> y0, y1;
-    for (int i = 0; i < sim.num_agents(); ++i) {
-      y0.push_back(start[i].y + 1e-6 * start[i].x);
-      y1.push_back(sim.positions()[i].y);
-    }
-    const std::vector<double> r0 = ranks(y0), r1 = ranks(y1);
-    double d2 = 0;
-    for (size_t k = 0; k < r0.size(); ++k) d2 += (r0[k] - r1[k]) * (r0[k] - r1[k]);
-    const double n = static_cast<double>(r0.size());
-    out.rho = 1 - 6 * d2 / (n * (n * n - 1));
+    out.rho = across_rank_correlation(start, sim);  // the block keeps its order
     return out;
   };
   const Run lanes = run(3.0), walls = run(0.0);
