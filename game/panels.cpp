@@ -7,8 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <set>
-#include <vector>
 
 #include "app.h"
 #include "content/scenes.h"
@@ -102,20 +100,8 @@ void game_panel(App& app, const PanelLayout& l) {
         ImGui::Text("time left %d:%02d", int(left) / 60, int(left) % 60);
       ImGui::ProgressBar(static_cast<float>(std::min(1.0, w.progress())), ImVec2(-1, 0));
       // The squads drawn (the world's may be being stepped on the worker).
-      // Distinct ids: a flag per small id, a set for any other.
-      std::vector<char> seen;
-      std::set<int> other;
-      size_t squads = 0;
-      for (int q : app.shown_squads) {
-        if (q < 0 || q >= 65536) {
-          other.insert(q);
-          continue;
-        }
-        if (static_cast<size_t>(q) >= seen.size()) seen.resize(q + 1, 0);
-        squads += !seen[q];
-        seen[q] = 1;
-      }
-      ImGui::Text("score %.0f   squads %zu", w.score(), squads + other.size());
+      ImGui::Text("score %.0f   squads %zu", w.score(),
+                  World::distinct_squads(app.shown_squads).size());
     }
     if (!w.scene().tutorial.empty()) ImGui::TextWrapped("%s", w.scene().tutorial.c_str());
   }

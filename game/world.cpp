@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
-#include <set>
 #include <unordered_map>
 
 namespace game {
@@ -83,9 +82,20 @@ void World::update_objectives(double dt) {
   }
 }
 
+std::vector<int> World::distinct_squads(const std::vector<int>& squads) {
+  // Agents of a squad mostly stand in runs and there are few squads: a linear pass over the
+  // runs (the panel counts them every frame, at up to 20,000 agents).
+  std::vector<int> out;
+  for (size_t i = 0; i < squads.size(); ++i) {
+    if (i > 0 && squads[i] == squads[i - 1]) continue;
+    if (std::find(out.begin(), out.end(), squads[i]) == out.end()) out.push_back(squads[i]);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 std::vector<int> World::squad_ids() const {
-  std::set<int> s(sim_.squads().begin(), sim_.squads().end());
-  return {s.begin(), s.end()};
+  return distinct_squads(sim_.squads());
 }
 
 std::vector<int> World::agents_of(const std::vector<int>& squads) const {

@@ -45,6 +45,8 @@ class World {
   // --- squads ---
   /// Squad ids present (sorted).
   std::vector<int> squad_ids() const;
+  /// The distinct ids of `squads` (one per agent), sorted; squad_ids() of the world's.
+  static std::vector<int> distinct_squads(const std::vector<int>& squads);
   /// Agents of the given squads (all agents if `squads` is empty).
   std::vector<int> agents_of(const std::vector<int>& squads) const;
   /// The squad of the agent nearest to `p` within `radius_m`; -1 if none.

@@ -178,11 +178,12 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
     const double lo = -right[k] + margin + c * across, hi = left[k] - margin - c * across;
     sh[k] = lo <= hi ? std::clamp(0.0, lo, hi) : 0.5 * (lo + hi);
   }
-  // Posts near the route: the samples they touch, and the narrowest free width for bodies
-  // summed over the lanes between them.
+  // Posts near the route: the lanes between them at each sample they touch (none elsewhere),
+  // and the narrowest free width for bodies summed over the lanes.
   std::vector<NavPost> posts;
   std::vector<char> post_at(n, 0);
-  std::vector<std::pair<double, double>> bands, lanes;
+  std::vector<std::vector<std::pair<double, double>>> lanes_at(n);
+  std::vector<std::pair<double, double>> bands;
   if (with_posts) {
     Vec2 lo = route.points.front(), hi = lo;
     for (const Vec2& q : route.points) {
@@ -200,12 +201,14 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
       const double room = left[k] + right[k];
       const double margin = std::min(in.agent_radius, 0.25 * room);
       post_bands(posts, *r, k, in.agent_radius, -right[k] + margin, left[k] - margin, &bands);
-      post_at[k] = !bands.empty();
-      squeezed = squeezed || post_at[k];
+      std::vector<std::pair<double, double>> lanes;
       free_intervals(bands, -right[k] + margin, left[k] - margin, &lanes);
       double bodies = 0;
       for (const auto& [a, b] : lanes) bodies += b - a + 2 * margin;
       narrowest = std::min(narrowest, bodies);
+      post_at[k] = !bands.empty();
+      squeezed = squeezed || post_at[k];
+      if (post_at[k]) lanes_at[k] = std::move(lanes);
     }
   }
   r->min_width = narrowest;
@@ -239,11 +242,7 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
         r->lane_first.push_back(static_cast<int>(r->lane_lo.size()));
         continue;
       }
-      const double room = left[k] + right[k];
-      const double margin = std::min(in.agent_radius, 0.25 * room);
-      const double wlo = -right[k] + margin, whi = left[k] - margin;
-      post_bands(posts, *r, k, in.agent_radius, wlo, whi, &bands);
-      free_intervals(bands, wlo, whi, &lanes);
+      const std::vector<std::pair<double, double>>& lanes = lanes_at[k];
       // The window [mid - w, mid + w] whose free length is the formation's width 2 c across.
       auto free_in = [&](double w) {
         double f = 0;
@@ -252,7 +251,8 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
         return f;
       };
       const double want = 2 * c * across;
-      double w = std::max(std::fabs(wlo - mid), std::fabs(whi - mid));
+      const double margin = std::min(in.agent_radius, 0.25 * (left[k] + right[k]));
+      double w = std::max(std::fabs(-right[k] + margin - mid), std::fabs(left[k] - margin - mid));
       if (free_in(w) > want) {
         double a = 0, b = w;
         for (int it = 0; it < 40; ++it) {
@@ -287,9 +287,9 @@ std::shared_ptr<const GroupRoute> plan_group_route(const NavMesh& nav, const Rou
     r->stretch.resize(n);
     for (int k = 0; k < n; ++k) r->stretch[k] = std::clamp(1.0 / mins[k], 1.0, kMaxStretch);
     // The stretch changes by at most kStretchSlope per along half-extent of the centre's
-    // travel (raised, never lowered, to meet that): an agent's arc length s_c + along * k
-    // then gains at least 1 - kStretchSlope of what the centre gains, so no target stands
-    // still or walks back while the column forms or re-forms.
+    // travel (raised, never lowered, to meet that): once the group moves, an agent's arc length
+    // s_c + along * k gains at least 1 - kStretchSlope of what the centre gains, so no target
+    // stands still or walks back while the column forms or re-forms.
     const double delta = kStretchSlope * r->ds / along;
     for (int k = 1; k < n; ++k) r->stretch[k] = std::max(r->stretch[k], r->stretch[k - 1] - delta);
     for (int k = n - 2; k >= 0; --k)
