@@ -180,6 +180,7 @@ struct Metrics : EngineRun {
   double process_cpu_mean_ms = -1;  // every thread's CPU time per step (crowdsim only)
   int threads = 1;                  // CrowdSimDef::threads (crowdsim only)
   long replans = 0;
+  long swaps = 0;  // pairs of agents that swapped places (crowdsim only)
   std::vector<Vec2> outside;                    // final positions of the agents outside the zones
   std::vector<std::array<double, 3>> stuck_at;  // x, y, t where each stuck agent was first seen
 };
@@ -324,6 +325,7 @@ nlohmann::json to_json(const Metrics& m) {
   j["longest_still_s_incl_queued"] = m.still_max_s;
   if (m.engine == "crowdsim") {
     j["replans"] = m.replans;
+    j["place_swaps"] = m.swaps;
     j["threads"] = m.threads;
     j["process_cpu_mean_ms"] = m.process_cpu_mean_ms;
   }
@@ -419,6 +421,7 @@ Metrics run_ours(const content::Scene& s, const content::Objective& obj,
   tr.done(cs.positions());
   m.sim_time = cs.time();
   m.replans = cs.replans();
+  m.swaps = cs.swaps();
   m.set_times(times);
   if (m.steps > 0) m.process_cpu_mean_ms = process_cpu / m.steps;
   return m;

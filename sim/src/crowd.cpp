@@ -383,12 +383,29 @@ struct CrowdSim::Impl {
   std::shared_ptr<const NavMesh> nav;
   std::vector<GroupRouteInfo> last_routes;
   long replans = 0;
+  long swaps = 0;                         // places swapped (swap_places) since construction
   std::vector<Vec2> nav_anchor;           // where the agent was when it last made progress
   std::vector<double> nav_anchor_t;       // ... and when, s
   std::vector<std::vector<Vec2>> nav_wp;  // its own remaining way (reversed: back() is next)
   std::vector<double> nav_plan_t;         // when it last planned its own way, s
   std::vector<std::uint8_t> nav_tries;    // re-plans since it last made progress
   bool nav_pref(int i, Vec2 target, double cap, bool may_plan, Vec2* p);
+  // The mesh's posts (trees, pillars) in a grid for steer_posts: each cell lists the posts
+  // whose circle, grown by the agent radius and the look-ahead, reaches into it.
+  struct PostGrid {
+    const NavMesh* built_for = nullptr;
+    Vec2 lo{0, 0};
+    double inv_cell = 0;
+    int nx = 0, ny = 0;
+    std::vector<int> cell_begin;  // nx * ny + 1 offsets into ids
+    std::vector<int> ids;         // post indices
+    std::vector<Vec2> centre;
+    std::vector<double> reach;  // post radius + agent radius, m
+  } post_grid;
+  std::vector<std::int32_t> post_side;  // per agent: post it last went round * 2 + side
+  void build_post_grid();
+  void swap_places();
+  Vec2 steer_posts(int i, Vec2 p, double aim_dist);
   // Agents whose preferred velocity waits for a route query (compute_pref), per chunk.
   struct DeferredPref {
     int i;
@@ -455,6 +472,8 @@ struct CrowdSim::Impl {
     def.assign_velocity_time = std::min(def.assign_velocity_time, 10.0);
     if (!(def.route_speed > 0 && def.route_speed <= 1)) def.route_speed = 0.75;
     if (!(def.stuck_time > 0 && std::isfinite(def.stuck_time))) def.stuck_time = 2.0;
+    if (!(def.post_look >= 0)) def.post_look = 2.5;  // NaN or negative: the default
+    def.post_look = std::min(def.post_look, 10.0);
     if (def.threads <= 0) def.threads = static_cast<int>(hardware_threads());
     def.threads = std::clamp(def.threads, 1, 64);
     if (def.threads > 1) pool = std::make_unique<ThreadPool>(def.threads);
@@ -739,6 +758,113 @@ bool CrowdSim::Impl::nav_pref(int i, Vec2 target, double cap, bool may_plan, Vec
   return true;
 }
 
+// A routed agent whose next post_look metres toward its aim run into a post turns, before it
+// touches it, to the post's tangent on the side it is already on (kept while the same post is
+// in the way, so it does not swing from side to side), at the same speed. ORCA alone would let
+// it walk into the post and slide along it, and where the target lies right behind the post
+// (an agent lagging behind its formation, or one whose lane just closed) it presses there with
+// the agents beside it: a jam that stands for seconds. Walls are left to the route and
+// re-planning.
+namespace {
+constexpr double kPostMargin = 0.1;  // m beyond the agent's radius kept from the post's circle
+}  // namespace
+
+void CrowdSim::Impl::build_post_grid() {
+  PostGrid& g = post_grid;
+  g = PostGrid();
+  g.built_for = nav.get();
+  if (!nav || nav->posts().empty() || !(def.post_look > 0)) return;
+  const std::vector<NavPost>& posts = nav->posts();
+  Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (const NavPost& q : posts) {
+    const double e = q.radius + def.radius + kPostMargin + def.post_look;
+    lo = Vec2(std::min(lo.x, q.centre.x - e), std::min(lo.y, q.centre.y - e));
+    hi = Vec2(std::max(hi.x, q.centre.x + e), std::max(hi.y, q.centre.y + e));
+    g.centre.push_back(q.centre);
+    g.reach.push_back(q.radius + def.radius + kPostMargin);
+  }
+  const double cell = 2.0;
+  g.lo = lo;
+  g.inv_cell = 1 / cell;
+  g.nx = std::max(1, static_cast<int>(std::ceil((hi.x - lo.x) / cell)));
+  g.ny = std::max(1, static_cast<int>(std::ceil((hi.y - lo.y) / cell)));
+  if (static_cast<double>(g.nx) * g.ny > 4e6) {  // a world of posts too big to grid: none
+    g = PostGrid();
+    g.built_for = nav.get();
+    return;
+  }
+  std::vector<std::vector<int>> cells(static_cast<size_t>(g.nx) * g.ny);
+  for (int k = 0; k < static_cast<int>(posts.size()); ++k) {
+    const double e = g.reach[k] + def.post_look;
+    const int x0 = std::max(0, static_cast<int>((g.centre[k].x - e - lo.x) * g.inv_cell));
+    const int x1 = std::min(g.nx - 1, static_cast<int>((g.centre[k].x + e - lo.x) * g.inv_cell));
+    const int y0 = std::max(0, static_cast<int>((g.centre[k].y - e - lo.y) * g.inv_cell));
+    const int y1 = std::min(g.ny - 1, static_cast<int>((g.centre[k].y + e - lo.y) * g.inv_cell));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) cells[static_cast<size_t>(y) * g.nx + x].push_back(k);
+  }
+  g.cell_begin.reserve(cells.size() + 1);
+  for (const std::vector<int>& c : cells) {
+    g.cell_begin.push_back(static_cast<int>(g.ids.size()));
+    g.ids.insert(g.ids.end(), c.begin(), c.end());
+  }
+  g.cell_begin.push_back(static_cast<int>(g.ids.size()));
+}
+
+Vec2 CrowdSim::Impl::steer_posts(int i, Vec2 p, double aim_dist) {
+  const PostGrid& g = post_grid;
+  if (g.ids.empty()) return p;
+  const double speed = length(p);
+  if (!(speed > 1e-9)) return p;
+  const Vec2 a = pos[i];
+  const int cx = static_cast<int>(std::floor((a.x - g.lo.x) * g.inv_cell));
+  const int cy = static_cast<int>(std::floor((a.y - g.lo.y) * g.inv_cell));
+  if (cx < 0 || cy < 0 || cx >= g.nx || cy >= g.ny) return p;
+  const Vec2 h = p / speed;
+  const double look = std::min(def.post_look, aim_dist);
+  // The nearest post in the way: its circle (grown) crosses the next `look` metres.
+  int best = -1;
+  double best_d = 1e300;
+  const size_t c = static_cast<size_t>(cy) * g.nx + cx;
+  for (int k = g.cell_begin[c]; k < g.cell_begin[c + 1]; ++k) {
+    const int q = g.ids[k];
+    const Vec2 v = g.centre[q] - a;
+    const double along = dot(v, h);
+    if (along <= 0) continue;  // behind
+    const double R = g.reach[q];
+    const double lat = cross(h, v);
+    if (std::fabs(lat) >= R) continue;                        // passes beside it
+    const double gap = along - std::sqrt(R * R - lat * lat);  // distance to the grown circle
+    if (gap > look) continue;
+    if (gap < best_d) {
+      best_d = gap;
+      best = q;
+    }
+  }
+  if (best < 0) {
+    post_side[i] = -1;
+    return p;
+  }
+  const Vec2 v = g.centre[best] - a;
+  const double D = length(v);
+  if (!(D > 1e-9)) return p;
+  const double R = g.reach[best];
+  // The side: the one it went round this post last, else the side the post is not on.
+  int side = cross(h, v) > 0 ? -1 : 1;  // -1: turn clockwise (the post is on the left)
+  const std::int32_t mem = post_side[i];
+  if (mem >= 0 && mem / 2 == best) side = (mem & 1) ? 1 : -1;
+  post_side[i] = best * 2 + (side > 0 ? 1 : 0);
+  const Vec2 u = v / D;
+  Vec2 t;
+  if (D > R) {
+    const double sa = R / D, ca = std::sqrt(1 - sa * sa);  // the tangent's angle from u
+    t = Vec2(u.x * ca - side * u.y * sa, u.y * ca + side * u.x * sa);
+  } else {
+    t = Vec2(-side * u.y, side * u.x);  // touching: along the circle
+  }
+  return t * speed;
+}
+
 // Preferred velocities and the targets now and ahead. Per agent, in chunks on the step's
 // threads; the few agents whose re-planning queries the mesh are finished afterwards on this
 // thread, in agent order (the same queries as one pass in order: the same bits).
@@ -749,6 +875,12 @@ void CrowdSim::Impl::compute_pref(double dt) {
   if (!have_now) fill_poses(time, &poses_now);
   fill_poses(time + dt, &poses_ahead);
   tgt_ahead.resize(count);
+  if (post_grid.built_for != nav.get()) build_post_grid();
+  if (static_cast<int>(post_side.size()) != count) post_side.assign(count, -1);
+  // How far the agent's aim is: its own way's next corner, else its target.
+  auto aim_distance = [&](int i, Vec2 target) {
+    return length((!nav_wp[i].empty() ? nav_wp[i].back() : target) - pos[i]);
+  };
   if (nav && static_cast<int>(nav_anchor.size()) != count) {
     nav_anchor = pos;
     nav_anchor_t.assign(count, time);
@@ -791,10 +923,12 @@ void CrowdSim::Impl::compute_pref(double dt) {
         tgt_ahead[i] = t_next;
         tgt[i] = t_now;
         p = (t_next - t_now) / dt + (t_now - pos[i]) * inv_arrive;
-        if (nav && recs[rec[i]].groups[group[i]].route &&
-            !nav_pref(i, t_now, goal_speed, false, &p)) {
-          deferred.push_back({i, p});
-          continue;
+        if (nav && recs[rec[i]].groups[group[i]].route) {
+          if (!nav_pref(i, t_now, goal_speed, false, &p)) {
+            deferred.push_back({i, p});
+            continue;
+          }
+          p = steer_posts(i, p, aim_distance(i, t_now));
         }
       } else {
         tgt[i] = goal[i];
@@ -807,7 +941,7 @@ void CrowdSim::Impl::compute_pref(double dt) {
   for (std::size_t k = 0; k < num_chunks; ++k) {
     for (DeferredPref& d : deferred_pref[k]) {
       nav_pref(d.i, tgt[d.i], goal_speed, true, &d.p);
-      finish(d.i, d.p, def.max_speed);
+      finish(d.i, steer_posts(d.i, d.p, aim_distance(d.i, tgt[d.i])), def.max_speed);
     }
   }
   ahead_time = time + dt;
@@ -942,6 +1076,7 @@ void CrowdSim::Impl::reorder() {
   move_all(nav_wp);
   move_all(nav_plan_t);
   move_all(nav_tries);
+  move_all(post_side);
   move_all(tgt_ahead);
   move_all(pref);
   move_all(new_vel);
@@ -1821,8 +1956,70 @@ void CrowdSim::Impl::compute_velocities(double dt) {
   }
 }
 
+// Two routed agents of one group whose straight ways to their places cross (they were
+// swapped round by the flow: round a post on the other side, past a slower one) take each
+// other's places when that shortens the pair's two ways by more than kSwapGain. Without it
+// they cross back through each other, and where a post stands between, the pair and those
+// beside them press against it. Each sub-step looks at every kSwapEvery-th agent and its
+// neighbours of the latest velocity pass, one at a time in agent order (the same bits for any
+// thread count). An agent more than kSwapReach from its place (the tail of a crowd filing
+// through a pass) follows a route whose bends the straight ways do not see: it keeps its place.
+namespace {
+constexpr double kSwapGain = 0.5;  // m the pair's two ways must shorten by
+constexpr int kSwapEvery = 8;      // sub-steps between two looks at one agent
+constexpr double kSwapReach = 20;  // m: an agent farther from its place does not swap
+}  // namespace
+
+void CrowdSim::Impl::swap_places() {
+  const int count = n();
+  const StepScratch& sc = scratch;
+  if (!nav || static_cast<int>(sc.neighbor_count.size()) != count ||
+      static_cast<int>(tgt_ahead.size()) != count || static_cast<int>(nav_wp.size()) != count ||
+      !(ahead_valid && ahead_time == time))
+    return;
+  // The places now (placed by the previous sub-step; a new command or new agents drop them).
+  const std::vector<Vec2>& place = tgt_ahead;
+  auto routed = [&](int i) {
+    return mode[i] == kCommand && recs[rec[i]].groups[group[i]].route != nullptr;
+  };
+  const int phase = static_cast<int>(step_count % kSwapEvery);
+  for (int i = phase; i < count; i += kSwapEvery) {
+    if (!routed(i)) continue;
+    if (length_sq(place[i] - pos[i]) > kSwapReach * kSwapReach) continue;
+    const int* nb = sc.neighbor_ids.data() + static_cast<size_t>(i) * sc.neighbor_slot;
+    int best = -1;
+    double best_gain = kSwapGain;
+    const double di = length(place[i] - pos[i]);
+    for (int q = 0; q < sc.neighbor_count[i]; ++q) {
+      const int j = nb[q];
+      if (j < 0 || j >= count || j == i || rec[j] != rec[i] || group[j] != group[i] ||
+          mode[j] != kCommand || length_sq(place[j] - pos[j]) > kSwapReach * kSwapReach)
+        continue;
+      const double gain =
+          di + length(place[j] - pos[j]) - length(place[j] - pos[i]) - length(place[i] - pos[j]);
+      if (gain > best_gain) {
+        best_gain = gain;
+        best = j;
+      }
+    }
+    // A way through a wall (the other arm of a hairpin) is not shorter.
+    if (best < 0 || !nav->straight_walkable_walls(pos[i], place[best]) ||
+        !nav->straight_walkable_walls(pos[best], place[i]))
+      continue;
+    const int j = best;
+    std::swap(offset[i], offset[j]);
+    std::swap(blend_off[i], blend_off[j]);
+    std::swap(tgt[i], tgt[j]);
+    std::swap(tgt_ahead[i], tgt_ahead[j]);
+    nav_wp[i].clear();  // their own ways led to the other places
+    nav_wp[j].clear();
+    ++swaps;
+  }
+}
+
 void CrowdSim::Impl::substep(double dt) {
   const int count = n();
+  if (def.swap_places) swap_places();
   compute_pref(dt);
   build_grid();
   compute_velocities(dt);
@@ -2037,6 +2234,9 @@ const std::vector<GroupRouteInfo>& CrowdSim::last_routes() const {
 }
 long CrowdSim::replans() const {
   return impl_->replans;
+}
+long CrowdSim::swaps() const {
+  return impl_->swaps;
 }
 
 void CrowdSim::set_velocity(int public_id, Vec2 v) {

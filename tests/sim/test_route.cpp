@@ -406,3 +406,77 @@ TEST_CASE("route: the squeeze starts 4.5 m before a gap and the stretch changes 
   // At most 0.8 per along half-extent of travel: a tail agent keeps at least 20 % of the pace.
   CHECK(max_step <= 0.8 * r->ds / along + 1e-9);
 }
+
+TEST_CASE(
+    "route: in the forest swapping places and turning before trunks keep agents from standing "
+    "pressed against a trunk for 5 s, where ORCA alone jams") {
+  // The scene's crowd of 500 (spawn seeds 1 to 3), one move to an ellipse filling the clearing
+  // east of the trees (as bench sim --scene forest does). Agents that the flow put on the other
+  // side of a trunk than their place, or that lag behind it, head for their place through the
+  // trunk: with neither swapping places nor turning before the trunk, some press against it
+  // with their neighbours for more than 5 s (moved < 0.5 m while short of the clearing, the
+  // benchmark's rule). One run is chaotic (a stuck agent more or less from seed to seed), so
+  // the check is on the three together.
+  const content::Scene* scene = content::find_scene("forest");
+  REQUIRE(scene != nullptr);
+  const std::vector<Obstacle>& obs = scene->obstacles;
+  const auto nav = mesh(obs, scene->world_min, scene->world_max);
+  REQUIRE(!nav->posts().empty());
+  auto stuck_agents = [&](bool helped, unsigned seed, long* swaps) {
+    sim::CrowdSimDef def;
+    def.swap_places = helped;
+    def.post_look = helped ? 2.5 : 0;
+    CrowdSim sim(def);
+    sim.set_obstacles(obs);
+    sim.set_navmesh(nav);
+    for (const Vec2& p : content::spawn_positions(*scene, 500, seed)) sim.add_agent(p);
+    CrowdMotion m = move_to(sim, {40, 0}, 40);
+    // A uniform ellipse of 250 m^2 in the 16 x 26 m clearing, semi-axes 7 and 11.4 m.
+    Vec2 c{0, 0};
+    for (const Vec2& p : sim.positions()) c += p;
+    c = c / 500.0;
+    double ss = 0;
+    for (const Vec2& p : sim.positions()) ss += length_sq(p - c);
+    const double s2 = std::max(ss / 500, 1.0);
+    m.groups[0].steps[1].cov = {7.0 * 7.0 / 4 / s2, 0, 11.4 * 11.4 / 4 / s2};
+    REQUIRE(sim.command(all_agents(sim), m, CommandParams()));
+    REQUIRE(sim.last_routes()[0].routed);
+    std::vector<Vec2> anchor = sim.positions();
+    std::vector<double> anchor_t(500, 0);
+    std::vector<char> stuck(500, 0);
+    for (int k = 0; k < 60 * 90; ++k) {
+      sim.step(1.0 / 60);
+      const double t = sim.time();
+      for (int i = 0; i < 500; ++i) {
+        const Vec2 p = sim.positions()[i];
+        if (length_sq(p - anchor[i]) > 0.25 || p.x > 30) {
+          anchor[i] = p;
+          anchor_t[i] = t;
+        } else if (t - anchor_t[i] > 5) {
+          stuck[i] = 1;
+        }
+      }
+    }
+    *swaps += sim.swaps();
+    int n = 0, arrived = 0;
+    for (int i = 0; i < 500; ++i) {
+      n += stuck[i];
+      arrived += sim.positions()[i].x > 30;
+    }
+    INFO((helped ? "helped" : "ORCA alone")
+         << ", seed " << seed << ": " << arrived << " of 500 past the trees");
+    CHECK(arrived >= 495);
+    return n;
+  };
+  long swaps_on = 0, swaps_off = 0;
+  int on = 0, off = 0;
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    on += stuck_agents(true, seed, &swaps_on);
+    off += stuck_agents(false, seed, &swaps_off);
+  }
+  INFO("stuck > 5 s over seeds 1-3: " << on << " with swaps (" << swaps_on << " swaps) and turns, "
+                                      << off << " without");
+  CHECK(swaps_off == 0);
+  CHECK(swaps_on > 0);
+  CHECK(2 * on < off);
+}

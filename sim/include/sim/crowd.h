@@ -51,6 +51,12 @@ struct CrowdSimDef {
   double route_speed = 0.75;  ///< a routed group's frame travels its route at this fraction of
                               ///< max_speed at least (longer than the clip's own timing when
                               ///< the route is long) (0, 1]
+  bool swap_places = true;    ///< two routed agents of a group swap places when that shortens
+                              ///< their two straight ways by > 0.5 m and neither new way runs
+                              ///< through a wall (their ways crossed); see CrowdSim::swaps
+  double post_look = 2.5;     ///< m: a routed agent heading for a post (NavMesh::posts) within
+                              ///< this distance turns to its tangent, on the side it is on
+                              ///< [0, 10]; 0 = none (ORCA alone: it walks into the post and slides)
   double stuck_time = 2.0;    ///< s: a routed agent that gained < 0.5 m the way it wants to go
                               ///< for this long while its target is > 1 m away behind a wall
                               ///< re-plans its own way on the mesh, and re-plans it this often
@@ -117,6 +123,8 @@ class CrowdSim {
   /// How many own ways agents planned since construction (stuck with a wall, not only other
   /// agents, between them and their target; and every stuck_time while following one).
   long replans() const;
+  /// How many pairs of routed agents swapped places since construction (CrowdSimDef::swap_places).
+  long swaps() const;
 
   /// Sets one agent's current velocity (m/s, capped at max_speed; non-finite ignored), e.g. to
   /// start a crowd in motion. Its command and target are unchanged.

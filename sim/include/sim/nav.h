@@ -111,6 +111,8 @@ class NavMesh {
   /// as corridor() when the scene has no posts.
   std::vector<CorridorSample> wall_corridor(const std::vector<Vec2>& polyline, double step,
                                             double cap) const;
+  /// straight_walkable() on the mesh without the posts: no wall in the way (posts may be).
+  bool straight_walkable_walls(Vec2 a, Vec2 b) const;
   /// The posts of the last build (obstacles no wider than def().post_size), in obstacle order.
   const std::vector<NavPost>& posts() const;
 
