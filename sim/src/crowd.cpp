@@ -813,19 +813,21 @@ void CrowdSim::Impl::build_post_grid() {
 
 Vec2 CrowdSim::Impl::steer_posts(int i, Vec2 p, double aim_dist) {
   const PostGrid& g = post_grid;
-  if (g.ids.empty()) return p;
+  const Vec2 a = pos[i];
+  const double fx = (a.x - g.lo.x) * g.inv_cell, fy = (a.y - g.lo.y) * g.inv_cell;
+  if (g.ids.empty() || !(fx >= 0 && fy >= 0 && fx < g.nx && fy < g.ny)) return p;
+  const size_t c = static_cast<size_t>(static_cast<int>(fy)) * g.nx + static_cast<int>(fx);
+  if (g.cell_begin[c] == g.cell_begin[c + 1]) {
+    post_side[i] = -1;
+    return p;  // no post within reach
+  }
   const double speed = length(p);
   if (!(speed > 1e-9)) return p;
-  const Vec2 a = pos[i];
-  const int cx = static_cast<int>(std::floor((a.x - g.lo.x) * g.inv_cell));
-  const int cy = static_cast<int>(std::floor((a.y - g.lo.y) * g.inv_cell));
-  if (cx < 0 || cy < 0 || cx >= g.nx || cy >= g.ny) return p;
   const Vec2 h = p / speed;
   const double look = std::min(def.post_look, aim_dist);
   // The nearest post in the way: its circle (grown) crosses the next `look` metres.
   int best = -1;
   double best_d = 1e300;
-  const size_t c = static_cast<size_t>(cy) * g.nx + cx;
   for (int k = g.cell_begin[c]; k < g.cell_begin[c + 1]; ++k) {
     const int q = g.ids[k];
     const Vec2 v = g.centre[q] - a;
@@ -876,6 +878,7 @@ void CrowdSim::Impl::compute_pref(double dt) {
   fill_poses(time + dt, &poses_ahead);
   tgt_ahead.resize(count);
   if (post_grid.built_for != nav.get()) build_post_grid();
+  const bool have_posts = !post_grid.ids.empty();
   if (static_cast<int>(post_side.size()) != count) post_side.assign(count, -1);
   // How far the agent's aim is: its own way's next corner, else its target.
   auto aim_distance = [&](int i, Vec2 target) {
@@ -928,7 +931,7 @@ void CrowdSim::Impl::compute_pref(double dt) {
             deferred.push_back({i, p});
             continue;
           }
-          p = steer_posts(i, p, aim_distance(i, t_now));
+          if (have_posts) p = steer_posts(i, p, aim_distance(i, t_now));
         }
       } else {
         tgt[i] = goal[i];
@@ -941,7 +944,8 @@ void CrowdSim::Impl::compute_pref(double dt) {
   for (std::size_t k = 0; k < num_chunks; ++k) {
     for (DeferredPref& d : deferred_pref[k]) {
       nav_pref(d.i, tgt[d.i], goal_speed, true, &d.p);
-      finish(d.i, steer_posts(d.i, d.p, aim_distance(d.i, tgt[d.i])), def.max_speed);
+      finish(d.i, have_posts ? steer_posts(d.i, d.p, aim_distance(d.i, tgt[d.i])) : d.p,
+             def.max_speed);
     }
   }
   ahead_time = time + dt;
