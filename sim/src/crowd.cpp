@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -2396,6 +2397,33 @@ Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& 
     for (int k = 0; k < na; ++k) offsets[assign[k]].push_back(x[k] - start[assign[k]]);
     std::vector<char> has_agents(ng);
     for (int g = 0; g < ng; ++g) has_agents[g] = !offsets[g].empty();
+    // An end formation that reaches past the map's edge (a long column commanded near it)
+    // moves inside, whole: with no wall at the world's edge its agents would walk off the map.
+    std::vector<double> end_moved_m(ng, 0.0);
+    {
+      const double m = 2 * s.def.radius;  // m kept from the edge (centres, then one body)
+      const Vec2 wlo = s.nav->world_min() + Vec2(m, m), whi = s.nav->world_max() - Vec2(m, m);
+      for (int g = 0; g < ng; ++g) {
+        if (offsets[g].empty() || !(whi.x > wlo.x && whi.y > wlo.y)) continue;
+        Impl::GroupTrack& tr = r.groups[g];
+        const M22& a = tr.a[r.steps - 1];
+        Vec2 lo = end[g], hi = end[g];
+        for (const Vec2& d : offsets[g]) {
+          const Vec2 q = end[g] + a.mul(d);
+          lo = {std::min(lo.x, q.x), std::min(lo.y, q.y)};
+          hi = {std::max(hi.x, q.x), std::max(hi.y, q.y)};
+        }
+        auto fit = [](double l, double h, double wl, double wh) {
+          if (h - l >= wh - wl) return 0.5 * (wl + wh) - 0.5 * (l + h);  // wider: centred
+          return l < wl ? wl - l : h > wh ? wh - h : 0.0;
+        };
+        const Vec2 shift{fit(lo.x, hi.x, wlo.x, whi.x), fit(lo.y, hi.y, wlo.y, whi.y)};
+        if (!is_finite(shift) || length_sq(shift) < 1e-6) continue;
+        end[g] += shift;
+        tr.mean[r.steps - 1] += shift;
+        end_moved_m[g] = length(shift);
+      }
+    }
     // The groups' routes, one group per chunk on the step's threads (the mesh's queries may
     // run at once; each group's plan depends only on its own input).
     s.for_chunks(ng, 1, [&](std::size_t begin, std::size_t end_g) {
@@ -2409,6 +2437,12 @@ Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& 
         if (in.offsets.empty()) continue;
         GroupRouteInfo& info = s.last_routes[g];
         r.groups[g].route = detail::plan_group_route(*s.nav, in, &info.route, &info.note);
+        if (end_moved_m[g] > 0) {
+          char buf[96];
+          std::snprintf(buf, sizeof buf, "the end formation moved %.1f m to fit inside the map",
+                        end_moved_m[g]);
+          info.note = info.note.empty() ? buf : info.note + "; " + buf;
+        }
       }
     });
     for (int g = 0; g < ng; ++g) {

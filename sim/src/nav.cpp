@@ -697,6 +697,13 @@ std::vector<CorridorSample> NavMesh::wall_corridor(const std::vector<Vec2>& line
   return impl_->walls ? impl_->walls->corridor(line, step, cap) : corridor(line, step, cap);
 }
 
+Vec2 NavMesh::world_min() const {
+  return impl_->wmin;
+}
+Vec2 NavMesh::world_max() const {
+  return impl_->wmax;
+}
+
 bool NavMesh::straight_walkable_walls(Vec2 a, Vec2 b) const {
   return impl_->walls ? impl_->walls->straight_walkable(a, b) : straight_walkable(a, b);
 }

@@ -6,6 +6,7 @@
 //
 // Tag [natural] (`tests_game "[natural]"`, about 8 min): CTest runs them in the Release build;
 // the sanitizer build leaves them out (tests/CMakeLists.txt) for time.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
@@ -235,7 +236,9 @@ CrowdOnScreen crowd_on_screen(const json& pr) {
 
 }  // namespace
 
-TEST_CASE("a drag starting just beside the crowd ends it at the lift point", "[natural]") {
+TEST_CASE(
+    "a drag starting just beside the crowd ends it at the lift point, or as near as the map allows",
+    "[natural]") {
   for (const char* scene : {"open_field", "canyon", "forest", "two_gates"}) {
     INFO(scene);
     json pr = probe(scene, 1.0, std::string("beside_") + scene);
@@ -277,9 +280,17 @@ TEST_CASE("a drag starting just beside the crowd ends it at the lift point", "[n
     const json& cam = pr["start"]["camera"];
     const sim::Vec2 p{vec(cam["world_origin"]).x + b.x * cam["world_per_px"].get<double>(),
                       vec(cam["world_origin"]).y - b.y * cam["world_per_px"].get<double>()};
-    const double err = sim::length(vec(r["centroid_end"]) - p);
-    std::printf("beside %s: ended %.2f m from the lift point (tolerance %.2f)\n", scene, err,
-                std::max(1.5, 0.1 * L));
+    // As near the lift point as the map allows: a crowd that would reach past the world's
+    // edge there ends moved inside it (two agent radii from the edge).
+    const double reach = cs.radius_px * wpp0 + 0.6;
+    const sim::Vec2 fit{std::clamp(p.x, sc->world_min.x + reach, sc->world_max.x - reach),
+                        std::clamp(p.y, sc->world_min.y + reach, sc->world_max.y - reach)};
+    const double err = sim::length(vec(r["centroid_end"]) - fit);
+    std::printf(
+        "beside %s: ended %.2f m from the nearest place the crowd fits the map (the lift point "
+        "%.2f m away, %.2f m from that place; tolerance %.2f)\n",
+        scene, err, sim::length(vec(r["centroid_end"]) - p), sim::length(fit - p),
+        std::max(1.5, 0.1 * L));
     CHECK(err <= std::max(1.5, 0.1 * L));
   }
 }

@@ -480,3 +480,41 @@ TEST_CASE(
   CHECK(swaps_on > 0);
   CHECK(2 * on < off);
 }
+
+TEST_CASE(
+    "route: an end formation reaching past the map's edge moves inside it whole, and says so") {
+  // A 5 x 5 block sent 17 m east in a 40 x 20 m world, ending as a column 16 m long (a
+  // column_e-like end): centred on the destination it would reach 8 m past the east edge,
+  // where nothing stops an agent. It moves west until it fits; its shape is unchanged.
+  auto run = [](bool with_mesh, std::string* note) {
+    CrowdSim sim;
+    if (with_mesh) sim.set_navmesh(mesh({}, {-20, -10}, {20, 10}));
+    add_block(sim, 5, 0.8, {0, 0});
+    CrowdMotion m = move_to(sim, {17, 0}, 10);
+    Vec2 c{0, 0};
+    for (const Vec2& p : sim.positions()) c += p;
+    c = c / 25.0;
+    double ss = 0;
+    for (const Vec2& p : sim.positions()) ss += length_sq(p - c);
+    const double s2 = std::max(ss / 25, 1.0);
+    m.groups[0].steps[1].cov = {8.0 * 8.0 / 3 / s2, 0, 0.8 * 0.8 / 3 / s2};
+    REQUIRE(sim.command(all_agents(sim), m, CommandParams()));
+    *note = sim.last_routes().empty() ? "" : sim.last_routes()[0].note;
+    run_for(sim, 30);
+    double lo = 1e9, hi = -1e9;
+    for (const Vec2& p : sim.positions()) {
+      lo = std::min(lo, p.x);
+      hi = std::max(hi, p.x);
+    }
+    return std::make_pair(lo, hi);
+  };
+  std::string note_mesh, note_none;
+  const auto [lo, hi] = run(true, &note_mesh);
+  const auto [lo0, hi0] = run(false, &note_none);
+  INFO("with the mesh x = " << lo << " .. " << hi << " (" << note_mesh << "); without " << lo0
+                            << " .. " << hi0);
+  CHECK(hi0 > 22);                     // without a mesh the map's edge is unknown: off it
+  CHECK(hi < 20);                      // every centre on the map
+  CHECK(hi - lo > 0.8 * (hi0 - lo0));  // the column's length is kept
+  CHECK(note_mesh.find("inside the map") != std::string::npos);
+}

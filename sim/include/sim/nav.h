@@ -88,6 +88,9 @@ class NavMesh {
   const NavBuildReport& report() const;
   const NavMeshDef& def() const;
   double agent_radius() const;
+  /// The world rectangle of the last build (the mesh covers it minus the obstacles).
+  Vec2 world_min() const;
+  Vec2 world_max() const;
 
   /// Nearest walkable point to `p` (p itself if walkable). Error: no mesh.
   Status nearest_walkable(Vec2 p, Vec2* out) const;
