@@ -180,8 +180,8 @@ struct Metrics : EngineRun {
   double process_cpu_mean_ms = -1;  // every thread's CPU time per step (crowdsim only)
   int threads = 1;                  // CrowdSimDef::threads (crowdsim only)
   long replans = 0;
-  long swaps = 0;  // pairs of agents that swapped places (crowdsim only)
-  std::vector<Vec2> outside;                    // final positions of the agents outside the zones
+  long swaps = 0;             // pairs of agents that swapped places (crowdsim only)
+  std::vector<Vec2> outside;  // final positions of the agents outside the zones
   std::vector<std::array<double, 3>> stuck_at;  // x, y, t where each stuck agent was first seen
 };
 
