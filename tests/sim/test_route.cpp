@@ -48,6 +48,21 @@ CrowdMotion move_to(const CrowdSim& sim, Vec2 dest, double duration) {
   return m;
 }
 
+// move_to ending as a uniform ellipse with semi-axes ax (x) and ay (y), m: the covariances
+// in the frame's units (move_to's spread).
+CrowdMotion move_to_ellipse(const CrowdSim& sim, Vec2 dest, double duration, double ax, double ay) {
+  CrowdMotion m = move_to(sim, dest, duration);
+  const int n = sim.num_agents();
+  Vec2 c{0, 0};
+  for (const Vec2& p : sim.positions()) c += p;
+  c = c / static_cast<double>(n);
+  double ss = 0;
+  for (const Vec2& p : sim.positions()) ss += length_sq(p - c);
+  const double s2 = std::max(ss / n, sim.def().min_spread * sim.def().min_spread);
+  m.groups[0].steps[1].cov = {ax * ax / 4 / s2, 0, ay * ay / 4 / s2};
+  return m;
+}
+
 std::shared_ptr<NavMesh> mesh(const std::vector<Obstacle>& obs, Vec2 lo, Vec2 hi) {
   auto nav = std::make_shared<NavMesh>();
   REQUIRE(nav->build(obs, lo, hi));
@@ -246,16 +261,8 @@ TEST_CASE("route: a routed crowd of 500 in the U of u_wall all leave the U") {
   sim.set_obstacles(obs);
   sim.set_navmesh(mesh(obs, scene->world_min, scene->world_max));
   for (const Vec2& p : content::spawn_positions(*scene, 500, 1)) sim.add_agent(p);
-  CrowdMotion m = move_to(sim, {25, 0}, 40);
-  // The end formation: a uniform ellipse of 250 m^2 (2 agents per m^2) in the 18 x 22 m goal,
-  // semi-axes 8.07 and 9.87 m; covariances in the frame's units (move_to's spread).
-  Vec2 c{0, 0};
-  for (const Vec2& p : sim.positions()) c += p;
-  c = c / 500.0;
-  double ss = 0;
-  for (const Vec2& p : sim.positions()) ss += length_sq(p - c);
-  const double s2 = std::max(ss / 500, 1.0);
-  m.groups[0].steps[1].cov = {8.07 * 8.07 / 4 / s2, 0, 9.87 * 9.87 / 4 / s2};
+  // The end formation: a uniform ellipse of 250 m^2 (2 agents per m^2) in the 18 x 22 m goal.
+  const CrowdMotion m = move_to_ellipse(sim, {25, 0}, 40, 8.07, 9.87);
   REQUIRE(sim.command(all_agents(sim), m, CommandParams()));
   REQUIRE(sim.last_routes()[0].routed);
   // The route plays in about 48 s; 150 s is ample for the last of them.
@@ -430,15 +437,8 @@ TEST_CASE(
     sim.set_obstacles(obs);
     sim.set_navmesh(nav);
     for (const Vec2& p : content::spawn_positions(*scene, 500, seed)) sim.add_agent(p);
-    CrowdMotion m = move_to(sim, {40, 0}, 40);
-    // A uniform ellipse of 250 m^2 in the 16 x 26 m clearing, semi-axes 7 and 11.4 m.
-    Vec2 c{0, 0};
-    for (const Vec2& p : sim.positions()) c += p;
-    c = c / 500.0;
-    double ss = 0;
-    for (const Vec2& p : sim.positions()) ss += length_sq(p - c);
-    const double s2 = std::max(ss / 500, 1.0);
-    m.groups[0].steps[1].cov = {7.0 * 7.0 / 4 / s2, 0, 11.4 * 11.4 / 4 / s2};
+    // A uniform ellipse of 250 m^2 in the 16 x 26 m clearing.
+    const CrowdMotion m = move_to_ellipse(sim, {40, 0}, 40, 7.0, 11.4);
     REQUIRE(sim.command(all_agents(sim), m, CommandParams()));
     REQUIRE(sim.last_routes()[0].routed);
     std::vector<Vec2> anchor = sim.positions();
