@@ -394,7 +394,6 @@ struct CrowdSim::Impl {
   // The mesh's posts (trees, pillars) in a grid for steer_posts: each cell lists the posts
   // whose circle, grown by the agent radius and the look-ahead, reaches into it.
   struct PostGrid {
-    const NavMesh* built_for = nullptr;
     Vec2 lo{0, 0};
     double inv_cell = 0;
     int nx = 0, ny = 0;
@@ -404,7 +403,7 @@ struct CrowdSim::Impl {
     std::vector<double> reach;  // post radius + agent radius, m
   } post_grid;
   std::vector<std::int32_t> post_side;  // per agent: post it last went round * 2 + side
-  void build_post_grid();
+  void build_post_grid();               // for `nav`: set_navmesh
   void swap_places();
   Vec2 steer_posts(int i, Vec2 p, double aim_dist);
   // Agents whose preferred velocity waits for a route query (compute_pref), per chunk.
@@ -773,7 +772,6 @@ constexpr double kPostMargin = 0.1;  // m beyond the agent's radius kept from th
 void CrowdSim::Impl::build_post_grid() {
   PostGrid& g = post_grid;
   g = PostGrid();
-  g.built_for = nav.get();
   if (!nav || nav->posts().empty() || !(def.post_look > 0)) return;
   const std::vector<NavPost>& posts = nav->posts();
   Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
@@ -791,7 +789,6 @@ void CrowdSim::Impl::build_post_grid() {
   g.ny = std::max(1, static_cast<int>(std::ceil((hi.y - lo.y) / cell)));
   if (static_cast<double>(g.nx) * g.ny > 4e6) {  // a world of posts too big to grid: none
     g = PostGrid();
-    g.built_for = nav.get();
     return;
   }
   std::vector<std::vector<int>> cells(static_cast<size_t>(g.nx) * g.ny);
@@ -878,7 +875,6 @@ void CrowdSim::Impl::compute_pref(double dt) {
   if (!have_now) fill_poses(time, &poses_now);
   fill_poses(time + dt, &poses_ahead);
   tgt_ahead.resize(count);
-  if (post_grid.built_for != nav.get()) build_post_grid();
   const bool have_posts = !post_grid.ids.empty();
   if (static_cast<int>(post_side.size()) != count) post_side.assign(count, -1);
   // How far the agent's aim is: its own way's next corner, else its target.
@@ -1990,18 +1986,19 @@ void CrowdSim::Impl::swap_places() {
   const int phase = static_cast<int>(step_count % kSwapEvery);
   for (int i = phase; i < count; i += kSwapEvery) {
     if (!routed(i)) continue;
-    if (length_sq(place[i] - pos[i]) > kSwapReach * kSwapReach) continue;
+    const double di = length(place[i] - pos[i]);
+    if (di > kSwapReach) continue;
     const int* nb = sc.neighbor_ids.data() + static_cast<size_t>(i) * sc.neighbor_slot;
     int best = -1;
     double best_gain = kSwapGain;
-    const double di = length(place[i] - pos[i]);
     for (int q = 0; q < sc.neighbor_count[i]; ++q) {
       const int j = nb[q];
       if (j < 0 || j >= count || j == i || rec[j] != rec[i] || group[j] != group[i] ||
-          mode[j] != kCommand || length_sq(place[j] - pos[j]) > kSwapReach * kSwapReach)
+          mode[j] != kCommand)
         continue;
-      const double gain =
-          di + length(place[j] - pos[j]) - length(place[j] - pos[i]) - length(place[i] - pos[j]);
+      const double dj = length(place[j] - pos[j]);
+      if (dj > kSwapReach) continue;
+      const double gain = di + dj - length(place[j] - pos[i]) - length(place[i] - pos[j]);
       if (gain > best_gain) {
         best_gain = gain;
         best = j;
@@ -2229,6 +2226,7 @@ const std::vector<Obstacle>& CrowdSim::obstacles() const {
 
 void CrowdSim::set_navmesh(std::shared_ptr<const NavMesh> nav) {
   impl_->nav = std::move(nav);
+  impl_->build_post_grid();
   impl_->nav_anchor.clear();  // re-sized at the next step
 }
 const std::shared_ptr<const NavMesh>& CrowdSim::navmesh() const {
@@ -2403,8 +2401,8 @@ Status CrowdSim::command(const std::vector<int>& public_ids, const CrowdMotion& 
     {
       const double m = 2 * s.def.radius;  // m kept from the edge (centres, then one body)
       const Vec2 wlo = s.nav->world_min() + Vec2(m, m), whi = s.nav->world_max() - Vec2(m, m);
-      for (int g = 0; g < ng; ++g) {
-        if (offsets[g].empty() || !(whi.x > wlo.x && whi.y > wlo.y)) continue;
+      for (int g = 0; g < ng && whi.x > wlo.x && whi.y > wlo.y; ++g) {
+        if (offsets[g].empty()) continue;
         Impl::GroupTrack& tr = r.groups[g];
         const M22& a = tr.a[r.steps - 1];
         Vec2 lo = end[g], hi = end[g];
